@@ -1,0 +1,25 @@
+//! monoslam: monocular EKF SLAM with inverse-depth features (Civera, Davison & Montiel, "Inverse
+//! Depth Parametrization for Monocular SLAM", IEEE T-RO 2008), with the scene and robot simulator
+//! that feeds it.
+//!
+//! | module | what it is for |
+//! |---|---|
+//! | [`geometry`] | quaternions, poses, look-at, the pinhole camera with distortion, Jacobians |
+//! | [`scene`] | the scene file, trajectory interpolation, the seeded simulator |
+//! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
+//! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
+//!
+//! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
+//! in WebAssembly. The `monoslam` binary and the wasm bindings are thin layers over it.
+#![warn(missing_docs)]
+// `!(x > 0.0)` is how this crate rejects NaN together with non-positive values.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod formats;
+pub mod geometry;
+pub mod json;
+pub mod scene;
+pub mod tracks;
+
+#[cfg(test)]
+pub(crate) mod testing;

@@ -1,0 +1,611 @@
+//! The scene: a camera, 3-D feature points and a trajectory, read from a JSON scene file,
+//! validated, and turned into what the robot's camera sees ([`simulate`]).
+//!
+//! ```json
+//! {
+//!   "camera": {"width": 640, "height": 480, "fx": 500.0, "fy": 500.0, "cx": 320.0, "cy": 240.0,
+//!              "distortion": {"model": "none"}},
+//!   "points": [[1.0, 2.0, 0.5]],
+//!   "random_points": {"count": 300, "min": [-5, -5, 0], "max": [5, 5, 3], "seed": 1},
+//!   "trajectory": {
+//!     "fps": 30.0, "frames": 300, "up": [0, 0, 1],
+//!     "keyframes": [{"frame": 0, "position": [0, 0, 1], "look_at": [5, 0, 1]},
+//!                   {"frame": 299, "position": [2, 0, 1], "look_at": [5, 1, 1]}]
+//!   },
+//!   "noise": {"pixel_std": 1.0, "seed": 42}
+//! }
+//! ```
+//!
+//! - `points` and/or `random_points` (one box or an array of boxes; a flat box is a wall). A
+//!   point's feature id is its index in `points` followed by the random points in order.
+//! - `trajectory`: `keyframes` (position and look-at target interpolated linearly in frame number;
+//!   the first keyframe is frame 0, the last is frame `frames − 1`) or `poses` (one
+//!   `{"position", "rotation": [w, x, y, z]}` per frame, world_from_camera). `fps` defaults to 30,
+//!   `up` to `[0, 0, 1]`, `frames` to what the keyframes or poses imply.
+//! - `noise` (optional): `pixel_std` (pixels) and `seed`.
+
+pub mod noise;
+pub mod simulate;
+pub mod spec;
+
+pub use simulate::{Simulation, simulate};
+pub use spec::{CameraSpec, DistortionSpec, SceneSpec};
+
+use crate::geometry::{Camera, Distortion, LookAtError, Pose, Quat, look_at};
+use crate::json::{self, SpecError, finite, non_negative, positive, vector3};
+use nalgebra::Vector3;
+
+/// At most this many points (explicit and random) in a scene.
+pub const MAX_POINTS: usize = 10_000_000;
+/// At most this many frames in a scene.
+pub const MAX_FRAMES: u32 = 10_000_000;
+
+/// Frame rate assumed when a file gives none, frames per second.
+pub const DEFAULT_FPS: f64 = 30.0;
+
+/// A validated scene, ready to simulate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    /// The camera.
+    pub camera: Camera,
+    /// Feature points in world coordinates; the id of a point is its index.
+    pub points: Vec<Vector3<f64>>,
+    /// The camera's pose in each frame, world_from_camera.
+    pub poses: Vec<Pose>,
+    /// Frames per second.
+    pub fps: f64,
+    /// Standard deviation of the pixel noise, pixels (0: none).
+    pub pixel_std: f64,
+    /// Seed of the pixel noise.
+    pub noise_seed: u64,
+}
+
+impl Scene {
+    /// Parses and validates a scene file.
+    pub fn from_json(text: &str) -> Result<Scene, SpecError> {
+        Scene::from_spec(&json::parse_json::<SceneSpec>(text)?)
+    }
+
+    /// Validates a parsed scene file.
+    pub fn from_spec(spec: &SceneSpec) -> Result<Scene, SpecError> {
+        let camera = spec.camera.build("camera")?;
+        let points = build_points(spec)?;
+        let (poses, fps) = build_trajectory(&spec.trajectory)?;
+        let (pixel_std, noise_seed) = match &spec.noise {
+            None => (0.0, 0),
+            Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
+        };
+        Ok(Scene {
+            camera,
+            points,
+            poses,
+            fps,
+            pixel_std,
+            noise_seed,
+        })
+    }
+}
+
+impl CameraSpec {
+    /// The camera, after checking every number (errors name `{key}.field`).
+    pub fn build(&self, key: &str) -> Result<Camera, SpecError> {
+        let k = |f: &str| format!("{key}.{f}");
+        if self.width == 0 {
+            return Err(SpecError::new(k("width"), "must be at least 1 pixel"));
+        }
+        if self.height == 0 {
+            return Err(SpecError::new(k("height"), "must be at least 1 pixel"));
+        }
+        let distortion = match self.distortion {
+            DistortionSpec::None => Distortion::None,
+            DistortionSpec::Civera { k1, k2, dx, dy } => Distortion::Civera {
+                k1: finite(&k("distortion.k1"), k1)?,
+                k2: finite(&k("distortion.k2"), k2)?,
+                dx: positive(&k("distortion.dx"), dx)?,
+                dy: positive(&k("distortion.dy"), dy)?,
+            },
+        };
+        let camera = Camera {
+            width: self.width,
+            height: self.height,
+            fx: positive(&k("fx"), self.fx)?,
+            fy: positive(&k("fy"), self.fy)?,
+            cx: finite(&k("cx"), self.cx)?,
+            cy: finite(&k("cy"), self.cy)?,
+            distortion,
+        };
+        check_distortion_invertible(&camera).map_err(|m| SpecError::new(k("distortion"), m))?;
+        Ok(camera)
+    }
+}
+
+/// The radial map `r ↦ r (1 + k1 r² + k2 r⁴)` must increase over the whole image, or distorted
+/// pixels would not have unique undistorted ones.
+fn check_distortion_invertible(camera: &Camera) -> Result<(), String> {
+    let Distortion::Civera { k1, k2, dx, dy } = camera.distortion else {
+        return Ok(());
+    };
+    let (w, h) = (camera.width as f64, camera.height as f64);
+    let s_max = [(0.0, 0.0), (w, 0.0), (0.0, h), (w, h)]
+        .iter()
+        .map(|&(u, v)| (dx * (u - camera.cx)).powi(2) + (dy * (v - camera.cy)).powi(2))
+        .fold(0.0, f64::max);
+    // d/dr [r (1 + k1 r² + k2 r⁴)] = 1 + 3 k1 s + 5 k2 s² with s = r²: check its minimum on [0, s_max].
+    let slope = |s: f64| 1.0 + 3.0 * k1 * s + 5.0 * k2 * s * s;
+    let mut candidates = vec![s_max];
+    if k2 > 0.0 {
+        let s_star = -3.0 * k1 / (10.0 * k2);
+        if s_star > 0.0 && s_star < s_max {
+            candidates.push(s_star);
+        }
+    }
+    for s in candidates {
+        if !(slope(s) > 0.0) {
+            return Err(format!(
+                "the radial model folds over inside the image (at {:.3} mm from the centre): check k1, k2, dx and dy",
+                s.sqrt()
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
+    let total = spec.points.len() as u64
+        + spec
+            .random_points
+            .0
+            .iter()
+            .map(|r| u64::from(r.count))
+            .sum::<u64>();
+    if total > MAX_POINTS as u64 {
+        return Err(SpecError::new(
+            "points",
+            format!("{total} points is more than the limit of {MAX_POINTS}"),
+        ));
+    }
+    let mut points = Vec::with_capacity(total as usize);
+    for (i, p) in spec.points.iter().enumerate() {
+        points.push(vector3(&format!("points[{i}]"), *p)?);
+    }
+    let many = spec.random_points.0.len() > 1;
+    for (i, r) in spec.random_points.0.iter().enumerate() {
+        let key = if many {
+            format!("random_points[{i}]")
+        } else {
+            "random_points".to_string()
+        };
+        let min = vector3(&format!("{key}.min"), r.min)?;
+        let max = vector3(&format!("{key}.max"), r.max)?;
+        if let Some(axis) = (0..3).find(|&a| min[a] > max[a]) {
+            return Err(SpecError::new(
+                format!("{key}.min"),
+                format!(
+                    "min[{axis}] = {} is greater than max[{axis}] = {}",
+                    min[axis], max[axis]
+                ),
+            ));
+        }
+        points.extend(noise::uniform_points(r.seed, r.count as usize, &min, &max));
+    }
+    if points.is_empty() {
+        return Err(SpecError::new(
+            "points",
+            "the scene has no points: give `points` or `random_points`",
+        ));
+    }
+    Ok(points)
+}
+
+fn build_trajectory(t: &spec::TrajectorySpec) -> Result<(Vec<Pose>, f64), SpecError> {
+    let fps = positive("trajectory.fps", t.fps.unwrap_or(DEFAULT_FPS))?;
+    let up = vector3("trajectory.up", t.up.unwrap_or([0.0, 0.0, 1.0]))?;
+    if !(up.norm() > 0.0) {
+        return Err(SpecError::new(
+            "trajectory.up",
+            "must not be the zero vector",
+        ));
+    }
+    if let Some(frames) = t.frames {
+        if frames == 0 {
+            return Err(SpecError::new("trajectory.frames", "must be at least 1"));
+        }
+        if frames > MAX_FRAMES {
+            return Err(SpecError::new(
+                "trajectory.frames",
+                format!("{frames} is more than the limit of {MAX_FRAMES}"),
+            ));
+        }
+    }
+    let poses = match (&t.keyframes, &t.poses) {
+        (Some(_), Some(_)) => {
+            return Err(SpecError::new(
+                "trajectory",
+                "give either `keyframes` or `poses`, not both",
+            ));
+        }
+        (None, None) => {
+            return Err(SpecError::new(
+                "trajectory",
+                "missing `keyframes` or `poses`",
+            ));
+        }
+        (Some(k), None) => interpolate_keyframes(k, t.frames, &up)?,
+        (None, Some(p)) => explicit_poses(p, t.frames)?,
+    };
+    Ok((poses, fps))
+}
+
+fn interpolate_keyframes(
+    keys: &[spec::KeyframeSpec],
+    frames: Option<u32>,
+    up: &Vector3<f64>,
+) -> Result<Vec<Pose>, SpecError> {
+    if keys.is_empty() {
+        return Err(SpecError::new(
+            "trajectory.keyframes",
+            "needs at least one keyframe",
+        ));
+    }
+    let mut positions = Vec::with_capacity(keys.len());
+    let mut targets = Vec::with_capacity(keys.len());
+    for (i, k) in keys.iter().enumerate() {
+        let key = format!("trajectory.keyframes[{i}]");
+        if i == 0 && k.frame != 0 {
+            return Err(SpecError::new(
+                format!("{key}.frame"),
+                format!("the first keyframe must be frame 0, found {}", k.frame),
+            ));
+        }
+        if i > 0 && k.frame <= keys[i - 1].frame {
+            return Err(SpecError::new(
+                format!("{key}.frame"),
+                format!(
+                    "keyframes must have increasing frames: {} follows {}",
+                    k.frame,
+                    keys[i - 1].frame
+                ),
+            ));
+        }
+        positions.push(vector3(&format!("{key}.position"), k.position)?);
+        targets.push(vector3(&format!("{key}.look_at"), k.look_at)?);
+    }
+    let last = keys[keys.len() - 1].frame;
+    if last >= MAX_FRAMES {
+        return Err(SpecError::new(
+            "trajectory.keyframes",
+            format!("frame {last} is beyond the limit of {MAX_FRAMES} frames"),
+        ));
+    }
+    if let Some(frames) = frames
+        && last != frames - 1
+    {
+        return Err(SpecError::new(
+            format!("trajectory.keyframes[{}].frame", keys.len() - 1),
+            format!(
+                "the last keyframe must be frame frames − 1 = {}, found {last}",
+                frames - 1
+            ),
+        ));
+    }
+    let mut poses = Vec::with_capacity(last as usize + 1);
+    let mut seg = 0;
+    for frame in 0..=last {
+        while seg + 1 < keys.len() && keys[seg + 1].frame <= frame {
+            seg += 1;
+        }
+        let (position, target) = if seg + 1 == keys.len() {
+            (positions[seg], targets[seg])
+        } else {
+            let (f0, f1) = (keys[seg].frame as f64, keys[seg + 1].frame as f64);
+            let s = (frame as f64 - f0) / (f1 - f0);
+            (
+                positions[seg] + (positions[seg + 1] - positions[seg]) * s,
+                targets[seg] + (targets[seg + 1] - targets[seg]) * s,
+            )
+        };
+        let rotation = look_at(&position, &target, up).map_err(|e| {
+            let at_key = keys[seg].frame == frame;
+            let key = if at_key {
+                format!("trajectory.keyframes[{seg}]")
+            } else {
+                "trajectory.keyframes".to_string()
+            };
+            let why = match e {
+                LookAtError::TargetAtPosition => {
+                    "the look-at target coincides with the camera position"
+                }
+                LookAtError::ViewParallelToUp => "the view direction is parallel to `up`",
+            };
+            let place = if at_key {
+                String::new()
+            } else {
+                format!(" (between keyframes {seg} and {})", seg + 1)
+            };
+            SpecError::new(key, format!("at frame {frame}{place}, {why}"))
+        })?;
+        poses.push(Pose::new(position, Quat::from_rotation_matrix(&rotation)));
+    }
+    Ok(poses)
+}
+
+fn explicit_poses(list: &[spec::PoseSpec], frames: Option<u32>) -> Result<Vec<Pose>, SpecError> {
+    if list.is_empty() {
+        return Err(SpecError::new(
+            "trajectory.poses",
+            "needs at least one pose",
+        ));
+    }
+    if let Some(frames) = frames
+        && list.len() != frames as usize
+    {
+        return Err(SpecError::new(
+            "trajectory.poses",
+            format!("{} poses for {frames} frames", list.len()),
+        ));
+    }
+    if list.len() > MAX_FRAMES as usize {
+        return Err(SpecError::new(
+            "trajectory.poses",
+            format!("more than the limit of {MAX_FRAMES} frames"),
+        ));
+    }
+    list.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let key = format!("trajectory.poses[{i}]");
+            let position = vector3(&format!("{key}.position"), p.position)?;
+            for (j, x) in p.rotation.iter().enumerate() {
+                finite(&format!("{key}.rotation[{j}]"), *x)?;
+            }
+            let q = Quat::from_array(p.rotation);
+            if (q.norm() - 1.0).abs() > 1e-3 {
+                return Err(SpecError::new(
+                    format!("{key}.rotation"),
+                    format!(
+                        "has norm {}, but must be a unit quaternion [w, x, y, z]",
+                        q.norm()
+                    ),
+                ));
+            }
+            Ok(Pose::new(position, q.normalized().expect("norm is near 1")))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BASE: &str = r#"{
+        "camera": {"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240},
+        "points": [[5, 0, 1]],
+        "trajectory": {"frames": 3, "keyframes": [
+            {"frame": 0, "position": [0, 0, 1], "look_at": [5, 0, 1]},
+            {"frame": 2, "position": [1, 0, 1], "look_at": [5, 0, 1]}]}
+    }"#;
+
+    fn with(pointer: &str, value: serde_json::Value) -> String {
+        let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+        let (parent, last) = pointer.rsplit_once('/').unwrap();
+        match v.pointer_mut(parent).unwrap() {
+            serde_json::Value::Array(a) => a[last.parse::<usize>().unwrap()] = value,
+            serde_json::Value::Object(o) => {
+                o.insert(last.to_string(), value);
+            }
+            _ => panic!("{pointer} is not inside an object or array"),
+        }
+        v.to_string()
+    }
+
+    fn error(text: &str) -> SpecError {
+        Scene::from_json(text).expect_err("the scene is invalid")
+    }
+
+    #[test]
+    fn the_base_scene_is_valid_and_interpolates() {
+        let s = Scene::from_json(BASE).unwrap();
+        assert_eq!(s.poses.len(), 3);
+        assert!((s.poses[1].position - Vector3::new(0.5, 0.0, 1.0)).norm() < 1e-15);
+        assert_eq!(s.fps, 30.0);
+        assert_eq!(s.pixel_std, 0.0);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let cases: Vec<(String, &str, &str)> = vec![
+            (
+                with("/camera/fx", "500".into()),
+                "camera.fx",
+                "invalid type",
+            ),
+            (with("/camera/fx", (-1.0).into()), "camera.fx", "positive"),
+            (
+                with("/camera/width", 0.into()),
+                "camera.width",
+                "at least 1",
+            ),
+            (
+                with(
+                    "/camera/distortion",
+                    serde_json::json!({"model": "fisheye"}),
+                ),
+                "camera.distortion.model",
+                "unknown variant",
+            ),
+            (
+                with(
+                    "/camera/distortion",
+                    serde_json::json!({"model": "civera", "k1": 1, "k2": 0, "dx": 0.01, "dy": 0.01, "k3": 0}),
+                ),
+                "camera.distortion",
+                "unknown field `k3`",
+            ),
+            (
+                with(
+                    "/camera/distortion",
+                    serde_json::json!({"model": "civera", "k1": -1.0, "k2": 0, "dx": 0.01, "dy": 0.01}),
+                ),
+                "camera.distortion",
+                "folds over",
+            ),
+            (
+                with("/trajectory/keyframes/1/frame", 5.into()),
+                "trajectory.keyframes[1].frame",
+                "frames − 1 = 2",
+            ),
+            (
+                with("/trajectory/keyframes/0/frame", 1.into()),
+                "trajectory.keyframes[0].frame",
+                "frame 0",
+            ),
+            (
+                with(
+                    "/trajectory/keyframes/1/look_at",
+                    serde_json::json!([1, 0, 1]),
+                ),
+                "trajectory.keyframes[1]",
+                "coincides",
+            ),
+            (
+                with(
+                    "/trajectory/keyframes/0/look_at",
+                    serde_json::json!([0, 0, 7]),
+                ),
+                "trajectory.keyframes[0]",
+                "parallel",
+            ),
+            (
+                with(
+                    "/trajectory/keyframes/0/position",
+                    serde_json::json!([0, 0]),
+                ),
+                "trajectory.keyframes[0].position",
+                "invalid length",
+            ),
+            (
+                with("/trajectory/up", serde_json::json!([0, 0, 0])),
+                "trajectory.up",
+                "zero vector",
+            ),
+            (
+                with("/points", serde_json::json!([])),
+                "points",
+                "no points",
+            ),
+            (
+                with("/noise", serde_json::json!({"pixel_std": -1})),
+                "noise.pixel_std",
+                "≥ 0",
+            ),
+            (
+                with("/noise", serde_json::json!({"sigma": 1})),
+                "noise.sigma",
+                "unknown field `sigma`",
+            ),
+            (
+                with(
+                    "/random_points",
+                    serde_json::json!({"count": 3, "min": [0, 0, 1], "max": [1, 1, 0]}),
+                ),
+                "random_points.min",
+                "greater than max[2]",
+            ),
+            (
+                with(
+                    "/trajectory/poses",
+                    serde_json::json!([{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}]),
+                ),
+                "trajectory",
+                "not both",
+            ),
+            (
+                BASE.replace("\"fy\": 500,", ""),
+                "camera",
+                "missing field `fy`",
+            ),
+            (
+                BASE.replace("\"points\"", "\"pionts\""),
+                "pionts",
+                "unknown field `pionts`",
+            ),
+            (BASE.replace("500,", "1e999,"), "camera.fx", "out of range"),
+            (BASE.replace("500,", "NaN,"), "camera.fx", "expected value"),
+        ];
+        for (text, key, needle) in cases {
+            let e = error(&text);
+            assert_eq!(e.key, key, "{e}");
+            assert!(
+                e.to_string().contains(needle),
+                "`{e}` does not mention `{needle}`"
+            );
+        }
+    }
+
+    #[test]
+    fn a_degenerate_look_at_between_keyframes_names_the_frame() {
+        // The targets cross the camera's path: at frame 1 target = position.
+        let text = with(
+            "/trajectory/keyframes",
+            serde_json::json!([
+                {"frame": 0, "position": [0, 0, 1], "look_at": [1, 0, 1]},
+                {"frame": 2, "position": [1, 0, 1], "look_at": [0, 0, 1]}]),
+        );
+        let e = error(&text);
+        assert_eq!(e.key, "trajectory.keyframes");
+        assert!(
+            e.message.contains("at frame 1 (between keyframes 0 and 1)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn explicit_poses_are_normalised_and_counted() {
+        let text = with(
+            "/trajectory",
+            serde_json::json!({"poses": [
+                {"position": [0, 0, 0], "rotation": [0.60001, 0, 0.8, 0]},
+                {"position": [0, 0, 1], "rotation": [1, 0, 0, 0]}]}),
+        );
+        let s = Scene::from_json(&text).unwrap();
+        assert_eq!(s.poses.len(), 2);
+        assert!((s.poses[0].world_from_camera.norm() - 1.0).abs() < 1e-15);
+        let bad = with(
+            "/trajectory",
+            serde_json::json!({"poses": [{"position": [0, 0, 0], "rotation": [2, 0, 0, 0]}]}),
+        );
+        assert_eq!(error(&bad).key, "trajectory.poses[0].rotation");
+        let count = with(
+            "/trajectory",
+            serde_json::json!({"frames": 3, "poses": [{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}]}),
+        );
+        assert_eq!(error(&count).key, "trajectory.poses");
+    }
+
+    #[test]
+    fn random_points_accept_one_box_or_several_and_are_seeded() {
+        let one = with(
+            "/random_points",
+            serde_json::json!({"count": 4, "min": [0, 0, 0], "max": [1, 2, 0], "seed": 3}),
+        );
+        let s = Scene::from_json(&one).unwrap();
+        assert_eq!(s.points.len(), 5);
+        assert!(
+            s.points[1..]
+                .iter()
+                .all(|p| p.z == 0.0 && p.x >= 0.0 && p.x < 1.0 && p.y < 2.0)
+        );
+        assert_eq!(
+            Scene::from_json(&one).unwrap().points,
+            s.points,
+            "same seed, same points"
+        );
+        let many = with(
+            "/random_points",
+            serde_json::json!([{"count": 2, "min": [0, 0, 0], "max": [1, 1, 1]}, {"count": 3, "min": [5, 5, 5], "max": [6, 6, 6], "extra": 1}]),
+        );
+        let e = error(&many);
+        assert_eq!(e.key, "random_points[1].extra");
+        assert!(e.message.contains("unknown field `extra`"), "{e}");
+    }
+}

@@ -1,0 +1,166 @@
+//! The scene file (JSON) as written by users, before validation. See [`crate::scene`] for the
+//! meaning of each key; unknown keys are errors.
+
+use serde::Deserialize;
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use std::fmt;
+use std::marker::PhantomData;
+
+/// A whole scene file.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSpec {
+    /// The camera.
+    pub camera: CameraSpec,
+    /// Explicit points `[x, y, z]`; their ids are their indices.
+    #[serde(default)]
+    pub points: Vec<[f64; 3]>,
+    /// Uniform random points in one box or a list of boxes, appended after `points`.
+    #[serde(default)]
+    pub random_points: OneOrMany<RandomPointsSpec>,
+    /// The camera's path.
+    pub trajectory: TrajectorySpec,
+    /// Pixel noise; none when absent.
+    #[serde(default)]
+    pub noise: Option<NoiseSpec>,
+}
+
+/// The camera: image size, intrinsics (pixels) and distortion. Shared with the filter's config.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraSpec {
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// Focal length along x, pixels.
+    pub fx: f64,
+    /// Focal length along y, pixels.
+    pub fy: f64,
+    /// Principal point x, pixels.
+    pub cx: f64,
+    /// Principal point y, pixels.
+    pub cy: f64,
+    /// Lens distortion; `{"model": "none"}` when absent.
+    #[serde(default)]
+    pub distortion: DistortionSpec,
+}
+
+/// The lens distortion model, tagged by `"model"`.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
+pub enum DistortionSpec {
+    /// No distortion.
+    #[default]
+    None,
+    /// Civera's two-parameter radial model (see [`crate::geometry::distortion`]).
+    Civera {
+        /// mm⁻².
+        k1: f64,
+        /// mm⁻⁴.
+        k2: f64,
+        /// Pixel width, mm.
+        dx: f64,
+        /// Pixel height, mm.
+        dy: f64,
+    },
+}
+
+/// `count` points uniform in the box `[min, max]` (a box may be flat: a wall), from `seed`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RandomPointsSpec {
+    /// How many points.
+    pub count: u32,
+    /// Lower corner.
+    pub min: [f64; 3],
+    /// Upper corner.
+    pub max: [f64; 3],
+    /// Seed of the generator (0 when absent).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// The trajectory: keyframes with look-at targets, or one explicit pose per frame.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// Frames per second (30 when absent); frame `k` is at time `k / fps` seconds.
+    #[serde(default)]
+    pub fps: Option<f64>,
+    /// Number of frames; optional, and checked against the keyframes or poses when given.
+    #[serde(default)]
+    pub frames: Option<u32>,
+    /// The world's up direction for look-at (`[0, 0, 1]` when absent).
+    #[serde(default)]
+    pub up: Option<[f64; 3]>,
+    /// Keyframes, interpolated linearly in frame number.
+    #[serde(default)]
+    pub keyframes: Option<Vec<KeyframeSpec>>,
+    /// One pose per frame.
+    #[serde(default)]
+    pub poses: Option<Vec<PoseSpec>>,
+}
+
+/// A keyframe: where the camera is at `frame` and what it looks at.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeSpec {
+    /// Frame number.
+    pub frame: u32,
+    /// Camera centre.
+    pub position: [f64; 3],
+    /// The point on the optical axis.
+    pub look_at: [f64; 3],
+}
+
+/// An explicit pose.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PoseSpec {
+    /// Camera centre.
+    pub position: [f64; 3],
+    /// Unit quaternion `[w, x, y, z]`, world_from_camera.
+    pub rotation: [f64; 4],
+}
+
+/// Gaussian pixel noise.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// Standard deviation in pixels, on u and on v.
+    pub pixel_std: f64,
+    /// Seed of the generator (0 when absent).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// A JSON value that may be one object or an array of them.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OneOrMany<T>(pub Vec<T>);
+
+impl<T> Default for OneOrMany<T> {
+    fn default() -> Self {
+        OneOrMany(Vec::new())
+    }
+}
+
+impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct V<T>(PhantomData<T>);
+        impl<'de, T: Deserialize<'de>> Visitor<'de> for V<T> {
+            type Value = OneOrMany<T>;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object or an array of objects")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
+                T::deserialize(de::value::MapAccessDeserializer::new(map))
+                    .map(|t| OneOrMany(vec![t]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
+                Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(OneOrMany)
+            }
+        }
+        deserializer.deserialize_any(V(PhantomData))
+    }
+}

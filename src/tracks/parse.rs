@@ -1,0 +1,557 @@
+//! The track file parser: a pure function over text, and a line-at-a-time reader for streams.
+//!
+//! Each line is `frame feature dim value`: `frame` and `feature` non-negative integers below 2³²,
+//! `dim` 0 (u) or 1 (v), `value` a finite number. Separators are runs of spaces or tabs with at
+//! most one comma. `#` starts a comment; blank lines are ignored; lines may come in any order, but
+//! every (frame, feature) needs both dims, each once. Errors carry the 1-based line number.
+
+use super::{Observation, Tracks};
+
+/// Lines longer than this (bytes) are refused rather than buffered.
+pub const MAX_LINE_BYTES: usize = 1 << 20;
+
+/// What is wrong with a track file, and on which line.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("line {line}: {kind}")]
+pub struct TrackError {
+    /// 1-based line number.
+    pub line: u64,
+    /// The cause.
+    pub kind: TrackErrorKind,
+}
+
+impl TrackError {
+    /// The message in the `file:line: cause` form of compilers, e.g.
+    /// `tracks.txt:17: expected 4 fields (frame feature dim value), found 3`.
+    pub fn located(&self, source: &str) -> String {
+        format!("{source}:{}: {}", self.line, self.kind)
+    }
+}
+
+/// The cause of a [`TrackError`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum TrackErrorKind {
+    /// Not four fields.
+    #[error("expected 4 fields (frame feature dim value), found {found}")]
+    FieldCount {
+        /// How many there were.
+        found: usize,
+    },
+    /// Two separators with nothing between them (`1,,0,2`) or a separator at an end.
+    #[error("empty field (two commas in a row, or a comma at the start or end)")]
+    EmptyField,
+    /// `frame` or `feature` is not a non-negative integer.
+    #[error("{field}: expected a non-negative integer, found `{text}`")]
+    NotAnId {
+        /// `frame` or `feature`.
+        field: &'static str,
+        /// The text found (shortened).
+        text: String,
+    },
+    /// `frame` or `feature` does not fit 32 bits.
+    #[error("{field}: {text} is larger than the largest id, 4294967295")]
+    IdTooLarge {
+        /// `frame` or `feature`.
+        field: &'static str,
+        /// The text found (shortened).
+        text: String,
+    },
+    /// `dim` is not 0 or 1.
+    #[error("dim: expected 0 (u) or 1 (v), found `{text}`")]
+    BadDim {
+        /// The text found (shortened).
+        text: String,
+    },
+    /// `value` is not a number.
+    #[error("value: expected a number, found `{text}`")]
+    NotANumber {
+        /// The text found (shortened).
+        text: String,
+    },
+    /// `value` is NaN or infinite (or overflows, like `1e999`).
+    #[error("value: `{text}` is not finite")]
+    NotFinite {
+        /// The text found (shortened).
+        text: String,
+    },
+    /// The same (frame, feature, dim) twice.
+    #[error(
+        "frame {frame} feature {feature} dim {dim} is given twice (first on line {first_line})"
+    )]
+    Duplicate {
+        /// Frame.
+        frame: u32,
+        /// Feature.
+        feature: u32,
+        /// Dim.
+        dim: u8,
+        /// The line of the first occurrence.
+        first_line: u64,
+    },
+    /// One dim of a (frame, feature) without the other.
+    #[error("frame {frame} feature {feature} has {present} but no {missing}")]
+    MissingDim {
+        /// Frame.
+        frame: u32,
+        /// Feature.
+        feature: u32,
+        /// `u (dim 0)` or `v (dim 1)`.
+        present: &'static str,
+        /// The other one.
+        missing: &'static str,
+    },
+    /// The line holds a NUL byte: most likely not a text file.
+    #[error("contains a NUL byte (is this a binary file?)")]
+    NulByte,
+    /// The line is longer than [`MAX_LINE_BYTES`].
+    #[error("line is longer than {MAX_LINE_BYTES} bytes")]
+    LineTooLong,
+}
+
+/// One coordinate line, kept until both dims of its (frame, feature) have been seen.
+#[derive(Clone, Copy, Debug)]
+struct Record {
+    frame: u32,
+    feature: u32,
+    value: f64,
+    line: u64,
+    dim: u8,
+}
+
+impl Record {
+    fn key(&self) -> (u32, u32, u8) {
+        (self.frame, self.feature, self.dim)
+    }
+}
+
+/// Reads a track file line by line (for streams and large files); [`parse_tracks`] wraps it.
+///
+/// # Example
+/// ```
+/// use monoslam::tracks::TrackReader;
+/// let mut reader = TrackReader::new();
+/// for line in "0 7 0 12.5\n0 7 1 40\n".lines() {
+///     reader.read_line(line).unwrap();
+/// }
+/// let tracks = reader.finish().unwrap();
+/// assert_eq!(tracks.len(), 1);
+/// assert_eq!(tracks.observations()[0].v, 40.0);
+/// ```
+#[derive(Debug, Default)]
+pub struct TrackReader {
+    records: Vec<Record>,
+    line: u64,
+    sorted: bool,
+}
+
+impl TrackReader {
+    /// An empty reader at line 0.
+    pub fn new() -> Self {
+        TrackReader {
+            records: Vec::new(),
+            line: 0,
+            sorted: true,
+        }
+    }
+
+    /// The number of lines read so far.
+    pub fn lines_read(&self) -> u64 {
+        self.line
+    }
+
+    /// Reads the next line (without its line terminator; a trailing `\r` is allowed).
+    pub fn read_line(&mut self, line: &str) -> Result<(), TrackError> {
+        self.line += 1;
+        let at = self.line;
+        let err = |kind| TrackError { line: at, kind };
+        if line.len() > MAX_LINE_BYTES {
+            return Err(err(TrackErrorKind::LineTooLong));
+        }
+        if line.as_bytes().contains(&0) {
+            return Err(err(TrackErrorKind::NulByte));
+        }
+        let content = match line.find('#') {
+            Some(i) => &line[..i],
+            None => line,
+        };
+        let mut fields = [""; 4];
+        let count = split_fields(content, &mut fields).map_err(err)?;
+        if count == 0 {
+            return Ok(());
+        }
+        if count != 4 {
+            return Err(err(TrackErrorKind::FieldCount { found: count }));
+        }
+        let frame = parse_id("frame", fields[0]).map_err(err)?;
+        let feature = parse_id("feature", fields[1]).map_err(err)?;
+        let dim = match fields[2] {
+            "0" => 0,
+            "1" => 1,
+            other => {
+                return Err(err(TrackErrorKind::BadDim {
+                    text: shorten(other),
+                }));
+            }
+        };
+        let value: f64 = fields[3].parse().map_err(|_| {
+            err(TrackErrorKind::NotANumber {
+                text: shorten(fields[3]),
+            })
+        })?;
+        if !value.is_finite() {
+            return Err(err(TrackErrorKind::NotFinite {
+                text: shorten(fields[3]),
+            }));
+        }
+        let record = Record {
+            frame,
+            feature,
+            value,
+            line: at,
+            dim,
+        };
+        if let Some(last) = self.records.last()
+            && record.key() < last.key()
+        {
+            self.sorted = false;
+        }
+        self.records.push(record);
+        Ok(())
+    }
+
+    /// Pairs the dims into observations. On several pairing errors, reports the one on the
+    /// earliest line.
+    pub fn finish(mut self) -> Result<Tracks, TrackError> {
+        if !self.sorted {
+            self.records
+                .sort_unstable_by_key(|r| (r.frame, r.feature, r.dim, r.line));
+        }
+        let mut observations = Vec::with_capacity(self.records.len() / 2);
+        let mut first_error: Option<TrackError> = None;
+        let mut note = |e: TrackError| {
+            if first_error.as_ref().is_none_or(|f| e.line < f.line) {
+                first_error = Some(e);
+            }
+        };
+        for group in self
+            .records
+            .chunk_by(|a, b| (a.frame, a.feature) == (b.frame, b.feature))
+        {
+            // Sorted by dim then line: a duplicate is adjacent to its first occurrence.
+            for w in group.windows(2) {
+                if w[0].dim == w[1].dim {
+                    note(TrackError {
+                        line: w[1].line,
+                        kind: TrackErrorKind::Duplicate {
+                            frame: w[1].frame,
+                            feature: w[1].feature,
+                            dim: w[1].dim,
+                            first_line: w[0].line,
+                        },
+                    });
+                }
+            }
+            let u = group.iter().find(|r| r.dim == 0);
+            let v = group.iter().find(|r| r.dim == 1);
+            match (u, v) {
+                (Some(u), Some(v)) => observations.push(Observation {
+                    frame: u.frame,
+                    feature: u.feature,
+                    u: u.value,
+                    v: v.value,
+                }),
+                (Some(r), None) | (None, Some(r)) => {
+                    let (present, missing) = if r.dim == 0 {
+                        ("u (dim 0)", "v (dim 1)")
+                    } else {
+                        ("v (dim 1)", "u (dim 0)")
+                    };
+                    note(TrackError {
+                        line: r.line,
+                        kind: TrackErrorKind::MissingDim {
+                            frame: r.frame,
+                            feature: r.feature,
+                            present,
+                            missing,
+                        },
+                    });
+                }
+                (None, None) => unreachable!("a group has at least one record"),
+            }
+        }
+        if let Some(e) = first_error {
+            return Err(e);
+        }
+        Ok(Tracks::new(observations).expect("pairing leaves one observation per (frame, feature)"))
+    }
+}
+
+/// Parses a whole track file.
+///
+/// # Example
+/// ```
+/// use monoslam::tracks::parse_tracks;
+/// let t = parse_tracks("# frame feature dim value\n3,1,1,20.5\n3,1,0,10\n").unwrap();
+/// assert_eq!((t.observations()[0].u, t.observations()[0].v), (10.0, 20.5));
+/// let e = parse_tracks("0 1 0 5\n0 1 1\n").unwrap_err();
+/// assert_eq!(e.located("tracks.txt"), "tracks.txt:2: expected 4 fields (frame feature dim value), found 3");
+/// ```
+pub fn parse_tracks(text: &str) -> Result<Tracks, TrackError> {
+    let mut reader = TrackReader::new();
+    for line in text.lines() {
+        reader.read_line(line)?;
+    }
+    reader.finish()
+}
+
+fn is_blank(b: u8) -> bool {
+    b == b' ' || b == b'\t' || b == b'\r'
+}
+
+/// Splits `content` into at most 4 fields (counting any beyond); returns the count.
+fn split_fields<'a>(content: &'a str, out: &mut [&'a str; 4]) -> Result<usize, TrackErrorKind> {
+    let bytes = content.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() && is_blank(bytes[i]) {
+        i += 1;
+    }
+    if i == bytes.len() {
+        return Ok(0);
+    }
+    let mut count = 0;
+    loop {
+        if bytes[i] == b',' {
+            return Err(TrackErrorKind::EmptyField);
+        }
+        let start = i;
+        while i < bytes.len() && !is_blank(bytes[i]) && bytes[i] != b',' {
+            i += 1;
+        }
+        if count < 4 {
+            out[count] = &content[start..i];
+        }
+        count += 1;
+        // The separator: blanks, at most one comma, blanks.
+        let mut comma = false;
+        while i < bytes.len() && (is_blank(bytes[i]) || (bytes[i] == b',' && !comma)) {
+            comma |= bytes[i] == b',';
+            i += 1;
+        }
+        if i == bytes.len() {
+            return if comma {
+                Err(TrackErrorKind::EmptyField)
+            } else {
+                Ok(count)
+            };
+        }
+    }
+}
+
+fn parse_id(field: &'static str, text: &str) -> Result<u32, TrackErrorKind> {
+    if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
+        return Err(TrackErrorKind::NotAnId {
+            field,
+            text: shorten(text),
+        });
+    }
+    text.parse().map_err(|_| TrackErrorKind::IdTooLarge {
+        field,
+        text: shorten(text),
+    })
+}
+
+/// The text of a field for an error message, cut to 40 characters.
+fn shorten(text: &str) -> String {
+    const MAX: usize = 40;
+    match text.char_indices().nth(MAX) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}…", &text[..i]),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error_of(text: &str) -> TrackError {
+        parse_tracks(text).expect_err("the input is malformed")
+    }
+
+    #[test]
+    fn accepts_every_separator_comments_and_any_order() {
+        let text =
+            "# header\n\n5\t2\t1\t-3.25\n5, 2, 0, 1e2 # trailing comment\n  0 9 1 0.5\r\n0,9,0,4\n";
+        let t = parse_tracks(text).unwrap();
+        let o = t.observations();
+        assert_eq!(o.len(), 2);
+        assert_eq!(
+            o[0],
+            Observation {
+                frame: 0,
+                feature: 9,
+                u: 4.0,
+                v: 0.5
+            }
+        );
+        assert_eq!(
+            o[1],
+            Observation {
+                frame: 5,
+                feature: 2,
+                u: 100.0,
+                v: -3.25
+            }
+        );
+    }
+
+    #[test]
+    fn empty_and_comment_only_files_have_no_observations() {
+        assert!(parse_tracks("").unwrap().is_empty());
+        assert!(parse_tracks("# nothing\n\n   \n").unwrap().is_empty());
+    }
+
+    #[test]
+    fn each_malformed_line_names_its_line_and_cause() {
+        let ok = "0 0 0 1\n0 0 1 2\n";
+        let cases: Vec<(String, u64, TrackErrorKind)> = vec![
+            (
+                format!("{ok}0 1 0\n"),
+                3,
+                TrackErrorKind::FieldCount { found: 3 },
+            ),
+            (
+                format!("{ok}0 1 0 5 6\n"),
+                3,
+                TrackErrorKind::FieldCount { found: 5 },
+            ),
+            (format!("{ok}0,,1,0,5\n"), 3, TrackErrorKind::EmptyField),
+            (format!("{ok}0,1,0,5,\n"), 3, TrackErrorKind::EmptyField),
+            (
+                format!("{ok}-1 1 0 5\n"),
+                3,
+                TrackErrorKind::NotAnId {
+                    field: "frame",
+                    text: "-1".into(),
+                },
+            ),
+            (
+                format!("{ok}0 1.5 0 5\n"),
+                3,
+                TrackErrorKind::NotAnId {
+                    field: "feature",
+                    text: "1.5".into(),
+                },
+            ),
+            (
+                format!("{ok}4294967296 1 0 5\n"),
+                3,
+                TrackErrorKind::IdTooLarge {
+                    field: "frame",
+                    text: "4294967296".into(),
+                },
+            ),
+            (
+                format!("{ok}0 1 2 5\n"),
+                3,
+                TrackErrorKind::BadDim { text: "2".into() },
+            ),
+            (
+                format!("{ok}0 1 u 5\n"),
+                3,
+                TrackErrorKind::BadDim { text: "u".into() },
+            ),
+            (
+                format!("{ok}0 1 0 five\n"),
+                3,
+                TrackErrorKind::NotANumber {
+                    text: "five".into(),
+                },
+            ),
+            (
+                format!("{ok}0 1 0 NaN\n"),
+                3,
+                TrackErrorKind::NotFinite { text: "NaN".into() },
+            ),
+            (
+                format!("{ok}0 1 0 inf\n"),
+                3,
+                TrackErrorKind::NotFinite { text: "inf".into() },
+            ),
+            (
+                format!("{ok}0 1 0 1e999\n"),
+                3,
+                TrackErrorKind::NotFinite {
+                    text: "1e999".into(),
+                },
+            ),
+            (format!("{ok}0 1 0 \0\n"), 3, TrackErrorKind::NulByte),
+            (
+                format!("{ok}0 0 0 7\n"),
+                3,
+                TrackErrorKind::Duplicate {
+                    frame: 0,
+                    feature: 0,
+                    dim: 0,
+                    first_line: 1,
+                },
+            ),
+            (
+                format!("{ok}\n2 4 1 7\n"),
+                4,
+                TrackErrorKind::MissingDim {
+                    frame: 2,
+                    feature: 4,
+                    present: "v (dim 1)",
+                    missing: "u (dim 0)",
+                },
+            ),
+        ];
+        for (text, line, kind) in cases {
+            assert_eq!(error_of(&text), TrackError { line, kind }, "input {text:?}");
+        }
+    }
+
+    #[test]
+    fn a_missing_dim_out_of_order_is_found_at_its_line() {
+        // Unsorted input: the unpaired u of frame 1 is on line 3; line 5's error comes later.
+        let text = "2 0 0 1\n2 0 1 1\n1 3 0 9\n0 0 1 1\n0 0 0 1\n4 4 0 1\n";
+        let e = error_of(text);
+        assert_eq!(e.line, 3);
+        assert!(matches!(
+            e.kind,
+            TrackErrorKind::MissingDim {
+                frame: 1,
+                feature: 3,
+                ..
+            }
+        ));
+    }
+
+    #[test]
+    fn overlong_lines_are_refused_without_parsing() {
+        let long = "1".repeat(MAX_LINE_BYTES + 1);
+        assert_eq!(
+            error_of(&long),
+            TrackError {
+                line: 1,
+                kind: TrackErrorKind::LineTooLong
+            }
+        );
+    }
+
+    #[test]
+    fn long_fields_are_shortened_in_messages() {
+        let junk = "x".repeat(500);
+        let e = error_of(&format!("0 0 0 {junk}\n"));
+        assert!(e.to_string().len() < 120, "{e}");
+    }
+
+    #[test]
+    fn located_message_has_the_compiler_form() {
+        let e = error_of("0 0 0 1\n0 0 1 2\n\n\n0 0 0\n");
+        assert_eq!(
+            e.located("tracks.txt"),
+            "tracks.txt:5: expected 4 fields (frame feature dim value), found 3"
+        );
+    }
+}

@@ -1,0 +1,197 @@
+//! The command-line contract: outputs, exit statuses, messages, atomic writes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn monoslam(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_monoslam"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn example(name: &str) -> String {
+    format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The real tracks of `shared/data/s3` (read in place; never copied into the repository).
+pub fn s3_dir() -> PathBuf {
+    let dir = std::env::var_os("MONOSLAM_S3_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
+    assert!(
+        dir.join("tracks.txt").exists(),
+        "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)",
+        dir.display()
+    );
+    dir
+}
+
+#[test]
+fn simulate_writes_tracks_truth_and_points() {
+    let dir = scratch("simulate");
+    let (tracks, truth, points) = (
+        dir.join("t.txt"),
+        dir.join("truth.tum"),
+        dir.join("pts.txt"),
+    );
+    let o = monoslam(&[
+        "simulate",
+        &example("room"),
+        "--tracks",
+        s(&tracks),
+        "--truth",
+        s(&truth),
+        "--truth-points",
+        s(&points),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert!(stdout.contains("300 frames"), "{stdout}");
+
+    let t = monoslam::tracks::parse_tracks(&std::fs::read_to_string(&tracks).unwrap()).unwrap();
+    assert_eq!(t.frame_range(), Some((0, 299)));
+    let tum = monoslam::formats::tum::parse_tum(&std::fs::read_to_string(&truth).unwrap()).unwrap();
+    assert_eq!(tum.len(), 300);
+    assert!(
+        (tum[30].timestamp - 1.0).abs() < 1e-12,
+        "timestamp = frame / fps"
+    );
+    // The TUM line order is tx ty tz qx qy qz qw; the first pose is keyframe 0 of room.json.
+    assert!((tum[0].pose.position - nalgebra::Vector3::new(-2.0, -1.0, 1.2)).norm() < 1e-12);
+    let pts = monoslam::formats::points::parse_points(&std::fs::read_to_string(&points).unwrap())
+        .unwrap();
+    assert_eq!(pts.len(), 1000);
+    assert!(
+        t.observations()
+            .iter()
+            .all(|o| (o.feature as usize) < pts.len())
+    );
+    // No temporaries left behind.
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3);
+}
+
+#[test]
+fn bad_scenes_exit_2_naming_file_and_key_and_leave_outputs_untouched() {
+    let dir = scratch("bad-scene");
+    let out = dir.join("t.txt");
+    std::fs::write(&out, "previous contents\n").unwrap();
+    let cases = [
+        (r#"{"camera": {}}"#, "camera: missing field `width`"),
+        (
+            &std::fs::read_to_string(example("room"))
+                .unwrap()
+                .replace("\"fx\": 500.0", "\"fx\": -5"),
+            "camera.fx: must be a positive number",
+        ),
+        ("{ not json", "key must be a string"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let scene = dir.join(format!("scene{i}.json"));
+        std::fs::write(&scene, text).unwrap();
+        let o = monoslam(&["simulate", s(&scene), "--tracks", s(&out)]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let msg = stderr(&o);
+        assert!(
+            msg.contains(&format!("{}: ", scene.display())) && msg.contains(needle),
+            "{msg}"
+        );
+        assert_eq!(msg.lines().count(), 1, "one message: {msg}");
+        assert_eq!(
+            std::fs::read_to_string(&out).unwrap(),
+            "previous contents\n"
+        );
+    }
+    let o = monoslam(&[
+        "simulate",
+        s(&dir.join("missing.json")),
+        "--tracks",
+        s(&out),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("missing.json: cannot read"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn an_unwritable_output_fails_without_partial_files() {
+    let dir = scratch("unwritable");
+    let tracks = dir.join("t.txt");
+    let o = monoslam(&[
+        "simulate",
+        &example("room"),
+        "--tracks",
+        s(&tracks),
+        "--truth",
+        s(&dir.join("no/such/dir/x.tum")),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("x.tum: cannot create"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(
+        !tracks.exists(),
+        "the tracks must not be written when another output fails"
+    );
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "temporaries are removed"
+    );
+}
+
+#[test]
+fn tracks_info_reports_counts_of_the_real_tracks() {
+    let o = monoslam(&["tracks", "info", s(&s3_dir().join("tracks.txt"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = String::from_utf8(o.stdout).unwrap();
+    // shared/data/s3/README.md: 720 frames, 273 feature tracks, 67,575 observations, median track 240.
+    assert!(out.contains("observations  67575"), "{out}");
+    assert!(out.contains("features      273"), "{out}");
+    assert!(out.contains("720 with observations"), "{out}");
+    assert!(out.contains("median 240"), "{out}");
+}
+
+#[test]
+fn tracks_info_on_a_malformed_file_names_the_line() {
+    let dir = scratch("malformed");
+    let f = dir.join("tracks.txt");
+    std::fs::write(&f, "# ok\n0 1 0 5\n0 1 1 6\n0 2 0 1 9\n").unwrap();
+    let o = monoslam(&["tracks", "info", s(&f)]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(
+        stderr(&o).trim(),
+        format!(
+            "monoslam: {}:4: expected 4 fields (frame feature dim value), found 5",
+            f.display()
+        )
+    );
+}
+
+#[test]
+fn bad_arguments_exit_2_without_panicking() {
+    let o = monoslam(&["simulate"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = monoslam(&["frobnicate"]);
+    assert_eq!(o.status.code(), Some(2));
+}
