@@ -16,10 +16,7 @@ pub struct SpecError {
 impl SpecError {
     /// An error at `key`.
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        SpecError {
-            key: key.into(),
-            message: message.into(),
-        }
+        SpecError { key: key.into(), message: message.into() }
     }
 }
 
@@ -29,21 +26,14 @@ pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
     let value = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { String::new() } else { path };
-        SpecError {
-            key,
-            message: e.into_inner().to_string(),
-        }
+        SpecError { key, message: e.into_inner().to_string() }
     })?;
     Ok(value)
 }
 
 /// `Ok(v)` if `v` is finite, else an error at `key`.
 pub fn finite(key: &str, v: f64) -> Result<f64, SpecError> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(SpecError::new(key, format!("{v} is not a finite number")))
-    }
+    if v.is_finite() { Ok(v) } else { Err(SpecError::new(key, format!("{v} is not a finite number"))) }
 }
 
 /// `Ok(v)` if `v` is finite and positive, else an error at `key`.
@@ -51,10 +41,7 @@ pub fn positive(key: &str, v: f64) -> Result<f64, SpecError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(SpecError::new(
-            key,
-            format!("must be a positive number, found {v}"),
-        ))
+        Err(SpecError::new(key, format!("must be a positive number, found {v}")))
     }
 }
 
@@ -63,10 +50,7 @@ pub fn non_negative(key: &str, v: f64) -> Result<f64, SpecError> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {
-        Err(SpecError::new(
-            key,
-            format!("must be a number ≥ 0, found {v}"),
-        ))
+        Err(SpecError::new(key, format!("must be a number ≥ 0, found {v}")))
     }
 }
 

@@ -3,10 +3,7 @@
 use nalgebra::{DMatrix, DVector, Dim, Matrix, RawStorage};
 
 /// The Jacobian of `f` at `x` by central differences, step `1e-6 · max(1, |x_i|)`.
-pub fn numeric_jacobian(
-    x: &DVector<f64>,
-    f: impl Fn(&DVector<f64>) -> DVector<f64>,
-) -> DMatrix<f64> {
+pub fn numeric_jacobian(x: &DVector<f64>, f: impl Fn(&DVector<f64>) -> DVector<f64>) -> DMatrix<f64> {
     let f0 = f(x);
     let mut j = DMatrix::zeros(f0.len(), x.len());
     for c in 0..x.len() {

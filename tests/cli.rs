@@ -4,10 +4,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 fn monoslam(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_monoslam"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_monoslam")).args(args).output().expect("the binary runs")
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -34,22 +31,14 @@ pub fn s3_dir() -> PathBuf {
     let dir = std::env::var_os("MONOSLAM_S3_DIR")
         .map(PathBuf::from)
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
-    assert!(
-        dir.join("tracks.txt").exists(),
-        "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)",
-        dir.display()
-    );
+    assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
     dir
 }
 
 #[test]
 fn simulate_writes_tracks_truth_and_points() {
     let dir = scratch("simulate");
-    let (tracks, truth, points) = (
-        dir.join("t.txt"),
-        dir.join("truth.tum"),
-        dir.join("pts.txt"),
-    );
+    let (tracks, truth, points) = (dir.join("t.txt"), dir.join("truth.tum"), dir.join("pts.txt"));
     let o = monoslam(&[
         "simulate",
         &example("room"),
@@ -68,20 +57,12 @@ fn simulate_writes_tracks_truth_and_points() {
     assert_eq!(t.frame_range(), Some((0, 299)));
     let tum = monoslam::formats::tum::parse_tum(&std::fs::read_to_string(&truth).unwrap()).unwrap();
     assert_eq!(tum.len(), 300);
-    assert!(
-        (tum[30].timestamp - 1.0).abs() < 1e-12,
-        "timestamp = frame / fps"
-    );
+    assert!((tum[30].timestamp - 1.0).abs() < 1e-12, "timestamp = frame / fps");
     // The TUM line order is tx ty tz qx qy qz qw; the first pose is keyframe 0 of room.json.
     assert!((tum[0].pose.position - nalgebra::Vector3::new(-2.0, -1.0, 1.2)).norm() < 1e-12);
-    let pts = monoslam::formats::points::parse_points(&std::fs::read_to_string(&points).unwrap())
-        .unwrap();
+    let pts = monoslam::formats::points::parse_points(&std::fs::read_to_string(&points).unwrap()).unwrap();
     assert_eq!(pts.len(), 1000);
-    assert!(
-        t.observations()
-            .iter()
-            .all(|o| (o.feature as usize) < pts.len())
-    );
+    assert!(t.observations().iter().all(|o| (o.feature as usize) < pts.len()));
     // No temporaries left behind.
     assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3);
 }
@@ -94,9 +75,7 @@ fn bad_scenes_exit_2_naming_file_and_key_and_leave_outputs_untouched() {
     let cases = [
         (r#"{"camera": {}}"#, "camera: missing field `width`"),
         (
-            &std::fs::read_to_string(example("room"))
-                .unwrap()
-                .replace("\"fx\": 500.0", "\"fx\": -5"),
+            &std::fs::read_to_string(example("room")).unwrap().replace("\"fx\": 500.0", "\"fx\": -5"),
             "camera.fx: must be a positive number",
         ),
         ("{ not json", "key must be a string"),
@@ -107,57 +86,25 @@ fn bad_scenes_exit_2_naming_file_and_key_and_leave_outputs_untouched() {
         let o = monoslam(&["simulate", s(&scene), "--tracks", s(&out)]);
         assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
         let msg = stderr(&o);
-        assert!(
-            msg.contains(&format!("{}: ", scene.display())) && msg.contains(needle),
-            "{msg}"
-        );
+        assert!(msg.contains(&format!("{}: ", scene.display())) && msg.contains(needle), "{msg}");
         assert_eq!(msg.lines().count(), 1, "one message: {msg}");
-        assert_eq!(
-            std::fs::read_to_string(&out).unwrap(),
-            "previous contents\n"
-        );
+        assert_eq!(std::fs::read_to_string(&out).unwrap(), "previous contents\n");
     }
-    let o = monoslam(&[
-        "simulate",
-        s(&dir.join("missing.json")),
-        "--tracks",
-        s(&out),
-    ]);
+    let o = monoslam(&["simulate", s(&dir.join("missing.json")), "--tracks", s(&out)]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("missing.json: cannot read"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("missing.json: cannot read"), "{}", stderr(&o));
 }
 
 #[test]
 fn an_unwritable_output_fails_without_partial_files() {
     let dir = scratch("unwritable");
     let tracks = dir.join("t.txt");
-    let o = monoslam(&[
-        "simulate",
-        &example("room"),
-        "--tracks",
-        s(&tracks),
-        "--truth",
-        s(&dir.join("no/such/dir/x.tum")),
-    ]);
+    let o =
+        monoslam(&["simulate", &example("room"), "--tracks", s(&tracks), "--truth", s(&dir.join("no/such/dir/x.tum"))]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("x.tum: cannot create"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(
-        !tracks.exists(),
-        "the tracks must not be written when another output fails"
-    );
-    assert_eq!(
-        std::fs::read_dir(&dir).unwrap().count(),
-        0,
-        "temporaries are removed"
-    );
+    assert!(stderr(&o).contains("x.tum: cannot create"), "{}", stderr(&o));
+    assert!(!tracks.exists(), "the tracks must not be written when another output fails");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "temporaries are removed");
 }
 
 #[test]
@@ -181,10 +128,7 @@ fn tracks_info_on_a_malformed_file_names_the_line() {
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(
         stderr(&o).trim(),
-        format!(
-            "monoslam: {}:4: expected 4 fields (frame feature dim value), found 5",
-            f.display()
-        )
+        format!("monoslam: {}:4: expected 4 fields (frame feature dim value), found 5", f.display())
     );
 }
 

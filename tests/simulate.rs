@@ -6,11 +6,7 @@ use monoslam::tracks::write_tracks;
 use nalgebra::Vector3;
 
 fn example(name: &str) -> String {
-    std::fs::read_to_string(format!(
-        "{}/examples/scenes/{name}.json",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap()
+    std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 
 /// A scene with `pixel_std` noise and many visible points: a camera sweeping past a wall.
@@ -27,10 +23,7 @@ fn wall_scene(pixel_std: f64) -> Scene {
 }
 
 fn ideal(camera: &Camera, pose: &Pose, p: &Vector3<f64>) -> Option<(f64, f64)> {
-    camera
-        .project(&pose.camera_from_world(p))
-        .ok()
-        .map(|px| (px.x, px.y))
+    camera.project(&pose.camera_from_world(p)).ok().map(|px| (px.x, px.y))
 }
 
 #[test]
@@ -48,11 +41,7 @@ fn exactly_the_visible_points_are_observed() {
         let got: Vec<(u32, (f64, f64))> = seen.iter().map(|o| (o.feature, (o.u, o.v))).collect();
         assert_eq!(got, expected, "frame {frame}");
     }
-    assert!(
-        sim.tracks.len() > 100_000,
-        "the wall fills the view: {} observations",
-        sim.tracks.len()
-    );
+    assert!(sim.tracks.len() > 100_000, "the wall fills the view: {} observations", sim.tracks.len());
 }
 
 #[test]
@@ -63,8 +52,8 @@ fn noise_statistics_match_pixel_std() {
         let mut residuals = Vec::new();
         for o in sim.tracks.observations() {
             let pose = &sim.truth[o.frame as usize];
-            let (u, v) = ideal(&scene.camera, pose, &scene.points[o.feature as usize])
-                .expect("observed points are visible");
+            let (u, v) =
+                ideal(&scene.camera, pose, &scene.points[o.feature as usize]).expect("observed points are visible");
             residuals.push(o.u - u);
             residuals.push(o.v - v);
         }
@@ -72,14 +61,8 @@ fn noise_statistics_match_pixel_std() {
         let mean = residuals.iter().sum::<f64>() / n;
         let std = (residuals.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
         // n ≈ 2.6e5: the standard error of the mean is σ/√n ≈ 0.002σ and of the std ≈ 0.0014σ.
-        assert!(
-            mean.abs() < 0.01 * pixel_std,
-            "σ = {pixel_std}: mean {mean}"
-        );
-        assert!(
-            (std / pixel_std - 1.0).abs() < 0.01,
-            "σ = {pixel_std}: std {std}"
-        );
+        assert!(mean.abs() < 0.01 * pixel_std, "σ = {pixel_std}: mean {mean}");
+        assert!((std / pixel_std - 1.0).abs() < 0.01, "σ = {pixel_std}: std {std}");
         // u and v noise are independent.
         let pairs: Vec<(f64, f64)> = residuals.chunks(2).map(|c| (c[0], c[1])).collect();
         let corr = pairs.iter().map(|(a, b)| a * b).sum::<f64>() / (pairs.len() as f64 * std * std);
@@ -101,16 +84,13 @@ fn the_same_seed_gives_the_same_file_and_another_seed_does_not() {
 #[test]
 fn the_small_scene_matches_its_golden_file() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden");
-    let scene =
-        Scene::from_json(&std::fs::read_to_string(format!("{dir}/small-scene.json")).unwrap())
-            .unwrap();
+    let scene = Scene::from_json(&std::fs::read_to_string(format!("{dir}/small-scene.json")).unwrap()).unwrap();
     let text = write_tracks(&simulate(&scene).tracks);
     let golden_path = format!("{dir}/small-tracks.txt");
     if std::env::var_os("MONOSLAM_BLESS").is_some() {
         std::fs::write(&golden_path, &text).unwrap();
     }
-    let golden = std::fs::read_to_string(&golden_path)
-        .expect("golden file (regenerate with MONOSLAM_BLESS=1)");
+    let golden = std::fs::read_to_string(&golden_path).expect("golden file (regenerate with MONOSLAM_BLESS=1)");
     assert_eq!(text, golden);
 }
 
@@ -124,11 +104,7 @@ fn example_scenes_simulate_with_enough_points_in_every_frame() {
             let n = sim.tracks.frame(frame).len();
             assert!(n >= 60, "{name}: frame {frame} sees only {n} points");
         }
-        let length: f64 = sim
-            .truth
-            .windows(2)
-            .map(|w| (w[1].position - w[0].position).norm())
-            .sum();
+        let length: f64 = sim.truth.windows(2).map(|w| (w[1].position - w[0].position).norm()).sum();
         assert!(length > 3.0, "{name}: the camera moves {length} m");
     }
 }

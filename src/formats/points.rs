@@ -17,11 +17,7 @@ pub struct IdPoint {
 pub fn write_points(points: &[IdPoint]) -> String {
     let mut out = String::from("# id x y z (world coordinates)\n");
     for p in points {
-        let _ = writeln!(
-            out,
-            "{} {} {} {}",
-            p.id, p.position.x, p.position.y, p.position.z
-        );
+        let _ = writeln!(out, "{} {} {} {}", p.id, p.position.x, p.position.y, p.position.z);
     }
     out
 }
@@ -32,37 +28,23 @@ pub fn parse_points(text: &str) -> Result<Vec<IdPoint>, FormatError> {
     let mut seen = std::collections::HashMap::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i as u64 + 1;
-        let err = |message: String| FormatError {
-            line: line_no,
-            message,
-        };
+        let err = |message: String| FormatError { line: line_no, message };
         let Some(fields) = data_fields(line) else {
             continue;
         };
         if fields.len() != 4 {
-            return Err(err(format!(
-                "expected 4 fields (id x y z), found {}",
-                fields.len()
-            )));
+            return Err(err(format!("expected 4 fields (id x y z), found {}", fields.len())));
         }
-        let id: u32 = fields[0].parse().map_err(|_| {
-            err(format!(
-                "id: expected a non-negative integer below 2^32, found `{}`",
-                fields[0]
-            ))
-        })?;
+        let id: u32 = fields[0]
+            .parse()
+            .map_err(|_| err(format!("id: expected a non-negative integer below 2^32, found `{}`", fields[0])))?;
         if let Some(first) = seen.insert(id, line_no) {
-            return Err(err(format!(
-                "id {id} is given twice (first on line {first})"
-            )));
+            return Err(err(format!("id {id} is given twice (first on line {first})")));
         }
         let x = parse_finite("x", fields[1]).map_err(err)?;
         let y = parse_finite("y", fields[2]).map_err(err)?;
         let z = parse_finite("z", fields[3]).map_err(err)?;
-        points.push(IdPoint {
-            id,
-            position: Vector3::new(x, y, z),
-        });
+        points.push(IdPoint { id, position: Vector3::new(x, y, z) });
     }
     Ok(points)
 }
@@ -74,14 +56,8 @@ mod tests {
     #[test]
     fn write_then_parse_round_trips() {
         let pts = vec![
-            IdPoint {
-                id: 0,
-                position: Vector3::new(1.0, -2.5, 1e-7),
-            },
-            IdPoint {
-                id: 42,
-                position: Vector3::new(0.1 + 0.2, 3.0, -4.0),
-            },
+            IdPoint { id: 0, position: Vector3::new(1.0, -2.5, 1e-7) },
+            IdPoint { id: 42, position: Vector3::new(0.1 + 0.2, 3.0, -4.0) },
         ];
         assert_eq!(parse_points(&write_points(&pts)).unwrap(), pts);
     }
@@ -92,9 +68,6 @@ mod tests {
             parse_points("1 0 0 0\n1 2 2 2\n").unwrap_err().to_string(),
             "line 2: id 1 is given twice (first on line 1)"
         );
-        assert_eq!(
-            parse_points("\n1 0 nan 0\n").unwrap_err().to_string(),
-            "line 2: y: `nan` is not finite"
-        );
+        assert_eq!(parse_points("\n1 0 nan 0\n").unwrap_err().to_string(), "line 2: y: `nan` is not finite");
     }
 }

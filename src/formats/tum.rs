@@ -23,11 +23,7 @@ pub fn write_tum(poses: &[StampedPose]) -> String {
     for p in poses {
         let t = p.pose.position;
         let q = p.pose.world_from_camera;
-        let _ = writeln!(
-            out,
-            "{} {} {} {} {} {} {} {}",
-            p.timestamp, t.x, t.y, t.z, q.x, q.y, q.z, q.w
-        );
+        let _ = writeln!(out, "{} {} {} {} {} {} {} {}", p.timestamp, t.x, t.y, t.z, q.x, q.y, q.z, q.w);
     }
     out
 }
@@ -38,18 +34,12 @@ pub fn parse_tum(text: &str) -> Result<Vec<StampedPose>, FormatError> {
     let mut poses = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_no = i as u64 + 1;
-        let err = |message: String| FormatError {
-            line: line_no,
-            message,
-        };
+        let err = |message: String| FormatError { line: line_no, message };
         let Some(fields) = data_fields(line) else {
             continue;
         };
         if fields.len() != 8 {
-            return Err(err(format!(
-                "expected 8 fields (timestamp tx ty tz qx qy qz qw), found {}",
-                fields.len()
-            )));
+            return Err(err(format!("expected 8 fields (timestamp tx ty tz qx qy qz qw), found {}", fields.len())));
         }
         let names = ["timestamp", "tx", "ty", "tz", "qx", "qy", "qz", "qw"];
         let mut v = [0.0; 8];
@@ -61,10 +51,7 @@ pub fn parse_tum(text: &str) -> Result<Vec<StampedPose>, FormatError> {
             return Err(err(format!("the quaternion has norm {}, not 1", q.norm())));
         }
         let q = q.normalized().expect("norm is near 1");
-        poses.push(StampedPose {
-            timestamp: v[0],
-            pose: Pose::new(Vector3::new(v[1], v[2], v[3]), q),
-        });
+        poses.push(StampedPose { timestamp: v[0], pose: Pose::new(Vector3::new(v[1], v[2], v[3]), q) });
     }
     Ok(poses)
 }
@@ -77,20 +64,11 @@ mod tests {
     fn write_then_parse_round_trips() {
         let q = Quat::new(0.5, -0.5, 0.5, 0.5);
         let poses = vec![
-            StampedPose {
-                timestamp: 0.0,
-                pose: Pose::new(Vector3::new(1.0, 2.0, 3.0), Quat::IDENTITY),
-            },
-            StampedPose {
-                timestamp: 1.0 / 30.0,
-                pose: Pose::new(Vector3::new(-0.1, 1e-9, 7.25), q),
-            },
+            StampedPose { timestamp: 0.0, pose: Pose::new(Vector3::new(1.0, 2.0, 3.0), Quat::IDENTITY) },
+            StampedPose { timestamp: 1.0 / 30.0, pose: Pose::new(Vector3::new(-0.1, 1e-9, 7.25), q) },
         ];
         let text = write_tum(&poses);
-        assert!(
-            text.contains("\n0.03333333333333333 -0.1 0.000000001 7.25 -0.5 0.5 0.5 0.5\n"),
-            "{text}"
-        );
+        assert!(text.contains("\n0.03333333333333333 -0.1 0.000000001 7.25 -0.5 0.5 0.5 0.5\n"), "{text}");
         assert_eq!(parse_tum(&text).unwrap(), poses);
     }
 

@@ -57,15 +57,7 @@ pub enum ProjectionReject {
 impl Camera {
     /// An ideal pinhole camera (no distortion).
     pub fn pinhole(width: u32, height: u32, fx: f64, fy: f64, cx: f64, cy: f64) -> Self {
-        Camera {
-            width,
-            height,
-            fx,
-            fy,
-            cx,
-            cy,
-            distortion: Distortion::None,
-        }
+        Camera { width, height, fx, fy, cx, cy, distortion: Distortion::None }
     }
 
     /// The intrinsic matrix `K`.
@@ -80,24 +72,16 @@ impl Camera {
 
     /// Whether a pixel is inside the image, `0 ≤ u < width` and `0 ≤ v < height`.
     pub fn contains(&self, pixel: &Vector2<f64>) -> bool {
-        pixel.x >= 0.0
-            && pixel.x < self.width as f64
-            && pixel.y >= 0.0
-            && pixel.y < self.height as f64
+        pixel.x >= 0.0 && pixel.x < self.width as f64 && pixel.y >= 0.0 && pixel.y < self.height as f64
     }
 
     /// The distorted pixel of a point in camera coordinates, whether or not it is inside the image.
     ///
     /// Only the direction of `p_camera` matters, so it may be any positive multiple of the point
     /// (as the inverse-depth measurement model uses).
-    pub fn project_unbounded(
-        &self,
-        p_camera: &Vector3<f64>,
-    ) -> Result<Vector2<f64>, ProjectionReject> {
+    pub fn project_unbounded(&self, p_camera: &Vector3<f64>) -> Result<Vector2<f64>, ProjectionReject> {
         let ideal = self.project_ideal(p_camera)?;
-        self.distortion
-            .distort(&self.principal_point(), &ideal)
-            .ok_or(ProjectionReject::BeyondDistortionRange)
+        self.distortion.distort(&self.principal_point(), &ideal).ok_or(ProjectionReject::BeyondDistortionRange)
     }
 
     /// The distorted pixel of a point in camera coordinates, rejecting points behind the camera
@@ -114,22 +98,11 @@ impl Camera {
     /// ```
     pub fn project(&self, p_camera: &Vector3<f64>) -> Result<Vector2<f64>, ProjectionReject> {
         let pixel = self.project_unbounded(p_camera)?;
-        if self.contains(&pixel) {
-            Ok(pixel)
-        } else {
-            Err(ProjectionReject::OutsideImage {
-                u: pixel.x,
-                v: pixel.y,
-            })
-        }
+        if self.contains(&pixel) { Ok(pixel) } else { Err(ProjectionReject::OutsideImage { u: pixel.x, v: pixel.y }) }
     }
 
     /// The distorted pixel of a world point seen from `pose`.
-    pub fn project_world(
-        &self,
-        pose: &Pose,
-        p_world: &Vector3<f64>,
-    ) -> Result<Vector2<f64>, ProjectionReject> {
+    pub fn project_world(&self, pose: &Pose, p_world: &Vector3<f64>) -> Result<Vector2<f64>, ProjectionReject> {
         self.project(&pose.camera_from_world(p_world))
     }
 
@@ -140,14 +113,8 @@ impl Camera {
     ) -> Result<(Vector2<f64>, Matrix2x3<f64>), ProjectionReject> {
         let ideal = self.project_ideal(p_camera)?;
         let (x, y, z) = (p_camera.x, p_camera.y, p_camera.z);
-        let j_ideal = Matrix2x3::new(
-            self.fx / z,
-            0.0,
-            -self.fx * x / (z * z),
-            0.0,
-            self.fy / z,
-            -self.fy * y / (z * z),
-        );
+        let j_ideal =
+            Matrix2x3::new(self.fx / z, 0.0, -self.fx * x / (z * z), 0.0, self.fy / z, -self.fy * y / (z * z));
         let (pixel, j_distort) = self
             .distortion
             .distort_with_jacobian(&self.principal_point(), &ideal)
@@ -160,10 +127,7 @@ impl Camera {
         if !(p_camera.z > MIN_DEPTH) {
             return Err(ProjectionReject::BehindCamera { depth: p_camera.z });
         }
-        Ok(Vector2::new(
-            self.cx + self.fx * p_camera.x / p_camera.z,
-            self.cy + self.fy * p_camera.y / p_camera.z,
-        ))
+        Ok(Vector2::new(self.cx + self.fx * p_camera.x / p_camera.z, self.cy + self.fy * p_camera.y / p_camera.z))
     }
 
     /// The undistorted pixel of a distorted (measured) one.
@@ -179,9 +143,7 @@ impl Camera {
 
     /// [`Camera::unproject`] and its Jacobian `∂ ray / ∂ pixel` (3×2).
     pub fn unproject_with_jacobian(&self, pixel: &Vector2<f64>) -> (Vector3<f64>, Matrix3x2<f64>) {
-        let j_undistort: Matrix2<f64> = self
-            .distortion
-            .undistort_jacobian(&self.principal_point(), pixel);
+        let j_undistort: Matrix2<f64> = self.distortion.undistort_jacobian(&self.principal_point(), pixel);
         let j_ray = Matrix3x2::new(1.0 / self.fx, 0.0, 0.0, 1.0 / self.fy, 0.0, 0.0);
         (self.unproject(pixel), j_ray * j_undistort)
     }
@@ -201,12 +163,7 @@ mod tests {
             fy: 524.245_488_213_640_2,
             cx: 308.649_343_121_753_36,
             cy: 236.536_005_491_807_3,
-            distortion: Distortion::Civera {
-                k1: -7.613e-3,
-                k2: 9.388e-4,
-                dx: 0.00702161875,
-                dy: 0.007027222916667,
-            },
+            distortion: Distortion::Civera { k1: -7.613e-3, k2: 9.388e-4, dx: 0.00702161875, dy: 0.007027222916667 },
         }
     }
 
@@ -214,27 +171,15 @@ mod tests {
     fn hand_computed_projections() {
         let cam = Camera::pinhole(640, 480, 500.0, 400.0, 320.0, 240.0);
         // u = 320 + 500·1/4 = 445, v = 240 + 400·(−0.5)/4 = 190.
-        assert_eq!(
-            cam.project(&Vector3::new(1.0, -0.5, 4.0)),
-            Ok(Vector2::new(445.0, 190.0))
-        );
+        assert_eq!(cam.project(&Vector3::new(1.0, -0.5, 4.0)), Ok(Vector2::new(445.0, 190.0)));
         // On the optical axis: the principal point.
-        assert_eq!(
-            cam.project(&Vector3::new(0.0, 0.0, 7.0)),
-            Ok(Vector2::new(320.0, 240.0))
-        );
+        assert_eq!(cam.project(&Vector3::new(0.0, 0.0, 7.0)), Ok(Vector2::new(320.0, 240.0)));
         // u = 320 + 500·(−3)/2 = −430: outside the image, and it says where.
         assert_eq!(
             cam.project(&Vector3::new(-3.0, 0.0, 2.0)),
-            Err(ProjectionReject::OutsideImage {
-                u: -430.0,
-                v: 240.0
-            })
+            Err(ProjectionReject::OutsideImage { u: -430.0, v: 240.0 })
         );
-        assert_eq!(
-            cam.project(&Vector3::new(0.0, 0.0, -2.0)),
-            Err(ProjectionReject::BehindCamera { depth: -2.0 })
-        );
+        assert_eq!(cam.project(&Vector3::new(0.0, 0.0, -2.0)), Err(ProjectionReject::BehindCamera { depth: -2.0 }));
         // The image bounds are half-open: u = width is outside.
         assert!(cam.project(&Vector3::new(0.64, 0.0, 1.0)).is_err()); // u = 640
         assert!(cam.project(&Vector3::new(-0.64, 0.0, 1.0)).is_ok()); // u = 0
@@ -244,21 +189,12 @@ mod tests {
     fn hand_computed_projection_through_the_pose() {
         // K [R|T] X with the camera at (0, 0, 1) looking along world +x, up = +z:
         // camera x = world −y, camera y = world −z, camera z = world +x.
-        let r = crate::geometry::look_at(
-            &Vector3::new(0.0, 0.0, 1.0),
-            &Vector3::new(5.0, 0.0, 1.0),
-            &Vector3::z(),
-        )
-        .unwrap();
-        let pose = Pose::new(
-            Vector3::new(0.0, 0.0, 1.0),
-            crate::geometry::Quat::from_rotation_matrix(&r),
-        );
+        let r = crate::geometry::look_at(&Vector3::new(0.0, 0.0, 1.0), &Vector3::new(5.0, 0.0, 1.0), &Vector3::z())
+            .unwrap();
+        let pose = Pose::new(Vector3::new(0.0, 0.0, 1.0), crate::geometry::Quat::from_rotation_matrix(&r));
         let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
         // World (4, 1, 2) → camera (−1, −1, 4) → (320 − 125, 240 − 125).
-        let px = cam
-            .project_world(&pose, &Vector3::new(4.0, 1.0, 2.0))
-            .unwrap();
+        let px = cam.project_world(&pose, &Vector3::new(4.0, 1.0, 2.0)).unwrap();
         assert!((px - Vector2::new(195.0, 115.0)).norm() < 1e-12, "{px}");
         // The same through x = K [R|T] X with R = camera_from_world, T = −R r.
         let rot = r.transpose();
@@ -269,21 +205,12 @@ mod tests {
 
     #[test]
     fn projection_jacobian_matches_finite_differences() {
-        for cam in [
-            Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0),
-            s3_camera(),
-        ] {
-            for p in [
-                Vector3::new(0.3, -0.2, 2.0),
-                Vector3::new(-1.0, 0.7, 1.5),
-                Vector3::new(0.0, 0.0, 3.0),
-            ] {
+        for cam in [Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0), s3_camera()] {
+            for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-1.0, 0.7, 1.5), Vector3::new(0.0, 0.0, 3.0)] {
                 let (_, j) = cam.project_with_jacobian(&p).unwrap();
                 let num = numeric_jacobian(&DVector::from_column_slice(p.as_slice()), |v| {
                     DVector::from_column_slice(
-                        cam.project_unbounded(&Vector3::new(v[0], v[1], v[2]))
-                            .unwrap()
-                            .as_slice(),
+                        cam.project_unbounded(&Vector3::new(v[0], v[1], v[2])).unwrap().as_slice(),
                     )
                 });
                 assert_jacobian(&j, &num, 1e-6);

@@ -126,27 +126,14 @@ mod tests {
     /// The calibration of the s3 robot camera (`shared/data/s3/camera.json`).
     fn s3() -> (Distortion, Vector2<f64>) {
         (
-            Distortion::Civera {
-                k1: -7.613e-3,
-                k2: 9.388e-4,
-                dx: 0.00702161875,
-                dy: 0.007027222916667,
-            },
+            Distortion::Civera { k1: -7.613e-3, k2: 9.388e-4, dx: 0.00702161875, dy: 0.007027222916667 },
             Vector2::new(308.649_343_121_753_36, 236.536_005_491_807_3),
         )
     }
 
     /// The camera of Civera's own sequences: 320×240, strong barrel distortion.
     fn civera_sequence() -> (Distortion, Vector2<f64>) {
-        (
-            Distortion::Civera {
-                k1: 0.06333,
-                k2: 0.0139,
-                dx: 0.0112,
-                dy: 0.0112,
-            },
-            Vector2::new(160.2, 128.9),
-        )
+        (Distortion::Civera { k1: 0.06333, k2: 0.0139, dx: 0.0112, dy: 0.0112 }, Vector2::new(160.2, 128.9))
     }
 
     #[test]
@@ -157,9 +144,7 @@ mod tests {
                 for j in 0..=24 {
                     let p = Vector2::new(w * i as f64 / 32.0, h * j as f64 / 24.0);
                     let u = model.undistort(&c, &p);
-                    let back = model
-                        .distort(&c, &u)
-                        .expect("inside the image the model inverts");
+                    let back = model.distort(&c, &u).expect("inside the image the model inverts");
                     worst = worst.max((back - p).norm());
                 }
             }
@@ -173,33 +158,19 @@ mod tests {
         let p = Vector2::new(12.5, 400.0);
         assert_eq!(Distortion::None.undistort(&c, &p), p);
         assert_eq!(Distortion::None.distort(&c, &p), Some(p));
-        assert_eq!(
-            Distortion::None.undistort_jacobian(&c, &p),
-            Matrix2::identity()
-        );
+        assert_eq!(Distortion::None.undistort_jacobian(&c, &p), Matrix2::identity());
     }
 
     #[test]
     fn jacobians_match_finite_differences() {
         for (model, c) in [s3(), civera_sequence()] {
-            for p in [
-                Vector2::new(10.0, 20.0),
-                Vector2::new(200.0, 100.0),
-                c + Vector2::new(1e-3, 0.0),
-            ] {
+            for p in [Vector2::new(10.0, 20.0), Vector2::new(200.0, 100.0), c + Vector2::new(1e-3, 0.0)] {
                 let num_u = numeric_jacobian(&DVector::from_column_slice(p.as_slice()), |v| {
-                    DVector::from_column_slice(
-                        model.undistort(&c, &Vector2::new(v[0], v[1])).as_slice(),
-                    )
+                    DVector::from_column_slice(model.undistort(&c, &Vector2::new(v[0], v[1])).as_slice())
                 });
                 assert_jacobian(&model.undistort_jacobian(&c, &p), &num_u, 1e-6);
                 let num_d = numeric_jacobian(&DVector::from_column_slice(p.as_slice()), |v| {
-                    DVector::from_column_slice(
-                        model
-                            .distort(&c, &Vector2::new(v[0], v[1]))
-                            .unwrap()
-                            .as_slice(),
-                    )
+                    DVector::from_column_slice(model.distort(&c, &Vector2::new(v[0], v[1])).unwrap().as_slice())
                 });
                 let (_, jd) = model.distort_with_jacobian(&c, &p).unwrap();
                 assert_jacobian(&jd, &num_d, 1e-6);
@@ -222,12 +193,7 @@ mod tests {
     fn distort_refuses_where_the_model_folds() {
         // With k1 < 0 the radial map r(1 + k1 r²) peaks at r = 1/sqrt(−3 k1) and cannot be inverted
         // beyond its maximum value.
-        let model = Distortion::Civera {
-            k1: -0.1,
-            k2: 0.0,
-            dx: 0.01,
-            dy: 0.01,
-        };
+        let model = Distortion::Civera { k1: -0.1, k2: 0.0, dx: 0.01, dy: 0.01 };
         let c = Vector2::new(0.0, 0.0);
         // r_u = 10 mm = 1000 px is beyond the maximum (≈ 1.217 mm).
         assert_eq!(model.distort(&c, &Vector2::new(1000.0, 0.0)), None);

@@ -19,10 +19,7 @@ pub struct Pose {
 impl Pose {
     /// A pose from a position and a unit `world_from_camera` quaternion.
     pub fn new(position: Vector3<f64>, world_from_camera: Quat) -> Self {
-        Pose {
-            position,
-            world_from_camera,
-        }
+        Pose { position, world_from_camera }
     }
 
     /// The camera coordinates of a world point: `Rᵀ (p_world − position)`.
@@ -61,11 +58,7 @@ pub enum LookAtError {
 /// assert_eq!(r.column(2).into_owned(), Vector3::x()); // looks along world x
 /// assert_eq!(r.column(1).into_owned(), -Vector3::z()); // image down is world −z
 /// ```
-pub fn look_at(
-    position: &Vector3<f64>,
-    target: &Vector3<f64>,
-    up: &Vector3<f64>,
-) -> Result<Matrix3<f64>, LookAtError> {
+pub fn look_at(position: &Vector3<f64>, target: &Vector3<f64>, up: &Vector3<f64>) -> Result<Matrix3<f64>, LookAtError> {
     let forward = target - position;
     let distance = forward.norm();
     if !(distance > 1e-9 * (1.0 + position.norm())) {
@@ -104,10 +97,7 @@ mod tests {
             assert!((r.transpose() * r - Matrix3::identity()).norm() < 1e-12);
             assert!((r.determinant() - 1.0).abs() < 1e-12, "right-handed");
             let z = r.column(2).into_owned();
-            assert!(
-                (z - (target - position).normalize()).norm() < 1e-12,
-                "z looks at the target"
-            );
+            assert!((z - (target - position).normalize()).norm() < 1e-12, "z looks at the target");
             // The image's x axis is horizontal and y points down (against up).
             assert!(r.column(0).dot(&up).abs() < 1e-12);
             assert!(r.column(1).dot(&up) <= 0.0);
@@ -117,29 +107,15 @@ mod tests {
     #[test]
     fn look_at_rejects_degenerate_input() {
         let p = Vector3::new(1.0, 2.0, 3.0);
-        assert_eq!(
-            look_at(&p, &p, &Vector3::z()),
-            Err(LookAtError::TargetAtPosition)
-        );
+        assert_eq!(look_at(&p, &p, &Vector3::z()), Err(LookAtError::TargetAtPosition));
         let above = p + Vector3::new(0.0, 0.0, 2.0);
-        assert_eq!(
-            look_at(&p, &above, &Vector3::z()),
-            Err(LookAtError::ViewParallelToUp)
-        );
-        assert_eq!(
-            look_at(&p, &Vector3::zeros(), &Vector3::zeros()),
-            Err(LookAtError::ViewParallelToUp)
-        );
+        assert_eq!(look_at(&p, &above, &Vector3::z()), Err(LookAtError::ViewParallelToUp));
+        assert_eq!(look_at(&p, &Vector3::zeros(), &Vector3::zeros()), Err(LookAtError::ViewParallelToUp));
     }
 
     #[test]
     fn camera_and_world_points_round_trip() {
-        let r = look_at(
-            &Vector3::new(1.0, 0.0, 1.0),
-            &Vector3::new(3.0, 4.0, 0.0),
-            &Vector3::z(),
-        )
-        .unwrap();
+        let r = look_at(&Vector3::new(1.0, 0.0, 1.0), &Vector3::new(3.0, 4.0, 0.0), &Vector3::z()).unwrap();
         let pose = Pose::new(Vector3::new(1.0, 0.0, 1.0), Quat::from_rotation_matrix(&r));
         let p = Vector3::new(0.3, -2.0, 5.0);
         let back = pose.world_from_camera_point(&pose.camera_from_world(&p));

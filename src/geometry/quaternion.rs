@@ -32,12 +32,7 @@ const SMALL_ANGLE: f64 = 1e-4;
 
 impl Quat {
     /// The identity rotation `[1, 0, 0, 0]`.
-    pub const IDENTITY: Quat = Quat {
-        w: 1.0,
-        x: 0.0,
-        y: 0.0,
-        z: 0.0,
-    };
+    pub const IDENTITY: Quat = Quat { w: 1.0, x: 0.0, y: 0.0, z: 0.0 };
 
     /// A quaternion from its four components, scalar first.
     pub const fn new(w: f64, x: f64, y: f64, z: f64) -> Self {
@@ -72,11 +67,7 @@ impl Quat {
     /// The quaternion divided by its norm; `None` if the norm is zero or not finite.
     pub fn normalized(self) -> Option<Quat> {
         let n = self.norm();
-        if n > 0.0 && n.is_finite() {
-            Some(Quat::new(self.w / n, self.x / n, self.y / n, self.z / n))
-        } else {
-            None
-        }
+        if n > 0.0 && n.is_finite() { Some(Quat::new(self.w / n, self.x / n, self.y / n, self.z / n)) } else { None }
     }
 
     /// The conjugate `[w, −x, −y, −z]`: the inverse rotation of a unit quaternion.
@@ -107,45 +98,19 @@ impl Quat {
         let trace = m[(0, 0)] + m[(1, 1)] + m[(2, 2)];
         let q = if trace > 0.0 {
             let s = 2.0 * (1.0 + trace).sqrt();
-            Quat::new(
-                0.25 * s,
-                (m[(2, 1)] - m[(1, 2)]) / s,
-                (m[(0, 2)] - m[(2, 0)]) / s,
-                (m[(1, 0)] - m[(0, 1)]) / s,
-            )
+            Quat::new(0.25 * s, (m[(2, 1)] - m[(1, 2)]) / s, (m[(0, 2)] - m[(2, 0)]) / s, (m[(1, 0)] - m[(0, 1)]) / s)
         } else if m[(0, 0)] > m[(1, 1)] && m[(0, 0)] > m[(2, 2)] {
             let s = 2.0 * (1.0 + m[(0, 0)] - m[(1, 1)] - m[(2, 2)]).sqrt();
-            Quat::new(
-                (m[(2, 1)] - m[(1, 2)]) / s,
-                0.25 * s,
-                (m[(0, 1)] + m[(1, 0)]) / s,
-                (m[(0, 2)] + m[(2, 0)]) / s,
-            )
+            Quat::new((m[(2, 1)] - m[(1, 2)]) / s, 0.25 * s, (m[(0, 1)] + m[(1, 0)]) / s, (m[(0, 2)] + m[(2, 0)]) / s)
         } else if m[(1, 1)] > m[(2, 2)] {
             let s = 2.0 * (1.0 + m[(1, 1)] - m[(0, 0)] - m[(2, 2)]).sqrt();
-            Quat::new(
-                (m[(0, 2)] - m[(2, 0)]) / s,
-                (m[(0, 1)] + m[(1, 0)]) / s,
-                0.25 * s,
-                (m[(1, 2)] + m[(2, 1)]) / s,
-            )
+            Quat::new((m[(0, 2)] - m[(2, 0)]) / s, (m[(0, 1)] + m[(1, 0)]) / s, 0.25 * s, (m[(1, 2)] + m[(2, 1)]) / s)
         } else {
             let s = 2.0 * (1.0 + m[(2, 2)] - m[(0, 0)] - m[(1, 1)]).sqrt();
-            Quat::new(
-                (m[(1, 0)] - m[(0, 1)]) / s,
-                (m[(0, 2)] + m[(2, 0)]) / s,
-                (m[(1, 2)] + m[(2, 1)]) / s,
-                0.25 * s,
-            )
+            Quat::new((m[(1, 0)] - m[(0, 1)]) / s, (m[(0, 2)] + m[(2, 0)]) / s, (m[(1, 2)] + m[(2, 1)]) / s, 0.25 * s)
         };
-        let q = q
-            .normalized()
-            .expect("a rotation matrix has a non-zero quaternion");
-        if q.w < 0.0 {
-            Quat::new(-q.w, -q.x, -q.y, -q.z)
-        } else {
-            q
-        }
+        let q = q.normalized().expect("a rotation matrix has a non-zero quaternion");
+        if q.w < 0.0 { Quat::new(-q.w, -q.x, -q.y, -q.z) } else { q }
     }
 
     /// The exponential map: the unit quaternion of the rotation vector `omega` (axis × angle in
@@ -158,11 +123,7 @@ impl Quat {
 
     /// The rotation vector (axis × angle, angle in `[0, π]`) of a unit quaternion.
     pub fn to_rotation_vector(self) -> Vector3<f64> {
-        let q = if self.w < 0.0 {
-            Quat::new(-self.w, -self.x, -self.y, -self.z)
-        } else {
-            self
-        };
+        let q = if self.w < 0.0 { Quat::new(-self.w, -self.x, -self.y, -self.z) } else { self };
         let v = Vector3::new(q.x, q.y, q.z);
         let s = v.norm();
         if s < 1e-12 {
@@ -334,19 +295,11 @@ mod tests {
     #[test]
     fn rotation_matrix_round_trip_covers_every_branch() {
         // Angles near 0, π/2 and π about each axis reach every branch of Shepperd's method.
-        for axis in [
-            Vector3::x(),
-            Vector3::y(),
-            Vector3::z(),
-            Vector3::new(1.0, -2.0, 0.5),
-        ] {
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, -2.0, 0.5)] {
             for angle in [0.0, 0.3, 1.6, 3.0, std::f64::consts::PI] {
                 let q = Quat::from_rotation_vector(&(axis.normalize() * angle));
                 let back = Quat::from_rotation_matrix(&q.to_rotation_matrix());
-                assert!(
-                    q.angle_to(back) < 1e-7,
-                    "axis {axis:?} angle {angle}: {q:?} vs {back:?}"
-                );
+                assert!(q.angle_to(back) < 1e-7, "axis {axis:?} angle {angle}: {q:?} vs {back:?}");
                 let m = q.to_rotation_matrix();
                 assert!((m.transpose() * m - Matrix3::identity()).norm() < 1e-14);
                 assert!((m.determinant() - 1.0).abs() < 1e-14);
@@ -356,11 +309,7 @@ mod tests {
 
     #[test]
     fn rotation_vector_round_trip() {
-        for w in [
-            Vector3::new(0.1, -0.2, 0.3),
-            Vector3::new(2.0, 1.0, -0.5),
-            Vector3::zeros(),
-        ] {
+        for w in [Vector3::new(0.1, -0.2, 0.3), Vector3::new(2.0, 1.0, -0.5), Vector3::zeros()] {
             let back = Quat::from_rotation_vector(&w).to_rotation_vector();
             assert!((back - w).norm() < 1e-12, "{w:?} -> {back:?}");
         }

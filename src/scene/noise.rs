@@ -18,10 +18,7 @@ pub struct Rng {
 impl Rng {
     /// A generator from a seed.
     pub fn new(seed: u64) -> Self {
-        Rng {
-            inner: ChaCha8Rng::seed_from_u64(seed),
-            spare_normal: None,
-        }
+        Rng { inner: ChaCha8Rng::seed_from_u64(seed), spare_normal: None }
     }
 
     /// Uniform in `[0, 1)`, a multiple of 2⁻⁵³.
@@ -59,12 +56,7 @@ impl Rng {
 }
 
 /// `count` points uniform in the box `[min, max)` from `seed` (x, y, z drawn in that order).
-pub fn uniform_points(
-    seed: u64,
-    count: usize,
-    min: &Vector3<f64>,
-    max: &Vector3<f64>,
-) -> Vec<Vector3<f64>> {
+pub fn uniform_points(seed: u64, count: usize, min: &Vector3<f64>, max: &Vector3<f64>) -> Vec<Vector3<f64>> {
     let mut rng = Rng::new(seed);
     let span = max - min;
     (0..count)
@@ -108,11 +100,7 @@ mod tests {
     #[test]
     fn uniform_is_in_the_half_open_interval() {
         let mut rng = Rng::new(3);
-        assert!(
-            (0..10_000)
-                .map(|_| rng.uniform())
-                .all(|u| (0.0..1.0).contains(&u))
-        );
+        assert!((0..10_000).map(|_| rng.uniform()).all(|u| (0.0..1.0).contains(&u)));
         assert!((0..10_000).map(|_| rng.below(3)).all(|k| k < 3));
     }
 }

@@ -26,10 +26,7 @@ impl Simulation {
         self.truth
             .iter()
             .enumerate()
-            .map(|(k, pose)| StampedPose {
-                timestamp: k as f64 / self.fps,
-                pose: *pose,
-            })
+            .map(|(k, pose)| StampedPose { timestamp: k as f64 / self.fps, pose: *pose })
             .collect()
     }
 }
@@ -55,26 +52,12 @@ pub fn simulate(scene: &Scene) -> Simulation {
                 u += scene.pixel_std * rng.standard_normal();
                 v += scene.pixel_std * rng.standard_normal();
             }
-            observations.push(Observation {
-                frame: frame as u32,
-                feature: id as u32,
-                u,
-                v,
-            });
+            observations.push(Observation { frame: frame as u32, feature: id as u32, u, v });
         }
     }
-    let points = scene
-        .points
-        .iter()
-        .enumerate()
-        .map(|(id, p)| IdPoint {
-            id: id as u32,
-            position: *p,
-        })
-        .collect();
+    let points = scene.points.iter().enumerate().map(|(id, p)| IdPoint { id: id as u32, position: *p }).collect();
     Simulation {
-        tracks: Tracks::new(observations)
-            .expect("one observation per (frame, point) by construction"),
+        tracks: Tracks::new(observations).expect("one observation per (frame, point) by construction"),
         truth: scene.poses.clone(),
         fps: scene.fps,
         points,

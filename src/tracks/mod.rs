@@ -56,14 +56,8 @@ impl Tracks {
         if !observations.is_sorted_by_key(|o| (o.frame, o.feature)) {
             observations.sort_by_key(|o| (o.frame, o.feature));
         }
-        if let Some(w) = observations
-            .windows(2)
-            .find(|w| (w[0].frame, w[0].feature) == (w[1].frame, w[1].feature))
-        {
-            return Err(DuplicateObservation {
-                frame: w[0].frame,
-                feature: w[0].feature,
-            });
+        if let Some(w) = observations.windows(2).find(|w| (w[0].frame, w[0].feature) == (w[1].frame, w[1].feature)) {
+            return Err(DuplicateObservation { frame: w[0].frame, feature: w[0].feature });
         }
         Ok(Tracks { observations })
     }
@@ -85,20 +79,14 @@ impl Tracks {
 
     /// The first and last frame with an observation.
     pub fn frame_range(&self) -> Option<(u32, u32)> {
-        Some((
-            self.observations.first()?.frame,
-            self.observations.last()?.frame,
-        ))
+        Some((self.observations.first()?.frame, self.observations.last()?.frame))
     }
 
     /// The frames that have observations, in order, each with its observations.
     pub fn frames(&self) -> impl Iterator<Item = FrameObservations<'_>> {
         self.observations
             .chunk_by(|a, b| a.frame == b.frame)
-            .map(|chunk| FrameObservations {
-                frame: chunk[0].frame,
-                observations: chunk,
-            })
+            .map(|chunk| FrameObservations { frame: chunk[0].frame, observations: chunk })
     }
 
     /// The observations of one frame (empty if it has none).
@@ -112,8 +100,7 @@ impl Tracks {
     pub fn stats(&self) -> TrackStats {
         let mut features: Vec<u32> = self.observations.iter().map(|o| o.feature).collect();
         features.sort_unstable();
-        let track_lengths: Vec<usize> =
-            features.chunk_by(|a, b| a == b).map(<[u32]>::len).collect();
+        let track_lengths: Vec<usize> = features.chunk_by(|a, b| a == b).map(<[u32]>::len).collect();
         let (first_frame, last_frame) = self.frame_range().unwrap_or((0, 0));
         // Every frame in the range counts, including those without observations; those are
         // counted, not stored, so that sparse frame ids do not allocate per id.
@@ -161,23 +148,10 @@ impl Summary {
         }
         values.sort_unstable();
         let at = |i: u64| {
-            if i < zeros {
-                0
-            } else {
-                values[(i - zeros) as usize]
-            }
+            if i < zeros { 0 } else { values[(i - zeros) as usize] }
         };
-        let median = if n % 2 == 1 {
-            at(n / 2) as f64
-        } else {
-            (at(n / 2 - 1) + at(n / 2)) as f64 / 2.0
-        };
-        Summary {
-            min: at(0),
-            median,
-            mean: values.iter().sum::<usize>() as f64 / n as f64,
-            max: at(n - 1),
-        }
+        let median = if n % 2 == 1 { at(n / 2) as f64 } else { (at(n / 2 - 1) + at(n / 2)) as f64 / 2.0 };
+        Summary { min: at(0), median, mean: values.iter().sum::<usize>() as f64 / n as f64, max: at(n - 1) }
     }
 }
 
@@ -205,21 +179,14 @@ mod tests {
     use super::*;
 
     fn obs(frame: u32, feature: u32) -> Observation {
-        Observation {
-            frame,
-            feature,
-            u: frame as f64,
-            v: feature as f64,
-        }
+        Observation { frame, feature, u: frame as f64, v: feature as f64 }
     }
 
     #[test]
     fn tracks_are_sorted_and_grouped_by_frame() {
         let t = Tracks::new(vec![obs(3, 1), obs(0, 2), obs(3, 0), obs(0, 1)]).unwrap();
-        let frames: Vec<(u32, Vec<u32>)> = t
-            .frames()
-            .map(|f| (f.frame, f.observations.iter().map(|o| o.feature).collect()))
-            .collect();
+        let frames: Vec<(u32, Vec<u32>)> =
+            t.frames().map(|f| (f.frame, f.observations.iter().map(|o| o.feature).collect())).collect();
         assert_eq!(frames, vec![(0, vec![1, 2]), (3, vec![0, 1])]);
         assert_eq!(t.frame(3).len(), 2);
         assert!(t.frame(1).is_empty());
@@ -228,13 +195,7 @@ mod tests {
 
     #[test]
     fn duplicates_are_refused() {
-        assert_eq!(
-            Tracks::new(vec![obs(1, 4), obs(1, 4)]),
-            Err(DuplicateObservation {
-                frame: 1,
-                feature: 4
-            })
-        );
+        assert_eq!(Tracks::new(vec![obs(1, 4), obs(1, 4)]), Err(DuplicateObservation { frame: 1, feature: 4 }));
     }
 
     #[test]
@@ -245,25 +206,9 @@ mod tests {
         assert_eq!(s.features, 2);
         assert_eq!(s.frames_with_observations, 3);
         assert_eq!((s.first_frame, s.last_frame), (0, 3));
-        assert_eq!(
-            s.track_length,
-            Summary {
-                min: 1,
-                median: 2.0,
-                mean: 2.0,
-                max: 3
-            }
-        );
+        assert_eq!(s.track_length, Summary { min: 1, median: 2.0, mean: 2.0, max: 3 });
         // Frames 0..=3 hold 2, 1, 0, 1 observations.
-        assert_eq!(
-            s.observations_per_frame,
-            Summary {
-                min: 0,
-                median: 1.0,
-                mean: 1.0,
-                max: 2
-            }
-        );
+        assert_eq!(s.observations_per_frame, Summary { min: 0, median: 1.0, mean: 1.0, max: 2 });
     }
 
     #[test]

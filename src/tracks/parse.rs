@@ -75,9 +75,7 @@ pub enum TrackErrorKind {
         text: String,
     },
     /// The same (frame, feature, dim) twice.
-    #[error(
-        "frame {frame} feature {feature} dim {dim} is given twice (first on line {first_line})"
-    )]
+    #[error("frame {frame} feature {feature} dim {dim} is given twice (first on line {first_line})")]
     Duplicate {
         /// Frame.
         frame: u32,
@@ -147,11 +145,7 @@ pub struct TrackReader {
 impl TrackReader {
     /// An empty reader at line 0.
     pub fn new() -> Self {
-        TrackReader {
-            records: Vec::new(),
-            line: 0,
-            sorted: true,
-        }
+        TrackReader { records: Vec::new(), line: 0, sorted: true }
     }
 
     /// The number of lines read so far.
@@ -188,28 +182,14 @@ impl TrackReader {
             "0" => 0,
             "1" => 1,
             other => {
-                return Err(err(TrackErrorKind::BadDim {
-                    text: shorten(other),
-                }));
+                return Err(err(TrackErrorKind::BadDim { text: shorten(other) }));
             }
         };
-        let value: f64 = fields[3].parse().map_err(|_| {
-            err(TrackErrorKind::NotANumber {
-                text: shorten(fields[3]),
-            })
-        })?;
+        let value: f64 = fields[3].parse().map_err(|_| err(TrackErrorKind::NotANumber { text: shorten(fields[3]) }))?;
         if !value.is_finite() {
-            return Err(err(TrackErrorKind::NotFinite {
-                text: shorten(fields[3]),
-            }));
+            return Err(err(TrackErrorKind::NotFinite { text: shorten(fields[3]) }));
         }
-        let record = Record {
-            frame,
-            feature,
-            value,
-            line: at,
-            dim,
-        };
+        let record = Record { frame, feature, value, line: at, dim };
         if let Some(last) = self.records.last()
             && record.key() < last.key()
         {
@@ -223,8 +203,7 @@ impl TrackReader {
     /// earliest line.
     pub fn finish(mut self) -> Result<Tracks, TrackError> {
         if !self.sorted {
-            self.records
-                .sort_unstable_by_key(|r| (r.frame, r.feature, r.dim, r.line));
+            self.records.sort_unstable_by_key(|r| (r.frame, r.feature, r.dim, r.line));
         }
         let mut observations = Vec::with_capacity(self.records.len() / 2);
         let mut first_error: Option<TrackError> = None;
@@ -233,10 +212,7 @@ impl TrackReader {
                 first_error = Some(e);
             }
         };
-        for group in self
-            .records
-            .chunk_by(|a, b| (a.frame, a.feature) == (b.frame, b.feature))
-        {
+        for group in self.records.chunk_by(|a, b| (a.frame, a.feature) == (b.frame, b.feature)) {
             // Sorted by dim then line: a duplicate is adjacent to its first occurrence.
             for w in group.windows(2) {
                 if w[0].dim == w[1].dim {
@@ -254,26 +230,15 @@ impl TrackReader {
             let u = group.iter().find(|r| r.dim == 0);
             let v = group.iter().find(|r| r.dim == 1);
             match (u, v) {
-                (Some(u), Some(v)) => observations.push(Observation {
-                    frame: u.frame,
-                    feature: u.feature,
-                    u: u.value,
-                    v: v.value,
-                }),
+                (Some(u), Some(v)) => {
+                    observations.push(Observation { frame: u.frame, feature: u.feature, u: u.value, v: v.value })
+                }
                 (Some(r), None) | (None, Some(r)) => {
-                    let (present, missing) = if r.dim == 0 {
-                        ("u (dim 0)", "v (dim 1)")
-                    } else {
-                        ("v (dim 1)", "u (dim 0)")
-                    };
+                    let (present, missing) =
+                        if r.dim == 0 { ("u (dim 0)", "v (dim 1)") } else { ("v (dim 1)", "u (dim 0)") };
                     note(TrackError {
                         line: r.line,
-                        kind: TrackErrorKind::MissingDim {
-                            frame: r.frame,
-                            feature: r.feature,
-                            present,
-                            missing,
-                        },
+                        kind: TrackErrorKind::MissingDim { frame: r.frame, feature: r.feature, present, missing },
                     });
                 }
                 (None, None) => unreachable!("a group has at least one record"),
@@ -338,26 +303,16 @@ fn split_fields<'a>(content: &'a str, out: &mut [&'a str; 4]) -> Result<usize, T
             i += 1;
         }
         if i == bytes.len() {
-            return if comma {
-                Err(TrackErrorKind::EmptyField)
-            } else {
-                Ok(count)
-            };
+            return if comma { Err(TrackErrorKind::EmptyField) } else { Ok(count) };
         }
     }
 }
 
 fn parse_id(field: &'static str, text: &str) -> Result<u32, TrackErrorKind> {
     if text.is_empty() || !text.bytes().all(|b| b.is_ascii_digit()) {
-        return Err(TrackErrorKind::NotAnId {
-            field,
-            text: shorten(text),
-        });
+        return Err(TrackErrorKind::NotAnId { field, text: shorten(text) });
     }
-    text.parse().map_err(|_| TrackErrorKind::IdTooLarge {
-        field,
-        text: shorten(text),
-    })
+    text.parse().map_err(|_| TrackErrorKind::IdTooLarge { field, text: shorten(text) })
 }
 
 /// The text of a field for an error message, cut to 40 characters.
@@ -379,29 +334,12 @@ mod tests {
 
     #[test]
     fn accepts_every_separator_comments_and_any_order() {
-        let text =
-            "# header\n\n5\t2\t1\t-3.25\n5, 2, 0, 1e2 # trailing comment\n  0 9 1 0.5\r\n0,9,0,4\n";
+        let text = "# header\n\n5\t2\t1\t-3.25\n5, 2, 0, 1e2 # trailing comment\n  0 9 1 0.5\r\n0,9,0,4\n";
         let t = parse_tracks(text).unwrap();
         let o = t.observations();
         assert_eq!(o.len(), 2);
-        assert_eq!(
-            o[0],
-            Observation {
-                frame: 0,
-                feature: 9,
-                u: 4.0,
-                v: 0.5
-            }
-        );
-        assert_eq!(
-            o[1],
-            Observation {
-                frame: 5,
-                feature: 2,
-                u: 100.0,
-                v: -3.25
-            }
-        );
+        assert_eq!(o[0], Observation { frame: 0, feature: 9, u: 4.0, v: 0.5 });
+        assert_eq!(o[1], Observation { frame: 5, feature: 2, u: 100.0, v: -3.25 });
     }
 
     #[test]
@@ -414,96 +352,29 @@ mod tests {
     fn each_malformed_line_names_its_line_and_cause() {
         let ok = "0 0 0 1\n0 0 1 2\n";
         let cases: Vec<(String, u64, TrackErrorKind)> = vec![
-            (
-                format!("{ok}0 1 0\n"),
-                3,
-                TrackErrorKind::FieldCount { found: 3 },
-            ),
-            (
-                format!("{ok}0 1 0 5 6\n"),
-                3,
-                TrackErrorKind::FieldCount { found: 5 },
-            ),
+            (format!("{ok}0 1 0\n"), 3, TrackErrorKind::FieldCount { found: 3 }),
+            (format!("{ok}0 1 0 5 6\n"), 3, TrackErrorKind::FieldCount { found: 5 }),
             (format!("{ok}0,,1,0,5\n"), 3, TrackErrorKind::EmptyField),
             (format!("{ok}0,1,0,5,\n"), 3, TrackErrorKind::EmptyField),
-            (
-                format!("{ok}-1 1 0 5\n"),
-                3,
-                TrackErrorKind::NotAnId {
-                    field: "frame",
-                    text: "-1".into(),
-                },
-            ),
-            (
-                format!("{ok}0 1.5 0 5\n"),
-                3,
-                TrackErrorKind::NotAnId {
-                    field: "feature",
-                    text: "1.5".into(),
-                },
-            ),
+            (format!("{ok}-1 1 0 5\n"), 3, TrackErrorKind::NotAnId { field: "frame", text: "-1".into() }),
+            (format!("{ok}0 1.5 0 5\n"), 3, TrackErrorKind::NotAnId { field: "feature", text: "1.5".into() }),
             (
                 format!("{ok}4294967296 1 0 5\n"),
                 3,
-                TrackErrorKind::IdTooLarge {
-                    field: "frame",
-                    text: "4294967296".into(),
-                },
+                TrackErrorKind::IdTooLarge { field: "frame", text: "4294967296".into() },
             ),
-            (
-                format!("{ok}0 1 2 5\n"),
-                3,
-                TrackErrorKind::BadDim { text: "2".into() },
-            ),
-            (
-                format!("{ok}0 1 u 5\n"),
-                3,
-                TrackErrorKind::BadDim { text: "u".into() },
-            ),
-            (
-                format!("{ok}0 1 0 five\n"),
-                3,
-                TrackErrorKind::NotANumber {
-                    text: "five".into(),
-                },
-            ),
-            (
-                format!("{ok}0 1 0 NaN\n"),
-                3,
-                TrackErrorKind::NotFinite { text: "NaN".into() },
-            ),
-            (
-                format!("{ok}0 1 0 inf\n"),
-                3,
-                TrackErrorKind::NotFinite { text: "inf".into() },
-            ),
-            (
-                format!("{ok}0 1 0 1e999\n"),
-                3,
-                TrackErrorKind::NotFinite {
-                    text: "1e999".into(),
-                },
-            ),
+            (format!("{ok}0 1 2 5\n"), 3, TrackErrorKind::BadDim { text: "2".into() }),
+            (format!("{ok}0 1 u 5\n"), 3, TrackErrorKind::BadDim { text: "u".into() }),
+            (format!("{ok}0 1 0 five\n"), 3, TrackErrorKind::NotANumber { text: "five".into() }),
+            (format!("{ok}0 1 0 NaN\n"), 3, TrackErrorKind::NotFinite { text: "NaN".into() }),
+            (format!("{ok}0 1 0 inf\n"), 3, TrackErrorKind::NotFinite { text: "inf".into() }),
+            (format!("{ok}0 1 0 1e999\n"), 3, TrackErrorKind::NotFinite { text: "1e999".into() }),
             (format!("{ok}0 1 0 \0\n"), 3, TrackErrorKind::NulByte),
-            (
-                format!("{ok}0 0 0 7\n"),
-                3,
-                TrackErrorKind::Duplicate {
-                    frame: 0,
-                    feature: 0,
-                    dim: 0,
-                    first_line: 1,
-                },
-            ),
+            (format!("{ok}0 0 0 7\n"), 3, TrackErrorKind::Duplicate { frame: 0, feature: 0, dim: 0, first_line: 1 }),
             (
                 format!("{ok}\n2 4 1 7\n"),
                 4,
-                TrackErrorKind::MissingDim {
-                    frame: 2,
-                    feature: 4,
-                    present: "v (dim 1)",
-                    missing: "u (dim 0)",
-                },
+                TrackErrorKind::MissingDim { frame: 2, feature: 4, present: "v (dim 1)", missing: "u (dim 0)" },
             ),
         ];
         for (text, line, kind) in cases {
@@ -517,26 +388,13 @@ mod tests {
         let text = "2 0 0 1\n2 0 1 1\n1 3 0 9\n0 0 1 1\n0 0 0 1\n4 4 0 1\n";
         let e = error_of(text);
         assert_eq!(e.line, 3);
-        assert!(matches!(
-            e.kind,
-            TrackErrorKind::MissingDim {
-                frame: 1,
-                feature: 3,
-                ..
-            }
-        ));
+        assert!(matches!(e.kind, TrackErrorKind::MissingDim { frame: 1, feature: 3, .. }));
     }
 
     #[test]
     fn overlong_lines_are_refused_without_parsing() {
         let long = "1".repeat(MAX_LINE_BYTES + 1);
-        assert_eq!(
-            error_of(&long),
-            TrackError {
-                line: 1,
-                kind: TrackErrorKind::LineTooLong
-            }
-        );
+        assert_eq!(error_of(&long), TrackError { line: 1, kind: TrackErrorKind::LineTooLong });
     }
 
     #[test]
@@ -549,9 +407,6 @@ mod tests {
     #[test]
     fn located_message_has_the_compiler_form() {
         let e = error_of("0 0 0 1\n0 0 1 2\n\n\n0 0 0\n");
-        assert_eq!(
-            e.located("tracks.txt"),
-            "tracks.txt:5: expected 4 fields (frame feature dim value), found 3"
-        );
+        assert_eq!(e.located("tracks.txt"), "tracks.txt:5: expected 4 fields (frame feature dim value), found 3");
     }
 }

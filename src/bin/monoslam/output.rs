@@ -33,16 +33,12 @@ impl Outputs {
             for (path, contents) in &self.files {
                 let tmp = temporary_beside(path);
                 temporaries.push((tmp.clone(), path));
-                let mut f = fs::File::create(&tmp)
-                    .with_context(|| format!("{}: cannot create", path.display()))?;
-                f.write_all(contents.as_bytes())
-                    .with_context(|| format!("{}: cannot write", path.display()))?;
-                f.sync_all()
-                    .with_context(|| format!("{}: cannot write", path.display()))?;
+                let mut f = fs::File::create(&tmp).with_context(|| format!("{}: cannot create", path.display()))?;
+                f.write_all(contents.as_bytes()).with_context(|| format!("{}: cannot write", path.display()))?;
+                f.sync_all().with_context(|| format!("{}: cannot write", path.display()))?;
             }
             for (tmp, path) in &temporaries {
-                fs::rename(tmp, path)
-                    .with_context(|| format!("{}: cannot replace", path.display()))?;
+                fs::rename(tmp, path).with_context(|| format!("{}: cannot replace", path.display()))?;
             }
             Ok(())
         })();
@@ -56,9 +52,6 @@ impl Outputs {
 }
 
 fn temporary_beside(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
