@@ -75,14 +75,7 @@ impl Scene {
             None => (0.0, 0),
             Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
         };
-        Ok(Scene {
-            camera,
-            points,
-            poses,
-            fps,
-            pixel_std,
-            noise_seed,
-        })
+        Ok(Scene { camera, points, poses, fps, pixel_std, noise_seed })
     }
 }
 
@@ -151,18 +144,9 @@ fn check_distortion_invertible(camera: &Camera) -> Result<(), String> {
 }
 
 fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
-    let total = spec.points.len() as u64
-        + spec
-            .random_points
-            .0
-            .iter()
-            .map(|r| u64::from(r.count))
-            .sum::<u64>();
+    let total = spec.points.len() as u64 + spec.random_points.0.iter().map(|r| u64::from(r.count)).sum::<u64>();
     if total > MAX_POINTS as u64 {
-        return Err(SpecError::new(
-            "points",
-            format!("{total} points is more than the limit of {MAX_POINTS}"),
-        ));
+        return Err(SpecError::new("points", format!("{total} points is more than the limit of {MAX_POINTS}")));
     }
     let mut points = Vec::with_capacity(total as usize);
     for (i, p) in spec.points.iter().enumerate() {
@@ -170,29 +154,19 @@ fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
     }
     let many = spec.random_points.0.len() > 1;
     for (i, r) in spec.random_points.0.iter().enumerate() {
-        let key = if many {
-            format!("random_points[{i}]")
-        } else {
-            "random_points".to_string()
-        };
+        let key = if many { format!("random_points[{i}]") } else { "random_points".to_string() };
         let min = vector3(&format!("{key}.min"), r.min)?;
         let max = vector3(&format!("{key}.max"), r.max)?;
         if let Some(axis) = (0..3).find(|&a| min[a] > max[a]) {
             return Err(SpecError::new(
                 format!("{key}.min"),
-                format!(
-                    "min[{axis}] = {} is greater than max[{axis}] = {}",
-                    min[axis], max[axis]
-                ),
+                format!("min[{axis}] = {} is greater than max[{axis}] = {}", min[axis], max[axis]),
             ));
         }
         points.extend(noise::uniform_points(r.seed, r.count as usize, &min, &max));
     }
     if points.is_empty() {
-        return Err(SpecError::new(
-            "points",
-            "the scene has no points: give `points` or `random_points`",
-        ));
+        return Err(SpecError::new("points", "the scene has no points: give `points` or `random_points`"));
     }
     Ok(points)
 }
@@ -201,10 +175,7 @@ fn build_trajectory(t: &spec::TrajectorySpec) -> Result<(Vec<Pose>, f64), SpecEr
     let fps = positive("trajectory.fps", t.fps.unwrap_or(DEFAULT_FPS))?;
     let up = vector3("trajectory.up", t.up.unwrap_or([0.0, 0.0, 1.0]))?;
     if !(up.norm() > 0.0) {
-        return Err(SpecError::new(
-            "trajectory.up",
-            "must not be the zero vector",
-        ));
+        return Err(SpecError::new("trajectory.up", "must not be the zero vector"));
     }
     if let Some(frames) = t.frames {
         if frames == 0 {
@@ -219,19 +190,18 @@ fn build_trajectory(t: &spec::TrajectorySpec) -> Result<(Vec<Pose>, f64), SpecEr
     }
     let poses = match (&t.keyframes, &t.poses) {
         (Some(_), Some(_)) => {
-            return Err(SpecError::new(
-                "trajectory",
-                "give either `keyframes` or `poses`, not both",
-            ));
+            return Err(SpecError::new("trajectory", "give either `keyframes` or `poses`, not both"));
         }
         (None, None) => {
-            return Err(SpecError::new(
-                "trajectory",
-                "missing `keyframes` or `poses`",
-            ));
+            return Err(SpecError::new("trajectory", "missing `keyframes` or `poses`"));
         }
-        (Some(k), None) => interpolate_keyframes(k, t.frames, &up)?,
-        (None, Some(p)) => explicit_poses(p, t.frames)?,
+        (Some(k), None) => interpolate_keyframes(k, t.frames, &up, t.interpolation)?,
+        (None, Some(p)) => {
+            if t.interpolation != spec::Interpolation::Linear {
+                return Err(SpecError::new("trajectory.interpolation", "applies to keyframes, not to explicit poses"));
+            }
+            explicit_poses(p, t.frames)?
+        }
     };
     Ok((poses, fps))
 }
@@ -240,12 +210,10 @@ fn interpolate_keyframes(
     keys: &[spec::KeyframeSpec],
     frames: Option<u32>,
     up: &Vector3<f64>,
+    interpolation: spec::Interpolation,
 ) -> Result<Vec<Pose>, SpecError> {
     if keys.is_empty() {
-        return Err(SpecError::new(
-            "trajectory.keyframes",
-            "needs at least one keyframe",
-        ));
+        return Err(SpecError::new("trajectory.keyframes", "needs at least one keyframe"));
     }
     let mut positions = Vec::with_capacity(keys.len());
     let mut targets = Vec::with_capacity(keys.len());
@@ -260,11 +228,7 @@ fn interpolate_keyframes(
         if i > 0 && k.frame <= keys[i - 1].frame {
             return Err(SpecError::new(
                 format!("{key}.frame"),
-                format!(
-                    "keyframes must have increasing frames: {} follows {}",
-                    k.frame,
-                    keys[i - 1].frame
-                ),
+                format!("keyframes must have increasing frames: {} follows {}", k.frame, keys[i - 1].frame),
             ));
         }
         positions.push(vector3(&format!("{key}.position"), k.position)?);
@@ -282,10 +246,7 @@ fn interpolate_keyframes(
     {
         return Err(SpecError::new(
             format!("trajectory.keyframes[{}].frame", keys.len() - 1),
-            format!(
-                "the last keyframe must be frame frames − 1 = {}, found {last}",
-                frames - 1
-            ),
+            format!("the last keyframe must be frame frames − 1 = {}, found {last}", frames - 1),
         ));
     }
     let mut poses = Vec::with_capacity(last as usize + 1);
@@ -297,31 +258,26 @@ fn interpolate_keyframes(
         let (position, target) = if seg + 1 == keys.len() {
             (positions[seg], targets[seg])
         } else {
-            let (f0, f1) = (keys[seg].frame as f64, keys[seg + 1].frame as f64);
-            let s = (frame as f64 - f0) / (f1 - f0);
-            (
-                positions[seg] + (positions[seg + 1] - positions[seg]) * s,
-                targets[seg] + (targets[seg + 1] - targets[seg]) * s,
-            )
+            let frames_of = |i: usize| keys[i].frame as f64;
+            let s = (frame as f64 - frames_of(seg)) / (frames_of(seg + 1) - frames_of(seg));
+            match interpolation {
+                spec::Interpolation::Linear => (
+                    positions[seg] + (positions[seg + 1] - positions[seg]) * s,
+                    targets[seg] + (targets[seg + 1] - targets[seg]) * s,
+                ),
+                spec::Interpolation::Smooth => {
+                    (catmull_rom(&positions, &frames_of, seg, s), catmull_rom(&targets, &frames_of, seg, s))
+                }
+            }
         };
         let rotation = look_at(&position, &target, up).map_err(|e| {
             let at_key = keys[seg].frame == frame;
-            let key = if at_key {
-                format!("trajectory.keyframes[{seg}]")
-            } else {
-                "trajectory.keyframes".to_string()
-            };
+            let key = if at_key { format!("trajectory.keyframes[{seg}]") } else { "trajectory.keyframes".to_string() };
             let why = match e {
-                LookAtError::TargetAtPosition => {
-                    "the look-at target coincides with the camera position"
-                }
+                LookAtError::TargetAtPosition => "the look-at target coincides with the camera position",
                 LookAtError::ViewParallelToUp => "the view direction is parallel to `up`",
             };
-            let place = if at_key {
-                String::new()
-            } else {
-                format!(" (between keyframes {seg} and {})", seg + 1)
-            };
+            let place = if at_key { String::new() } else { format!(" (between keyframes {seg} and {})", seg + 1) };
             SpecError::new(key, format!("at frame {frame}{place}, {why}"))
         })?;
         poses.push(Pose::new(position, Quat::from_rotation_matrix(&rotation)));
@@ -329,26 +285,33 @@ fn interpolate_keyframes(
     Ok(poses)
 }
 
+/// The cubic Hermite curve through `values[seg]` and `values[seg + 1]` at `s ∈ [0, 1]`, with
+/// Catmull–Rom tangents `(v[i+1] − v[i−1]) / (f[i+1] − f[i−1])` per frame (one-sided at the ends).
+fn catmull_rom(values: &[Vector3<f64>], frame: &dyn Fn(usize) -> f64, seg: usize, s: f64) -> Vector3<f64> {
+    let last = values.len() - 1;
+    let tangent = |i: usize| {
+        let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
+        (values[b] - values[a]) / (frame(b) - frame(a))
+    };
+    let h = frame(seg + 1) - frame(seg);
+    let (s2, s3) = (s * s, s * s * s);
+    values[seg] * (2.0 * s3 - 3.0 * s2 + 1.0)
+        + tangent(seg) * (h * (s3 - 2.0 * s2 + s))
+        + values[seg + 1] * (-2.0 * s3 + 3.0 * s2)
+        + tangent(seg + 1) * (h * (s3 - s2))
+}
+
 fn explicit_poses(list: &[spec::PoseSpec], frames: Option<u32>) -> Result<Vec<Pose>, SpecError> {
     if list.is_empty() {
-        return Err(SpecError::new(
-            "trajectory.poses",
-            "needs at least one pose",
-        ));
+        return Err(SpecError::new("trajectory.poses", "needs at least one pose"));
     }
     if let Some(frames) = frames
         && list.len() != frames as usize
     {
-        return Err(SpecError::new(
-            "trajectory.poses",
-            format!("{} poses for {frames} frames", list.len()),
-        ));
+        return Err(SpecError::new("trajectory.poses", format!("{} poses for {frames} frames", list.len())));
     }
     if list.len() > MAX_FRAMES as usize {
-        return Err(SpecError::new(
-            "trajectory.poses",
-            format!("more than the limit of {MAX_FRAMES} frames"),
-        ));
+        return Err(SpecError::new("trajectory.poses", format!("more than the limit of {MAX_FRAMES} frames")));
     }
     list.iter()
         .enumerate()
@@ -362,10 +325,7 @@ fn explicit_poses(list: &[spec::PoseSpec], frames: Option<u32>) -> Result<Vec<Po
             if (q.norm() - 1.0).abs() > 1e-3 {
                 return Err(SpecError::new(
                     format!("{key}.rotation"),
-                    format!(
-                        "has norm {}, but must be a unit quaternion [w, x, y, z]",
-                        q.norm()
-                    ),
+                    format!("has norm {}, but must be a unit quaternion [w, x, y, z]", q.norm()),
                 ));
             }
             Ok(Pose::new(position, q.normalized().expect("norm is near 1")))
@@ -414,22 +374,11 @@ mod tests {
     #[test]
     fn errors_name_the_key() {
         let cases: Vec<(String, &str, &str)> = vec![
-            (
-                with("/camera/fx", "500".into()),
-                "camera.fx",
-                "invalid type",
-            ),
+            (with("/camera/fx", "500".into()), "camera.fx", "invalid type"),
             (with("/camera/fx", (-1.0).into()), "camera.fx", "positive"),
+            (with("/camera/width", 0.into()), "camera.width", "at least 1"),
             (
-                with("/camera/width", 0.into()),
-                "camera.width",
-                "at least 1",
-            ),
-            (
-                with(
-                    "/camera/distortion",
-                    serde_json::json!({"model": "fisheye"}),
-                ),
+                with("/camera/distortion", serde_json::json!({"model": "fisheye"})),
                 "camera.distortion.model",
                 "unknown variant",
             ),
@@ -449,96 +398,46 @@ mod tests {
                 "camera.distortion",
                 "folds over",
             ),
+            (with("/trajectory/keyframes/1/frame", 5.into()), "trajectory.keyframes[1].frame", "frames − 1 = 2"),
+            (with("/trajectory/keyframes/0/frame", 1.into()), "trajectory.keyframes[0].frame", "frame 0"),
             (
-                with("/trajectory/keyframes/1/frame", 5.into()),
-                "trajectory.keyframes[1].frame",
-                "frames − 1 = 2",
-            ),
-            (
-                with("/trajectory/keyframes/0/frame", 1.into()),
-                "trajectory.keyframes[0].frame",
-                "frame 0",
-            ),
-            (
-                with(
-                    "/trajectory/keyframes/1/look_at",
-                    serde_json::json!([1, 0, 1]),
-                ),
+                with("/trajectory/keyframes/1/look_at", serde_json::json!([1, 0, 1])),
                 "trajectory.keyframes[1]",
                 "coincides",
             ),
             (
-                with(
-                    "/trajectory/keyframes/0/look_at",
-                    serde_json::json!([0, 0, 7]),
-                ),
+                with("/trajectory/keyframes/0/look_at", serde_json::json!([0, 0, 7])),
                 "trajectory.keyframes[0]",
                 "parallel",
             ),
             (
-                with(
-                    "/trajectory/keyframes/0/position",
-                    serde_json::json!([0, 0]),
-                ),
+                with("/trajectory/keyframes/0/position", serde_json::json!([0, 0])),
                 "trajectory.keyframes[0].position",
                 "invalid length",
             ),
+            (with("/trajectory/up", serde_json::json!([0, 0, 0])), "trajectory.up", "zero vector"),
+            (with("/points", serde_json::json!([])), "points", "no points"),
+            (with("/noise", serde_json::json!({"pixel_std": -1})), "noise.pixel_std", "≥ 0"),
+            (with("/noise", serde_json::json!({"sigma": 1})), "noise.sigma", "unknown field `sigma`"),
             (
-                with("/trajectory/up", serde_json::json!([0, 0, 0])),
-                "trajectory.up",
-                "zero vector",
-            ),
-            (
-                with("/points", serde_json::json!([])),
-                "points",
-                "no points",
-            ),
-            (
-                with("/noise", serde_json::json!({"pixel_std": -1})),
-                "noise.pixel_std",
-                "≥ 0",
-            ),
-            (
-                with("/noise", serde_json::json!({"sigma": 1})),
-                "noise.sigma",
-                "unknown field `sigma`",
-            ),
-            (
-                with(
-                    "/random_points",
-                    serde_json::json!({"count": 3, "min": [0, 0, 1], "max": [1, 1, 0]}),
-                ),
+                with("/random_points", serde_json::json!({"count": 3, "min": [0, 0, 1], "max": [1, 1, 0]})),
                 "random_points.min",
                 "greater than max[2]",
             ),
             (
-                with(
-                    "/trajectory/poses",
-                    serde_json::json!([{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}]),
-                ),
+                with("/trajectory/poses", serde_json::json!([{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}])),
                 "trajectory",
                 "not both",
             ),
-            (
-                BASE.replace("\"fy\": 500,", ""),
-                "camera",
-                "missing field `fy`",
-            ),
-            (
-                BASE.replace("\"points\"", "\"pionts\""),
-                "pionts",
-                "unknown field `pionts`",
-            ),
+            (BASE.replace("\"fy\": 500,", ""), "camera", "missing field `fy`"),
+            (BASE.replace("\"points\"", "\"pionts\""), "pionts", "unknown field `pionts`"),
             (BASE.replace("500,", "1e999,"), "camera.fx", "out of range"),
             (BASE.replace("500,", "NaN,"), "camera.fx", "expected value"),
         ];
         for (text, key, needle) in cases {
             let e = error(&text);
             assert_eq!(e.key, key, "{e}");
-            assert!(
-                e.to_string().contains(needle),
-                "`{e}` does not mention `{needle}`"
-            );
+            assert!(e.to_string().contains(needle), "`{e}` does not mention `{needle}`");
         }
     }
 
@@ -553,10 +452,29 @@ mod tests {
         );
         let e = error(&text);
         assert_eq!(e.key, "trajectory.keyframes");
-        assert!(
-            e.message.contains("at frame 1 (between keyframes 0 and 1)"),
-            "{e}"
+        assert!(e.message.contains("at frame 1 (between keyframes 0 and 1)"), "{e}");
+    }
+
+    #[test]
+    fn smooth_interpolation_passes_the_keyframes_with_continuous_velocity() {
+        let text = with(
+            "/trajectory",
+            serde_json::json!({"frames": 21, "interpolation": "smooth", "keyframes": [
+                {"frame": 0, "position": [0, 0, 1], "look_at": [5, 0, 1]},
+                {"frame": 10, "position": [1, 1, 1], "look_at": [5, 2, 1]},
+                {"frame": 20, "position": [2, 0, 1], "look_at": [5, 0, 1]}]}),
         );
+        let s = Scene::from_json(&text).unwrap();
+        assert!((s.poses[10].position - Vector3::new(1.0, 1.0, 1.0)).norm() < 1e-12);
+        assert!((s.poses[20].position - Vector3::new(2.0, 0.0, 1.0)).norm() < 1e-12);
+        // The change of velocity across the middle keyframe is second order (the curve's
+        // acceleration), where linear interpolation has a first-order kink.
+        let turn = |p: &[Pose]| ((p[11].position - p[10].position) - (p[10].position - p[9].position)).norm();
+        let linear = Scene::from_json(&text.replace("smooth", "linear")).unwrap();
+        assert!((turn(&linear.poses) - 0.2).abs() < 1e-12);
+        assert!(turn(&s.poses) < 0.25 * turn(&linear.poses), "{}", turn(&s.poses));
+        let bad = with("/trajectory", serde_json::json!({"interpolation": "cubic", "keyframes": []}));
+        assert_eq!(error(&bad).key, "trajectory.interpolation");
     }
 
     #[test]
@@ -570,10 +488,8 @@ mod tests {
         let s = Scene::from_json(&text).unwrap();
         assert_eq!(s.poses.len(), 2);
         assert!((s.poses[0].world_from_camera.norm() - 1.0).abs() < 1e-15);
-        let bad = with(
-            "/trajectory",
-            serde_json::json!({"poses": [{"position": [0, 0, 0], "rotation": [2, 0, 0, 0]}]}),
-        );
+        let bad =
+            with("/trajectory", serde_json::json!({"poses": [{"position": [0, 0, 0], "rotation": [2, 0, 0, 0]}]}));
         assert_eq!(error(&bad).key, "trajectory.poses[0].rotation");
         let count = with(
             "/trajectory",
@@ -584,22 +500,12 @@ mod tests {
 
     #[test]
     fn random_points_accept_one_box_or_several_and_are_seeded() {
-        let one = with(
-            "/random_points",
-            serde_json::json!({"count": 4, "min": [0, 0, 0], "max": [1, 2, 0], "seed": 3}),
-        );
+        let one =
+            with("/random_points", serde_json::json!({"count": 4, "min": [0, 0, 0], "max": [1, 2, 0], "seed": 3}));
         let s = Scene::from_json(&one).unwrap();
         assert_eq!(s.points.len(), 5);
-        assert!(
-            s.points[1..]
-                .iter()
-                .all(|p| p.z == 0.0 && p.x >= 0.0 && p.x < 1.0 && p.y < 2.0)
-        );
-        assert_eq!(
-            Scene::from_json(&one).unwrap().points,
-            s.points,
-            "same seed, same points"
-        );
+        assert!(s.points[1..].iter().all(|p| p.z == 0.0 && p.x >= 0.0 && p.x < 1.0 && p.y < 2.0));
+        assert_eq!(Scene::from_json(&one).unwrap().points, s.points, "same seed, same points");
         let many = with(
             "/random_points",
             serde_json::json!([{"count": 2, "min": [0, 0, 0], "max": [1, 1, 1]}, {"count": 3, "min": [5, 5, 5], "max": [6, 6, 6], "extra": 1}]),

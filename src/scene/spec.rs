@@ -23,6 +23,9 @@ pub struct SceneSpec {
     /// Pixel noise; none when absent.
     #[serde(default)]
     pub noise: Option<NoiseSpec>,
+    /// The filter's parameters, so that a scene file serves as a config (ignored by the simulator).
+    #[serde(default)]
+    pub filter: Option<crate::ekf::config::FilterSpec>,
 }
 
 /// The camera: image size, intrinsics (pixels) and distortion. Shared with the filter's config.
@@ -94,12 +97,26 @@ pub struct TrajectorySpec {
     /// The world's up direction for look-at (`[0, 0, 1]` when absent).
     #[serde(default)]
     pub up: Option<[f64; 3]>,
-    /// Keyframes, interpolated linearly in frame number.
+    /// Keyframes, interpolated in frame number.
     #[serde(default)]
     pub keyframes: Option<Vec<KeyframeSpec>>,
+    /// How keyframes are interpolated (`"linear"` when absent).
+    #[serde(default)]
+    pub interpolation: Interpolation,
     /// One pose per frame.
     #[serde(default)]
     pub poses: Option<Vec<PoseSpec>>,
+}
+
+/// Interpolation between keyframes.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Interpolation {
+    /// Straight segments at constant velocity between keyframes (velocity jumps at keyframes).
+    #[default]
+    Linear,
+    /// A Catmull–Rom cubic through the keyframes: continuous velocity, as a real vehicle moves.
+    Smooth,
 }
 
 /// A keyframe: where the camera is at `frame` and what it looks at.
@@ -154,8 +171,7 @@ impl<'de, T: Deserialize<'de>> Deserialize<'de> for OneOrMany<T> {
                 f.write_str("an object or an array of objects")
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Self::Value, A::Error> {
-                T::deserialize(de::value::MapAccessDeserializer::new(map))
-                    .map(|t| OneOrMany(vec![t]))
+                T::deserialize(de::value::MapAccessDeserializer::new(map)).map(|t| OneOrMany(vec![t]))
             }
             fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<Self::Value, A::Error> {
                 Vec::<T>::deserialize(de::value::SeqAccessDeserializer::new(seq)).map(OneOrMany)
