@@ -4,9 +4,12 @@
 //!
 //! | module | what it is for |
 //! |---|---|
+//! | [`ekf`] | the filter: state, prediction, measurement, update, feature management |
 //! | [`geometry`] | quaternions, poses, look-at, the pinhole camera with distortion, Jacobians |
 //! | [`scene`] | the scene file, trajectory interpolation, the seeded simulator |
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
+//! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
+//! | [`pipeline`] | a whole run over a track file, with truth: the report |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
 //!
 //! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
@@ -15,9 +18,12 @@
 // `!(x > 0.0)` is how this crate rejects NaN together with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod ekf;
 pub mod formats;
 pub mod geometry;
 pub mod json;
+pub mod metrics;
+pub mod pipeline;
 pub mod scene;
 pub mod tracks;
 

@@ -1,0 +1,59 @@
+//! The summary table that `run` and `demo` print.
+
+use monoslam::pipeline::RunOutput;
+
+fn opt(v: Option<f64>, unit: &str, digits: usize) -> String {
+    v.map_or("n/a (needs truth)".to_string(), |x| format!("{x:.digits$}{unit}"))
+}
+
+/// Prints the summary of a run.
+pub fn print(source: &str, out: &RunOutput) {
+    let m = &out.report.metrics;
+    let f = &out.report.per_frame;
+    let t = &out.report.timing;
+    let n = f.len().max(1) as f64;
+    let mean = |g: &dyn Fn(&monoslam::pipeline::FrameReport) -> usize| f.iter().map(g).sum::<usize>() as f64 / n;
+    let (first, last) = (f.first().map_or(0, |x| x.frame), f.last().map_or(0, |x| x.frame));
+    println!("{source}");
+    println!(
+        "  frames              {} ({first}..={last}); step median {:.2} ms, max {:.2} ms, total {:.0} ms",
+        m.frames, t.step_ms_median, t.step_ms_max, t.total_ms
+    );
+    println!(
+        "  features            in state: mean {:.1}, max {}; measured per frame: mean {:.1}; rejected in all: {}",
+        mean(&|x| x.features_in_state),
+        f.iter().map(|x| x.features_in_state).max().unwrap_or(0),
+        mean(&|x| x.measured),
+        m.rejected
+    );
+    println!(
+        "  reprojection RMS    {} (from frame {}: {})",
+        opt(m.reprojection_rms, " px", 3),
+        first + m.settle_frames,
+        opt(m.reprojection_rms_settled, " px", 3)
+    );
+    println!("  mean NIS / dof      {} (1 if consistent)", opt(m.mean_nis, "", 3));
+    if let Some(len) = m.trajectory_length {
+        println!("  trajectory length   {len:.3} m (truth)");
+        println!("  ATE RMSE            {} raw", opt(m.ate_rmse, " m", 4));
+        let pct = m.ate_rmse_sim3.map(|a| 100.0 * a / len);
+        println!(
+            "  ATE RMSE Sim(3)     {} ({} of the length), scale {}",
+            opt(m.ate_rmse_sim3, " m", 4),
+            opt(pct, " %", 2),
+            opt(m.sim3_scale, "", 4)
+        );
+        println!("  map RMSE Sim(3)     {} over {} converged points", opt(m.map_rmse_sim3, " m", 4), m.map_points);
+        println!(
+            "  mean NEES (pos.)    {} (3 if consistent; from frame {}: {})",
+            opt(m.mean_nees, "", 2),
+            first + m.settle_frames,
+            opt(m.mean_nees_settled, "", 2)
+        );
+    } else {
+        println!("  (no truth given: no trajectory or map errors)");
+    }
+    if let Some(e) = &out.report.error {
+        println!("  STOPPED EARLY       {e}");
+    }
+}

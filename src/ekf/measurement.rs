@@ -1,0 +1,189 @@
+//! The measurement model (Civera et al. 2008, §III-B): a feature seen from the camera, in pixels.
+//!
+//! ```text
+//! inverse depth:  h^C = R^CW (ρ (x_i − r^W) + m(θ, φ))
+//! XYZ:            h^C = R^CW (p − r^W)
+//! ```
+//!
+//! with `R^CW = R(q^WC)ᵀ`; `h^C` is then projected through the camera, distortion included. For
+//! inverse depth `h^C` is the point scaled by ρ, which the projection does not see, so a feature at
+//! infinity (ρ = 0) still has a well-defined pixel: the direction `R^CW m`.
+
+use super::inverse_depth::{InverseDepth, direction, direction_derivatives};
+use crate::geometry::quaternion::d_rotate_inverse_d_q;
+use crate::geometry::{Camera, ProjectionReject, Quat};
+use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
+
+/// A feature's parametrisation in the state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Parametrization {
+    /// `(x, y, z, θ, φ, ρ)`, 6 values.
+    InverseDepth,
+    /// `(X, Y, Z)`, 3 values.
+    Xyz,
+}
+
+impl Parametrization {
+    /// Number of state entries.
+    pub fn dim(self) -> usize {
+        match self {
+            Parametrization::InverseDepth => 6,
+            Parametrization::Xyz => 3,
+        }
+    }
+}
+
+/// A predicted measurement and its Jacobians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Predicted {
+    /// The (distorted) pixel.
+    pub pixel: Vector2<f64>,
+    /// `∂pixel/∂(r, q)` (2×7); the velocities do not enter.
+    pub d_camera: SMatrix<f64, 2, 7>,
+    /// `∂pixel/∂y` (2×6; only the first 3 columns are used for XYZ features).
+    pub d_feature: SMatrix<f64, 2, 6>,
+}
+
+/// `h^C` and its Jacobians w.r.t. `r`, `q` and the feature (3×3, 3×4, 3×dim).
+fn camera_point(
+    kind: Parametrization,
+    y: &[f64],
+    r: &Vector3<f64>,
+    q: Quat,
+) -> (Vector3<f64>, Matrix3<f64>, SMatrix<f64, 3, 4>, SMatrix<f64, 3, 6>) {
+    let r_cw = q.to_rotation_matrix().transpose();
+    let mut d_y = SMatrix::<f64, 3, 6>::zeros();
+    match kind {
+        Parametrization::InverseDepth => {
+            let f = InverseDepth::from_column_slice(&y[..6]);
+            let anchor = Vector3::new(f[0], f[1], f[2]);
+            let rho = f[5];
+            let m = direction(f[3], f[4]);
+            let (dm_dtheta, dm_dphi) = direction_derivatives(f[3], f[4]);
+            let a = (anchor - r) * rho + m;
+            d_y.fixed_view_mut::<3, 3>(0, 0).copy_from(&(r_cw * rho));
+            d_y.set_column(3, &(r_cw * dm_dtheta));
+            d_y.set_column(4, &(r_cw * dm_dphi));
+            d_y.set_column(5, &(r_cw * (anchor - r)));
+            (r_cw * a, -r_cw * rho, d_rotate_inverse_d_q(q, &a), d_y)
+        }
+        Parametrization::Xyz => {
+            let p = Vector3::new(y[0], y[1], y[2]);
+            let a = p - r;
+            d_y.fixed_view_mut::<3, 3>(0, 0).copy_from(&r_cw);
+            (r_cw * a, -r_cw, d_rotate_inverse_d_q(q, &a), d_y)
+        }
+    }
+}
+
+/// The point of a feature in camera coordinates, up to a positive scale (ρ for inverse depth).
+pub fn camera_direction(kind: Parametrization, y: &[f64], r: &Vector3<f64>, q: Quat) -> Vector3<f64> {
+    camera_point(kind, y, r, q).0
+}
+
+/// Predicts the pixel of a feature from camera position `r` and orientation `q`, with Jacobians.
+/// Fails when the feature is behind the camera or beyond the distortion model.
+pub fn predict(
+    camera: &Camera,
+    kind: Parametrization,
+    y: &[f64],
+    r: &Vector3<f64>,
+    q: Quat,
+) -> Result<Predicted, ProjectionReject> {
+    let (h, d_r, d_q, d_y) = camera_point(kind, y, r, q);
+    let (pixel, j) = camera.project_with_jacobian(&h)?;
+    let mut d_camera = SMatrix::<f64, 2, 7>::zeros();
+    d_camera.fixed_view_mut::<2, 3>(0, 0).copy_from(&(j * d_r));
+    d_camera.fixed_view_mut::<2, 4>(0, 3).copy_from(&(j * d_q));
+    Ok(Predicted { pixel, d_camera, d_feature: j * d_y })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ekf::inverse_depth::{from_xyz, to_xyz};
+    use crate::geometry::{Distortion, Pose};
+    use crate::testing::{assert_jacobian, numeric_jacobian};
+    use nalgebra::DVector;
+
+    fn camera() -> Camera {
+        Camera {
+            width: 640,
+            height: 480,
+            fx: 500.0,
+            fy: 510.0,
+            cx: 320.0,
+            cy: 240.0,
+            distortion: Distortion::Civera { k1: 0.06, k2: 0.01, dx: 0.0112, dy: 0.0112 },
+        }
+    }
+
+    fn pose() -> (Vector3<f64>, Quat) {
+        // Looking roughly along world +x from near the origin.
+        let r = crate::geometry::look_at(&Vector3::new(0.1, -0.2, 1.0), &Vector3::new(5.0, 0.5, 1.3), &Vector3::z())
+            .unwrap();
+        (Vector3::new(0.1, -0.2, 1.0), Quat::from_rotation_matrix(&r))
+    }
+
+    fn check(kind: Parametrization, y: &[f64]) {
+        let cam = camera();
+        let (r, q) = pose();
+        let pred = predict(&cam, kind, y, &r, q).unwrap();
+        let mut x0 = DVector::zeros(7);
+        x0.rows_mut(0, 3).copy_from(&r);
+        x0.rows_mut(3, 4).copy_from(&q.to_vector());
+        let num_c = numeric_jacobian(&x0, |x| {
+            let p = predict(&cam, kind, y, &Vector3::new(x[0], x[1], x[2]), Quat::new(x[3], x[4], x[5], x[6])).unwrap();
+            DVector::from_column_slice(p.pixel.as_slice())
+        });
+        assert_jacobian(&pred.d_camera, &num_c, 1e-6);
+        let d = kind.dim();
+        let num_y = numeric_jacobian(&DVector::from_column_slice(y), |v| {
+            DVector::from_column_slice(predict(&cam, kind, v.as_slice(), &r, q).unwrap().pixel.as_slice())
+        });
+        assert_jacobian(&pred.d_feature.columns(0, d), &num_y, 1e-6);
+    }
+
+    #[test]
+    fn inverse_depth_measurement_jacobians_match_finite_differences() {
+        let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &Vector3::new(4.0, 1.0, 0.6));
+        check(Parametrization::InverseDepth, y.as_slice());
+        // Nearly at infinity.
+        let mut far = y;
+        far[5] = 1e-6;
+        check(Parametrization::InverseDepth, far.as_slice());
+    }
+
+    #[test]
+    fn xyz_measurement_jacobians_match_finite_differences() {
+        check(Parametrization::Xyz, &[4.0, 1.0, 0.6]);
+    }
+
+    #[test]
+    fn both_parametrisations_predict_the_true_pixel() {
+        let cam = camera();
+        let (r, q) = pose();
+        let p = Vector3::new(4.0, 1.0, 0.6);
+        let truth = cam.project(&Pose::new(r, q).camera_from_world(&p)).unwrap();
+        let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &p);
+        assert!((to_xyz(&y) - p).norm() < 1e-12);
+        let a = predict(&cam, Parametrization::InverseDepth, y.as_slice(), &r, q).unwrap().pixel;
+        let b = predict(&cam, Parametrization::Xyz, p.as_slice(), &r, q).unwrap().pixel;
+        assert!((a - truth).norm() < 1e-9 && (b - truth).norm() < 1e-9, "{a} {b} {truth}");
+    }
+
+    #[test]
+    fn a_feature_at_infinity_projects_its_direction() {
+        let cam = camera();
+        let (r, q) = pose();
+        let mut y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &Vector3::new(4.0, 1.0, 0.6));
+        y[5] = 0.0;
+        let pred = predict(&cam, Parametrization::InverseDepth, y.as_slice(), &r, q).unwrap();
+        // Moving the camera does not move a point at infinity.
+        assert!(pred.d_camera.columns(0, 3).norm() < 1e-12);
+        let moved =
+            predict(&cam, Parametrization::InverseDepth, y.as_slice(), &(r + Vector3::new(1.0, 1.0, 0.0)), q).unwrap();
+        assert!((moved.pixel - pred.pixel).norm() < 1e-9);
+    }
+}

@@ -1,0 +1,377 @@
+//! The filter's state: the mean `x = (x_c, y_1, …, y_N)`, the dense covariance `P`, and the
+//! bookkeeping of which feature lives where.
+//!
+//! `P` is kept exactly symmetric: every operation writes a block and its mirror image.
+
+use super::inverse_depth::{InverseDepth, NewFeature, to_xyz_with_jacobian};
+use super::measurement::Parametrization;
+use super::motion::{self, CAMERA_DIM, CameraState, MotionJacobian, Q, R};
+use crate::geometry::quaternion::d_normalized;
+use nalgebra::{DMatrix, DVector, Matrix4, SMatrix, Vector3};
+use std::collections::HashMap;
+
+/// A feature in the state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Feature {
+    /// Its track id.
+    pub id: u32,
+    /// Inverse depth or XYZ.
+    pub kind: Parametrization,
+    /// Index of its first entry in `x`.
+    pub offset: usize,
+    /// The frame it was initialised in.
+    pub first_frame: u32,
+    /// The last frame it was measured in (its initialisation frame until then).
+    pub last_measured: u32,
+    /// How many updates it took part in.
+    pub times_measured: u32,
+}
+
+/// The mean, covariance and feature list.
+#[derive(Clone, Debug)]
+pub struct State {
+    /// The mean.
+    pub x: DVector<f64>,
+    /// The covariance, symmetric.
+    pub p: DMatrix<f64>,
+    features: Vec<Feature>,
+    by_id: HashMap<u32, usize>,
+}
+
+/// What happens to one feature when the state is restructured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fate {
+    /// Stays as it is.
+    Keep,
+    /// Inverse depth becomes XYZ.
+    Convert,
+    /// Leaves the state.
+    Delete,
+}
+
+impl State {
+    /// A state with only the camera, its covariance `p_cc` (13×13).
+    pub fn new(camera: &CameraState, p_cc: &MotionJacobian) -> Self {
+        let x = DVector::from_column_slice(camera.to_vector().as_slice());
+        let mut p = DMatrix::zeros(CAMERA_DIM, CAMERA_DIM);
+        p.copy_from(p_cc);
+        State { x, p, features: Vec::new(), by_id: HashMap::new() }
+    }
+
+    /// Size of the state.
+    pub fn dim(&self) -> usize {
+        self.x.len()
+    }
+
+    /// The camera part of the mean.
+    pub fn camera(&self) -> CameraState {
+        CameraState::from_slice(&self.x.as_slice()[..CAMERA_DIM])
+    }
+
+    /// The features, in state order.
+    pub fn features(&self) -> &[Feature] {
+        &self.features
+    }
+
+    /// Mutable bookkeeping of feature `i` (not its mean or covariance).
+    pub fn feature_mut(&mut self, i: usize) -> &mut Feature {
+        &mut self.features[i]
+    }
+
+    /// The index (into [`State::features`]) of the feature with track id `id`.
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.by_id.get(&id).copied()
+    }
+
+    /// The mean of feature `i`.
+    pub fn feature_mean(&self, i: usize) -> &[f64] {
+        let f = &self.features[i];
+        &self.x.as_slice()[f.offset..f.offset + f.kind.dim()]
+    }
+
+    /// The Euclidean position of feature `i` and its 3×3 covariance (through the conversion
+    /// Jacobian for inverse depth; infinite position when ρ = 0).
+    pub fn feature_xyz(&self, i: usize) -> (Vector3<f64>, SMatrix<f64, 3, 3>) {
+        let f = &self.features[i];
+        let y = self.feature_mean(i);
+        match f.kind {
+            Parametrization::Xyz => {
+                let cov = self.p.fixed_view::<3, 3>(f.offset, f.offset).into_owned();
+                (Vector3::new(y[0], y[1], y[2]), cov)
+            }
+            Parametrization::InverseDepth => {
+                let (p, j) = to_xyz_with_jacobian(&InverseDepth::from_column_slice(y));
+                let cov = j * self.p.fixed_view::<6, 6>(f.offset, f.offset) * j.transpose();
+                (p, cov)
+            }
+        }
+    }
+
+    /// The EKF prediction over `dt` seconds: the camera moves (see [`motion`]); only the camera rows
+    /// and columns of `P` change, `P_cc ← F P_cc Fᵀ + G Q Gᵀ`, `P_cy ← F P_cy`.
+    pub fn predict(&mut self, dt: f64, linear_accel_std: f64, angular_accel_std: f64) {
+        let (next, f, g) = motion::predict(&self.camera(), dt);
+        let q = motion::process_noise(&g, linear_accel_std, angular_accel_std, dt);
+        self.x.rows_mut(0, CAMERA_DIM).copy_from(&next.to_vector());
+        let p_cc: MotionJacobian = self.p.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0).into_owned();
+        let new_cc = f * p_cc * f.transpose() + q;
+        let new_cc = (new_cc + new_cc.transpose()) * 0.5;
+        self.p.fixed_view_mut::<CAMERA_DIM, CAMERA_DIM>(0, 0).copy_from(&new_cc);
+        let n = self.dim();
+        for j in CAMERA_DIM..n {
+            let col = f * self.p.fixed_view::<CAMERA_DIM, 1>(0, j);
+            self.p.fixed_view_mut::<CAMERA_DIM, 1>(0, j).copy_from(&col);
+            self.p.fixed_view_mut::<1, CAMERA_DIM>(j, 0).copy_from(&col.transpose());
+        }
+    }
+
+    /// Normalises `q` and applies the Jacobian of the normalisation to `P`.
+    pub fn normalize_quaternion(&mut self) {
+        let q = crate::geometry::Quat::from_vector(&self.x.fixed_rows::<4>(Q).into_owned());
+        let j: Matrix4<f64> = d_normalized(q);
+        let unit = q.normalized().expect("the quaternion of a finite state is non-zero");
+        self.x.fixed_rows_mut::<4>(Q).copy_from(&unit.to_vector());
+        let n = self.dim();
+        // Rows A = J P[q, :]; its q columns become J P_qq Jᵀ; then write rows and mirrored columns.
+        let mut a = DMatrix::zeros(4, n);
+        a.gemm(1.0, &j, &self.p.rows(Q, 4), 0.0);
+        let qq = a.fixed_view::<4, 4>(0, Q) * j.transpose();
+        let qq = (qq + qq.transpose()) * 0.5;
+        a.fixed_view_mut::<4, 4>(0, Q).copy_from(&qq);
+        self.p.rows_mut(Q, 4).copy_from(&a);
+        self.p.columns_mut(Q, 4).copy_from(&a.transpose());
+    }
+
+    /// Appends new inverse-depth features initialised in `frame`, augmenting `P` with
+    /// `P_yy = J_c P_cc J_cᵀ + J_z diag(σ_px², σ_px², σ_ρ²) J_zᵀ` and `P_y· = J_c P_c·`
+    /// (Civera et al. 2008, eq. 10).
+    pub fn add_features(&mut self, new: &[(u32, NewFeature)], pixel_var: f64, rho_var: f64, frame: u32) {
+        if new.is_empty() {
+            return;
+        }
+        let n = self.dim();
+        let n_new = n + 6 * new.len();
+        self.x = self.x.clone().resize_vertically(n_new, 0.0);
+        self.p.resize_mut(n_new, n_new, 0.0);
+        let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, rho_var));
+        for (k, (id, f)) in new.iter().enumerate() {
+            let off = n + 6 * k;
+            self.x.fixed_rows_mut::<6>(off).copy_from(&f.y);
+            // Cross-covariance with everything already in the state (including features added
+            // before it in this call): J_c P[(r,q), :].
+            let rows = f.d_camera * self.p.view((R, 0), (7, off));
+            self.p.view_mut((off, 0), (6, off)).copy_from(&rows);
+            self.p.view_mut((0, off), (off, 6)).copy_from(&rows.transpose());
+            let p_cc = self.p.fixed_view::<7, 7>(R, R);
+            let block =
+                f.d_camera * p_cc * f.d_camera.transpose() + f.d_measurement * noise * f.d_measurement.transpose();
+            let block = (block + block.transpose()) * 0.5;
+            self.p.fixed_view_mut::<6, 6>(off, off).copy_from(&block);
+            self.by_id.insert(*id, self.features.len());
+            self.features.push(Feature {
+                id: *id,
+                kind: Parametrization::InverseDepth,
+                offset: off,
+                first_frame: frame,
+                last_measured: frame,
+                times_measured: 0,
+            });
+        }
+    }
+
+    /// Deletes and converts features in one pass: `x ← g(x)`, `P ← J P Jᵀ` with `J` the identity
+    /// on the camera and kept features, the conversion Jacobian ([`to_xyz_with_jacobian`]) on
+    /// converted ones, and no rows for deleted ones. `fates[i]` is the fate of feature `i`.
+    pub fn restructure(&mut self, fates: &[Fate]) {
+        assert_eq!(fates.len(), self.features.len(), "one fate per feature");
+        if fates.iter().all(|f| *f == Fate::Keep) {
+            return;
+        }
+        // Each output block: (source offset, source dim, optional 3×6 conversion Jacobian).
+        let mut blocks: Vec<(usize, usize, Option<SMatrix<f64, 3, 6>>)> = vec![(0, CAMERA_DIM, None)];
+        let mut new_x: Vec<f64> = self.x.as_slice()[..CAMERA_DIM].to_vec();
+        let mut features = Vec::with_capacity(self.features.len());
+        for (f, fate) in self.features.iter().zip(fates) {
+            let y = &self.x.as_slice()[f.offset..f.offset + f.kind.dim()];
+            let offset = new_x.len();
+            match fate {
+                Fate::Delete => continue,
+                Fate::Keep => {
+                    blocks.push((f.offset, f.kind.dim(), None));
+                    new_x.extend_from_slice(y);
+                    features.push(Feature { offset, ..*f });
+                }
+                Fate::Convert => {
+                    assert_eq!(f.kind, Parametrization::InverseDepth, "only inverse-depth features convert");
+                    let (p, j) = to_xyz_with_jacobian(&InverseDepth::from_column_slice(y));
+                    blocks.push((f.offset, 6, Some(j)));
+                    new_x.extend_from_slice(p.as_slice());
+                    features.push(Feature { offset, kind: Parametrization::Xyz, ..*f });
+                }
+            }
+        }
+        let n_old = self.dim();
+        let n_new = new_x.len();
+        // A = P Jᵀ (n_old × n_new), then P' = J A.
+        let mut a = DMatrix::zeros(n_old, n_new);
+        let mut col = 0;
+        for (src, dim, j) in &blocks {
+            match j {
+                None => a.columns_mut(col, *dim).copy_from(&self.p.columns(*src, *dim)),
+                Some(j) => a.columns_mut(col, 3).copy_from(&(self.p.columns(*src, 6) * j.transpose())),
+            }
+            col += if j.is_some() { 3 } else { *dim };
+        }
+        let mut p = DMatrix::zeros(n_new, n_new);
+        let mut row = 0;
+        for (src, dim, j) in &blocks {
+            match j {
+                None => p.rows_mut(row, *dim).copy_from(&a.rows(*src, *dim)),
+                Some(j) => p.rows_mut(row, 3).copy_from(&(j * a.rows(*src, 6))),
+            }
+            row += if j.is_some() { 3 } else { *dim };
+        }
+        mirror_upper(&mut p);
+        self.p = p;
+        self.x = DVector::from_vec(new_x);
+        self.by_id = features.iter().enumerate().map(|(i, f)| (f.id, i)).collect();
+        self.features = features;
+    }
+}
+
+/// Copies the upper triangle onto the lower one, tile by tile for cache locality.
+pub fn mirror_upper(p: &mut DMatrix<f64>) {
+    const TILE: usize = 32;
+    let n = p.nrows();
+    let data = p.as_mut_slice();
+    for jb in (0..n).step_by(TILE) {
+        for ib in (jb..n).step_by(TILE) {
+            // Lower tile rows ib.., columns jb..: element (i, j) with i > j takes (j, i).
+            for j in jb..(jb + TILE).min(n) {
+                for i in ib.max(j + 1)..(ib + TILE).min(n) {
+                    data[j * n + i] = data[i * n + j];
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ekf::inverse_depth::initialise;
+    use crate::geometry::{Camera, Quat};
+    use nalgebra::Vector2;
+
+    fn camera_state() -> CameraState {
+        CameraState {
+            position: Vector3::new(0.1, 0.0, 1.0),
+            rotation: Quat::from_rotation_vector(&Vector3::new(-1.5, 0.1, 0.2)),
+            velocity: Vector3::new(0.3, 0.0, 0.0),
+            angular_velocity: Vector3::new(0.0, 0.1, 0.0),
+        }
+    }
+
+    fn state_with_features() -> State {
+        let mut p = MotionJacobian::identity() * 1e-4;
+        p[(0, 1)] = 2e-5;
+        p[(1, 0)] = 2e-5;
+        let mut s = State::new(&camera_state(), &p);
+        let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let c = s.camera();
+        let new: Vec<(u32, NewFeature)> = [(10, (100.0, 200.0)), (11, (400.0, 50.0)), (12, (320.0, 400.0))]
+            .iter()
+            .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3)))
+            .collect();
+        s.add_features(&new, 1.0, 0.25, 0);
+        s.predict(1.0 / 30.0, 1.0, 1.0);
+        s
+    }
+
+    fn assert_symmetric(p: &DMatrix<f64>) {
+        assert_eq!(p, &p.transpose(), "P must be exactly symmetric");
+    }
+
+    #[test]
+    fn added_features_have_the_augmented_covariance_of_the_dense_formula() {
+        let s = state_with_features();
+        assert_eq!(s.dim(), 13 + 18);
+        assert_symmetric(&s.p);
+        assert_eq!(s.index_of(11), Some(1));
+        // P' = J P Jᵀ + J_z R J_zᵀ over the whole state, computed densely, agrees.
+        let mut p0 = MotionJacobian::identity() * 1e-4;
+        p0[(0, 1)] = 2e-5;
+        p0[(1, 0)] = 2e-5;
+        let mut dense = State::new(&camera_state(), &p0);
+        let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let c = dense.camera();
+        let f = initialise(&cam, &c.position, c.rotation, &Vector2::new(100.0, 200.0), 0.3);
+        let mut j = DMatrix::zeros(19, 13);
+        j.view_mut((0, 0), (13, 13)).fill_with_identity();
+        j.view_mut((13, 0), (6, 7)).copy_from(&f.d_camera);
+        let r = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, 0.25));
+        let mut expected = &j * &dense.p * j.transpose();
+        let noise = f.d_measurement * r * f.d_measurement.transpose();
+        let mut block = expected.view_mut((13, 13), (6, 6));
+        block += noise;
+        dense.add_features(&[(10, f)], 1.0, 0.25, 0);
+        assert!((dense.p - expected).norm() < 1e-15);
+    }
+
+    #[test]
+    fn restructure_deletes_and_converts_like_the_dense_jacobian() {
+        let s = state_with_features();
+        let mut t = s.clone();
+        t.restructure(&[Fate::Convert, Fate::Delete, Fate::Keep]);
+        assert_eq!(t.dim(), 13 + 3 + 6);
+        assert_symmetric(&t.p);
+        assert_eq!(t.features()[0].kind, Parametrization::Xyz);
+        assert_eq!(t.index_of(12), Some(1));
+        assert_eq!(t.index_of(11), None);
+        // Dense J: camera identity, feature 10 → 3×6 conversion, feature 12 identity.
+        let (_, jc) = to_xyz_with_jacobian(&InverseDepth::from_column_slice(s.feature_mean(0)));
+        let mut j = DMatrix::zeros(22, 31);
+        j.view_mut((0, 0), (13, 13)).fill_with_identity();
+        j.view_mut((13, 13), (3, 6)).copy_from(&jc);
+        j.view_mut((16, 25), (6, 6)).fill_with_identity();
+        let expected = &j * &s.p * j.transpose();
+        assert!((&t.p - &expected).norm() < 1e-14 * expected.norm());
+        let (p_before, _) = s.feature_xyz(0);
+        assert!((t.feature_xyz(0).0 - p_before).norm() < 1e-12);
+    }
+
+    #[test]
+    fn prediction_changes_only_camera_rows_and_columns() {
+        let s = state_with_features();
+        let mut t = s.clone();
+        t.predict(0.05, 2.0, 2.0);
+        assert_symmetric(&t.p);
+        assert_eq!(t.p.view((13, 13), (18, 18)), s.p.view((13, 13), (18, 18)));
+        // P_cy' = F P_cy.
+        let (_, f, _) = motion::predict(&s.camera(), 0.05);
+        let expected = f * s.p.view((0, 13), (13, 18));
+        assert!((t.p.view((0, 13), (13, 18)) - expected).norm() < 1e-15);
+    }
+
+    #[test]
+    fn normalisation_projects_the_quaternion_covariance() {
+        let mut s = state_with_features();
+        s.x.fixed_rows_mut::<4>(Q).scale_mut(1.01);
+        let q = Quat::from_vector(&s.x.fixed_rows::<4>(Q).into_owned());
+        let j = d_normalized(q);
+        let expected_qq = j * s.p.fixed_view::<4, 4>(Q, Q) * j.transpose();
+        s.normalize_quaternion();
+        assert!((s.camera().rotation.norm() - 1.0).abs() < 1e-15);
+        assert_symmetric(&s.p);
+        assert!((s.p.fixed_view::<4, 4>(Q, Q) - expected_qq).norm() < 1e-15);
+    }
+
+    #[test]
+    fn mirror_copies_the_upper_triangle() {
+        let n = 70;
+        let mut p = DMatrix::from_fn(n, n, |i, j| if i <= j { (i * 100 + j) as f64 } else { -1.0 });
+        mirror_upper(&mut p);
+        assert_symmetric(&p);
+        assert_eq!(p[(5, 3)], 305.0);
+    }
+}

@@ -1,0 +1,501 @@
+//! The EKF measurement update over all measurements of a frame, exploiting the sparsity of `H`.
+//!
+//! Each 2-D measurement `i` has a Jacobian with only two non-zero blocks: `H_c` over the camera's
+//! `(r, q)` (7 columns) and `H_y` over its own feature (6 or 3 columns). With `m` measurements,
+//! `n` state entries and `k = 2m`:
+//!
+//! ```text
+//! B = P Hᵀ                       n×k, from 13-column slices of P           O(13 n k)
+//! S = H B + σ² I = L Lᵀ          k×k, Cholesky                             O(13 k² + k³/3)
+//! W = B L⁻ᵀ                      n×k, so that K S Kᵀ = W Wᵀ and K ν = W L⁻¹ν  O(n k²)
+//! x ← x + W (L⁻¹ ν)              NIS = |L⁻¹ ν|²
+//! P ← P − W Wᵀ                   upper triangle by column blocks, then mirrored   O(n² k)
+//! ```
+//!
+//! The last line is the only `O(n²)` product; it runs through `matrixmultiply`'s GEMM.
+//! Before the batch, each measurement is gated on its own innovation `νᵢᵀ Sᵢᵢ⁻¹ νᵢ` (χ², 2 dof).
+
+use super::state::{State, mirror_upper};
+use nalgebra::{DMatrixView, DVector, Matrix2, SMatrix, Vector2};
+
+/// One measurement: the observed pixel, its prediction and the non-zero blocks of its Jacobian.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Measurement {
+    /// Track id of the feature.
+    pub feature_id: u32,
+    /// Offset of the feature in the state.
+    pub offset: usize,
+    /// Its dimension (6 or 3).
+    pub dim: usize,
+    /// Observed pixel.
+    pub z: Vector2<f64>,
+    /// Predicted pixel.
+    pub h: Vector2<f64>,
+    /// `∂h/∂(r, q)`.
+    pub d_camera: SMatrix<f64, 2, 7>,
+    /// `∂h/∂y` (first `dim` columns).
+    pub d_feature: SMatrix<f64, 2, 6>,
+}
+
+impl Measurement {
+    /// The innovation `z − h`.
+    pub fn innovation(&self) -> Vector2<f64> {
+        self.z - self.h
+    }
+}
+
+/// A numerical failure of the update.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum UpdateError {
+    /// `S` (or one of its 2×2 blocks) is not positive definite.
+    #[error("the innovation covariance S is not positive definite")]
+    InnovationNotPositiveDefinite,
+}
+
+/// Buffers reused from frame to frame, so that the update does not allocate.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    /// `P Hᵀ`, then `W`, column-major n×k.
+    b: Vec<f64>,
+    /// `S`, then its Cholesky factor, column-major k×k.
+    s: Vec<f64>,
+    /// `ν`, then `L⁻¹ ν`.
+    nu: Vec<f64>,
+}
+
+/// `P Hᵀ` for the given measurements into `ws.b` (n × 2m), and the 2×2 innovation covariance of
+/// each, `Sᵢᵢ = Hᵢ P Hᵢᵀ + σ² I`.
+pub fn innovation_covariances(
+    state: &State,
+    ms: &[Measurement],
+    pixel_var: f64,
+    ws: &mut Workspace,
+) -> Vec<Matrix2<f64>> {
+    compute_pht(state, ms, ws);
+    let n = state.dim();
+    ms.iter()
+        .enumerate()
+        .map(|(i, m)| {
+            let mut s = Matrix2::identity() * pixel_var;
+            for b in 0..2 {
+                let col = &ws.b[(2 * i + b) * n..(2 * i + b + 1) * n];
+                for a in 0..2 {
+                    s[(a, b)] += h_dot(m, a, col);
+                }
+            }
+            (s + s.transpose()) * 0.5
+        })
+        .collect()
+}
+
+/// The Mahalanobis distance `νᵀ S⁻¹ ν`, or `None` if `S` is not positive definite.
+pub fn mahalanobis(nu: &Vector2<f64>, s: &Matrix2<f64>) -> Option<f64> {
+    let det = s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)];
+    if !(s[(0, 0)] > 0.0 && det > 0.0) {
+        return None;
+    }
+    let inv = Matrix2::new(s[(1, 1)], -s[(0, 1)], -s[(1, 0)], s[(0, 0)]) / det;
+    Some((nu.transpose() * inv * nu)[0])
+}
+
+/// Updates the state with `ms` (all of which are applied), returning the NIS `νᵀ S⁻¹ ν`.
+///
+/// If `ws.b` already holds `P Hᵀ` for exactly these measurements (from
+/// [`innovation_covariances`]), pass `pht_ready = true` to reuse it.
+pub fn update(
+    state: &mut State,
+    ms: &[Measurement],
+    pixel_var: f64,
+    ws: &mut Workspace,
+    pht_ready: bool,
+) -> Result<f64, UpdateError> {
+    iterated_update(state, ms, pixel_var, ws, pht_ready, 1, &mut |_| None)
+}
+
+/// The iterated EKF update (Bell & Cathey 1993; `ekf_update_iterated.m` of Civera's code): the
+/// measurement model is re-linearised at each new estimate,
+///
+/// ```text
+/// x_{i+1} = x₀ + K_i (z − h(x_i) − H_i (x₀ − x_i)),   K_i = P H_iᵀ (H_i P H_iᵀ + R)⁻¹,
+/// ```
+///
+/// for at most `iterations` steps (1 is the plain EKF), stopping early when the step is below
+/// 1e-9 of the state's norm or `relinearize(x_i)` returns `None` (a feature could not be
+/// predicted); then `P ← P − K_i S_i K_iᵀ` with the last linearisation. `relinearize` returns the
+/// measurements (same order, same features) at the given mean. The NIS is that of the first
+/// linearisation, at the prior mean.
+pub fn iterated_update(
+    state: &mut State,
+    ms: &[Measurement],
+    pixel_var: f64,
+    ws: &mut Workspace,
+    pht_ready: bool,
+    iterations: usize,
+    relinearize: &mut dyn FnMut(&DVector<f64>) -> Option<Vec<Measurement>>,
+) -> Result<f64, UpdateError> {
+    if ms.is_empty() {
+        return Ok(0.0);
+    }
+    let n = state.dim();
+    let x0 = state.x.clone();
+    let mut current: Vec<Measurement> = ms.to_vec();
+    let mut x_i = x0.clone();
+    let mut nis = 0.0;
+    let mut reuse = pht_ready;
+    for it in 0..iterations.max(1) {
+        if !reuse {
+            compute_pht(state, &current, ws);
+        }
+        reuse = false;
+        factorise_gain(n, &current, pixel_var, ws)?;
+        // r = z − h(x_i) − H_i (x₀ − x_i); at the first step x_i = x₀ and r = ν.
+        ws.nu.clear();
+        for m in &current {
+            let mut r = m.innovation();
+            if it > 0 {
+                for a in 0..2 {
+                    let mut hd = 0.0;
+                    for k in 0..7 {
+                        hd += m.d_camera[(a, k)] * (x0[k] - x_i[k]);
+                    }
+                    for k in 0..m.dim {
+                        hd += m.d_feature[(a, k)] * (x0[m.offset + k] - x_i[m.offset + k]);
+                    }
+                    r[a] -= hd;
+                }
+            }
+            ws.nu.extend_from_slice(&[r.x, r.y]);
+        }
+        let k = ws.nu.len();
+        forward_substitute(&ws.s, k, &mut ws.nu);
+        if it == 0 {
+            nis = ws.nu.iter().map(|v| v * v).sum();
+        }
+        // x_{i+1} = x₀ + W (L⁻¹ r).
+        let mut next = x0.clone();
+        for (j, &c) in ws.nu.iter().enumerate() {
+            let wj = &ws.b[j * n..(j + 1) * n];
+            for (x, w) in next.iter_mut().zip(wj) {
+                *x += c * w;
+            }
+        }
+        let step = (&next - &x_i).norm();
+        x_i = next;
+        if it + 1 == iterations.max(1) || step <= 1e-9 * x_i.norm() {
+            break;
+        }
+        match relinearize(&x_i) {
+            Some(ms) => current = ms,
+            None => break,
+        }
+    }
+    state.x = x_i;
+    // P ← P − W Wᵀ on the upper triangle, column block by column block, then mirrored.
+    let k = 2 * current.len();
+    let w = DMatrixView::from_slice(&ws.b[..n * k], n, k);
+    const BLOCK: usize = 96;
+    let mut c0 = 0;
+    while c0 < n {
+        let c1 = (c0 + BLOCK).min(n);
+        let mut target = state.p.view_mut((0, c0), (c1, c1 - c0));
+        target.gemm(-1.0, &w.rows(0, c1), &w.rows(c0, c1 - c0).transpose(), 1.0);
+        c0 = c1;
+    }
+    mirror_upper(&mut state.p);
+    Ok(nis)
+}
+
+/// With `ws.b = P Hᵀ`: builds `S = H P Hᵀ + σ² I`, factorises it into `L` (in `ws.s`) and turns
+/// `ws.b` into `W = P Hᵀ L⁻ᵀ`.
+fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspace) -> Result<(), UpdateError> {
+    let k = 2 * ms.len();
+    ws.s.clear();
+    ws.s.resize(k * k, 0.0);
+    for (i, m) in ms.iter().enumerate() {
+        for a in 0..2 {
+            let r = 2 * i + a;
+            for c in 0..=r {
+                let col = &ws.b[c * n..(c + 1) * n];
+                let mut v = h_dot(m, a, col);
+                if c == r {
+                    v += pixel_var;
+                }
+                ws.s[c * k + r] = v;
+            }
+        }
+    }
+    cholesky_in_place(&mut ws.s, k)?;
+    // W = B L⁻ᵀ: column j of W is (B_j − Σ_{i<j} L_ji W_i) / L_jj.
+    for j in 0..k {
+        let (done, rest) = ws.b.split_at_mut(j * n);
+        let wj = &mut rest[..n];
+        for i in 0..j {
+            let l = ws.s[i * k + j];
+            if l != 0.0 {
+                let wi = &done[i * n..(i + 1) * n];
+                for (a, b) in wj.iter_mut().zip(wi) {
+                    *a -= l * b;
+                }
+            }
+        }
+        let d = 1.0 / ws.s[j * k + j];
+        wj.iter_mut().for_each(|v| *v *= d);
+    }
+    Ok(())
+}
+
+/// Row `a` of the measurement's `H` dotted with a state-sized column.
+fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
+    let mut v = 0.0;
+    for k in 0..7 {
+        v += m.d_camera[(a, k)] * col[k];
+    }
+    for k in 0..m.dim {
+        v += m.d_feature[(a, k)] * col[m.offset + k];
+    }
+    v
+}
+
+/// `ws.b ← P Hᵀ`: each column is a combination of the 13 (or 10) columns of `P` where `H` is
+/// non-zero.
+fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
+    let n = state.dim();
+    let p = state.p.as_slice();
+    ws.b.clear();
+    ws.b.resize(n * 2 * ms.len(), 0.0);
+    for (i, m) in ms.iter().enumerate() {
+        let (c0, rest) = ws.b[2 * i * n..].split_at_mut(n);
+        let c1 = &mut rest[..n];
+        let mut axpy = |col: usize, h0: f64, h1: f64| {
+            let src = &p[col * n..(col + 1) * n];
+            for ((a, b), s) in c0.iter_mut().zip(c1.iter_mut()).zip(src) {
+                *a += h0 * s;
+                *b += h1 * s;
+            }
+        };
+        for k in 0..7 {
+            axpy(k, m.d_camera[(0, k)], m.d_camera[(1, k)]);
+        }
+        for k in 0..m.dim {
+            axpy(m.offset + k, m.d_feature[(0, k)], m.d_feature[(1, k)]);
+        }
+    }
+}
+
+/// Cholesky factorisation `S = L Lᵀ` of a column-major k×k matrix whose lower triangle is
+/// filled; `L` overwrites it.
+fn cholesky_in_place(s: &mut [f64], k: usize) -> Result<(), UpdateError> {
+    for j in 0..k {
+        let mut d = s[j * k + j];
+        for p in 0..j {
+            d -= s[p * k + j] * s[p * k + j];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return Err(UpdateError::InnovationNotPositiveDefinite);
+        }
+        let d = d.sqrt();
+        s[j * k + j] = d;
+        for i in j + 1..k {
+            let mut v = s[j * k + i];
+            for p in 0..j {
+                v -= s[p * k + i] * s[p * k + j];
+            }
+            s[j * k + i] = v / d;
+        }
+    }
+    Ok(())
+}
+
+/// `v ← L⁻¹ v` for the lower-triangular factor `l` (column-major k×k).
+fn forward_substitute(l: &[f64], k: usize, v: &mut [f64]) {
+    for i in 0..k {
+        let mut x = v[i];
+        for p in 0..i {
+            x -= l[p * k + i] * v[p];
+        }
+        v[i] = x / l[i * k + i];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ekf::motion::{CameraState, MotionJacobian};
+    use crate::geometry::Quat;
+    use nalgebra::{DMatrix, DVector, Vector3};
+
+    /// A state with a random-ish SPD covariance and 4 features (2 inverse depth, 2 XYZ offsets).
+    fn state(n_features: usize) -> State {
+        let c = CameraState {
+            position: Vector3::zeros(),
+            rotation: Quat::IDENTITY,
+            velocity: Vector3::zeros(),
+            angular_velocity: Vector3::zeros(),
+        };
+        let mut s = State::new(&c, &MotionJacobian::identity());
+        let n = 13 + 6 * n_features;
+        s.x = DVector::from_fn(n, |i, _| (i as f64 * 0.37).sin());
+        let a = DMatrix::from_fn(n, n, |i, j| ((i * 7 + j * 13) as f64 * 0.11).sin());
+        s.p = &a * a.transpose() / n as f64 + DMatrix::identity(n, n) * 0.1;
+        s
+    }
+
+    fn measurement(id: u32, offset: usize, dim: usize, seed: f64) -> Measurement {
+        Measurement {
+            feature_id: id,
+            offset,
+            dim,
+            z: Vector2::new(seed.sin(), seed.cos()),
+            h: Vector2::new(0.1, -0.2),
+            d_camera: SMatrix::from_fn(|i, j| ((i + 2 * j) as f64 + seed).cos()),
+            d_feature: SMatrix::from_fn(|i, j| ((3 * i + j) as f64 * seed).sin()),
+        }
+    }
+
+    /// The textbook dense update, for comparison.
+    fn dense(s: &State, ms: &[Measurement], var: f64) -> (DVector<f64>, DMatrix<f64>, f64) {
+        let n = s.dim();
+        let mut h = DMatrix::zeros(2 * ms.len(), n);
+        let mut nu = DVector::zeros(2 * ms.len());
+        for (i, m) in ms.iter().enumerate() {
+            h.view_mut((2 * i, 0), (2, 7)).copy_from(&m.d_camera);
+            h.view_mut((2 * i, m.offset), (2, m.dim)).copy_from(&m.d_feature.columns(0, m.dim));
+            nu.rows_mut(2 * i, 2).copy_from(&m.innovation());
+        }
+        let s_mat = &h * &s.p * h.transpose() + DMatrix::identity(2 * ms.len(), 2 * ms.len()) * var;
+        let s_inv = s_mat.clone().try_inverse().unwrap();
+        let k = &s.p * h.transpose() * &s_inv;
+        let x = &s.x + &k * &nu;
+        let p = &s.p - &k * &s_mat * k.transpose();
+        let nis = (nu.transpose() * &s_inv * &nu)[0];
+        (x, p, nis)
+    }
+
+    #[test]
+    fn the_sparse_update_equals_the_dense_one() {
+        // Big enough for several column blocks of the rank-k update.
+        for n_features in [3, 40] {
+            let s0 = state(n_features);
+            let ms: Vec<Measurement> = (0..n_features.min(12))
+                .map(|i| {
+                    let dim = if i % 3 == 2 { 3 } else { 6 };
+                    measurement(i as u32, 13 + 6 * i, dim, 0.3 + i as f64)
+                })
+                .collect();
+            let (x, p, nis) = dense(&s0, &ms, 0.5);
+            let mut s = s0.clone();
+            let got = update(&mut s, &ms, 0.5, &mut Workspace::default(), false).unwrap();
+            assert!((got - nis).abs() < 1e-9 * nis.max(1.0), "nis {got} vs {nis}");
+            assert!((&s.x - &x).norm() < 1e-10 * x.norm(), "x differs");
+            assert!((&s.p - &p).norm() < 1e-10 * p.norm(), "P differs by {}", (&s.p - &p).norm());
+            assert_eq!(s.p, s.p.transpose(), "P exactly symmetric");
+        }
+    }
+
+    #[test]
+    fn innovation_blocks_match_the_dense_s_and_are_reused() {
+        let s0 = state(5);
+        let ms: Vec<Measurement> = (0..5).map(|i| measurement(i, 13 + 6 * i as usize, 6, 1.0 + i as f64)).collect();
+        let mut ws = Workspace::default();
+        let blocks = innovation_covariances(&s0, &ms, 0.5, &mut ws);
+        let n = s0.dim();
+        for (i, m) in ms.iter().enumerate() {
+            let mut h = DMatrix::zeros(2, n);
+            h.view_mut((0, 0), (2, 7)).copy_from(&m.d_camera);
+            h.view_mut((0, m.offset), (2, 6)).copy_from(&m.d_feature);
+            let expected = &h * &s0.p * h.transpose() + DMatrix::identity(2, 2) * 0.5;
+            assert!((DMatrix::from_column_slice(2, 2, blocks[i].as_slice()) - expected).norm() < 1e-12);
+        }
+        let mut a = s0.clone();
+        let mut b = s0.clone();
+        update(&mut a, &ms, 0.5, &mut ws, true).unwrap();
+        update(&mut b, &ms, 0.5, &mut Workspace::default(), false).unwrap();
+        assert_eq!(a.x, b.x);
+    }
+
+    #[test]
+    fn an_indefinite_s_is_an_error_and_leaves_the_state_alone() {
+        let mut s = state(2);
+        let before = s.clone();
+        let ms = [measurement(0, 13, 6, 0.4)];
+        assert_eq!(
+            update(&mut s, &ms, -1e6, &mut Workspace::default(), false),
+            Err(UpdateError::InnovationNotPositiveDefinite)
+        );
+        assert_eq!(s.x, before.x);
+        assert_eq!(s.p, before.p);
+    }
+
+    #[test]
+    fn the_iterated_update_converges_to_the_map_estimate() {
+        // A camera looking at two inverse-depth features, a prior far from the truth, and
+        // measurements of the truth: at convergence the MAP cost
+        // (x − x₀)ᵀ P⁻¹ (x − x₀) + |z − h(x)|² / σ² has zero gradient, P⁻¹(x − x₀) = Hᵀ(z − h(x))/σ².
+        use crate::ekf::inverse_depth::from_xyz;
+        use crate::ekf::measurement::{Parametrization, predict};
+        use crate::geometry::Camera;
+        let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let truth_points = [Vector3::new(0.3, -0.2, 3.0), Vector3::new(-0.5, 0.4, 2.0)];
+        let anchor = Vector3::new(-0.1, 0.0, 0.0);
+        let mut s = state(2);
+        s.x.fill(0.0);
+        s.x[3] = 1.0; // identity rotation
+        let r_true = Vector3::new(0.05, 0.0, 0.0);
+        for (i, p) in truth_points.iter().enumerate() {
+            let mut y = from_xyz(&anchor, p);
+            y[5] = 0.1; // prior inverse depth far from the truth (≈ 0.3 and 0.5)
+            s.x.rows_mut(13 + 6 * i, 6).copy_from(&y);
+        }
+        let mut p0 = DMatrix::identity(s.dim(), s.dim()) * 1e-4;
+        for i in 0..2 {
+            p0[(13 + 6 * i + 5, 13 + 6 * i + 5)] = 0.25;
+        }
+        p0[(0, 0)] = 1e-2;
+        s.p = p0.clone();
+        let z: Vec<Vector2<f64>> = truth_points
+            .iter()
+            .map(|p| cam.project(&(p - r_true)).unwrap())
+            .collect();
+        let measure = |x: &DVector<f64>| -> Vec<Measurement> {
+            let r = Vector3::new(x[0], x[1], x[2]);
+            let q = Quat::new(x[3], x[4], x[5], x[6]);
+            (0..2)
+                .map(|i| {
+                    let off = 13 + 6 * i;
+                    let pr = predict(&cam, Parametrization::InverseDepth, &x.as_slice()[off..off + 6], &r, q).unwrap();
+                    Measurement { feature_id: i as u32, offset: off, dim: 6, z: z[i], h: pr.pixel, d_camera: pr.d_camera, d_feature: pr.d_feature }
+                })
+                .collect()
+        };
+        let x0 = s.x.clone();
+        let ms = measure(&x0);
+        let var = 0.01;
+        let mut relin = |x: &DVector<f64>| Some(measure(x));
+        iterated_update(&mut s, &ms, var, &mut Workspace::default(), false, 50, &mut relin).unwrap();
+        let at = measure(&s.x);
+        let mut h = DMatrix::zeros(4, s.dim());
+        let mut nu = DVector::zeros(4);
+        for (i, m) in at.iter().enumerate() {
+            h.view_mut((2 * i, 0), (2, 7)).copy_from(&m.d_camera);
+            h.view_mut((2 * i, m.offset), (2, 6)).copy_from(&m.d_feature);
+            nu.rows_mut(2 * i, 2).copy_from(&m.innovation());
+        }
+        let prior_term = p0.clone().try_inverse().unwrap() * (&s.x - &x0);
+        let data_term = h.transpose() * nu / var;
+        let gradient = &prior_term - &data_term;
+        assert!(gradient.norm() < 1e-6 * data_term.norm().max(1.0), "gradient {} vs {}", gradient.norm(), data_term.norm());
+        // One EKF step alone is not at the optimum here: the problem is strongly nonlinear.
+        let mut single = s.clone();
+        single.x = x0.clone();
+        single.p = p0.clone();
+        update(&mut single, &ms, var, &mut Workspace::default(), false).unwrap();
+        assert!((&single.x - &s.x).norm() > 1e-3);
+    }
+
+    #[test]
+    fn mahalanobis_of_a_known_case() {
+        let s = Matrix2::new(4.0, 0.0, 0.0, 1.0);
+        assert_eq!(mahalanobis(&Vector2::new(2.0, 1.0), &s), Some(2.0));
+        assert_eq!(mahalanobis(&Vector2::new(1.0, 1.0), &Matrix2::new(1.0, 2.0, 2.0, 1.0)), None);
+    }
+}

@@ -1,0 +1,105 @@
+//! Umeyama's least-squares similarity alignment (IEEE PAMI 13(4), 1991), as evo's `--align
+//! --correct_scale` (`-as`): the `s, R, t` minimising `Σ ‖yᵢ − (s R xᵢ + t)‖²`.
+
+use nalgebra::{Matrix3, Vector3};
+
+/// A similarity transform `p ↦ s R p + t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sim3 {
+    /// Scale `s`.
+    pub scale: f64,
+    /// Rotation `R`.
+    pub rotation: Matrix3<f64>,
+    /// Translation `t`.
+    pub translation: Vector3<f64>,
+}
+
+impl Sim3 {
+    /// `s R p + t`.
+    pub fn apply(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * p * self.scale + self.translation
+    }
+}
+
+/// The similarity that best maps `from` onto `to` (same length, at least 3 points not all on one
+/// line); `None` when it is not determined.
+pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
+    assert_eq!(from.len(), to.len(), "point lists must pair up");
+    let n = from.len();
+    if n < 3 {
+        return None;
+    }
+    let nf = n as f64;
+    let mean_x = from.iter().sum::<Vector3<f64>>() / nf;
+    let mean_y = to.iter().sum::<Vector3<f64>>() / nf;
+    let mut sigma = Matrix3::zeros();
+    let mut var_x = 0.0;
+    for (x, y) in from.iter().zip(to) {
+        let dx = x - mean_x;
+        sigma += (y - mean_y) * dx.transpose();
+        var_x += dx.norm_squared();
+    }
+    sigma /= nf;
+    var_x /= nf;
+    if !(var_x > 0.0) {
+        return None;
+    }
+    let svd = sigma.svd(true, true);
+    let (u, v_t) = (svd.u?, svd.v_t?);
+    let d = svd.singular_values;
+    // The points must span at least a line with some spread off it for R to be determined.
+    if !(d[1] > 1e-12 * d[0]) {
+        return None;
+    }
+    let mut s = Matrix3::identity();
+    if u.determinant() * v_t.determinant() < 0.0 {
+        s[(2, 2)] = -1.0;
+    }
+    let rotation = u * s * v_t;
+    let scale = (d[0] * s[(0, 0)] + d[1] * s[(1, 1)] + d[2] * s[(2, 2)]) / var_x;
+    let translation = mean_y - rotation * mean_x * scale;
+    Some(Sim3 { scale, rotation, translation })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Quat;
+
+    #[test]
+    fn recovers_a_known_similarity() {
+        let truth = Sim3 {
+            scale: 2.5,
+            rotation: Quat::from_rotation_vector(&Vector3::new(0.3, -1.2, 0.7)).to_rotation_matrix(),
+            translation: Vector3::new(1.0, -2.0, 0.5),
+        };
+        let xs: Vec<Vector3<f64>> =
+            (0..20).map(|i| Vector3::new((i as f64).sin(), (i as f64 * 0.7).cos(), i as f64 * 0.1)).collect();
+        let ys: Vec<Vector3<f64>> = xs.iter().map(|x| truth.apply(x)).collect();
+        let est = umeyama(&xs, &ys).unwrap();
+        assert!((est.scale - truth.scale).abs() < 1e-12);
+        assert!((est.rotation - truth.rotation).norm() < 1e-12);
+        assert!((est.translation - truth.translation).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_reflection_is_not_returned() {
+        // Mirror-image points: the best proper rotation, never a reflection.
+        let xs = vec![
+            Vector3::new(0.0, 0.0, 0.0),
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            Vector3::new(0.0, 0.0, 1.0),
+        ];
+        let ys: Vec<Vector3<f64>> = xs.iter().map(|x| Vector3::new(-x.x, x.y, x.z)).collect();
+        let est = umeyama(&xs, &ys).unwrap();
+        assert!((est.rotation.determinant() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn degenerate_inputs_give_none() {
+        let p = Vector3::new(1.0, 2.0, 3.0);
+        assert!(umeyama(&[p, p, p], &[p, p, p]).is_none());
+        assert!(umeyama(&[p, p], &[p, p]).is_none());
+    }
+}
