@@ -1,5 +1,6 @@
 //! Monte Carlo consistency of the filter on a scene: `cargo run --release --example monte_carlo --
-//! SCENE.json [SEEDS] [PIXEL_STD]`. Each seed re-draws the pixel noise; the filter starts from the
+//! SCENE.json [SEEDS] [PIXEL_STD] [FILTER_JSON]`, where FILTER_JSON overrides fields of the scene's
+//! "filter" section (e.g. '{"update_iterations": 3}'). Each seed re-draws the pixel noise; the filter starts from the
 //! truth (`--init-from-truth`) with the scene's "filter" section as its config.
 //!
 //! Prints, over the seeds: the Sim(3) ATE as a fraction of the trajectory length, the reprojection
@@ -20,7 +21,11 @@ fn main() {
     if let Some(s) = args.get(3) {
         scene.pixel_std = s.parse().expect("PIXEL_STD is a number");
     }
-    let config = Config::from_json(&text).expect("a valid config");
+    let overrides = match args.get(4) {
+        Some(j) => monoslam::ekf::config::parse_filter_spec(j).expect("FILTER_JSON is a filter section"),
+        None => Default::default(),
+    };
+    let config = Config::from_json_with(&text, &overrides).expect("a valid config");
     let results: Vec<pipeline::RunOutput> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..2)
             .map(|t| {
@@ -33,8 +38,11 @@ fn main() {
                             sc.noise_seed = seed;
                             let sim = simulate(&sc);
                             let truth = Truth::from_frames(&sim.truth);
-                            let options =
-                                RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+                            let options = RunOptions {
+                                truth: Some(&truth),
+                                truth_points: Some(&sim.points),
+                                init_from_truth: true,
+                            };
                             (seed, pipeline::run(&sim.tracks, config, options, &mut || 0.0, &mut |_, _| {}).unwrap())
                         })
                         .collect::<Vec<_>>()
@@ -69,9 +77,29 @@ fn main() {
     let max = |v: &[f64]| v.iter().cloned().fold(f64::NAN, f64::max);
     println!("{path}: {} seeds, pixel σ = {} px, {frames} frames, {failures} failed", results.len(), scene.pixel_std);
     println!("  Sim(3) ATE / length     mean {:.3} %, max {:.3} %", mean(&ate_pct), max(&ate_pct));
-    println!("  Sim(3) scale            mean {:.4}, range {:.4}..{:.4}", mean(&scale), scale.iter().cloned().fold(f64::NAN, f64::min), max(&scale));
-    println!("  map RMSE (Sim(3))       mean {:.4} m", mean(&map));
-    println!("  reprojection RMS 30+    mean {:.3} px ({:.1} % of σ)", mean(&reproj), 100.0 * mean(&reproj) / scene.pixel_std);
+    println!(
+        "  Sim(3) scale            mean {:.4}, range {:.4}..{:.4}",
+        mean(&scale),
+        scale.iter().cloned().fold(f64::NAN, f64::min),
+        max(&scale)
+    );
+    if map.is_empty() {
+        println!("  map RMSE (Sim(3))       n/a (no converged points)");
+    } else {
+        println!(
+            "  map RMSE (Sim(3))       mean {:.4} m over {} runs (min {:.4}, max {:.4})",
+            mean(&map),
+            map.len(),
+            map.iter().cloned().fold(f64::NAN, f64::min),
+            max(&map)
+        );
+    }
+    let of_sigma = if scene.pixel_std > 0.0 {
+        format!(" ({:.1} % of σ)", 100.0 * mean(&reproj) / scene.pixel_std)
+    } else {
+        String::new()
+    };
+    println!("  reprojection RMS 30+    mean {:.3} px{of_sigma}", mean(&reproj));
     println!("  NIS / dof 30+           mean {:.3}", mean(&nis));
     println!(
         "  NEES (position) 30+     mean over seeds and frames {:.2}; 95 % band of a {}-seed mean [{lo:.2}, {hi:.2}]; {:.0} % of frames inside",

@@ -190,7 +190,7 @@ pub fn init_from_truth(config: &mut Config, truth: &Truth, first_frame: u32) -> 
     Ok(())
 }
 
-/// Runs the filter over every frame from the first to the last of `tracks`.
+/// Runs the filter over every frame of `tracks` that has observations, in order.
 ///
 /// `clock` returns milliseconds (any origin); `progress(done, total)` is called after each frame.
 /// A numerical failure ends the run early: the output then covers the frames before it and
@@ -202,7 +202,7 @@ pub fn run(
     clock: &mut dyn FnMut() -> f64,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<RunOutput, RunError> {
-    let (first, last) = tracks.frame_range().ok_or(RunError::NoObservations)?;
+    let (first, _) = tracks.frame_range().ok_or(RunError::NoObservations)?;
     let mut config = config.clone();
     if options.init_from_truth {
         let truth = options.truth.ok_or(RunError::NoTruthToInitFrom(first, first + 1))?;
@@ -210,19 +210,16 @@ pub fn run(
     }
     let fps = config.filter.fps;
     let mut slam = Slam::new(config.camera, config.filter.clone());
-    let total = (last - first) as usize + 1;
+    // Only frames with observations are stepped: the prediction spans the frames between them,
+    // and sparse frame ids cost nothing.
+    let total = tracks.frames().count();
     let t_start = clock();
     let mut step_ms = Vec::with_capacity(total);
     let mut estimates: Vec<FrameEstimate> = Vec::with_capacity(total);
     let mut failure = None;
-    let mut frames = tracks.frames().peekable();
-    for frame in first..=last {
-        let obs = match frames.peek() {
-            Some(f) if f.frame == frame => frames.next().expect("peeked").observations,
-            _ => &[],
-        };
+    for (done, f) in tracks.frames().enumerate() {
         let t0 = clock();
-        let result = slam.step(frame, obs);
+        let result = slam.step(f.frame, f.observations);
         step_ms.push(clock() - t0);
         match result {
             Ok(mut e) => {
@@ -236,7 +233,7 @@ pub fn run(
                 break;
             }
         }
-        progress((frame - first) as usize + 1, total);
+        progress(done + 1, total);
     }
     let total_ms = clock() - t_start;
     let map = slam.map();
@@ -322,7 +319,7 @@ fn evaluate(
     let ate_sim3 = metrics::ate_sim3(&est_pos, &true_pos);
     let alignment = ate_sim3.map(|(_, s)| s);
     let (map_rmse_sim3, map_points) = match (alignment, truth_points) {
-        (Some(sim), Some(points)) => {
+        (Some(sim), Some(points)) if !sim.collinear => {
             let by_id: BTreeMap<u32, Vector3<f64>> = points.iter().map(|p| (p.id, p.position)).collect();
             let (mut a, mut b) = (Vec::new(), Vec::new());
             for p in map.iter().chain(retired) {

@@ -139,3 +139,150 @@ fn bad_arguments_exit_2_without_panicking() {
     let o = monoslam(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Simulates the room into `dir` and returns (tracks, truth, points) paths.
+fn simulated_room(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let (t, tum, pts) = (dir.join("t.txt"), dir.join("truth.tum"), dir.join("pts.txt"));
+    let o = monoslam(&["simulate", &example("room"), "--tracks", s(&t), "--truth", s(&tum), "--truth-points", s(&pts)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    (t, tum, pts)
+}
+
+#[test]
+fn run_writes_the_report_trajectory_and_map() {
+    let dir = scratch("run");
+    let (t, tum, pts) = simulated_room(&dir);
+    let (report, est, map) = (dir.join("r.json"), dir.join("est.tum"), dir.join("map.txt"));
+    let o = monoslam(&[
+        "run",
+        s(&t),
+        "--config",
+        &example("room"),
+        "--truth",
+        s(&tum),
+        "--truth-points",
+        s(&pts),
+        "--init-from-truth",
+        "--report",
+        s(&report),
+        "--trajectory",
+        s(&est),
+        "--map",
+        s(&map),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert!(stdout.contains("ATE RMSE Sim(3)"), "{stdout}");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in ["ate_rmse", "ate_rmse_sim3", "sim3_scale", "map_rmse_sim3", "reprojection_rms", "mean_nis", "mean_nees"]
+    {
+        assert!(r["metrics"][key].is_number(), "metrics.{key} = {}", r["metrics"][key]);
+    }
+    let frames = r["per_frame"].as_array().unwrap();
+    assert_eq!(frames.len(), 300);
+    for key in [
+        "frame",
+        "position",
+        "rotation",
+        "features_in_state",
+        "measured",
+        "rejected",
+        "reprojection_rms",
+        "nis",
+        "position_error",
+        "nees",
+    ] {
+        assert!(frames[10].get(key).is_some(), "per_frame[10].{key} missing");
+    }
+    for key in ["total_ms", "step_ms_median", "step_ms_max"] {
+        assert!(r["timing"][key].as_f64().unwrap() >= 0.0);
+    }
+    let traj = monoslam::formats::tum::parse_tum(&std::fs::read_to_string(&est).unwrap()).unwrap();
+    assert_eq!(traj.len(), 300);
+    assert!((traj[299].timestamp - 299.0 / 30.0).abs() < 1e-12);
+    let points = monoslam::formats::points::parse_points(&std::fs::read_to_string(&map).unwrap()).unwrap();
+    assert!(points.len() >= 20);
+}
+
+#[test]
+fn run_without_truth_reports_nulls() {
+    let dir = scratch("run-no-truth");
+    let (t, _, _) = simulated_room(&dir);
+    let report = dir.join("r.json");
+    let o = monoslam(&["run", s(&t), "--config", &example("room"), "--report", s(&report)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert!(r["metrics"]["ate_rmse"].is_null() && r["metrics"]["mean_nees"].is_null());
+    assert!(r["metrics"]["reprojection_rms"].is_number());
+    assert!(r["per_frame"][5]["position_error"].is_null());
+}
+
+#[test]
+fn run_refuses_bad_inputs_with_exit_2() {
+    let dir = scratch("run-bad");
+    let (t, tum, _) = simulated_room(&dir);
+    let bad_filter = dir.join("filter.json");
+    std::fs::write(&bad_filter, r#"{"pixel_std": -1}"#).unwrap();
+    let wrong_fps = dir.join("wrong.tum");
+    std::fs::write(&wrong_fps, "0.01 0 0 0 0 0 0 1\n").unwrap();
+    let cases: Vec<(Vec<String>, String)> = vec![
+        (
+            vec!["run".into(), s(&t).into(), "--config".into(), example("room"), "--init-from-truth".into()],
+            "--init-from-truth needs --truth".into(),
+        ),
+        (
+            vec![
+                "run".into(),
+                s(&t).into(),
+                "--config".into(),
+                example("room"),
+                "--filter".into(),
+                s(&bad_filter).into(),
+            ],
+            format!("{} with {}: filter.pixel_std: must be a positive number", example("room"), bad_filter.display()),
+        ),
+        (
+            vec![
+                "run".into(),
+                s(&t).into(),
+                "--config".into(),
+                example("room"),
+                "--truth".into(),
+                s(&wrong_fps).into(),
+            ],
+            "is not at a frame time of 30 fps".into(),
+        ),
+        (
+            vec!["run".into(), s(&tum).into(), "--config".into(), example("room")],
+            "truth.tum:2: expected 4 fields".into(),
+        ),
+    ];
+    for (args, needle) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = monoslam(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(&needle), "{args:?}: `{}` lacks `{needle}`", stderr(&o));
+    }
+}
+
+#[test]
+fn demo_simulates_filters_and_writes_everything() {
+    let dir = scratch("demo");
+    let out = dir.join("demo");
+    let o = monoslam(&["demo", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let stdout = String::from_utf8(o.stdout).unwrap();
+    assert!(stdout.contains("ATE RMSE Sim(3)") && stdout.contains(&out.display().to_string()), "{stdout}");
+    for f in [
+        "scene.json",
+        "tracks.txt",
+        "truth.tum",
+        "truth-points.txt",
+        "estimate.tum",
+        "map.txt",
+        "map-all.txt",
+        "report.json",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+}

@@ -40,7 +40,9 @@ pub struct FilterConfig {
     /// A feature is converted to XYZ when its linearity index falls below this. Default 0.1.
     pub linearity_threshold: f64,
     /// Mahalanobis gate: an observation with `νᵀ S⁻¹ ν` above this χ² value (2 dof) is rejected.
-    /// `None` disables the gate. Default 13.8155 (99.9 %); Civera's matching uses 5.9915 (95 %).
+    /// `None` disables the gate. Default 5.9915 (95 %, as Civera's code). Real trackers make
+    /// mismatches that a looser gate lets through (on the s3 tracks, 13.8 let the scale collapse);
+    /// for purely Gaussian synthetic noise 13.8155 (99.9 %) loses fewer good observations.
     pub gate_chi2: Option<f64>,
     /// A feature not measured for more than this many frames is deleted. Default 20.
     pub max_missed: u32,
@@ -70,7 +72,7 @@ impl Default for FilterConfig {
             initial_inverse_depth: 0.1,
             inverse_depth_std: 0.5,
             linearity_threshold: 0.1,
-            gate_chi2: Some(13.8155),
+            gate_chi2: Some(5.9915),
             max_missed: 20,
             max_features: Some(100),
             target_measured: Some(30),
@@ -146,6 +148,33 @@ fn present<'de, T: Deserialize<'de>, D: Deserializer<'de>>(d: D) -> Result<Optio
 }
 
 impl FilterSpec {
+    /// This spec with every field that `other` sets replaced by `other`'s.
+    pub fn overridden_by(&self, other: &FilterSpec) -> FilterSpec {
+        macro_rules! pick {
+            ($($f:ident),*) => { FilterSpec { $($f: other.$f.clone().or_else(|| self.$f.clone())),* } };
+        }
+        pick!(
+            fps,
+            initial_position,
+            initial_rotation,
+            initial_velocity,
+            initial_angular_velocity,
+            velocity_std,
+            angular_velocity_std,
+            linear_accel_std,
+            angular_accel_std,
+            pixel_std,
+            initial_inverse_depth,
+            inverse_depth_std,
+            linearity_threshold,
+            gate_chi2,
+            max_missed,
+            max_features,
+            target_measured,
+            update_iterations
+        )
+    }
+
     /// The validated parameters; `default_fps` applies when the spec gives none.
     pub fn build(&self, default_fps: f64) -> Result<FilterConfig, SpecError> {
         let d = FilterConfig::default();
@@ -230,16 +259,39 @@ impl Config {
     /// Parses a config file, or a scene file (recognised by its `"trajectory"` key) with an
     /// optional `"filter"` section.
     pub fn from_json(text: &str) -> Result<Config, SpecError> {
+        Config::from_json_with(text, &FilterSpec::default())
+    }
+
+    /// As [`Config::from_json`], with the fields of `overrides` replacing those of the file's
+    /// `"filter"` section.
+    pub fn from_json_with(text: &str, overrides: &FilterSpec) -> Result<Config, SpecError> {
         let value: serde_json::Value = parse_json(text)?;
         let is_scene = value.as_object().is_some_and(|o| o.contains_key("trajectory"));
-        if is_scene {
+        let (camera, filter, fps) = if is_scene {
             let scene: SceneSpec = parse_json(text)?;
             let fps = positive("trajectory.fps", scene.trajectory.fps.unwrap_or(crate::scene::DEFAULT_FPS))?;
-            Ok(Config { camera: scene.camera.build("camera")?, filter: scene.filter.unwrap_or_default().build(fps)? })
+            (scene.camera, scene.filter.unwrap_or_default(), fps)
         } else {
             let spec: ConfigSpec = parse_json(text)?;
-            Ok(Config { camera: spec.camera.build("camera")?, filter: spec.filter.build(crate::scene::DEFAULT_FPS)? })
+            (spec.camera, spec.filter, crate::scene::DEFAULT_FPS)
+        };
+        Ok(Config { camera: camera.build("camera")?, filter: filter.overridden_by(overrides).build(fps)? })
+    }
+}
+
+/// Parses a filter file: the fields of a `"filter"` section, either bare or under `"filter"`.
+pub fn parse_filter_spec(text: &str) -> Result<FilterSpec, SpecError> {
+    let value: serde_json::Value = parse_json(text)?;
+    if value.as_object().is_some_and(|o| o.len() == 1 && o.contains_key("filter")) {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Wrapped {
+            filter: FilterSpec,
         }
+        Ok(parse_json::<Wrapped>(text)?.filter)
+    } else {
+        let spec: FilterSpec = parse_json(text)?;
+        Ok(spec)
     }
 }
 
@@ -288,6 +340,18 @@ mod tests {
             let e = Config::from_json(&format!("{{{CAMERA}, {extra}}}")).unwrap_err();
             assert_eq!(e.key, key, "{e}");
         }
+    }
+
+    #[test]
+    fn a_filter_file_overrides_the_config_field_by_field() {
+        let text = format!(r#"{{{CAMERA}, "filter": {{"fps": 25, "pixel_std": 2}}}}"#);
+        let over = parse_filter_spec(r#"{"pixel_std": 0.5, "gate_chi2": null}"#).unwrap();
+        let f = Config::from_json_with(&text, &over).unwrap().filter;
+        assert_eq!((f.fps, f.pixel_std, f.gate_chi2), (25.0, 0.5, None));
+        let wrapped = parse_filter_spec(r#"{"filter": {"pixel_std": 0.5}}"#).unwrap();
+        assert_eq!(wrapped.pixel_std, Some(0.5));
+        let e = parse_filter_spec(r#"{"pixel_stdd": 0.5}"#).unwrap_err();
+        assert_eq!(e.key, "pixel_stdd");
     }
 
     #[test]

@@ -288,10 +288,10 @@ impl Slam {
     }
 
     fn check_input(&self, frame: u32, observations: &[Observation]) -> Result<(), SlamError> {
-        if let Some(previous) = self.last_frame {
-            if frame <= previous {
-                return Err(SlamError::FrameOutOfOrder { frame, previous });
-            }
+        if let Some(previous) = self.last_frame
+            && frame <= previous
+        {
+            return Err(SlamError::FrameOutOfOrder { frame, previous });
         }
         let mut ids: Vec<u32> = Vec::with_capacity(observations.len());
         for o in observations {

@@ -9,13 +9,13 @@
 //! S = H B + σ² I = L Lᵀ          k×k, Cholesky                             O(13 k² + k³/3)
 //! W = B L⁻ᵀ                      n×k, so that K S Kᵀ = W Wᵀ and K ν = W L⁻¹ν  O(n k²)
 //! x ← x + W (L⁻¹ ν)              NIS = |L⁻¹ ν|²
-//! P ← P − W Wᵀ                   upper triangle by column blocks, then mirrored   O(n² k)
+//! P ← P − W Wᵀ                   upper triangle by column blocks, each mirrored   O(n² k)
 //! ```
 //!
 //! The last line is the only `O(n²)` product; it runs through `matrixmultiply`'s GEMM.
 //! Before the batch, each measurement is gated on its own innovation `νᵢᵀ Sᵢᵢ⁻¹ νᵢ` (χ², 2 dof).
 
-use super::state::{State, mirror_upper};
+use super::state::State;
 use nalgebra::{DMatrixView, DVector, Matrix2, SMatrix, Vector2};
 
 /// One measurement: the observed pixel, its prediction and the non-zero blocks of its Jacobian.
@@ -190,7 +190,7 @@ pub fn iterated_update(
         }
     }
     state.x = x_i;
-    // P ← P − W Wᵀ on the upper triangle, column block by column block, then mirrored.
+    // P ← P − W Wᵀ on the upper triangle, column block by column block, each mirrored at once.
     let k = 2 * current.len();
     let w = DMatrixView::from_slice(&ws.b[..n * k], n, k);
     const BLOCK: usize = 96;
@@ -199,9 +199,9 @@ pub fn iterated_update(
         let c1 = (c0 + BLOCK).min(n);
         let mut target = state.p.view_mut((0, c0), (c1, c1 - c0));
         target.gemm(-1.0, &w.rows(0, c1), &w.rows(c0, c1 - c0).transpose(), 1.0);
+        mirror_columns(&mut state.p, c0, c1);
         c0 = c1;
     }
-    mirror_upper(&mut state.p);
     Ok(nis)
 }
 
@@ -225,35 +225,62 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
         }
     }
     cholesky_in_place(&mut ws.s, k)?;
-    // W = B L⁻ᵀ: column j of W is (B_j − Σ_{i<j} L_ji W_i) / L_jj.
-    for j in 0..k {
-        let (done, rest) = ws.b.split_at_mut(j * n);
-        let wj = &mut rest[..n];
-        for i in 0..j {
-            let l = ws.s[i * k + j];
-            if l != 0.0 {
-                let wi = &done[i * n..(i + 1) * n];
-                for (a, b) in wj.iter_mut().zip(wi) {
-                    *a -= l * b;
+    solve_lower_transposed(&mut ws.b[..n * k], n, &ws.s, k);
+    Ok(())
+}
+
+/// Copies the upper triangle of columns `c0..c1` onto the lower triangle: `P[i, j] ← P[j, i]`
+/// for `i ∈ c0..c1`, `j < i` (done right after those columns are computed, while in cache).
+fn mirror_columns(p: &mut nalgebra::DMatrix<f64>, c0: usize, c1: usize) {
+    let n = p.nrows();
+    let data = p.as_mut_slice();
+    for j in 0..c1 {
+        for i in c0.max(j + 1)..c1 {
+            data[j * n + i] = data[i * n + j];
+        }
+    }
+}
+
+/// `W ← W L⁻ᵀ` in place for the n×k column-major `w` and the k×k lower-triangular `l`: column
+/// `j` of the result is `(W_j − Σ_{i<j} L_ji X_i) / L_jj`. Columns go in blocks: the part of the
+/// sum over earlier blocks is one GEMM, the rest short AXPYs.
+fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize) {
+    const BLOCK: usize = 16;
+    let mut j0 = 0;
+    while j0 < k {
+        let j1 = (j0 + BLOCK).min(k);
+        let (done, rest) = w.split_at_mut(j0 * n);
+        if j0 > 0 {
+            // W[:, j0..j1] −= X[:, 0..j0] · L[j0..j1, 0..j0]ᵀ.
+            let x = DMatrixView::from_slice(done, n, j0);
+            let l_block = DMatrixView::from_slice_with_strides(&l[j0..], j1 - j0, j0, 1, k);
+            let mut target = nalgebra::DMatrixViewMut::from_slice(&mut rest[..(j1 - j0) * n], n, j1 - j0);
+            target.gemm(-1.0, &x, &l_block.transpose(), 1.0);
+        }
+        for j in j0..j1 {
+            let (within, tail) = rest.split_at_mut((j - j0) * n);
+            let wj = &mut tail[..n];
+            for i in j0..j {
+                let c = l[i * k + j];
+                if c != 0.0 {
+                    let wi = &within[(i - j0) * n..(i - j0 + 1) * n];
+                    for (a, b) in wj.iter_mut().zip(wi) {
+                        *a -= c * b;
+                    }
                 }
             }
+            let d = 1.0 / l[j * k + j];
+            wj.iter_mut().for_each(|v| *v *= d);
         }
-        let d = 1.0 / ws.s[j * k + j];
-        wj.iter_mut().for_each(|v| *v *= d);
+        j0 = j1;
     }
-    Ok(())
 }
 
 /// Row `a` of the measurement's `H` dotted with a state-sized column.
 fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
-    let mut v = 0.0;
-    for k in 0..7 {
-        v += m.d_camera[(a, k)] * col[k];
-    }
-    for k in 0..m.dim {
-        v += m.d_feature[(a, k)] * col[m.offset + k];
-    }
-    v
+    let camera: f64 = col[..7].iter().enumerate().map(|(k, c)| m.d_camera[(a, k)] * c).sum();
+    let feature: f64 = col[m.offset..m.offset + m.dim].iter().enumerate().map(|(k, c)| m.d_feature[(a, k)] * c).sum();
+    camera + feature
 }
 
 /// `ws.b ← P Hᵀ`: each column is a combination of the 13 (or 10) columns of `P` where `H` is
@@ -452,10 +479,7 @@ mod tests {
         }
         p0[(0, 0)] = 1e-2;
         s.p = p0.clone();
-        let z: Vec<Vector2<f64>> = truth_points
-            .iter()
-            .map(|p| cam.project(&(p - r_true)).unwrap())
-            .collect();
+        let z: Vec<Vector2<f64>> = truth_points.iter().map(|p| cam.project(&(p - r_true)).unwrap()).collect();
         let measure = |x: &DVector<f64>| -> Vec<Measurement> {
             let r = Vector3::new(x[0], x[1], x[2]);
             let q = Quat::new(x[3], x[4], x[5], x[6]);
@@ -463,7 +487,15 @@ mod tests {
                 .map(|i| {
                     let off = 13 + 6 * i;
                     let pr = predict(&cam, Parametrization::InverseDepth, &x.as_slice()[off..off + 6], &r, q).unwrap();
-                    Measurement { feature_id: i as u32, offset: off, dim: 6, z: z[i], h: pr.pixel, d_camera: pr.d_camera, d_feature: pr.d_feature }
+                    Measurement {
+                        feature_id: i as u32,
+                        offset: off,
+                        dim: 6,
+                        z: z[i],
+                        h: pr.pixel,
+                        d_camera: pr.d_camera,
+                        d_feature: pr.d_feature,
+                    }
                 })
                 .collect()
         };
@@ -483,7 +515,12 @@ mod tests {
         let prior_term = p0.clone().try_inverse().unwrap() * (&s.x - &x0);
         let data_term = h.transpose() * nu / var;
         let gradient = &prior_term - &data_term;
-        assert!(gradient.norm() < 1e-6 * data_term.norm().max(1.0), "gradient {} vs {}", gradient.norm(), data_term.norm());
+        assert!(
+            gradient.norm() < 1e-6 * data_term.norm().max(1.0),
+            "gradient {} vs {}",
+            gradient.norm(),
+            data_term.norm()
+        );
         // One EKF step alone is not at the optimum here: the problem is strongly nonlinear.
         let mut single = s.clone();
         single.x = x0.clone();

@@ -12,6 +12,10 @@ pub struct Sim3 {
     pub rotation: Matrix3<f64>,
     /// Translation `t`.
     pub translation: Vector3<f64>,
+    /// The `from` points are (nearly) collinear: the rotation about their line is arbitrary.
+    /// Distances of the aligned points to their partners are still optimal, but where the
+    /// alignment puts points off that line (a map) is not determined.
+    pub collinear: bool,
 }
 
 impl Sim3 {
@@ -21,8 +25,8 @@ impl Sim3 {
     }
 }
 
-/// The similarity that best maps `from` onto `to` (same length, at least 3 points not all on one
-/// line); `None` when it is not determined.
+/// The similarity that best maps `from` onto `to` (same length, at least 3 points, not all
+/// equal); `None` when it is not determined. See [`Sim3::collinear`] for points on one line.
 pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
     assert_eq!(from.len(), to.len(), "point lists must pair up");
     let n = from.len();
@@ -47,10 +51,10 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
     let svd = sigma.svd(true, true);
     let (u, v_t) = (svd.u?, svd.v_t?);
     let d = svd.singular_values;
-    // The points must span at least a line with some spread off it for R to be determined.
-    if !(d[1] > 1e-12 * d[0]) {
+    if !(d[0] > 0.0) {
         return None;
     }
+    let collinear = !(d[1] > 1e-9 * d[0]);
     let mut s = Matrix3::identity();
     if u.determinant() * v_t.determinant() < 0.0 {
         s[(2, 2)] = -1.0;
@@ -58,7 +62,7 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
     let rotation = u * s * v_t;
     let scale = (d[0] * s[(0, 0)] + d[1] * s[(1, 1)] + d[2] * s[(2, 2)]) / var_x;
     let translation = mean_y - rotation * mean_x * scale;
-    Some(Sim3 { scale, rotation, translation })
+    Some(Sim3 { scale, rotation, translation, collinear })
 }
 
 #[cfg(test)]
@@ -72,6 +76,7 @@ mod tests {
             scale: 2.5,
             rotation: Quat::from_rotation_vector(&Vector3::new(0.3, -1.2, 0.7)).to_rotation_matrix(),
             translation: Vector3::new(1.0, -2.0, 0.5),
+            collinear: false,
         };
         let xs: Vec<Vector3<f64>> =
             (0..20).map(|i| Vector3::new((i as f64).sin(), (i as f64 * 0.7).cos(), i as f64 * 0.1)).collect();
@@ -101,5 +106,12 @@ mod tests {
         let p = Vector3::new(1.0, 2.0, 3.0);
         assert!(umeyama(&[p, p, p], &[p, p, p]).is_none());
         assert!(umeyama(&[p, p], &[p, p]).is_none());
+        // Collinear points still align in scale and along the line.
+        let line: Vec<Vector3<f64>> = (0..5).map(|i| Vector3::new(i as f64, 0.0, 0.0)).collect();
+        let twice: Vec<Vector3<f64>> = line.iter().map(|x| x * 2.0 + Vector3::new(0.0, 1.0, 0.0)).collect();
+        let est = umeyama(&line, &twice).unwrap();
+        assert!(est.collinear);
+        assert!((est.scale - 2.0).abs() < 1e-12);
+        assert!(line.iter().zip(&twice).all(|(a, b)| (est.apply(a) - b).norm() < 1e-12));
     }
 }

@@ -8,6 +8,7 @@ mod summary;
 
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use monoslam::ekf::config::{FilterSpec, parse_filter_spec};
 use monoslam::ekf::{Config, MapPoint};
 use monoslam::formats::points::{IdPoint, parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
@@ -59,6 +60,9 @@ enum Command {
         /// The config (camera and filter), or a scene file with an optional "filter" section.
         #[arg(long, value_name = "CONFIG.json")]
         config: PathBuf,
+        /// Filter parameters that replace those of the config, field by field.
+        #[arg(long, value_name = "FILTER.json")]
+        filter: Option<PathBuf>,
         /// The true trajectory (TUM), for errors, NEES and --init-from-truth.
         #[arg(long, value_name = "TRUTH.tum")]
         truth: Option<PathBuf>,
@@ -123,9 +127,21 @@ fn main() -> ExitCode {
             cmd_simulate(&scene, &tracks, truth.as_deref(), truth_points.as_deref())
         }
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
-        Command::Run { tracks, config, truth, truth_points, init_from_truth, report, trajectory, map, map_all } => {
+        Command::Run {
+            tracks,
+            config,
+            filter,
+            truth,
+            truth_points,
+            init_from_truth,
+            report,
+            trajectory,
+            map,
+            map_all,
+        } => {
             let outputs = RunOutputs { report, trajectory, map, map_all };
-            cmd_run(&tracks, &config, truth.as_deref(), truth_points.as_deref(), init_from_truth, &outputs)
+            let inputs = RunInputs { tracks, config, filter, truth, truth_points, init_from_truth };
+            cmd_run(&inputs, &outputs)
         }
         Command::Demo { out } => cmd_demo(&out),
     };
@@ -147,8 +163,19 @@ fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
     parse_tracks(&text).map_err(|e| bad_input(e.located(&path.display().to_string())))
 }
 
-fn read_config(path: &Path) -> Result<Config, Failure> {
-    Config::from_json(&read_text(path)?).map_err(|e| bad_input(format!("{}: {e}", path.display())))
+fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
+    let overrides = match filter {
+        None => FilterSpec::default(),
+        Some(f) => parse_filter_spec(&read_text(f)?).map_err(|e| bad_input(format!("{}: {e}", f.display())))?,
+    };
+    Config::from_json_with(&read_text(path)?, &overrides).map_err(|e| {
+        // A bad value may come from either file; name both when there are two.
+        let source = match filter {
+            Some(f) if e.key.starts_with("filter.") => format!("{} with {}", path.display(), f.display()),
+            _ => path.display().to_string(),
+        };
+        bad_input(format!("{source}: {e}"))
+    })
 }
 
 fn read_truth(path: &Path, fps: f64) -> Result<Truth, Failure> {
@@ -158,6 +185,16 @@ fn read_truth(path: &Path, fps: f64) -> Result<Truth, Failure> {
 
 fn read_points(path: &Path) -> Result<Vec<IdPoint>, Failure> {
     parse_points(&read_text(path)?).map_err(|e| bad_input(e.located(&path.display().to_string())))
+}
+
+/// What `run` reads.
+struct RunInputs {
+    tracks: PathBuf,
+    config: PathBuf,
+    filter: Option<PathBuf>,
+    truth: Option<PathBuf>,
+    truth_points: Option<PathBuf>,
+    init_from_truth: bool,
 }
 
 /// Where `run` writes.
@@ -219,31 +256,25 @@ fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>,
     Ok(written)
 }
 
-fn cmd_run(
-    tracks_path: &Path,
-    config_path: &Path,
-    truth_path: Option<&Path>,
-    points_path: Option<&Path>,
-    init_from_truth: bool,
-    paths: &RunOutputs,
-) -> Result<(), Failure> {
-    let config = read_config(config_path)?;
-    let tracks = read_tracks(tracks_path)?;
-    let truth = truth_path.map(|p| read_truth(p, config.filter.fps)).transpose()?;
-    let points = points_path.map(read_points).transpose()?;
-    if init_from_truth && truth.is_none() {
+fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
+    let config = read_config(&inputs.config, inputs.filter.as_deref())?;
+    let tracks = read_tracks(&inputs.tracks)?;
+    let truth = inputs.truth.as_deref().map(|p| read_truth(p, config.filter.fps)).transpose()?;
+    let points = inputs.truth_points.as_deref().map(read_points).transpose()?;
+    if inputs.init_from_truth && truth.is_none() {
         return Err(bad_input("--init-from-truth needs --truth"));
     }
-    let options = RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth };
+    let options =
+        RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
     let out = run_pipeline(&tracks, &config, options)?;
     let written = write_run_outputs(&out, paths)?;
-    summary::print(&tracks_path.display().to_string(), &out);
+    summary::print(&inputs.tracks.display().to_string(), &out);
     if !written.is_empty() {
         println!("wrote {}", written.join(", "));
     }
     match &out.failure {
         None => Ok(()),
-        Some(e) => Err(Failure { status: 1, message: format!("{}: {e}", tracks_path.display()) }),
+        Some(e) => Err(Failure { status: 1, message: format!("{}: {e}", inputs.tracks.display()) }),
     }
 }
 

@@ -43,7 +43,10 @@ pub fn print(source: &str, out: &RunOutput) {
             opt(pct, " %", 2),
             opt(m.sim3_scale, "", 4)
         );
-        println!("  map RMSE Sim(3)     {} over {} converged points", opt(m.map_rmse_sim3, " m", 4), m.map_points);
+        match m.map_rmse_sim3 {
+            Some(e) => println!("  map RMSE Sim(3)     {e:.4} m over {} converged (XYZ) points", m.map_points),
+            None => println!("  map RMSE Sim(3)     n/a (no converged XYZ points with true positions)"),
+        }
         println!(
             "  mean NEES (pos.)    {} (3 if consistent; from frame {}: {})",
             opt(m.mean_nees, "", 2),
@@ -52,6 +55,14 @@ pub fn print(source: &str, out: &RunOutput) {
         );
     } else {
         println!("  (no truth given: no trajectory or map errors)");
+    }
+    let path: Vec<nalgebra::Vector3<f64>> = out.trajectory.iter().map(|p| p.pose.position).collect();
+    if let (Some((rms, max)), Some(a), Some(b)) = (monoslam::metrics::straightness(&path), path.first(), path.last()) {
+        println!(
+            "  estimated path      {:.3} long, {:.3} from start to end, {rms:.3} RMS ({max:.3} max) off its best straight line (filter units)",
+            monoslam::metrics::path_length(&path),
+            (b - a).norm()
+        );
     }
     if let Some(e) = &out.report.error {
         println!("  STOPPED EARLY       {e}");

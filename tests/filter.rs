@@ -1,0 +1,315 @@
+//! The filter against ground truth and its own invariants.
+
+use monoslam::ekf::inverse_depth::{NewFeature, from_xyz};
+use monoslam::ekf::motion::{CameraState, MotionJacobian};
+use monoslam::ekf::state::{Fate, State};
+use monoslam::ekf::update::{self, Measurement, Workspace};
+use monoslam::ekf::{Config, Parametrization, Slam, SlamError, measurement};
+use monoslam::metrics::{self, chi2::mean_band_95};
+use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
+use monoslam::scene::{Scene, simulate};
+use monoslam::tracks::{Observation, parse_tracks};
+use nalgebra::{DMatrix, SMatrix, Vector2, Vector3};
+use std::path::{Path, PathBuf};
+
+fn example(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+/// Simulates a scene file and runs the filter on it from the truth, with the file as config.
+fn run_scene(text: &str) -> (Scene, RunOutput) {
+    let scene = Scene::from_json(text).unwrap();
+    let config = Config::from_json(text).unwrap();
+    let sim = simulate(&scene);
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+    let out = pipeline::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    (scene, out)
+}
+
+#[test]
+fn both_example_scenes_meet_the_accuracy_targets() {
+    for name in ["room", "corridor"] {
+        let (scene, out) = run_scene(&example(name));
+        let m = &out.report.metrics;
+        assert!(out.failure.is_none(), "{name}: {:?}", out.failure);
+        let length = m.trajectory_length.unwrap();
+        let ate = m.ate_rmse_sim3.unwrap();
+        assert!(ate < 0.01 * length, "{name}: Sim(3) ATE {ate} m over a {length} m trajectory");
+        let reprojection = m.reprojection_rms_settled.unwrap();
+        assert!(
+            (reprojection - scene.pixel_std).abs() <= 0.25 * scene.pixel_std,
+            "{name}: reprojection RMS {reprojection} px for σ = {} px",
+            scene.pixel_std
+        );
+        // The innovations are as large as the filter expects (NIS / dof ≈ 1).
+        let nis = m.mean_nis_settled.unwrap();
+        assert!((0.8..1.2).contains(&nis), "{name}: NIS/dof {nis}");
+        // Converged points are where they should be, after the same alignment (within 2 % of the
+        // trajectory's length).
+        let map = m.map_rmse_sim3.unwrap();
+        assert!(m.map_points >= 20 && map < 0.02 * length, "{name}: map RMSE {map} m over {} points", m.map_points);
+    }
+}
+
+#[test]
+fn features_at_infinity_neither_break_the_update_nor_drag_the_camera() {
+    let base = example("room");
+    let mut with_far: serde_json::Value = serde_json::from_str(&base).unwrap();
+    // Stars: 40 points a million metres away in the directions the camera looks (azimuth 0–90°),
+    // given first so that they have the lowest ids and are initialised first.
+    let stars: Vec<serde_json::Value> = (0..40)
+        .map(|i| {
+            let az = (i as f64 / 40.0) * std::f64::consts::FRAC_PI_2;
+            let el = ((i % 5) as f64 - 3.0) * 0.06;
+            serde_json::json!([1e6 * az.cos() * el.cos(), 1e6 * az.sin() * el.cos(), 1e6 * el.sin()])
+        })
+        .collect();
+    with_far["points"] = stars.into();
+    let (_, far) = run_scene(&with_far.to_string());
+    let (_, near) = run_scene(&base);
+    assert!(far.failure.is_none(), "{:?}", far.failure);
+    let (a, b) = (far.report.metrics.ate_rmse_sim3.unwrap(), near.report.metrics.ate_rmse_sim3.unwrap());
+    assert!(a < 1.5 * b + 0.005, "ATE with points at infinity {a} m, without {b} m");
+    // The far points were used, and their inverse depth stays near zero.
+    let far_points: Vec<_> = far.map.iter().chain(&far.retired).filter(|p| p.id < 40).collect();
+    assert!(far_points.len() >= 10, "only {} far points entered the state", far_points.len());
+    for p in far_points {
+        if let Some(rho) = p.inverse_depth {
+            assert!(rho.abs() < 0.05, "feature {} at 1e6 m has ρ = {rho}", p.id);
+        }
+    }
+}
+
+/// A 1,000-frame loop through the room, to run the filter long.
+fn long_scene() -> String {
+    let mut v: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
+    let keys: Vec<serde_json::Value> = (0..=20)
+        .map(|i| {
+            let t = i as f64 / 20.0 * std::f64::consts::TAU;
+            let frame = if i == 20 { 999 } else { i * 50 };
+            serde_json::json!({"frame": frame, "position": [1.5 * t.cos(), 1.0 * t.sin(), 1.2],
+                               "look_at": [4.0 * (t + 0.8).cos(), 3.0 * (t + 0.8).sin(), 1.0]})
+        })
+        .collect();
+    v["trajectory"]["frames"] = 1000.into();
+    v["trajectory"]["keyframes"] = keys.into();
+    v.to_string()
+}
+
+#[test]
+fn the_covariance_stays_symmetric_positive_semidefinite_over_1000_frames() {
+    let text = long_scene();
+    let scene = Scene::from_json(&text).unwrap();
+    let mut config = Config::from_json(&text).unwrap();
+    let sim = simulate(&scene);
+    pipeline::init_from_truth(&mut config, &Truth::from_frames(&sim.truth), 0).unwrap();
+    let mut slam = Slam::new(config.camera, config.filter);
+    for frame in 0..1000u32 {
+        let e = slam.step(frame, sim.tracks.frame(frame)).unwrap_or_else(|err| panic!("{err}"));
+        let p = &slam.state().p;
+        assert_eq!(p, &p.transpose(), "frame {frame}: P is not exactly symmetric");
+        assert!((0..p.nrows()).all(|i| p[(i, i)] >= 0.0), "frame {frame}: a negative variance");
+        if frame % 50 == 49 {
+            // Positive semi-definite: a new feature's anchor starts as an exact copy of the camera
+            // position, so P is singular in those directions until the camera moves on; rounding
+            // may leave eigenvalues a hair below zero, never more.
+            let eig = p.clone().symmetric_eigenvalues();
+            let (min, max) = eig.iter().fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(*v), b.max(*v)));
+            assert!(min >= -1e-12 * max, "frame {frame}: eigenvalue {min} (largest {max})");
+            assert!(e.features_in_state > 10);
+        }
+    }
+    let truth = Truth::from_frames(&sim.truth);
+    assert!(truth.poses.len() == 1000);
+}
+
+/// The real tracks of `shared/data/s3` (read in place; never copied into the repository).
+fn s3_dir() -> PathBuf {
+    let dir = std::env::var_os("MONOSLAM_S3_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
+    assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
+    dir
+}
+
+#[test]
+fn the_real_s3_tracks_give_a_straight_path_and_a_map_in_front() {
+    let dir = s3_dir();
+    let tracks = parse_tracks(&std::fs::read_to_string(dir.join("tracks.txt")).unwrap()).unwrap();
+    let filter_file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/filters/s3.json");
+    let overrides = monoslam::ekf::config::parse_filter_spec(&std::fs::read_to_string(filter_file).unwrap()).unwrap();
+    let config =
+        Config::from_json_with(&std::fs::read_to_string(dir.join("camera.json")).unwrap(), &overrides).unwrap();
+    let out = pipeline::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    assert_eq!(out.report.per_frame.len(), 720);
+    let rms = out.report.metrics.reprojection_rms_settled.unwrap();
+    assert!(rms < 2.0, "reprojection RMS {rms} px");
+    // Straight: close to its principal axis, and never going back along it.
+    let path: Vec<Vector3<f64>> = out.trajectory.iter().map(|p| p.pose.position).collect();
+    let (off_axis, _) = metrics::straightness(&path).unwrap();
+    let extent = (path[path.len() - 1] - path[0]).norm();
+    assert!(off_axis < 0.03 * extent, "{off_axis} m off a straight line over {extent} m");
+    let dir_of_travel = (path[path.len() - 1] - path[0]).normalize();
+    let backwards: f64 = path.windows(2).map(|w| (-(w[1] - w[0]).dot(&dir_of_travel)).max(0.0)).sum();
+    assert!(backwards < 0.02 * extent, "the path goes back {backwards} m over {extent} m");
+    // The map: points in front of the camera that saw them, at distances of a room.
+    let first = out.trajectory[0].pose;
+    let points: Vec<Vector3<f64>> =
+        out.map.iter().chain(&out.retired).filter_map(|p| p.position.map(Vector3::from)).collect();
+    assert!(points.len() > 80, "{} map points", points.len());
+    let in_front = points.iter().filter(|p| first.camera_from_world(p).z > 0.0).count();
+    assert!(in_front as f64 > 0.95 * points.len() as f64, "{in_front} of {} points in front", points.len());
+}
+
+#[test]
+fn localisation_against_known_points_is_consistent() {
+    // With the map known exactly, the EKF is a well-posed localiser: the position NEES averaged
+    // over seeds must lie in its χ² band. (Monocular SLAM is another matter: see the README.)
+    let text = example("room");
+    let mut scene = Scene::from_json(&text).unwrap();
+    let config = Config::from_json(&text).unwrap().filter;
+    let seeds = 20;
+    let mut per_frame = vec![0.0; 300];
+    for seed in 0..seeds {
+        scene.noise_seed = seed;
+        let sim = simulate(&scene);
+        let dt = 1.0 / scene.fps;
+        let (p0, p1) = (sim.truth[0], sim.truth[1]);
+        let c = CameraState {
+            position: p0.position,
+            rotation: p0.world_from_camera,
+            velocity: (p1.position - p0.position) / dt,
+            angular_velocity: (p0.world_from_camera.conjugate() * p1.world_from_camera).to_rotation_vector() / dt,
+        };
+        let mut p_cc = MotionJacobian::zeros();
+        for i in 7..13 {
+            p_cc[(i, i)] = config.velocity_std.powi(2);
+        }
+        let mut s = State::new(&c, &p_cc);
+        // The 30 lowest-id observations of each frame are measured; only those points are known.
+        let used: std::collections::BTreeSet<u32> =
+            sim.tracks.frames().flat_map(|f| f.observations.iter().take(30).map(|o| o.feature)).collect();
+        let known: Vec<(u32, NewFeature)> = sim
+            .points
+            .iter()
+            .filter(|p| used.contains(&p.id))
+            .map(|p| {
+                let y = from_xyz(&p0.position, &p.position);
+                (p.id, NewFeature { y, d_camera: SMatrix::zeros(), d_measurement: SMatrix::zeros() })
+            })
+            .collect();
+        s.add_features(&known, 0.0, 0.0, 0);
+        s.restructure(&vec![Fate::Convert; known.len()]);
+        let mut ws = Workspace::default();
+        for frame in 1..300u32 {
+            s.predict(dt, config.linear_accel_std, config.angular_accel_std);
+            let cam = s.camera();
+            let ms: Vec<Measurement> = sim
+                .tracks
+                .frame(frame)
+                .iter()
+                .take(30)
+                .filter_map(|o| {
+                    let i = s.index_of(o.feature)?;
+                    let f = s.features()[i];
+                    let pr =
+                        measurement::predict(&scene.camera, f.kind, s.feature_mean(i), &cam.position, cam.rotation)
+                            .ok()?;
+                    Some(Measurement {
+                        feature_id: o.feature,
+                        offset: f.offset,
+                        dim: 3,
+                        z: Vector2::new(o.u, o.v),
+                        h: pr.pixel,
+                        d_camera: pr.d_camera,
+                        d_feature: pr.d_feature,
+                    })
+                })
+                .collect();
+            update::update(&mut s, &ms, config.pixel_std.powi(2), &mut ws, false).unwrap();
+            s.normalize_quaternion();
+            let e = s.camera().position - sim.truth[frame as usize].position;
+            let cov = s.p.fixed_view::<3, 3>(0, 0).into_owned();
+            per_frame[frame as usize] += metrics::nees(&e, &cov).unwrap() / seeds as f64;
+        }
+    }
+    let (lo, hi) = mean_band_95(3.0, seeds as usize);
+    let settled = &per_frame[30..];
+    let mean = settled.iter().sum::<f64>() / settled.len() as f64;
+    let inside = settled.iter().filter(|v| (lo..=hi).contains(*v)).count() as f64 / settled.len() as f64;
+    assert!((lo..=hi).contains(&mean), "mean NEES {mean} outside [{lo}, {hi}]");
+    println!(
+        "localisation-only NEES over {seeds} seeds, frames 30+: mean {mean:.3}, band [{lo:.2}, {hi:.2}], {:.0} % of frames inside",
+        inside * 100.0
+    );
+    assert!(inside > 0.8, "only {:.0} % of frames inside the band", inside * 100.0);
+}
+
+#[test]
+fn bad_input_to_step_is_an_error_not_a_panic() {
+    let text = example("room");
+    let config = Config::from_json(&text).unwrap();
+    let mut slam = Slam::new(config.camera, config.filter.clone());
+    let o = |frame, feature, u: f64| Observation { frame, feature, u, v: 100.0 };
+    slam.step(3, &[o(3, 1, 10.0)]).unwrap();
+    assert_eq!(slam.step(3, &[]), Err(SlamError::FrameOutOfOrder { frame: 3, previous: 3 }));
+    assert_eq!(slam.step(4, &[o(5, 1, 10.0)]), Err(SlamError::WrongFrame { frame: 4, found: 5 }));
+    assert_eq!(
+        slam.step(4, &[o(4, 1, 10.0), o(4, 1, 12.0)]),
+        Err(SlamError::DuplicateFeature { frame: 4, feature: 1 })
+    );
+    assert_eq!(slam.step(4, &[o(4, 2, f64::NAN)]), Err(SlamError::NonFiniteObservation { frame: 4, feature: 2 }));
+    // Input errors do not end the filter; frames may skip.
+    assert!(slam.step(9, &[o(9, 1, 11.0)]).is_ok());
+}
+
+/// A config whose prediction overflows: 1e308 m/s over a gap of 4·10⁹ frames.
+fn overflowing_config() -> Config {
+    let mut config = Config::from_json(&example("room")).unwrap();
+    config.filter.initial_velocity = Vector3::new(1e308, 1e308, 0.0);
+    config
+}
+
+#[test]
+fn a_numerical_failure_names_its_frame_and_ends_the_filter() {
+    let config = overflowing_config();
+    let mut slam = Slam::new(config.camera, config.filter);
+    slam.step(0, &[Observation { frame: 0, feature: 1, u: 10.0, v: 20.0 }]).unwrap();
+    let frame = 4_000_000_000;
+    let err = slam.step(frame, &[]).unwrap_err();
+    assert_eq!(err, SlamError::NonFinite { frame });
+    assert!(err.to_string().contains("frame 4000000000"), "{err}");
+    assert_eq!(slam.step(frame + 1, &[]), Err(SlamError::Failed { frame: frame + 1, failed_at: frame }));
+}
+
+#[test]
+fn the_pipeline_reports_a_failure_with_the_frames_before_it() {
+    let config = overflowing_config();
+    let o = |frame, feature| Observation { frame, feature, u: 100.0 + feature as f64, v: 50.0 };
+    let tracks = monoslam::tracks::Tracks::new(vec![o(0, 1), o(0, 2), o(1, 1), o(4_000_000_000, 1)]).unwrap();
+    let out = pipeline::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
+    let failed_at = match out.failure {
+        Some(SlamError::NonFinite { frame } | SlamError::InnovationNotPositiveDefinite { frame }) => frame,
+        other => panic!("expected a numerical failure, got {other:?}"),
+    };
+    assert_eq!(out.report.per_frame.len() as u32, failed_at, "every frame before the failure is reported");
+    assert!(out.report.error.as_deref().unwrap().contains(&format!("frame {failed_at}")));
+    let json = serde_json::to_string(&out.report).unwrap();
+    assert!(!json.contains("NaN") && !json.contains("inf"));
+}
+
+#[test]
+fn the_map_converts_features_and_keeps_every_map_point_finite() {
+    let (_, out) = run_scene(&example("corridor"));
+    let converted = out.map.iter().chain(&out.retired).filter(|p| p.kind == Parametrization::Xyz).count();
+    assert!(converted > 20, "{converted} features reached XYZ");
+    for p in out.map.iter().chain(&out.retired) {
+        if let (Some(x), Some(c)) = (p.position, p.covariance) {
+            assert!(x.iter().all(|v| v.is_finite()));
+            let c = DMatrix::from_fn(3, 3, |i, j| c[i][j]);
+            assert!((0..3).all(|i| c[(i, i)] >= 0.0));
+        }
+    }
+}
