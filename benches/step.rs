@@ -132,7 +132,11 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(BenchmarkId::new("dense_product", n_features), &n_features, |b, _| {
             b.iter(|| out.gemm(1.0, black_box(&a), black_box(&a), 0.0))
         });
-        // A one-line summary with the rates (medians of our own repeats, for the README).
+        // A one-line summary with the rates (medians of our own repeats, for the README); only under
+        // `cargo bench`, not when `cargo test` runs each benchmark once.
+        if !std::env::args().any(|a| a == "--bench") {
+            continue;
+        }
         let t_step =
             median_secs(31, || slam.clone(), |s| drop(black_box(stretch(s, frame, &tracks)))) / f64::from(STRETCH);
         let t_update = median_secs(

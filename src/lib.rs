@@ -11,6 +11,7 @@
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
 //! | [`pipeline`] | a whole run over a track file, with truth: the report |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
+//! | `wasm` | (wasm32 only) the JS bindings: `simulate`, `runSlam`, the `Slam` class, parsers |
 //!
 //! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
 //! in WebAssembly. The `monoslam` binary and the wasm bindings are thin layers over it.
@@ -26,6 +27,8 @@ pub mod metrics;
 pub mod pipeline;
 pub mod scene;
 pub mod tracks;
+#[cfg(target_arch = "wasm32")]
+pub mod wasm;
 
 #[cfg(test)]
 pub(crate) mod testing;

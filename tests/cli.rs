@@ -1,4 +1,5 @@
 //! The command-line contract: outputs, exit statuses, messages, atomic writes.
+#![cfg(not(target_arch = "wasm32"))]
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

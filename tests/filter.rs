@@ -1,4 +1,5 @@
 //! The filter against ground truth and its own invariants.
+#![cfg(not(target_arch = "wasm32"))]
 
 use monoslam::ekf::inverse_depth::{NewFeature, from_xyz};
 use monoslam::ekf::motion::{CameraState, MotionJacobian};

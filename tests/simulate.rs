@@ -1,4 +1,5 @@
 //! The simulator against its definition: visibility, noise statistics, determinism.
+#![cfg(not(target_arch = "wasm32"))]
 
 use monoslam::geometry::{Camera, Pose};
 use monoslam::scene::{Scene, simulate};

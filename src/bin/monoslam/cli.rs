@@ -1,0 +1,386 @@
+//! The command line: argument parsing, reading inputs, writing outputs, messages.
+
+use crate::output;
+use crate::summary;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use monoslam::ekf::config::{FilterSpec, parse_filter_spec};
+use monoslam::ekf::{Config, MapPoint};
+use monoslam::formats::points::{IdPoint, parse_points, write_points};
+use monoslam::formats::tum::{parse_tum, write_tum};
+use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
+use monoslam::scene::{Scene, simulate};
+use monoslam::tracks::{Tracks, parse_tracks, write_tracks};
+use output::Outputs;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(
+    name = "monoslam",
+    version,
+    about = "Monocular EKF SLAM with inverse-depth features: simulate scenes, inspect tracks"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate a scene file: write what the camera sees as a track file, and the ground truth.
+    Simulate {
+        /// The scene file (JSON).
+        scene: PathBuf,
+        /// Output: the observations, `frame feature dim value` per line.
+        #[arg(long, value_name = "OUT.txt")]
+        tracks: PathBuf,
+        /// Output: the true trajectory, TUM format (`timestamp tx ty tz qx qy qz qw`, world_from_camera).
+        #[arg(long, value_name = "OUT.tum")]
+        truth: Option<PathBuf>,
+        /// Output: the true points, `id x y z` per line.
+        #[arg(long, value_name = "OUT.txt")]
+        truth_points: Option<PathBuf>,
+    },
+    /// Inspect track files.
+    Tracks {
+        #[command(subcommand)]
+        command: TracksCommand,
+    },
+    /// Run the filter over a track file; compare with the truth when given.
+    Run {
+        /// The track file.
+        tracks: PathBuf,
+        /// The config (camera and filter), or a scene file with an optional "filter" section.
+        #[arg(long, value_name = "CONFIG.json")]
+        config: PathBuf,
+        /// Filter parameters that replace those of the config, field by field.
+        #[arg(long, value_name = "FILTER.json")]
+        filter: Option<PathBuf>,
+        /// The true trajectory (TUM), for errors, NEES and --init-from-truth.
+        #[arg(long, value_name = "TRUTH.tum")]
+        truth: Option<PathBuf>,
+        /// The true points (`id x y z`), for the map error.
+        #[arg(long, value_name = "PTS.txt")]
+        truth_points: Option<PathBuf>,
+        /// Take the initial pose and velocities from the first two truth poses.
+        #[arg(long)]
+        init_from_truth: bool,
+        /// Output: the report (JSON: metrics, per_frame, timing).
+        #[arg(long, value_name = "REPORT.json")]
+        report: Option<PathBuf>,
+        /// Output: the estimated trajectory (TUM, world_from_camera).
+        #[arg(long, value_name = "EST.tum")]
+        trajectory: Option<PathBuf>,
+        /// Output: the map in the final state, `id x y z` (inverse depth converted to XYZ).
+        #[arg(long, value_name = "MAP.txt")]
+        map: Option<PathBuf>,
+        /// Output: the final map and every feature deleted along the way (at its last estimate).
+        #[arg(long, value_name = "MAP.txt")]
+        map_all: Option<PathBuf>,
+    },
+    /// Simulate the built-in room scene, run the filter on it, and write everything to a folder.
+    Demo {
+        /// Where to write the outputs.
+        #[arg(long, value_name = "DIR", default_value = "out/demo")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Subcommand)]
+enum TracksCommand {
+    /// Frames, features, observations and track-length statistics of a track file.
+    Info {
+        /// The track file.
+        tracks: PathBuf,
+    },
+}
+
+/// An error and the exit status it calls for.
+struct Failure {
+    status: u8,
+    message: String,
+}
+
+/// Bad input: exit status 2.
+fn bad_input(message: impl Into<String>) -> Failure {
+    Failure { status: 2, message: message.into() }
+}
+
+impl From<anyhow::Error> for Failure {
+    /// Failures to write outputs: exit status 1.
+    fn from(e: anyhow::Error) -> Self {
+        Failure { status: 1, message: format!("{e:#}") }
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate { scene, tracks, truth, truth_points } => {
+            cmd_simulate(&scene, &tracks, truth.as_deref(), truth_points.as_deref())
+        }
+        Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
+        Command::Run {
+            tracks,
+            config,
+            filter,
+            truth,
+            truth_points,
+            init_from_truth,
+            report,
+            trajectory,
+            map,
+            map_all,
+        } => {
+            let outputs = RunOutputs { report, trajectory, map, map_all };
+            let inputs = RunInputs { tracks, config, filter, truth, truth_points, init_from_truth };
+            cmd_run(&inputs, &outputs)
+        }
+        Command::Demo { out } => cmd_demo(&out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            eprintln!("monoslam: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}
+
+fn read_text(path: &Path) -> Result<String, Failure> {
+    std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
+}
+
+fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
+    let text = read_text(path)?;
+    parse_tracks(&text).map_err(|e| bad_input(e.located(&path.display().to_string())))
+}
+
+fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
+    let overrides = match filter {
+        None => FilterSpec::default(),
+        Some(f) => parse_filter_spec(&read_text(f)?).map_err(|e| bad_input(format!("{}: {e}", f.display())))?,
+    };
+    Config::from_json_with(&read_text(path)?, &overrides).map_err(|e| {
+        // A bad value may come from either file; name both when there are two.
+        let source = match filter {
+            Some(f) if e.key.starts_with("filter.") => format!("{} with {}", path.display(), f.display()),
+            _ => path.display().to_string(),
+        };
+        bad_input(format!("{source}: {e}"))
+    })
+}
+
+fn read_truth(path: &Path, fps: f64) -> Result<Truth, Failure> {
+    let poses = parse_tum(&read_text(path)?).map_err(|e| bad_input(e.located(&path.display().to_string())))?;
+    Truth::from_tum(&poses, fps).map_err(|e| bad_input(format!("{}: {e}", path.display())))
+}
+
+fn read_points(path: &Path) -> Result<Vec<IdPoint>, Failure> {
+    parse_points(&read_text(path)?).map_err(|e| bad_input(e.located(&path.display().to_string())))
+}
+
+/// What `run` reads.
+struct RunInputs {
+    tracks: PathBuf,
+    config: PathBuf,
+    filter: Option<PathBuf>,
+    truth: Option<PathBuf>,
+    truth_points: Option<PathBuf>,
+    init_from_truth: bool,
+}
+
+/// Where `run` writes.
+struct RunOutputs {
+    report: Option<PathBuf>,
+    trajectory: Option<PathBuf>,
+    map: Option<PathBuf>,
+    map_all: Option<PathBuf>,
+}
+
+/// Runs the pipeline with a progress line on a terminal.
+fn run_pipeline(tracks: &Tracks, config: &Config, options: RunOptions) -> Result<RunOutput, Failure> {
+    let start = Instant::now();
+    let mut clock = || start.elapsed().as_secs_f64() * 1e3;
+    let tty = std::io::stderr().is_terminal();
+    let mut last_shown = 0.0f64;
+    let mut progress = |done: usize, total: usize| {
+        let t = start.elapsed().as_secs_f64();
+        if tty && t > 0.5 && (t - last_shown > 0.1 || done == total) {
+            last_shown = t;
+            eprint!("\rframe {done}/{total} ({:.0}%)", 100.0 * done as f64 / total as f64);
+            let _ = std::io::stderr().flush();
+        }
+    };
+    let out = pipeline::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(e.to_string()));
+    if tty && last_shown > 0.0 {
+        eprint!("\r\x1b[K");
+    }
+    out
+}
+
+/// The `id x y z` file of map points; points at infinity are left out (and counted in a comment).
+fn map_text(points: &[&MapPoint]) -> String {
+    let finite: Vec<IdPoint> =
+        points.iter().filter_map(|p| p.position.map(|x| IdPoint { id: p.id, position: x.into() })).collect();
+    let mut text = write_points(&finite);
+    let skipped = points.len() - finite.len();
+    if skipped > 0 {
+        text.push_str(&format!("# {skipped} features at infinity (inverse depth ≤ 0) are not listed\n"));
+    }
+    text
+}
+
+/// Writes the outputs of a run all-or-nothing.
+fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>, Failure> {
+    let mut outputs = Outputs::default();
+    if let Some(p) = &paths.report {
+        let json = serde_json::to_string_pretty(&out.report).context("serialising the report")?;
+        outputs.add(Some(p), json + "\n");
+    }
+    outputs.add(paths.trajectory.as_deref(), write_tum(&out.trajectory));
+    outputs.add(paths.map.as_deref(), map_text(&out.map.iter().collect::<Vec<_>>()));
+    if paths.map_all.is_some() {
+        let all: Vec<&MapPoint> = out.map.iter().chain(&out.retired).collect();
+        outputs.add(paths.map_all.as_deref(), map_text(&all));
+    }
+    let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
+    outputs.commit().context("writing the outputs (none was changed)")?;
+    Ok(written)
+}
+
+fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
+    let config = read_config(&inputs.config, inputs.filter.as_deref())?;
+    let tracks = read_tracks(&inputs.tracks)?;
+    let truth = inputs.truth.as_deref().map(|p| read_truth(p, config.filter.fps)).transpose()?;
+    let points = inputs.truth_points.as_deref().map(read_points).transpose()?;
+    if inputs.init_from_truth && truth.is_none() {
+        return Err(bad_input("--init-from-truth needs --truth"));
+    }
+    let options =
+        RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
+    let out = run_pipeline(&tracks, &config, options)?;
+    let written = write_run_outputs(&out, paths)?;
+    summary::print(&inputs.tracks.display().to_string(), &out);
+    if !written.is_empty() {
+        println!("wrote {}", written.join(", "));
+    }
+    match &out.failure {
+        None => Ok(()),
+        Some(e) => Err(Failure { status: 1, message: format!("{}: {e}", inputs.tracks.display()) }),
+    }
+}
+
+/// The room example scene, built into the binary.
+const DEMO_SCENE: &str = include_str!("../../../examples/scenes/room.json");
+
+fn cmd_demo(dir: &Path) -> Result<(), Failure> {
+    let scene = Scene::from_json(DEMO_SCENE).expect("the built-in scene is valid");
+    let sim = simulate(&scene);
+    let config = Config::from_json(DEMO_SCENE).expect("the built-in scene is a valid config");
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+    let out = run_pipeline(&sim.tracks, &config, options)?;
+    std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+    let mut inputs = Outputs::default();
+    inputs.add(Some(&dir.join("scene.json")), DEMO_SCENE.to_string());
+    inputs.add(Some(&dir.join("tracks.txt")), write_tracks(&sim.tracks));
+    inputs.add(Some(&dir.join("truth.tum")), write_tum(&sim.stamped_truth()));
+    inputs.add(Some(&dir.join("truth-points.txt")), write_points(&sim.points));
+    inputs.commit().context("writing the demo inputs")?;
+    let paths = RunOutputs {
+        report: Some(dir.join("report.json")),
+        trajectory: Some(dir.join("estimate.tum")),
+        map: Some(dir.join("map.txt")),
+        map_all: Some(dir.join("map-all.txt")),
+    };
+    write_run_outputs(&out, &paths)?;
+    summary::print("the room scene (examples/scenes/room.json), σ = 1 px, initialised from the truth", &out);
+    println!(
+        "wrote {}/: scene.json tracks.txt truth.tum truth-points.txt estimate.tum map.txt map-all.txt report.json",
+        dir.display()
+    );
+    println!(
+        "again by hand: monoslam run {0}/tracks.txt --config {0}/scene.json --truth {0}/truth.tum --truth-points {0}/truth-points.txt --init-from-truth",
+        dir.display()
+    );
+    match &out.failure {
+        None => Ok(()),
+        Some(e) => Err(Failure { status: 1, message: e.to_string() }),
+    }
+}
+
+fn cmd_simulate(
+    scene_path: &Path,
+    tracks: &Path,
+    truth: Option<&Path>,
+    truth_points: Option<&Path>,
+) -> Result<(), Failure> {
+    let scene =
+        Scene::from_json(&read_text(scene_path)?).map_err(|e| bad_input(format!("{}: {e}", scene_path.display())))?;
+    let sim = simulate(&scene);
+    let mut outputs = Outputs::default();
+    outputs.add(Some(tracks), write_tracks(&sim.tracks));
+    outputs.add(truth, write_tum(&sim.stamped_truth()));
+    outputs.add(truth_points, write_points(&sim.points));
+    let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
+    outputs.commit().context("writing the outputs (none was changed)")?;
+    let stats = sim.tracks.stats();
+    let per_frame = monoslam::tracks::Summary::of_with_zeros(
+        sim.tracks.frames().map(|f| f.observations.len()).collect(),
+        (sim.truth.len() - stats.frames_with_observations) as u64,
+    );
+    println!(
+        "{}: {} frames at {} fps, {} points, pixel noise σ = {} px",
+        scene_path.display(),
+        sim.truth.len(),
+        sim.fps,
+        sim.points.len(),
+        scene.pixel_std
+    );
+    println!(
+        "{} observations of {} features; visible per frame: min {}, mean {:.1}, max {}",
+        stats.observations, stats.features, per_frame.min, per_frame.mean, per_frame.max
+    );
+    let blind = sim.truth.len() - stats.frames_with_observations;
+    if blind > 0 {
+        println!("note: {blind} frames see no point");
+    }
+    println!("wrote {}", written.join(", "));
+    Ok(())
+}
+
+fn cmd_tracks_info(path: &Path) -> Result<(), Failure> {
+    let tracks = read_tracks(path)?;
+    let s = tracks.stats();
+    println!("{}", path.display());
+    if tracks.is_empty() {
+        println!("  no observations");
+        return Ok(());
+    }
+    let (mut u_min, mut u_max, mut v_min, mut v_max) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for o in tracks.observations() {
+        u_min = u_min.min(o.u);
+        u_max = u_max.max(o.u);
+        v_min = v_min.min(o.v);
+        v_max = v_max.max(o.v);
+    }
+    let span = u64::from(s.last_frame - s.first_frame) + 1;
+    println!("  observations  {} (u, v pairs)", s.observations);
+    println!(
+        "  frames        {} with observations, frames {}..={} ({span} in range)",
+        s.frames_with_observations, s.first_frame, s.last_frame
+    );
+    println!("  features      {}", s.features);
+    let t = s.track_length;
+    println!("  track length  min {}, median {}, mean {:.1}, max {} frames", t.min, t.median, t.mean, t.max);
+    let p = s.observations_per_frame;
+    println!("  per frame     min {}, median {}, mean {:.1}, max {} observations", p.min, p.median, p.mean, p.max);
+    println!("  pixels        u in [{u_min:.1}, {u_max:.1}], v in [{v_min:.1}, {v_max:.1}]");
+    Ok(())
+}

@@ -1,0 +1,331 @@
+//! The WebAssembly bindings: a thin layer over the core for the page (and any JS caller).
+//!
+//! Every function takes and returns the project's text formats or plain JS objects, and throws a
+//! JS `Error` whose message is the CLI's (`tracks.txt:17: expected 4 fields …`).
+//!
+//! | JS | what it does |
+//! |---|---|
+//! | `simulate(sceneJson)` | `{tracks, truthTum, truthPoints}`: the texts `monoslam simulate` writes |
+//! | `runSlam(tracksText, configJson, truthTum?, options?)` | the report of `monoslam run --report` |
+//! | `new Slam(configJson, options?)`, `.step(frame, observations)` | the streaming filter |
+//! | `parseTracks(text, name)`, `parseTruth(tum, fps, name)`, `parsePoints(text, name)`, `parseConfig(json, name)` | parsers with located errors |
+//! | `exampleScene(name)` | the text of a built-in scene (`"room"`, `"corridor"`) |
+//! | `chi2Quantile(p, dof)` | a χ² quantile, for consistency bands |
+
+use crate::ekf::config::{FilterSpec, parse_filter_spec};
+use crate::ekf::{self, Config};
+use crate::formats::points::{IdPoint, parse_points, write_points};
+use crate::formats::tum::{parse_tum, write_tum};
+use crate::pipeline::{self, RunOptions, Truth};
+use crate::scene::{Scene, simulate as simulate_scene};
+use crate::tracks::{Observation, parse_tracks, write_tracks};
+use serde::{Deserialize, Serialize};
+use wasm_bindgen::prelude::*;
+
+#[wasm_bindgen]
+extern "C" {
+    /// `performance.now()`, in browsers and in Node.
+    #[wasm_bindgen(js_namespace = performance, js_name = now)]
+    fn performance_now() -> f64;
+}
+
+#[wasm_bindgen(start)]
+fn start() {
+    console_error_panic_hook::set_once();
+}
+
+/// Plain JS objects: `null` for `None`, objects (not `Map`s) for maps.
+fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
+    let serializer = serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true).serialize_maps_as_objects(true);
+    value.serialize(&serializer).map_err(|e| JsError::new(&e.to_string()))
+}
+
+/// The text of a built-in example scene: `"room"` or `"corridor"`.
+#[wasm_bindgen(js_name = exampleScene)]
+pub fn example_scene(name: &str) -> Result<String, JsError> {
+    match name {
+        "room" => Ok(include_str!("../examples/scenes/room.json").to_string()),
+        "corridor" => Ok(include_str!("../examples/scenes/corridor.json").to_string()),
+        other => Err(JsError::new(&format!("no example scene called `{other}` (there are `room` and `corridor`)"))),
+    }
+}
+
+/// The `p`-quantile of the χ² distribution with `dof` degrees of freedom.
+#[wasm_bindgen(js_name = chi2Quantile)]
+pub fn chi2_quantile(p: f64, dof: f64) -> Result<f64, JsError> {
+    if !(p > 0.0 && p < 1.0 && dof > 0.0) {
+        return Err(JsError::new(&format!("chi2Quantile needs 0 < p < 1 and dof > 0, got p = {p}, dof = {dof}")));
+    }
+    Ok(crate::metrics::chi2::chi2_quantile(p, dof))
+}
+
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct SimulateOutput {
+    tracks: String,
+    truth_tum: String,
+    truth_points: String,
+}
+
+/// Simulates a scene file: the same texts as `monoslam simulate` writes for it.
+#[wasm_bindgen]
+pub fn simulate(scene_json: &str) -> Result<JsValue, JsError> {
+    let scene = Scene::from_json(scene_json).map_err(|e| JsError::new(&format!("scene: {e}")))?;
+    let sim = simulate_scene(&scene);
+    to_js(&SimulateOutput {
+        tracks: write_tracks(&sim.tracks),
+        truth_tum: write_tum(&sim.stamped_truth()),
+        truth_points: write_points(&sim.points),
+    })
+}
+
+/// Options of [`run_slam`] and of the `Slam` constructor.
+#[derive(Default, Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+struct RunJsOptions {
+    /// `id x y z` text of the true points.
+    truth_points: Option<String>,
+    /// Start from the first two truth poses (`--init-from-truth`).
+    #[serde(default)]
+    init_from_truth: bool,
+    /// JSON of filter fields that replace the config's (`--filter`).
+    filter: Option<String>,
+    /// TUM text of the truth (for the `Slam` constructor's `initFromTruth`).
+    truth_tum: Option<String>,
+    /// The first frame, for `initFromTruth` in the `Slam` constructor (default: the truth's first).
+    first_frame: Option<u32>,
+}
+
+fn options_from(js: JsValue) -> Result<RunJsOptions, JsError> {
+    if js.is_undefined() || js.is_null() {
+        return Ok(RunJsOptions::default());
+    }
+    serde_wasm_bindgen::from_value(js).map_err(|e| JsError::new(&format!("options: {e}")))
+}
+
+fn config_from(config_json: &str, filter: Option<&str>) -> Result<Config, JsError> {
+    let overrides = match filter {
+        None => FilterSpec::default(),
+        Some(f) => parse_filter_spec(f).map_err(|e| JsError::new(&format!("filter: {e}")))?,
+    };
+    Config::from_json_with(config_json, &overrides).map_err(|e| JsError::new(&format!("config: {e}")))
+}
+
+fn truth_from(tum: &str, fps: f64) -> Result<Truth, JsError> {
+    let poses = parse_tum(tum).map_err(|e| JsError::new(&e.located("truth")))?;
+    Truth::from_tum(&poses, fps).map_err(|e| JsError::new(&format!("truth: {e}")))
+}
+
+/// Runs the filter over a track file: the report object of `monoslam run --report` (same keys,
+/// same values). `options`: `{truthPoints?, initFromTruth?, filter?}`.
+#[wasm_bindgen(js_name = runSlam)]
+pub fn run_slam(tracks_text: &str, config_json: &str, truth_tum: Option<String>, options: JsValue) -> Result<JsValue, JsError> {
+    let options = options_from(options)?;
+    let config = config_from(config_json, options.filter.as_deref())?;
+    let tracks = parse_tracks(tracks_text).map_err(|e| JsError::new(&e.located("tracks")))?;
+    let truth = truth_tum.as_deref().map(|t| truth_from(t, config.filter.fps)).transpose()?;
+    let points: Option<Vec<IdPoint>> = options
+        .truth_points
+        .as_deref()
+        .map(|t| parse_points(t).map_err(|e| JsError::new(&e.located("truth points"))))
+        .transpose()?;
+    if options.init_from_truth && truth.is_none() {
+        return Err(JsError::new("initFromTruth needs the truth"));
+    }
+    let run_options = RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: options.init_from_truth };
+    let out = pipeline::run(&tracks, &config, run_options, &mut performance_now, &mut |_, _| {})
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    // Through serde_json, so that the object is exactly what the CLI writes.
+    let json = serde_json::to_string(&out.report).map_err(|e| JsError::new(&e.to_string()))?;
+    js_sys::JSON::parse(&json).map_err(|_| JsError::new("the report is not valid JSON"))
+}
+
+#[derive(Serialize)]
+struct ParsedFrame {
+    frame: u32,
+    /// `[feature, u, v]` triples.
+    observations: Vec<(u32, f64, f64)>,
+}
+
+#[derive(Serialize)]
+struct ParsedTracks {
+    frames: Vec<ParsedFrame>,
+    observations: usize,
+    features: usize,
+    first_frame: u32,
+    last_frame: u32,
+}
+
+/// Parses a track file; the error message names `name` and the line.
+#[wasm_bindgen(js_name = parseTracks)]
+pub fn parse_tracks_js(text: &str, name: &str) -> Result<JsValue, JsError> {
+    let tracks = parse_tracks(text).map_err(|e| JsError::new(&e.located(name)))?;
+    let stats = tracks.stats();
+    let frames = tracks
+        .frames()
+        .map(|f| ParsedFrame { frame: f.frame, observations: f.observations.iter().map(|o| (o.feature, o.u, o.v)).collect() })
+        .collect();
+    to_js(&ParsedTracks {
+        frames,
+        observations: stats.observations,
+        features: stats.features,
+        first_frame: stats.first_frame,
+        last_frame: stats.last_frame,
+    })
+}
+
+#[derive(Serialize)]
+struct ParsedPose {
+    frame: u32,
+    position: [f64; 3],
+    rotation: [f64; 4],
+}
+
+/// Parses a TUM trajectory into `{frame, position, rotation [w,x,y,z]}` by `round(t · fps)`.
+#[wasm_bindgen(js_name = parseTruth)]
+pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsError> {
+    let poses = parse_tum(text).map_err(|e| JsError::new(&e.located(name)))?;
+    let truth = Truth::from_tum(&poses, fps).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    let list: Vec<ParsedPose> = truth
+        .poses
+        .iter()
+        .map(|(f, p)| ParsedPose { frame: *f, position: p.position.into(), rotation: p.world_from_camera.to_array() })
+        .collect();
+    to_js(&list)
+}
+
+/// Parses `id x y z` lines into `[id, x, y, z]` rows.
+#[wasm_bindgen(js_name = parsePoints)]
+pub fn parse_points_js(text: &str, name: &str) -> Result<JsValue, JsError> {
+    let points = parse_points(text).map_err(|e| JsError::new(&e.located(name)))?;
+    let rows: Vec<(u32, f64, f64, f64)> = points.iter().map(|p| (p.id, p.position.x, p.position.y, p.position.z)).collect();
+    to_js(&rows)
+}
+
+#[derive(Serialize)]
+struct CameraJs {
+    width: u32,
+    height: u32,
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+}
+
+#[derive(Serialize)]
+struct ConfigJs {
+    camera: CameraJs,
+    fps: f64,
+    pixel_std: f64,
+    gate_chi2: Option<f64>,
+}
+
+/// Validates a config (or scene) file: the camera and the parameters the page shows; errors name
+/// `name` and the key.
+#[wasm_bindgen(js_name = parseConfig)]
+pub fn parse_config_js(json: &str, name: &str) -> Result<JsValue, JsError> {
+    let c = Config::from_json(json).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    let cam = c.camera;
+    to_js(&ConfigJs {
+        camera: CameraJs { width: cam.width, height: cam.height, fx: cam.fx, fy: cam.fy, cx: cam.cx, cy: cam.cy },
+        fps: c.filter.fps,
+        pixel_std: c.filter.pixel_std,
+        gate_chi2: c.filter.gate_chi2,
+    })
+}
+
+/// One observation as JS passes it to `step`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObservationJs {
+    feature: u32,
+    u: f64,
+    v: f64,
+}
+
+/// The streaming filter, for driving frame by frame.
+#[wasm_bindgen]
+pub struct Slam {
+    inner: ekf::Slam,
+}
+
+#[wasm_bindgen]
+impl Slam {
+    /// A filter from a config (or scene) file. `options`: `{filter?, truthTum?, initFromTruth?,
+    /// firstFrame?}`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(config_json: &str, options: JsValue) -> Result<Slam, JsError> {
+        let options = options_from(options)?;
+        let mut config = config_from(config_json, options.filter.as_deref())?;
+        if options.init_from_truth {
+            let tum = options.truth_tum.as_deref().ok_or_else(|| JsError::new("initFromTruth needs truthTum"))?;
+            let truth = truth_from(tum, config.filter.fps)?;
+            let first = options.first_frame.or_else(|| truth.poses.keys().next().copied()).unwrap_or(0);
+            pipeline::init_from_truth(&mut config, &truth, first).map_err(|e| JsError::new(&e.to_string()))?;
+        }
+        Ok(Slam { inner: ekf::Slam::new(config.camera, config.filter) })
+    }
+
+    /// Processes one frame; `observations` is an array of `{feature, u, v}` (pixels). Returns the
+    /// frame's estimate: pose, pose covariance, counts, NIS, reprojection RMS, every observation's
+    /// prediction and innovation covariance, and the map.
+    pub fn step(&mut self, frame: u32, observations: JsValue) -> Result<JsValue, JsError> {
+        let obs: Vec<ObservationJs> =
+            serde_wasm_bindgen::from_value(observations).map_err(|e| JsError::new(&format!("observations: {e}")))?;
+        let obs: Vec<Observation> = obs.into_iter().map(|o| Observation { frame, feature: o.feature, u: o.u, v: o.v }).collect();
+        let estimate = self.inner.step(frame, &obs).map_err(|e| JsError::new(&e.to_string()))?;
+        to_js(&estimate)
+    }
+
+    /// The map: every feature of the state in XYZ with its covariance.
+    pub fn map(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.map())
+    }
+
+    /// Features deleted so far, at their last estimate.
+    pub fn retired(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.retired())
+    }
+
+    /// Size of the state vector.
+    #[wasm_bindgen(getter)]
+    pub fn dim(&self) -> usize {
+        self.inner.state().dim()
+    }
+
+    /// The state vector `x`.
+    pub fn state(&self) -> Vec<f64> {
+        self.inner.state().x.as_slice().to_vec()
+    }
+
+    /// A block of the covariance, row-major: rows `row..row+rows`, columns `col..col+cols`.
+    #[wasm_bindgen(js_name = covarianceBlock)]
+    pub fn covariance_block(&self, row: usize, col: usize, rows: usize, cols: usize) -> Result<Vec<f64>, JsError> {
+        let p = &self.inner.state().p;
+        if row + rows > p.nrows() || col + cols > p.ncols() {
+            return Err(JsError::new(&format!("block ({row}, {col}) + ({rows}, {cols}) is outside the {0}×{0} covariance", p.nrows())));
+        }
+        Ok((row..row + rows).flat_map(|r| (col..col + cols).map(move |c| p[(r, c)])).collect())
+    }
+
+    /// The features of the state: `{id, kind, offset, firstFrame, lastMeasured}`.
+    pub fn features(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct F {
+            id: u32,
+            kind: ekf::Parametrization,
+            offset: usize,
+            first_frame: u32,
+            last_measured: u32,
+        }
+        let list: Vec<F> = self
+            .inner
+            .state()
+            .features()
+            .iter()
+            .map(|f| F { id: f.id, kind: f.kind, offset: f.offset, first_frame: f.first_frame, last_measured: f.last_measured })
+            .collect();
+        to_js(&list)
+    }
+}

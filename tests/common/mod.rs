@@ -1,0 +1,39 @@
+//! Shared by the native and the wasm tests.
+#![allow(dead_code)]
+
+use serde_json::Value;
+
+/// Asserts that two JSON values agree: the same keys and types, strings equal, numbers within
+/// `rel` relative (with `rel` as the absolute floor near zero). Keys in `skip` are not compared.
+pub fn assert_json_close(a: &Value, b: &Value, rel: f64, skip: &[&str], path: &str) {
+    match (a, b) {
+        (Value::Number(x), Value::Number(y)) => {
+            let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
+            assert!((x - y).abs() <= rel * x.abs().max(y.abs()).max(1.0), "{path}: {x} vs {y}");
+        }
+        (Value::Object(x), Value::Object(y)) => {
+            let keys = |o: &serde_json::Map<String, Value>| {
+                let mut k: Vec<String> = o.keys().filter(|k| !skip.contains(&k.as_str())).cloned().collect();
+                k.sort();
+                k
+            };
+            assert_eq!(keys(x), keys(y), "{path}: keys differ");
+            for k in keys(x) {
+                assert_json_close(&x[&k], &y[&k], rel, skip, &format!("{path}.{k}"));
+            }
+        }
+        (Value::Array(x), Value::Array(y)) => {
+            assert_eq!(x.len(), y.len(), "{path}: lengths differ");
+            for (i, (p, q)) in x.iter().zip(y).enumerate() {
+                assert_json_close(p, q, rel, skip, &format!("{path}[{i}]"));
+            }
+        }
+        _ => assert_eq!(a, b, "{path}"),
+    }
+}
+
+/// The scene of the golden run, its golden report, and the simulator's golden tracks.
+pub const RUN_SCENE: &str = include_str!("../golden/run-scene.json");
+pub const RUN_REPORT: &str = include_str!("../golden/run-report.json");
+pub const SMALL_SCENE: &str = include_str!("../golden/small-scene.json");
+pub const SMALL_TRACKS: &str = include_str!("../golden/small-tracks.txt");

@@ -1,0 +1,28 @@
+//! The filter's report on a small scene, pinned: the wasm build must give the same (tests/wasm.rs).
+#![cfg(not(target_arch = "wasm32"))]
+
+mod common;
+
+use monoslam::ekf::Config;
+use monoslam::pipeline::{self, RunOptions, Truth};
+use monoslam::scene::{Scene, simulate};
+
+#[test]
+fn the_golden_run_matches_its_report() {
+    let scene = Scene::from_json(common::RUN_SCENE).unwrap();
+    let config = Config::from_json(common::RUN_SCENE).unwrap();
+    let sim = simulate(&scene);
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+    let out = pipeline::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let report = serde_json::to_value(&out.report).unwrap();
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/run-report.json");
+    if std::env::var_os("MONOSLAM_BLESS").is_some() {
+        std::fs::write(path, serde_json::to_string_pretty(&report).unwrap() + "\n").unwrap();
+    }
+    let golden: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    // Floating-point differences between machines (FMA, SIMD width in the GEMM) stay far below
+    // 1e-9 over these 60 frames; the timing section is the clock's, not the filter's.
+    common::assert_json_close(&report, &golden, 1e-9, &["timing"], "report");
+    assert!(out.report.metrics.ate_rmse_sim3.is_some());
+}
