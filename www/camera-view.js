@@ -1,0 +1,154 @@
+// The robot's-eye view: the image rectangle, the frame's observations, the filter's predictions
+// with their 2-σ innovation ellipses, rejected and newly initialised features.
+
+import { prepare, legend } from './canvas.js';
+import { ellipseFromCovariance } from './geometry.js';
+
+export const COLORS = {
+  background: '#15191e',
+  frame: '#8a96a3',
+  text: '#1d2329',
+  ignored: '#77828e',
+  measured: '#ffd24a',
+  predicted: '#4fc3f7',
+  rejected: '#ff5a5a',
+  initialised: '#5ee08a',
+  unpredictable: '#d88cff',
+};
+
+const LEGEND = [
+  { shape: 'dot', color: COLORS.measured, label: 'measured' },
+  { shape: 'cross', color: COLORS.predicted, label: 'predicted' },
+  { shape: 'ellipse', color: COLORS.predicted, label: '2σ of S' },
+  { shape: 'x', color: COLORS.rejected, label: 'rejected by the gate' },
+  { shape: 'square', color: COLORS.initialised, label: 'initialised' },
+  { shape: 'dot', color: COLORS.ignored, label: 'not in the state' },
+];
+
+const CAPTION_HEIGHT = 22;
+const LEGEND_HEIGHT = 26;
+
+/** Draws the camera view of `estimate` (or an empty image before the first frame). */
+export function drawCameraView(canvas, camera, estimate, caption) {
+  const { ctx, width, height } = prepare(canvas);
+  // The image rectangle, scaled uniformly to fit between the caption and the legend.
+  const availableH = height - LEGEND_HEIGHT - CAPTION_HEIGHT;
+  const scale = Math.min((width - 4) / camera.width, (availableH - 4) / camera.height);
+  const image = {
+    x: (width - camera.width * scale) / 2,
+    y: CAPTION_HEIGHT + (availableH - camera.height * scale) / 2,
+    w: camera.width * scale,
+    h: camera.height * scale,
+  };
+  ctx.fillStyle = '#fff';
+  ctx.fillRect(0, 0, width, height);
+  drawCaption(ctx, caption, width);
+  ctx.fillStyle = COLORS.background;
+  ctx.fillRect(image.x, image.y, image.w, image.h);
+  ctx.save();
+  ctx.beginPath();
+  ctx.rect(image.x, image.y, image.w, image.h);
+  ctx.clip();
+  if (estimate) drawMeasurements(ctx, estimate.measurements, ([u, v]) => [image.x + u * scale, image.y + v * scale], scale);
+  ctx.restore();
+  ctx.strokeStyle = COLORS.frame;
+  ctx.lineWidth = 1;
+  ctx.strokeRect(image.x, image.y, image.w, image.h);
+  legend(ctx, LEGEND, 10, height - LEGEND_HEIGHT / 2, COLORS.text);
+}
+
+/** "Title · details": the title in bold, the details cut to the width. */
+function drawCaption(ctx, [title, details], width) {
+  ctx.textBaseline = 'middle';
+  ctx.fillStyle = COLORS.text;
+  ctx.font = 'bold 13px system-ui, sans-serif';
+  ctx.fillText(title, 4, CAPTION_HEIGHT / 2);
+  const x = 4 + ctx.measureText(title).width + 10;
+  ctx.font = '12px system-ui, sans-serif';
+  ctx.fillText(details, x, CAPTION_HEIGHT / 2, width - x - 4);
+}
+
+/**
+ * The observations by what became of them. Each kind is one path (one fill or stroke), which
+ * keeps the view cheap to draw at 60 frames per second.
+ */
+function drawMeasurements(ctx, measurements, toCanvas, scale) {
+  const ignored = new Path2D();
+  const measured = new Path2D();
+  const links = { accepted: new Path2D(), rejected: new Path2D() };
+  const crosses = { accepted: new Path2D(), rejected: new Path2D() };
+  const ellipses = { accepted: new Path2D(), rejected: new Path2D() };
+  const rejectedMarks = new Path2D();
+  const unpredictable = new Path2D();
+  const initialised = new Path2D();
+  for (const m of measurements) {
+    const [x, y] = toCanvas(m.observed);
+    switch (m.status) {
+      case 'ignored':
+        ignored.rect(x - 1.3, y - 1.3, 2.6, 2.6);
+        break;
+      case 'accepted':
+      case 'rejected_by_gate': {
+        const kind = m.status === 'accepted' ? 'accepted' : 'rejected';
+        const [px, py] = toCanvas(m.predicted);
+        // S is in pixels², in canvas units it scales by scale²; the ellipse at k = 2 (2-σ).
+        const [[a, b], [, d]] = m.innovation_covariance;
+        const s2 = scale * scale;
+        addEllipse(ellipses[kind], px, py, ellipseFromCovariance(a * s2, b * s2, d * s2, 2));
+        links[kind].moveTo(px, py);
+        links[kind].lineTo(x, y);
+        addCross(crosses[kind], px, py, 4);
+        if (kind === 'accepted') measured.rect(x - 1.8, y - 1.8, 3.6, 3.6);
+        else addX(rejectedMarks, x, y, 3.5);
+        break;
+      }
+      case 'unpredictable':
+        addX(unpredictable, x, y, 3.5);
+        break;
+      case 'initialised':
+        initialised.rect(x - 4, y - 4, 8, 8);
+        break;
+    }
+  }
+  ctx.fillStyle = COLORS.ignored;
+  ctx.fill(ignored);
+  ctx.fillStyle = COLORS.measured;
+  ctx.fill(measured);
+  ctx.lineWidth = 1;
+  for (const [kind, color] of [['accepted', COLORS.predicted], ['rejected', COLORS.rejected]]) {
+    ctx.strokeStyle = color;
+    ctx.stroke(ellipses[kind]);
+    ctx.stroke(links[kind]);
+    ctx.lineWidth = 1.3;
+    ctx.stroke(crosses[kind]);
+    ctx.lineWidth = 1;
+  }
+  ctx.lineWidth = 1.4;
+  ctx.strokeStyle = COLORS.rejected;
+  ctx.stroke(rejectedMarks);
+  ctx.strokeStyle = COLORS.unpredictable;
+  ctx.stroke(unpredictable);
+  ctx.strokeStyle = COLORS.initialised;
+  ctx.stroke(initialised);
+}
+
+function addEllipse(path, x, y, e) {
+  if (!e) return;
+  // Start each ellipse with a moveTo to its first point, so that the path does not join them.
+  path.moveTo(x + e.rx * Math.cos(e.angle), y + e.rx * Math.sin(e.angle));
+  path.ellipse(x, y, Math.max(e.rx, 0.01), Math.max(e.ry, 0.01), e.angle, 0, 2 * Math.PI);
+}
+
+function addCross(path, x, y, r) {
+  path.moveTo(x - r, y);
+  path.lineTo(x + r, y);
+  path.moveTo(x, y - r);
+  path.lineTo(x, y + r);
+}
+
+function addX(path, x, y, r) {
+  path.moveTo(x - r, y - r);
+  path.lineTo(x + r, y + r);
+  path.moveTo(x - r, y + r);
+  path.lineTo(x + r, y - r);
+}

@@ -1,0 +1,111 @@
+// The parameter panel: one input per parameter, with its unit and hint, built from the schema
+// in params.js. Reports changes; never interprets them.
+
+import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
+
+export class ParamPanel {
+  /** `onChange(group, key, value)` for a valid edit, `onError(message)` for an invalid one
+   * (group "initFromTruth" for the checkbox). */
+  constructor(container, { onChange, onError }) {
+    this.container = container;
+    this.onChange = onChange;
+    this.onError = onError;
+  }
+
+  /** Rebuilds the form for `params`, marking values that differ from `defaults`. */
+  render(params, defaults, { hasTruth }) {
+    this.container.replaceChildren();
+    const init = this.checkboxRow(params.initFromTruth, hasTruth);
+    this.container.append(init);
+    for (const { group, title, fields } of GROUPS) {
+      if (!params[group]) continue;
+      const set = document.createElement('fieldset');
+      const legend = document.createElement('legend');
+      legend.textContent = title;
+      set.append(legend);
+      for (const field of fields) set.append(this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]));
+      this.container.append(set);
+    }
+  }
+
+  checkboxRow(checked, enabled) {
+    const row = document.createElement('div');
+    row.className = 'field checkbox';
+    row.title = INIT_FIELD.hint;
+    const input = document.createElement('input');
+    input.type = 'checkbox';
+    input.id = 'p-initFromTruth';
+    input.checked = checked;
+    input.disabled = !enabled;
+    input.addEventListener('change', () => this.onChange('initFromTruth', null, input.checked));
+    const label = document.createElement('label');
+    label.htmlFor = input.id;
+    label.textContent = INIT_FIELD.label + (enabled ? '' : ' (no truth)');
+    const hint = document.createElement('small');
+    hint.className = 'hint';
+    hint.textContent = INIT_FIELD.hint;
+    row.append(input, label, hint);
+    return row;
+  }
+
+  fieldRow(group, field, value, defaultValue) {
+    const id = `p-${group}-${field.key}`;
+    const row = document.createElement('div');
+    row.className = field.type === 'vec3' || field.type === 'quat' ? 'field vector' : 'field';
+    if (formatValue(value) !== formatValue(defaultValue)) row.classList.add('changed');
+    row.title = `${field.hint} (default ${formatValue(defaultValue)})`;
+    const label = document.createElement('label');
+    label.htmlFor = field.type === 'vec3' || field.type === 'quat' ? `${id}-0` : id;
+    label.textContent = field.label;
+    const inputs = document.createElement('span');
+    inputs.className = 'inputs';
+    const count = { vec3: 3, quat: 4 }[field.type] ?? 1;
+    const boxes = [];
+    for (let i = 0; i < count; i++) {
+      const input = document.createElement('input');
+      input.type = 'number';
+      input.step = field.type === 'int' ? '1' : 'any';
+      input.id = count === 1 ? id : `${id}-${i}`;
+      input.dataset.group = group;
+      input.dataset.key = field.key;
+      const v = value === null ? defaultValue : count === 1 ? value : value[i];
+      input.value = v === null || v === undefined ? '' : String(v);
+      input.disabled = value === null;
+      inputs.append(input);
+      boxes.push(input);
+    }
+    let nullBox = null;
+    if (field.nullable) {
+      nullBox = document.createElement('input');
+      nullBox.type = 'checkbox';
+      nullBox.id = `${id}-null`;
+      nullBox.checked = value === null;
+      const nullLabel = document.createElement('label');
+      nullLabel.htmlFor = nullBox.id;
+      nullLabel.className = 'null-choice';
+      nullLabel.append(nullBox, document.createTextNode(field.nullable));
+      inputs.append(nullLabel);
+    }
+    const commit = () => {
+      if (nullBox?.checked) {
+        boxes.forEach((b) => (b.disabled = true));
+        this.onChange(group, field.key, null);
+        return;
+      }
+      boxes.forEach((b) => (b.disabled = false));
+      const parsed = parseValue(field, boxes.map((b) => b.value).join(','));
+      if (parsed.error) this.onError(`${group}.${parsed.error}`);
+      else this.onChange(group, field.key, parsed.value);
+    };
+    boxes.forEach((b) => b.addEventListener('change', commit));
+    nullBox?.addEventListener('change', commit);
+    const unit = document.createElement('span');
+    unit.className = 'unit';
+    unit.textContent = field.unit;
+    const hint = document.createElement('small');
+    hint.className = 'hint';
+    hint.textContent = field.hint;
+    row.append(label, inputs, unit, hint);
+    return row;
+  }
+}

@@ -1,0 +1,160 @@
+// The plots over frames (uPlot): position error, reprojection RMS, NIS/dof with its 95 % band,
+// position NEES with its 95 % band, and the feature counts.
+
+import uPlot from './vendor/uplot/uPlot.esm.js';
+
+const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
+const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
+
+/** The plots: `series` name keys of the engine's `Run.series`; `band` names the [high, low]
+ * series (uPlot indices, x being 0) between which the 95 % band is filled. */
+const PLOTS = [
+  {
+    id: 'plot-error', title: 'Position error |r̂ − r| (m)', truthOnly: true,
+    series: [{ key: 'positionError', label: 'error', stroke: '#d62728' }],
+  },
+  {
+    id: 'plot-reprojection', title: 'Reprojection RMS after the update (px)',
+    series: [{ key: 'reprojectionRms', label: 'RMS', stroke: '#1f5fd6' }],
+  },
+  {
+    id: 'plot-nis', title: 'NIS / dof, 95 % χ² band [χ²₀.₀₂₅(n)/n, χ²₀.₉₇₅(n)/n], n = 2 × measured',
+    series: [
+      { key: 'nisPerDof', label: 'NIS/dof', stroke: '#6a3dc2' },
+      { key: 'nisLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
+      { key: 'nisHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
+    ],
+    band: [3, 2],
+  },
+  {
+    id: 'plot-nees', title: 'Position NEES eᵀP⁻¹e (log), 95 % band for 3 dof', truthOnly: true, log: true,
+    series: [
+      { key: 'nees', label: 'NEES', stroke: '#d62728' },
+      { key: 'neesLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
+      { key: 'neesHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
+    ],
+    band: [3, 2],
+  },
+  {
+    id: 'plot-features', title: 'Features',
+    series: [
+      { key: 'featuresInState', label: 'in state', stroke: '#1f5fd6' },
+      { key: 'inverseDepth', label: 'inv. depth', stroke: '#e07b00' },
+      { key: 'measured', label: 'measured', stroke: '#2ca02c' },
+      { key: 'rejected', label: 'rejected', stroke: '#d62728' },
+    ],
+  },
+];
+
+const HEIGHT = 150;
+
+export class Plots {
+  /** Builds the plot boxes inside `container` (emptied first). */
+  constructor(container) {
+    this.container = container;
+    this.plots = [];
+  }
+
+  /** New, empty plots for a run over frames [first, last]; the truth-only ones show a note when
+   * there is no truth. */
+  reset(first, last, hasTruth) {
+    for (const p of this.plots) p.uplot?.destroy();
+    this.container.replaceChildren();
+    this.plots = PLOTS.map((def) => this.makePlot(def, first, last, hasTruth));
+    this.summary = document.createElement('figure');
+    this.summary.className = 'plot summary';
+    this.summary.id = 'summary';
+    const caption = document.createElement('figcaption');
+    caption.textContent = 'This run so far';
+    this.summaryList = document.createElement('dl');
+    this.summary.append(caption, this.summaryList);
+    this.container.append(this.summary);
+  }
+
+  /** Shows [label, value text] rows in the summary box. */
+  setSummary(rows) {
+    const items = [];
+    for (const [label, value] of rows) {
+      const dt = document.createElement('dt');
+      dt.textContent = label;
+      const dd = document.createElement('dd');
+      dd.textContent = value;
+      items.push(dt, dd);
+    }
+    this.summaryList.replaceChildren(...items);
+  }
+
+  makePlot(def, first, last, hasTruth) {
+    const box = document.createElement('figure');
+    box.className = 'plot';
+    box.id = def.id;
+    const caption = document.createElement('figcaption');
+    caption.textContent = def.title;
+    box.append(caption);
+    this.container.append(box);
+    box.dataset.points = '0';
+    if (def.truthOnly && !hasTruth) {
+      const note = document.createElement('p');
+      note.className = 'no-truth';
+      note.textContent = 'no truth for these data';
+      box.append(note);
+      return { def, box, uplot: null };
+    }
+    const width = Math.max(box.clientWidth - 4, 200);
+    const opts = {
+      width,
+      height: HEIGHT,
+      scales: {
+        x: { time: false, auto: false, range: [first, Math.max(last, first + 1)] },
+        y: def.log ? { distr: 3, log: 10 } : { auto: true },
+      },
+      axes: [
+        { size: 28, font: '11px system-ui, sans-serif', label: undefined },
+        { size: 48, font: '11px system-ui, sans-serif', ...(def.log ? { splits: decades, values: decadeLabels } : {}) },
+      ],
+      legend: { show: true, live: false },
+      cursor: { drag: { x: false, y: false } },
+      series: [
+        { label: 'frame' },
+        ...def.series.map((s) => ({ label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, points: { show: false } })),
+      ],
+      bands: def.band ? [{ series: def.band, fill: BAND_FILL }] : [],
+    };
+    const empty = [[], ...def.series.map(() => [])];
+    return { def, box, uplot: new uPlot(opts, empty, box) };
+  }
+
+  /** Redraws every plot from the run's series. */
+  update(series) {
+    for (const p of this.plots) {
+      if (!p.uplot) continue;
+      const ys = p.def.series.map((s) => series[s.key]);
+      p.uplot.setData([series.frame, ...ys]);
+      p.box.dataset.points = String(ys[0].filter((v) => v !== null).length);
+    }
+  }
+
+  /** The plots' canvases, for the PNG. */
+  canvases() {
+    return this.plots.filter((p) => p.uplot).map((p) => p.uplot.ctx.canvas);
+  }
+}
+
+/** On a log axis, ticks and grid lines at the powers of ten in [min, max] (every other one when
+ * there are many). */
+function decades(u, axisIdx, min, max) {
+  const lo = Math.ceil(Math.log10(min) - 1e-9);
+  const hi = Math.floor(Math.log10(max) + 1e-9);
+  const every = hi - lo > 5 ? 2 : 1;
+  const out = [];
+  for (let k = lo; k <= hi; k++) if ((k - lo) % every === 0) out.push(10 ** k);
+  return out;
+}
+
+function decadeLabels(u, splits) {
+  return splits.map((v) => {
+    if (v === null) return null;
+    const k = Math.round(Math.log10(v));
+    return k >= 4 || k <= -3 ? `1e${k}` : String(10 ** k >= 1 ? 10 ** k : Number((10 ** k).toPrecision(1)));
+  });
+}
