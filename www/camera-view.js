@@ -1,7 +1,7 @@
 // The robot's-eye view: the image rectangle, the frame's observations, the filter's predictions
 // with their 2-σ innovation ellipses, rejected and newly initialised features.
 
-import { prepare, legend } from './canvas.js';
+import { prepare, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
 import { ellipseFromCovariance } from './geometry.js';
 
 export const COLORS = {
@@ -26,13 +26,13 @@ const LEGEND = [
 ];
 
 const CAPTION_HEIGHT = 22;
-const LEGEND_HEIGHT = 26;
 
 /** Draws the camera view of `estimate` (or an empty image before the first frame). */
 export function drawCameraView(canvas, camera, estimate, caption) {
   const { ctx, width, height } = prepare(canvas);
+  const legendHeight = legendLineCount(ctx, LEGEND, width - 20) * LEGEND_LINE + 10;
   // The image rectangle, scaled uniformly to fit between the caption and the legend.
-  const availableH = height - LEGEND_HEIGHT - CAPTION_HEIGHT;
+  const availableH = height - legendHeight - CAPTION_HEIGHT;
   const scale = Math.min((width - 4) / camera.width, (availableH - 4) / camera.height);
   const image = {
     x: (width - camera.width * scale) / 2,
@@ -54,7 +54,7 @@ export function drawCameraView(canvas, camera, estimate, caption) {
   ctx.strokeStyle = COLORS.frame;
   ctx.lineWidth = 1;
   ctx.strokeRect(image.x, image.y, image.w, image.h);
-  legend(ctx, LEGEND, 10, height - LEGEND_HEIGHT / 2, COLORS.text);
+  legend(ctx, LEGEND, 10, height - legendHeight + 5 + LEGEND_LINE / 2, COLORS.text, width - 20);
 }
 
 /** "Title · details": the title in bold, the details cut to the width. */
@@ -97,8 +97,11 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
         addEllipse(ellipses[kind], px, py, ellipseFromCovariance(a * s2, b * s2, d * s2, 2));
         links[kind].moveTo(px, py);
         links[kind].lineTo(x, y);
-        addCross(crosses[kind], px, py, 4);
-        if (kind === 'accepted') measured.rect(x - 1.8, y - 1.8, 3.6, 3.6);
+        addCross(crosses[kind], px, py, 5);
+        if (kind === 'accepted') {
+          measured.moveTo(x + 2, y);
+          measured.arc(x, y, 2, 0, 2 * Math.PI);
+        }
         else addX(rejectedMarks, x, y, 3.5);
         break;
       }
@@ -112,8 +115,6 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   }
   ctx.fillStyle = COLORS.ignored;
   ctx.fill(ignored);
-  ctx.fillStyle = COLORS.measured;
-  ctx.fill(measured);
   ctx.lineWidth = 1;
   for (const [kind, color] of [['accepted', COLORS.predicted], ['rejected', COLORS.rejected]]) {
     ctx.strokeStyle = color;
@@ -123,6 +124,9 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
     ctx.stroke(crosses[kind]);
     ctx.lineWidth = 1;
   }
+  // The measurement on top of its prediction: the cross's arms reach past it.
+  ctx.fillStyle = COLORS.measured;
+  ctx.fill(measured);
   ctx.lineWidth = 1.4;
   ctx.strokeStyle = COLORS.rejected;
   ctx.stroke(rejectedMarks);

@@ -67,29 +67,55 @@ export function strokeEllipse(ctx, x, y, ellipse, color, dash = null) {
   ctx.setLineDash([]);
 }
 
-/** A one-line legend of [{shape, color, label}] starting at (x, y); returns the width used. */
-export function legend(ctx, items, x, y, textColor) {
-  ctx.font = '11px system-ui, sans-serif';
-  ctx.textBaseline = 'middle';
-  let cx = x;
+const LEGEND_FONT = '11px system-ui, sans-serif';
+export const LEGEND_LINE = 16;
+
+/** The legend items laid out in rows no wider than `maxWidth`: [[{item, x}]] (x from 0). */
+function legendRows(ctx, items, maxWidth) {
+  ctx.font = LEGEND_FONT;
+  const rows = [[]];
+  let x = 0;
   for (const item of items) {
-    if (item.shape === 'line') {
-      ctx.beginPath();
-      ctx.moveTo(cx - 6, y);
-      ctx.lineTo(cx + 6, y);
-      ctx.strokeStyle = item.color;
-      ctx.lineWidth = 2;
-      ctx.setLineDash(item.dash ?? []);
-      ctx.stroke();
-      ctx.setLineDash([]);
-    } else if (item.shape === 'ellipse') {
-      strokeEllipse(ctx, cx, y, { rx: 7, ry: 4, angle: 0.4 }, item.color, item.dash);
-    } else {
-      marker(ctx, item.shape, cx, y, 3.5, item.color);
+    const w = 11 + ctx.measureText(item.label).width + 14;
+    if (x > 0 && x + w - 14 > maxWidth) {
+      rows.push([]);
+      x = 0;
     }
-    ctx.fillStyle = textColor;
-    ctx.fillText(item.label, cx + 11, y);
-    cx += 11 + ctx.measureText(item.label).width + 14;
+    rows[rows.length - 1].push({ item, x });
+    x += w;
   }
-  return cx - x;
+  return rows;
+}
+
+/** How many rows the legend takes in `maxWidth`. */
+export function legendLineCount(ctx, items, maxWidth) {
+  return legendRows(ctx, items, maxWidth).length;
+}
+
+/** A legend of [{shape, color, label}], wrapped to `maxWidth`, its first row centred on y. */
+export function legend(ctx, items, x, y, textColor, maxWidth = Infinity) {
+  const rows = legendRows(ctx, items, maxWidth);
+  ctx.font = LEGEND_FONT;
+  ctx.textBaseline = 'middle';
+  rows.forEach((row, r) => {
+    const cy = y + r * LEGEND_LINE;
+    for (const { item, x: dx } of row) {
+      const cx = x + 6 + dx;
+      if (item.shape === 'line') {
+        ctx.beginPath();
+        ctx.moveTo(cx - 6, cy);
+        ctx.lineTo(cx + 6, cy);
+        ctx.strokeStyle = item.color;
+        ctx.lineWidth = 2;
+        ctx.stroke();
+      } else if (item.shape === 'ellipse') {
+        strokeEllipse(ctx, cx, cy, { rx: 7, ry: 4, angle: 0.4 }, item.color, item.dash);
+      } else {
+        marker(ctx, item.shape, cx, cy, 3.5, item.color);
+      }
+      ctx.font = LEGEND_FONT;
+      ctx.fillStyle = textColor;
+      ctx.fillText(item.label, cx + 11, cy);
+    }
+  });
 }

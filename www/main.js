@@ -129,7 +129,7 @@ function restart() {
 function onParamChange(group, key, value) {
   if (group === 'initFromTruth') app.params.initFromTruth = value;
   else app.params[group][key] = value;
-  panel.render(app.params, app.defaults, { hasTruth: hasTruth(app.source) });
+  panel.mark(app.params, app.defaults);
   restart();
 }
 
@@ -193,11 +193,11 @@ function updateFps(now) {
   if (!app.playing || times.length < 2) {
     // Keep the last measurement (data-fps) and say that it is not running now.
     const last = el.dataset.fps ? ` (last ${Number(el.dataset.fps).toFixed(1)})` : '';
-    el.textContent = `${app.run?.done ? 'done' : 'paused'}${last}`;
+    setText(el, `${app.run?.done ? 'done' : 'paused'}${last}`);
     return;
   }
   const fps = (times.length - 1) / ((times[times.length - 1] - times[0]) / 1000);
-  el.textContent = `${fps.toFixed(1)} frames/s`;
+  setText(el, `${fps.toFixed(1)} frames/s`);
   el.dataset.fps = fps.toFixed(2);
 }
 
@@ -515,6 +515,11 @@ function showNotice(message) {
   const el = $('notice');
   el.textContent = message;
   el.hidden = false;
+}
+
+/** Sets a text only when it changes, so that an idle page does not lay out every frame. */
+function setText(el, text) {
+  if (el.textContent !== text) el.textContent = text;
 }
 
 function clearCanvas(canvas) {

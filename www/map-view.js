@@ -1,7 +1,7 @@
 // The reconstruction seen from above and from the side: true and estimated trajectories, true
 // points, the estimated map with its projected 2-σ ellipses, and the current camera.
 
-import { prepare, marker, strokeEllipse, legend } from './canvas.js';
+import { prepare, marker, strokeEllipse, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
 import { dot, ellipseFromCovariance, projectCovariance, rotate } from './geometry.js';
 
 export const COLORS = {
@@ -45,7 +45,6 @@ const LEGEND = [
 ];
 
 const TITLE_HEIGHT = 20;
-const LEGEND_HEIGHT = 18;
 const MARGIN = 8;
 /** The view is refitted when the bounds it should show differ from the shown ones by more than
  * this fraction of their size; in between, the view (and its cached background) stays put. */
@@ -56,7 +55,6 @@ export class MapView {
     this.canvas = canvas;
     this.title = title;
     this.withLegend = withLegend;
-    this.header = TITLE_HEIGHT + (withLegend ? LEGEND_HEIGHT : 0);
     this.plane = null;
     this.reset();
   }
@@ -86,6 +84,7 @@ export class MapView {
    */
   draw(data) {
     const { ctx, width, height } = prepare(this.canvas);
+    this.header = TITLE_HEIGHT + (this.withLegend ? legendLineCount(ctx, LEGEND, width - 16) * LEGEND_LINE + 2 : 0);
     const target = this.targetBounds(data);
     if (!this.bounds || differs(this.bounds, target, REFIT)) this.bounds = target;
     const [x0, x1, y0, y1] = this.bounds;
@@ -101,7 +100,7 @@ export class MapView {
     };
     const view = { ctx, s, cx, cy, toCanvas, width, height };
 
-    const key = [width, height, this.canvas.width, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length].join();
+    const key = [width, height, this.header, this.canvas.width, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length].join();
     if (this.background?.key !== key) this.background = { key, canvas: this.drawBackground(view, data) };
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(this.background.canvas, 0, 0);
@@ -146,7 +145,7 @@ export class MapView {
     ctx.fillStyle = COLORS.text;
     const label = `${this.title} (${this.plane.names[0]} →, ${this.plane.names[1]} ↑; grid ${formatTick(step)})`;
     ctx.fillText(label, 4, TITLE_HEIGHT / 2);
-    if (this.withLegend) legend(ctx, LEGEND, 12, TITLE_HEIGHT + LEGEND_HEIGHT / 2, COLORS.text);
+    if (this.withLegend) legend(ctx, LEGEND, 8, TITLE_HEIGHT + LEGEND_LINE / 2, COLORS.text, view.width - 16);
     return canvas;
   }
 

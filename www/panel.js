@@ -28,6 +28,15 @@ export class ParamPanel {
     }
   }
 
+  /** Marks the rows whose values differ from the defaults, leaving the inputs (and the focus)
+   * as they are. */
+  mark(params, defaults) {
+    for (const row of this.container.querySelectorAll('.field[data-group]')) {
+      const { group, key } = row.dataset;
+      row.classList.toggle('changed', formatValue(params[group][key]) !== formatValue(defaults[group][key]));
+    }
+  }
+
   checkboxRow(checked, enabled) {
     const row = document.createElement('div');
     row.className = 'field checkbox';
@@ -52,6 +61,8 @@ export class ParamPanel {
     const id = `p-${group}-${field.key}`;
     const row = document.createElement('div');
     row.className = field.type === 'vec3' || field.type === 'quat' ? 'field vector' : 'field';
+    row.dataset.group = group;
+    row.dataset.key = field.key;
     if (formatValue(value) !== formatValue(defaultValue)) row.classList.add('changed');
     row.title = `${field.hint} (default ${formatValue(defaultValue)})`;
     const label = document.createElement('label');

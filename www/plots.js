@@ -10,15 +10,18 @@ const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
  * series (uPlot indices, x being 0) between which the 95 % band is filled. */
 const PLOTS = [
   {
-    id: 'plot-error', title: 'Position error |r̂ − r| (m)', truthOnly: true,
+    id: 'plot-error', title: 'Position error (m)', truthOnly: true,
+    hint: '|r̂ − r|: the estimated camera position minus the true one, in the world frame, unaligned (as the CLI\'s position_error)',
     series: [{ key: 'positionError', label: 'error', stroke: '#d62728' }],
   },
   {
-    id: 'plot-reprojection', title: 'Reprojection RMS after the update (px)',
+    id: 'plot-reprojection', title: 'Reprojection RMS (px)',
+    hint: 'RMS over the u and v coordinates of the measured features of z − h(x) after the update',
     series: [{ key: 'reprojectionRms', label: 'RMS', stroke: '#1f5fd6' }],
   },
   {
-    id: 'plot-nis', title: 'NIS / dof, 95 % χ² band [χ²₀.₀₂₅(n)/n, χ²₀.₉₇₅(n)/n], n = 2 × measured',
+    id: 'plot-nis', title: 'NIS / dof, with its 95 % band',
+    hint: 'νᵀS⁻¹ν of the update divided by its n = 2 × measured degrees of freedom; the band is [χ²₀.₀₂₅(n)/n, χ²₀.₉₇₅(n)/n], frame by frame',
     series: [
       { key: 'nisPerDof', label: 'NIS/dof', stroke: '#6a3dc2' },
       { key: 'nisLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
@@ -27,7 +30,8 @@ const PLOTS = [
     band: [3, 2],
   },
   {
-    id: 'plot-nees', title: 'Position NEES eᵀP⁻¹e (log), 95 % band for 3 dof', truthOnly: true, log: true,
+    id: 'plot-nees', title: 'Position NEES (log), with its 95 % band', truthOnly: true, log: true,
+    hint: 'eᵀ P_rr⁻¹ e with e = estimated − true position and P_rr the position block of the covariance; band [χ²₀.₀₂₅(3), χ²₀.₉₇₅(3)] = [0.22, 9.35]',
     series: [
       { key: 'nees', label: 'NEES', stroke: '#d62728' },
       { key: 'neesLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
@@ -37,6 +41,7 @@ const PLOTS = [
   },
   {
     id: 'plot-features', title: 'Features',
+    hint: 'in the state (of which in inverse depth), measured in the update, rejected (gate or unpredictable)',
     series: [
       { key: 'featuresInState', label: 'in state', stroke: '#1f5fd6' },
       { key: 'inverseDepth', label: 'inv. depth', stroke: '#e07b00' },
@@ -88,6 +93,7 @@ export class Plots {
     const box = document.createElement('figure');
     box.className = 'plot';
     box.id = def.id;
+    if (def.hint) box.title = def.hint;
     const caption = document.createElement('figcaption');
     caption.textContent = def.title;
     box.append(caption);

@@ -12,6 +12,10 @@ import { mkdir, readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import init, * as wasm from '../../pkg/monoslam.js';
+import { Run } from '../../www/engine.js';
+import { runInput } from '../../www/inputs.js';
+import { defaultsFor } from '../../www/params.js';
+import { ellipseFromCovariance, projectCovariance, nees3 } from '../../www/geometry.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, '..', 'shared', 'data', 's3');
@@ -101,6 +105,42 @@ const dataLines = (text) => text.split('\n').filter((l) => l.trim() !== '' && !l
 async function main() {
   await init({ module_or_path: await readFile(path.join(ROOT, 'pkg', 'monoslam_bg.wasm')) });
   await mkdir(SHOTS, { recursive: true });
+  // The DOM-free parts first, in Node: they are the page's maths.
+  await check('geometry: 2-σ ellipse, covariance projection, NEES', () => {
+    const close = (a, b) => Math.abs(a - b) < 1e-12;
+    const e = ellipseFromCovariance(4, 0, 1, 2);
+    assert(close(e.rx, 4) && close(e.ry, 2) && close(e.angle, 0), `diag(4, 1): ${JSON.stringify(e)}`);
+    // [[2, 1], [1, 2]] has eigenvalues 3 and 1, the major axis at 45°.
+    const r = ellipseFromCovariance(2, 1, 2, 1);
+    assert(close(r.rx, Math.sqrt(3)) && close(r.ry, 1) && close(r.angle, Math.PI / 4), `[[2,1],[1,2]]: ${JSON.stringify(r)}`);
+    const P = [[1, 0.5, 0.2], [0.5, 2, 0.3], [0.2, 0.3, 3]];
+    const [a, b, d] = projectCovariance(P, [1, 0, 0], [0, 0, -1]);
+    assert(a === 1 && b === -0.2 && d === 3, `projection onto (x, −z): ${[a, b, d]}`);
+    assert(close(nees3([1, 2, 3], [[1, 0, 0], [0, 4, 0], [0, 0, 9]]), 3), 'NEES of a diagonal covariance');
+    assert(nees3([1, 0, 0], [[0, 0, 0], [0, 1, 0], [0, 0, 1]]) === null, 'NEES of a singular covariance');
+  });
+
+  await check('the engine (DOM-free, in Node) reproduces the CLI report frame by frame', () => {
+    const text = wasm.exampleScene('room');
+    const source = { kind: 'example', key: 'room', name: 'room.json', text, file: JSON.parse(text) };
+    const run = new Run(wasm, runInput(wasm, source, defaultsFor(source.file, { isScene: true, hasTruth: true })));
+    while (!run.done) run.step();
+    const report = run.report();
+    run.free();
+    assert(run.error === null && report.per_frame.length === run.series.frame.length, 'frame counts differ');
+    let worst = 0;
+    report.per_frame.forEach((f, i) => {
+      for (const [want, got] of [[f.nees, run.series.nees[i]], [f.position_error, run.series.positionError[i]], [f.reprojection_rms, run.series.reprojectionRms[i]]]) {
+        assert((want === null) === (got === null), `frame ${f.frame}: null against a value`);
+        if (want !== null) worst = Math.max(worst, Math.abs(want - got) / Math.max(Math.abs(want), 1e-12));
+      }
+    });
+    assert(worst < 1e-9, `largest relative difference ${worst}`);
+    const m = run.summary();
+    assert(Math.abs(m.meanNees - report.metrics.mean_nees) < 1e-9 && Math.abs(m.meanNisPerDof - report.metrics.mean_nis) < 1e-12, 'means differ');
+    return `300 frames; NEES, position error and reprojection RMS agree to ${worst.toExponential(1)}`;
+  });
+
   const started = await startServer();
   server = started.child;
   const base = started.base;
