@@ -21,6 +21,8 @@
 
 pub mod ekf;
 pub mod formats;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod geometry;
 pub mod json;
 pub mod metrics;

@@ -82,8 +82,12 @@ pub struct FrameReport {
     pub features_in_state: usize,
     /// Observations used in the update.
     pub measured: usize,
-    /// Observations of state features not used (gate or unpredictable).
+    /// Observations of state features not used: gate + RANSAC + unpredictable.
     pub rejected: usize,
+    /// Rejected by the χ² gate.
+    pub rejected_by_gate: usize,
+    /// Rejected by 1-point RANSAC.
+    pub rejected_by_ransac: usize,
     /// RMS over u and v of the measured features after the update, pixels.
     pub reprojection_rms: Option<f64>,
     /// NIS of the update.
@@ -129,6 +133,10 @@ pub struct Metrics {
     pub mean_nees_settled: Option<f64>,
     /// Observations rejected over the run.
     pub rejected: usize,
+    /// Of which by the χ² gate.
+    pub rejected_by_gate: usize,
+    /// Of which by 1-point RANSAC.
+    pub rejected_by_ransac: usize,
 }
 
 /// Wall-clock time of the run, as measured by the caller's clock.
@@ -153,6 +161,36 @@ pub struct Report {
     pub timing: Timing,
     /// The numerical failure that ended the run early, if any.
     pub error: Option<String>,
+}
+
+impl Report {
+    /// Whether every number in the report is finite (serde_json would write NaN as `null`, so
+    /// this is checked on the values themselves).
+    pub fn is_finite(&self) -> bool {
+        let ok = |v: &Option<f64>| v.is_none_or(f64::is_finite);
+        let m = &self.metrics;
+        let metrics_ok = [
+            m.trajectory_length,
+            m.ate_rmse,
+            m.ate_rmse_sim3,
+            m.sim3_scale,
+            m.map_rmse_sim3,
+            m.reprojection_rms,
+            m.mean_nis,
+            m.mean_nees,
+            m.reprojection_rms_settled,
+            m.mean_nis_settled,
+            m.mean_nees_settled,
+        ]
+        .iter()
+        .all(ok);
+        let frames_ok = self.per_frame.iter().all(|f| {
+            f.position.iter().chain(&f.rotation).all(|v| v.is_finite())
+                && [f.reprojection_rms, f.nis, f.position_error, f.nees].iter().all(ok)
+        });
+        let t = &self.timing;
+        metrics_ok && frames_ok && [t.total_ms, t.step_ms_median, t.step_ms_max].iter().all(|v| v.is_finite())
+    }
 }
 
 /// Everything a run produces.
@@ -290,6 +328,8 @@ fn evaluate(
             features_in_state: e.features_in_state,
             measured: e.measured,
             rejected: e.rejected,
+            rejected_by_gate: e.rejected_by_gate,
+            rejected_by_ransac: e.rejected_by_ransac,
             reprojection_rms: e.reprojection_rms,
             nis: e.nis,
             nis_dof: e.nis_dof,
@@ -351,6 +391,8 @@ fn evaluate(
         mean_nis_settled: nis(settle_from),
         mean_nees_settled: nees(settle_from),
         rejected: estimates.iter().map(|e| e.rejected).sum(),
+        rejected_by_gate: estimates.iter().map(|e| e.rejected_by_gate).sum(),
+        rejected_by_ransac: estimates.iter().map(|e| e.rejected_by_ransac).sum(),
     };
     (metrics, per_frame, alignment)
 }

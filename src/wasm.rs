@@ -36,7 +36,8 @@ fn start() {
 
 /// Plain JS objects: `null` for `None`, objects (not `Map`s) for maps.
 fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
-    let serializer = serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true).serialize_maps_as_objects(true);
+    let serializer =
+        serde_wasm_bindgen::Serializer::new().serialize_missing_as_null(true).serialize_maps_as_objects(true);
     value.serialize(&serializer).map_err(|e| JsError::new(&e.to_string()))
 }
 
@@ -119,7 +120,12 @@ fn truth_from(tum: &str, fps: f64) -> Result<Truth, JsError> {
 /// Runs the filter over a track file: the report object of `monoslam run --report` (same keys,
 /// same values). `options`: `{truthPoints?, initFromTruth?, filter?}`.
 #[wasm_bindgen(js_name = runSlam)]
-pub fn run_slam(tracks_text: &str, config_json: &str, truth_tum: Option<String>, options: JsValue) -> Result<JsValue, JsError> {
+pub fn run_slam(
+    tracks_text: &str,
+    config_json: &str,
+    truth_tum: Option<String>,
+    options: JsValue,
+) -> Result<JsValue, JsError> {
     let options = options_from(options)?;
     let config = config_from(config_json, options.filter.as_deref())?;
     let tracks = parse_tracks(tracks_text).map_err(|e| JsError::new(&e.located("tracks")))?;
@@ -132,7 +138,8 @@ pub fn run_slam(tracks_text: &str, config_json: &str, truth_tum: Option<String>,
     if options.init_from_truth && truth.is_none() {
         return Err(JsError::new("initFromTruth needs the truth"));
     }
-    let run_options = RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: options.init_from_truth };
+    let run_options =
+        RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: options.init_from_truth };
     let out = pipeline::run(&tracks, &config, run_options, &mut performance_now, &mut |_, _| {})
         .map_err(|e| JsError::new(&e.to_string()))?;
     // Through serde_json, so that the object is exactly what the CLI writes.
@@ -163,7 +170,10 @@ pub fn parse_tracks_js(text: &str, name: &str) -> Result<JsValue, JsError> {
     let stats = tracks.stats();
     let frames = tracks
         .frames()
-        .map(|f| ParsedFrame { frame: f.frame, observations: f.observations.iter().map(|o| (o.feature, o.u, o.v)).collect() })
+        .map(|f| ParsedFrame {
+            frame: f.frame,
+            observations: f.observations.iter().map(|o| (o.feature, o.u, o.v)).collect(),
+        })
         .collect();
     to_js(&ParsedTracks {
         frames,
@@ -198,7 +208,8 @@ pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsErr
 #[wasm_bindgen(js_name = parsePoints)]
 pub fn parse_points_js(text: &str, name: &str) -> Result<JsValue, JsError> {
     let points = parse_points(text).map_err(|e| JsError::new(&e.located(name)))?;
-    let rows: Vec<(u32, f64, f64, f64)> = points.iter().map(|p| (p.id, p.position.x, p.position.y, p.position.z)).collect();
+    let rows: Vec<(u32, f64, f64, f64)> =
+        points.iter().map(|p| (p.id, p.position.x, p.position.y, p.position.z)).collect();
     to_js(&rows)
 }
 
@@ -272,7 +283,8 @@ impl Slam {
     pub fn step(&mut self, frame: u32, observations: JsValue) -> Result<JsValue, JsError> {
         let obs: Vec<ObservationJs> =
             serde_wasm_bindgen::from_value(observations).map_err(|e| JsError::new(&format!("observations: {e}")))?;
-        let obs: Vec<Observation> = obs.into_iter().map(|o| Observation { frame, feature: o.feature, u: o.u, v: o.v }).collect();
+        let obs: Vec<Observation> =
+            obs.into_iter().map(|o| Observation { frame, feature: o.feature, u: o.u, v: o.v }).collect();
         let estimate = self.inner.step(frame, &obs).map_err(|e| JsError::new(&e.to_string()))?;
         to_js(&estimate)
     }
@@ -303,7 +315,10 @@ impl Slam {
     pub fn covariance_block(&self, row: usize, col: usize, rows: usize, cols: usize) -> Result<Vec<f64>, JsError> {
         let p = &self.inner.state().p;
         if row + rows > p.nrows() || col + cols > p.ncols() {
-            return Err(JsError::new(&format!("block ({row}, {col}) + ({rows}, {cols}) is outside the {0}×{0} covariance", p.nrows())));
+            return Err(JsError::new(&format!(
+                "block ({row}, {col}) + ({rows}, {cols}) is outside the {0}×{0} covariance",
+                p.nrows()
+            )));
         }
         Ok((row..row + rows).flat_map(|r| (col..col + cols).map(move |c| p[(r, c)])).collect())
     }
@@ -324,7 +339,13 @@ impl Slam {
             .state()
             .features()
             .iter()
-            .map(|f| F { id: f.id, kind: f.kind, offset: f.offset, first_frame: f.first_frame, last_measured: f.last_measured })
+            .map(|f| F {
+                id: f.id,
+                kind: f.kind,
+                offset: f.offset,
+                first_frame: f.first_frame,
+                last_measured: f.last_measured,
+            })
             .collect();
         to_js(&list)
     }

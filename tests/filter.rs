@@ -297,8 +297,7 @@ fn the_pipeline_reports_a_failure_with_the_frames_before_it() {
     };
     assert_eq!(out.report.per_frame.len() as u32, failed_at, "every frame before the failure is reported");
     assert!(out.report.error.as_deref().unwrap().contains(&format!("frame {failed_at}")));
-    let json = serde_json::to_string(&out.report).unwrap();
-    assert!(!json.contains("NaN") && !json.contains("inf"));
+    assert!(out.report.is_finite(), "nothing non-finite is reported");
 }
 
 #[test]

@@ -109,3 +109,68 @@ fn example_scenes_simulate_with_enough_points_in_every_frame() {
         assert!(length > 3.0, "{name}: the camera moves {length} m");
     }
 }
+
+fn with_corruption(corruption: serde_json::Value) -> Scene {
+    let mut v: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
+    for (k, c) in corruption.as_object().unwrap() {
+        v[k] = c.clone();
+    }
+    Scene::from_json(&v.to_string()).unwrap()
+}
+
+#[test]
+fn outliers_replace_the_given_fraction_and_leave_the_rest_untouched() {
+    let clean = simulate(&Scene::from_json(&example("room")).unwrap());
+    let dirty = simulate(&with_corruption(serde_json::json!({"outliers": {"fraction": 0.1, "seed": 9}})));
+    assert_eq!(clean.tracks.len(), dirty.tracks.len());
+    let n = clean.tracks.len() as f64;
+    let k = dirty.outliers.len() as f64;
+    // Binomial(n, 0.1): σ = sqrt(n · 0.09) ≈ 74 for n ≈ 61,600.
+    assert!((k - 0.1 * n).abs() < 4.0 * (n * 0.09).sqrt(), "{k} outliers of {n}");
+    let outliers: std::collections::HashSet<(u32, u32)> = dirty.outliers.iter().copied().collect();
+    let mut moved = 0;
+    for (a, b) in clean.tracks.observations().iter().zip(dirty.tracks.observations()) {
+        assert_eq!((a.frame, a.feature), (b.frame, b.feature));
+        if outliers.contains(&(a.frame, a.feature)) {
+            assert!((0.0..640.0).contains(&b.u) && (0.0..480.0).contains(&b.v));
+            moved += usize::from((a.u - b.u).hypot(a.v - b.v) > 5.0);
+        } else {
+            assert_eq!((a.u, a.v), (b.u, b.v), "an inlier changed");
+        }
+    }
+    assert!(moved as f64 > 0.95 * k, "outliers are far from the true pixel");
+}
+
+#[test]
+fn dropout_removes_the_given_fraction() {
+    let clean = simulate(&Scene::from_json(&example("room")).unwrap());
+    let dropped = simulate(&with_corruption(serde_json::json!({"dropout": {"fraction": 0.3, "seed": 2}})));
+    let ratio = dropped.tracks.len() as f64 / clean.tracks.len() as f64;
+    assert!((ratio - 0.7).abs() < 0.01, "kept {ratio}");
+    // What is kept is unchanged.
+    for o in dropped.tracks.observations().iter().step_by(97) {
+        let c = clean.tracks.frame(o.frame).iter().find(|c| c.feature == o.feature).unwrap();
+        assert_eq!((c.u, c.v), (o.u, o.v));
+    }
+}
+
+#[test]
+fn track_swaps_exchange_nearby_ids_from_their_frame_on() {
+    let clean = simulate(&Scene::from_json(&example("room")).unwrap());
+    let swapped =
+        simulate(&with_corruption(serde_json::json!({"track_swaps": {"count": 3, "max_distance": 25, "seed": 4}})));
+    assert_eq!(swapped.swaps.len(), 3);
+    let s = swapped.swaps[0];
+    let at = |t: &monoslam::tracks::Tracks, frame: u32, id: u32| {
+        t.frame(frame).iter().find(|o| o.feature == id).map(|o| (o.u, o.v))
+    };
+    let (pa, pb) = (at(&clean.tracks, s.frame, s.a).unwrap(), at(&clean.tracks, s.frame, s.b).unwrap());
+    assert!((pa.0 - pb.0).hypot(pa.1 - pb.1) < 25.0, "the pair was close");
+    // Before the swap frame the ids are the true ones; from it on (until a later swap of the same
+    // ids, which this seed does not make) they are exchanged.
+    if s.frame > 0 {
+        assert_eq!(at(&swapped.tracks, s.frame - 1, s.a), at(&clean.tracks, s.frame - 1, s.a));
+    }
+    assert_eq!(at(&swapped.tracks, s.frame, s.a), at(&clean.tracks, s.frame, s.b));
+    assert_eq!(at(&swapped.tracks, s.frame, s.b), at(&clean.tracks, s.frame, s.a));
+}

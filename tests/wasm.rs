@@ -43,7 +43,8 @@ fn run_slam_gives_the_native_report() {
     let options = js_sys::Object::new();
     Reflect::set(&options, &"truthPoints".into(), &field(&sim, "truthPoints")).unwrap();
     Reflect::set(&options, &"initFromTruth".into(), &JsValue::TRUE).unwrap();
-    let report = run_slam(&text(&sim, "tracks"), common::RUN_SCENE, Some(text(&sim, "truthTum")), options.into()).unwrap();
+    let report =
+        run_slam(&text(&sim, "tracks"), common::RUN_SCENE, Some(text(&sim, "truthTum")), options.into()).unwrap();
     let golden: serde_json::Value = serde_json::from_str(common::RUN_REPORT).unwrap();
     common::assert_json_close(&to_json(&report), &golden, 1e-9, &["timing"], "report");
     assert!(to_json(&field(&report, "timing"))["total_ms"].as_f64().unwrap() >= 0.0);

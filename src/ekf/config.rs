@@ -46,14 +46,56 @@ pub struct FilterConfig {
     pub gate_chi2: Option<f64>,
     /// A feature not measured for more than this many frames is deleted. Default 20.
     pub max_missed: u32,
+    /// A feature predicted in more than `delete_after` frames but used in fewer than this fraction
+    /// of them is deleted (Civera's map management: a feature born from a mismatch, or on an
+    /// edge the tracker slides along). Default 0.5; 0 turns the rule off.
+    pub delete_below_ratio: f64,
+    /// See `delete_below_ratio`. Default 5 frames.
+    pub delete_after: u32,
     /// At most this many features in the state (`None`: no cap). Default 100.
     pub max_features: Option<usize>,
     /// New features are initialised, best spread over the image first, until this many are
     /// measured in the frame (`None`: initialise every new feature). Default 30.
     pub target_measured: Option<usize>,
+    /// A new feature is initialised only from a track that was also observed in the previous
+    /// frame, less than this many pixels away (`None`: no such check). A mismatched pixel rarely
+    /// lands next to the track's previous one, so features are not born from mismatches — which
+    /// the spread over the image would otherwise favour, since mismatches fall where no features
+    /// are. The first frame has no previous one. Default 30.
+    pub init_max_displacement: Option<f64>,
     /// Iterations of the measurement update: 1 is the EKF, more is the iterated EKF, which
     /// re-linearises at each new estimate (see [`crate::ekf::update::iterated_update`]). Default 1.
     pub update_iterations: usize,
+    /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; `None`: off.
+    pub ransac: Option<RansacConfig>,
+}
+
+/// Parameters of 1-point RANSAC.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RansacConfig {
+    /// A measurement supports a hypothesis when its residual is below this, pixels (default: the
+    /// filter's `pixel_std`, as Civera's code).
+    pub threshold: f64,
+    /// Probability of drawing at least one outlier-free hypothesis (default 0.99).
+    pub probability: f64,
+    /// At most this many hypotheses per frame (default 1000, Civera's starting count).
+    pub max_hypotheses: usize,
+    /// Seed of the hypothesis draws (mixed with the frame number; default 0).
+    pub seed: u64,
+}
+
+/// The `"ransac"` object as written; every field optional.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RansacSpec {
+    /// See [`RansacConfig::threshold`].
+    pub threshold: Option<f64>,
+    /// See [`RansacConfig::probability`].
+    pub probability: Option<f64>,
+    /// See [`RansacConfig::max_hypotheses`].
+    pub max_hypotheses: Option<usize>,
+    /// See [`RansacConfig::seed`].
+    pub seed: Option<u64>,
 }
 
 impl Default for FilterConfig {
@@ -74,9 +116,13 @@ impl Default for FilterConfig {
             linearity_threshold: 0.1,
             gate_chi2: Some(5.9915),
             max_missed: 20,
+            delete_below_ratio: 0.5,
+            delete_after: 5,
             max_features: Some(100),
             target_measured: Some(30),
+            init_max_displacement: Some(30.0),
             update_iterations: 1,
+            ransac: None,
         }
     }
 }
@@ -132,14 +178,24 @@ pub struct FilterSpec {
     pub gate_chi2: Option<Option<f64>>,
     /// See [`FilterConfig::max_missed`].
     pub max_missed: Option<u32>,
+    /// See [`FilterConfig::delete_below_ratio`].
+    pub delete_below_ratio: Option<f64>,
+    /// See [`FilterConfig::delete_after`].
+    pub delete_after: Option<u32>,
     /// See [`FilterConfig::max_features`]; `null` for no cap.
     #[serde(default, deserialize_with = "present")]
     pub max_features: Option<Option<usize>>,
     /// See [`FilterConfig::target_measured`]; `null` to initialise every new feature.
     #[serde(default, deserialize_with = "present")]
     pub target_measured: Option<Option<usize>>,
+    /// See [`FilterConfig::init_max_displacement`]; `null` for no check.
+    #[serde(default, deserialize_with = "present")]
+    pub init_max_displacement: Option<Option<f64>>,
     /// See [`FilterConfig::update_iterations`].
     pub update_iterations: Option<usize>,
+    /// See [`FilterConfig::ransac`]: an object (`{}` for the defaults) turns it on, `null` off.
+    #[serde(default, deserialize_with = "present")]
+    pub ransac: Option<Option<RansacSpec>>,
 }
 
 /// Distinguishes an absent key (`None`, via `#[serde(default)]`) from `null` (`Some(None)`).
@@ -169,9 +225,13 @@ impl FilterSpec {
             linearity_threshold,
             gate_chi2,
             max_missed,
+            delete_below_ratio,
+            delete_after,
             max_features,
             target_measured,
-            update_iterations
+            init_max_displacement,
+            update_iterations,
+            ransac
         )
     }
 
@@ -236,12 +296,46 @@ impl FilterSpec {
             linearity_threshold: nonneg("linearity_threshold", self.linearity_threshold, d.linearity_threshold)?,
             gate_chi2,
             max_missed: self.max_missed.unwrap_or(d.max_missed),
+            delete_below_ratio: match self.delete_below_ratio.unwrap_or(d.delete_below_ratio) {
+                r if (0.0..=1.0).contains(&r) => r,
+                r => {
+                    return Err(SpecError::new(k("delete_below_ratio"), format!("must be between 0 and 1, found {r}")));
+                }
+            },
+            delete_after: self.delete_after.unwrap_or(d.delete_after),
             max_features: cap("max_features", self.max_features, d.max_features)?,
             target_measured: cap("target_measured", self.target_measured, d.target_measured)?,
+            init_max_displacement: match self.init_max_displacement {
+                None => d.init_max_displacement,
+                Some(None) => None,
+                Some(Some(px)) => Some(positive(&k("init_max_displacement"), px)?),
+            },
             update_iterations: match self.update_iterations {
                 None => d.update_iterations,
                 Some(i) if (1..=50).contains(&i) => i,
                 Some(i) => return Err(SpecError::new(k("update_iterations"), format!("must be 1 to 50, found {i}"))),
+            },
+            ransac: match &self.ransac {
+                None | Some(None) => None,
+                Some(Some(r)) => {
+                    let pixel_std = pos("pixel_std", self.pixel_std, d.pixel_std)?;
+                    let probability = r.probability.unwrap_or(0.99);
+                    if !(probability > 0.0 && probability < 1.0) {
+                        return Err(SpecError::new(
+                            k("ransac.probability"),
+                            format!("must be between 0 and 1, found {probability}"),
+                        ));
+                    }
+                    Some(RansacConfig {
+                        threshold: positive(&k("ransac.threshold"), r.threshold.unwrap_or(pixel_std))?,
+                        probability,
+                        max_hypotheses: match r.max_hypotheses {
+                            Some(0) => return Err(SpecError::new(k("ransac.max_hypotheses"), "must be at least 1")),
+                            h => h.unwrap_or(1000),
+                        },
+                        seed: r.seed.unwrap_or(0),
+                    })
+                }
             },
         })
     }
@@ -352,6 +446,17 @@ mod tests {
         assert_eq!(wrapped.pixel_std, Some(0.5));
         let e = parse_filter_spec(r#"{"pixel_stdd": 0.5}"#).unwrap_err();
         assert_eq!(e.key, "pixel_stdd");
+    }
+
+    #[test]
+    fn ransac_is_off_unless_given_and_takes_its_defaults() {
+        let base = |extra: &str| Config::from_json(&format!(r#"{{{CAMERA}, "filter": {{"pixel_std": 0.8{extra}}}}}"#));
+        assert_eq!(base("").unwrap().filter.ransac, None);
+        assert_eq!(base(r#", "ransac": null"#).unwrap().filter.ransac, None);
+        let r = base(r#", "ransac": {}"#).unwrap().filter.ransac.unwrap();
+        assert_eq!((r.threshold, r.probability, r.max_hypotheses), (0.8, 0.99, 1000));
+        assert_eq!(base(r#", "ransac": {"probability": 1}"#).unwrap_err().key, "filter.ransac.probability");
+        assert_eq!(base(r#", "ransac": {"treshold": 1}"#).unwrap_err().key, "filter.ransac.treshold");
     }
 
     #[test]

@@ -4,20 +4,23 @@
 //! 1. prediction over `Δt = (k − k_prev) / fps` (none for the first frame);
 //! 2. the measurement of every observed feature already in the state, each gated on its own
 //!    innovation (χ², 2 dof), then one EKF update with all that pass; `q` is normalised;
-//! 3. map management: features unmeasured for more than `max_missed` frames are deleted,
+//! 3. map management: features unmeasured for more than `max_missed` frames are deleted, and
+//!    those used in fewer than `delete_below_ratio` of the frames they were predicted in (after
+//!    `delete_after` such frames),
 //!    inverse-depth features whose linearity index is below the threshold become XYZ, and new
 //!    features are initialised from this frame's observations of unknown ids (best spread over the
 //!    image first) until `target_measured` are measured, within `max_features`.
 //!
 //! A new feature is first measured in the frame after the one that initialised it.
 
-use super::config::FilterConfig;
+use super::config::{FilterConfig, RansacConfig};
 use super::inverse_depth::{InverseDepth, initialise, linearity_index};
 use super::measurement::{self, Parametrization};
 use super::motion::{CameraState, MotionJacobian, R, V, W};
 use super::state::{Fate, State};
 use super::update::{self, Measurement, UpdateError, Workspace};
 use crate::geometry::{Camera, Pose, Quat};
+use crate::scene::noise::Rng;
 use crate::tracks::Observation;
 use nalgebra::{SMatrix, Vector2, Vector3};
 use serde::Serialize;
@@ -87,6 +90,8 @@ pub enum MeasurementStatus {
     Accepted,
     /// Rejected by the Mahalanobis gate.
     RejectedByGate,
+    /// Passed the gate but rejected by 1-point RANSAC (not supported, not rescued).
+    RejectedByRansac,
     /// The feature cannot be predicted (behind the camera, beyond the lens model).
     Unpredictable,
     /// Not in the state before this frame: used to initialise a new feature.
@@ -152,8 +157,14 @@ pub struct FrameEstimate {
     pub inverse_depth_features: usize,
     /// Observations used in the update.
     pub measured: usize,
-    /// Observations of features in the state that were not used (gate, unpredictable).
+    /// Observations of features in the state that were not used: the sum of the three below.
     pub rejected: usize,
+    /// Rejected by the χ² gate.
+    pub rejected_by_gate: usize,
+    /// Rejected by 1-point RANSAC.
+    pub rejected_by_ransac: usize,
+    /// Not predictable (behind the camera, beyond the lens model).
+    pub unpredictable: usize,
     /// Features initialised in this frame.
     pub initialised: usize,
     /// Features converted to XYZ in this frame.
@@ -195,6 +206,8 @@ pub struct Slam {
     last_frame: Option<u32>,
     failed_at: Option<u32>,
     retired: Vec<MapPoint>,
+    /// The observations of the last frame stepped, by feature id (for `init_max_displacement`).
+    previous: std::collections::HashMap<u32, (f64, f64)>,
 }
 
 /// The image is divided into this many cells per side to spread new features.
@@ -223,6 +236,7 @@ impl Slam {
             last_frame: None,
             failed_at: None,
             retired: Vec::new(),
+            previous: std::collections::HashMap::new(),
         }
     }
 
@@ -312,6 +326,7 @@ impl Slam {
 
     fn step_inner(&mut self, frame: u32, observations: &[Observation]) -> Result<FrameEstimate, SlamError> {
         let cfg = &self.config;
+        let first_frame = self.last_frame.is_none();
         if let Some(previous) = self.last_frame {
             let dt = f64::from(frame - previous) / cfg.fps;
             self.state.predict(dt, cfg.linear_accel_std, cfg.angular_accel_std);
@@ -365,57 +380,40 @@ impl Slam {
             infos.push(info);
         }
 
-        // Gate each on its own innovation, then update with all that pass.
+        // Gate each on its own innovation; then either update with all that pass, or let 1-point
+        // RANSAC choose among them.
         let blocks = update::innovation_covariances(&self.state, &candidates, pixel_var, &mut self.workspace);
-        let mut accepted: Vec<Measurement> = Vec::with_capacity(candidates.len());
-        for ((m, s), &k) in candidates.iter().zip(&blocks).zip(&candidate_info) {
+        let mut gated: Vec<usize> = Vec::with_capacity(candidates.len());
+        for (i, (m, s)) in candidates.iter().zip(&blocks).enumerate() {
             let chi2 =
                 update::mahalanobis(&m.innovation(), s).ok_or(SlamError::InnovationNotPositiveDefinite { frame })?;
-            let info = &mut infos[k];
+            let info = &mut infos[candidate_info[i]];
             info.innovation_covariance = Some([[s[(0, 0)], s[(0, 1)]], [s[(1, 0)], s[(1, 1)]]]);
             info.chi2 = Some(chi2);
             if self.config.gate_chi2.is_some_and(|g| chi2 > g) {
                 info.status = MeasurementStatus::RejectedByGate;
             } else {
                 info.status = MeasurementStatus::Accepted;
-                accepted.push(*m);
+                gated.push(i);
             }
         }
-        let reuse = accepted.len() == candidates.len();
-        let kinds: Vec<Parametrization> = accepted
-            .iter()
-            .map(|m| self.state.features()[self.state.index_of(m.feature_id).expect("in the state")].kind)
-            .collect();
-        let camera = self.camera;
-        let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
-            let c = CameraState::from_slice(&x.as_slice()[..13]);
-            accepted
-                .iter()
-                .zip(&kinds)
-                .map(|(m, kind)| {
-                    let y = &x.as_slice()[m.offset..m.offset + m.dim];
-                    let p = measurement::predict(&camera, *kind, y, &c.position, c.rotation).ok()?;
-                    Some(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..*m })
-                })
-                .collect()
+        let (accepted, nis) = match self.config.ransac {
+            Some(ransac) if gated.len() >= 2 => {
+                let (accepted, nis, rejected) = self.ransac_update(frame, &candidates, &gated, &blocks, &ransac)?;
+                for i in rejected {
+                    infos[candidate_info[i]].status = MeasurementStatus::RejectedByRansac;
+                }
+                (accepted, nis)
+            }
+            _ => {
+                let accepted: Vec<Measurement> = gated.iter().map(|&i| candidates[i]).collect();
+                let nis = self.apply_update(frame, &accepted, accepted.len() == candidates.len())?;
+                (accepted, nis)
+            }
         };
-        let nis = update::iterated_update(
-            &mut self.state,
-            &accepted,
-            pixel_var,
-            &mut self.workspace,
-            reuse,
-            self.config.update_iterations,
-            &mut relinearize,
-        )
-        .map_err(|e| match e {
-            UpdateError::InnovationNotPositiveDefinite => SlamError::InnovationNotPositiveDefinite { frame },
-        })?;
-        if !accepted.is_empty() {
-            self.state.normalize_quaternion();
-        }
-        if !self.state_is_finite() {
-            return Err(SlamError::NonFinite { frame });
+        for m in &candidates {
+            let i = self.state.index_of(m.feature_id).expect("predicted features are in the state");
+            self.state.feature_mut(i).times_predicted += 1;
         }
         for m in &accepted {
             let i = self.state.index_of(m.feature_id).expect("measured features are in the state");
@@ -427,7 +425,18 @@ impl Slam {
 
         // Map management: delete, convert, initialise.
         let (deleted, converted) = self.delete_and_convert(frame);
+        let new_ids: Vec<usize> = match self.config.init_max_displacement {
+            Some(max) if !first_frame => new_ids
+                .into_iter()
+                .filter(|&k| {
+                    let o = &observations[k];
+                    self.previous.get(&o.feature).is_some_and(|&(u, v)| (o.u - u).hypot(o.v - v) < max)
+                })
+                .collect(),
+            _ => new_ids,
+        };
         let initialised = self.initialise_features(frame, observations, &new_ids, &accepted, &mut infos);
+        self.previous = observations.iter().map(|o| (o.feature, (o.u, o.v))).collect();
 
         let c = self.state.camera();
         let mut pose_covariance = [[0.0; 7]; 7];
@@ -437,10 +446,12 @@ impl Slam {
             }
         }
         let features = self.state.features();
-        let rejected = infos
-            .iter()
-            .filter(|i| matches!(i.status, MeasurementStatus::RejectedByGate | MeasurementStatus::Unpredictable))
-            .count();
+        let count = |status: MeasurementStatus| infos.iter().filter(|i| i.status == status).count();
+        let (by_gate, by_ransac, unpredictable) = (
+            count(MeasurementStatus::RejectedByGate),
+            count(MeasurementStatus::RejectedByRansac),
+            count(MeasurementStatus::Unpredictable),
+        );
         Ok(FrameEstimate {
             frame,
             position: c.position.into(),
@@ -451,7 +462,10 @@ impl Slam {
             features_in_state: features.len(),
             inverse_depth_features: features.iter().filter(|f| f.kind == Parametrization::InverseDepth).count(),
             measured: accepted.len(),
-            rejected,
+            rejected: by_gate + by_ransac + unpredictable,
+            rejected_by_gate: by_gate,
+            rejected_by_ransac: by_ransac,
+            unpredictable,
             initialised,
             converted,
             deleted,
@@ -461,6 +475,135 @@ impl Slam {
             measurements: infos,
             map: self.map(),
         })
+    }
+
+    /// One EKF (or iterated EKF) update with `ms`, the normalisation of `q`, and the finiteness
+    /// check. `reuse`: the workspace holds `P Hᵀ` for exactly these measurements.
+    fn apply_update(&mut self, frame: u32, ms: &[Measurement], reuse: bool) -> Result<f64, SlamError> {
+        let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        let camera = self.camera;
+        let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
+            let c = CameraState::from_slice(&x.as_slice()[..13]);
+            ms.iter()
+                .map(|m| {
+                    let y = &x.as_slice()[m.offset..m.offset + m.dim];
+                    let p = measurement::predict(&camera, kind_of(m), y, &c.position, c.rotation).ok()?;
+                    Some(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..*m })
+                })
+                .collect()
+        };
+        let nis = update::iterated_update(
+            &mut self.state,
+            ms,
+            pixel_var,
+            &mut self.workspace,
+            reuse,
+            self.config.update_iterations,
+            &mut relinearize,
+        )
+        .map_err(|e| match e {
+            UpdateError::InnovationNotPositiveDefinite => SlamError::InnovationNotPositiveDefinite { frame },
+        })?;
+        if !ms.is_empty() {
+            self.state.normalize_quaternion();
+        }
+        if !self.state_is_finite() {
+            return Err(SlamError::NonFinite { frame });
+        }
+        Ok(nis)
+    }
+
+    /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010, Alg. 1) over the gated
+    /// measurements `gated` (indices into `candidates`, whose `P Hᵀ` and 2×2 innovation covariances
+    /// `blocks` are in the workspace):
+    /// 1. hypotheses: the mean after an EKF update with one random measurement; its support is
+    ///    the measurements it predicts within `threshold` pixels; the number of hypotheses is
+    ///    `⌈log(1 − p) / log(ε)⌉` for the outlier ratio ε of the best support so far;
+    /// 2. an EKF update with the best support (the low-innovation inliers);
+    /// 3. the others are predicted again from the updated state, and those within the χ² gate
+    ///    (`gate_chi2`, or 5.9915) are rescued (high-innovation inliers) for a second update.
+    ///
+    /// Returns the measurements used, the summed NIS, and the indices rejected.
+    fn ransac_update(
+        &mut self,
+        frame: u32,
+        candidates: &[Measurement],
+        gated: &[usize],
+        blocks: &[nalgebra::Matrix2<f64>],
+        ransac: &RansacConfig,
+    ) -> Result<(Vec<Measurement>, f64, Vec<usize>), SlamError> {
+        let mut rng = Rng::new(ransac.seed ^ u64::from(frame).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let x = self.state.x.clone();
+        let mut best: Vec<usize> = Vec::new();
+        let mut hypotheses = ransac.max_hypotheses;
+        let mut drawn = 0;
+        while drawn < hypotheses {
+            drawn += 1;
+            let pick = gated[rng.below(gated.len() as u64) as usize];
+            let m = &candidates[pick];
+            let Some(x_i) = update::single_measurement_mean(&x, &self.workspace, pick, &blocks[pick], &m.innovation())
+            else {
+                continue;
+            };
+            let c = CameraState::from_slice(&x_i.as_slice()[..13]);
+            let support: Vec<usize> = gated
+                .iter()
+                .copied()
+                .filter(|&j| {
+                    let m = &candidates[j];
+                    let h = measurement::camera_direction(
+                        kind_of(m),
+                        &x_i.as_slice()[m.offset..m.offset + m.dim],
+                        &c.position,
+                        c.rotation,
+                    );
+                    self.camera.project_unbounded(&h).is_ok_and(|px| (m.z - px).norm() < ransac.threshold)
+                })
+                .collect();
+            if support.len() > best.len() {
+                best = support;
+                let outlier_ratio = 1.0 - best.len() as f64 / gated.len() as f64;
+                if outlier_ratio <= 0.0 {
+                    break;
+                }
+                let needed = (libm::log(1.0 - ransac.probability) / libm::log(outlier_ratio)).ceil();
+                hypotheses = hypotheses.min(needed.max(1.0) as usize);
+            }
+        }
+        // Low-innovation inliers.
+        let low: Vec<Measurement> = best.iter().map(|&i| candidates[i]).collect();
+        let mut nis = self.apply_update(frame, &low, false)?;
+        // Rescue the others against the updated state.
+        let c = self.state.camera();
+        let mut rescued_from: Vec<usize> = Vec::new();
+        let mut again: Vec<Measurement> = Vec::new();
+        let mut rejected: Vec<usize> = Vec::new();
+        for &i in gated.iter().filter(|i| !best.contains(i)) {
+            let m = candidates[i];
+            let f = self.state.index_of(m.feature_id).expect("gated features are in the state");
+            match measurement::predict(&self.camera, kind_of(&m), self.state.feature_mean(f), &c.position, c.rotation) {
+                Ok(p) => {
+                    again.push(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..m });
+                    rescued_from.push(i);
+                }
+                Err(_) => rejected.push(i),
+            }
+        }
+        let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        let blocks = update::innovation_covariances(&self.state, &again, pixel_var, &mut self.workspace);
+        let rescue_gate = self.config.gate_chi2.unwrap_or(5.9915);
+        let mut high: Vec<Measurement> = Vec::new();
+        for ((m, s), &i) in again.iter().zip(&blocks).zip(&rescued_from) {
+            match update::mahalanobis(&m.innovation(), s) {
+                Some(chi2) if chi2 < rescue_gate => high.push(*m),
+                _ => rejected.push(i),
+            }
+        }
+        let reuse = high.len() == again.len();
+        nis += self.apply_update(frame, &high, reuse)?;
+        let mut accepted = low;
+        accepted.extend(high);
+        Ok((accepted, nis, rejected))
     }
 
     fn state_is_finite(&self) -> bool {
@@ -494,7 +637,9 @@ impl Slam {
         let r = self.state.camera().position;
         let mut fates = Vec::with_capacity(self.state.features().len());
         for (i, f) in self.state.features().iter().enumerate() {
-            let fate = if frame - f.last_measured > self.config.max_missed {
+            let unreliable = f.times_predicted > self.config.delete_after
+                && f64::from(f.times_measured) < self.config.delete_below_ratio * f64::from(f.times_predicted);
+            let fate = if frame - f.last_measured > self.config.max_missed || unreliable {
                 Fate::Delete
             } else if f.kind == Parametrization::InverseDepth {
                 let y = InverseDepth::from_column_slice(self.state.feature_mean(i));
@@ -576,6 +721,11 @@ impl Slam {
         self.state.add_features(&chosen, self.config.pixel_std.powi(2), self.config.inverse_depth_std.powi(2), frame);
         chosen.len()
     }
+}
+
+/// The parametrisation of a measured feature, from its dimension.
+fn kind_of(m: &Measurement) -> Parametrization {
+    if m.dim == 6 { Parametrization::InverseDepth } else { Parametrization::Xyz }
 }
 
 fn rows3(m: &SMatrix<f64, 3, 3>) -> [[f64; 3]; 3] {

@@ -25,6 +25,8 @@ pub struct Feature {
     pub last_measured: u32,
     /// How many updates it took part in.
     pub times_measured: u32,
+    /// In how many frames it was observed and predicted (whether the update then used it or not).
+    pub times_predicted: u32,
 }
 
 /// The mean, covariance and feature list.
@@ -175,6 +177,7 @@ impl State {
                 first_frame: frame,
                 last_measured: frame,
                 times_measured: 0,
+                times_predicted: 0,
             });
         }
     }

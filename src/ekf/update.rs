@@ -88,6 +88,22 @@ pub fn innovation_covariances(
         .collect()
 }
 
+/// The mean after an update with the single measurement `i` of the last
+/// [`innovation_covariances`] call: `x + K_i ν_i`, `K_i = (P Hᵀ)_i S_ii⁻¹` (a 1-point RANSAC
+/// hypothesis; the covariance is not touched). `None` if `S_ii` is singular.
+pub fn single_measurement_mean(
+    x: &DVector<f64>,
+    ws: &Workspace,
+    i: usize,
+    s_ii: &Matrix2<f64>,
+    nu: &Vector2<f64>,
+) -> Option<DVector<f64>> {
+    let n = x.len();
+    let c = s_ii.try_inverse()? * nu;
+    let (b0, b1) = (&ws.b[2 * i * n..(2 * i + 1) * n], &ws.b[(2 * i + 1) * n..(2 * i + 2) * n]);
+    Some(DVector::from_iterator(n, x.iter().zip(b0).zip(b1).map(|((x, p), q)| x + p * c.x + q * c.y)))
+}
+
 /// The Mahalanobis distance `νᵀ S⁻¹ ν`, or `None` if `S` is not positive definite.
 pub fn mahalanobis(nu: &Vector2<f64>, s: &Matrix2<f64>) -> Option<f64> {
     let det = s[(0, 0)] * s[(1, 1)] - s[(0, 1)] * s[(1, 0)];

@@ -23,6 +23,14 @@
 //!   `{"position", "rotation": [w, x, y, z]}` per frame, world_from_camera). `fps` defaults to 30,
 //!   `up` to `[0, 0, 1]`, `frames` to what the keyframes or poses imply.
 //! - `noise` (optional): `pixel_std` (pixels) and `seed`.
+//! - Corruption, each optional and applied after the noise, from its own seed, so that adding one
+//!   leaves the rest of the file unchanged:
+//!   `"outliers": {"fraction": 0.1, "seed": 9}` replaces each observation with probability
+//!   `fraction` by a pixel uniform over the image (a mismatch); `"dropout": {"fraction": 0.05,
+//!   "seed": 3}` removes each with probability `fraction`; `"track_swaps": {"count": 3,
+//!   "max_distance": 20, "seed": 4}` picks, `count` times, a random frame and a random pair of
+//!   features observed there less than `max_distance` pixels apart (default 20), and exchanges
+//!   their ids from that frame on (a tracker jumping from one track to its neighbour).
 
 pub mod noise;
 pub mod simulate;
@@ -58,6 +66,27 @@ pub struct Scene {
     pub pixel_std: f64,
     /// Seed of the pixel noise.
     pub noise_seed: u64,
+    /// Mismatches, dropout and track swaps applied after the noise.
+    pub corruption: Corruption,
+}
+
+/// How the simulator corrupts its observations (all off by default).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Corruption {
+    /// Probability that an observation is replaced by a uniform pixel, and the seed.
+    pub outlier_fraction: f64,
+    /// Seed of the outliers.
+    pub outlier_seed: u64,
+    /// Probability that an observation is removed.
+    pub dropout_fraction: f64,
+    /// Seed of the dropout.
+    pub dropout_seed: u64,
+    /// Number of track swaps.
+    pub swaps: u32,
+    /// Largest pixel distance of a swapped pair.
+    pub swap_max_distance: f64,
+    /// Seed of the swaps.
+    pub swap_seed: u64,
 }
 
 impl Scene {
@@ -75,8 +104,36 @@ impl Scene {
             None => (0.0, 0),
             Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
         };
-        Ok(Scene { camera, points, poses, fps, pixel_std, noise_seed })
+        let corruption = build_corruption(spec)?;
+        Ok(Scene { camera, points, poses, fps, pixel_std, noise_seed, corruption })
     }
+}
+
+fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
+    let fraction = |key: &str, f: &Option<spec::FractionSpec>| -> Result<(f64, u64), SpecError> {
+        match f {
+            None => Ok((0.0, 0)),
+            Some(f) if f.fraction.is_finite() && (0.0..=1.0).contains(&f.fraction) => Ok((f.fraction, f.seed)),
+            Some(f) => {
+                Err(SpecError::new(format!("{key}.fraction"), format!("must be between 0 and 1, found {}", f.fraction)))
+            }
+        }
+    };
+    let (outlier_fraction, outlier_seed) = fraction("outliers", &spec.outliers)?;
+    let (dropout_fraction, dropout_seed) = fraction("dropout", &spec.dropout)?;
+    let (swaps, swap_max_distance, swap_seed) = match &spec.track_swaps {
+        None => (0, 20.0, 0),
+        Some(t) => (t.count, positive("track_swaps.max_distance", t.max_distance.unwrap_or(20.0))?, t.seed),
+    };
+    Ok(Corruption {
+        outlier_fraction,
+        outlier_seed,
+        dropout_fraction,
+        dropout_seed,
+        swaps,
+        swap_max_distance,
+        swap_seed,
+    })
 }
 
 impl CameraSpec {
@@ -496,6 +553,16 @@ mod tests {
             serde_json::json!({"frames": 3, "poses": [{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}]}),
         );
         assert_eq!(error(&count).key, "trajectory.poses");
+    }
+
+    #[test]
+    fn corruption_fields_are_checked() {
+        let e = error(&with("/outliers", serde_json::json!({"fraction": 1.5})));
+        assert_eq!(e.key, "outliers.fraction");
+        let e = error(&with("/track_swaps", serde_json::json!({"count": 2, "max_distance": -1})));
+        assert_eq!(e.key, "track_swaps.max_distance");
+        let s = Scene::from_json(&with("/dropout", serde_json::json!({"fraction": 0.25, "seed": 4}))).unwrap();
+        assert_eq!((s.corruption.dropout_fraction, s.corruption.dropout_seed), (0.25, 4));
     }
 
     #[test]

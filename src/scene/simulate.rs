@@ -18,6 +18,21 @@ pub struct Simulation {
     pub fps: f64,
     /// The true points, with their feature ids.
     pub points: Vec<IdPoint>,
+    /// The (frame, feature) of every observation replaced by a mismatch.
+    pub outliers: Vec<(u32, u32)>,
+    /// The track swaps: from `frame` on, features `a` and `b` carry each other's ids.
+    pub swaps: Vec<TrackSwap>,
+}
+
+/// One exchange of track ids.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TrackSwap {
+    /// The first frame with exchanged ids.
+    pub frame: u32,
+    /// One feature.
+    pub a: u32,
+    /// The other.
+    pub b: u32,
 }
 
 impl Simulation {
@@ -55,11 +70,85 @@ pub fn simulate(scene: &Scene) -> Simulation {
             observations.push(Observation { frame: frame as u32, feature: id as u32, u, v });
         }
     }
+    let (observations, outliers) = corrupt(scene, observations);
+    let (observations, swaps) = swap_tracks(scene, observations);
     let points = scene.points.iter().enumerate().map(|(id, p)| IdPoint { id: id as u32, position: *p }).collect();
     Simulation {
         tracks: Tracks::new(observations).expect("one observation per (frame, point) by construction"),
         truth: scene.poses.clone(),
         fps: scene.fps,
         points,
+        outliers,
+        swaps,
     }
+}
+
+/// Dropout and outliers: each observation draws one number from each generator (whether or not
+/// the option is on), so the streams never depend on each other.
+fn corrupt(scene: &Scene, observations: Vec<Observation>) -> (Vec<Observation>, Vec<(u32, u32)>) {
+    let c = &scene.corruption;
+    if c.dropout_fraction == 0.0 && c.outlier_fraction == 0.0 {
+        return (observations, Vec::new());
+    }
+    let mut drop_rng = Rng::new(c.dropout_seed);
+    let mut out_rng = Rng::new(c.outlier_seed);
+    let (w, h) = (f64::from(scene.camera.width), f64::from(scene.camera.height));
+    let mut outliers = Vec::new();
+    let kept = observations
+        .into_iter()
+        .filter_map(|mut o| {
+            let dropped = drop_rng.uniform() < c.dropout_fraction;
+            let (p, u, v) = (out_rng.uniform(), out_rng.uniform(), out_rng.uniform());
+            if dropped {
+                return None;
+            }
+            if p < c.outlier_fraction {
+                o.u = u * w;
+                o.v = v * h;
+                outliers.push((o.frame, o.feature));
+            }
+            Some(o)
+        })
+        .collect();
+    (kept, outliers)
+}
+
+/// Exchanges the ids of nearby pairs of tracks from random frames on.
+fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observation>, Vec<TrackSwap>) {
+    let c = &scene.corruption;
+    let mut swaps = Vec::new();
+    if c.swaps == 0 || scene.poses.is_empty() {
+        return (observations, swaps);
+    }
+    let mut rng = Rng::new(c.swap_seed);
+    let frames = scene.poses.len() as u64;
+    // A few draws per swap: a frame may have no pair close enough.
+    for _ in 0..c.swaps.saturating_mul(20) {
+        if swaps.len() == c.swaps as usize {
+            break;
+        }
+        let frame = rng.below(frames) as u32;
+        let seen: Vec<&Observation> = observations.iter().filter(|o| o.frame == frame).collect();
+        let mut pairs = Vec::new();
+        for (i, a) in seen.iter().enumerate() {
+            for b in &seen[i + 1..] {
+                if (a.u - b.u).hypot(a.v - b.v) < c.swap_max_distance {
+                    pairs.push((a.feature, b.feature));
+                }
+            }
+        }
+        if pairs.is_empty() {
+            continue;
+        }
+        let (a, b) = pairs[rng.below(pairs.len() as u64) as usize];
+        for o in observations.iter_mut().filter(|o| o.frame >= frame) {
+            if o.feature == a {
+                o.feature = b;
+            } else if o.feature == b {
+                o.feature = a;
+            }
+        }
+        swaps.push(TrackSwap { frame, a, b });
+    }
+    (observations, swaps)
 }

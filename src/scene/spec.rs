@@ -23,6 +23,15 @@ pub struct SceneSpec {
     /// Pixel noise; none when absent.
     #[serde(default)]
     pub noise: Option<NoiseSpec>,
+    /// Mismatches: observations replaced by a pixel uniform over the image.
+    #[serde(default)]
+    pub outliers: Option<FractionSpec>,
+    /// Observations removed at random.
+    #[serde(default)]
+    pub dropout: Option<FractionSpec>,
+    /// Pairs of nearby tracks whose ids are exchanged from some frame on.
+    #[serde(default)]
+    pub track_swaps: Option<TrackSwapsSpec>,
     /// The filter's parameters, so that a scene file serves as a config (ignored by the simulator).
     #[serde(default)]
     pub filter: Option<crate::ekf::config::FilterSpec>,
@@ -147,6 +156,32 @@ pub struct PoseSpec {
 pub struct NoiseSpec {
     /// Standard deviation in pixels, on u and on v.
     pub pixel_std: f64,
+    /// Seed of the generator (0 when absent).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// Each observation is affected with probability `fraction`, independently, from `seed`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FractionSpec {
+    /// Probability per observation, in `[0, 1]`.
+    pub fraction: f64,
+    /// Seed of the generator (0 when absent).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// `count` times: a random frame, a random pair of features seen there within `max_distance`
+/// pixels of each other, their ids exchanged from that frame on (a tracker jumping tracks).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSwapsSpec {
+    /// Number of swaps.
+    pub count: u32,
+    /// Largest distance between the two tracks at the swap, pixels (default 20).
+    #[serde(default)]
+    pub max_distance: Option<f64>,
     /// Seed of the generator (0 when absent).
     #[serde(default)]
     pub seed: u64,

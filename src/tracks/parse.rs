@@ -104,6 +104,12 @@ pub enum TrackErrorKind {
     /// The line is longer than [`MAX_LINE_BYTES`].
     #[error("line is longer than {MAX_LINE_BYTES} bytes")]
     LineTooLong,
+    /// The line is not UTF-8 text.
+    #[error("is not UTF-8 text (is this a binary file?)")]
+    NotText,
+    /// The stream could not be read.
+    #[error("cannot read: {0}")]
+    Read(String),
 }
 
 /// One coordinate line, kept until both dims of its (frame, feature) have been seen.
@@ -140,12 +146,37 @@ pub struct TrackReader {
     records: Vec<Record>,
     line: u64,
     sorted: bool,
+    /// The unfinished last line of the text fed so far (see [`TrackReader::feed`]).
+    pending: String,
 }
 
 impl TrackReader {
     /// An empty reader at line 0.
     pub fn new() -> Self {
-        TrackReader { records: Vec::new(), line: 0, sorted: true }
+        TrackReader { records: Vec::new(), line: 0, sorted: true, pending: String::new() }
+    }
+
+    /// Reads a chunk of text split anywhere (for streams read in pieces, such as a file read in
+    /// slices by the page): complete lines are parsed now, the rest waits for the next chunk or
+    /// [`TrackReader::finish`].
+    pub fn feed(&mut self, chunk: &str) -> Result<(), TrackError> {
+        let mut rest = chunk;
+        while let Some(i) = rest.find('\n') {
+            let (line, tail) = rest.split_at(i);
+            if self.pending.is_empty() {
+                self.read_line(line)?;
+            } else {
+                self.pending.push_str(line);
+                let whole = std::mem::take(&mut self.pending);
+                self.read_line(&whole)?;
+            }
+            rest = &tail[1..];
+        }
+        if self.pending.len() + rest.len() > MAX_LINE_BYTES {
+            return Err(TrackError { line: self.line + 1, kind: TrackErrorKind::LineTooLong });
+        }
+        self.pending.push_str(rest);
+        Ok(())
     }
 
     /// The number of lines read so far.
@@ -202,6 +233,10 @@ impl TrackReader {
     /// Pairs the dims into observations. On several pairing errors, reports the one on the
     /// earliest line.
     pub fn finish(mut self) -> Result<Tracks, TrackError> {
+        if !self.pending.is_empty() {
+            let last = std::mem::take(&mut self.pending);
+            self.read_line(&last)?;
+        }
         if !self.sorted {
             self.records.sort_unstable_by_key(|r| (r.frame, r.feature, r.dim, r.line));
         }
@@ -267,6 +302,52 @@ pub fn parse_tracks(text: &str) -> Result<Tracks, TrackError> {
         reader.read_line(line)?;
     }
     reader.finish()
+}
+
+/// Reads a whole track file from a stream, line by line: memory holds the parsed observations,
+/// never the text; a line longer than [`MAX_LINE_BYTES`] is refused before it is buffered.
+pub fn read_tracks<R: std::io::BufRead>(mut input: R) -> Result<Tracks, TrackError> {
+    let mut reader = TrackReader::new();
+    let mut line: Vec<u8> = Vec::with_capacity(256);
+    loop {
+        line.clear();
+        let at = reader.lines_read() + 1;
+        let err = |kind| TrackError { line: at, kind };
+        // read_until, but stopping once the line is too long.
+        let mut done = false;
+        loop {
+            let buf = input.fill_buf().map_err(|e| err(TrackErrorKind::Read(e.to_string())))?;
+            if buf.is_empty() {
+                done = true;
+                break;
+            }
+            let (take, end) = match buf.iter().position(|&b| b == b'\n') {
+                Some(i) => (i + 1, true),
+                None => (buf.len(), false),
+            };
+            if line.len() + take > MAX_LINE_BYTES + 1 {
+                return Err(err(TrackErrorKind::LineTooLong));
+            }
+            line.extend_from_slice(&buf[..take]);
+            input.consume(take);
+            if end {
+                break;
+            }
+        }
+        if line.last() == Some(&b'\n') {
+            line.pop();
+            if line.last() == Some(&b'\r') {
+                line.pop();
+            }
+        }
+        if !(done && line.is_empty()) {
+            let text = std::str::from_utf8(&line).map_err(|_| err(TrackErrorKind::NotText))?;
+            reader.read_line(text)?;
+        }
+        if done {
+            return reader.finish();
+        }
+    }
 }
 
 fn is_blank(b: u8) -> bool {
@@ -402,6 +483,35 @@ mod tests {
         let junk = "x".repeat(500);
         let e = error_of(&format!("0 0 0 {junk}\n"));
         assert!(e.to_string().len() < 120, "{e}");
+    }
+
+    #[test]
+    fn fed_chunks_split_anywhere_give_the_same_tracks() {
+        let text = "# c\n0 1 0 5.5\n0 1 1 6\r\n3 2 1 1e2\n3 2 0 -4";
+        let whole = parse_tracks(text).unwrap();
+        for size in [1, 2, 3, 7, 100] {
+            let mut r = TrackReader::new();
+            let bytes = text.as_bytes();
+            for chunk in bytes.chunks(size) {
+                r.feed(std::str::from_utf8(chunk).unwrap()).unwrap();
+            }
+            assert_eq!(r.finish().unwrap(), whole, "chunks of {size}");
+        }
+        let mut r = TrackReader::new();
+        r.feed("0 1 0 5\n0 1 1").unwrap();
+        assert_eq!(r.finish().unwrap_err().line, 2, "the unfinished last line counts");
+    }
+
+    #[test]
+    fn a_stream_gives_the_same_tracks_and_errors() {
+        let text = "0 1 0 5.5\n0 1 1 6\r\n3 2 1 1e2\n3 2 0 -4";
+        assert_eq!(read_tracks(text.as_bytes()).unwrap(), parse_tracks(text).unwrap());
+        assert_eq!(read_tracks(&b"0 1 0 5\n0 1 1\n"[..]).unwrap_err(), parse_tracks("0 1 0 5\n0 1 1\n").unwrap_err());
+        let binary = b"0 1 0 5\n0 1 1 \xff\xfe\n";
+        assert_eq!(read_tracks(&binary[..]).unwrap_err(), TrackError { line: 2, kind: TrackErrorKind::NotText });
+        // A huge line is refused without reading it whole.
+        let huge = vec![b'7'; MAX_LINE_BYTES * 3];
+        assert_eq!(read_tracks(&huge[..]).unwrap_err(), TrackError { line: 1, kind: TrackErrorKind::LineTooLong });
     }
 
     #[test]

@@ -11,7 +11,7 @@ use monoslam::formats::points::{IdPoint, parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
 use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
-use monoslam::tracks::{Tracks, parse_tracks, write_tracks};
+use monoslam::tracks::{Tracks, write_tracks};
 use output::Outputs;
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
@@ -156,8 +156,10 @@ fn read_text(path: &Path) -> Result<String, Failure> {
 }
 
 fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
-    let text = read_text(path)?;
-    parse_tracks(&text).map_err(|e| bad_input(e.located(&path.display().to_string())))
+    let file = std::fs::File::open(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    // Streamed: memory holds the observations, not the text.
+    monoslam::tracks::read_tracks(std::io::BufReader::with_capacity(1 << 16, file))
+        .map_err(|e| bad_input(e.located(&path.display().to_string())))
 }
 
 fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {

@@ -20,11 +20,17 @@ pub fn print(source: &str, out: &RunOutput) {
         m.frames, t.step_ms_median, t.step_ms_max, t.total_ms
     );
     println!(
-        "  features            in state: mean {:.1}, max {}; measured per frame: mean {:.1}; rejected in all: {}",
+        "  features            in state: mean {:.1}, max {}; measured per frame: mean {:.1}",
         mean(&|x| x.features_in_state),
         f.iter().map(|x| x.features_in_state).max().unwrap_or(0),
         mean(&|x| x.measured),
-        m.rejected
+    );
+    println!(
+        "  rejected            {} in all: {} by the χ² gate, {} by 1-point RANSAC, {} unpredictable",
+        m.rejected,
+        m.rejected_by_gate,
+        m.rejected_by_ransac,
+        m.rejected - m.rejected_by_gate - m.rejected_by_ransac
     );
     println!(
         "  reprojection RMS    {} (from frame {}: {})",
