@@ -6,7 +6,7 @@
 mod common;
 
 use js_sys::Reflect;
-use monoslam::wasm::{Slam, example_scene, parse_tracks_js, run_slam, simulate};
+use monoslam::wasm::{Slam, TrackParser, TrackSet, example_scene, parse_tracks_js, run_slam, simulate};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -98,4 +98,39 @@ fn the_slam_class_steps_frame_by_frame() {
     // A frame out of order is an error, and the filter goes on.
     assert!(message(slam.step(5, js_sys::Array::new().into()).unwrap_err()).contains("frames must increase"));
     assert!(slam.step(40, js_sys::Array::new().into()).is_ok());
+}
+
+#[wasm_bindgen_test]
+fn a_track_file_fed_in_pieces_is_the_whole_file() {
+    let text = text(&simulate(common::SMALL_SCENE).unwrap(), "tracks");
+    let mut parser = TrackParser::new("small.txt", Some(text.len() as f64));
+    for chunk in text.as_bytes().chunks(37) {
+        parser.feed(std::str::from_utf8(chunk).unwrap()).unwrap();
+    }
+    let set = parser.finish().unwrap();
+    assert_eq!(set.to_text(), text);
+    assert_eq!(set.frame_count(), 6);
+    let whole = TrackSet::from_text(&text, "small.txt").unwrap();
+    assert_eq!(set.observations(2).unwrap(), whole.observations(2).unwrap());
+    let mut bad = TrackParser::new("bad.txt", None);
+    bad.feed("0 1 0 5\n0 1").unwrap();
+    assert_eq!(message(bad.finish().unwrap_err()), "bad.txt:2: expected 4 fields (frame feature dim value), found 2");
+    // Stepping a TrackSet gives what stepping its observations does.
+    let scene = common::SMALL_SCENE;
+    let mut a = Slam::new(scene, JsValue::UNDEFINED).unwrap();
+    let mut b = Slam::new(scene, JsValue::UNDEFINED).unwrap();
+    for i in 0..set.frame_count() {
+        let via_set = to_json(&a.step_tracks(&set, i).unwrap());
+        let flat = set.observations(i).unwrap();
+        let obs = js_sys::Array::new();
+        for o in flat.chunks(3) {
+            let x = js_sys::Object::new();
+            Reflect::set(&x, &"feature".into(), &JsValue::from_f64(o[0])).unwrap();
+            Reflect::set(&x, &"u".into(), &JsValue::from_f64(o[1])).unwrap();
+            Reflect::set(&x, &"v".into(), &JsValue::from_f64(o[2])).unwrap();
+            obs.push(&x);
+        }
+        let via_js = to_json(&b.step(set.frame_number(i).unwrap(), obs.into()).unwrap());
+        assert_eq!(via_set, via_js);
+    }
 }

@@ -8,7 +8,7 @@
 pub mod parse;
 pub mod write;
 
-pub use parse::{TrackError, TrackErrorKind, TrackReader, parse_tracks, read_tracks};
+pub use parse::{TrackError, TrackErrorKind, TrackReader, parse_tracks, read_tracks, read_tracks_sized};
 pub use write::write_tracks;
 
 /// One feature seen in one frame, at a (distorted) pixel.

@@ -156,6 +156,15 @@ impl TrackReader {
         TrackReader { records: Vec::new(), line: 0, sorted: true, pending: String::new() }
     }
 
+    /// A reader that expects about `bytes` of text: room for its records is reserved at once,
+    /// so that a big file does not grow its buffer by doubling (a wasm memory never shrinks).
+    pub fn with_size_hint(bytes: usize) -> Self {
+        // The shortest data lines (`0 1 0 5`) are 8 bytes; real ones 20 or more.
+        let mut r = TrackReader::new();
+        r.records.reserve(bytes / 20);
+        r
+    }
+
     /// Reads a chunk of text split anywhere (for streams read in pieces, such as a file read in
     /// slices by the page): complete lines are parsed now, the rest waits for the next chunk or
     /// [`TrackReader::finish`].
@@ -306,8 +315,13 @@ pub fn parse_tracks(text: &str) -> Result<Tracks, TrackError> {
 
 /// Reads a whole track file from a stream, line by line: memory holds the parsed observations,
 /// never the text; a line longer than [`MAX_LINE_BYTES`] is refused before it is buffered.
-pub fn read_tracks<R: std::io::BufRead>(mut input: R) -> Result<Tracks, TrackError> {
-    let mut reader = TrackReader::new();
+pub fn read_tracks<R: std::io::BufRead>(input: R) -> Result<Tracks, TrackError> {
+    read_tracks_sized(input, 0)
+}
+
+/// [`read_tracks`] for a stream of about `size_hint` bytes (see [`TrackReader::with_size_hint`]).
+pub fn read_tracks_sized<R: std::io::BufRead>(mut input: R, size_hint: usize) -> Result<Tracks, TrackError> {
+    let mut reader = TrackReader::with_size_hint(size_hint);
     let mut line: Vec<u8> = Vec::with_capacity(256);
     loop {
         line.clear();

@@ -158,7 +158,8 @@ fn read_text(path: &Path) -> Result<String, Failure> {
 fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
     let file = std::fs::File::open(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
     // Streamed: memory holds the observations, not the text.
-    monoslam::tracks::read_tracks(std::io::BufReader::with_capacity(1 << 16, file))
+    let size = file.metadata().map_or(0, |m| m.len() as usize);
+    monoslam::tracks::read_tracks_sized(std::io::BufReader::with_capacity(1 << 16, file), size)
         .map_err(|e| bad_input(e.located(&path.display().to_string())))
 }
 
