@@ -13,6 +13,7 @@
 //! | `chi2Quantile(p, dof)` | a χ² quantile, for consistency bands |
 //! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
+//! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
 
 use crate::ekf::config::{FilterSpec, parse_filter_spec};
 use crate::ekf::{self, Config};
@@ -131,7 +132,42 @@ pub fn run_slam(
     let options = options_from(options)?;
     let config = config_from(config_json, options.filter.as_deref())?;
     let tracks = parse_tracks(tracks_text).map_err(|e| JsError::new(&e.located("tracks")))?;
-    let truth = truth_tum.as_deref().map(|t| truth_from(t, config.filter.fps)).transpose()?;
+    report_of(&tracks, config, truth_tum.as_deref(), &options, &mut |_, _| {})
+}
+
+/// As [`run_slam`], over a `TrackSet` already in wasm memory (a big upload parsed in a Worker is
+/// not copied back into a string). `onProgress(done, total)`, if given, is called after every
+/// 1 % of the frames.
+#[wasm_bindgen(js_name = runSlamTracks)]
+pub fn run_slam_tracks(
+    set: &TrackSet,
+    config_json: &str,
+    truth_tum: Option<String>,
+    options: JsValue,
+    on_progress: Option<js_sys::Function>,
+) -> Result<JsValue, JsError> {
+    let options = options_from(options)?;
+    let config = config_from(config_json, options.filter.as_deref())?;
+    let mut progress = |done: usize, total: usize| {
+        if let Some(f) = &on_progress
+            && (done == total || done.is_multiple_of((total / 100).max(1)))
+        {
+            // A throwing callback cannot stop the run; its error is ignored.
+            let _ = f.call2(&JsValue::NULL, &JsValue::from(done as f64), &JsValue::from(total as f64));
+        }
+    };
+    report_of(&set.tracks, config, truth_tum.as_deref(), &options, &mut progress)
+}
+
+/// The report of a whole run over `tracks` (the body of `runSlam` and `runSlamTracks`).
+fn report_of(
+    tracks: &crate::tracks::Tracks,
+    config: Config,
+    truth_tum: Option<&str>,
+    options: &RunJsOptions,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<JsValue, JsError> {
+    let truth = truth_tum.map(|t| truth_from(t, config.filter.fps)).transpose()?;
     let points: Option<Vec<IdPoint>> = options
         .truth_points
         .as_deref()
@@ -142,7 +178,7 @@ pub fn run_slam(
     }
     let run_options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: options.init_from_truth };
-    let out = pipeline::run(&tracks, &config, run_options, &mut performance_now, &mut |_, _| {})
+    let out = pipeline::run(tracks, &config, run_options, &mut performance_now, progress)
         .map_err(|e| JsError::new(&e.to_string()))?;
     // Through serde_json, so that the object is exactly what the CLI writes.
     let json = serde_json::to_string(&out.report).map_err(|e| JsError::new(&e.to_string()))?;

@@ -1,5 +1,6 @@
 // The robot's-eye view: the image rectangle, the frame's observations, the filter's predictions
-// with their 2-σ innovation ellipses, rejected and newly initialised features.
+// with their 2-σ innovation ellipses, the observations rejected by the gate and by RANSAC (apart),
+// and newly initialised features.
 
 import { prepare, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
 import { ellipseFromCovariance } from './geometry.js';
@@ -12,6 +13,7 @@ export const COLORS = {
   measured: '#ffd24a',
   predicted: '#4fc3f7',
   rejected: '#ff5a5a',
+  ransac: '#ff9a1f',
   initialised: '#5ee08a',
   unpredictable: '#d88cff',
 };
@@ -21,7 +23,9 @@ const LEGEND = [
   { shape: 'cross', color: COLORS.predicted, label: 'predicted' },
   { shape: 'ellipse', color: COLORS.predicted, label: '2σ of S' },
   { shape: 'x', color: COLORS.rejected, label: 'rejected by the gate' },
+  { shape: 'ring', color: COLORS.ransac, label: 'rejected by RANSAC' },
   { shape: 'square', color: COLORS.initialised, label: 'initialised' },
+  { shape: 'x', color: COLORS.unpredictable, label: 'unpredictable' },
   { shape: 'dot', color: COLORS.ignored, label: 'not in the state' },
 ];
 
@@ -75,10 +79,12 @@ function drawCaption(ctx, [title, details], width) {
 function drawMeasurements(ctx, measurements, toCanvas, scale) {
   const ignored = new Path2D();
   const measured = new Path2D();
-  const links = { accepted: new Path2D(), rejected: new Path2D() };
-  const crosses = { accepted: new Path2D(), rejected: new Path2D() };
-  const ellipses = { accepted: new Path2D(), rejected: new Path2D() };
+  // By kind: accepted, rejected (by the gate), ransac (passed the gate, rejected by RANSAC).
+  const links = { accepted: new Path2D(), rejected: new Path2D(), ransac: new Path2D() };
+  const crosses = { accepted: new Path2D(), rejected: new Path2D(), ransac: new Path2D() };
+  const ellipses = { accepted: new Path2D(), rejected: new Path2D(), ransac: new Path2D() };
   const rejectedMarks = new Path2D();
+  const ransacMarks = new Path2D();
   const unpredictable = new Path2D();
   const initialised = new Path2D();
   for (const m of measurements) {
@@ -88,8 +94,9 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
         ignored.rect(x - 1.3, y - 1.3, 2.6, 2.6);
         break;
       case 'accepted':
-      case 'rejected_by_gate': {
-        const kind = m.status === 'accepted' ? 'accepted' : 'rejected';
+      case 'rejected_by_gate':
+      case 'rejected_by_ransac': {
+        const kind = { accepted: 'accepted', rejected_by_gate: 'rejected', rejected_by_ransac: 'ransac' }[m.status];
         const [px, py] = toCanvas(m.predicted);
         // S is in pixels², in canvas units it scales by scale²; the ellipse at k = 2 (2-σ).
         const [[a, b], [, d]] = m.innovation_covariance;
@@ -101,8 +108,12 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
         if (kind === 'accepted') {
           measured.moveTo(x + 2, y);
           measured.arc(x, y, 2, 0, 2 * Math.PI);
+        } else if (kind === 'ransac') {
+          ransacMarks.moveTo(x + 3.5, y);
+          ransacMarks.arc(x, y, 3.5, 0, 2 * Math.PI);
+        } else {
+          addX(rejectedMarks, x, y, 3.5);
         }
-        else addX(rejectedMarks, x, y, 3.5);
         break;
       }
       case 'unpredictable':
@@ -116,7 +127,7 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   ctx.fillStyle = COLORS.ignored;
   ctx.fill(ignored);
   ctx.lineWidth = 1;
-  for (const [kind, color] of [['accepted', COLORS.predicted], ['rejected', COLORS.rejected]]) {
+  for (const [kind, color] of [['accepted', COLORS.predicted], ['rejected', COLORS.rejected], ['ransac', COLORS.ransac]]) {
     ctx.strokeStyle = color;
     ctx.stroke(ellipses[kind]);
     ctx.stroke(links[kind]);
@@ -130,6 +141,8 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   ctx.lineWidth = 1.4;
   ctx.strokeStyle = COLORS.rejected;
   ctx.stroke(rejectedMarks);
+  ctx.strokeStyle = COLORS.ransac;
+  ctx.stroke(ransacMarks);
   ctx.strokeStyle = COLORS.unpredictable;
   ctx.stroke(unpredictable);
   ctx.strokeStyle = COLORS.initialised;

@@ -1,5 +1,6 @@
-// The filter run behind the page: stepping the wasm `Slam` frame by frame, the per-frame series
-// for the plots, and the text exports. No DOM, so that it can move into a Web Worker.
+// The filter run behind the page: the wasm `Slam` stepped frame by frame over a `TrackSet`, each
+// frame's estimate turned into a compact row for the plots (series.js), the trajectory kept for
+// the TUM export, and the text exports. No DOM: it runs in the Worker (worker.js) and in Node.
 
 import { nees3, subtract } from './geometry.js';
 
@@ -15,91 +16,107 @@ function chi2Band(wasm, cache, dof) {
   return band;
 }
 
-/** One run of the filter over a track file. `input` as made by inputs.js's `runInput`. */
+/** Numbers per frame in `Run.trajectory`: frame, r (3), q [w, x, y, z] (4). */
+const POSE = 8;
+
+/** Lines per piece of an exported text (a Blob is made of pieces, never one huge string). */
+const LINES_PER_PIECE = 20_000;
+
+/**
+ * One run of the filter over a wasm `TrackSet`. `input`: {configJson, filterJson, truthTum
+ * (TUM text or null), truthName, truthPoints (`id x y z` text or null), initFromTruth, fps}.
+ * Throws the wasm's Error for a bad config or truth.
+ */
 export class Run {
-  constructor(wasm, input) {
+  constructor(wasm, set, input) {
     this.wasm = wasm;
+    this.set = set;
     this.input = input;
-    this.tracks = wasm.parseTracks(input.tracksText, input.tracksName);
-    this.truth = input.truthTum ? truthByFrame(wasm.parseTruth(input.truthTum, input.fps, 'truth')) : null;
+    this.total = set.frameCount;
+    this.firstFrame = this.total > 0 ? set.frameNumber(0) : 0;
+    this.lastFrame = this.total > 0 ? set.frameNumber(this.total - 1) : 0;
+    this.truthPoses = input.truthTum ? wasm.parseTruth(input.truthTum, input.fps, input.truthName ?? 'truth') : null;
+    this.truth = this.truthPoses ? new Map(this.truthPoses.map((p) => [p.frame, p])) : null;
     this.truthPoints = input.truthPoints ? wasm.parsePoints(input.truthPoints, 'truth points') : null;
     this.slam = new wasm.Slam(input.configJson, {
       filter: input.filterJson,
       truthTum: input.truthTum ?? undefined,
       initFromTruth: input.initFromTruth,
-      firstFrame: this.tracks.first_frame,
+      firstFrame: this.firstFrame,
     });
-    this.index = 0; // next frame to step, an index into tracks.frames
-    this.latest = null; // the last estimate
+    this.index = 0; // next frame to step, an index into the TrackSet
     this.error = null; // the message of a failed step
-    this.trajectory = []; // [{frame, position, rotation}]
-    this.path = []; // the estimated positions, for drawing
-    this.retired = []; // features deleted so far, at their last estimate (refreshed on deletions)
+    this.trajectory = new Float64Array(POSE * Math.min(Math.max(this.total, 1), 4096)); // grows
     this.bandCache = new Map();
     // The 95 % band of the position NEES (3 dof): [χ²₀.₀₂₅(3), χ²₀.₉₇₅(3)].
     this.neesBand = [wasm.chi2Quantile(0.025, 3), wasm.chi2Quantile(0.975, 3)];
-    this.series = {
-      frame: [],
-      positionError: [],
-      reprojectionRms: [],
-      nisPerDof: [],
-      nisDof: [],
-      nisLow: [],
-      nisHigh: [],
-      nees: [],
-      neesLow: [],
-      neesHigh: [],
-      featuresInState: [],
-      inverseDepth: [],
-      measured: [],
-      rejected: [],
-    };
-  }
-
-  get total() {
-    return this.tracks.frames.length;
+    this.previousMap = new Map(); // id → map point of the last step, to see what a step deleted
   }
 
   get done() {
     return this.index >= this.total || this.error !== null;
   }
 
-  /** Steps the next frame; returns its estimate, or null at the end or after an error. */
+  /**
+   * Steps the next frame: {estimate, row, deleted} (deleted: the map points the step removed, at
+   * their estimate before it, for drawing), or null at the end or after an error.
+   */
   step() {
     if (this.done) return null;
-    const f = this.tracks.frames[this.index];
-    const observations = f.observations.map(([feature, u, v]) => ({ feature, u, v }));
     let e;
     try {
-      e = this.slam.step(f.frame, observations);
+      e = this.slam.stepTracks(this.set, this.index);
     } catch (err) {
       this.error = err.message;
       return null;
     }
     this.index += 1;
-    this.latest = e;
-    this.trajectory.push({ frame: e.frame, position: e.position, rotation: e.rotation });
-    this.path.push(e.position);
-    if (e.deleted > 0) this.retired = this.slam.retired();
-    this.record(e);
-    return e;
+    this.keepPose(e);
+    const deleted = [];
+    const map = new Map(e.map.map((p) => [p.id, p]));
+    if (e.deleted > 0) {
+      for (const [id, p] of this.previousMap) if (!map.has(id) && p.position) deleted.push({ id, kind: p.kind, position: p.position });
+    }
+    this.previousMap = map;
+    return { estimate: e, row: this.row(e), deleted };
   }
 
-  /** Appends a frame's values to the series (null where not defined). */
-  record(e) {
-    const s = this.series;
-    s.frame.push(e.frame);
-    s.reprojectionRms.push(e.reprojection_rms);
-    s.nisDof.push(e.nis_dof);
+  keepPose(e) {
+    const at = (this.index - 1) * POSE;
+    if (at + POSE > this.trajectory.length) {
+      const grown = new Float64Array(Math.max(2 * this.trajectory.length, at + POSE));
+      grown.set(this.trajectory);
+      this.trajectory = grown;
+    }
+    this.trajectory.set([e.frame, ...e.position, ...e.rotation], at);
+  }
+
+  /** A frame's values for the plots and the summary (null where not defined). */
+  row(e) {
+    const r = {
+      frame: e.frame,
+      position: e.position,
+      reprojectionRms: e.reprojection_rms,
+      nisDof: e.nis_dof,
+      nisPerDof: null,
+      nisLow: null,
+      nisHigh: null,
+      positionError: null,
+      nees: null,
+      featuresInState: e.features_in_state,
+      inverseDepth: e.inverse_depth_features,
+      measured: e.measured,
+      rejected: e.rejected,
+      rejectedByGate: e.rejected_by_gate,
+      rejectedByRansac: e.rejected_by_ransac,
+      unpredictable: e.unpredictable,
+      deleted: e.deleted,
+    };
     if (e.nis !== null && e.nis_dof > 0) {
       const [low, high] = chi2Band(this.wasm, this.bandCache, e.nis_dof);
-      s.nisPerDof.push(e.nis / e.nis_dof);
-      s.nisLow.push(low);
-      s.nisHigh.push(high);
-    } else {
-      s.nisPerDof.push(null);
-      s.nisLow.push(null);
-      s.nisHigh.push(null);
+      r.nisPerDof = e.nis / e.nis_dof;
+      r.nisLow = low;
+      r.nisHigh = high;
     }
     const truth = this.truth?.get(e.frame);
     if (truth) {
@@ -107,112 +124,51 @@ export class Run {
       // covariance (over r, q).
       const err = subtract(e.position, truth.position);
       const P = e.pose_covariance.slice(0, 3).map((row) => row.slice(0, 3));
-      s.positionError.push(Math.hypot(...err));
-      s.nees.push(nees3(err, P));
-    } else {
-      s.positionError.push(null);
-      s.nees.push(null);
+      r.positionError = Math.hypot(...err);
+      r.nees = nees3(err, P);
     }
-    s.neesLow.push(this.neesBand[0]);
-    s.neesHigh.push(this.neesBand[1]);
-    s.featuresInState.push(e.features_in_state);
-    s.inverseDepth.push(e.inverse_depth_features);
-    s.measured.push(e.measured);
-    s.rejected.push(e.rejected);
+    return r;
   }
 
-  /**
-   * The run so far in numbers, as the CLI's summary defines them: the reprojection RMS pooled
-   * over every measured coordinate (√(Σ rms² · dof / Σ dof)), the mean of NIS/dof and of the
-   * NEES, the share of frames inside their 95 % bands, the raw ATE (RMS of the position error).
-   */
-  summary() {
-    const s = this.series;
-    let sq = 0;
-    let dof = 0;
-    s.reprojectionRms.forEach((r, i) => {
-      if (r !== null) {
-        sq += r * r * s.nisDof[i];
-        dof += s.nisDof[i];
-      }
-    });
-    const inside = (values, low, high) => share(values.map((v, i) => (v === null ? null : v >= low[i] && v <= high[i])));
-    return {
-      frames: this.index,
-      total: this.total,
-      reprojectionRms: dof > 0 ? Math.sqrt(sq / dof) : null,
-      meanNisPerDof: mean(s.nisPerDof),
-      nisInBand: inside(s.nisPerDof, s.nisLow, s.nisHigh),
-      meanNees: mean(s.nees),
-      neesInBand: inside(s.nees, s.neesLow, s.neesHigh),
-      ateRaw: this.truth ? rms(s.positionError) : null,
-      rejected: s.rejected.reduce((a, b) => a + b, 0),
-      featuresInState: this.latest?.features_in_state ?? 0,
-      retired: this.retired.length,
-    };
-  }
-
-  /** The current map followed by the retired features (deleted ones, at their last estimate). */
-  mapPoints() {
-    return { current: this.slam.map(), retired: this.slam.retired() };
-  }
-
-  /** The estimated trajectory so far as TUM text (timestamp = frame / fps, qw last). */
-  trajectoryTum() {
+  /** The estimated trajectory of the first `upTo` frames (default: all so far) as the pieces of
+   * a TUM text (timestamp = frame / fps, qw last). */
+  trajectoryTum(upTo = this.index) {
     const fps = this.input.fps;
-    const lines = ['# timestamp tx ty tz qx qy qz qw (world_from_camera)'];
-    for (const { frame, position: p, rotation: [w, x, y, z] } of this.trajectory) {
-      lines.push([frame / fps, p[0], p[1], p[2], x, y, z, w].join(' '));
+    const n = Math.min(upTo, this.index);
+    const pieces = ['# timestamp tx ty tz qx qy qz qw (world_from_camera)\n'];
+    let lines = [];
+    for (let i = 0; i < n; i++) {
+      const t = this.trajectory.subarray(i * POSE, (i + 1) * POSE);
+      lines.push(`${t[0] / fps} ${t[1]} ${t[2]} ${t[3]} ${t[5]} ${t[6]} ${t[7]} ${t[4]}\n`);
+      if (lines.length === LINES_PER_PIECE) {
+        pieces.push(lines.join(''));
+        lines = [];
+      }
     }
-    return lines.join('\n') + '\n';
+    pieces.push(lines.join(''));
+    return pieces;
   }
 
-  /** The map as `id x y z` lines: the current map, then the retired features. Features at or
-   * beyond infinity (ρ ≤ 0, no position) are left out. */
+  /** The map as `id x y z` lines: the current map, then the features deleted along the way at
+   * their last estimate. Features at or beyond infinity (ρ ≤ 0, no position) are left out. */
   mapText() {
-    const { current, retired } = this.mapPoints();
     const lines = ['# id x y z (world coordinates; current map, then deleted features at their last estimate)'];
-    for (const p of [...current, ...retired]) if (p.position) lines.push([p.id, ...p.position].join(' '));
+    for (const p of [...this.slam.map(), ...this.slam.retired()]) if (p.position) lines.push([p.id, ...p.position].join(' '));
     return lines.join('\n') + '\n';
   }
 
-  /** The CLI's report (`monoslam run --report`) for the same inputs and options. */
-  report() {
+  /** The CLI's report (`monoslam run --report`) for the same inputs and options, over the whole
+   * track set; `onProgress(done, total)` every 1 % of the frames. */
+  report(onProgress) {
     const i = this.input;
-    return this.wasm.runSlam(i.tracksText, i.configJson, i.truthTum ?? undefined, {
+    return this.wasm.runSlamTracks(this.set, i.configJson, i.truthTum ?? undefined, {
       truthPoints: i.truthPoints ?? undefined,
       initFromTruth: i.initFromTruth,
       filter: i.filterJson,
-    });
+    }, onProgress);
   }
 
   free() {
     this.slam.free();
   }
-}
-
-function truthByFrame(poses) {
-  const m = new Map();
-  for (const p of poses) m.set(p.frame, p);
-  return m;
-}
-
-function defined(values) {
-  return values.filter((v) => v !== null && v !== undefined);
-}
-
-function mean(values) {
-  const v = defined(values);
-  return v.length ? v.reduce((a, b) => a + b, 0) / v.length : null;
-}
-
-function rms(values) {
-  const v = defined(values);
-  return v.length ? Math.sqrt(v.reduce((a, b) => a + b * b, 0) / v.length) : null;
-}
-
-/** The share of true among the defined booleans. */
-function share(flags) {
-  const v = defined(flags);
-  return v.length ? v.filter(Boolean).length / v.length : null;
 }

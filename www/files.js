@@ -1,4 +1,46 @@
-// Files in and out: reading an upload, saving a text or a blob, and the PNG of the views.
+// Files in and out: reading a small upload, saving a text or a blob, and the PNG of the views.
+// (Track files, which can be big, are read in chunks by the Worker: worker.js.)
+
+const MB = 1 << 20;
+
+/** The largest uploads, by kind (bytes). All but the tracks are read whole into the page. Track
+ * files are read in pieces by the Worker, whose wasm memory (at most 4 GB, and one allocation
+ * at most 2 GB) holds about 2.2 times the file. */
+export const SIZE_LIMITS = { tracks: 1024 * MB, scene: 16 * MB, config: 1 * MB, filter: 1 * MB, truth: 16 * MB };
+
+const WHY = { tracks: ' (the filter holds about 2.2 times the file in memory; for bigger files use the command line)' };
+
+/** Throws an Error naming the file when it is bigger than its kind allows (SIZE_LIMITS). */
+export function checkSize(file, kind) {
+  const limit = SIZE_LIMITS[kind];
+  if (file.size > limit) {
+    throw new Error(`${file.name}: ${(file.size / MB).toFixed(1)} MB is too big for a ${kind === 'tracks' ? 'track' : kind} file here: at most ${limit / MB} MB${WHY[kind] ?? ''}`);
+  }
+}
+
+/**
+ * The text of a small upload of `kind` (see SIZE_LIMITS). Throws an Error naming the file when it
+ * is too big or not text (a NUL byte).
+ */
+export async function readText(file, kind) {
+  checkSize(file, kind);
+  const text = await file.text();
+  const nul = text.indexOf('\0');
+  if (nul >= 0) {
+    const line = text.slice(0, nul).split('\n').length;
+    throw new Error(`${file.name}:${line}: contains a NUL byte (is this a binary file?)`);
+  }
+  return text;
+}
+
+/** JSON.parse with the file's name in the message. */
+export function parseJson(text, name) {
+  try {
+    return JSON.parse(text);
+  } catch (e) {
+    throw new Error(`${name}: not valid JSON: ${e.message}`);
+  }
+}
 
 /** Saves `content` (text or Blob) as a download named `name`. */
 export function save(name, content, type = 'text/plain') {

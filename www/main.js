@@ -1,39 +1,55 @@
-// The page: wires the engine (engine.js), the views, the plots and the panel together, and runs
-// the animation loop — one filter step per animation frame at speed 1.
+// The page: wires the Workers (worker.js, through worker-client.js), the views, the plots and the
+// panel together, and runs the animation loop — one filter step per animation frame at speed 1.
+//
+// Tracks, simulation and filter live in Workers, never on this thread:
+// - `app.workers.scenes` simulates the scenes (examples, an uploaded scene) and runs them;
+// - `app.workers.tracks` holds an uploaded track file (a TrackSet in its wasm memory) and runs it;
+// - `app.workers.loading` reads a new upload; only when that succeeds does it replace the worker
+//   of its kind, so that Cancel (terminating it) leaves the previous run as it was.
+// This thread keeps what it draws: the series (thinned for long runs) and the last estimate.
 
 import init, * as wasm from '../pkg/monoslam.js';
-import { Run } from './engine.js';
 import { runInput, isScene } from './inputs.js';
-import { defaultsFor, applyOverrides, toQuery, fromQuery, clone } from './params.js';
+import { defaultsFor, applyOverrides, applyFilterFields, toQuery, fromQuery, clone } from './params.js';
 import { ParamPanel } from './panel.js';
 import { drawCameraView } from './camera-view.js';
 import { MapView, VIEW_PRESETS } from './map-view.js';
 import { Plots } from './plots.js';
-import { save, composeViews } from './files.js';
+import { save, composeViews, readText, parseJson, checkSize } from './files.js';
+import { WorkerClient, Cancelled } from './worker-client.js';
+import { LiveRun, lastIndexAtMost } from './live-run.js';
+import { ProgressBox, megabytes, memoryText } from './progress.js';
 
 const $ = (id) => document.getElementById(id);
 
-/** The longest a tick may spend stepping at speeds above 1 (ms): beyond it the rest is dropped,
- * never carried over, so the page does not fall behind. */
+/** The longest the Worker may spend stepping for one animation frame at speeds above 1 (ms):
+ * beyond it the rest is dropped, never carried over, so that the page does not fall behind. */
 const STEP_BUDGET_MS = 24;
+/** At speed "max", the Worker steps for this long per request, and the next request goes as soon
+ * as the reply is in. */
+const MAX_SPEED_BUDGET_MS = 40;
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;
+/** A run that takes longer than this to start (ms; a big simulation, a busy Worker) shows in
+ * the progress box, with Cancel. */
+const SLOW_MS = 300;
 
 const app = {
   source: null, // the data source (see inputs.js)
   defaults: null, // the source's defaults
   params: null, // the current parameters
-  run: null, // the current Run
+  live: null, // the current LiveRun
   runId: 0,
+  workers: { scenes: null, tracks: null, loading: null },
+  task: null, // what the progress box shows besides filtering: {phase, label, done, total, cancel, memory}
   playing: true,
   speed: 1,
   carry: 0, // fractional steps owed at speeds below 1
+  dirty: false, // a step reply came in: draw at the next animation frame
   viewUp: 'auto',
   pending: null, // parameters of a link made from uploaded files, applied to the next upload
-  uploads: { tracks: null, config: null, truth: null },
-  truthPath: [], // true positions of the run, in frame order
-  truthFrames: [],
-  stepTimes: [], // performance.now() of recent steps, for the fps display
+  uploads: { tracks: null, config: null, truth: null, scene: null },
+  stepLog: [], // {t, n}: when step replies came in and how many frames they had, for the fps display
   plottedAt: 0, // when the plots were last redrawn
 };
 
@@ -41,11 +57,13 @@ const panel = new ParamPanel($('params'), { onChange: onParamChange, onError: sh
 const plots = new Plots($('plots'));
 const topView = new MapView($('top-view'), 'Top view', true);
 const sideView = new MapView($('side-view'), 'Side view', false);
+const progress = new ProgressBox($('progress'), () => app.task?.cancel?.());
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
 async function main() {
-  await init();
+  await init(); // this thread's own wasm: the example scenes, checking small uploads
+  app.workers.scenes = new WorkerClient();
   wireControls();
   wireUploads();
   wireDownloads();
@@ -79,13 +97,21 @@ function hasTruth(source) {
   return isScene(source) || Boolean(source.truth);
 }
 
+/** The Worker that runs `source`: the tracks Worker for uploaded tracks, else the scenes one
+ * (made afresh if it is gone). */
+function clientFor(source) {
+  if (source.kind === 'upload') return app.workers.tracks;
+  if (!app.workers.scenes || app.workers.scenes.dead) app.workers.scenes = new WorkerClient();
+  return app.workers.scenes;
+}
+
 /**
  * Makes `source` current: its defaults, with `overrides` ([{group, key, value}]) and
  * `initFromTruth` applied, or the current parameters kept (`keepParams`); then re-runs.
  */
 function setSource(source, { overrides = [], initFromTruth, keepParams = false } = {}) {
   const defaults = defaultsFor(source.file, { isScene: isScene(source), hasTruth: hasTruth(source) });
-  let params = keepParams && app.params ? clone(app.params) : defaults;
+  let params = keepParams && app.params ? keepCommon(app.params, defaults) : defaults;
   params = applyOverrides(params, overrides);
   if (initFromTruth !== undefined) params.initFromTruth = initFromTruth;
   if (!hasTruth(source)) params.initFromTruth = false;
@@ -97,33 +123,80 @@ function setSource(source, { overrides = [], initFromTruth, keepParams = false }
   restart();
 }
 
+/** The current parameters for a source with `defaults`: the groups that both have. */
+function keepCommon(params, defaults) {
+  const p = clone(params);
+  for (const group of Object.keys(defaults)) if ((p[group] === null) !== (defaults[group] === null)) p[group] = clone(defaults[group]);
+  return p;
+}
+
 /** Re-runs from frame 0 with the current source and parameters. */
 function restart() {
-  app.run?.free();
-  app.run = null;
   app.runId += 1;
   app.carry = 0;
-  app.stepTimes = [];
+  app.stepLog = [];
   hide($('run-error'));
   hide($('param-error'));
   updateUrl();
+  const live = new LiveRun(app.runId, clientFor(app.source), runInput(app.source, app.params));
+  app.live = live;
+  updateStatus();
+  startRun(live);
+}
+
+/** Simulates (scenes) and starts `live` in its Worker; draws its first, empty frame. */
+async function startRun(live) {
+  const client = live.client;
+  let task = null; // shown if the start is slow
+  const slow = setTimeout(() => {
+    if (live !== app.live || live.ready) return;
+    const what = live.input.sceneJson ? `the simulation of ${app.source.name}` : `the start of the filter on ${live.input.tracksName}`;
+    task = { phase: 'starting', label: `${what}…`, cancellable: true, cancel: () => resetWorker(client, `${what} was cancelled`) };
+    setTask(task);
+  }, SLOW_MS);
   try {
-    app.run = new Run(wasm, runInput(wasm, app.source, app.params));
+    if (!client || client.dead) throw new Error(`the tracks are gone${client?.dead ? ` (${client.dead.message})` : ''}; upload them again`);
+    const { sceneJson, camera, ...input } = live.input;
+    if (sceneJson) await client.request('simulate', { sceneJson, name: app.source.name });
+    if (live !== app.live) return;
+    const started = await client.request('start', { runId: live.id, input });
+    if (live !== app.live) return;
+    live.begin(started);
+    applyViewPlanes();
+    plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);
+    render();
   } catch (e) {
+    if (live !== app.live || e instanceof Cancelled) return;
+    live.fail(e.message);
     showRunError(e.message);
     showParamError(e.message); // most often a parameter out of range: say it at the panel too
     for (const id of ['camera-view', 'top-view', 'side-view']) clearCanvas($(id));
     plots.reset(0, 1, false);
     updateStatus();
-    return;
+  } finally {
+    clearTimeout(slow);
+    if (task && app.task === task) setTask(null);
   }
-  const run = app.run;
-  const truthPoses = run.truth ? [...run.truth.values()].sort((a, b) => a.frame - b.frame) : [];
-  app.truthFrames = truthPoses.map((p) => p.frame);
-  app.truthPath = truthPoses.map((p) => p.position);
-  applyViewPlanes();
-  plots.reset(run.tracks.first_frame, run.tracks.last_frame, Boolean(run.truth));
-  render();
+}
+
+/**
+ * Cancel of a Worker that holds a run (a long simulation, a report): it is terminated, and the
+ * page goes back to the room in a fresh Worker. Uploaded tracks it held must be uploaded again.
+ */
+function resetWorker(client, why) {
+  client.terminate(why);
+  setTask(null);
+  if (client === app.workers.tracks) {
+    app.workers.tracks = null;
+    app.uploads.tracks = null;
+    disableOption('upload', 'uploaded tracks');
+    const msg = $('upload-tracks-msg');
+    msg.textContent = `${why}: upload the track file again to run it`;
+    msg.className = 'msg error';
+  }
+  if (client === app.workers.scenes) app.workers.scenes = new WorkerClient();
+  setSource(exampleSource('room'));
+  showNotice(`${why}; back to the room.`);
 }
 
 function onParamChange(group, key, value) {
@@ -150,53 +223,76 @@ function updateUrl() {
 
 // ---- the loop -------------------------------------------------------------------------------
 
+/** Each animation frame: draw what the last step reply brought, then ask for the next steps. */
 function tick(now) {
   requestAnimationFrame(tick);
-  const run = app.run;
-  if (!app.playing || !run || run.done) {
-    updateFps(now);
-    return;
+  const live = app.live;
+  if (app.dirty && live?.ready) {
+    app.dirty = false;
+    render({ plots: live.done || now - app.plottedAt >= PLOT_INTERVAL_MS });
   }
-  // Steps owed this tick: `speed` of them, with at most one tick's work carried (speeds < 1).
-  app.carry = Math.min(app.carry + app.speed, Math.max(app.speed, 1));
-  const t0 = performance.now();
-  let stepped = 0;
-  while (app.carry >= 1 && !run.done) {
-    app.carry -= 1;
-    if (run.step()) {
-      stepped += 1;
-      app.stepTimes.push(performance.now());
-    }
-    if (performance.now() - t0 > STEP_BUDGET_MS) {
-      app.carry = 0;
-      break;
-    }
+  if (app.playing && live?.ready && !live.done && !live.inFlight) {
+    const count = stepsOwed();
+    if (count > 0) requestSteps(live, count);
   }
-  if (run.done) app.playing = false;
-  if (stepped > 0 || run.done) render({ plots: run.done || now - app.plottedAt >= PLOT_INTERVAL_MS });
   updateFps(now);
+}
+
+/** Steps owed this animation frame: `speed` of them, with at most one frame's work carried
+ * (speeds < 1); at "max" as many as the Worker's budget allows. */
+function stepsOwed() {
+  if (app.speed === Infinity) return Number.MAX_SAFE_INTEGER;
+  app.carry = Math.min(app.carry + app.speed, Math.max(app.speed, 1));
+  const n = Math.floor(app.carry);
+  app.carry -= n;
+  return n;
+}
+
+/** Asks the Worker for `count` steps of `live`; the reply goes into the series at once (so that
+ * the status is the Worker's), and is drawn at the next animation frame. */
+function requestSteps(live, count) {
+  live.inFlight = true;
+  const budgetMs = app.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
+  live.client.request('step', { runId: live.id, count, budgetMs }).then((reply) => {
+    live.inFlight = false;
+    if (live !== app.live || reply.stale) return;
+    live.apply(reply);
+    app.stepLog.push({ t: performance.now(), n: reply.rows.length });
+    app.dirty = true;
+    if (live.done) app.playing = false;
+    if (!app.playing || live.done) updateStatus(); // "paused" once nothing is in flight
+    else if (app.speed === Infinity) requestSteps(live, Number.MAX_SAFE_INTEGER);
+  }, (e) => {
+    live.inFlight = false;
+    if (live !== app.live || e instanceof Cancelled) return;
+    live.fail(e.message);
+    showRunError(e.message);
+    updateStatus();
+  });
 }
 
 function stepOnce() {
   app.playing = false;
-  if (app.run && !app.run.done) {
-    app.run.step();
-    render();
-  }
+  const live = app.live;
+  if (live?.ready && !live.done && !live.inFlight) requestSteps(live, 1);
+  updateStatus();
 }
 
-/** Frames processed per second over the last second of steps. */
+/** Frames processed per second over the last second of step replies. */
 function updateFps(now) {
-  const times = app.stepTimes;
-  while (times.length && times[0] < now - 1000) times.shift();
+  const log = app.stepLog;
+  while (log.length && log[0].t < now - 1000) log.shift();
   const el = $('fps');
-  if (!app.playing || times.length < 2) {
+  if (!app.playing || log.length < 2) {
     // Keep the last measurement (data-fps) and say that it is not running now.
     const last = el.dataset.fps ? ` (last ${Number(el.dataset.fps).toFixed(1)})` : '';
-    setText(el, `${app.run?.done ? 'done' : 'paused'}${last}`);
+    const state = app.live?.error || app.live?.failure ? 'stopped' : app.live?.done ? 'done' : 'paused';
+    setText(el, `${state}${last}`);
     return;
   }
-  const fps = (times.length - 1) / ((times[times.length - 1] - times[0]) / 1000);
+  let frames = 0;
+  for (let i = 1; i < log.length; i++) frames += log[i].n;
+  const fps = frames / ((log[log.length - 1].t - log[0].t) / 1000);
   setText(el, `${fps.toFixed(1)} frames/s`);
   el.dataset.fps = fps.toFixed(2);
 }
@@ -224,37 +320,36 @@ function resolvedViewUp() {
 }
 
 function render({ plots: withPlots = true } = {}) {
-  const run = app.run;
-  if (!run) {
+  const live = app.live;
+  if (!live?.ready) {
     updateStatus();
     return;
   }
-  const e = run.latest;
-  drawCameraView($('camera-view'), run.input.camera, e, cameraCaption(run, e));
-  const truthIndex = e ? lastIndexAtMost(app.truthFrames, e.frame) : -1;
-  const truthPose = truthIndex >= 0 ? run.truth.get(app.truthFrames[truthIndex]) : null;
+  const e = live.latest;
+  drawCameraView($('camera-view'), live.input.camera, e, cameraCaption(live, e));
+  const truthPose = e ? live.truthPoseAt(e.frame) : null;
   const data = {
-    truthPath: app.truthPath.length ? app.truthPath : null,
-    truthIndex,
-    estimatePath: run.path,
-    truthPoints: run.truthPoints,
+    truthPath: live.truthPath.length ? live.truthPath : null,
+    truthIndex: e ? lastIndexAtMost(live.truthPathFrames, e.frame) : -1,
+    estimatePath: live.series.path,
+    truthPoints: live.truthPoints,
     map: e?.map ?? [],
-    retired: run.retired,
-    camera: run.input.camera,
+    retired: live.deleted,
+    camera: live.input.camera,
     estimatePose: e ? { position: e.position, rotation: e.rotation } : null,
     truthPose: truthPose ? { position: truthPose.position, rotation: truthPose.rotation } : null,
   };
   topView.draw(data);
   sideView.draw(data);
   if (withPlots) {
-    plots.update(run.series);
-    plots.setSummary(summaryRows(run.summary()));
+    plots.update(live.series);
+    plots.setSummary(summaryRows(live.series.summary(), live.hasTruth));
     app.plottedAt = performance.now();
   }
   updateStatus(); // last: the canvases read their size before any text changes the layout
 }
 
-function summaryRows(m) {
+function summaryRows(m, withTruth) {
   const f = (v, digits) => (v === null ? '—' : v.toFixed(digits));
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
@@ -263,53 +358,85 @@ function summaryRows(m) {
     ['mean NIS / dof (1 if consistent)', f(m.meanNisPerDof, 3)],
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],
   ];
-  if (app.run.truth) {
+  if (withTruth) {
     rows.push(['position error RMS (raw)', `${f(m.ateRaw, 4)} m`]);
     rows.push(['mean NEES (3 if consistent)', f(m.meanNees, 2)]);
     rows.push(['NEES inside its 95 % band', pct(m.neesInBand)]);
   }
   rows.push(['rejected observations', String(m.rejected)]);
-  rows.push(['features in the state / deleted', `${m.featuresInState} / ${m.retired}`]);
+  rows.push(['… by the gate / RANSAC / unpredictable', `${m.rejectedByGate} / ${m.rejectedByRansac} / ${m.unpredictable}`]);
+  rows.push(['features in the state / deleted', `${m.featuresInState} / ${m.deleted}`]);
   return rows;
 }
 
-function cameraCaption(run, e) {
-  if (!e) return ["Robot's-eye view", `${run.input.tracksName} · frame —`];
+function cameraCaption(live, e) {
+  if (!e) return ["Robot's-eye view", `${live.input.tracksName} · frame —`];
   const nis = e.nis !== null ? (e.nis / e.nis_dof).toFixed(2) : '—';
   const rms = e.reprojection_rms !== null ? e.reprojection_rms.toFixed(2) : '—';
-  return ["Robot's-eye view", `frame ${e.frame} · measured ${e.measured}, rejected ${e.rejected}, new ${e.initialised} · NIS/dof ${nis} · RMS ${rms} px`];
+  const rejected = e.rejected_by_ransac > 0 ? `${e.rejected} (gate ${e.rejected_by_gate}, RANSAC ${e.rejected_by_ransac})` : String(e.rejected);
+  return ["Robot's-eye view", `frame ${e.frame} · measured ${e.measured}, rejected ${rejected}, new ${e.initialised} · NIS/dof ${nis} · RMS ${rms} px`];
 }
 
 function updateStatus() {
   const el = $('status');
-  const run = app.run;
-  if (!run) {
-    el.textContent = 'no run';
+  const live = app.live;
+  if (!live || live.failure) {
+    setText(el, 'no run');
     el.dataset.state = 'error';
+    el.dataset.frames = '0';
+    el.dataset.run = String(app.runId);
+    updateProgress();
     return;
   }
-  const state = run.error ? 'error' : run.done ? 'done' : app.playing ? 'playing' : 'paused';
-  const frame = run.latest ? run.latest.frame : '—';
-  el.textContent = `${state} · frame ${frame} · ${run.index} of ${run.total} frames · ${run.latest?.features_in_state ?? 0} features in the state`;
+  let state;
+  if (!live.ready) state = 'starting';
+  else if (live.error) state = 'error';
+  else if (live.done) state = 'done';
+  else if (app.playing) state = 'playing';
+  else state = live.inFlight ? 'pausing' : 'paused';
+  const frame = live.latest ? live.latest.frame : '—';
+  const total = live.ready ? live.total : '…';
+  setText(el, `${state} · frame ${frame} · ${live.index} of ${total} frames · ${live.latest?.features_in_state ?? 0} features in the state`);
+  if (el.title !== el.textContent) el.title = el.textContent; // the whole text, if the row cuts it
   el.dataset.state = state;
-  el.dataset.frames = String(run.index);
-  el.dataset.total = String(run.total);
+  el.dataset.frames = String(live.index);
+  el.dataset.total = String(live.total);
   el.dataset.run = String(app.runId);
-  $('play').textContent = app.playing ? 'Pause' : 'Play';
-  if (run.error) showRunError(`frame ${run.tracks.frames[run.index]?.frame}: ${run.error}`);
-  $('dl-truth').disabled = !run.input.truthTum;
+  el.dataset.ransac = String(live.latest?.rejected_by_ransac ?? 0); // of the frame shown
+  setText($('play'), app.playing ? 'Pause' : 'Play');
+  if (live.error) {
+    const n = live.index;
+    showRunError(`The filter stopped: ${live.error}. The ${n} frame${n === 1 ? '' : 's'} before it ${n === 1 ? 'is' : 'are'} shown and can be downloaded (estimate, map, report).`);
+  }
+  $('dl-truth').disabled = live.ready && !live.hasTruth;
+  updateProgress();
 }
 
-/** Index of the last element of the sorted `values` that is ≤ `x`, or −1. */
-function lastIndexAtMost(values, x) {
-  let lo = 0;
-  let hi = values.length;
-  while (lo < hi) {
-    const mid = (lo + hi) >> 1;
-    if (values[mid] <= x) lo = mid + 1;
-    else hi = mid;
+// ---- the progress box -----------------------------------------------------------------------
+
+/** Sets (or clears, with null) the task the progress box shows. */
+function setTask(task) {
+  app.task = task;
+  updateProgress();
+}
+
+/** The progress box: the current task if any, else the filtering of uploaded tracks. */
+function updateProgress() {
+  const t = app.task;
+  if (t) {
+    progress.show(t);
+    return;
   }
-  return lo - 1;
+  const live = app.live;
+  if (live?.ready && app.source.kind === 'upload' && !live.done) {
+    const memory = live.client.memory;
+    progress.show({
+      phase: 'filtering', done: live.index, total: live.total, memory, cancellable: false,
+      label: `filtering ${live.input.tracksName}: frame ${live.index} of ${live.total}${app.playing ? '' : ' (paused)'} · worker memory ${memoryText(memory)}`,
+    });
+    return;
+  }
+  progress.show(null);
 }
 
 // ---- controls -------------------------------------------------------------------------------
@@ -319,7 +446,7 @@ function wireControls() {
     if (app.playing) {
       app.playing = false;
     } else {
-      if (app.run?.done && !app.run.error) restart(); // at the end: play again from frame 0
+      if (app.live?.done && !app.live.error) restart(); // at the end: play again from frame 0
       app.playing = true;
     }
     updateStatus();
@@ -327,7 +454,8 @@ function wireControls() {
   $('step').addEventListener('click', stepOnce);
   $('reset').addEventListener('click', restart);
   $('speed').addEventListener('change', () => {
-    app.speed = Number($('speed').value);
+    const v = $('speed').value;
+    app.speed = v === 'max' ? Infinity : Number(v);
     app.carry = 0;
   });
   $('view-up').addEventListener('change', () => {
@@ -341,6 +469,7 @@ function wireControls() {
     if (v === 'room' || v === 'corridor') setSource(exampleSource(v));
     else if (v === 'scene-file' && app.uploads.scene) setSource(app.uploads.scene);
     else if (v === 'upload' && uploadReady()) setSource(uploadSource());
+    app.playing = true;
   });
   $('defaults').addEventListener('click', () => {
     app.params = clone(app.defaults);
@@ -350,8 +479,9 @@ function wireControls() {
   });
   $('params').addEventListener('submit', (ev) => ev.preventDefault());
   window.addEventListener('resize', () => {
-    if (app.run) {
-      plots.reset(app.run.tracks.first_frame, app.run.tracks.last_frame, Boolean(app.run.truth));
+    const live = app.live;
+    if (live?.ready) {
+      plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);
       render();
     }
   });
@@ -368,56 +498,108 @@ function uploadSource() {
   return { kind: 'upload', key: 'upload', name: tracks.name, tracks, config, truth, file: config.file };
 }
 
-/** Reads the file of `input` on change and hands {name, text} to `handle`, which returns the
- * message to show or throws; the message (or the error) goes next to the input as text. */
+/** On a file chosen in `input`, `handle(file)` resolves to the message to show or throws; the
+ * message (or the error) goes next to the input, as text. Only the file chosen last writes
+ * there: one it replaced (still reading when the next came) stays quiet. */
 function onFile(input, handle) {
+  let latest = 0;
   input.addEventListener('change', async () => {
     const msg = $(`${input.id}-msg`);
     const file = input.files[0];
     if (!file) return;
+    const seq = ++latest;
+    input.value = ''; // so that choosing the same file again (after a Cancel, an edit) is a change
     msg.className = 'msg';
     msg.textContent = `reading ${file.name}…`;
+    let text;
+    let ok = true;
     try {
-      const text = await file.text();
-      msg.textContent = handle({ name: file.name, text });
-      msg.classList.add('ok');
+      text = await handle(file);
     } catch (e) {
-      msg.textContent = e.message;
-      msg.classList.add('error');
+      text = e.message;
+      ok = false;
     }
+    if (seq !== latest) return;
+    msg.textContent = text;
+    msg.className = ok ? 'msg ok' : 'msg error';
   });
 }
 
+/**
+ * Loads an upload into a fresh Worker with `request` (parse or simulate), showing its progress;
+ * resolves to {client, reply}. Cancel terminates that Worker: nothing else changes. A load
+ * already under way is cancelled first.
+ */
+async function loadInNewWorker(file, phase, request, payload) {
+  app.workers.loading?.terminate(`replaced by ${file.name}`);
+  const client = new WorkerClient();
+  app.workers.loading = client;
+  const task = {
+    phase, done: 0, total: phase === 'reading' ? file.size : null, cancellable: true, memory: 0,
+    label: `${phase} ${file.name}…`,
+    cancel: () => client.terminate(`cancelled; the previous run goes on`),
+  };
+  setTask(task);
+  const onProgress = (p) => {
+    if (app.task?.cancel !== task.cancel) return;
+    setTask({ ...task, done: p.done, memory: p.memory, label: `reading ${file.name}: ${megabytes(p.done, p.total)}, ${p.lines.toLocaleString('en')} lines · worker memory ${memoryText(p.memory)}` });
+  };
+  try {
+    const reply = await client.request(request, payload, { onProgress });
+    return { client, reply };
+  } catch (e) {
+    client.terminate();
+    throw e instanceof Cancelled ? new Error(`${file.name}: ${e.message}`) : e;
+  } finally {
+    if (app.workers.loading === client) app.workers.loading = null;
+    if (app.task?.cancel === task.cancel) setTask(null);
+  }
+}
+
 function wireUploads() {
-  onFile($('upload-scene'), ({ name, text }) => {
-    const file = parseJson(text, name);
+  onFile($('upload-scene'), async (file) => {
+    const name = file.name;
+    const text = await readText(file, 'scene');
+    const json = parseJson(text, name);
     wasm.parseConfig(text, name); // camera and filter, with the key in the message
-    try {
-      wasm.simulate(text);
-    } catch (e) {
-      throw new Error(`${name}: ${e.message.replace(/^scene: /, '')}`);
-    }
-    app.uploads.scene = { kind: 'scene-file', key: 'scene-file', name, text, file };
+    const source = { kind: 'scene-file', key: 'scene-file', name, text, file: json };
+    // Simulated in a fresh Worker first: a scene that does not simulate leaves the page as it was.
+    const pending = takePending('scene-file', false);
+    const params = applyOverrides(defaultsFor(json, { isScene: true, hasTruth: true }), pending.overrides ?? []);
+    const { client } = await loadInNewWorker(file, 'simulating', 'simulate', { sceneJson: runInput(source, params).sceneJson, name });
+    app.workers.scenes?.terminate('replaced');
+    app.workers.scenes = client;
+    app.uploads.scene = source;
     enableOption('scene-file', `uploaded scene: ${name}`);
-    const pending = takePending('scene-file');
-    setSource(app.uploads.scene, pending);
-    return `${name}: scene with camera ${file.camera.width}×${file.camera.height}; simulated and running`;
+    takePending('scene-file');
+    setSource(source, pending);
+    app.playing = true;
+    return `${name}: scene with camera ${json.camera.width}×${json.camera.height}; simulated and running`;
   });
-  onFile($('upload-tracks'), ({ name, text }) => {
-    const t = wasm.parseTracks(text, name);
-    app.uploads.tracks = { name, text };
+  onFile($('upload-tracks'), async (file) => {
+    // Read in chunks in a fresh Worker, where the tracks stay; never whole into this thread.
+    checkSize(file, 'tracks');
+    const { client, reply } = await loadInNewWorker(file, 'reading', 'parse', { file, name: file.name });
+    app.workers.tracks?.terminate('replaced');
+    app.workers.tracks = client;
+    app.uploads.tracks = { name: file.name, file, stats: reply.stats };
     startUploadIfReady();
-    return `${name}: ${t.frames.length} frames (${t.first_frame}…${t.last_frame}), ${t.observations} observations of ${t.features} features`;
+    const s = reply.stats;
+    return `${file.name}: ${s.frames} frames (${s.first_frame}…${s.last_frame}), ${s.observations} observations of ${s.features} features; read in ${reply.seconds.toFixed(1)} s`;
   });
-  onFile($('upload-config'), ({ name, text }) => {
-    const file = parseJson(text, name);
+  onFile($('upload-config'), async (file) => {
+    const name = file.name;
+    const text = await readText(file, 'config');
+    const json = parseJson(text, name);
     const c = wasm.parseConfig(text, name);
-    app.uploads.config = { name, text, file };
+    app.uploads.config = { name, text, file: json };
     startUploadIfReady();
-    const distortion = file.camera.distortion?.model ?? 'none';
+    const distortion = json.camera.distortion?.model ?? 'none';
     return `${name}: camera ${c.camera.width}×${c.camera.height}, fx ${round(c.camera.fx)}, fy ${round(c.camera.fy)}, distortion ${distortion}; ${c.fps} fps`;
   });
-  onFile($('upload-truth'), ({ name, text }) => {
+  onFile($('upload-truth'), async (file) => {
+    const name = file.name;
+    const text = await readText(file, 'truth');
     const fps = app.uploads.config ? wasm.parseConfig(app.uploads.config.text, app.uploads.config.name).fps : 30;
     const poses = wasm.parseTruth(text, fps, name);
     app.uploads.truth = { name, text };
@@ -425,12 +607,15 @@ function wireUploads() {
     else startUploadIfReady();
     return `${name}: ${poses.length} poses (frames ${poses[0]?.frame ?? '—'}…${poses[poses.length - 1]?.frame ?? '—'} at ${fps} fps)`;
   });
-  onFile($('upload-filter'), ({ name, text }) => {
-    const filter = parseJson(text, name);
+  onFile($('upload-filter'), async (file) => {
+    const name = file.name;
+    const text = await readText(file, 'filter');
+    let filter = parseJson(text, name);
     if (typeof filter !== 'object' || filter === null || Array.isArray(filter)) throw new Error(`${name}: expected a JSON object of filter fields`);
+    if (Object.keys(filter).length === 1 && filter.filter && typeof filter.filter === 'object') filter = filter.filter; // {"filter": {…}}
     // Validated by the wasm config parser, so that the message names the key.
     wasm.parseConfig(JSON.stringify({ camera: app.source.file.camera, filter }), name);
-    for (const [key, value] of Object.entries(filter)) app.params.filter[key] = value;
+    app.params = applyFilterFields(app.params, filter);
     panel.render(app.params, app.defaults, { hasTruth: hasTruth(app.source) });
     restart();
     return `${name}: applied ${Object.keys(filter).join(', ') || 'nothing'}`;
@@ -446,12 +631,15 @@ function startUploadIfReady() {
   app.playing = true;
 }
 
-/** The parameters of a link made from uploaded files, once, for the upload of that kind. */
-function takePending(kind) {
+/** The parameters of a link made from uploaded files, once, for the upload of that kind
+ * (`consume` false: only look). */
+function takePending(kind, consume = true) {
   const q = app.pending;
   if (!q || q.source !== kind) return {};
-  app.pending = null;
-  hide($('notice'));
+  if (consume) {
+    app.pending = null;
+    hide($('notice'));
+  }
   return { overrides: q.overrides, initFromTruth: q.initFromTruth };
 }
 
@@ -461,43 +649,60 @@ function enableOption(value, label) {
   option.textContent = label;
 }
 
-function parseJson(text, name) {
-  try {
-    return JSON.parse(text);
-  } catch (e) {
-    throw new Error(`${name}: not valid JSON: ${e.message}`);
-  }
+function disableOption(value, label) {
+  const option = $('source').querySelector(`option[value="${value}"]`);
+  option.disabled = true;
+  option.textContent = label;
 }
 
 // ---- downloads ------------------------------------------------------------------------------
 
 function wireDownloads() {
-  const base = () => (app.run?.input.tracksName ?? 'run').replace(/\.[^.]*$/, '');
+  const base = () => (app.live?.input.tracksName ?? 'run').replace(/\.[^.]*$/, '');
   const guarded = (fn) => () => {
     const msg = $('download-msg');
     msg.textContent = '';
-    if (!app.run) return;
+    msg.className = 'msg';
+    const live = app.live;
+    if (!live?.ready) return;
     const fail = (e) => {
+      if (e instanceof Cancelled) return;
       msg.textContent = e.message;
       msg.className = 'msg error';
     };
     try {
-      Promise.resolve(fn(app.run)).catch(fail);
+      Promise.resolve(fn(live)).catch(fail);
     } catch (e) {
       fail(e);
     }
   };
-  $('dl-tracks').addEventListener('click', guarded((run) => save(run.input.tracksName, run.input.tracksText)));
-  $('dl-truth').addEventListener('click', guarded((run) => run.input.truthTum && save(`${base()}-truth.tum`, run.input.truthTum)));
-  $('dl-trajectory').addEventListener('click', guarded((run) => save(`${base()}-estimate.tum`, run.trajectoryTum())));
-  $('dl-map').addEventListener('click', guarded((run) => save(`${base()}-map.txt`, run.mapText())));
-  $('dl-report').addEventListener('click', guarded((run) => {
-    const report = run.report();
-    save(`${base()}-report.json`, JSON.stringify(report, null, 2) + '\n', 'application/json');
+  /** A file the Worker makes (it holds the tracks and the run). */
+  const fromWorker = async (live, what, name, extra = {}, onProgress) => {
+    const { blob } = await live.client.request('export', { what, ...extra }, { onProgress });
+    save(name, blob);
+  };
+  $('dl-tracks').addEventListener('click', guarded((live) => fromWorker(live, 'tracks', live.input.tracksName)));
+  $('dl-truth').addEventListener('click', guarded((live) => live.hasTruth && fromWorker(live, 'truth', `${base()}-truth.tum`)));
+  $('dl-trajectory').addEventListener('click', guarded((live) => fromWorker(live, 'trajectory', `${base()}-estimate.tum`, { upTo: live.index })));
+  $('dl-map').addEventListener('click', guarded((live) => fromWorker(live, 'map', `${base()}-map.txt`)));
+  $('dl-report').addEventListener('click', guarded(async (live) => {
+    // The whole run again, in the Worker (long for a long file): with progress, and Cancel.
+    const task = {
+      phase: 'report', done: 0, total: live.total, cancellable: true, memory: live.client.memory,
+      label: `computing the report over ${live.total} frames…`,
+      cancel: () => resetWorker(live.client, 'the report was cancelled'),
+    };
+    setTask(task);
+    const onProgress = (p) => app.task?.cancel === task.cancel && setTask({ ...task, done: p.done, memory: p.memory, label: `computing the report: ${p.done} of ${p.total} frames` });
+    try {
+      await fromWorker(live, 'report', `${base()}-report.json`, {}, onProgress);
+    } finally {
+      if (app.task?.cancel === task.cancel) setTask(null);
+    }
   }));
-  $('dl-png').addEventListener('click', guarded(async (run) => {
-    const e = run.latest;
-    const caption = `monoslam · ${app.source.name} · frame ${e ? e.frame : '—'} (${run.index} of ${run.total})`;
+  $('dl-png').addEventListener('click', guarded(async (live) => {
+    const e = live.latest;
+    const caption = `monoslam · ${app.source.name} · frame ${e ? e.frame : '—'} (${live.index} of ${live.total})`;
     const blob = await composeViews(caption, $('camera-view'), [$('top-view'), $('side-view')]);
     save(`${base()}-views.png`, blob);
   }));
@@ -507,7 +712,7 @@ function wireDownloads() {
 
 function showRunError(message) {
   const el = $('run-error');
-  el.textContent = message;
+  setText(el, message);
   el.hidden = false;
 }
 

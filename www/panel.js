@@ -17,15 +17,48 @@ export class ParamPanel {
     this.container.replaceChildren();
     const init = this.checkboxRow(params.initFromTruth, hasTruth);
     this.container.append(init);
-    for (const { group, title, fields } of GROUPS) {
+    for (const { group, title, fields, switch: onOff } of GROUPS) {
       if (!params[group]) continue;
       const set = document.createElement('fieldset');
+      set.dataset.group = group;
       const legend = document.createElement('legend');
       legend.textContent = title;
       set.append(legend);
-      for (const field of fields) set.append(this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]));
+      for (const field of fields) {
+        const row = field.type === 'bool'
+          ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key])
+          : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
+        set.append(row);
+      }
+      if (onOff) set.classList.toggle('off', !params[group][onOff]);
       this.container.append(set);
     }
+  }
+
+  /** A parameter that is a checkbox (a group's on/off switch dims the rest of its group). */
+  boolRow(group, field, value, defaultValue) {
+    const row = document.createElement('div');
+    row.className = 'field checkbox';
+    row.dataset.group = group;
+    row.dataset.key = field.key;
+    if (value !== defaultValue) row.classList.add('changed');
+    row.title = `${field.hint} (default ${defaultValue ? 'on' : 'off'})`;
+    const input = document.createElement('input');
+    input.type = 'checkbox';
+    input.id = `p-${group}-${field.key}`;
+    input.checked = value;
+    input.addEventListener('change', () => {
+      input.closest('fieldset')?.classList.toggle('off', !input.checked);
+      this.onChange(group, field.key, input.checked);
+    });
+    const label = document.createElement('label');
+    label.htmlFor = input.id;
+    label.textContent = field.label;
+    const hint = document.createElement('small');
+    hint.className = 'hint';
+    hint.textContent = field.hint;
+    row.append(input, label, hint);
+    return row;
   }
 
   /** Marks the rows whose values differ from the defaults, leaving the inputs (and the focus)
@@ -79,7 +112,8 @@ export class ParamPanel {
       input.id = count === 1 ? id : `${id}-${i}`;
       input.dataset.group = group;
       input.dataset.key = field.key;
-      const v = value === null ? defaultValue : count === 1 ? value : value[i];
+      // A null value (or default) leaves the box disabled, showing what unticking would start from.
+      const v = value === null ? defaultValue ?? field.suggest : count === 1 ? value : value[i];
       input.value = v === null || v === undefined ? '' : String(v);
       input.disabled = value === null;
       inputs.append(input);

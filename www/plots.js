@@ -6,7 +6,7 @@ import uPlot from './vendor/uplot/uPlot.esm.js';
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
 
-/** The plots: `series` name keys of the engine's `Run.series`; `band` names the [high, low]
+/** The plots: `series` name columns of series.js's `Series`; `band` names the [high, low]
  * series (uPlot indices, x being 0) between which the 95 % band is filled. */
 const PLOTS = [
   {
@@ -41,12 +41,13 @@ const PLOTS = [
   },
   {
     id: 'plot-features', title: 'Features',
-    hint: 'in the state (of which in inverse depth), measured in the update, rejected (gate or unpredictable)',
+    hint: 'in the state (of which in inverse depth), measured in the update, rejected (by the gate, RANSAC or unpredictable), of which by RANSAC',
     series: [
       { key: 'featuresInState', label: 'in state', stroke: '#1f5fd6' },
       { key: 'inverseDepth', label: 'inv. depth', stroke: '#e07b00' },
       { key: 'measured', label: 'measured', stroke: '#2ca02c' },
       { key: 'rejected', label: 'rejected', stroke: '#d62728' },
+      { key: 'rejectedByRansac', label: 'by RANSAC', stroke: '#ff9a1f', dash: [3, 2] },
     ],
   },
 ];
@@ -115,7 +116,7 @@ export class Plots {
         y: def.log ? { distr: 3, log: 10 } : { auto: true },
       },
       axes: [
-        { size: 28, font: '11px system-ui, sans-serif', label: undefined },
+        { size: 28, font: '11px system-ui, sans-serif', label: undefined, values: frameLabels },
         { size: 48, font: '11px system-ui, sans-serif', ...(def.log ? { splits: decades, values: decadeLabels } : {}) },
       ],
       legend: { show: true, live: false },
@@ -144,6 +145,14 @@ export class Plots {
   canvases() {
     return this.plots.filter((p) => p.uplot).map((p) => p.uplot.ctx.canvas);
   }
+}
+
+const COMPACT = new Intl.NumberFormat('en', { notation: 'compact', maximumFractionDigits: 1 });
+
+/** Frame numbers on the x axis: in full up to 99,999, then compact (120K, 4B). */
+function frameLabels(u, splits) {
+  const big = Math.max(...splits.map(Math.abs)) >= 1e5;
+  return splits.map((v) => (v === null ? null : big ? COMPACT.format(v) : v.toLocaleString('en')));
 }
 
 /** On a log axis, ticks and grid lines at the powers of ten in [min, max] (every other one when

@@ -1,6 +1,9 @@
 // The page in headless Chromium: it loads cleanly, plays the room at 30 fps or more, keeps its
-// parameters in the URL, runs on uploaded files (the s3 tracks), reports malformed uploads with
-// their line, and its downloads are valid files. Screenshots go to out/screenshots/.
+// parameters in the URL, runs on uploaded files (the s3 tracks), reports malformed, binary and
+// non-finite uploads with their line and bad configs with their key, stays responsive while a
+// 100 MB upload is read and filtered in its Worker (and Cancel works), reports a filter that
+// diverges with the frames before it, shows RANSAC at work on a scene with outliers, and its
+// downloads are valid files. Screenshots go to out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed.
@@ -9,10 +12,12 @@ import { chromium } from 'playwright-core';
 import { spawn } from 'node:child_process';
 import { createServer } from 'node:net';
 import { mkdir, readFile, writeFile } from 'node:fs/promises';
+import { closeSync, existsSync, openSync, renameSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import init, * as wasm from '../../pkg/monoslam.js';
 import { Run } from '../../www/engine.js';
+import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor } from '../../www/params.js';
 import { ellipseFromCovariance, projectCovariance, nees3 } from '../../www/geometry.js';
@@ -25,6 +30,17 @@ const CHROMIUM_ARGS = [
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
 ];
 const VIEWPORT = { width: 1600, height: 1000 };
+/** The big upload: FRAMES × FEATURES observations (two lines each), about 100 MB. */
+const BIG = { frames: 45_000, features: 50, life: 1000 };
+const BIG_TRACKS = path.join(ROOT, 'out', `big-tracks-${BIG.frames}x${BIG.features}.txt`);
+const PLAIN_CAMERA = { width: 640, height: 480, fx: 500, fy: 500, cx: 320, cy: 240 };
+/** A click must be answered within this long (ms), while the Worker reads or filters: from the
+ * input event to the next frame after its handler, measured in the page. Seen from the test
+ * (page.click's protocol round trips and checks, on a loaded machine) it may take longer, but
+ * not more than OUTSIDE_LIMIT_MS. */
+const CLICK_LIMIT_MS = 200;
+const OUTSIDE_LIMIT_MS = 1000;
+const MB = 1 << 20;
 
 const results = [];
 let server = null; // the static server's process, killed at the end whatever happens
@@ -100,6 +116,102 @@ async function download(page, id) {
 
 const dataLines = (text) => text.split('\n').filter((l) => l.trim() !== '' && !l.startsWith('#'));
 
+/** Uploads `text` as a file called `name` into the input `id`; resolves to the message shown
+ * next to it once it says ok or error. */
+async function uploadText(page, id, name, text) {
+  await page.setInputFiles(`#${id}`, { name, mimeType: 'text/plain', buffer: Buffer.from(text) });
+  const msg = page.locator(`#${id}-msg.ok, #${id}-msg.error`);
+  await msg.waitFor({ timeout: 10000 });
+  return { text: await msg.textContent(), ok: await msg.evaluate((el) => el.classList.contains('ok')) };
+}
+
+/** The page's progress box: {phase, done, total, memory, hidden, label}. */
+const progressOf = (page) => page.evaluate(() => {
+  const p = document.getElementById('progress');
+  return { ...p.dataset, done: Number(p.dataset.done), total: Number(p.dataset.total), memory: Number(p.dataset.memory), hidden: p.hidden, label: document.getElementById('progress-label').textContent };
+});
+
+/**
+ * Records, in the page, the time from each click's input event to the next animation frame
+ * after it was handled (what the user waits for), in window.__clickLatencies.
+ */
+async function recordClickLatencies(page) {
+  await page.evaluate(() => {
+    window.__clickLatencies = [];
+    document.addEventListener('click', (ev) => {
+      const t = ev.timeStamp;
+      requestAnimationFrame(() => window.__clickLatencies.push(performance.now() - t));
+    }, true);
+  });
+}
+
+/**
+ * Clicks the Play/Pause button `n` times (an even number leaves it as it was): the in-page
+ * latencies and, from here, the time for page.click plus the button's new text to be seen.
+ */
+async function clickLatencies(page, n) {
+  await page.evaluate(() => window.__clickLatencies.splice(0));
+  const outside = [];
+  for (let i = 0; i < n; i++) {
+    const before = await page.textContent('#play');
+    const t0 = performance.now();
+    await page.click('#play');
+    await page.waitForFunction((b) => document.getElementById('play').textContent !== b, before);
+    outside.push(performance.now() - t0);
+    await page.waitForTimeout(120);
+  }
+  const inside = await page.evaluate(() => window.__clickLatencies.splice(0));
+  return { inside: Math.max(...inside), outside: Math.max(...outside), count: inside.length, all: [inside, outside].map((v) => v.map(Math.round).join('/')) };
+}
+
+/** Whether the page's Workers come down to `n` within 3 s (Playwright hears of a terminated one
+ * a little later). */
+async function workersDownTo(page, n) {
+  for (let i = 0; i < 30 && page.workers().length > n; i++) await page.waitForTimeout(100);
+  return page.workers().length === n;
+}
+
+/** Main-thread JS heap of the page (CDP Performance.getMetrics), bytes. */
+async function mainHeap(page) {
+  const cdp = await page.context().newCDPSession(page);
+  await cdp.send('Performance.enable');
+  const { metrics } = await cdp.send('Performance.getMetrics');
+  await cdp.detach();
+  return metrics.find((m) => m.name === 'JSHeapUsedSize').value;
+}
+
+/**
+ * Writes the big track file (once; kept in out/ for the next run): BIG.frames frames of
+ * BIG.features features seen by a still camera, each track living BIG.life frames, pixels with
+ * six decimals. Written in 1 MB pieces to a temporary, renamed when complete.
+ */
+function bigTrackFile() {
+  if (existsSync(BIG_TRACKS)) return { bytes: statSync(BIG_TRACKS).size, seconds: 0, cached: true };
+  const t0 = Date.now();
+  let seed = 12345;
+  const random = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0) / 4294967296;
+  const tmp = `${BIG_TRACKS}.tmp`;
+  const fd = openSync(tmp, 'w');
+  let piece = '# frame feature dim value: generated by tests/browser/page.test.mjs (a still 640x480 camera)\n';
+  for (let f = 0; f < BIG.frames; f++) {
+    for (let k = 0; k < BIG.features; k++) {
+      const id = k + BIG.features * Math.floor((f + 4 * k) / BIG.life);
+      const h = Math.imul(id + 1, 2654435761) >>> 0; // the feature's pixel, from its id
+      const u = 20 + (h % 600) + (random() - 0.5);
+      const v = 20 + ((h >>> 12) % 440) + (random() - 0.5);
+      piece += `${f} ${id} 0 ${u.toFixed(6)}\n${f} ${id} 1 ${v.toFixed(6)}\n`;
+    }
+    if (piece.length > MB) {
+      writeSync(fd, piece);
+      piece = '';
+    }
+  }
+  writeSync(fd, piece);
+  closeSync(fd);
+  renameSync(tmp, BIG_TRACKS);
+  return { bytes: statSync(BIG_TRACKS).size, seconds: (Date.now() - t0) / 1000, cached: false };
+}
+
 // ---- the cases ----------------------------------------------------------------------------------
 
 async function main() {
@@ -120,25 +232,61 @@ async function main() {
     assert(nees3([1, 0, 0], [[0, 0, 0], [0, 1, 0], [0, 0, 1]]) === null, 'NEES of a singular covariance');
   });
 
+  // What the Worker does, in Node: simulate into a TrackSet, run, rows into the series.
+  const roomText = wasm.exampleScene('room');
+  const roomSource = { kind: 'example', key: 'room', name: 'room.json', text: roomText, file: JSON.parse(roomText) };
+  const roomInput = runInput(roomSource, defaultsFor(roomSource.file, { isScene: true, hasTruth: true }));
+  const roomSim = wasm.simulate(roomInput.sceneJson);
+  const roomSet = wasm.TrackSet.fromText(roomSim.tracks, 'room.txt');
+  const roomRunInput = { ...roomInput, truthTum: roomSim.truthTum, truthPoints: roomSim.truthPoints };
+  const roomRows = [];
+
   await check('the engine (DOM-free, in Node) reproduces the CLI report frame by frame', () => {
-    const text = wasm.exampleScene('room');
-    const source = { kind: 'example', key: 'room', name: 'room.json', text, file: JSON.parse(text) };
-    const run = new Run(wasm, runInput(wasm, source, defaultsFor(source.file, { isScene: true, hasTruth: true })));
-    while (!run.done) run.step();
+    const run = new Run(wasm, roomSet, roomRunInput);
+    const series = new Series(run.neesBand, run.total);
+    for (let s = run.step(); s; s = run.step()) {
+      series.push(s.row);
+      roomRows.push(s.row);
+    }
     const report = run.report();
     run.free();
-    assert(run.error === null && report.per_frame.length === run.series.frame.length, 'frame counts differ');
+    assert(run.error === null && report.per_frame.length === series.frame.length, 'frame counts differ');
     let worst = 0;
     report.per_frame.forEach((f, i) => {
-      for (const [want, got] of [[f.nees, run.series.nees[i]], [f.position_error, run.series.positionError[i]], [f.reprojection_rms, run.series.reprojectionRms[i]]]) {
+      for (const [want, got] of [[f.nees, series.nees[i]], [f.position_error, series.positionError[i]], [f.reprojection_rms, series.reprojectionRms[i]]]) {
         assert((want === null) === (got === null), `frame ${f.frame}: null against a value`);
         if (want !== null) worst = Math.max(worst, Math.abs(want - got) / Math.max(Math.abs(want), 1e-12));
       }
     });
     assert(worst < 1e-9, `largest relative difference ${worst}`);
-    const m = run.summary();
+    const m = series.summary();
     assert(Math.abs(m.meanNees - report.metrics.mean_nees) < 1e-9 && Math.abs(m.meanNisPerDof - report.metrics.mean_nis) < 1e-12, 'means differ');
     return `300 frames; NEES, position error and reprojection RMS agree to ${worst.toExponential(1)}`;
+  });
+
+  await check('runSlamTracks (over a TrackSet) gives runSlam\'s report, with progress', () => {
+    const options = { truthPoints: roomSim.truthPoints, initFromTruth: true, filter: roomInput.filterJson };
+    const a = wasm.runSlam(roomSim.tracks, roomInput.configJson, roomSim.truthTum, options);
+    const calls = [];
+    const b = wasm.runSlamTracks(roomSet, roomInput.configJson, roomSim.truthTum, options, (done, total) => calls.push([done, total]));
+    delete a.timing;
+    delete b.timing;
+    assert(JSON.stringify(a) === JSON.stringify(b), 'the reports differ');
+    assert(calls.length === 100 && calls.at(-1)[0] === 300 && calls.at(-1)[1] === 300, `progress calls: ${calls.length}, last ${calls.at(-1)}`);
+    return `same report; ${calls.length} progress calls`;
+  });
+
+  await check('the series thinned for long runs keeps an exact summary', () => {
+    const full = new Series([0.2, 9.3], roomRows.length);
+    const thin = new Series([0.2, 9.3], roomRows.length, 16);
+    for (const r of roomRows) {
+      full.push(r);
+      thin.push(r);
+    }
+    assert(JSON.stringify(full.summary()) === JSON.stringify(thin.summary()), 'summaries differ');
+    assert(thin.frame.length <= 16 && thin.stride === 32, `${thin.frame.length} points, stride ${thin.stride}`);
+    assert(thin.frame.every((f, i) => f === full.frame[i * thin.stride]), 'thinned frames are not every stride-th');
+    return `300 rows into ${thin.frame.length} points (every ${thin.stride}th), same summary`;
   });
 
   const started = await startServer();
@@ -204,6 +352,8 @@ async function main() {
     await check('downloads: tracks, truth, estimate, map, report, PNG', async () => {
       await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 40);
       await page.click('#play'); // pause, so that the estimate and the count agree
+      // "paused" once the step the Worker may be doing has come back.
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
       const frames = Number((await status(page)).frames);
       const tracks = await download(page, 'dl-tracks');
       const parsed = wasm.parseTracks(tracks.bytes.toString(), tracks.name);
@@ -249,6 +399,8 @@ async function main() {
     await check('an upload of the s3 tracks, camera and filter runs to the end (720 frames)', async () => {
       await upload.selectOption('#speed', '16');
       await upload.setInputFiles('#upload-tracks', path.join(S3, 'tracks.txt'));
+      // Read in the Worker: the filter file applies to the source running when it comes.
+      await upload.locator('#upload-tracks-msg.ok').waitFor({ timeout: 10000 });
       await upload.setInputFiles('#upload-config', path.join(S3, 'camera.json'));
       await upload.locator('#upload-config-msg.ok').waitFor({ timeout: 10000 });
       await upload.setInputFiles('#upload-filter', path.join(ROOT, 'examples', 'filters', 's3.json'));
@@ -277,7 +429,184 @@ async function main() {
       await writeFile(path.join(SHOTS, 's3-views.png'), png.bytes);
       return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's`;
     });
+
+    await check('binary, non-finite, too big and hostile uploads and bad configs are reported with their line or key, as text', async () => {
+      const shown = [];
+      const cases = [
+        ['upload-tracks', 'nul.txt', '0 1 0 5\n0 1 1 5\n1 1 0 \0\0\0\n', ['nul.txt:3', 'NUL']],
+        ['upload-tracks', 'inf.txt', '0 1 0 5\n0 1 1 1e999\n', ['inf.txt:2', '1e999', 'not finite']],
+        ['upload-tracks', 'nan.txt', '# ok\n0 1 0 NaN\n', ['nan.txt:2', 'NaN']],
+        ['upload-tracks', 'long.txt', `0 1 0 5\n0 1 1 5\n${'7'.repeat(1_100_000)}\n`, ['long.txt:3', 'longer than']],
+        ['upload-tracks', '<img src=x onerror="window.__injected=1">.txt', '0 1 0\n', ['<img src=x onerror="window.__injected=1">.txt:1']],
+        ['upload-config', 'broken.json', '{"camera": ', ['broken.json', 'not valid JSON']],
+        ['upload-config', 'typo.json', JSON.stringify({ camera: PLAIN_CAMERA, filtre: {} }), ['typo.json', 'filtre']],
+        ['upload-config', 'ransac-typo.json', JSON.stringify({ camera: PLAIN_CAMERA, filter: { ransac: { treshold: 2 } } }), ['filter.ransac.treshold']],
+        ['upload-filter', 'filter-typo.json', '{"pixel_sd": 2}', ['pixel_sd']],
+        ['upload-scene', 'binary.json', '{"camera"\0}', ['binary.json:1', 'NUL']],
+      ];
+      // A file too big for the page (sparse: no disk used, never read): refused by its size.
+      const huge = path.join(ROOT, 'out', 'huge-tracks.txt');
+      closeSync(openSync(huge, 'w'));
+      truncateSync(huge, 1100 * MB);
+      await upload.setInputFiles('#upload-tracks', huge);
+      await upload.locator('#upload-tracks-msg.error').waitFor({ timeout: 5000 });
+      const tooBig = await upload.textContent('#upload-tracks-msg');
+      assert(tooBig.includes('huge-tracks.txt') && tooBig.includes('too big'), `a 1.1 GB file: ${tooBig}`);
+      for (const [id, name, text, wants] of cases) {
+        const { text: message, ok } = await uploadText(upload, id, name, text);
+        assert(!ok, `${name}: accepted (${message})`);
+        for (const want of wants) assert(message.includes(want), `${name}: "${message.slice(0, 160)}" does not say ${want}`);
+        shown.push(message.length > 70 ? `${message.slice(0, 70)}…` : message);
+      }
+      const injected = await upload.evaluate(() => ({
+        flag: window.__injected,
+        elements: [...document.querySelectorAll('.msg, #run-error, #param-error, #notice, #status, #progress-label')].reduce((n, el) => n + el.children.length, 0),
+        images: document.querySelectorAll('img').length,
+      }));
+      assert(injected.flag === undefined && injected.elements === 0 && injected.images === 0, `markup from a file name got into the page: ${JSON.stringify(injected)}`);
+      const s = await status(upload);
+      assert(['playing', 'paused', 'done'].includes(s.state), `the page is left in state ${s.state}`);
+      unlinkSync(huge);
+      return `${cases.length + 1} rejected: ${[...shown.slice(0, 4), tooBig].join(' | ')}`;
+    });
     await upload?.close();
+
+    let big;
+    await check('a 100 MB track file: the progress bar moves, clicks are answered within 200 ms (in the page), Cancel keeps the previous run', async () => {
+      const made = bigTrackFile();
+      big = await openPage(browser, `${base}/`);
+      await recordClickLatencies(big);
+      await big.click('#uploads summary');
+      const before = await status(big);
+      const t0 = Date.now();
+      await big.setInputFiles('#upload-tracks', BIG_TRACKS);
+      await big.waitForFunction(() => { const p = document.getElementById('progress'); return p.dataset.phase === 'reading' && Number(p.dataset.done) > 0; }, null, { timeout: 10000 });
+      const p1 = await progressOf(big);
+      const clicks = await clickLatencies(big, 4);
+      const p2 = await progressOf(big);
+      await big.screenshot({ path: path.join(SHOTS, 'big-upload.png') });
+      assert(p2.phase === 'reading', `the reading ended before the clicks did (${p2.phase})`);
+      assert(p2.done > p1.done, `the progress bar did not move: ${p1.done} then ${p2.done} bytes`);
+      assert(p2.total === made.bytes, `progress total ${p2.total}, file ${made.bytes}`);
+      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
+      const tc = Date.now();
+      await big.click('#cancel');
+      await big.locator('#upload-tracks-msg.error').waitFor({ timeout: 5000 });
+      const cancelMs = Date.now() - tc;
+      const message = await big.textContent('#upload-tracks-msg');
+      assert(message.includes('cancelled'), `message after Cancel: ${message}`);
+      assert((await progressOf(big)).hidden, 'the progress box is still shown');
+      const a = await status(big);
+      await big.waitForTimeout(400);
+      const b = await status(big);
+      assert(a.run === before.run && b.state === 'playing' && Number(b.frames) > Number(a.frames), `the previous run is not intact: run ${before.run} → ${b.run}, state ${b.state}, frames ${a.frames} → ${b.frames}`);
+      assert(await workersDownTo(big, 1), `${big.workers().length} workers left (the reading one should be gone)`);
+      return `${(made.bytes / MB).toFixed(1)} MB, ${BIG.frames * BIG.features * 2} lines ${made.cached ? 'from out/' : `written in ${made.seconds.toFixed(1)} s`}; `
+        + `clicks during the reading (ms, in the page / from the test): ${clicks.all.join(' ; ')}; `
+        + `Cancel clicked ${((tc - t0) / 1000).toFixed(1)} s after the upload, at ${(p2.done / MB).toFixed(0)} MB read, answered in ${cancelMs} ms; the room played on`;
+    });
+
+    await check('a 100 MB track file read to the end is filtered with progress, responsive, in under 3× its size; its report can be cancelled', async () => {
+      assert(big, 'no page');
+      const bytes = statSync(BIG_TRACKS).size;
+      await uploadText(big, 'upload-config', 'camera-640x480.json', JSON.stringify({ camera: PLAIN_CAMERA }));
+      const t0 = Date.now();
+      await big.setInputFiles('#upload-tracks', BIG_TRACKS);
+      await big.locator('#upload-tracks-msg.ok').waitFor({ timeout: 60000 });
+      const readSeconds = (Date.now() - t0) / 1000;
+      const message = await big.textContent('#upload-tracks-msg');
+      assert(message.includes(`${BIG.frames} frames`), `message: ${message}`);
+      await big.selectOption('#speed', 'max');
+      await big.waitForFunction(() => { const p = document.getElementById('progress'); return p.dataset.phase === 'filtering' && Number(p.dataset.done) > 0; }, null, { timeout: 10000 });
+      const p1 = await progressOf(big);
+      const t1 = Date.now();
+      const clicks = await clickLatencies(big, 4);
+      await big.waitForTimeout(1000);
+      const p2 = await progressOf(big);
+      const rate = (p2.done - p1.done) / ((Date.now() - t1) / 1000);
+      await big.screenshot({ path: path.join(SHOTS, 'big-filtering.png') });
+      const heap = await mainHeap(big);
+      assert(p2.phase === 'filtering' && p2.done > p1.done && p2.total === BIG.frames, `filtering progress ${p1.done} → ${p2.done} of ${p2.total} (${p2.phase})`);
+      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
+      const ratio = (p2.memory + heap) / bytes;
+      assert(p2.memory > 0 && ratio < 3, `worker wasm memory ${(p2.memory / MB).toFixed(0)} MB + page heap ${(heap / MB).toFixed(0)} MB = ${ratio.toFixed(2)}× the file`);
+      const s = await status(big);
+      assert(s.state === 'playing' && s.total === String(BIG.frames), `status ${s.state}, total ${s.total}`);
+      assert(await big.getAttribute('#upload-tracks-msg', 'class') === 'msg ok', 'the upload message is not shown as ok');
+      // The report is the whole run again, in the Worker: it shows its progress, and Cancel
+      // stops it (the Worker goes, and the page goes back to the room).
+      await big.click('#dl-report');
+      await big.waitForFunction(() => { const p = document.getElementById('progress'); return p.dataset.phase === 'report' && Number(p.dataset.done) > 0; }, null, { timeout: 20000 });
+      const report = await progressOf(big);
+      await big.click('#cancel');
+      await big.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.state === 'playing' && Number(d.frames) > 5; }, null, { timeout: 10000 });
+      const notice = await big.textContent('#notice');
+      assert(notice.includes('report was cancelled') && await big.inputValue('#source') === 'room', `after cancelling the report: ${notice}`);
+      assert(await workersDownTo(big, 1), `${big.workers().length} workers after the report was cancelled`);
+      return `read and parsed in ${readSeconds.toFixed(1)} s; filtering at "max": ${rate.toFixed(0)} frames/s (${p2.done} of ${p2.total} so far); `
+        + `clicks (ms, in the page / from the test): ${clicks.all.join(' ; ')}; the report reached ${report.done} of ${report.total} frames, then Cancel went back to the room; `
+        + `memory: worker wasm ${(p2.memory / MB).toFixed(0)} MB (${(p2.memory / bytes).toFixed(2)}× the file) + page JS heap ${(heap / MB).toFixed(0)} MB = ${ratio.toFixed(2)}× the ${(bytes / MB).toFixed(0)} MB file`;
+    });
+    await big?.close();
+
+    await check('a filter that diverges is reported with its frame; the frames before it are shown and downloadable; the page goes on', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.click('#uploads summary');
+      const config = { camera: PLAIN_CAMERA, filter: { initial_velocity: [1e308, 1e308, 0] } };
+      assert((await uploadText(page, 'upload-config', 'diverge.json', JSON.stringify(config))).ok, 'config not accepted');
+      const tracks = '0 1 0 100\n0 1 1 100\n0 2 0 200\n0 2 1 200\n4000000000 1 0 100\n4000000000 1 1 100\n';
+      assert((await uploadText(page, 'upload-tracks', 'diverge.txt', tracks)).ok, 'tracks not accepted');
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'error', null, { timeout: 10000 });
+      const error = await page.textContent('#run-error');
+      assert(await page.isVisible('#run-error'), 'the error is not shown');
+      assert(error.includes('frame 4000000000') && error.includes('diverged'), `error: ${error}`);
+      const s = await status(page);
+      assert(s.frames === '1' && s.total === '2', `frames ${s.frames} of ${s.total}`);
+      await page.screenshot({ path: path.join(SHOTS, 'diverged.png') });
+      const estimate = dataLines((await download(page, 'dl-trajectory')).bytes.toString());
+      assert(estimate.length === 1 && estimate[0].startsWith('0 '), `estimate: ${estimate.length} poses`);
+      const report = JSON.parse((await download(page, 'dl-report')).bytes.toString());
+      assert(report.per_frame.length === 1 && report.error?.includes('diverged'), `report: ${report.per_frame.length} frames, error ${report.error}`);
+      const map = dataLines((await download(page, 'dl-map')).bytes.toString());
+      await page.selectOption('#source', 'room');
+      await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.state === 'playing' && Number(d.frames) > 10; }, null, { timeout: 10000 });
+      assert(!(await page.isVisible('#run-error')), 'the error is still shown after choosing the room');
+      await page.close();
+      return `"${error.slice(0, 120)}"; estimate 1 pose, map ${map.length} points, report error set; the room plays again`;
+    });
+
+    await check('a scene with 10 % outliers, no gate and RANSAC on (from the URL) runs and shows RANSAC rejections', async () => {
+      const url = `${base}/?source=room&corruption.outlier_fraction=0.1&corruption.outlier_seed=3&filter.gate_chi2=null&ransac.enabled=true&ransac.threshold=2`;
+      const page = await openPage(browser, url);
+      assert(await page.isChecked('#p-ransac-enabled'), 'RANSAC is not on in the panel');
+      assert(await page.inputValue('#p-corruption-outlier_fraction') === '0.1', 'outlier fraction not 0.1');
+      assert(await page.inputValue('#p-ransac-threshold') === '2', 'threshold not 2');
+      assert(await page.isChecked('#p-filter-gate_chi2-null'), 'the gate is not off');
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 60, null, { timeout: 20000 });
+      await page.click('#play');
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
+      // Step to a frame with RANSAC rejections, for the screenshot.
+      let ransac = 0;
+      for (let i = 0; i < 120 && ransac === 0; i++) {
+        const frames = Number((await status(page)).frames);
+        await page.click('#step');
+        await page.waitForFunction((n) => Number(document.getElementById('status').dataset.frames) > n, frames);
+        ransac = Number((await status(page)).ransac);
+      }
+      const s = await status(page);
+      await page.screenshot({ path: path.join(SHOTS, 'outliers-ransac.png') });
+      const rows = await page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#summary dt')].map((dt) => [dt.textContent, dt.nextElementSibling.textContent])));
+      const summary = rows['… by the gate / RANSAC / unpredictable'];
+      const [gate, byRansac] = (summary ?? '').split('/').map((v) => Number(v.trim()));
+      const rms = parseFloat(rows['reprojection RMS']);
+      const q = new URL(page.url()).searchParams;
+      await page.close();
+      assert(ransac > 0, `no frame with RANSAC rejections up to frame ${s.frames}`);
+      assert(byRansac > 0 && gate === 0, `summary gate / RANSAC / unpredictable: ${summary}`);
+      assert(rms < 1.5, `reprojection RMS ${rms} px: the outliers got in`);
+      assert(q.get('ransac.enabled') === 'true' && q.get('corruption.outlier_fraction') === '0.1' && q.get('filter.gate_chi2') === 'null', `URL ${q}`);
+      return `frame ${s.frames}: ${ransac} rejected by RANSAC; so far rejected by the gate / RANSAC / unpredictable: ${summary}; reprojection RMS ${rms} px`;
+    });
 
     await check('no console error and no failed request in the whole session', async () => {
       assert(problems.length === 0, problems.join('; '));
@@ -290,11 +619,11 @@ async function main() {
 }
 
 const watchdog = setTimeout(() => {
-  console.log('FAIL the test run: took longer than 150 s');
+  console.log('FAIL the test run: took longer than 115 s');
   server?.kill();
   console.log(`${results.filter(Boolean).length} passed, ${results.filter((r) => !r).length + 1} failed`);
   process.exit(1);
-}, 150_000);
+}, 115_000);
 
 main()
   .catch((e) => {

@@ -1,0 +1,84 @@
+// The page's side of one filter run: what the Worker has sent of it so far (the series, the last
+// full estimate, the deleted features for drawing) and the truth to draw against it. No DOM.
+
+import { Series, MAX_POINTS } from './series.js';
+
+/** At most this many deleted features are drawn (the most recent ones). */
+export const MAX_DELETED_SHOWN = 20_000;
+
+export class LiveRun {
+  /** `client`: the WorkerClient that runs it; `input`: inputs.js `runInput`. */
+  constructor(id, client, input) {
+    this.id = id;
+    this.client = client;
+    this.input = input;
+    this.series = null; // set by begin()
+    this.total = 0;
+    this.index = 0; // frames stepped
+    this.latest = null; // the full estimate of the last frame stepped
+    this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position}
+    this.error = null; // the filter's error (a step failed)
+    this.failure = null; // the run could not start (bad parameters, bad files)
+    this.inFlight = false; // a step request is waiting for its reply
+  }
+
+  /** The Worker's `start` reply. */
+  begin(started) {
+    this.total = started.total;
+    this.firstFrame = started.firstFrame;
+    this.lastFrame = started.lastFrame;
+    this.series = new Series(started.neesBand, started.total);
+    this.truthPoints = started.truthPoints;
+    this.truthPoses = started.truthPoses; // [{frame, position, rotation}] in frame order, or null
+    this.truthFrames = (started.truthPoses ?? []).map((p) => p.frame);
+    // The drawn true path, thinned as the series are.
+    const stride = Math.max(1, Math.ceil(this.truthFrames.length / MAX_POINTS));
+    const drawn = (started.truthPoses ?? []).filter((_, i) => i % stride === 0);
+    this.truthPath = drawn.map((p) => p.position);
+    this.truthPathFrames = drawn.map((p) => p.frame);
+  }
+
+  get ready() {
+    return this.series !== null && this.failure === null;
+  }
+
+  get done() {
+    return this.ready && (this.index >= this.total || this.error !== null);
+  }
+
+  get hasTruth() {
+    return Boolean(this.truthPoses);
+  }
+
+  /** A `step` reply: its rows into the series. */
+  apply(reply) {
+    for (const row of reply.rows) this.series.push(row);
+    for (const d of reply.deleted) this.deleted.push(d);
+    if (this.deleted.length > MAX_DELETED_SHOWN) this.deleted.splice(0, this.deleted.length - MAX_DELETED_SHOWN);
+    if (reply.latest) this.latest = reply.latest;
+    this.index = reply.index;
+    this.error = reply.error;
+  }
+
+  fail(message) {
+    this.failure = message;
+  }
+
+  /** The true pose at the last truth frame at or before `frame`, or null. */
+  truthPoseAt(frame) {
+    const i = lastIndexAtMost(this.truthFrames ?? [], frame);
+    return i >= 0 ? this.truthPoses[i] : null;
+  }
+}
+
+/** Index of the last element of the sorted `values` that is ≤ `x`, or −1. */
+export function lastIndexAtMost(values, x) {
+  let lo = 0;
+  let hi = values.length;
+  while (lo < hi) {
+    const mid = (lo + hi) >> 1;
+    if (values[mid] <= x) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo - 1;
+}

@@ -1,0 +1,180 @@
+// The page's Worker: it owns a wasm instance, one set of tracks (a `TrackSet` in wasm memory: an
+// uploaded file read in chunks, or a simulated scene) and the filter run over it, so that neither
+// a big upload nor the filter ever blocks the page. The page (worker-client.js) sends requests;
+// they are handled one at a time, in order.
+//
+// | request (page → worker) | reply |
+// |---|---|
+// | `parse {file, name}` | `progress {phase: 'reading', done, total, lines}` per chunk, then `{stats, lines, seconds}` |
+// | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
+// | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, neesBand, truthPoses, truthPoints}` |
+// | `step {runId, count, budgetMs}` | `{rows, latest, deleted, index, total, done, error}` |
+// | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
+//
+// Every message back carries the request's `id`. A reply has `ok`: true with the fields above, or
+// false with `message` (the wasm's Error text, naming the file and line or the key) and `fatal`
+// when the wasm trapped (a panic): that instance is unusable and the page replaces this Worker.
+// Replies and progress carry `memory`: the bytes of this Worker's wasm memory. A `step` for a
+// run that is no longer the current one replies `{stale: true}`. A filter that fails in a step
+// is not a failed request: `error` says why, `rows` has the frames before it.
+
+import init, * as wasm from '../pkg/monoslam.js';
+import { Run } from './engine.js';
+
+/** Bytes read from an uploaded file at a time. */
+const CHUNK_BYTES = 4 << 20;
+
+let exports = null; // the wasm instance's exports (for its memory)
+let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
+let run = null; // {id, run: Run}
+
+const ready = init().then((e) => (exports = e));
+let queue = Promise.resolve();
+
+self.onmessage = (event) => {
+  const request = event.data;
+  queue = queue.then(() => handle(request));
+};
+
+const memory = () => exports?.memory.buffer.byteLength ?? 0;
+
+async function handle(request) {
+  const { id } = request;
+  try {
+    await ready;
+    const reply = await HANDLERS[request.type](request, (progress) => self.postMessage({ id, progress: { ...progress, memory: memory() } }));
+    self.postMessage({ id, ok: true, memory: memory(), ...reply });
+  } catch (e) {
+    // A trap (a Rust panic, memory exhausted) leaves the instance unusable: say so, plainly.
+    const fatal = e instanceof WebAssembly.RuntimeError;
+    const message = fatal ? `the filter's worker failed (${e.message}; out of memory?) and was stopped` : e?.message ?? String(e);
+    self.postMessage({ id, ok: false, fatal, message, memory: memory() });
+  }
+}
+
+const HANDLERS = {
+  /** Reads an uploaded track file in chunks into a TrackSet, reporting progress after each. */
+  async parse({ file, name }, progress) {
+    clear();
+    const t0 = performance.now();
+    const parser = new wasm.TrackParser(name, file.size);
+    // A streaming decoder: a UTF-8 sequence split between two chunks is decoded whole. Bytes that
+    // are not UTF-8 become U+FFFD, which the parser then rejects with the line.
+    const decoder = new TextDecoder('utf-8');
+    let set;
+    try {
+      for (let at = 0; at < file.size; at += CHUNK_BYTES) {
+        let bytes;
+        try {
+          bytes = await file.slice(at, at + CHUNK_BYTES).arrayBuffer();
+        } catch (e) {
+          throw new Error(`${name}: could not be read (${e.name}: ${e.message})`);
+        }
+        parser.feed(decoder.decode(bytes, { stream: true }));
+        progress({ phase: 'reading', done: Math.min(at + CHUNK_BYTES, file.size), total: file.size, lines: parser.linesRead });
+      }
+      parser.feed(decoder.decode());
+      const lines = parser.linesRead;
+      set = parser.finish();
+      const stats = set.stats();
+      if (stats.observations === 0) {
+        set.free();
+        throw new Error(`${name}: no observations (an empty file, or only comments)`);
+      }
+      data = { set, name, file };
+      return { stats, lines, seconds: (performance.now() - t0) / 1000 };
+    } finally {
+      parser.free();
+    }
+  },
+
+  /** Simulates a scene into a TrackSet, keeping its truth for the runs over it. */
+  async simulate({ sceneJson, name }) {
+    if (data?.sceneJson === sceneJson) return { stats: data.set.stats() };
+    clear();
+    let sim;
+    try {
+      sim = wasm.simulate(sceneJson);
+    } catch (e) {
+      throw new Error(`${name}: ${e.message.replace(/^scene: /, '')}`);
+    }
+    const tracksName = name.replace(/\.json$/, '') + '.txt';
+    const set = wasm.TrackSet.fromText(sim.tracks, tracksName);
+    data = { set, name: tracksName, sceneJson, tracksText: sim.tracks, truthTum: sim.truthTum, truthPoints: sim.truthPoints };
+    return { stats: set.stats() };
+  },
+
+  /** A new filter run over the tracks (the previous one is dropped). */
+  async start({ runId, input }) {
+    if (!data) throw new Error('no tracks are loaded');
+    run?.run.free();
+    run = null;
+    const runInput = { ...input, truthTum: input.truthTum === undefined ? data.truthTum ?? null : input.truthTum, truthPoints: data.truthPoints ?? null };
+    const r = new Run(wasm, data.set, runInput);
+    run = { id: runId, run: r };
+    return {
+      total: r.total,
+      firstFrame: r.firstFrame,
+      lastFrame: r.lastFrame,
+      neesBand: r.neesBand,
+      truthPoses: r.truthPoses,
+      truthPoints: r.truthPoints,
+    };
+  },
+
+  /** Steps up to `count` frames, for at most about `budgetMs`: their rows, and the full estimate
+   * of the last one (the one the page draws). */
+  async step({ runId, count, budgetMs }) {
+    if (!run || run.id !== runId) return { stale: true };
+    const r = run.run;
+    const t0 = performance.now();
+    const rows = [];
+    const deleted = [];
+    let latest = null;
+    while (rows.length < count && !r.done) {
+      const s = r.step();
+      if (!s) break;
+      rows.push(s.row);
+      for (const d of s.deleted) deleted.push(d);
+      latest = s.estimate;
+      if (performance.now() - t0 > budgetMs) break;
+    }
+    return { rows, latest, deleted, index: r.index, total: r.total, done: r.done, error: r.error };
+  },
+
+  /** A download, as a Blob made in here (the page never holds the whole text). */
+  async export({ what, upTo }, progress) {
+    if (!data) throw new Error('no tracks are loaded');
+    const text = (parts) => new Blob(parts, { type: 'text/plain' });
+    switch (what) {
+      case 'tracks':
+        return { blob: data.file ?? text([data.tracksText]) };
+      case 'truth': {
+        const tum = run?.run.input.truthTum ?? data.truthTum;
+        if (!tum) throw new Error('this run has no truth');
+        return { blob: text([tum]) };
+      }
+    }
+    if (!run) throw new Error('no run');
+    switch (what) {
+      case 'trajectory':
+        return { blob: text(run.run.trajectoryTum(upTo)) };
+      case 'map':
+        return { blob: text([run.run.mapText()]) };
+      case 'report': {
+        const report = run.run.report((done, total) => progress({ phase: 'report', done, total }));
+        return { blob: new Blob([JSON.stringify(report, null, 2), '\n'], { type: 'application/json' }) };
+      }
+      default:
+        throw new Error(`no export called ${what}`);
+    }
+  },
+};
+
+/** Drops the run and the tracks. */
+function clear() {
+  run?.run.free();
+  run = null;
+  data?.set.free();
+  data = null;
+}
