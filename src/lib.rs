@@ -5,6 +5,7 @@
 //! | module | what it is for |
 //! |---|---|
 //! | [`ekf`] | the filter: state, prediction, measurement, update, feature management |
+//! | [`experiment`] | sweeps over parameters × seeds: tidy CSV, per-frame series, SVG plots |
 //! | [`geometry`] | quaternions, poses, look-at, the pinhole camera with distortion, Jacobians |
 //! | [`scene`] | the scene file, trajectory interpolation, the seeded simulator |
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
@@ -20,6 +21,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod ekf;
+pub mod experiment;
 pub mod formats;
 #[doc(hidden)]
 pub mod fuzzing;

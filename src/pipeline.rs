@@ -210,6 +210,27 @@ pub struct RunOutput {
     pub failure: Option<SlamError>,
 }
 
+/// Every feature the run estimated, once: the map of the final state, then the features deleted
+/// along the way that are not in it (a track's feature may be deleted and initialised again; its
+/// latest estimate is kept).
+pub fn every_feature<'a>(map: &'a [MapPoint], retired: &'a [MapPoint]) -> Vec<&'a MapPoint> {
+    let mut seen: std::collections::HashSet<u32> = map.iter().map(|p| p.id).collect();
+    let mut all: Vec<&MapPoint> = map.iter().collect();
+    for p in retired.iter().rev() {
+        if seen.insert(p.id) {
+            all.push(p);
+        }
+    }
+    all
+}
+
+impl RunOutput {
+    /// [`every_feature`] of this run.
+    pub fn every_feature(&self) -> Vec<&MapPoint> {
+        every_feature(&self.map, &self.retired)
+    }
+}
+
 /// Initial pose and velocities from the truth of the first two frames: `v = Δr·fps/Δframe`,
 /// `ω = log(q₀* ⊗ q₁)·fps/Δframe` (camera frame, as the motion model's `q' = q ⊗ q(ωΔt)`).
 pub fn init_from_truth(config: &mut Config, truth: &Truth, first_frame: u32) -> Result<(), RunError> {
@@ -362,7 +383,7 @@ fn evaluate(
         (Some(sim), Some(points)) if !sim.collinear => {
             let by_id: BTreeMap<u32, Vector3<f64>> = points.iter().map(|p| (p.id, p.position)).collect();
             let (mut a, mut b) = (Vec::new(), Vec::new());
-            for p in map.iter().chain(retired) {
+            for p in every_feature(map, retired) {
                 if p.kind != Parametrization::Xyz {
                     continue;
                 }

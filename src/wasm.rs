@@ -11,6 +11,8 @@
 //! | `parseTracks(text, name)`, `parseTruth(tum, fps, name)`, `parsePoints(text, name)`, `parseConfig(json, name)` | parsers with located errors |
 //! | `exampleScene(name)` | the text of a built-in scene (`"room"`, `"corridor"`) |
 //! | `chi2Quantile(p, dof)` | a χ² quantile, for consistency bands |
+//! | `new Experiment(json)`, `.run(i)`, `.header()` | an experiment's runs one by one (for Workers): the same CSV lines as `monoslam sweep` |
+//! | `experimentBand(framesCsvs, column)` | mean and 5–95 % band over runs of a per-frame column |
 //! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
 
@@ -365,6 +367,131 @@ impl TrackSet {
         let end = self.starts.get(index + 1).map_or(self.tracks.len(), |s| s.1);
         Ok(&self.tracks.observations()[start..end])
     }
+}
+
+/// An experiment (as `monoslam sweep` reads it) whose runs JS drives one by one, e.g. spread over
+/// Web Workers. The page cannot read files: scenes must be built in (`room`, `corridor`) or inline.
+#[wasm_bindgen(js_name = Experiment)]
+pub struct ExperimentJs {
+    inner: crate::experiment::Experiment,
+    plan: Vec<crate::experiment::RunSpec>,
+}
+
+#[wasm_bindgen(js_class = Experiment)]
+impl ExperimentJs {
+    /// Parses an experiment file; errors name the key (and the run).
+    #[wasm_bindgen(constructor)]
+    pub fn new(json: &str) -> Result<ExperimentJs, JsError> {
+        let mut no_files = |p: &str| Err(format!("the page cannot read `{p}`: use a built-in scene or an inline one"));
+        let inner = crate::experiment::Experiment::from_json(json, &mut no_files)
+            .map_err(|e| JsError::new(&format!("experiment: {e}")))?;
+        let plan = inner.plan().map_err(|e| JsError::new(&format!("experiment: {e}")))?;
+        Ok(ExperimentJs { inner, plan })
+    }
+
+    /// Its name.
+    #[wasm_bindgen(getter)]
+    pub fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// What it shows.
+    #[wasm_bindgen(getter)]
+    pub fn description(&self) -> String {
+        self.inner.description.clone()
+    }
+
+    /// Number of runs (points × seeds).
+    #[wasm_bindgen(getter, js_name = runCount)]
+    pub fn run_count(&self) -> usize {
+        self.plan.len()
+    }
+
+    /// Number of points of the sweep.
+    #[wasm_bindgen(getter, js_name = pointCount)]
+    pub fn point_count(&self) -> usize {
+        self.inner.points.len()
+    }
+
+    /// The swept parameters.
+    pub fn parameters(&self) -> Vec<String> {
+        self.inner.parameters.clone()
+    }
+
+    /// The point (index into the sweep's points) of run `index`.
+    #[wasm_bindgen(js_name = pointOf)]
+    pub fn point_of(&self, index: usize) -> Result<usize, JsError> {
+        self.plan.get(index).map(|r| r.point).ok_or_else(|| JsError::new(&format!("no run {index}")))
+    }
+
+    /// `param=value, …, seed=s` of run `index`.
+    pub fn label(&self, index: usize) -> Result<String, JsError> {
+        let r = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
+        Ok(self.inner.label(r))
+    }
+
+    /// The tidy CSV's header line.
+    pub fn header(&self) -> String {
+        self.inner.summary_header()
+    }
+
+    /// Runs run `index`: `{row, framesCsv, id, point, seed, diverged}`; `row` is its line of the
+    /// tidy CSV (with this run's `time_ms`).
+    pub fn run(&self, index: usize) -> Result<JsValue, JsError> {
+        let spec = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
+        let r = self.inner.run(spec, &mut performance_now).map_err(|e| JsError::new(&e))?;
+        #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct R {
+            row: String,
+            frames_csv: String,
+            id: String,
+            point: usize,
+            seed: Option<u64>,
+            diverged: bool,
+        }
+        let mut row = r.summary.join(",");
+        row.push(',');
+        row.push_str(&crate::experiment::num(Some(r.time_ms)));
+        to_js(&R {
+            row,
+            frames_csv: r.frames_csv,
+            id: spec.id.clone(),
+            point: spec.point,
+            seed: spec.seed,
+            diverged: r.diverged,
+        })
+    }
+}
+
+/// Mean and 5–95 % band over runs of a per-frame column (`position_error`, `reprojection_rms`,
+/// `nees`, `nis_per_dof`) from their per-frame CSVs: `{frames, mean, low, high}`.
+#[wasm_bindgen(js_name = experimentBand)]
+pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue, JsError> {
+    use crate::experiment::{FrameRow, band, parse_frames_csv};
+    let runs: Vec<Vec<FrameRow>> =
+        frames_csvs.iter().map(|t| parse_frames_csv(t)).collect::<Result<_, _>>().map_err(|e| JsError::new(&e))?;
+    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+    let value: &dyn Fn(&FrameRow) -> Option<f64> = match column {
+        "position_error" => &|f| f.position_error,
+        "reprojection_rms" => &|f| f.reprojection_rms,
+        "nees" => &|f| f.nees,
+        "nis_per_dof" => &|f| f.nis_per_dof(),
+        other => {
+            return Err(JsError::new(&format!(
+                "no per-frame column `{other}` (position_error, reprojection_rms, nees, nis_per_dof)"
+            )));
+        }
+    };
+    let b = band(&refs, value);
+    #[derive(Serialize)]
+    struct B {
+        frames: Vec<u32>,
+        mean: Vec<f64>,
+        low: Vec<f64>,
+        high: Vec<f64>,
+    }
+    to_js(&B { frames: b.frames, mean: b.mean, low: b.low, high: b.high })
 }
 
 /// One observation as JS passes it to `step`.

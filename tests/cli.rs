@@ -206,6 +206,28 @@ fn run_writes_the_report_trajectory_and_map() {
 }
 
 #[test]
+fn map_all_lists_every_feature_once() {
+    // On the real tracks features are deleted and tracks come back: each id once, parseable.
+    let dir = scratch("map-all");
+    let all = dir.join("all.txt");
+    let s3 = s3_dir();
+    let filter = format!("{}/examples/filters/s3.json", env!("CARGO_MANIFEST_DIR"));
+    let o = monoslam(&[
+        "run",
+        s(&s3.join("tracks.txt")),
+        "--config",
+        s(&s3.join("camera.json")),
+        "--filter",
+        &filter,
+        "--map-all",
+        s(&all),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let points = monoslam::formats::points::parse_points(&std::fs::read_to_string(&all).unwrap()).unwrap();
+    assert!(points.len() > 80, "{} points", points.len());
+}
+
+#[test]
 fn run_without_truth_reports_nulls() {
     let dir = scratch("run-no-truth");
     let (t, _, _) = simulated_room(&dir);
@@ -286,4 +308,87 @@ fn demo_simulates_filters_and_writes_everything() {
     ] {
         assert!(out.join(f).exists(), "{f} missing");
     }
+}
+
+/// A small experiment: 2 noise levels × 3 seeds on a 40-frame room.
+const SMALL_EXPERIMENT: &str = r#"{
+  "name": "small", "description": "two noise levels", "scene": "room", "seeds": 3,
+  "set": {"trajectory.frames": 40, "trajectory.keyframes": [
+      {"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]},
+      {"frame": 39, "position": [-1.5, -0.6, 1.25], "look_at": [1.0, 0.4, 0.8]}]},
+  "grid": {"noise.pixel_std": [0.5, 2]}
+}"#;
+
+#[test]
+fn sweep_writes_a_tidy_csv_and_plots_and_resumes() {
+    let dir = scratch("sweep");
+    let exp = dir.join("small.json");
+    std::fs::write(&exp, SMALL_EXPERIMENT).unwrap();
+    let out = dir.join("out");
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&out), "--jobs", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("6 runs (2 points × 3 seeds); 0 already in"), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 7);
+    assert!(lines[0].starts_with("noise.pixel_std,seed,ate_rmse,ate_rmse_sim3,"), "{}", lines[0]);
+    assert!(lines[0].ends_with(",diverged,time_ms"));
+    assert!(lines[1].starts_with("0.5,0,") && lines[4].starts_with("2,0,"), "{csv}");
+    for f in [
+        "position_error.svg",
+        "reprojection.svg",
+        "nees.svg",
+        "nis.svg",
+        "ate_vs_parameter.svg",
+        "trajectory_top_0.svg",
+    ] {
+        let svg = std::fs::read_to_string(out.join("plots").join(f)).unwrap_or_else(|_| panic!("{f} missing"));
+        assert!(svg.starts_with("<svg"), "{f}");
+    }
+    // Again: nothing to run, the same numbers (all but the time).
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
+    assert!(o.status.success());
+    assert!(stderr(&o).contains("6 already in") && stderr(&o).contains("0 to run"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(out.join("summary.csv")).unwrap(), csv);
+    // A changed point runs anew; the others are kept.
+    std::fs::write(&exp, SMALL_EXPERIMENT.replace("[0.5, 2]", "[0.5, 3]")).unwrap();
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
+    assert!(stderr(&o).contains("3 already in") && stderr(&o).contains("3 to run"), "{}", stderr(&o));
+}
+
+#[test]
+fn sweep_refuses_bad_experiments_naming_the_key() {
+    let dir = scratch("sweep-bad");
+    let cases = [
+        (
+            r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#,
+            "camera.fx: must be a positive number, found -1 (in run camera.fx=-1",
+        ),
+        (r#"{"scene": "room", "seeds": "many"}"#, "seeds: expected a count or a list of seeds"),
+        (r#"{"scene": {"file": "nowhere.json"}}"#, "scene.file: "),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let exp = dir.join(format!("e{i}.json"));
+        std::fs::write(&exp, text).unwrap();
+        let o = monoslam(&["sweep", s(&exp), "--out", s(&dir.join("out"))]);
+        assert_eq!(o.status.code(), Some(2), "{text}");
+        assert!(stderr(&o).contains(needle), "`{}` lacks `{needle}`", stderr(&o));
+    }
+}
+
+#[test]
+fn the_shipped_experiments_are_valid() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/experiments");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let base = path.parent().unwrap().to_path_buf();
+        let mut load = |p: &str| std::fs::read_to_string(base.join(p)).map_err(|e| e.to_string());
+        let e = monoslam::experiment::Experiment::from_json(&text, &mut load)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!e.description.is_empty(), "{} has no description", path.display());
+        n += 1;
+    }
+    assert!(n >= 7);
 }

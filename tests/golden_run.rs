@@ -26,3 +26,22 @@ fn the_golden_run_matches_its_report() {
     common::assert_json_close(&report, &golden, 1e-9, &["timing"], "report");
     assert!(out.report.metrics.ate_rmse_sim3.is_some());
 }
+
+#[test]
+fn the_golden_sweep_matches_its_summary() {
+    let mut no_files = |_: &str| Err("no files".to_string());
+    let e = monoslam::experiment::Experiment::from_json(common::SWEEP_EXPERIMENT, &mut no_files).unwrap();
+    let mut csv = e.summary_header() + "\n";
+    for run in e.plan().unwrap() {
+        let r = e.run(&run, &mut || 0.0).unwrap();
+        csv.push_str(&r.summary.join(","));
+        csv.push_str(",0\n");
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/sweep-summary.csv");
+    if std::env::var_os("MONOSLAM_BLESS").is_some() {
+        std::fs::write(path, &csv).unwrap();
+    }
+    let golden = std::fs::read_to_string(path).unwrap();
+    // Numbers are rounded to 6 digits so that machines (and wasm) agree exactly.
+    assert_eq!(common::without_time(&csv), common::without_time(&golden));
+}

@@ -6,7 +6,9 @@
 mod common;
 
 use js_sys::Reflect;
-use monoslam::wasm::{Slam, TrackParser, TrackSet, example_scene, parse_tracks_js, run_slam, simulate};
+use monoslam::wasm::{
+    ExperimentJs, Slam, TrackParser, TrackSet, example_scene, experiment_band, parse_tracks_js, run_slam, simulate,
+};
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
 
@@ -133,4 +135,27 @@ fn a_track_file_fed_in_pieces_is_the_whole_file() {
         let via_js = to_json(&b.step(set.frame_number(i).unwrap(), obs.into()).unwrap());
         assert_eq!(via_set, via_js);
     }
+}
+
+#[wasm_bindgen_test]
+fn an_experiment_gives_the_native_csv() {
+    let e = ExperimentJs::new(common::SWEEP_EXPERIMENT).unwrap();
+    let mut csv = e.header() + "\n";
+    let mut frames = Vec::new();
+    for i in 0..e.run_count() {
+        let r = e.run(i).unwrap();
+        csv.push_str(&text(&r, "row"));
+        csv.push('\n');
+        frames.push(text(&r, "framesCsv"));
+    }
+    assert_eq!(
+        common::without_time(&csv),
+        common::without_time(common::SWEEP_SUMMARY),
+        "same numbers natively and in wasm"
+    );
+    let band = to_json(&experiment_band(frames[..3].to_vec(), "reprojection_rms").unwrap());
+    assert_eq!(band["frames"].as_array().unwrap().len(), band["mean"].as_array().unwrap().len());
+    assert!(
+        message(ExperimentJs::new(r#"{"scene": {"file": "x.json"}}"#).err().unwrap()).contains("cannot read `x.json`")
+    );
 }

@@ -37,3 +37,10 @@ pub const RUN_SCENE: &str = include_str!("../golden/run-scene.json");
 pub const RUN_REPORT: &str = include_str!("../golden/run-report.json");
 pub const SMALL_SCENE: &str = include_str!("../golden/small-scene.json");
 pub const SMALL_TRACKS: &str = include_str!("../golden/small-tracks.txt");
+pub const SWEEP_EXPERIMENT: &str = include_str!("../golden/sweep-experiment.json");
+pub const SWEEP_SUMMARY: &str = include_str!("../golden/sweep-summary.csv");
+
+/// A CSV without its last column (the time, which differs from run to run).
+pub fn without_time(csv: &str) -> String {
+    csv.lines().map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a)).collect::<Vec<_>>().join("\n")
+}

@@ -82,6 +82,18 @@ enum Command {
         #[arg(long, value_name = "MAP.txt")]
         map_all: Option<PathBuf>,
     },
+    /// Run an experiment: a grid of scene and filter parameters × seeds, in parallel and
+    /// resumable; writes a tidy CSV, per-frame CSVs and SVG plots.
+    Sweep {
+        /// The experiment file (JSON).
+        experiment: PathBuf,
+        /// The output folder (runs already in it are not run again).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Worker threads (default: one per core).
+        #[arg(long)]
+        jobs: Option<usize>,
+    },
     /// Simulate the built-in room scene, run the filter on it, and write everything to a folder.
     Demo {
         /// Where to write the outputs.
@@ -100,13 +112,15 @@ enum TracksCommand {
 }
 
 /// An error and the exit status it calls for.
-struct Failure {
-    status: u8,
-    message: String,
+pub struct Failure {
+    /// The exit status.
+    pub status: u8,
+    /// One line for stderr.
+    pub message: String,
 }
 
 /// Bad input: exit status 2.
-fn bad_input(message: impl Into<String>) -> Failure {
+pub fn bad_input(message: impl Into<String>) -> Failure {
     Failure { status: 2, message: message.into() }
 }
 
@@ -141,6 +155,7 @@ pub fn main() -> ExitCode {
             cmd_run(&inputs, &outputs)
         }
         Command::Demo { out } => cmd_demo(&out),
+        Command::Sweep { experiment, out, jobs } => crate::sweep::cmd_sweep(&experiment, &out, jobs),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -248,7 +263,7 @@ fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>,
     outputs.add(paths.trajectory.as_deref(), write_tum(&out.trajectory));
     outputs.add(paths.map.as_deref(), map_text(&out.map.iter().collect::<Vec<_>>()));
     if paths.map_all.is_some() {
-        let all: Vec<&MapPoint> = out.map.iter().chain(&out.retired).collect();
+        let all: Vec<&MapPoint> = out.every_feature();
         outputs.add(paths.map_all.as_deref(), map_text(&all));
     }
     let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();

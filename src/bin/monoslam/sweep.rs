@@ -1,0 +1,396 @@
+//! `monoslam sweep`: an experiment's runs in parallel, resumable, then the tidy CSV and the plots.
+//!
+//! `DIR/runs/<id>.row` (the run's CSV line, written last), `<id>.frames.csv` (per frame) and, for
+//! the first seed of each point, `<id>.trajectory.tum`, `<id>.truth.tum`, `<id>.map.txt`,
+//! `<id>.truth-points.txt`; `DIR/summary.csv`, `DIR/experiment.json`, `DIR/plots/*.svg`.
+
+use crate::cli::{Failure, bad_input};
+use anyhow::Context;
+use monoslam::experiment::plot::{self, Plane, Series};
+use monoslam::experiment::{Experiment, FrameRow, RunSpec, Source, band, mean_and_quantiles, num, parse_frames_csv};
+use monoslam::formats::points::{parse_points, write_points};
+use monoslam::formats::tum::{parse_tum, write_tum};
+use monoslam::metrics::chi2::chi2_quantile;
+use rayon::prelude::*;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Writes `text` to `path` through a temporary beside it.
+fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+    let tmp = path.with_file_name(format!(
+        ".{}.tmp-{}",
+        path.file_name().unwrap_or_default().to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot replace", path.display()))
+}
+
+fn run_file(dir: &Path, run: &RunSpec, suffix: &str) -> PathBuf {
+    dir.join("runs").join(format!("{}.{suffix}", run.id))
+}
+
+/// Whether a run is the first seed of its point (its trajectory and map are kept).
+fn keeps_paths(e: &Experiment, run: &RunSpec) -> bool {
+    run.seed == e.seeds[0]
+}
+
+/// Runs one run and writes its files; the `.row` file last, so that its presence means done.
+fn execute(e: &Experiment, dir: &Path, run: &RunSpec) -> anyhow::Result<()> {
+    let start = Instant::now();
+    let mut clock = || start.elapsed().as_secs_f64() * 1e3;
+    let r = e.run(run, &mut clock).map_err(anyhow::Error::msg)?;
+    write_atomic(&run_file(dir, run, "frames.csv"), &r.frames_csv)?;
+    if keeps_paths(e, run) {
+        write_atomic(&run_file(dir, run, "trajectory.tum"), &write_tum(&r.trajectory))?;
+        write_atomic(&run_file(dir, run, "map.txt"), &write_points(&r.map))?;
+        if !r.truth.is_empty() {
+            write_atomic(&run_file(dir, run, "truth.tum"), &write_tum(&r.truth))?;
+            write_atomic(&run_file(dir, run, "truth-points.txt"), &write_points(&r.truth_points))?;
+        }
+    }
+    let mut row = r.summary.join(",");
+    row.push(',');
+    row.push_str(&num(Some(r.time_ms)));
+    write_atomic(&run_file(dir, run, "row"), &(row + "\n"))
+}
+
+/// Runs an experiment file into `out`.
+pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Failure> {
+    let text = std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut load = |p: &str| {
+        std::fs::read_to_string(base.join(p)).map_err(|e| format!("{}: cannot read: {e}", base.join(p).display()))
+    };
+    let e = Experiment::from_json(&text, &mut load).map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
+    let plan = e.plan().map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
+    std::fs::create_dir_all(out.join("runs")).with_context(|| format!("{}: cannot create", out.display()))?;
+    std::fs::create_dir_all(out.join("plots")).with_context(|| format!("{}: cannot create", out.display()))?;
+    write_atomic(&out.join("experiment.json"), &text)?;
+
+    let todo: Vec<&RunSpec> = plan.iter().filter(|r| !run_file(out, r, "row").exists()).collect();
+    let skipped = plan.len() - todo.len();
+    eprintln!(
+        "{}: {} runs ({} points × {} seeds); {} already in {}, {} to run",
+        path.display(),
+        plan.len(),
+        e.points.len(),
+        e.seeds.len(),
+        skipped,
+        out.display(),
+        todo.len()
+    );
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .context("starting the worker threads")?;
+    let tty = std::io::stderr().is_terminal();
+    let started = Instant::now();
+    let progress = Mutex::new((0usize, 0.0f64));
+    let failures: Vec<String> = pool.install(|| {
+        todo.par_iter()
+            .filter_map(|run| {
+                let result = execute(&e, out, run);
+                let mut p = progress.lock().expect("no thread panics while holding the progress");
+                p.0 += 1;
+                let t = started.elapsed().as_secs_f64();
+                if p.0 == todo.len() || t - p.1 > if tty { 0.2 } else { 5.0 } {
+                    p.1 = t;
+                    let eta = t / p.0 as f64 * (todo.len() - p.0) as f64;
+                    let line = format!(
+                        "run {}/{} ({:.0} %), {t:.1} s, about {eta:.0} s to go",
+                        p.0,
+                        todo.len(),
+                        100.0 * p.0 as f64 / todo.len() as f64
+                    );
+                    if tty {
+                        eprint!("\r{line}\x1b[K");
+                    } else {
+                        eprintln!("{line}");
+                    }
+                    let _ = std::io::stderr().flush();
+                }
+                result.err().map(|err| format!("run {}: {err:#}", e.label(run)))
+            })
+            .collect()
+    });
+    if tty && !todo.is_empty() {
+        eprintln!();
+    }
+    for f in &failures {
+        eprintln!("monoslam: {f}");
+    }
+
+    // The tidy CSV, in plan order, from the run files (fresh or from an earlier sweep).
+    let mut summary = e.summary_header() + "\n";
+    let mut rows: Vec<Option<Vec<String>>> = Vec::with_capacity(plan.len());
+    for run in &plan {
+        match std::fs::read_to_string(run_file(out, run, "row")) {
+            Ok(line) => {
+                summary.push_str(&line);
+                rows.push(Some(line.trim_end().split(',').map(str::to_string).collect()));
+            }
+            Err(_) => rows.push(None),
+        }
+    }
+    write_atomic(&out.join("summary.csv"), &summary)?;
+    let written = write_plots(&e, &plan, &rows, out)?;
+    print_summary(&e, &plan, &rows);
+    println!("wrote {}/summary.csv, {}/runs/, {}", out.display(), out.display(), written.join(", "));
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure { status: 1, message: format!("{} of {} runs failed", failures.len(), plan.len()) })
+    }
+}
+
+/// The columns of a row: parameters, then `SUMMARY_COLUMNS`, then the time.
+fn column(e: &Experiment, row: &[String], name: &str) -> Option<f64> {
+    let i = e.parameters.len() + monoslam::experiment::SUMMARY_COLUMNS.iter().position(|c| *c == name)?;
+    row.get(i).and_then(|v| v.parse().ok())
+}
+
+/// `noise.pixel_std = 1, …` (a parameter that sets several paths is named by its first).
+fn point_label(e: &Experiment, point: usize) -> String {
+    let parts: Vec<String> = e
+        .parameters
+        .iter()
+        .zip(&e.points[point])
+        .map(|(k, v)| format!("{} = {v}", k.split(',').next().unwrap_or(k).trim()))
+        .collect();
+    if parts.is_empty() { e.name.clone() } else { parts.join(", ") }
+}
+
+fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>]) {
+    println!("{} — {}", e.name, e.description);
+    println!(
+        "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
+        "point", "runs", "Sim(3) ATE/len", "reproj. RMS", "mean NEES", "diverged"
+    );
+    for point in 0..e.points.len() {
+        let rs: Vec<&Vec<String>> =
+            plan.iter().zip(rows).filter(|(r, _)| r.point == point).filter_map(|(_, row)| row.as_ref()).collect();
+        let mean = |f: &dyn Fn(&Vec<String>) -> Option<f64>| {
+            let v: Vec<f64> = rs.iter().filter_map(|r| f(r)).collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        };
+        let ate = mean(&|r| Some(100.0 * column(e, r, "ate_rmse_sim3")? / column(e, r, "trajectory_length")?));
+        let reproj = mean(&|r| column(e, r, "reprojection_rms_settled"));
+        let nees = mean(&|r| column(e, r, "mean_nees"));
+        let diverged = rs.iter().filter(|r| r.get(e.parameters.len() + 11).is_some_and(|v| v == "true")).count();
+        let show = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3}{unit}"));
+        println!(
+            "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
+            point_label(e, point),
+            rs.len(),
+            show(ate, " %"),
+            show(reproj, " px"),
+            show(nees, ""),
+            diverged
+        );
+    }
+}
+
+/// The per-frame rows of every finished run of a point.
+fn point_frames(out: &Path, plan: &[RunSpec], rows: &[Option<Vec<String>>], point: usize) -> Vec<Vec<FrameRow>> {
+    plan.iter()
+        .zip(rows)
+        .filter(|(r, row)| r.point == point && row.is_some())
+        .filter_map(|(r, _)| parse_frames_csv(&std::fs::read_to_string(run_file(out, r, "frames.csv")).ok()?).ok())
+        .collect()
+}
+
+fn write_plots(
+    e: &Experiment,
+    plan: &[RunSpec],
+    rows: &[Option<Vec<String>>],
+    out: &Path,
+) -> anyhow::Result<Vec<String>> {
+    let dir = out.join("plots");
+    let mut written = Vec::new();
+    let mut save = |name: &str, svg: String| -> anyhow::Result<()> {
+        let p = dir.join(name);
+        write_atomic(&p, &svg)?;
+        written.push(p.display().to_string());
+        Ok(())
+    };
+    let frames: Vec<Vec<Vec<FrameRow>>> = (0..e.points.len()).map(|p| point_frames(out, plan, rows, p)).collect();
+    let seeds = e.seeds.len();
+    let series = |value: &dyn Fn(&FrameRow) -> Option<f64>| -> Vec<Series> {
+        frames
+            .iter()
+            .enumerate()
+            .filter(|(_, runs)| !runs.is_empty())
+            .map(|(p, runs)| {
+                let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+                Series { label: point_label(e, p), band: band(&refs, value) }
+            })
+            .filter(|s| !s.band.frames.is_empty())
+            .collect()
+    };
+    let over = if seeds > 1 { format!(" (mean and 5–95 % over {seeds} seeds)") } else { String::new() };
+    let error = series(&|f| f.position_error);
+    if !error.is_empty() {
+        save("position_error.svg", plot::lines(&format!("Position error{over}"), "‖r̂ − r‖ (m)", &error, None, false))?;
+    }
+    save(
+        "reprojection.svg",
+        plot::lines(
+            &format!("Reprojection RMS{over}"),
+            "RMS of z − h(x̂) (px)",
+            &series(&|f| f.reprojection_rms),
+            None,
+            false,
+        ),
+    )?;
+    let nees = series(&|f| f.nees);
+    if !nees.is_empty() {
+        let band = (
+            chi2_quantile(0.025, 3.0 * seeds as f64) / seeds as f64,
+            chi2_quantile(0.975, 3.0 * seeds as f64) / seeds as f64,
+        );
+        let label = format!("95 % band of a {seeds}-seed mean");
+        save(
+            "nees.svg",
+            plot::lines(&format!("Position NEES{over}"), "NEES (3 dof)", &nees, Some((&label, band.0, band.1)), true),
+        )?;
+    }
+    let nis = series(&|f| f.nis_per_dof());
+    if !nis.is_empty() {
+        // The band of a mean over seeds of NIS/dof, at the typical dof of the first series.
+        let mut dofs: Vec<usize> = frames[0].iter().flatten().map(|f| f.nis_dof).filter(|d| *d > 0).collect();
+        dofs.sort_unstable();
+        let dof = dofs.get(dofs.len() / 2).copied().unwrap_or(2) as f64 * seeds as f64;
+        let band = (chi2_quantile(0.025, dof) / dof, chi2_quantile(0.975, dof) / dof);
+        save(
+            "nis.svg",
+            plot::lines(&format!("NIS / dof{over}"), "NIS / dof", &nis, Some(("95 % χ² band", band.0, band.1)), false),
+        )?;
+    }
+    // A metric against a single numeric parameter.
+    let ate_pct = |r: &Vec<String>| Some(100.0 * column(e, r, "ate_rmse_sim3")? / column(e, r, "trajectory_length")?);
+    if e.parameters.len() == 1 && e.points.len() > 1 && e.points.iter().all(|p| p[0].is_number()) {
+        let mut pts = Vec::new();
+        let mut reproj = Vec::new();
+        for (p, values) in e.points.iter().enumerate() {
+            let rs: Vec<&Vec<String>> =
+                plan.iter().zip(rows).filter(|(r, _)| r.point == p).filter_map(|(_, row)| row.as_ref()).collect();
+            let x = values[0].as_f64().unwrap_or(0.0);
+            let a: Vec<f64> = rs.iter().filter_map(|r| ate_pct(r)).collect();
+            if let Some((m, lo, hi)) = mean_and_quantiles(&a) {
+                pts.push((x, m, lo, hi));
+            }
+            let b: Vec<f64> = rs.iter().filter_map(|r| column(e, r, "reprojection_rms_settled")).collect();
+            if let Some((m, lo, hi)) = mean_and_quantiles(&b) {
+                reproj.push((x, m, lo, hi));
+            }
+        }
+        let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
+        let log_x = xs.iter().all(|x| *x > 0.0)
+            && xs.iter().cloned().fold(0.0, f64::max) / xs.iter().cloned().fold(f64::MAX, f64::min) > 20.0;
+        if !pts.is_empty() {
+            let name = e.parameters[0].split(',').next().unwrap_or_default().trim().to_string();
+            save(
+                "ate_vs_parameter.svg",
+                plot::against_parameter(
+                    &format!("Sim(3) ATE against {name}{over}"),
+                    &e.parameters[0],
+                    "Sim(3) ATE / trajectory length (%)",
+                    &pts,
+                    log_x,
+                ),
+            )?;
+        }
+        if !reproj.is_empty() {
+            let name = e.parameters[0].split(',').next().unwrap_or_default().trim().to_string();
+            save(
+                "reprojection_vs_parameter.svg",
+                plot::against_parameter(
+                    &format!("Reprojection RMS (frames 30 on) against {name}{over}"),
+                    &e.parameters[0],
+                    "reprojection RMS (px)",
+                    &reproj,
+                    log_x,
+                ),
+            )?;
+        }
+    }
+    // The heat map of two parameters.
+    if e.parameters.len() == 2 {
+        let distinct = |i: usize| {
+            let mut v: Vec<serde_json::Value> = Vec::new();
+            for p in &e.points {
+                if !v.contains(&p[i]) {
+                    v.push(p[i].clone());
+                }
+            }
+            v
+        };
+        let (xs, ys) = (distinct(0), distinct(1));
+        let cells: Vec<Vec<Option<f64>>> = ys
+            .iter()
+            .map(|y| {
+                xs.iter()
+                    .map(|x| {
+                        let p = e.points.iter().position(|p| &p[0] == x && &p[1] == y)?;
+                        let a: Vec<f64> = plan
+                            .iter()
+                            .zip(rows)
+                            .filter(|(r, _)| r.point == p)
+                            .filter_map(|(_, row)| ate_pct(row.as_ref()?))
+                            .collect();
+                        mean_and_quantiles(&a).map(|m| m.0)
+                    })
+                    .collect()
+            })
+            .collect();
+        let ticks = |v: &[serde_json::Value]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        save(
+            "ate_heatmap.svg",
+            plot::heatmap(
+                &format!("Sim(3) ATE / trajectory length (mean over {seeds} seeds)"),
+                &e.parameters[0],
+                &ticks(&xs),
+                &e.parameters[1],
+                &ticks(&ys),
+                &cells,
+                " %",
+            ),
+        )?;
+    }
+    // The path and the map of the first seed of each point, when there are few points.
+    let planes = match e.source {
+        Source::Scene(_) => {
+            [("top", Plane { h: 0, v: 1, flip_v: false }), ("side", Plane { h: 0, v: 2, flip_v: false })]
+        }
+        Source::Tracks { .. } => {
+            [("top", Plane { h: 0, v: 2, flip_v: false }), ("side", Plane { h: 0, v: 1, flip_v: true })]
+        }
+    };
+    let with_paths = if e.points.len() <= 3 { e.points.len() } else { 0 };
+    for (i, run) in plan.iter().filter(|r| keeps_paths(e, r)).take(with_paths).enumerate() {
+        let read_tum = |s: &str| {
+            std::fs::read_to_string(run_file(out, run, s)).ok().and_then(|t| parse_tum(&t).ok()).unwrap_or_default()
+        };
+        let read_pts = |s: &str| {
+            std::fs::read_to_string(run_file(out, run, s)).ok().and_then(|t| parse_points(&t).ok()).unwrap_or_default()
+        };
+        let (est, truth, map, true_pts) =
+            (read_tum("trajectory.tum"), read_tum("truth.tum"), read_pts("map.txt"), read_pts("truth-points.txt"));
+        if est.is_empty() {
+            continue;
+        }
+        for (view, plane) in planes {
+            let title = format!("{} — {} view", point_label(e, run.point), view);
+            let suffix =
+                if plan.iter().filter(|r| keeps_paths(e, r)).count() > 1 { format!("_{i}") } else { String::new() };
+            save(
+                &format!("trajectory_{view}{suffix}.svg"),
+                plot::trajectory(&title, &truth, &est, &true_pts, &map, plane),
+            )?;
+        }
+    }
+    Ok(written)
+}

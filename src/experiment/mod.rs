@@ -1,0 +1,732 @@
+//! Experiments: a grid (or list) of scene and filter parameters × seeds, each a run of the
+//! simulator and the filter, summarised as tidy CSV — the thesis's studies made reproducible.
+//!
+//! ```json
+//! {
+//!   "name": "noise",
+//!   "description": "position error over time for noise 0 and σ = 1",
+//!   "scene": "room",
+//!   "seeds": 20,
+//!   "init_from_truth": true,
+//!   "grid": {"noise.pixel_std": [0, 1]},
+//!   "set": {"filter.pixel_std": 1}
+//! }
+//! ```
+//!
+//! - `scene`: `"room"` or `"corridor"` (built in), a scene object, or `{"file": "path"}` (read by the
+//!   caller, relative to the experiment file). Or real data: `"tracks": {"file"}` with
+//!   `"config": {"file"}` (and optional `"filter": {"file"}` overrides); seeds then do not apply.
+//! - `grid`: parameter → values, every combination is run; or `list`: one object of parameters per
+//!   point. A parameter is a dotted path into the scene file (`noise.pixel_std`, `camera.fx`,
+//!   `outliers.fraction`, `filter.linear_accel_std` — the `filter` section is the config), or
+//!   several paths joined by commas set to the same value (`camera.fx,camera.fy`).
+//! - `set`: parameters applied to every run (before the grid's).
+//! - `seeds`: a count `n` (seeds `0..n`) or a list. Seed `s` sets `noise.seed` to `s` and the
+//!   seeds of `outliers`, `dropout` and `track_swaps` (when present) to `s + 1000`, `s + 2000`,
+//!   `s + 3000`.
+//! - `init_from_truth` (default true for scenes): start each run from its truth.
+//!
+//! Each run has an id (a hash of everything that determines it): re-running an experiment skips
+//! the runs whose results exist, and a changed parameter gives a new id. Numbers in the CSVs are
+//! rounded to 6 significant digits, so that the native build and the page's wasm write the same
+//! files (their floating-point differ in the last bits); the `time_ms` column is the only one
+//! that differs between runs.
+
+#[cfg(not(target_arch = "wasm32"))]
+pub mod plot;
+
+use crate::ekf::Config;
+use crate::formats::points::IdPoint;
+use crate::formats::tum::StampedPose;
+use crate::json::{SpecError, parse_json};
+use crate::pipeline::{self, FrameReport, RunOptions, Truth};
+use crate::scene::{Scene, simulate};
+use crate::tracks::parse_tracks;
+use serde::Deserialize;
+use serde_json::{Map, Value};
+use std::fmt::Write;
+
+/// The built-in scenes, by name.
+pub fn builtin_scene(name: &str) -> Option<&'static str> {
+    match name {
+        "room" => Some(include_str!("../../examples/scenes/room.json")),
+        "corridor" => Some(include_str!("../../examples/scenes/corridor.json")),
+        _ => None,
+    }
+}
+
+/// An experiment file as written.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExperimentSpec {
+    #[serde(default)]
+    name: Option<String>,
+    #[serde(default)]
+    description: Option<String>,
+    #[serde(default)]
+    scene: Option<Value>,
+    #[serde(default)]
+    tracks: Option<Value>,
+    #[serde(default)]
+    config: Option<Value>,
+    #[serde(default)]
+    filter: Option<Value>,
+    #[serde(default)]
+    seeds: Option<Value>,
+    #[serde(default)]
+    init_from_truth: Option<bool>,
+    #[serde(default)]
+    grid: Option<Map<String, Value>>,
+    #[serde(default)]
+    list: Option<Vec<Map<String, Value>>>,
+    #[serde(default)]
+    set: Option<Map<String, Value>>,
+}
+
+/// Where the runs' data come from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Source {
+    /// A scene file (JSON object), simulated per run.
+    Scene(Value),
+    /// Real tracks with a config (and optional filter overrides), as texts.
+    Tracks {
+        /// The track file's text.
+        tracks: String,
+        /// The config (or scene) file's JSON object.
+        config: Value,
+    },
+}
+
+/// A parsed experiment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Experiment {
+    /// Short name (files are named after it).
+    pub name: String,
+    /// What it shows.
+    pub description: String,
+    /// The data.
+    pub source: Source,
+    /// The swept parameters, in column order.
+    pub parameters: Vec<String>,
+    /// Each point of the sweep: one value per parameter.
+    pub points: Vec<Vec<Value>>,
+    /// Parameters set for every run.
+    pub set: Vec<(String, Value)>,
+    /// Seeds (a single `None` for real tracks).
+    pub seeds: Vec<Option<u64>>,
+    /// Start each run from its truth.
+    pub init_from_truth: bool,
+}
+
+/// One run of an experiment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec {
+    /// Position in the plan.
+    pub index: usize,
+    /// Index of its point in [`Experiment::points`].
+    pub point: usize,
+    /// Its seed (`None` for real tracks).
+    pub seed: Option<u64>,
+    /// The scene (or config) file after the parameters, as JSON.
+    pub document: Value,
+    /// A hash of everything that determines the run (16 hex digits).
+    pub id: String,
+}
+
+/// Everything a run produces that the sweep writes.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The run.
+    pub spec: RunSpec,
+    /// Its line of the tidy CSV (without the time column).
+    pub summary: Vec<String>,
+    /// Its per-frame CSV.
+    pub frames_csv: String,
+    /// Wall time of the filter, ms (as measured by the caller's clock).
+    pub time_ms: f64,
+    /// The estimated trajectory.
+    pub trajectory: Vec<StampedPose>,
+    /// The true trajectory (empty for real tracks).
+    pub truth: Vec<StampedPose>,
+    /// The final and deleted map points, in XYZ.
+    pub map: Vec<IdPoint>,
+    /// The true points (empty for real tracks).
+    pub truth_points: Vec<IdPoint>,
+    /// Whether the filter failed before the end.
+    pub diverged: bool,
+}
+
+impl Experiment {
+    /// Parses an experiment; `load(path)` returns the text of a `{"file": path}` reference.
+    pub fn from_json(
+        text: &str,
+        load: &mut dyn FnMut(&str) -> Result<String, String>,
+    ) -> Result<Experiment, SpecError> {
+        let spec: ExperimentSpec = parse_json(text)?;
+        let mut file_text = |key: &str, v: &Value| -> Result<String, SpecError> {
+            match v.get("file").and_then(Value::as_str) {
+                Some(path) if v.as_object().is_some_and(|o| o.len() == 1) => {
+                    load(path).map_err(|e| SpecError::new(format!("{key}.file"), e))
+                }
+                _ => Err(SpecError::new(key, "expected {\"file\": \"path\"}")),
+            }
+        };
+        let json_of = |key: &str, text: &str| -> Result<Value, SpecError> {
+            serde_json::from_str(text).map_err(|e| SpecError::new(key, format!("the file is not JSON: {e}")))
+        };
+        let source = match (&spec.scene, &spec.tracks) {
+            (Some(_), Some(_)) => return Err(SpecError::new("scene", "give either `scene` or `tracks`, not both")),
+            (None, None) => return Err(SpecError::new("scene", "missing `scene` (or `tracks` with `config`)")),
+            (Some(Value::String(name)), None) => {
+                let text = builtin_scene(name).ok_or_else(|| {
+                    SpecError::new("scene", format!("no built-in scene `{name}` (there are `room` and `corridor`)"))
+                })?;
+                Source::Scene(serde_json::from_str(text).expect("built-in scenes are JSON"))
+            }
+            (Some(v @ Value::Object(o)), None) if o.contains_key("file") && o.len() == 1 => {
+                Source::Scene(json_of("scene.file", &file_text("scene", v)?)?)
+            }
+            (Some(v @ Value::Object(_)), None) => Source::Scene(v.clone()),
+            (Some(_), None) => return Err(SpecError::new("scene", "expected a name, a scene object or {\"file\": …}")),
+            (None, Some(t)) => {
+                let tracks = file_text("tracks", t)?;
+                let config_ref =
+                    spec.config.as_ref().ok_or_else(|| SpecError::new("config", "`tracks` needs `config`"))?;
+                let mut config = json_of("config.file", &file_text("config", config_ref)?)?;
+                if let Some(f) = &spec.filter {
+                    let overrides = json_of("filter.file", &file_text("filter", f)?)?;
+                    let section =
+                        config.as_object_mut().ok_or_else(|| SpecError::new("config.file", "is not an object"))?;
+                    let filter = section.entry("filter").or_insert_with(|| Value::Object(Map::new()));
+                    let (Some(filter), Some(over)) = (filter.as_object_mut(), overrides.as_object()) else {
+                        return Err(SpecError::new("filter.file", "is not an object"));
+                    };
+                    for (k, v) in over {
+                        filter.insert(k.clone(), v.clone());
+                    }
+                }
+                Source::Tracks { tracks, config }
+            }
+        };
+        if spec.tracks.is_none() && (spec.config.is_some() || spec.filter.is_some()) {
+            return Err(SpecError::new("config", "`config` and `filter` files go with `tracks`; a scene has its own"));
+        }
+        let (parameters, points) = match (&spec.grid, &spec.list) {
+            (Some(_), Some(_)) => return Err(SpecError::new("grid", "give either `grid` or `list`, not both")),
+            (Some(grid), None) => {
+                let parameters: Vec<String> = grid.keys().cloned().collect();
+                let mut points: Vec<Vec<Value>> = vec![Vec::new()];
+                for (k, values) in grid {
+                    let values = values
+                        .as_array()
+                        .filter(|a| !a.is_empty())
+                        .ok_or_else(|| SpecError::new(format!("grid.{k}"), "expected a non-empty list of values"))?;
+                    points = points
+                        .into_iter()
+                        .flat_map(|p| values.iter().map(move |v| p.iter().cloned().chain([v.clone()]).collect()))
+                        .collect();
+                }
+                (parameters, points)
+            }
+            (None, Some(list)) => {
+                let mut parameters: Vec<String> = Vec::new();
+                for p in list {
+                    for k in p.keys() {
+                        if !parameters.contains(k) {
+                            parameters.push(k.clone());
+                        }
+                    }
+                }
+                let points = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| {
+                        parameters
+                            .iter()
+                            .map(|k| {
+                                p.get(k).cloned().ok_or_else(|| {
+                                    SpecError::new(
+                                        format!("list[{i}]"),
+                                        format!("every point sets the same parameters; `{k}` is missing"),
+                                    )
+                                })
+                            })
+                            .collect::<Result<Vec<Value>, SpecError>>()
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                (parameters, points)
+            }
+            (None, None) => (Vec::new(), vec![Vec::new()]),
+        };
+        const MAX_RUNS: usize = 100_000;
+        let is_scene = matches!(source, Source::Scene(_));
+        let seeds: Vec<Option<u64>> = if !is_scene {
+            vec![None]
+        } else {
+            match &spec.seeds {
+                None => vec![Some(0)],
+                Some(Value::Number(n)) => {
+                    let n = n
+                        .as_u64()
+                        .filter(|n| (1..=10_000).contains(n))
+                        .ok_or_else(|| SpecError::new("seeds", "expected a count from 1 to 10000"))?;
+                    (0..n).map(Some).collect()
+                }
+                Some(Value::Array(a)) => a
+                    .iter()
+                    .map(|v| {
+                        v.as_u64().map(Some).ok_or_else(|| SpecError::new("seeds", "expected non-negative integers"))
+                    })
+                    .collect::<Result<_, _>>()?,
+                Some(_) => return Err(SpecError::new("seeds", "expected a count or a list of seeds")),
+            }
+        };
+        if points.len().saturating_mul(seeds.len()) > MAX_RUNS {
+            return Err(SpecError::new(
+                "grid",
+                format!("{} runs is more than the limit of {MAX_RUNS}", points.len() * seeds.len()),
+            ));
+        }
+        let set = spec.set.map(|m| m.into_iter().collect()).unwrap_or_default();
+        let experiment = Experiment {
+            name: spec.name.unwrap_or_else(|| "experiment".to_string()),
+            description: spec.description.unwrap_or_default(),
+            source,
+            parameters,
+            points,
+            set,
+            seeds,
+            init_from_truth: spec.init_from_truth.unwrap_or(is_scene),
+        };
+        // Every run must be valid: check them all now, before anything runs.
+        for run in experiment.plan()? {
+            experiment.check(&run)?;
+        }
+        Ok(experiment)
+    }
+
+    /// The runs, in order: each point with each seed.
+    pub fn plan(&self) -> Result<Vec<RunSpec>, SpecError> {
+        let mut runs = Vec::with_capacity(self.points.len() * self.seeds.len());
+        for (point, values) in self.points.iter().enumerate() {
+            for &seed in &self.seeds {
+                let mut document = match &self.source {
+                    Source::Scene(s) => s.clone(),
+                    Source::Tracks { config, .. } => config.clone(),
+                };
+                for (k, v) in self.set.iter().map(|(k, v)| (k, v)).chain(self.parameters.iter().zip(values)) {
+                    for path in k.split(',') {
+                        set_path(&mut document, path.trim(), v.clone()).map_err(|e| SpecError::new(k.clone(), e))?;
+                    }
+                }
+                if let Some(s) = seed {
+                    set_path(&mut document, "noise.seed", s.into()).map_err(|e| SpecError::new("seeds", e))?;
+                    for (key, offset) in [("outliers", 1000), ("dropout", 2000), ("track_swaps", 3000)] {
+                        if document.get(key).is_some_and(Value::is_object) {
+                            set_path(&mut document, &format!("{key}.seed"), (s + offset).into())
+                                .map_err(|e| SpecError::new("seeds", e))?;
+                        }
+                    }
+                }
+                let identity = serde_json::json!({"document": document, "init_from_truth": self.init_from_truth,
+                                                  "tracks": match &self.source { Source::Tracks { tracks, .. } => fnv1a(tracks.as_bytes()), _ => 0 }});
+                let id = format!("{:016x}", fnv1a(identity.to_string().as_bytes()));
+                runs.push(RunSpec { index: runs.len(), point, seed, document, id });
+            }
+        }
+        Ok(runs)
+    }
+
+    /// Checks that a run's files are valid (scene and config), naming the run.
+    fn check(&self, run: &RunSpec) -> Result<(), SpecError> {
+        let text = run.document.to_string();
+        let label = self.label(run);
+        let wrap = |e: SpecError| SpecError::new(e.key.clone(), format!("{} (in run {label})", e.message));
+        if matches!(self.source, Source::Scene(_)) {
+            Scene::from_json(&text).map_err(wrap)?;
+        }
+        Config::from_json(&text).map_err(wrap)?;
+        Ok(())
+    }
+
+    /// `param=value, …, seed=s` of a run, for messages.
+    pub fn label(&self, run: &RunSpec) -> String {
+        let mut parts: Vec<String> =
+            self.parameters.iter().zip(&self.points[run.point]).map(|(k, v)| format!("{k}={v}")).collect();
+        if let Some(s) = run.seed {
+            parts.push(format!("seed={s}"));
+        }
+        if parts.is_empty() { "the only run".to_string() } else { parts.join(", ") }
+    }
+
+    /// The tidy CSV's header: the parameters, the seed, the metrics, the time.
+    pub fn summary_header(&self) -> String {
+        let mut cols: Vec<String> = self.parameters.clone();
+        cols.extend(SUMMARY_COLUMNS.iter().map(|s| s.to_string()));
+        cols.push("time_ms".to_string());
+        cols.iter().map(|c| csv_field(c)).collect::<Vec<_>>().join(",")
+    }
+
+    /// Runs one run of the plan. `clock` returns milliseconds.
+    pub fn run(&self, spec: &RunSpec, clock: &mut dyn FnMut() -> f64) -> Result<RunResult, String> {
+        let text = spec.document.to_string();
+        let config = Config::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+        let (tracks, truth, truth_points, fps) = match &self.source {
+            Source::Scene(_) => {
+                let scene = Scene::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+                let sim = simulate(&scene);
+                let truth = Truth::from_frames(&sim.truth);
+                let stamped = sim.stamped_truth();
+                (sim.tracks, Some((truth, stamped)), sim.points, sim.fps)
+            }
+            Source::Tracks { tracks, .. } => {
+                let t = parse_tracks(tracks).map_err(|e| e.located("tracks"))?;
+                (t, None, Vec::new(), config.filter.fps)
+            }
+        };
+        let _ = fps;
+        let options = RunOptions {
+            truth: truth.as_ref().map(|(t, _)| t),
+            truth_points: (!truth_points.is_empty()).then_some(truth_points.as_slice()),
+            init_from_truth: self.init_from_truth && truth.is_some(),
+        };
+        let t0 = clock();
+        let out = pipeline::run(&tracks, &config, options, clock, &mut |_, _| {})
+            .map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+        let time_ms = clock() - t0;
+        let m = &out.report.metrics;
+        let mut summary: Vec<String> = self.points[spec.point].iter().map(value_field).collect();
+        summary.push(spec.seed.map(|s| s.to_string()).unwrap_or_default());
+        for v in [
+            m.ate_rmse,
+            m.ate_rmse_sim3,
+            m.sim3_scale,
+            m.map_rmse_sim3,
+            m.reprojection_rms,
+            m.reprojection_rms_settled,
+            m.mean_nees,
+            m.mean_nis,
+        ] {
+            summary.push(num(v));
+        }
+        summary.push(m.trajectory_length.map_or(String::new(), |l| num(Some(l))));
+        summary.push(out.report.per_frame.len().to_string());
+        summary.push((out.failure.is_some()).to_string());
+        let map = out
+            .every_feature()
+            .into_iter()
+            .filter_map(|p| p.position.map(|x| IdPoint { id: p.id, position: x.into() }))
+            .collect();
+        Ok(RunResult {
+            spec: spec.clone(),
+            summary,
+            frames_csv: frames_csv(&out.report.per_frame),
+            time_ms,
+            trajectory: out.trajectory,
+            truth: truth.map(|(_, s)| s).unwrap_or_default(),
+            map,
+            truth_points,
+            diverged: out.failure.is_some(),
+        })
+    }
+}
+
+/// The columns of the tidy CSV after the parameters (then `time_ms`).
+pub const SUMMARY_COLUMNS: [&str; 12] = [
+    "seed",
+    "ate_rmse",
+    "ate_rmse_sim3",
+    "sim3_scale",
+    "map_rmse_sim3",
+    "reprojection_rms",
+    "reprojection_rms_settled",
+    "mean_nees",
+    "mean_nis",
+    "trajectory_length",
+    "frames",
+    "diverged",
+];
+
+/// The per-frame CSV of a run.
+pub fn frames_csv(frames: &[FrameReport]) -> String {
+    let mut out =
+        String::from("frame,position_error,reprojection_rms,nis,nis_dof,nees,features_in_state,measured,rejected\n");
+    for f in frames {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{}",
+            f.frame,
+            num(f.position_error),
+            num(f.reprojection_rms),
+            num(f.nis),
+            f.nis_dof,
+            num(f.nees),
+            f.features_in_state,
+            f.measured,
+            f.rejected
+        );
+    }
+    out
+}
+
+/// A number rounded to 6 significant digits in its shortest form; empty for `None` or non-finite.
+pub fn num(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => {
+            if x == 0.0 {
+                return "0".to_string();
+            }
+            let rounded: f64 = format!("{x:.5e}").parse().expect("a formatted number parses");
+            format!("{rounded}")
+        }
+        _ => String::new(),
+    }
+}
+
+fn value_field(v: &Value) -> String {
+    match v {
+        Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |x| num(Some(x))),
+        Value::String(s) => csv_field(s),
+        other => csv_field(&other.to_string()),
+    }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+}
+
+/// Sets `path` (dotted) in a JSON object, creating objects on the way.
+fn set_path(doc: &mut Value, path: &str, value: Value) -> Result<(), String> {
+    let mut node = doc;
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(format!("`{path}` is not a dotted path such as `noise.pixel_std`"));
+    }
+    for key in &keys[..keys.len() - 1] {
+        let obj =
+            node.as_object_mut().ok_or_else(|| format!("`{path}`: `{key}` is inside a value that is not an object"))?;
+        node = obj.entry(key.to_string()).or_insert_with(|| Value::Object(Map::new()));
+    }
+    let obj = node.as_object_mut().ok_or_else(|| format!("`{path}` is inside a value that is not an object"))?;
+    obj.insert(keys[keys.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// 64-bit FNV-1a.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+/// One line of a run's per-frame CSV, read back.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameRow {
+    /// Frame number.
+    pub frame: u32,
+    /// ‖r̂ − r‖.
+    pub position_error: Option<f64>,
+    /// Reprojection RMS, px.
+    pub reprojection_rms: Option<f64>,
+    /// NIS.
+    pub nis: Option<f64>,
+    /// Its degrees of freedom.
+    pub nis_dof: usize,
+    /// Position NEES.
+    pub nees: Option<f64>,
+    /// Features in the state.
+    pub features_in_state: usize,
+    /// Observations used.
+    pub measured: usize,
+    /// Observations rejected.
+    pub rejected: usize,
+}
+
+impl FrameRow {
+    /// NIS / dof, when there were measurements.
+    pub fn nis_per_dof(&self) -> Option<f64> {
+        self.nis.filter(|_| self.nis_dof > 0).map(|n| n / self.nis_dof as f64)
+    }
+}
+
+/// Reads a per-frame CSV written by [`frames_csv`].
+pub fn parse_frames_csv(text: &str) -> Result<Vec<FrameRow>, String> {
+    let mut lines = text.lines();
+    let header = lines.next().ok_or("empty file")?;
+    if !header.starts_with("frame,position_error") {
+        return Err(format!("not a per-frame file (header `{header}`)"));
+    }
+    lines
+        .enumerate()
+        .map(|(i, line)| {
+            let f: Vec<&str> = line.split(',').collect();
+            let bad = || format!("line {}: malformed `{line}`", i + 2);
+            if f.len() != 9 {
+                return Err(bad());
+            }
+            let opt = |s: &str| -> Result<Option<f64>, String> {
+                if s.is_empty() { Ok(None) } else { s.parse().map(Some).map_err(|_| bad()) }
+            };
+            let int = |s: &str| -> Result<usize, String> { s.parse().map_err(|_| bad()) };
+            Ok(FrameRow {
+                frame: f[0].parse().map_err(|_| bad())?,
+                position_error: opt(f[1])?,
+                reprojection_rms: opt(f[2])?,
+                nis: opt(f[3])?,
+                nis_dof: int(f[4])?,
+                nees: opt(f[5])?,
+                features_in_state: int(f[6])?,
+                measured: int(f[7])?,
+                rejected: int(f[8])?,
+            })
+        })
+        .collect()
+}
+
+/// Per-frame statistics over the seeds of one point of a sweep: the mean and the 5 % and 95 %
+/// quantiles of a per-frame series, for the frames every seed has.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Band {
+    /// Frame numbers.
+    pub frames: Vec<u32>,
+    /// Mean over seeds.
+    pub mean: Vec<f64>,
+    /// 5 % quantile over seeds.
+    pub low: Vec<f64>,
+    /// 95 % quantile over seeds.
+    pub high: Vec<f64>,
+}
+
+/// Mean and the 5 % and 95 % quantiles (linear interpolation) of some values.
+pub fn mean_and_quantiles(values: &[f64]) -> Option<(f64, f64, f64)> {
+    if values.is_empty() {
+        return None;
+    }
+    let mut vs = values.to_vec();
+    vs.sort_by(f64::total_cmp);
+    let q = |p: f64| {
+        let x = p * (vs.len() - 1) as f64;
+        let (i, t) = (x.floor() as usize, x - x.floor());
+        if i + 1 < vs.len() { vs[i] * (1.0 - t) + vs[i + 1] * t } else { vs[i] }
+    };
+    Some((vs.iter().sum::<f64>() / vs.len() as f64, q(0.05), q(0.95)))
+}
+
+/// The [`Band`] of `value(frame)` over runs (frames where every run has a value).
+pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> Band {
+    let mut b = Band::default();
+    let Some(first) = runs.first() else { return b };
+    for (k, f) in first.iter().enumerate() {
+        let vs: Vec<f64> =
+            runs.iter().filter_map(|r| r.get(k).filter(|g| g.frame == f.frame).and_then(value)).collect();
+        if vs.len() != runs.len() {
+            continue;
+        }
+        if let Some((mean, low, high)) = mean_and_quantiles(&vs) {
+            b.frames.push(f.frame);
+            b.mean.push(mean);
+            b.low.push(low);
+            b.high.push(high);
+        }
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn no_files(_: &str) -> Result<String, String> {
+        Err("no files here".to_string())
+    }
+
+    fn parse(text: &str) -> Result<Experiment, SpecError> {
+        Experiment::from_json(text, &mut no_files)
+    }
+
+    #[test]
+    fn a_grid_is_the_product_and_seeds_multiply_it() {
+        let e = parse(r#"{"scene": "room", "seeds": 3, "grid": {"noise.pixel_std": [0, 1], "filter.linear_accel_std": [0.1, 0.3, 1]}}"#).unwrap();
+        assert_eq!(e.points.len(), 6);
+        let plan = e.plan().unwrap();
+        assert_eq!(plan.len(), 18);
+        assert_eq!(plan[4].document["noise"]["pixel_std"], 0);
+        assert_eq!(plan[4].document["filter"]["linear_accel_std"], 0.3);
+        assert_eq!(plan[4].seed, Some(1));
+        assert_eq!(plan[4].document["noise"]["seed"], 1);
+        // Ids are distinct, and stable.
+        let ids: std::collections::HashSet<&str> = plan.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids.len(), 18);
+        assert_eq!(e.plan().unwrap()[4].id, plan[4].id);
+    }
+
+    #[test]
+    fn comma_paths_set_several_keys_and_seeds_reach_the_corruption() {
+        let e = parse(r#"{"scene": "room", "seeds": [7], "set": {"outliers": {"fraction": 0.1}}, "list": [{"camera.fx,camera.fy": 400}]}"#).unwrap();
+        let run = &e.plan().unwrap()[0];
+        assert_eq!(
+            (run.document["camera"]["fx"].as_f64(), run.document["camera"]["fy"].as_f64()),
+            (Some(400.0), Some(400.0))
+        );
+        assert_eq!(run.document["outliers"]["seed"], 1007);
+        assert_eq!(e.label(run), "camera.fx,camera.fy=400, seed=7");
+    }
+
+    #[test]
+    fn errors_name_the_key_and_the_run() {
+        let cases = [
+            (r#"{"scene": "attic"}"#, "scene"),
+            (r#"{"scene": "room", "grid": {"noise.pixel_std": []}}"#, "grid.noise.pixel_std"),
+            (r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#, "camera.fx"),
+            (r#"{"scene": "room", "seeds": 0}"#, "seeds"),
+            (r#"{"scene": "room", "sweep": {}}"#, "sweep"),
+            (r#"{"scene": {"file": "room.json"}}"#, "scene.file"),
+            (r#"{"tracks": {"file": "t.txt"}}"#, "tracks.file"),
+        ];
+        for (text, key) in cases {
+            let e = parse(text).unwrap_err();
+            assert_eq!(e.key, key, "{text}: {e}");
+        }
+        let e = parse(r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#).unwrap_err();
+        assert!(e.message.contains("in run camera.fx=-1"), "{e}");
+    }
+
+    #[test]
+    fn runs_give_rows_and_frames_and_numbers_have_six_digits() {
+        let e = parse(
+            r#"{"scene": "room", "seeds": 1, "set": {"trajectory.frames": 40, "trajectory.keyframes": [
+            {"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]},
+            {"frame": 39, "position": [-1.5, -0.6, 1.25], "look_at": [1.0, 0.4, 0.8]}]}}"#,
+        )
+        .unwrap();
+        let plan = e.plan().unwrap();
+        let r = e.run(&plan[0], &mut || 0.0).unwrap();
+        assert_eq!(r.summary.len(), e.summary_header().split(',').count() - 1, "all columns but the time");
+        assert_eq!(r.frames_csv.lines().count(), 41);
+        assert!(!r.diverged);
+        assert_eq!(num(Some(0.123456789)), "0.123457");
+        assert_eq!(num(Some(1234567.0)), "1234570");
+        assert_eq!(num(None), "");
+        assert_eq!(num(Some(f64::NAN)), "");
+    }
+
+    #[test]
+    fn the_band_is_mean_and_quantiles_over_runs() {
+        let e = parse(
+            r#"{"scene": "room", "seeds": 3, "set": {"trajectory.frames": 20, "trajectory.keyframes": [
+            {"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]},
+            {"frame": 19, "position": [-1.8, -0.8, 1.2], "look_at": [0.9, 0.2, 0.8]}]}}"#,
+        )
+        .unwrap();
+        let runs: Vec<Vec<FrameRow>> = e
+            .plan()
+            .unwrap()
+            .iter()
+            .map(|s| parse_frames_csv(&e.run(s, &mut || 0.0).unwrap().frames_csv).unwrap())
+            .collect();
+        let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+        let b = band(&refs, &|f| f.reprojection_rms);
+        assert!(!b.frames.is_empty());
+        for i in 0..b.frames.len() {
+            assert!(b.low[i] <= b.mean[i] && b.mean[i] <= b.high[i]);
+        }
+    }
+}
