@@ -274,19 +274,16 @@ pub fn run(
     let total = tracks.frames().count();
     let t_start = clock();
     let mut step_ms = Vec::with_capacity(total);
-    let mut estimates: Vec<FrameEstimate> = Vec::with_capacity(total);
+    // Each frame is kept as its report line (about a quarter of the estimate's size): the map
+    // and the measurements of every frame are for live viewers, only the final map is kept.
+    let mut per_frame: Vec<FrameReport> = Vec::with_capacity(total);
     let mut failure = None;
     for (done, f) in tracks.frames().enumerate() {
         let t0 = clock();
         let result = slam.step(f.frame, f.observations);
         step_ms.push(clock() - t0);
         match result {
-            Ok(mut e) => {
-                // Only the final map is kept; the per-frame maps are for live viewers.
-                e.map = Vec::new();
-                e.measurements = Vec::new();
-                estimates.push(e);
-            }
+            Ok(e) => per_frame.push(frame_report(&e, options.truth)),
             Err(e) => {
                 failure = Some(e);
                 break;
@@ -297,15 +294,20 @@ pub fn run(
     let total_ms = clock() - t_start;
     let map = slam.map();
     let retired = slam.retired().to_vec();
-    let (metrics, per_frame, alignment) = evaluate(&estimates, &map, &retired, options.truth, options.truth_points);
+    let (metrics, alignment) = evaluate(&per_frame, &map, &retired, options.truth, options.truth_points);
     step_ms.sort_by(f64::total_cmp);
     let timing = Timing {
         total_ms,
         step_ms_median: step_ms.get(step_ms.len() / 2).copied().unwrap_or(0.0),
         step_ms_max: step_ms.last().copied().unwrap_or(0.0),
     };
-    let trajectory =
-        estimates.iter().map(|e| StampedPose { timestamp: f64::from(e.frame) / fps, pose: e.pose() }).collect();
+    let trajectory = per_frame
+        .iter()
+        .map(|f| StampedPose {
+            timestamp: f64::from(f.frame) / fps,
+            pose: Pose::new(Vector3::from(f.position), crate::geometry::Quat::from_array(f.rotation)),
+        })
+        .collect();
     Ok(RunOutput {
         report: Report { metrics, per_frame, timing, error: failure.as_ref().map(|e| e.to_string()) },
         trajectory,
@@ -321,43 +323,48 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
-/// Metrics and per-frame lines of a run.
+/// The report line of a frame's estimate; the error and NEES against the truth when it has one.
+fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameReport {
+    let (position_error, nees) = match truth.and_then(|t| t.poses.get(&e.frame)) {
+        None => (None, None),
+        Some(t) => {
+            let err = Vector3::from(e.position) - t.position;
+            (Some(err.norm()), metrics::nees(&err, &e.position_covariance()))
+        }
+    };
+    FrameReport {
+        frame: e.frame,
+        position: e.position,
+        rotation: e.rotation,
+        features_in_state: e.features_in_state,
+        measured: e.measured,
+        rejected: e.rejected,
+        rejected_by_gate: e.rejected_by_gate,
+        rejected_by_ransac: e.rejected_by_ransac,
+        reprojection_rms: e.reprojection_rms,
+        nis: e.nis,
+        nis_dof: e.nis_dof,
+        position_error,
+        nees,
+    }
+}
+
+/// The metrics of a run from its report lines, its map and the truth.
 fn evaluate(
-    estimates: &[FrameEstimate],
+    per_frame: &[FrameReport],
     map: &[MapPoint],
     retired: &[MapPoint],
     truth: Option<&Truth>,
     truth_points: Option<&[IdPoint]>,
-) -> (Metrics, Vec<FrameReport>, Option<Sim3>) {
-    let mut per_frame = Vec::with_capacity(estimates.len());
+) -> (Metrics, Option<Sim3>) {
     let (mut est_pos, mut true_pos) = (Vec::new(), Vec::new());
-    for e in estimates {
-        let truth_pose = truth.and_then(|t| t.poses.get(&e.frame));
-        let (position_error, nees) = match truth_pose {
-            None => (None, None),
-            Some(t) => {
-                let err = Vector3::from(e.position) - t.position;
-                est_pos.push(Vector3::from(e.position));
-                true_pos.push(t.position);
-                (Some(err.norm()), metrics::nees(&err, &e.position_covariance()))
-            }
-        };
-        per_frame.push(FrameReport {
-            frame: e.frame,
-            position: e.position,
-            rotation: e.rotation,
-            features_in_state: e.features_in_state,
-            measured: e.measured,
-            rejected: e.rejected,
-            rejected_by_gate: e.rejected_by_gate,
-            rejected_by_ransac: e.rejected_by_ransac,
-            reprojection_rms: e.reprojection_rms,
-            nis: e.nis,
-            nis_dof: e.nis_dof,
-            position_error,
-            nees,
-        });
+    for f in per_frame {
+        if let Some(t) = truth.and_then(|t| t.poses.get(&f.frame)) {
+            est_pos.push(Vector3::from(f.position));
+            true_pos.push(t.position);
+        }
     }
+    let estimates = per_frame;
     let settle_from = estimates.first().map_or(0, |e| e.frame + SETTLE_FRAMES);
     let reprojection = |from: u32| {
         let (sum, count) = estimates
@@ -415,5 +422,5 @@ fn evaluate(
         rejected_by_gate: estimates.iter().map(|e| e.rejected_by_gate).sum(),
         rejected_by_ransac: estimates.iter().map(|e| e.rejected_by_ransac).sum(),
     };
-    (metrics, per_frame, alignment)
+    (metrics, alignment)
 }

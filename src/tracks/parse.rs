@@ -159,9 +159,11 @@ impl TrackReader {
     /// A reader that expects about `bytes` of text: room for its records is reserved at once,
     /// so that a big file does not grow its buffer by doubling (a wasm memory never shrinks).
     pub fn with_size_hint(bytes: usize) -> Self {
-        // The shortest data lines (`0 1 0 5`) are 8 bytes; real ones 20 or more.
+        // Real data lines are 20 bytes or more. A reservation that cannot be had (a huge hint,
+        // a 32-bit address space) only loses the optimisation: the buffer then grows as needed.
+        const MOST: usize = 1 << 26; // 64 M records, 1.5 GB
         let mut r = TrackReader::new();
-        r.records.reserve(bytes / 20);
+        let _ = r.records.try_reserve((bytes / 20).min(MOST));
         r
     }
 
@@ -526,6 +528,13 @@ mod tests {
         // A huge line is refused without reading it whole.
         let huge = vec![b'7'; MAX_LINE_BYTES * 3];
         assert_eq!(read_tracks(&huge[..]).unwrap_err(), TrackError { line: 1, kind: TrackErrorKind::LineTooLong });
+    }
+
+    #[test]
+    fn an_absurd_size_hint_is_harmless() {
+        let mut r = TrackReader::with_size_hint(usize::MAX);
+        r.feed("0 1 0 5\n0 1 1 6\n").unwrap();
+        assert_eq!(r.finish().unwrap().len(), 1);
     }
 
     #[test]
