@@ -14,22 +14,11 @@ use nalgebra::{DMatrix, Vector2};
 use std::hint::black_box;
 use std::time::Instant;
 
-/// A 1,000-frame loop through the room: the camera sees every wall, so a state with
-/// `max_missed` = ∞ fills with features that are out of view while about 30 are in view.
+/// `examples/scenes/room-loop.json`, a 1,000-frame loop through the room: the camera sees every
+/// wall, so a state with `max_missed` = ∞ fills with features that are out of view while about 30
+/// are in view.
 fn loop_scene() -> String {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/room.json")).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    let keys: Vec<serde_json::Value> = (0..=20)
-        .map(|i| {
-            let t = i as f64 / 20.0 * std::f64::consts::TAU;
-            let frame = if i == 20 { 999 } else { i * 50 };
-            serde_json::json!({"frame": frame, "position": [1.5 * t.cos(), 1.0 * t.sin(), 1.2],
-                               "look_at": [4.0 * (t + 0.8).cos(), 3.0 * (t + 0.8).sin(), 1.0]})
-        })
-        .collect();
-    v["trajectory"]["frames"] = 1000.into();
-    v["trajectory"]["keyframes"] = keys.into();
-    v.to_string()
+    std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/room-loop.json")).unwrap()
 }
 
 /// Consecutive frames stepped per timing, so that one step is the mean over a stretch of the run.

@@ -1,6 +1,8 @@
 //! The command-line contract: outputs, exit statuses, messages, atomic writes.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -25,15 +27,6 @@ fn s(p: &Path) -> &str {
 
 fn example(name: &str) -> String {
     format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The real tracks of `shared/data/s3` (read in place; never copied into the repository).
-pub fn s3_dir() -> PathBuf {
-    let dir = std::env::var_os("MONOSLAM_S3_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
-    assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
-    dir
 }
 
 #[test]
@@ -110,7 +103,7 @@ fn an_unwritable_output_fails_without_partial_files() {
 
 #[test]
 fn tracks_info_reports_counts_of_the_real_tracks() {
-    let o = monoslam(&["tracks", "info", s(&s3_dir().join("tracks.txt"))]);
+    let o = monoslam(&["tracks", "info", s(&common::s3_dir().join("tracks.txt"))]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
     // shared/data/s3/README.md: 720 frames, 273 feature tracks, 67,575 observations, median track 240.
@@ -210,7 +203,7 @@ fn map_all_lists_every_feature_once() {
     // On the real tracks features are deleted and tracks come back: each id once, parseable.
     let dir = scratch("map-all");
     let all = dir.join("all.txt");
-    let s3 = s3_dir();
+    let s3 = common::s3_dir();
     let filter = format!("{}/examples/filters/s3.json", env!("CARGO_MANIFEST_DIR"));
     let o = monoslam(&[
         "run",

@@ -1,6 +1,8 @@
 //! The filter against ground truth and its own invariants.
 #![cfg(not(target_arch = "wasm32"))]
 
+mod common;
+
 use monoslam::ekf::inverse_depth::{NewFeature, from_xyz};
 use monoslam::ekf::motion::{CameraState, MotionJacobian};
 use monoslam::ekf::state::{Fate, State};
@@ -11,7 +13,6 @@ use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::{Observation, parse_tracks};
 use nalgebra::{DMatrix, SMatrix, Vector2, Vector3};
-use std::path::{Path, PathBuf};
 
 fn example(name: &str) -> String {
     std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
@@ -82,20 +83,9 @@ fn features_at_infinity_neither_break_the_update_nor_drag_the_camera() {
     }
 }
 
-/// A 1,000-frame loop through the room, to run the filter long.
+/// `examples/scenes/room-loop.json`: 1,000 frames once round the room.
 fn long_scene() -> String {
-    let mut v: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
-    let keys: Vec<serde_json::Value> = (0..=20)
-        .map(|i| {
-            let t = i as f64 / 20.0 * std::f64::consts::TAU;
-            let frame = if i == 20 { 999 } else { i * 50 };
-            serde_json::json!({"frame": frame, "position": [1.5 * t.cos(), 1.0 * t.sin(), 1.2],
-                               "look_at": [4.0 * (t + 0.8).cos(), 3.0 * (t + 0.8).sin(), 1.0]})
-        })
-        .collect();
-    v["trajectory"]["frames"] = 1000.into();
-    v["trajectory"]["keyframes"] = keys.into();
-    v.to_string()
+    example("room-loop")
 }
 
 #[test]
@@ -125,18 +115,9 @@ fn the_covariance_stays_symmetric_positive_semidefinite_over_1000_frames() {
     assert!(truth.poses.len() == 1000);
 }
 
-/// The real tracks of `shared/data/s3` (read in place; never copied into the repository).
-fn s3_dir() -> PathBuf {
-    let dir = std::env::var_os("MONOSLAM_S3_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
-    assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
-    dir
-}
-
 #[test]
 fn the_real_s3_tracks_give_a_straight_path_and_a_map_in_front() {
-    let dir = s3_dir();
+    let dir = common::s3_dir();
     let tracks = parse_tracks(&std::fs::read_to_string(dir.join("tracks.txt")).unwrap()).unwrap();
     let filter_file = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/filters/s3.json");
     let overrides = monoslam::ekf::config::parse_filter_spec(&std::fs::read_to_string(filter_file).unwrap()).unwrap();

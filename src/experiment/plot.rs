@@ -3,6 +3,7 @@
 use super::Band;
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
+use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
 
 /// Colours of successive series (Matplotlib's tab10).
@@ -25,6 +26,20 @@ pub struct Series {
     pub label: String,
     /// Mean and 5–95 % band per frame.
     pub band: Band,
+}
+
+/// The legend of a chart, framed and half transparent.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+) {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(RGBColor(200, 200, 200))
+        .draw()
+        .expect("drawing on a string cannot fail");
 }
 
 fn range_of(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
@@ -95,13 +110,7 @@ pub fn lines(title: &str, y_label: &str, series: &[Series], reference: Option<(&
                         .label(s.label.clone())
                         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
                 }
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperRight)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(200, 200, 200))
-                    .draw()
-                    .expect("legend");
+                legend(&mut chart, SeriesLabelPosition::UpperRight);
             }};
         }
         if log {
@@ -161,13 +170,7 @@ pub fn against_parameter(
                     .label("mean")
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2)));
                 chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 3, c.filled()))).expect("points");
-                chart
-                    .configure_series_labels()
-                    .position(SeriesLabelPosition::UpperLeft)
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(200, 200, 200))
-                    .draw()
-                    .expect("legend");
+                legend(&mut chart, SeriesLabelPosition::UpperLeft);
             }};
         }
         if log_x {
@@ -378,13 +381,7 @@ pub fn trajectory(
             .expect("estimate")
             .label("estimate")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(RGBColor(200, 200, 200))
-            .draw()
-            .expect("legend");
+        legend(&mut chart, SeriesLabelPosition::UpperLeft);
         root.present().expect("drawing on a string cannot fail");
     }
     svg
