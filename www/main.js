@@ -7,6 +7,10 @@
 // - `app.workers.loading` reads a new upload; only when that succeeds does it replace the worker
 //   of its kind, so that Cancel (terminating it) leaves the previous run as it was.
 // This thread keeps what it draws: the series (thinned for long runs) and the last estimate.
+//
+// Two tabs: the live run (the views, the plots, the sidebar's parameters) and the Experiments
+// panel (experiment-panel.js, its own Workers, one per core). While the Experiments tab is shown
+// the live run is neither stepped nor drawn; it goes on where it was when its tab comes back.
 
 import init, * as wasm from '../pkg/monoslam.js';
 import { runInput, isScene } from './inputs.js';
@@ -19,6 +23,7 @@ import { save, composeViews, readText, parseJson, checkSize } from './files.js';
 import { WorkerClient, Cancelled } from './worker-client.js';
 import { LiveRun, lastIndexAtMost } from './live-run.js';
 import { ProgressBox, megabytes, memoryText } from './progress.js';
+import { ExperimentPanel } from './experiment-panel.js';
 
 const $ = (id) => document.getElementById(id);
 
@@ -51,6 +56,7 @@ const app = {
   uploads: { tracks: null, config: null, truth: null, scene: null },
   stepLog: [], // {t, n}: when step replies came in and how many frames they had, for the fps display
   plottedAt: 0, // when the plots were last redrawn
+  tab: 'live', // or 'experiments'
 };
 
 const panel = new ParamPanel($('params'), { onChange: onParamChange, onError: showParamError });
@@ -58,13 +64,16 @@ const plots = new Plots($('plots'));
 const topView = new MapView($('top-view'), 'Top view', true);
 const sideView = new MapView($('side-view'), 'Side view', false);
 const progress = new ProgressBox($('progress'), () => app.task?.cancel?.());
+let experiments = null; // the ExperimentPanel, once the wasm is ready
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
 async function main() {
-  await init(); // this thread's own wasm: the example scenes, checking small uploads
+  await init(); // this thread's own wasm: the example scenes, checking small uploads, bands
   app.workers.scenes = new WorkerClient();
+  experiments = new ExperimentPanel({ wasm, cores: navigator.hardwareConcurrency || 1, onChange: updateUrl });
   wireControls();
+  wireTabs();
   wireUploads();
   wireDownloads();
   const q = fromQuery(location.search);
@@ -82,8 +91,53 @@ async function main() {
     if (q.source && q.source !== name) notes.push(`no scene called "${q.source}"; showing the room`);
     setSource(exampleSource(name), { overrides: q.overrides, initFromTruth: q.initFromTruth });
   }
+  notes.push(...experiments.applyQuery(q.extra.exp, q.experiment));
+  if (q.extra.tab === 'experiments') setTab('experiments');
+  else if (q.extra.tab !== undefined && q.extra.tab !== 'live') notes.push(`no tab called "${q.extra.tab}"`);
   if (notes.length) showNotice(notes.join(' · '));
   requestAnimationFrame(tick);
+}
+
+// ---- tabs -----------------------------------------------------------------------------------
+
+/** Shows the live run or the Experiments panel. */
+function setTab(tab) {
+  if (tab === app.tab) return;
+  app.tab = tab;
+  $('page').dataset.tab = tab;
+  for (const t of ['live', 'experiments']) {
+    const button = $(`tab-${t}`);
+    button.setAttribute('aria-selected', String(t === tab));
+    button.tabIndex = t === tab ? 0 : -1;
+    $(t).hidden = t !== tab;
+  }
+  if (tab === 'experiments') {
+    experiments.show();
+  } else {
+    experiments.hide();
+    app.stepLog = [];
+    const live = app.live;
+    if (live?.ready) {
+      // The plots were sized (or not) while hidden: made again at their width, from the series.
+      plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);
+      render();
+    }
+  }
+  updateUrl();
+}
+
+function wireTabs() {
+  const tabs = ['live', 'experiments'];
+  for (const t of tabs) {
+    const button = $(`tab-${t}`);
+    button.addEventListener('click', () => setTab(t));
+    button.addEventListener('keydown', (ev) => {
+      if (ev.key !== 'ArrowRight' && ev.key !== 'ArrowLeft') return;
+      const next = tabs[(tabs.indexOf(t) + (ev.key === 'ArrowRight' ? 1 : tabs.length - 1)) % tabs.length];
+      setTab(next);
+      $(`tab-${next}`).focus();
+    });
+  }
 }
 
 // ---- sources and runs --------------------------------------------------------------------
@@ -212,9 +266,12 @@ function showParamError(message) {
   el.hidden = false;
 }
 
-/** The query string: the source, the parameters that differ from its defaults, the view. */
+/** The query string: the source, the parameters that differ from its defaults, the view; on
+ * the Experiments tab, the tab and the panel's settings. */
 function updateUrl() {
+  if (!app.source) return; // not started yet
   const extra = { view: app.viewUp === 'auto' ? undefined : app.viewUp };
+  if (app.tab === 'experiments') Object.assign(extra, { tab: 'experiments' }, experiments.query());
   if (app.source.kind === 'upload') extra.files = [app.source.tracks.name, app.source.config.name, app.source.truth?.name].filter(Boolean).join(',');
   if (app.source.kind === 'scene-file') extra.files = app.source.name;
   const query = toQuery(app.source.kind === 'example' ? app.source.key : app.source.kind, app.params, app.defaults, extra);
@@ -226,6 +283,7 @@ function updateUrl() {
 /** Each animation frame: draw what the last step reply brought, then ask for the next steps. */
 function tick(now) {
   requestAnimationFrame(tick);
+  if (app.tab !== 'live') return; // the live run waits while the Experiments tab is shown
   const live = app.live;
   if (app.dirty && live?.ready) {
     app.dirty = false;
@@ -261,7 +319,7 @@ function requestSteps(live, count) {
     app.dirty = true;
     if (live.done) app.playing = false;
     if (!app.playing || live.done) updateStatus(); // "paused" once nothing is in flight
-    else if (app.speed === Infinity) requestSteps(live, Number.MAX_SAFE_INTEGER);
+    else if (app.speed === Infinity && app.tab === 'live') requestSteps(live, Number.MAX_SAFE_INTEGER);
   }, (e) => {
     live.inFlight = false;
     if (live !== app.live || e instanceof Cancelled) return;
@@ -321,7 +379,7 @@ function resolvedViewUp() {
 
 function render({ plots: withPlots = true } = {}) {
   const live = app.live;
-  if (!live?.ready) {
+  if (!live?.ready || app.tab !== 'live') {
     updateStatus();
     return;
   }
@@ -479,6 +537,10 @@ function wireControls() {
   });
   $('params').addEventListener('submit', (ev) => ev.preventDefault());
   window.addEventListener('resize', () => {
+    if (app.tab !== 'live') {
+      experiments.resize();
+      return;
+    }
     const live = app.live;
     if (live?.ready) {
       plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);

@@ -224,14 +224,20 @@ export function toQuery(sourceKey, params, defaults, extra = {}) {
 }
 
 /**
- * Reads a query string: {source, overrides: [{group, key, value}], initFromTruth?, extra, errors}.
- * Unknown or malformed parameters are reported in `errors` and skipped.
+ * Reads a query string: {source, overrides: [{group, key, value}], initFromTruth?, extra,
+ * experiment, errors}. `experiment` has the Experiments panel's `exp.*` pairs (without the
+ * prefix), for experiment-panel.js to read. Unknown or malformed parameters are reported in
+ * `errors` and skipped.
  */
 export function fromQuery(search) {
   const q = new URLSearchParams(search);
-  const out = { source: q.get('source'), overrides: [], initFromTruth: undefined, extra: {}, errors: [] };
+  const out = { source: q.get('source'), overrides: [], initFromTruth: undefined, extra: {}, experiment: {}, errors: [] };
   for (const [name, text] of q) {
     if (name === 'source') continue;
+    if (name.startsWith('exp.')) {
+      out.experiment[name.slice(4)] = text;
+      continue;
+    }
     if (name === 'truth') {
       out.initFromTruth = text === '1';
       continue;

@@ -10,6 +10,11 @@
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, neesBand, truthPoses, truthPoints}` |
 // | `step {runId, count, budgetMs}` | `{rows, latest, deleted, index, total, done, error}` |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
+// | `experiment {json}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
+// | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
+//
+// The Experiments panel (experiment-runner.js) gives each of its Workers (one per core) the
+// experiment once, then one run index at a time; any Worker can run any index, in any order.
 //
 // Every message back carries the request's `id`. A reply has `ok`: true with the fields above, or
 // false with `message` (the wasm's Error text, naming the file and line or the key) and `fatal`
@@ -20,6 +25,7 @@
 
 import init, * as wasm from '../pkg/monoslam.js';
 import { Run } from './engine.js';
+import { experimentPoints, experimentSeeds } from './experiment.js';
 
 /** Bytes read from an uploaded file at a time. */
 const CHUNK_BYTES = 4 << 20;
@@ -27,6 +33,7 @@ const CHUNK_BYTES = 4 << 20;
 let exports = null; // the wasm instance's exports (for its memory)
 let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
 let run = null; // {id, run: Run}
+let experiment = null; // a wasm Experiment
 
 const ready = init().then((e) => (exports = e));
 let queue = Promise.resolve();
@@ -169,7 +176,54 @@ const HANDLERS = {
         throw new Error(`no export called ${what}`);
     }
   },
+
+  /** Parses an experiment file (the wasm checks every run's scene and config). */
+  async experiment({ json }) {
+    experiment?.free();
+    experiment = null;
+    const e = new wasm.Experiment(json);
+    experiment = e;
+    return {
+      name: e.name,
+      description: e.description,
+      runCount: e.runCount,
+      pointCount: e.pointCount,
+      seeds: e.runCount / e.pointCount,
+      parameters: e.parameters(),
+      ...pointsAndSeeds(json, e),
+      header: e.header(),
+    };
+  },
+
+  /** One run of the experiment. Its failure is a result, not a failed request (a trap is). */
+  async experimentRun({ index }) {
+    if (!experiment) throw new Error('no experiment is loaded');
+    const t0 = performance.now();
+    try {
+      const r = experiment.run(index);
+      return { index, point: r.point, row: r.row, framesCsv: r.framesCsv, diverged: r.diverged, ms: performance.now() - t0 };
+    } catch (e) {
+      if (e instanceof WebAssembly.RuntimeError) throw e;
+      let label = `run ${index}`;
+      try {
+        label = experiment.label(index);
+      } catch {
+        // an index out of range: its message says so
+      }
+      return { index, label, error: e?.message ?? String(e) };
+    }
+  },
 };
+
+/** The points and seeds of an experiment, read back from its JSON (null if they cannot be). */
+function pointsAndSeeds(json, e) {
+  try {
+    const spec = JSON.parse(json);
+    return { points: experimentPoints(spec, e.parameters(), e.pointCount), seedList: experimentSeeds(spec, e.runCount / e.pointCount) };
+  } catch {
+    return { points: null, seedList: null };
+  }
+}
 
 /** Drops the run and the tracks. */
 function clear() {

@@ -3,16 +3,19 @@
 // non-finite uploads with their line and bad configs with their key, stays responsive while a
 // 100 MB upload is read and filtered in its Worker (and Cancel works), reports a filter that
 // diverges with the frames before it, shows RANSAC at work on a scene with outliers, and its
-// downloads are valid files. Screenshots go to out/screenshots/; the big file to out/.
+// downloads are valid files; and its Experiments panel runs an experiment over one Worker per
+// core, filling its plot as runs finish, and writes the CSV that `monoslam sweep` writes (but for
+// the time column), built in the panel, shipped or uploaded, with Cancel, and with the errors of
+// files it cannot read shown inline. Screenshots go to out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed.
 
 import { chromium } from 'playwright-core';
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { createServer } from 'node:net';
-import { mkdir, readFile, writeFile } from 'node:fs/promises';
-import { closeSync, existsSync, openSync, renameSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
+import { mkdir, readFile, readdir, writeFile } from 'node:fs/promises';
+import { closeSync, existsSync, openSync, renameSync, rmSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 import init, * as wasm from '../../pkg/monoslam.js';
@@ -21,6 +24,9 @@ import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor } from '../../www/params.js';
 import { ellipseFromCovariance, projectCovariance, nees3 } from '../../www/geometry.js';
+import {
+  SHIPPED, buildExperiment, rangeValues, csvFields, meanAndQuantiles, experimentPoints, experimentSeeds, runLabel, ExperimentResults, METRICS,
+} from '../../www/experiment.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, '..', 'shared', 'data', 's3');
@@ -41,6 +47,11 @@ const PLAIN_CAMERA = { width: 640, height: 480, fx: 500, fy: 500, cx: 320, cy: 2
 const CLICK_LIMIT_MS = 200;
 const OUTSIDE_LIMIT_MS = 1000;
 const MB = 1 << 20;
+/** The experiment and CSV pinned by the native tests (tests/golden_run.rs), and the native CLI
+ * (compared with too when it has been built: `cargo build --release`). */
+const GOLDEN_EXPERIMENT = path.join(ROOT, 'tests', 'golden', 'sweep-experiment.json');
+const GOLDEN_SUMMARY = path.join(ROOT, 'tests', 'golden', 'sweep-summary.csv');
+const NATIVE = path.join(ROOT, 'target', 'release', 'monoslam');
 
 const results = [];
 let server = null; // the static server's process, killed at the end whatever happens
@@ -212,6 +223,86 @@ function bigTrackFile() {
   return { bytes: statSync(BIG_TRACKS).size, seconds: (Date.now() - t0) / 1000, cached: false };
 }
 
+/** The lines of a tidy CSV without their last column (`time_ms`, the only one that differs
+ * between runs; it is never quoted). */
+const withoutTime = (csv) => csv.split('\n').filter((l) => l !== '').map((l) => l.replace(/,[^,]*$/, ''));
+
+/** The first line where two CSVs (without their time column) differ, or null. */
+function csvDifference(a, b) {
+  const [x, y] = [withoutTime(a), withoutTime(b)];
+  for (let i = 0; i < Math.max(x.length, y.length); i++) {
+    if (x[i] !== y[i]) return `line ${i + 1}: ${x[i] ?? '(none)'} ≠ ${y[i] ?? '(none)'}`;
+  }
+  return null;
+}
+
+/** `monoslam sweep EXPERIMENT --out DIR` with the native build (in a fresh DIR): its
+ * summary.csv, or null when the binary has not been built. */
+async function nativeSweep(experiment, dir) {
+  if (!existsSync(NATIVE)) return null;
+  rmSync(dir, { recursive: true, force: true });
+  const r = spawnSync(NATIVE, ['sweep', experiment, '--out', dir], { encoding: 'utf8', timeout: 60000 });
+  if (r.status !== 0) throw new Error(`monoslam sweep ${path.basename(experiment)} failed (${r.status}): ${(r.stderr || r.stdout).trim().split('\n').at(-1)}`);
+  return readFile(path.join(dir, 'summary.csv'), 'utf8');
+}
+
+/** The Experiments panel's progress box (its data attributes) and the plot's. */
+const experimentState = (page) => page.evaluate(() => {
+  const p = document.getElementById('exp-progress').dataset;
+  const f = document.getElementById('exp-figure').dataset;
+  return {
+    state: p.state, done: Number(p.done ?? 0), total: Number(p.total ?? 0), workers: Number(p.workers ?? 0), slots: Number(p.slots ?? 0), failed: Number(p.failed ?? 0),
+    kind: f.kind, points: Number(f.points), runs: Number(f.runs), label: document.getElementById('exp-progress-label').textContent,
+  };
+});
+
+/** Waits until the panel has checked its experiment; resolves to its summary ({state, runs,
+ * error}). */
+async function experimentReady(page) {
+  await page.waitForFunction(() => ['ready', 'error'].includes(document.getElementById('exp-summary').dataset.state), null, { timeout: 15000 });
+  return page.evaluate(() => {
+    const error = document.getElementById('exp-error');
+    return { ...document.getElementById('exp-summary').dataset, error: error.hidden ? null : error.textContent };
+  });
+}
+
+/** Sets a number box of the panel as a user does (its value, then a change event). */
+async function setNumber(page, id, value) {
+  await page.fill(`#${id}`, String(value));
+  await page.dispatchEvent(`#${id}`, 'change');
+}
+
+/** Records, in the page, the Experiments panel's progress every 25 ms: window.__expSamples. */
+async function sampleExperiment(page) {
+  await page.evaluate(() => {
+    window.__expSamples = [];
+    const take = () => {
+      const p = document.getElementById('exp-progress').dataset;
+      const f = document.getElementById('exp-figure').dataset;
+      window.__expSamples.push({ t: performance.now(), state: p.state, done: Number(p.done), workers: Number(p.workers), runs: Number(f.runs), points: Number(f.points) });
+    };
+    clearInterval(window.__expSampler);
+    window.__expSampler = setInterval(take, 25);
+  });
+}
+
+/** Toggles the experiment JSON box `n` times (an even number leaves it as it was): the in-page
+ * latencies (recordClickLatencies) and, from here, the time until the toggle is seen. */
+async function toggleLatencies(page, n) {
+  await page.evaluate(() => window.__clickLatencies.splice(0));
+  const outside = [];
+  for (let i = 0; i < n; i++) {
+    const before = await page.evaluate(() => document.getElementById('exp-json-box').open);
+    const t0 = performance.now();
+    await page.click('#exp-json-box > summary');
+    await page.waitForFunction((b) => document.getElementById('exp-json-box').open !== b, before);
+    outside.push(performance.now() - t0);
+    await page.waitForTimeout(60);
+  }
+  const inside = await page.evaluate(() => window.__clickLatencies.splice(0));
+  return { inside: Math.max(...inside), outside: Math.max(...outside), all: [inside, outside].map((v) => v.map(Math.round).join('/')) };
+}
+
 // ---- the cases ----------------------------------------------------------------------------------
 
 async function main() {
@@ -287,6 +378,71 @@ async function main() {
     assert(thin.frame.length <= 16 && thin.stride === 32, `${thin.frame.length} points, stride ${thin.stride}`);
     assert(thin.frame.every((f, i) => f === full.frame[i * thin.stride]), 'thinned frames are not every stride-th');
     return `300 rows into ${thin.frame.length} points (every ${thin.stride}th), same summary`;
+  });
+
+  await check('experiments (DOM-free, in Node): the builder, the points, the CSV and the band statistics agree with the wasm', async () => {
+    const built = buildExperiment({ scene: 'room', param: 'noise.pixel_std', from: 0.5, to: 2, values: 4, spacing: 'linear', seeds: 3 });
+    assert(JSON.stringify(built.spec.grid) === '{"noise.pixel_std":[0.5,1,1.5,2]}' && built.spec.seeds === 3, `built: ${JSON.stringify(built.spec)}`);
+    assert(JSON.stringify(JSON.parse(built.text)) === JSON.stringify(built.spec), 'the JSON text is not the experiment');
+    const log = rangeValues({ from: 0.25, to: 4, values: 5, spacing: 'log' });
+    assert(JSON.stringify(log) === '[0.25,0.5,1,2,4]', `log values ${log}`);
+    let refused = null;
+    try {
+      rangeValues({ from: 0, to: 1, values: 3, spacing: 'log' }, { path: 'outliers.fraction' });
+    } catch (e) {
+      refused = e.message;
+    }
+    assert(refused?.includes('log spacing'), `log spacing from 0: ${refused}`);
+    const e = new wasm.Experiment(built.text);
+    assert(e.runCount === 12 && e.pointCount === 4 && e.parameters().join() === 'noise.pixel_std', `wasm: ${e.runCount} runs`);
+    e.free();
+    // Every shipped file is listed; the points and seeds read back from each one's JSON are the
+    // wasm's (its run labels).
+    const files = (await readdir(path.join(ROOT, 'examples', 'experiments'))).filter((f) => f.endsWith('.json')).sort();
+    assert(JSON.stringify(files) === JSON.stringify(SHIPPED.map((x) => x.file).sort()), `examples/experiments/ has ${files}, the panel lists ${SHIPPED.map((x) => x.file)}`);
+    let labels = 0;
+    for (const file of files) {
+      const text = await readFile(path.join(ROOT, 'examples', 'experiments', file), 'utf8');
+      let x;
+      try {
+        x = new wasm.Experiment(text);
+      } catch (err) {
+        assert(file === 's3-real.json' && err.message.includes('cannot read'), `${file}: ${err.message}`);
+        continue;
+      }
+      const spec = JSON.parse(text);
+      const meta = { parameters: x.parameters(), pointCount: x.pointCount, seeds: x.runCount / x.pointCount };
+      meta.points = experimentPoints(spec, meta.parameters, meta.pointCount);
+      meta.seedList = experimentSeeds(spec, meta.seeds);
+      assert(meta.points && meta.seedList, `${file}: points or seeds not read back`);
+      // The wasm writes a value as JSON does (1.0 stays 1.0): compare numbers as numbers.
+      const norm = (l) => l.replace(/=(-?[\d.e+-]+)/g, (_, v) => `=${Number(v)}`);
+      for (let i = 0; i < x.runCount; i++) {
+        assert(norm(x.label(i)) === norm(runLabel(meta, i)) && x.pointOf(i) === Math.floor(i / meta.seeds), `${file} run ${i}: ${x.label(i)} ≠ ${runLabel(meta, i)}`);
+        labels += 1;
+      }
+      x.free();
+    }
+    // The CSV's fields, quoted ones too.
+    const fields = csvFields('"noise.pixel_std,filter.pixel_std",seed,"a ""b"" c",,x');
+    assert(JSON.stringify(fields) === JSON.stringify(['noise.pixel_std,filter.pixel_std', 'seed', 'a "b" c', '', 'x']), `fields ${JSON.stringify(fields)}`);
+    // Mean and 5–95 % as the wasm's band, over per-frame files of one frame each.
+    const values = [0.3, 2.5, 1.1, 0.7, 9, 4.25, 0.05];
+    const csvs = values.map((v) => `frame,position_error,reprojection_rms,nis,nis_dof,nees,features_in_state,measured,rejected\n0,${v},1,1,2,1,1,1,0\n`);
+    const band = wasm.experimentBand(csvs, 'position_error');
+    const mine = meanAndQuantiles(values);
+    for (const k of ['mean', 'low', 'high']) assert(Math.abs(band[k][0] - mine[k]) < 1e-12, `${k}: wasm ${band[k][0]}, page ${mine[k]}`);
+    // The results of the golden experiment, its runs done here in another order, give its CSV.
+    const golden = await readFile(GOLDEN_EXPERIMENT, 'utf8');
+    const g = new wasm.Experiment(golden);
+    const results = new ExperimentResults({ header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount });
+    for (const i of [5, 0, 3, 1, 4, 2]) results.add({ index: i, ...g.run(i) });
+    g.free();
+    const diff = csvDifference(results.csv(), await readFile(GOLDEN_SUMMARY, 'utf8'));
+    assert(results.complete && diff === null, `the golden CSV from runs out of order: ${diff}`);
+    const ate = results.stats(METRICS[0]);
+    assert(ate.length === 2 && ate.every((st) => st.runs === 3 && st.count === 3 && st.low <= st.mean && st.mean <= st.high), `stats ${JSON.stringify(ate)}`);
+    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them read back from their JSON; quantiles equal to the wasm band's; the golden CSV from 6 runs done out of order`;
   });
 
   const started = await startServer();
@@ -607,6 +763,210 @@ async function main() {
       assert(q.get('ransac.enabled') === 'true' && q.get('corruption.outlier_fraction') === '0.1' && q.get('filter.gate_chi2') === 'null', `URL ${q}`);
       return `frame ${s.frames}: ${ransac} rejected by RANSAC; so far rejected by the gate / RANSAC / unpredictable: ${summary}; reprojection RMS ${rms} px`;
     });
+
+    let lab; // the page of the Experiments cases
+    await check('Experiments: the golden sweep, uploaded and run in the page, gives the native CSV (but for time_ms)', async () => {
+      lab = await openPage(browser, `${base}/`);
+      await lab.click('#tab-experiments');
+      assert(await lab.isVisible('#experiments') && !(await lab.isVisible('#camera-view')), 'the Experiments tab does not replace the live views');
+      await lab.check('#exp-mode-upload');
+      await lab.setInputFiles('#exp-upload', GOLDEN_EXPERIMENT);
+      const ready = await experimentReady(lab);
+      assert(ready.state === 'ready' && ready.runs === '6', `after the upload: ${JSON.stringify(ready)}`);
+      const t0 = Date.now();
+      await lab.click('#exp-run');
+      await lab.waitForFunction(() => document.getElementById('exp-progress').dataset.state !== 'running', null, { timeout: 30000 });
+      const seconds = (Date.now() - t0) / 1000;
+      const st = await experimentState(lab);
+      assert(st.state === 'done' && st.done === 6 && st.failed === 0, `state ${st.state}, ${st.done} done, ${st.failed} failed: ${st.label}`);
+      const csv = await download(lab, 'exp-dl-csv');
+      const text = csv.bytes.toString();
+      const diff = csvDifference(text, await readFile(GOLDEN_SUMMARY, 'utf8'));
+      assert(diff === null, `page CSV against tests/golden/sweep-summary.csv: ${diff}`);
+      assert(csv.name === 'small-summary.csv' && text.endsWith('\n') && text.split('\n').length === 8, `download ${csv.name}, ${text.split('\n').length - 1} lines`);
+      const native = await nativeSweep(GOLDEN_EXPERIMENT, path.join(ROOT, 'out', 'sweep-native'));
+      if (native !== null) {
+        const nd = csvDifference(text, native);
+        assert(nd === null, `page CSV against a fresh native sweep: ${nd}`);
+      }
+      return `6 runs in ${seconds.toFixed(1)} s on ${st.workers} workers; the CSV equals tests/golden/sweep-summary.csv line by line without time_ms`
+        + (native === null ? '; no target/release/monoslam, so no fresh native sweep to compare with' : ', and equals a fresh `monoslam sweep` (target/release/monoslam, into out/sweep-native)');
+    });
+
+    let builtUrl;
+    await check('Experiments: a sweep built in the panel runs in one worker per core, its plot fills as runs finish, clicks are answered within 200 ms, its CSV has 4 × 3 rows', async () => {
+      assert(lab, 'no page');
+      const cores = await lab.evaluate(() => navigator.hardwareConcurrency);
+      await lab.check('#exp-mode-build');
+      await lab.selectOption('#exp-scene', 'room');
+      await lab.selectOption('#exp-param', 'noise.pixel_std');
+      await setNumber(lab, 'exp-from', 0.5);
+      await setNumber(lab, 'exp-to', 2);
+      await setNumber(lab, 'exp-values', 4);
+      await lab.selectOption('#exp-spacing', 'linear');
+      await setNumber(lab, 'exp-seeds', 3);
+      const ready = await experimentReady(lab);
+      assert(ready.state === 'ready' && ready.runs === '12', `built: ${JSON.stringify(ready)}`);
+      const json = await lab.textContent('#exp-json');
+      const spec = JSON.parse(json);
+      assert(JSON.stringify(spec.grid) === '{"noise.pixel_std":[0.5,1,1.5,2]}' && spec.seeds === 3 && spec.scene === 'room', `the JSON shown: ${json}`);
+      builtUrl = lab.url();
+      const q = new URL(builtUrl).searchParams;
+      assert(q.get('tab') === 'experiments' && q.get('exp') === 'build' && q.get('exp.param') === 'noise.pixel_std' && q.get('exp.values') === '4' && q.get('exp.seeds') === '3', `URL ${builtUrl}`);
+      const workersBefore = lab.workers().length;
+      await recordClickLatencies(lab);
+      await sampleExperiment(lab);
+      const t0 = Date.now();
+      await lab.click('#exp-run');
+      await lab.waitForFunction(() => Number(document.getElementById('exp-figure').dataset.runs) >= 1, null, { timeout: 20000 });
+      const workersDuring = lab.workers().length;
+      const clicks = await toggleLatencies(lab, 4);
+      let shot = false;
+      for (;;) {
+        const st = await experimentState(lab);
+        if (st.state !== 'running') break;
+        if (!shot && st.runs >= 6) {
+          await lab.screenshot({ path: path.join(SHOTS, 'experiments-filling.png') });
+          shot = true;
+        }
+        await lab.waitForTimeout(40);
+        assert(Date.now() - t0 < 60000, 'the sweep took more than a minute');
+      }
+      const seconds = (Date.now() - t0) / 1000;
+      const samples = await lab.evaluate(() => {
+        clearInterval(window.__expSampler);
+        return window.__expSamples;
+      });
+      await lab.waitForTimeout(200); // the last redraw
+      await lab.screenshot({ path: path.join(SHOTS, 'experiments.png') });
+      const st = await experimentState(lab);
+      const during = samples.filter((x) => x.state === 'running');
+      const grew = during.filter((x, i) => i > 0 && x.runs > during[i - 1].runs).length;
+      const seen = [...new Set(during.map((x) => x.runs))];
+      const most = Math.max(...during.map((x) => x.workers));
+      assert(st.state === 'done' && st.done === 12 && st.failed === 0, `state ${st.state}, ${st.done} of 12 (${st.label})`);
+      assert(most === cores && st.slots === cores, `workers: ${most} running, ${st.slots} gave results, ${cores} cores`);
+      assert(workersDuring >= workersBefore + cores, `${workersDuring} workers during the run, ${workersBefore} before, ${cores} cores`);
+      assert(grew >= 2, `the plotted runs grew ${grew} times during the run (seen ${seen.join(', ')})`);
+      assert(st.kind === 'line' && st.points === 4 && st.runs === 12, `the plot at the end: ${st.kind}, ${st.points} means, ${st.runs} runs`);
+      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms from the test (${clicks.all.join(', ')})`);
+      assert(await workersDownTo(lab, workersBefore), `${lab.workers().length} workers after the run, ${workersBefore} before`);
+      const csv = (await download(lab, 'exp-dl-csv')).bytes.toString();
+      const lines = csv.split('\n');
+      assert(lines.at(-1) === '' && lines.length === 14, `${lines.length - 1} lines`);
+      assert(lines[0] === 'noise.pixel_std,seed,ate_rmse,ate_rmse_sim3,sim3_scale,map_rmse_sim3,reprojection_rms,reprojection_rms_settled,mean_nees,mean_nis,trajectory_length,frames,diverged,time_ms', `header ${lines[0]}`);
+      const order = lines.slice(1, 13).map((l) => l.split(',').slice(0, 2).join('/')).join(' ');
+      assert(order === '0.5/0 0.5/1 0.5/2 1/0 1/1 1/2 1.5/0 1.5/1 1.5/2 2/0 2/1 2/2', `rows in the order ${order}`);
+      assert(lines.slice(1, 13).every((l) => l.split(',').length === 14 && l.split(',')[11] === '300'), 'a row without 14 fields or 300 frames');
+      // The same file natively, when the CLI is built.
+      const file = path.join(ROOT, 'out', 'experiment-built.json');
+      await writeFile(file, json);
+      const native = await nativeSweep(file, path.join(ROOT, 'out', 'sweep-built-native'));
+      if (native !== null) {
+        const nd = csvDifference(csv, native);
+        assert(nd === null, `the built sweep's CSV against monoslam sweep: ${nd}`);
+      }
+      return `12 runs in ${seconds.toFixed(1)} s on ${cores} workers (${cores} cores; ${workersDuring} page workers during the run); plotted runs seen while running: ${seen.join(' → ')}; `
+        + `clicks (ms, in the page / from the test): ${clicks.all.join(' ; ')}; CSV: header + 12 rows in run order${native === null ? '' : ', equal to monoslam sweep\'s but for time_ms'}`;
+    });
+
+    await check('Experiments: a link reproduces the built sweep', async () => {
+      assert(builtUrl, 'no URL');
+      const other = await openPage(browser, builtUrl);
+      await experimentReady(other);
+      const got = await other.evaluate(() => ({
+        tab: document.getElementById('page').dataset.tab,
+        param: document.getElementById('exp-param').value,
+        from: document.getElementById('exp-from').value,
+        to: document.getElementById('exp-to').value,
+        values: document.getElementById('exp-values').value,
+        seeds: document.getElementById('exp-seeds').value,
+        json: document.getElementById('exp-json').textContent,
+        runs: document.getElementById('exp-summary').dataset.runs,
+      }));
+      const want = await lab.textContent('#exp-json');
+      await other.close();
+      assert(got.tab === 'experiments' && got.param === 'noise.pixel_std' && got.from === '0.5' && got.to === '2' && got.values === '4' && got.seeds === '3', `the link opens ${JSON.stringify(got)}`);
+      assert(got.json === want && got.runs === '12', 'the link shows another experiment');
+      return new URL(builtUrl).search;
+    });
+
+    await check('Experiments: Cancel stops a second run (noise-levels.json, 200 runs) and its workers; the partial CSV and Resume are offered; the live run plays on', async () => {
+      assert(lab, 'no page');
+      const workersBefore = lab.workers().length;
+      await lab.check('#exp-mode-file');
+      await lab.selectOption('#exp-file', 'noise-levels.json');
+      const ready = await experimentReady(lab);
+      assert(ready.state === 'ready' && ready.runs === '200', `noise-levels.json: ${JSON.stringify(ready)}`);
+      await lab.click('#exp-run');
+      await lab.waitForFunction(() => Number(document.getElementById('exp-progress').dataset.done) >= 3, null, { timeout: 30000 });
+      assert(lab.workers().length >= workersBefore + 2, `${lab.workers().length} workers while running`);
+      const running = await experimentState(lab);
+      assert(/about .* left/.test(running.label) && running.label.includes('elapsed'), `progress: ${running.label}`);
+      const tc = Date.now();
+      await lab.click('#exp-cancel');
+      await lab.waitForFunction(() => document.getElementById('exp-progress').dataset.state === 'cancelled', null, { timeout: 5000 });
+      const cancelMs = Date.now() - tc;
+      const a = await experimentState(lab);
+      const down = await workersDownTo(lab, workersBefore);
+      await lab.waitForTimeout(800);
+      const b = await experimentState(lab);
+      assert(down, `${lab.workers().length} workers after Cancel, ${workersBefore} before the run`);
+      assert(a.done === b.done && a.done < 200, `runs went on after Cancel: ${a.done} then ${b.done}`);
+      assert(await lab.isDisabled('#exp-dl-csv') && !(await lab.isDisabled('#exp-dl-partial')), 'after Cancel the full CSV is offered, or the partial one is not');
+      const resume = await lab.textContent('#exp-run');
+      assert(resume.includes(`Resume (${200 - a.done} runs left)`), `the Run button says ${resume}`);
+      const partial = await download(lab, 'exp-dl-partial');
+      const rows = partial.bytes.toString().split('\n').filter((l) => l !== '');
+      assert(partial.name.includes('partial') && rows.length === a.done + 1 && rows[0].startsWith('"noise.pixel_std,filter.pixel_std",seed,'), `partial CSV ${partial.name}: ${rows.length} lines for ${a.done} runs`);
+      // Back to the live run: it plays on from where it was.
+      await lab.click('#tab-live');
+      const f0 = Number((await status(lab)).frames);
+      await lab.waitForTimeout(600);
+      const s = await status(lab);
+      assert(s.state === 'playing' && Number(s.frames) > f0, `the live run after the Experiments tab: ${s.state}, frames ${f0} → ${s.frames}`);
+      await lab.click('#tab-experiments');
+      return `cancelled at ${a.done} of 200 runs, answered in ${cancelMs} ms; workers back to ${workersBefore}; "${a.label}"; partial CSV of ${a.done} rows; the live run went on (${f0} → ${s.frames} frames)`;
+    });
+
+    await check('Experiments: s3-real.json shows its "cannot read" error inline; bad ranges and uploads name the key or the file, as text', async () => {
+      assert(lab, 'no page');
+      await lab.check('#exp-mode-file');
+      await lab.selectOption('#exp-file', 's3-real.json');
+      const s3 = await experimentReady(lab);
+      assert(s3.state === 'error' && s3.error?.includes('s3-real.json') && s3.error.includes('cannot read') && s3.error.includes('tracks.txt'), `s3-real.json: ${JSON.stringify(s3)}`);
+      assert(await lab.isVisible('#exp-error') && await lab.isDisabled('#exp-run'), 'the error is not shown, or Run is enabled');
+      await lab.screenshot({ path: path.join(SHOTS, 'experiments-s3-error.png') });
+      const shown = [s3.error];
+      await lab.check('#exp-mode-build');
+      await lab.selectOption('#exp-param', 'camera.fx,camera.fy');
+      await lab.selectOption('#exp-spacing', 'linear');
+      await setNumber(lab, 'exp-from', -100);
+      const fx = await experimentReady(lab);
+      assert(fx.state === 'error' && fx.error.includes('camera.fx') && fx.error.includes('positive'), `a negative focal length: ${JSON.stringify(fx)}`);
+      shown.push(fx.error);
+      await lab.selectOption('#exp-spacing', 'log');
+      const logError = await lab.textContent('#exp-error');
+      assert(logError.includes('log spacing'), `log spacing from −100: ${logError}`);
+      shown.push(logError);
+      await lab.check('#exp-mode-upload');
+      const hostile = '<img src=x onerror="window.__injected=1">.json';
+      await lab.setInputFiles('#exp-upload', { name: hostile, mimeType: 'application/json', buffer: Buffer.from('{"scene": "room", "grid": {"noise.pixel_std": [1, ') });
+      await lab.waitForFunction(() => document.getElementById('exp-error').textContent.includes('onerror'), null, { timeout: 10000 });
+      const bad = await experimentReady(lab);
+      assert(bad.state === 'error' && bad.error.includes(hostile), `a broken upload: ${JSON.stringify(bad)}`);
+      shown.push(bad.error);
+      await lab.setInputFiles('#exp-upload', { name: 'typo.json', mimeType: 'application/json', buffer: Buffer.from('{"scene": "room", "grid": {"noise.pixel_std": [1]}, "seed": 3}') });
+      await lab.waitForFunction(() => document.getElementById('exp-error').textContent.includes('typo.json'), null, { timeout: 10000 });
+      const typo = await experimentReady(lab);
+      assert(typo.state === 'error' && typo.error.includes('seed'), `an unknown key: ${JSON.stringify(typo)}`);
+      shown.push(typo.error);
+      const injected = await lab.evaluate(() => ({ flag: window.__injected, images: document.querySelectorAll('img').length, children: document.getElementById('exp-error').children.length }));
+      assert(injected.flag === undefined && injected.images === 0 && injected.children === 0, `markup got into the page: ${JSON.stringify(injected)}`);
+      await lab.close();
+      return shown.map((m) => (m.length > 90 ? `${m.slice(0, 90)}…` : m)).join(' | ');
+    });
+
 
     await check('no console error and no failed request in the whole session', async () => {
       assert(problems.length === 0, problems.join('; '));

@@ -1,0 +1,609 @@
+// The Experiments panel (index.html #experiments): choose an experiment — build a sweep of one
+// parameter, a file shipped in examples/experiments/, or an upload — and see its JSON; check it
+// in a Worker (the wasm parser names the key of any error); run it over one Worker per core
+// (experiment-runner.js) with progress and Cancel; watch the figures fill in as runs finish
+// (experiment-plots.js); download the tidy CSV and the JSON. Its settings go into the page's
+// address as `exp=…` and `exp.*` pairs (main.js writes them).
+
+import {
+  SHIPPED, SWEEP_PARAMETERS, SCENES, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
+  builderDefaults, buildExperiment, ExperimentResults, runLabel, valueText, duration, plural,
+} from './experiment.js';
+import { ExperimentRunner } from './experiment-runner.js';
+import { SweepFigure, FrameFigure } from './experiment-plots.js';
+import { WorkerClient, Cancelled } from './worker-client.js';
+import { save, readText } from './files.js';
+
+const $ = (id) => document.getElementById(id);
+
+/** While runs come in, the figure is redrawn at most this often (ms), the per-frame one less
+ * often (it re-reads every per-frame CSV), and the progress text at least this often. */
+const DRAW_INTERVAL_MS = 150;
+const FRAMES_INTERVAL_MS = 1000;
+const PROGRESS_INTERVAL_MS = 250;
+const DEFAULT_METRIC = METRICS[0].key;
+
+export class ExperimentPanel {
+  /** `wasm`: the page's initialised module (for `experimentBand`); `cores`: Workers to run on;
+   * `onChange()`: the settings changed (main.js rewrites the address). */
+  constructor({ wasm, cores, onChange }) {
+    this.cores = Math.max(1, cores | 0);
+    this.onChange = onChange;
+    this.mode = 'build';
+    this.build = builderDefaults();
+    this.file = SHIPPED[0].file;
+    this.upload = null; // {name, text}
+    this.metricKey = DEFAULT_METRIC;
+    this.frameColumn = FRAME_COLUMNS[0].key;
+    this.framePoint = 0;
+    this.current = null; // {text, name, meta, error, checking}
+    this.results = null; // ExperimentResults of the current experiment
+    this.runner = null;
+    this.session = null; // the current (or last) run: {startedAt, endedAt, todo, finished, workers, slots, state, message}
+    this.seq = 0; // of the latest refresh (making the text may wait for a fetch)
+    this.checkSeq = 0; // of the refresh whose experiment is shown; older checks' replies are dropped
+    this.runWhenChecked = false; // Run was clicked while the shown text was being checked
+    this.checker = null; // the Worker that checks experiments
+    this.shipped = new Map(); // file → text, once fetched
+    this.visible = false;
+    this.started = false; // shown once (the first check waits for it)
+    this.stale = true; // the figures must be rebuilt (made while hidden, or resized)
+    this.drawTimer = null;
+    this.framesDrawnAt = 0;
+    this.figure = new SweepFigure($('exp-figure-area'), $('exp-table'), $('exp-figure'));
+    this.frames = new FrameFigure($('exp-frames-area'), $('exp-frames'), wasm);
+    this.wire();
+    this.showBuild();
+  }
+
+  // ---- the set-up -------------------------------------------------------------------------
+
+  wire() {
+    const param = $('exp-param');
+    for (const p of SWEEP_PARAMETERS) param.append(new Option(`${p.label} — ${p.path}`, p.path));
+    for (const s of SHIPPED) $('exp-file').append(new Option(`${s.file}: ${s.title}`, s.file));
+    for (const m of METRICS) $('exp-metric').append(new Option(m.label, m.key));
+    for (const c of FRAME_COLUMNS) $('exp-frame-column').append(new Option(c.label, c.key));
+    $('exp-values').max = String(MAX_VALUES);
+    $('exp-seeds').max = String(MAX_SEEDS);
+    for (const radio of document.querySelectorAll('input[name=exp-mode]')) {
+      radio.addEventListener('change', () => radio.checked && this.setMode(radio.value));
+    }
+    param.addEventListener('change', () => {
+      this.build = { ...builderDefaults(param.value, this.build.scene), seeds: this.build.seeds };
+      this.showBuild();
+      this.refresh();
+    });
+    for (const id of ['exp-scene', 'exp-from', 'exp-to', 'exp-values', 'exp-spacing', 'exp-seeds']) {
+      $(id).addEventListener('change', () => {
+        this.build = this.readBuild();
+        this.refresh();
+      });
+    }
+    $('exp-file').addEventListener('change', () => {
+      this.file = $('exp-file').value;
+      this.refresh();
+    });
+    $('exp-upload').addEventListener('change', () => this.onUpload());
+    $('exp-run').addEventListener('click', () => this.run());
+    $('exp-cancel').addEventListener('click', () => this.runner?.cancel());
+    $('exp-clear').addEventListener('click', () => {
+      if (this.runner || !this.current?.meta) return;
+      this.newResults();
+    });
+    $('exp-metric').addEventListener('change', () => {
+      this.metricKey = $('exp-metric').value;
+      this.stale = true;
+      this.draw(true);
+      this.onChange();
+    });
+    $('exp-frame-column').addEventListener('change', () => {
+      this.frameColumn = $('exp-frame-column').value;
+      this.drawFrames();
+    });
+    $('exp-frame-point').addEventListener('change', () => {
+      this.framePoint = Number($('exp-frame-point').value);
+      this.drawFrames();
+    });
+    $('exp-dl-csv').addEventListener('click', () => this.downloadCsv(false));
+    $('exp-dl-partial').addEventListener('click', () => this.downloadCsv(true));
+    $('exp-dl-json').addEventListener('click', () => {
+      if (this.current?.text) save(this.current.name, this.current.text, 'application/json');
+    });
+  }
+
+  /** The builder's inputs as settings (numbers; NaN where a box is empty or not a number). */
+  readBuild() {
+    const num = (id) => (String($(id).value).trim() === '' ? NaN : Number($(id).value));
+    return {
+      scene: $('exp-scene').value,
+      param: $('exp-param').value,
+      from: num('exp-from'),
+      to: num('exp-to'),
+      values: num('exp-values'),
+      spacing: $('exp-spacing').value,
+      seeds: num('exp-seeds'),
+    };
+  }
+
+  /** Puts the builder's settings into its inputs. */
+  showBuild() {
+    const b = this.build;
+    const p = SWEEP_PARAMETERS.find((q) => q.path === b.param);
+    $('exp-scene').value = b.scene;
+    $('exp-param').value = b.param;
+    $('exp-from').value = String(b.from);
+    $('exp-to').value = String(b.to);
+    $('exp-values').value = String(b.values);
+    $('exp-spacing').value = b.spacing;
+    $('exp-seeds').value = String(b.seeds);
+    $('exp-unit-from').textContent = p.unit;
+    $('exp-unit-to').textContent = p.unit;
+    $('exp-spacing').querySelector('option[value=log]').disabled = !p.positive && !(b.from > 0 && b.to > 0);
+    $('exp-param-hint').textContent = `sets ${p.path.split(',').join(' and ')} in each run's scene file`
+      + `${p.path.includes('filter.') ? ' (the filter section)' : ''}; the other parameters are the ${b.scene}'s`;
+  }
+
+  setMode(mode) {
+    this.mode = mode;
+    for (const m of ['build', 'file', 'upload']) $(`exp-mode-${m}`).checked = m === mode;
+    $('exp-build').hidden = mode !== 'build';
+    $('exp-file-box').hidden = mode !== 'file';
+    $('exp-upload-box').hidden = mode !== 'upload';
+    this.refresh();
+  }
+
+  async onUpload() {
+    const input = $('exp-upload');
+    const file = input.files[0];
+    if (!file) return;
+    input.value = '';
+    const msg = $('exp-upload-msg');
+    msg.className = 'msg';
+    msg.textContent = `reading ${file.name}…`;
+    try {
+      this.upload = { name: file.name, text: await readText(file, 'experiment') };
+      msg.textContent = `${file.name}: ${file.size.toLocaleString('en')} bytes read`;
+      msg.className = 'msg ok';
+    } catch (e) {
+      this.upload = { name: file.name, text: null, error: e.message };
+      msg.textContent = e.message;
+      msg.className = 'msg error';
+    }
+    this.refresh();
+  }
+
+  async fetchShipped(file) {
+    if (!this.shipped.has(file)) {
+      const url = new URL(`../examples/experiments/${encodeURIComponent(file)}`, import.meta.url);
+      let response;
+      try {
+        response = await fetch(url);
+      } catch (e) {
+        throw new Error(`${file}: could not be fetched from this page's server (${e.message})`);
+      }
+      if (!response.ok) throw new Error(`${file}: could not be fetched from this page's server (HTTP ${response.status})`);
+      this.shipped.set(file, await response.text());
+    }
+    return this.shipped.get(file);
+  }
+
+  /** The Worker that checks experiments (made again if it is gone). */
+  checkerClient() {
+    if (!this.checker || this.checker.dead) this.checker = new WorkerClient();
+    return this.checker;
+  }
+
+  /**
+   * Makes the experiment of the current settings, shows its JSON and checks it in a Worker. The
+   * same text as the one shown is not checked again (a change event from a box left without a
+   * new value keeps the results).
+   */
+  async refresh() {
+    if (this.runner) return; // the set-up is locked while it runs
+    this.onChange();
+    if (!this.started) return; // nothing is checked (no Worker made) before the panel is shown
+    const seq = ++this.seq;
+    let text = null;
+    let name = 'experiment.json';
+    try {
+      if (this.mode === 'build') {
+        const built = buildExperiment(this.build);
+        this.showBuild();
+        text = built.text;
+        name = `${built.spec.name}.json`;
+      } else if (this.mode === 'file') {
+        name = this.file;
+        if (!this.shipped.has(name)) {
+          this.checkSeq = seq;
+          this.setCurrent({ text: null, name, meta: null, error: null, checking: true });
+        }
+        text = await this.fetchShipped(this.file);
+      } else {
+        if (!this.upload) {
+          this.checkSeq = seq;
+          this.setCurrent({ text: null, name, meta: null, error: null, hint: 'choose an experiment file to upload' });
+          return;
+        }
+        name = this.upload.name;
+        if (this.upload.error) throw new Error(this.upload.error);
+        text = this.upload.text;
+      }
+    } catch (e) {
+      if (seq === this.seq) {
+        this.checkSeq = seq;
+        this.setCurrent({ text, name, meta: null, error: e.message });
+      }
+      return;
+    }
+    if (seq !== this.seq) return;
+    const c = this.current;
+    if (c && c.text === text && c.name === name && (c.meta || c.checking || c.checked)) return;
+    this.checkSeq = seq; // a check under way for an older text is dropped when it replies
+    this.setCurrent({ text, name, meta: null, error: null, checking: true });
+    try {
+      const reply = await this.checkerClient().request('experiment', { json: text });
+      if (seq !== this.checkSeq) return;
+      const { ok, id, memory, ...meta } = reply;
+      this.setCurrent({ text, name, meta, error: null });
+      if (this.runWhenChecked) this.run();
+    } catch (e) {
+      if (seq !== this.checkSeq || e instanceof Cancelled) return;
+      this.setCurrent({ text, name, meta: null, error: `${name}: ${e.message}`, checked: true });
+    } finally {
+      if (seq === this.checkSeq) this.runWhenChecked = false;
+    }
+  }
+
+  /** Shows an experiment (its JSON, its summary or its error) with no results yet. */
+  setCurrent(current) {
+    this.current = current;
+    $('exp-json').textContent = current.text ?? '';
+    $('exp-json').dataset.name = current.name;
+    const error = $('exp-error');
+    error.textContent = current.error ?? '';
+    error.hidden = !current.error;
+    const meta = current.meta;
+    const cli = $('exp-cli');
+    cli.replaceChildren();
+    const code = document.createElement('code');
+    if (meta) {
+      code.textContent = `monoslam sweep ${current.name} --out out/${meta.name}`;
+      cli.append('saved, it runs the same from the command line: ', code);
+    } else if (current.error && this.mode === 'file' && current.text) {
+      code.textContent = `monoslam sweep examples/experiments/${current.name} --out out/${current.name.replace(/\.json$/, '')}`;
+      cli.append('the command line reads its files: ', code);
+    }
+    this.showSummary();
+    this.newResults();
+  }
+
+  showSummary() {
+    const box = $('exp-summary');
+    const c = this.current;
+    const parts = [];
+    box.classList.toggle('stale', Boolean(c.checking));
+    box.dataset.state = c.meta ? 'ready' : c.checking ? 'checking' : c.error ? 'error' : 'none';
+    // While a new text is checked (a few ms), the last summary stays, dimmed, so that nothing
+    // below it (the Run button) moves under the pointer.
+    if (c.checking && box.childNodes.length > 0) return;
+    if (c.meta) {
+      const m = c.meta;
+      const name = document.createElement('span');
+      name.className = 'name';
+      name.textContent = m.name;
+      parts.push(name, document.createTextNode(m.description ? ` — ${m.description}` : ''), document.createElement('br'));
+      const runs = document.createElement('span');
+      runs.className = 'runs';
+      const params = m.parameters.length ? m.parameters.join(' × ') : 'no parameter';
+      runs.textContent = `${plural(m.pointCount, 'point')} (${params}) × ${plural(m.seeds, 'seed')} = ${plural(m.runCount, 'run')}; `
+        + `${plural(Math.min(this.cores, m.runCount), 'worker')} (${plural(this.cores, 'core')})`;
+      parts.push(runs);
+      box.dataset.runs = String(m.runCount);
+    } else {
+      const t = document.createElement('span');
+      t.className = 'muted';
+      t.textContent = c.checking ? 'checking the experiment…' : c.hint ?? '';
+      parts.push(t);
+      box.dataset.runs = '0';
+    }
+    box.replaceChildren(...parts);
+  }
+
+  // ---- results and figures ------------------------------------------------------------------
+
+  /** Empty results for the current experiment, and figures to match. */
+  newResults() {
+    const meta = this.current?.meta;
+    $('exp-dl-msg').textContent = '';
+    this.results = meta ? new ExperimentResults(meta) : null;
+    this.session = null;
+    this.framePoint = 0;
+    this.pointLabels = meta ? pointLabels(meta) : [];
+    const pointSelect = $('exp-frame-point');
+    pointSelect.replaceChildren(...this.pointLabels.map((l, i) => new Option(l, String(i))));
+    $('exp-frames').hidden = !meta;
+    this.renderFailures();
+    this.showProgress();
+    this.stale = true;
+    this.draw(true);
+    this.updateButtons();
+  }
+
+  get metric() {
+    return METRICS.find((m) => m.key === this.metricKey) ?? METRICS[0];
+  }
+
+  show() {
+    this.visible = true;
+    if (!this.started) {
+      this.started = true;
+      this.refresh();
+    }
+    this.draw(true);
+  }
+
+  hide() {
+    this.visible = false;
+  }
+
+  resize() {
+    this.stale = true;
+    if (this.visible) this.draw(true);
+  }
+
+  /** Redraws the figure (rebuilt when stale) now, or soon (at most every DRAW_INTERVAL_MS). */
+  draw(now = false) {
+    if (!now) {
+      this.drawTimer ??= setTimeout(() => {
+        this.drawTimer = null;
+        this.draw(true);
+      }, DRAW_INTERVAL_MS);
+      return;
+    }
+    if (!this.visible) return;
+    const meta = this.current?.meta;
+    const title = $('exp-figure-title');
+    const note = $('exp-figure-note');
+    if (!meta) {
+      this.figure.destroy();
+      this.frames.destroy();
+      $('exp-figure').dataset.kind = 'none';
+      $('exp-figure').dataset.points = '0';
+      $('exp-figure').dataset.runs = '0';
+      const p = document.createElement('p');
+      p.className = 'no-truth';
+      p.textContent = this.current?.error ? 'this experiment cannot run here (see the message on the left)' : 'choose an experiment';
+      $('exp-figure-area').replaceChildren(p);
+      $('exp-table').replaceChildren();
+      title.textContent = 'Against the swept parameter';
+      note.textContent = '';
+      this.stale = true;
+      return;
+    }
+    const wasStale = this.stale;
+    if (this.stale) {
+      this.figure.reset(meta, this.metric);
+      this.stale = false;
+    }
+    this.figure.update(this.results);
+    const n = meta.parameters.length;
+    title.textContent = n === 0 ? `${meta.name}: ${meta.seeds === 1 ? 'its run' : `over its ${meta.seeds} seeds`}`
+      : n === 1 ? `${this.metric.short} against ${meta.parameters[0]}`
+        : n === 2 ? `${this.metric.short} over ${meta.parameters[0]} and ${meta.parameters[1]}` : `${this.metric.short} at each point`;
+    note.textContent = n === 1
+      ? `Each dot is a run; the line is the mean over the seeds finished so far (${this.results.done} of ${meta.runCount} runs), the band their 5–95 % range.`
+      : n === 0 ? '' : `The mean over the seeds finished so far (${this.results.done} of ${meta.runCount} runs).`;
+    if (wasStale || !this.runner || performance.now() - this.framesDrawnAt >= FRAMES_INTERVAL_MS) this.drawFrames();
+  }
+
+  drawFrames() {
+    if (!this.visible || !this.results) return;
+    this.framesDrawnAt = performance.now();
+    const column = FRAME_COLUMNS.find((c) => c.key === this.frameColumn) ?? FRAME_COLUMNS[0];
+    $('exp-frame-point').value = String(this.framePoint);
+    try {
+      this.frames.draw(this.results, column, this.framePoint, this.pointLabels);
+    } catch (e) {
+      const p = document.createElement('p');
+      p.className = 'error';
+      p.textContent = `the per-frame band: ${e.message}`;
+      $('exp-frames-area').replaceChildren(p);
+    }
+  }
+
+  renderFailures() {
+    const box = $('exp-failures');
+    const failures = this.results ? [...this.results.failures.entries()].sort((a, b) => a[0] - b[0]) : [];
+    box.hidden = failures.length === 0;
+    box.dataset.count = String(failures.length);
+    box.replaceChildren(...failures.slice(0, 100).map(([index, f]) => {
+      const p = document.createElement('p');
+      p.textContent = `run ${index} (${f.label}) failed: ${f.message}`;
+      return p;
+    }), ...(failures.length > 100 ? [Object.assign(document.createElement('p'), { textContent: `… and ${failures.length - 100} more` })] : []));
+  }
+
+  // ---- running ------------------------------------------------------------------------------
+
+  run() {
+    const c = this.current;
+    if (c?.checking) this.runWhenChecked = true; // Run clicked as the last edit is checked
+    if (this.runner || !c?.meta) return;
+    if (this.results.complete) this.newResults();
+    const results = this.results;
+    const indices = results.remaining();
+    results.failures.clear();
+    this.renderFailures();
+    const workers = Math.max(1, Math.min(this.cores, indices.length));
+    const session = { startedAt: performance.now(), endedAt: null, todo: indices.length, finished: 0, workers, slots: new Set(), state: 'running', message: null };
+    this.session = session;
+    this.runner = new ExperimentRunner(c.text, indices, {
+      workers,
+      onResult: (reply, slot) => {
+        results.add(reply);
+        session.finished += 1;
+        session.slots.add(slot);
+        this.showProgress();
+        this.draw();
+      },
+      onFailure: (index, label, message) => {
+        results.fail(index, label ?? runLabel(c.meta, index), message);
+        session.finished += 1;
+        this.renderFailures();
+        this.showProgress();
+      },
+      onEnd: (state, message) => {
+        session.state = state;
+        session.message = message ?? null;
+        session.endedAt = performance.now();
+        this.runner = null;
+        clearInterval(this.ticker);
+        $('exp-setup').disabled = false;
+        this.showProgress();
+        this.updateButtons();
+        this.draw(true);
+      },
+    });
+    $('exp-setup').disabled = true;
+    this.ticker = setInterval(() => this.showProgress(), PROGRESS_INTERVAL_MS);
+    this.showProgress();
+    this.updateButtons();
+    this.runner.start();
+  }
+
+  /** The progress box: runs done of the total, elapsed, the time left; data attributes for
+   * tests (state, done, total, workers, slots, failed). */
+  showProgress() {
+    const box = $('exp-progress');
+    const s = this.session;
+    const r = this.results;
+    if (!s || !r) {
+      box.hidden = true;
+      box.dataset.state = 'idle';
+      return;
+    }
+    box.hidden = false;
+    const total = r.meta.runCount;
+    const failed = r.failures.size;
+    const now = s.endedAt ?? performance.now();
+    const elapsed = (now - s.startedAt) / 1000;
+    const d = box.dataset;
+    d.state = s.state;
+    d.done = String(r.done);
+    d.total = String(total);
+    d.workers = String(this.runner ? this.runner.alive : s.workers);
+    d.slots = String(s.slots.size);
+    d.failed = String(failed);
+    const bar = $('exp-progress-bar');
+    bar.max = total;
+    bar.value = r.done;
+    const fails = failed ? ` · ${failed} failed` : '';
+    const w = plural(s.workers, 'worker');
+    let text;
+    if (s.state === 'running') {
+      const left = s.finished > 0 ? `about ${duration((elapsed / s.finished) * (s.todo - s.finished))} left` : 'estimating the time left…';
+      text = `running: ${r.done} of ${total} runs${fails} · ${w} · ${duration(elapsed)} elapsed · ${left}`;
+    } else if (s.state === 'done') {
+      const perRun = s.finished ? ` (${duration(elapsed / s.finished * s.workers)} per run and worker)` : '';
+      text = r.complete
+        ? `done: ${plural(total, 'run')} in ${duration(elapsed)} on ${w}${perRun}`
+        : `finished with ${r.done} of ${total} runs${fails}: the CSV of the runs that finished is offered as partial; Run retries the rest`;
+    } else if (s.state === 'cancelled') {
+      text = `cancelled after ${duration(elapsed)}: ${r.done} of ${total} runs finished${fails}; Resume runs the ${total - r.done} left`;
+    } else {
+      text = `stopped: ${s.message}`;
+    }
+    $('exp-progress-label').textContent = text;
+    $('exp-cancel').hidden = s.state !== 'running';
+  }
+
+  updateButtons() {
+    const r = this.results;
+    const running = Boolean(this.runner);
+    const run = $('exp-run');
+    run.disabled = running || !(r || this.current?.checking);
+    const left = r ? r.meta.runCount - r.done : 0;
+    run.textContent = running ? 'Running…' : r && r.done > 0 && left > 0 ? `Resume (${plural(left, 'run')} left)` : r?.complete ? 'Run again' : 'Run';
+    $('exp-clear').disabled = running || !r || r.done === 0;
+    $('exp-dl-json').disabled = !this.current?.text;
+    $('exp-dl-csv').disabled = !r?.complete;
+    $('exp-dl-partial').disabled = !r || r.done === 0 || r.complete;
+    $('exp-dl-partial').textContent = r && r.done > 0 && !r.complete ? `runs finished so far (partial CSV: ${r.done} of ${r.meta.runCount})` : 'runs finished so far (partial CSV)';
+  }
+
+  downloadCsv(partial) {
+    const r = this.results;
+    if (!r || r.done === 0 || (!partial && !r.complete)) return;
+    const name = partial ? `${r.meta.name}-summary-partial-${r.done}-of-${r.meta.runCount}.csv` : `${r.meta.name}-summary.csv`;
+    save(name, r.csv(), 'text/csv');
+    $('exp-dl-msg').textContent = partial ? `${name}: the ${r.done} runs finished so far, in run order (partial)` : `${name}: all ${r.done} runs, as monoslam sweep writes summary.csv`;
+  }
+
+  // ---- the address --------------------------------------------------------------------------
+
+  /** The panel's pairs for the address: `exp` (build, a shipped file's name, or upload) and,
+   * for a built sweep, every setting; `exp.metric` when not the default. */
+  query() {
+    const q = {};
+    if (this.mode === 'build') {
+      q.exp = 'build';
+      const b = this.build;
+      Object.assign(q, { 'exp.scene': b.scene, 'exp.param': b.param, 'exp.from': b.from, 'exp.to': b.to, 'exp.values': b.values, 'exp.spacing': b.spacing, 'exp.seeds': b.seeds });
+    } else if (this.mode === 'file') {
+      q.exp = this.file;
+    } else {
+      q.exp = 'upload';
+      if (this.upload) q['exp.upload'] = this.upload.name;
+    }
+    if (this.metricKey !== DEFAULT_METRIC) q['exp.metric'] = this.metricKey;
+    return q;
+  }
+
+  /** Applies an address's pairs (`exp`, and params.js `fromQuery`'s `experiment`); returns the
+   * problems found, as texts, for the page's notice. */
+  applyQuery(exp, fields) {
+    const errors = [];
+    if (fields.metric !== undefined) {
+      if (METRICS.some((m) => m.key === fields.metric)) this.metricKey = fields.metric;
+      else errors.push(`no metric "${fields.metric}" in the Experiments panel`);
+    }
+    $('exp-metric').value = this.metricKey;
+    let mode = 'build';
+    if (exp === undefined || exp === 'build') {
+      const scene = SCENES.includes(fields.scene) ? fields.scene : 'room';
+      if (fields.scene !== undefined && scene !== fields.scene) errors.push(`no scene "${fields.scene}" for experiments`);
+      const known = SWEEP_PARAMETERS.some((p) => p.path === fields.param);
+      if (fields.param !== undefined && !known) errors.push(`no sweep parameter "${fields.param}" in the list`);
+      const b = builderDefaults(known ? fields.param : undefined, scene);
+      for (const key of ['from', 'to', 'values', 'seeds']) {
+        if (fields[key] === undefined) continue;
+        const v = Number(fields[key]);
+        if (fields[key].trim() !== '' && Number.isFinite(v)) b[key] = v;
+        else errors.push(`exp.${key}: not a number: "${fields[key]}"`);
+      }
+      if (fields.spacing === 'linear' || fields.spacing === 'log') b.spacing = fields.spacing;
+      else if (fields.spacing !== undefined) errors.push(`exp.spacing: "${fields.spacing}" is neither linear nor log`);
+      this.build = b;
+      this.showBuild();
+    } else if (exp === 'upload') {
+      mode = 'upload';
+      errors.push(`This link was made from an uploaded experiment${fields.upload ? ` (${fields.upload})` : ''}: upload it again in the Experiments panel`);
+    } else if (SHIPPED.some((s) => s.file === exp)) {
+      mode = 'file';
+      this.file = exp;
+      $('exp-file').value = exp;
+    } else {
+      errors.push(`no shipped experiment "${exp}"`);
+    }
+    this.setMode(mode);
+    return errors;
+  }
+}
+
+/** "noise.pixel_std=0.5" for each point ("the only point" with no parameters). */
+function pointLabels(meta) {
+  if (!meta.points) return Array.from({ length: meta.pointCount }, (_, i) => `point ${i}`);
+  if (meta.parameters.length === 0) return ['the only point'];
+  return meta.points.map((p) => meta.parameters.map((k, i) => `${k}=${valueText(p[i])}`).join(', '));
+}

@@ -1,0 +1,329 @@
+// Experiments on the page's side, with no DOM and no wasm: the sweeps the Experiments panel
+// builds (a scene, one parameter, a range of values, seeds → an experiment file as
+// `monoslam sweep` reads it), the files shipped in examples/experiments/, the points of an
+// experiment read back from its JSON, the tidy CSV's rows read back, and the statistics over
+// seeds that the plots draw (the mean and the 5–95 % band, computed as the Rust
+// `mean_and_quantiles` does). The wasm `Experiment` (in the Workers) parses, validates and runs.
+
+/** The experiment files shipped in examples/experiments/ (the page fetches them from its own
+ * server); `s3-real.json` needs files the page cannot read, and says so when chosen. */
+export const SHIPPED = [
+  { file: 'noise-levels.json', title: 'accuracy against the pixel noise (10 levels × 20 seeds)' },
+  { file: 'focal-length.json', title: 'accuracy against the focal length (5 × 10)' },
+  { file: 'initial-variance.json', title: 'accuracy against the initial σ_v and σ_ρ (6 × 3 × 5)' },
+  { file: 'fig3-position-error.json', title: 'thesis Fig. 3: noise-free and σ = 1 (2 × 20)' },
+  { file: 'fig5-trajectory.json', title: 'thesis Fig. 5: route and map (one run)' },
+  { file: 'fig6-reprojection.json', title: 'thesis Fig. 6: reprojection error, 4 noise levels (4 × 10)' },
+  { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (needs files)' },
+];
+
+/** The parameters the panel can sweep: a dotted path (several, joined by commas, take the same
+ * value), a label and unit, and the range offered when it is chosen. `positive`: the values
+ * must be > 0 (then log spacing makes sense); `max`: an upper bound. */
+export const SWEEP_PARAMETERS = [
+  { path: 'noise.pixel_std', label: 'pixel noise σ, R unchanged', unit: 'px', from: 0.5, to: 2, values: 4, spacing: 'linear', min: 0 },
+  { path: 'noise.pixel_std,filter.pixel_std', label: 'pixel noise σ, with R matching', unit: 'px', from: 0.25, to: 4, values: 5, spacing: 'log', positive: true },
+  { path: 'camera.fx,camera.fy', label: 'focal length f = fx = fy', unit: 'px', from: 250, to: 1000, values: 5, spacing: 'log', positive: true },
+  { path: 'filter.linear_accel_std', label: 'σ_a: linear process noise', unit: 'm/s²', from: 0.1, to: 10, values: 5, spacing: 'log', positive: true },
+  { path: 'filter.angular_accel_std', label: 'σ_α: angular process noise', unit: 'rad/s²', from: 0.03, to: 3, values: 5, spacing: 'log', positive: true },
+  { path: 'filter.velocity_std,filter.angular_velocity_std', label: 'σ of v⁰ and of ω⁰ (initial velocities)', unit: 'm/s, rad/s', from: 0.003, to: 1, values: 6, spacing: 'log', positive: true },
+  { path: 'filter.inverse_depth_std', label: 'σ_ρ of a new feature', unit: '1/m', from: 0.1, to: 1, values: 4, spacing: 'log', positive: true },
+  { path: 'filter.initial_inverse_depth', label: 'ρ₀ of a new feature', unit: '1/m', from: 0.05, to: 0.5, values: 4, spacing: 'log', positive: true },
+  { path: 'outliers.fraction', label: 'outliers: fraction of mismatches', unit: 'fraction', from: 0, to: 0.5, values: 6, spacing: 'linear', min: 0, max: 1 },
+];
+
+export const SCENES = ['room', 'corridor'];
+
+/** Limits of the builder (the experiment format allows more; the page is slower than the CLI). */
+export const MAX_VALUES = 50;
+export const MAX_SEEDS = 1000;
+
+/** The builder's settings for `path` with its offered range. */
+export function builderDefaults(path = SWEEP_PARAMETERS[0].path, scene = 'room') {
+  const p = SWEEP_PARAMETERS.find((q) => q.path === path) ?? SWEEP_PARAMETERS[0];
+  return { scene, param: p.path, from: p.from, to: p.to, values: p.values, spacing: p.spacing, seeds: 5 };
+}
+
+/** A number in its shortest form at 6 significant digits (0.1 + 0.2 → 0.3). */
+export const tidy = (x) => Number(x.toPrecision(6));
+
+/** The values of a range: `count` from `from` to `to`, evenly spaced ("linear") or in equal
+ * ratios ("log"). Throws an Error that says what is wrong with the range. */
+export function rangeValues({ from, to, values: count, spacing }, parameter) {
+  const name = parameter?.path ?? 'the parameter';
+  if (!Number.isFinite(from) || !Number.isFinite(to)) throw new Error(`${name}: "from" and "to" must be numbers`);
+  if (!Number.isInteger(count) || count < 1 || count > MAX_VALUES) throw new Error(`${name}: the number of values must be an integer from 1 to ${MAX_VALUES}`);
+  if (spacing !== 'linear' && spacing !== 'log') throw new Error(`${name}: spacing must be linear or log`);
+  if (spacing === 'log' && !(from > 0 && to > 0)) throw new Error(`${name}: log spacing needs "from" and "to" above 0 (found ${from} and ${to}); use linear`);
+  if (count === 1) return [tidy(from)];
+  if (count > 1 && from === to) throw new Error(`${name}: "from" and "to" are the same; choose 1 value or a range`);
+  const out = [];
+  for (let i = 0; i < count; i++) {
+    const t = i / (count - 1);
+    out.push(tidy(spacing === 'log' ? from * (to / from) ** t : from + (to - from) * t));
+  }
+  return out;
+}
+
+/**
+ * The experiment of the builder's settings {scene, param, from, to, values, spacing, seeds}:
+ * {spec (the object), text (the JSON as a file would hold it)}. Throws an Error naming what is
+ * wrong; the ranges of the values themselves (a negative σ, a zero focal length) are the wasm
+ * parser's to check, which names the key and the run.
+ */
+export function buildExperiment(settings) {
+  const parameter = SWEEP_PARAMETERS.find((p) => p.path === settings.param);
+  if (!parameter) throw new Error(`no parameter ${settings.param} in the list`);
+  if (!SCENES.includes(settings.scene)) throw new Error(`no built-in scene ${settings.scene} (there are ${SCENES.join(' and ')})`);
+  const { seeds } = settings;
+  if (!Number.isInteger(seeds) || seeds < 1 || seeds > MAX_SEEDS) throw new Error(`seeds: must be an integer from 1 to ${MAX_SEEDS}`);
+  const values = rangeValues(settings, parameter);
+  const short = parameter.path.split(',')[0].split('.').pop().replace(/_/g, '-');
+  const spec = {
+    name: `${settings.scene}-${short}`,
+    description: `${parameter.path} (${parameter.label}) from ${values[0]} to ${values.at(-1)} ${parameter.unit}, `
+      + `${values.length} value${values.length === 1 ? '' : 's'}${values.length > 2 ? ` (${settings.spacing})` : ''} × ${seeds} seed${seeds === 1 ? '' : 's'}, `
+      + `on the ${settings.scene}, started from the truth; built in the monoslam page`,
+    scene: settings.scene,
+    seeds,
+    grid: { [parameter.path]: values },
+  };
+  return { spec, text: formatExperiment(spec) };
+}
+
+/** An experiment object as a file: one key per line, lists and objects inside on one line. */
+export function formatExperiment(spec) {
+  const lines = Object.entries(spec).map(([k, v]) => `  ${JSON.stringify(k)}: ${inline(v)}`);
+  return `{\n${lines.join(',\n')}\n}\n`;
+}
+
+function inline(v) {
+  if (Array.isArray(v)) return `[${v.map(inline).join(', ')}]`;
+  if (v && typeof v === 'object') return `{${Object.entries(v).map(([k, x]) => `${JSON.stringify(k)}: ${inline(x)}`).join(', ')}}`;
+  return JSON.stringify(v);
+}
+
+/**
+ * The points of an experiment, read from its JSON as the Rust parser makes them: for `grid`,
+ * every combination in the order of `parameters` (the first varies slowest); for `list`, its
+ * entries; with neither, one point with no parameters. Each point is an array of JSON values,
+ * one per parameter. Returns null when the JSON does not give `pointCount` points (the page then
+ * labels points by number).
+ */
+export function experimentPoints(spec, parameters, pointCount) {
+  let points;
+  if (spec.grid && typeof spec.grid === 'object') {
+    points = [[]];
+    for (const k of parameters) {
+      const values = spec.grid[k];
+      if (!Array.isArray(values)) return null;
+      points = points.flatMap((p) => values.map((v) => [...p, v]));
+    }
+  } else if (Array.isArray(spec.list)) {
+    points = spec.list.map((entry) => parameters.map((k) => entry[k]));
+  } else {
+    points = [[]];
+  }
+  return points.length === pointCount ? points : null;
+}
+
+/** The seeds of an experiment's runs, read from its JSON as the Rust parser makes them (a count
+ * `n`: 0…n−1; a list; none: seed 0; real tracks: no seed), or null when that does not give
+ * `count` seeds. */
+export function experimentSeeds(spec, count) {
+  let seeds;
+  if (spec.tracks !== undefined) seeds = [null];
+  else if (spec.seeds === undefined) seeds = [0];
+  else if (typeof spec.seeds === 'number') seeds = Array.from({ length: spec.seeds }, (_, i) => i);
+  else if (Array.isArray(spec.seeds)) seeds = spec.seeds;
+  return seeds?.length === count ? seeds : null;
+}
+
+/** `param=value, …, seed=s` of run `index`, as the wasm `label` writes it (for a run whose
+ * Worker failed before it could say). */
+export function runLabel(meta, index) {
+  const p = Math.floor(index / meta.seeds);
+  const s = index - p * meta.seeds;
+  const parts = meta.points ? meta.parameters.map((k, i) => `${k}=${valueText(meta.points[p][i])}`) : [`point ${p}`];
+  const seed = meta.seedList ? meta.seedList[s] : s;
+  if (seed !== null) parts.push(`seed=${seed}`);
+  return parts.length ? parts.join(', ') : 'the only run';
+}
+
+/** A JSON value as a short text ("0.25", "[1,2]", "\"a\""). */
+export function valueText(v) {
+  return typeof v === 'number' ? String(v) : JSON.stringify(v);
+}
+
+/** The fields of one CSV line (quoted fields as the Rust writer makes them: `"a,b"`, `""`). */
+export function csvFields(line) {
+  const out = [];
+  let i = 0;
+  for (;;) {
+    if (line[i] === '"') {
+      let field = '';
+      i += 1;
+      for (;;) {
+        const q = line.indexOf('"', i);
+        if (q < 0) throw new Error(`unterminated quote in ${line}`);
+        field += line.slice(i, q);
+        if (line[q + 1] === '"') {
+          field += '"';
+          i = q + 2;
+        } else {
+          i = q + 1;
+          break;
+        }
+      }
+      out.push(field);
+    } else {
+      const c = line.indexOf(',', i);
+      out.push(line.slice(i, c < 0 ? line.length : c));
+      i = c < 0 ? line.length : c;
+    }
+    if (i >= line.length) return out;
+    i += 1; // the comma
+    if (i === line.length) {
+      out.push('');
+      return out;
+    }
+  }
+}
+
+/** The metrics the panel plots against the swept parameter, from a run's summary row (an
+ * object of the CSV's columns, numbers or null). `log`: drawn on a log axis when positive. */
+export const METRICS = [
+  { key: 'ate_pct', label: 'Sim(3) ATE, % of the path length', short: 'Sim(3) ATE / length (%)', value: (r) => (r.ate_rmse_sim3 !== null && r.trajectory_length > 0 ? (100 * r.ate_rmse_sim3) / r.trajectory_length : null) },
+  { key: 'ate_rmse_sim3', label: 'Sim(3) ATE (m)', short: 'Sim(3) ATE (m)' },
+  { key: 'ate_rmse', label: 'raw ATE, unaligned (m)', short: 'raw ATE (m)' },
+  { key: 'reprojection_rms_settled', label: 'reprojection RMS from frame 30 (px)', short: 'reprojection RMS, settled (px)' },
+  { key: 'mean_nees', label: 'mean NEES of the position (3 if consistent)', short: 'mean NEES', log: true },
+  { key: 'mean_nis', label: 'mean NIS / dof (1 if consistent)', short: 'mean NIS / dof' },
+  { key: 'sim3_scale', label: 'Sim(3) scale (1: the true scale)', short: 'Sim(3) scale' },
+  { key: 'map_rmse_sim3', label: 'map RMSE after Sim(3) (m)', short: 'map RMSE (m)' },
+];
+for (const m of METRICS) m.value ??= (r) => r[m.key];
+
+/** The per-frame columns `experimentBand` takes. */
+export const FRAME_COLUMNS = [
+  { key: 'position_error', label: 'position error (m)' },
+  { key: 'reprojection_rms', label: 'reprojection RMS (px)' },
+  { key: 'nees', label: 'position NEES (log)', log: true },
+  { key: 'nis_per_dof', label: 'NIS / dof' },
+];
+
+/** Mean and the 5 % and 95 % quantiles (linear interpolation) of some values, as the Rust
+ * `experiment::mean_and_quantiles`; null for none. */
+export function meanAndQuantiles(values) {
+  if (values.length === 0) return null;
+  const vs = [...values].sort((a, b) => a - b);
+  const q = (p) => {
+    const x = p * (vs.length - 1);
+    const i = Math.floor(x);
+    const t = x - i;
+    return i + 1 < vs.length ? vs[i] * (1 - t) + vs[i + 1] * t : vs[i];
+  };
+  return { mean: vs.reduce((s, v) => s + v, 0) / vs.length, low: q(0.05), high: q(0.95), n: vs.length };
+}
+
+/**
+ * The results of an experiment as they come in, in any order: each run's CSV row (kept by run
+ * index, for the CSV in index order), its summary values, its per-frame CSV (for the bands; at
+ * most `maxFramesPerPoint` per point — 100, fewer when there are more than 30 points — to bound
+ * memory) and the runs that failed.
+ */
+export class ExperimentResults {
+  /** `meta`: the Worker's `experiment` reply ({header, parameters, runCount, pointCount, seeds}). */
+  constructor(meta, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
+    this.meta = meta;
+    this.columns = csvFields(meta.header);
+    this.rows = new Array(meta.runCount).fill(null); // CSV lines by run index
+    this.values = new Array(meta.runCount).fill(null); // {column: number|null} by run index
+    this.points = new Array(meta.runCount).fill(-1); // point of each finished run
+    this.frames = Array.from({ length: meta.pointCount }, () => []); // per-frame CSVs by point
+    this.failures = new Map(); // run index → {label, message}
+    this.done = 0; // runs with a row
+    this.diverged = 0;
+    this.maxFramesPerPoint = maxFramesPerPoint;
+  }
+
+  /** A run's result: {index, point, row, framesCsv, diverged} (worker.js `experimentRun`). */
+  add(r) {
+    if (this.rows[r.index] !== null) return;
+    const fields = csvFields(r.row);
+    if (fields.length !== this.columns.length) throw new Error(`run ${r.index}: ${fields.length} fields for ${this.columns.length} columns`);
+    const v = {};
+    this.columns.forEach((c, i) => {
+      const f = fields[i];
+      v[c] = f === '' ? null : f === 'true' ? true : f === 'false' ? false : Number.isFinite(Number(f)) ? Number(f) : f;
+    });
+    this.rows[r.index] = r.row;
+    this.values[r.index] = v;
+    this.points[r.index] = r.point;
+    if (this.frames[r.point].length < this.maxFramesPerPoint) this.frames[r.point].push(r.framesCsv);
+    this.failures.delete(r.index);
+    this.done += 1;
+    if (r.diverged) this.diverged += 1;
+  }
+
+  fail(index, label, message) {
+    this.failures.set(index, { label, message });
+  }
+
+  get complete() {
+    return this.done === this.meta.runCount;
+  }
+
+  /** Run indices without a row, in order (what a resumed run does). */
+  remaining() {
+    const out = [];
+    for (let i = 0; i < this.rows.length; i++) if (this.rows[i] === null) out.push(i);
+    return out;
+  }
+
+  /** The tidy CSV of the runs finished so far, in run-index order: `monoslam sweep`'s
+   * `summary.csv` when all are. */
+  csv() {
+    let out = `${this.meta.header}\n`;
+    for (const row of this.rows) if (row !== null) out += `${row}\n`;
+    return out;
+  }
+
+  /** For each point, of `metric` (an entry of METRICS): {runs (finished), count (of them with a
+   * value), mean, low, high (5 % and 95 %; null without values), diverged, bySeed (the value of
+   * each seed, null where not finished or missing)}. */
+  stats(metric) {
+    const seeds = this.meta.seeds;
+    return Array.from({ length: this.meta.pointCount }, (_, p) => {
+      const values = [];
+      let n = 0;
+      let diverged = 0;
+      const bySeed = new Array(seeds).fill(null);
+      for (let s = 0; s < seeds; s++) {
+        const v = this.values[p * seeds + s];
+        if (!v) continue;
+        n += 1;
+        if (v.diverged === true) diverged += 1;
+        const x = metric.value(v);
+        if (x !== null && Number.isFinite(x)) {
+          values.push(x);
+          bySeed[s] = x;
+        }
+      }
+      const m = meanAndQuantiles(values);
+      return { runs: n, count: values.length, diverged, bySeed, mean: m?.mean ?? null, low: m?.low ?? null, high: m?.high ?? null };
+    });
+  }
+}
+
+/** "1 run", "2 runs". */
+export const plural = (n, word) => `${n} ${word}${n === 1 ? '' : 's'}`;
+
+/** "1.2 s", "3 min 05 s". */
+export function duration(seconds) {
+  if (!Number.isFinite(seconds)) return '—';
+  if (seconds < 60) return `${seconds.toFixed(seconds < 10 ? 1 : 0)} s`;
+  const m = Math.floor(seconds / 60);
+  const s = Math.round(seconds - 60 * m);
+  return `${m} min ${String(s).padStart(2, '0')} s`;
+}
