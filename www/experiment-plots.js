@@ -85,6 +85,10 @@ function logSplits(u, axisIdx, min, max) {
 
 const numberLabels = (u, splits) => splits.map((v) => (v === null ? null : fmt(v)));
 
+/** A log axis with our ticks, every one labelled (uPlot's default labels only the powers of
+ * ten). */
+const LOG_AXIS = { splits: logSplits, values: numberLabels, filter: (u, splits) => splits };
+
 /**
  * The metric against the swept parameter, or its heat map, or the single summary — chosen by
  * the number of parameters — and the table of the points below it.
@@ -141,9 +145,9 @@ export class SweepFigure {
       axes: [
         {
           font: FONT, size: 40, label: meta.parameters[0], labelSize: 16, labelFont: 'bold 12px system-ui, sans-serif',
-          ...(numeric ? (log ? { splits: logSplits, values: numberLabels } : { values: numberLabels }) : { splits: () => xs, values: () => labels }),
+          ...(numeric ? (log ? LOG_AXIS : { values: numberLabels }) : { splits: () => xs, values: () => labels }),
         },
-        { font: FONT, size: 56, label: this.metric.short, labelSize: 18, labelFont: 'bold 12px system-ui, sans-serif', ...(this.yLog ? { splits: logSplits } : {}), values: numberLabels },
+        { font: FONT, size: 56, label: this.metric.short, labelSize: 18, labelFont: 'bold 12px system-ui, sans-serif', values: numberLabels, ...(this.yLog ? LOG_AXIS : {}) },
       ],
       legend: { show: false },
       cursor: { drag: { x: false, y: false }, points: { show: false } },
@@ -326,7 +330,7 @@ export class FrameFigure {
       scales: { x: { time: false }, y: column.log ? { distr: 3, log: 10 } : { auto: true } },
       axes: [
         { font: FONT, size: 36, label: 'frame', labelSize: 14, labelFont: 'bold 12px system-ui, sans-serif' },
-        { font: FONT, size: 56, ...(column.log ? { splits: logSplits } : {}), values: numberLabels },
+        { font: FONT, size: 56, values: numberLabels, ...(column.log ? LOG_AXIS : {}) },
       ],
       legend: { show: true, live: false },
       cursor: { drag: { x: false, y: false } },

@@ -78,9 +78,8 @@ export function buildExperiment(settings) {
   const { seeds } = settings;
   if (!Number.isInteger(seeds) || seeds < 1 || seeds > MAX_SEEDS) throw new Error(`seeds: must be an integer from 1 to ${MAX_SEEDS}`);
   const values = rangeValues(settings, parameter);
-  const short = parameter.path.split(',')[0].split('.').pop().replace(/_/g, '-');
   const spec = {
-    name: `${settings.scene}-${short}`,
+    name: `${settings.scene}-${parameter.path.replace(/[._,]/g, '-')}`,
     description: `${parameter.path} (${parameter.label}) from ${values[0]} to ${values.at(-1)} ${parameter.unit}, `
       + `${values.length} value${values.length === 1 ? '' : 's'}${values.length > 2 ? ` (${settings.spacing})` : ''} × ${seeds} seed${seeds === 1 ? '' : 's'}, `
       + `on the ${settings.scene}, started from the truth; built in the monoslam page`,
