@@ -48,7 +48,8 @@ pub fn scene_and_config(data: &[u8]) {
 /// The whole filter on arbitrary tracks (a fixed camera and config): it finishes, and whatever
 /// it reports as a result is finite.
 pub fn pipeline(data: &[u8]) {
-    // Observations from the bytes: 10 bytes each (frame delta, feature, u, v).
+    // Observations from the bytes: 10 bytes each (frame delta, feature, u, v; the last byte is
+    // unused, kept so that the corpus keeps its meaning).
     let mut obs = Vec::new();
     let mut frame = 0u32;
     for c in data.chunks_exact(10).take(3000) {
@@ -56,7 +57,6 @@ pub fn pipeline(data: &[u8]) {
         let feature = u32::from(u16::from_le_bytes([c[1], c[2]]) % 200);
         let u = f64::from(u32::from_le_bytes([c[3], c[4], c[5], 0])) / 16_777_216.0 * 700.0 - 30.0;
         let v = f64::from(u32::from_le_bytes([c[6], c[7], c[8], 0])) / 16_777_216.0 * 520.0 - 20.0;
-        let _ = c[9];
         obs.push(Observation { frame, feature, u, v });
     }
     obs.sort_by_key(|o| (o.frame, o.feature));

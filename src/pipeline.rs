@@ -364,10 +364,9 @@ fn evaluate(
             true_pos.push(t.position);
         }
     }
-    let estimates = per_frame;
-    let settle_from = estimates.first().map_or(0, |e| e.frame + SETTLE_FRAMES);
+    let settle_from = per_frame.first().map_or(0, |e| e.frame + SETTLE_FRAMES);
     let reprojection = |from: u32| {
-        let (sum, count) = estimates
+        let (sum, count) = per_frame
             .iter()
             .filter(|e| e.frame >= from)
             .filter_map(|e| e.reprojection_rms.map(|r| (r * r * e.nis_dof as f64, e.nis_dof)))
@@ -376,7 +375,7 @@ fn evaluate(
     };
     let nis = |from: u32| {
         mean(
-            estimates
+            per_frame
                 .iter()
                 .filter(|e| e.frame >= from && e.nis_dof > 0)
                 .filter_map(|e| e.nis.map(|v| v / e.nis_dof as f64)),
@@ -404,7 +403,7 @@ fn evaluate(
         _ => (None, 0),
     };
     let metrics = Metrics {
-        frames: estimates.len(),
+        frames: per_frame.len(),
         trajectory_length: (!true_pos.is_empty()).then(|| metrics::path_length(&true_pos)),
         ate_rmse: metrics::rmse(&est_pos, &true_pos),
         ate_rmse_sim3: ate_sim3.map(|(a, _)| a),
@@ -418,9 +417,9 @@ fn evaluate(
         reprojection_rms_settled: reprojection(settle_from),
         mean_nis_settled: nis(settle_from),
         mean_nees_settled: nees(settle_from),
-        rejected: estimates.iter().map(|e| e.rejected).sum(),
-        rejected_by_gate: estimates.iter().map(|e| e.rejected_by_gate).sum(),
-        rejected_by_ransac: estimates.iter().map(|e| e.rejected_by_ransac).sum(),
+        rejected: per_frame.iter().map(|e| e.rejected).sum(),
+        rejected_by_gate: per_frame.iter().map(|e| e.rejected_by_gate).sum(),
+        rejected_by_ransac: per_frame.iter().map(|e| e.rejected_by_ransac).sum(),
     };
     (metrics, alignment)
 }

@@ -153,7 +153,7 @@ impl State {
         }
         let n = self.dim();
         let n_new = n + 6 * new.len();
-        self.x = self.x.clone().resize_vertically(n_new, 0.0);
+        self.x = std::mem::replace(&mut self.x, DVector::zeros(0)).resize_vertically(n_new, 0.0);
         self.p.resize_mut(n_new, n_new, 0.0);
         let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, rho_var));
         for (k, (id, f)) in new.iter().enumerate() {

@@ -371,20 +371,19 @@ impl Experiment {
     pub fn run(&self, spec: &RunSpec, clock: &mut dyn FnMut() -> f64) -> Result<RunResult, String> {
         let text = spec.document.to_string();
         let config = Config::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
-        let (tracks, truth, truth_points, fps) = match &self.source {
+        let (tracks, truth, truth_points) = match &self.source {
             Source::Scene(_) => {
                 let scene = Scene::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
                 let sim = simulate(&scene);
                 let truth = Truth::from_frames(&sim.truth);
                 let stamped = sim.stamped_truth();
-                (sim.tracks, Some((truth, stamped)), sim.points, sim.fps)
+                (sim.tracks, Some((truth, stamped)), sim.points)
             }
             Source::Tracks { tracks, .. } => {
                 let t = parse_tracks(tracks).map_err(|e| e.located("tracks"))?;
-                (t, None, Vec::new(), config.filter.fps)
+                (t, None, Vec::new())
             }
         };
-        let _ = fps;
         let options = RunOptions {
             truth: truth.as_ref().map(|(t, _)| t),
             truth_points: (!truth_points.is_empty()).then_some(truth_points.as_slice()),

@@ -146,10 +146,15 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
     }
 }
 
-/// The columns of a row: parameters, then `SUMMARY_COLUMNS`, then the time.
-fn column(e: &Experiment, row: &[String], name: &str) -> Option<f64> {
+/// The field `name` of a row (the parameters, then `SUMMARY_COLUMNS`, then the time).
+fn field<'r>(e: &Experiment, row: &'r [String], name: &str) -> Option<&'r str> {
     let i = e.parameters.len() + monoslam::experiment::SUMMARY_COLUMNS.iter().position(|c| *c == name)?;
-    row.get(i).and_then(|v| v.parse().ok())
+    row.get(i).map(String::as_str)
+}
+
+/// A numeric field of a row.
+fn column(e: &Experiment, row: &[String], name: &str) -> Option<f64> {
+    field(e, row, name).and_then(|v| v.parse().ok())
 }
 
 /// `noise.pixel_std = 1, …` (a parameter that sets several paths is named by its first).
@@ -179,7 +184,7 @@ fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>])
         let ate = mean(&|r| Some(100.0 * column(e, r, "ate_rmse_sim3")? / column(e, r, "trajectory_length")?));
         let reproj = mean(&|r| column(e, r, "reprojection_rms_settled"));
         let nees = mean(&|r| column(e, r, "mean_nees"));
-        let diverged = rs.iter().filter(|r| r.get(e.parameters.len() + 11).is_some_and(|v| v == "true")).count();
+        let diverged = rs.iter().filter(|r| field(e, r, "diverged") == Some("true")).count();
         let show = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3}{unit}"));
         println!(
             "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
@@ -290,31 +295,16 @@ fn write_plots(
         let xs: Vec<f64> = pts.iter().map(|p| p.0).collect();
         let log_x = xs.iter().all(|x| *x > 0.0)
             && xs.iter().cloned().fold(0.0, f64::max) / xs.iter().cloned().fold(f64::MAX, f64::min) > 20.0;
-        if !pts.is_empty() {
-            let name = e.parameters[0].split(',').next().unwrap_or_default().trim().to_string();
-            save(
-                "ate_vs_parameter.svg",
-                plot::against_parameter(
-                    &format!("Sim(3) ATE against {name}{over}"),
-                    &e.parameters[0],
-                    "Sim(3) ATE / trajectory length (%)",
-                    &pts,
-                    log_x,
-                ),
-            )?;
-        }
-        if !reproj.is_empty() {
-            let name = e.parameters[0].split(',').next().unwrap_or_default().trim().to_string();
-            save(
-                "reprojection_vs_parameter.svg",
-                plot::against_parameter(
-                    &format!("Reprojection RMS (frames 30 on) against {name}{over}"),
-                    &e.parameters[0],
-                    "reprojection RMS (px)",
-                    &reproj,
-                    log_x,
-                ),
-            )?;
+        let name = e.parameters[0].split(',').next().unwrap_or_default().trim().to_string();
+        let figures = [
+            ("ate_vs_parameter.svg", "Sim(3) ATE", "Sim(3) ATE / trajectory length (%)", &pts),
+            ("reprojection_vs_parameter.svg", "Reprojection RMS (frames 30 on)", "reprojection RMS (px)", &reproj),
+        ];
+        for (file, what, y_label, points) in figures {
+            if !points.is_empty() {
+                let title = format!("{what} against {name}{over}");
+                save(file, plot::against_parameter(&title, &e.parameters[0], y_label, points, log_x))?;
+            }
         }
     }
     // The heat map of two parameters.
