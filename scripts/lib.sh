@@ -46,7 +46,7 @@ ensure_chromium() {
         local sudo=""
         [ "$(id -u)" -eq 0 ] || sudo="sudo"
         $sudo apt-get update -qq
-        $sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
+        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
     fi
 }
 

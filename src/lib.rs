@@ -11,6 +11,8 @@
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
 //! | [`pipeline`] | a whole run over a track file, with truth: the report |
+//! | [`spec`] | the schemas of scene, camera and filter files, with defaults, units and ranges |
+//! | [`rng`] | the seeded generator, bit-identical natively and in wasm |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
 //! | `wasm` | (wasm32 only) the JS bindings: `simulate`, `runSlam`, the `Slam` class, parsers |
 //!
@@ -29,7 +31,9 @@ pub mod geometry;
 pub mod json;
 pub mod metrics;
 pub mod pipeline;
+pub mod rng;
 pub mod scene;
+pub mod spec;
 pub mod tracks;
 #[cfg(target_arch = "wasm32")]
 pub mod wasm;

@@ -20,7 +20,7 @@ use super::motion::{CameraState, MotionJacobian, R, V, W};
 use super::state::{Fate, State};
 use super::update::{self, Measurement, UpdateError, Workspace};
 use crate::geometry::{Camera, Pose, Quat};
-use crate::scene::noise::Rng;
+use crate::rng::Rng;
 use crate::tracks::Observation;
 use nalgebra::{SMatrix, Vector2, Vector3};
 use serde::Serialize;

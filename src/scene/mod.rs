@@ -34,12 +34,12 @@
 
 pub mod noise;
 pub mod simulate;
-pub mod spec;
+pub use crate::spec::scene as spec;
 
+pub use crate::spec::{CameraSpec, DEFAULT_FPS, DistortionSpec, SceneSpec};
 pub use simulate::{Simulation, simulate};
-pub use spec::{CameraSpec, DistortionSpec, SceneSpec};
 
-use crate::geometry::{Camera, Distortion, LookAtError, Pose, Quat, look_at};
+use crate::geometry::{Camera, LookAtError, Pose, Quat, look_at};
 use crate::json::{self, SpecError, finite, non_negative, positive, vector3};
 use nalgebra::Vector3;
 
@@ -47,9 +47,6 @@ use nalgebra::Vector3;
 pub const MAX_POINTS: usize = 10_000_000;
 /// At most this many frames in a scene.
 pub const MAX_FRAMES: u32 = 10_000_000;
-
-/// Frame rate assumed when a file gives none, frames per second.
-pub const DEFAULT_FPS: f64 = 30.0;
 
 /// A validated scene, ready to simulate.
 #[derive(Clone, Debug, PartialEq)]
@@ -134,70 +131,6 @@ fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
         swap_max_distance,
         swap_seed,
     })
-}
-
-impl CameraSpec {
-    /// The camera, after checking every number (errors name `{key}.field`).
-    pub fn build(&self, key: &str) -> Result<Camera, SpecError> {
-        let k = |f: &str| format!("{key}.{f}");
-        if self.width == 0 {
-            return Err(SpecError::new(k("width"), "must be at least 1 pixel"));
-        }
-        if self.height == 0 {
-            return Err(SpecError::new(k("height"), "must be at least 1 pixel"));
-        }
-        let distortion = match self.distortion {
-            DistortionSpec::None => Distortion::None,
-            DistortionSpec::Civera { k1, k2, dx, dy } => Distortion::Civera {
-                k1: finite(&k("distortion.k1"), k1)?,
-                k2: finite(&k("distortion.k2"), k2)?,
-                dx: positive(&k("distortion.dx"), dx)?,
-                dy: positive(&k("distortion.dy"), dy)?,
-            },
-        };
-        let camera = Camera {
-            width: self.width,
-            height: self.height,
-            fx: positive(&k("fx"), self.fx)?,
-            fy: positive(&k("fy"), self.fy)?,
-            cx: finite(&k("cx"), self.cx)?,
-            cy: finite(&k("cy"), self.cy)?,
-            distortion,
-        };
-        check_distortion_invertible(&camera).map_err(|m| SpecError::new(k("distortion"), m))?;
-        Ok(camera)
-    }
-}
-
-/// The radial map `r ↦ r (1 + k1 r² + k2 r⁴)` must increase over the whole image, or distorted
-/// pixels would not have unique undistorted ones.
-fn check_distortion_invertible(camera: &Camera) -> Result<(), String> {
-    let Distortion::Civera { k1, k2, dx, dy } = camera.distortion else {
-        return Ok(());
-    };
-    let (w, h) = (camera.width as f64, camera.height as f64);
-    let s_max = [(0.0, 0.0), (w, 0.0), (0.0, h), (w, h)]
-        .iter()
-        .map(|&(u, v)| (dx * (u - camera.cx)).powi(2) + (dy * (v - camera.cy)).powi(2))
-        .fold(0.0, f64::max);
-    // d/dr [r (1 + k1 r² + k2 r⁴)] = 1 + 3 k1 s + 5 k2 s² with s = r²: check its minimum on [0, s_max].
-    let slope = |s: f64| 1.0 + 3.0 * k1 * s + 5.0 * k2 * s * s;
-    let mut candidates = vec![s_max];
-    if k2 > 0.0 {
-        let s_star = -3.0 * k1 / (10.0 * k2);
-        if s_star > 0.0 && s_star < s_max {
-            candidates.push(s_star);
-        }
-    }
-    for s in candidates {
-        if !(slope(s) > 0.0) {
-            return Err(format!(
-                "the radial model folds over inside the image (at {:.3} mm from the centre): check k1, k2, dx and dy",
-                s.sqrt()
-            ));
-        }
-    }
-    Ok(())
 }
 
 fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {

@@ -1,10 +1,10 @@
 //! The simulator: what the robot's camera sees along the trajectory.
 
 use super::Scene;
-use super::noise::Rng;
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::geometry::Pose;
+use crate::rng::Rng;
 use crate::tracks::{Observation, Tracks};
 
 /// The simulator's outputs: the observations and the ground truth.

@@ -1,6 +1,7 @@
 //! The scene file (JSON) as written by users, before validation. See [`crate::scene`] for the
 //! meaning of each key; unknown keys are errors.
 
+pub use super::camera::{CameraSpec, DistortionSpec};
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use std::fmt;
@@ -34,48 +35,7 @@ pub struct SceneSpec {
     pub track_swaps: Option<TrackSwapsSpec>,
     /// The filter's parameters, so that a scene file serves as a config (ignored by the simulator).
     #[serde(default)]
-    pub filter: Option<crate::ekf::config::FilterSpec>,
-}
-
-/// The camera: image size, intrinsics (pixels) and distortion. Shared with the filter's config.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CameraSpec {
-    /// Image width, pixels.
-    pub width: u32,
-    /// Image height, pixels.
-    pub height: u32,
-    /// Focal length along x, pixels.
-    pub fx: f64,
-    /// Focal length along y, pixels.
-    pub fy: f64,
-    /// Principal point x, pixels.
-    pub cx: f64,
-    /// Principal point y, pixels.
-    pub cy: f64,
-    /// Lens distortion; `{"model": "none"}` when absent.
-    #[serde(default)]
-    pub distortion: DistortionSpec,
-}
-
-/// The lens distortion model, tagged by `"model"`.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(tag = "model", rename_all = "lowercase", deny_unknown_fields)]
-pub enum DistortionSpec {
-    /// No distortion.
-    #[default]
-    None,
-    /// Civera's two-parameter radial model (see [`crate::geometry::distortion`]).
-    Civera {
-        /// mm⁻².
-        k1: f64,
-        /// mm⁻⁴.
-        k2: f64,
-        /// Pixel width, mm.
-        dx: f64,
-        /// Pixel height, mm.
-        dy: f64,
-    },
+    pub filter: Option<super::filter::FilterSpec>,
 }
 
 /// `count` points uniform in the box `[min, max]` (a box may be flat: a wall), from `seed`.

@@ -1,0 +1,20 @@
+//! The file formats' schemas: what users write in scene, camera, filter and experiment files,
+//! before and after validation. Below [`crate::scene`] and [`crate::ekf`], which both read from
+//! it; it depends only on [`crate::geometry`] and [`crate::json`].
+//!
+//! | module | what it is for |
+//! |---|---|
+//! | [`camera`] | `"camera"`: intrinsics and distortion |
+//! | [`scene`] | a scene file: points, trajectory, noise, corruption |
+//! | [`filter`] | `"filter"`: every parameter of the filter, its default, unit and range |
+
+pub mod camera;
+pub mod filter;
+pub mod scene;
+
+pub use camera::{CameraSpec, DistortionSpec};
+pub use filter::{FilterConfig, FilterSpec, RansacConfig, RansacSpec, parse_filter_spec};
+pub use scene::SceneSpec;
+
+/// Frame rate assumed when a file gives none, frames per second.
+pub const DEFAULT_FPS: f64 = 30.0;
