@@ -7,7 +7,7 @@
 use criterion::{BatchSize, BenchmarkId, Criterion, criterion_group, criterion_main};
 use monoslam::ekf::update::{self, Measurement, Workspace};
 use monoslam::ekf::{Config, Slam, measurement};
-use monoslam::pipeline::{Truth, init_from_truth};
+use monoslam::run::{Truth, init_from_truth};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::Tracks;
 use nalgebra::{DMatrix, Vector2};

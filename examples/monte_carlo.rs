@@ -9,7 +9,7 @@
 
 use monoslam::ekf::Config;
 use monoslam::metrics::chi2::mean_band_95;
-use monoslam::pipeline::{self, RunOptions, SETTLE_FRAMES, Truth};
+use monoslam::run::{self, RunOptions, SETTLE_FRAMES, Truth};
 use monoslam::scene::{Scene, simulate};
 
 fn main() {
@@ -26,7 +26,7 @@ fn main() {
         None => Default::default(),
     };
     let config = Config::from_json_with(&text, &overrides).expect("a valid config");
-    let results: Vec<pipeline::RunOutput> = std::thread::scope(|scope| {
+    let results: Vec<run::RunOutput> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..2)
             .map(|t| {
                 let (scene, config) = (&scene, &config);
@@ -43,13 +43,13 @@ fn main() {
                                 truth_points: Some(&sim.points),
                                 init_from_truth: true,
                             };
-                            (seed, pipeline::run(&sim.tracks, config, options, &mut || 0.0, &mut |_, _| {}).unwrap())
+                            (seed, run::run(&sim.tracks, config, options, &mut || 0.0, &mut |_, _| {}).unwrap())
                         })
                         .collect::<Vec<_>>()
                 })
             })
             .collect();
-        let mut all: Vec<(u64, pipeline::RunOutput)> = handles.into_iter().flat_map(|h| h.join().unwrap()).collect();
+        let mut all: Vec<(u64, run::RunOutput)> = handles.into_iter().flat_map(|h| h.join().unwrap()).collect();
         all.sort_by_key(|(s, _)| *s);
         all.into_iter().map(|(_, r)| r).collect()
     });

@@ -9,7 +9,7 @@
 use monoslam::ekf::config::parse_filter_spec;
 use monoslam::ekf::{Config, MeasurementStatus, Slam};
 use monoslam::metrics;
-use monoslam::pipeline::{Truth, init_from_truth};
+use monoslam::run::{Truth, init_from_truth};
 use monoslam::scene::{Scene, simulate};
 use nalgebra::Vector3;
 use std::collections::HashSet;

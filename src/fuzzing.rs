@@ -3,7 +3,7 @@
 //! allocate without bound, and checks what a valid result promises.
 
 use crate::ekf::Config;
-use crate::pipeline::{self, RunOptions};
+use crate::run::{self, RunOptions};
 use crate::tracks::{Observation, Tracks, parse_tracks, read_tracks, write_tracks};
 
 /// The track parser: on any text, tracks or a located error; the streaming and chunked readers
@@ -71,8 +71,8 @@ pub fn pipeline(data: &[u8]) {
             "filter": {"max_features": 40, "ransac": {}}}"#,
     )
     .expect("the fuzz config is valid");
-    let out = pipeline::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {})
-        .expect("non-empty tracks start");
+    let out =
+        run::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).expect("non-empty tracks start");
     assert!(out.report.is_finite(), "a reported value is not finite");
     for p in out.trajectory {
         assert!(p.pose.position.iter().all(|x| x.is_finite()));

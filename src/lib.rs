@@ -10,11 +10,11 @@
 //! | [`scene`] | the scene file, trajectory interpolation, the seeded simulator |
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
-//! | [`pipeline`] | a whole run over a track file, with truth: the report |
+//! | [`run`] | the engine: a run stepped frame by frame, its report, statistics and writers |
 //! | [`spec`] | the schemas of scene, camera and filter files, with defaults, units and ranges |
 //! | [`rng`] | the seeded generator, bit-identical natively and in wasm |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
-//! | `wasm` | (wasm32 only) the JS bindings: `simulate`, `runSlam`, the `Slam` class, parsers |
+//! | [`wasm`] | the JS bindings (compiled and unit-tested on the host too): `simulate`, `runSlam`, the `Slam` class, parsers |
 //!
 //! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
 //! in WebAssembly. The `monoslam` binary and the wasm bindings are thin layers over it.
@@ -30,12 +30,11 @@ pub mod fuzzing;
 pub mod geometry;
 pub mod json;
 pub mod metrics;
-pub mod pipeline;
 pub mod rng;
+pub mod run;
 pub mod scene;
 pub mod spec;
 pub mod tracks;
-#[cfg(target_arch = "wasm32")]
 pub mod wasm;
 
 #[cfg(test)]

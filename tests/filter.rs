@@ -9,7 +9,7 @@ use monoslam::ekf::state::{Fate, State};
 use monoslam::ekf::update::{self, Measurement, Workspace};
 use monoslam::ekf::{Config, Parametrization, Slam, SlamError, measurement};
 use monoslam::metrics::{self, chi2::mean_band_95};
-use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
+use monoslam::run::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::{Observation, parse_tracks};
 use nalgebra::{DMatrix, SMatrix, Vector2, Vector3};
@@ -25,7 +25,7 @@ fn run_scene(text: &str) -> (Scene, RunOutput) {
     let sim = simulate(&scene);
     let truth = Truth::from_frames(&sim.truth);
     let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
-    let out = pipeline::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
     (scene, out)
 }
 
@@ -94,7 +94,7 @@ fn the_covariance_stays_symmetric_positive_semidefinite_over_1000_frames() {
     let scene = Scene::from_json(&text).unwrap();
     let mut config = Config::from_json(&text).unwrap();
     let sim = simulate(&scene);
-    pipeline::init_from_truth(&mut config, &Truth::from_frames(&sim.truth), 0).unwrap();
+    run::init_from_truth(&mut config, &Truth::from_frames(&sim.truth), 0).unwrap();
     let mut slam = Slam::new(config.camera, config.filter);
     for frame in 0..1000u32 {
         let e = slam.step(frame, sim.tracks.frame(frame)).unwrap_or_else(|err| panic!("{err}"));
@@ -123,7 +123,7 @@ fn the_real_s3_tracks_give_a_straight_path_and_a_map_in_front() {
     let overrides = monoslam::ekf::config::parse_filter_spec(&std::fs::read_to_string(filter_file).unwrap()).unwrap();
     let config =
         Config::from_json_with(&std::fs::read_to_string(dir.join("camera.json")).unwrap(), &overrides).unwrap();
-    let out = pipeline::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
     assert!(out.failure.is_none(), "{:?}", out.failure);
     assert_eq!(out.report.per_frame.len(), 720);
     let rms = out.report.metrics.reprojection_rms_settled.unwrap();
@@ -271,7 +271,7 @@ fn the_pipeline_reports_a_failure_with_the_frames_before_it() {
     let config = overflowing_config();
     let o = |frame, feature| Observation { frame, feature, u: 100.0 + feature as f64, v: 50.0 };
     let tracks = monoslam::tracks::Tracks::new(vec![o(0, 1), o(0, 2), o(1, 1), o(4_000_000_000, 1)]).unwrap();
-    let out = pipeline::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run::run(&tracks, &config, RunOptions::default(), &mut || 0.0, &mut |_, _| {}).unwrap();
     let failed_at = match out.failure {
         Some(SlamError::NonFinite { frame } | SlamError::InnovationNotPositiveDefinite { frame }) => frame,
         other => panic!("expected a numerical failure, got {other:?}"),

@@ -4,7 +4,7 @@
 mod common;
 
 use monoslam::ekf::Config;
-use monoslam::pipeline::{self, RunOptions, Truth};
+use monoslam::run::{self, RunOptions, Truth};
 use monoslam::scene::{Scene, simulate};
 
 #[test]
@@ -14,7 +14,7 @@ fn the_golden_run_matches_its_report() {
     let sim = simulate(&scene);
     let truth = Truth::from_frames(&sim.truth);
     let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
-    let out = pipeline::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
     let report = serde_json::to_value(&out.report).unwrap();
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/run-report.json");
     if std::env::var_os("MONOSLAM_BLESS").is_some() {

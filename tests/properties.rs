@@ -3,7 +3,7 @@
 #![cfg(not(target_arch = "wasm32"))]
 
 use monoslam::ekf::{Config, Slam};
-use monoslam::pipeline::{self, RunOptions, Truth, init_from_truth};
+use monoslam::run::{self, RunOptions, Truth, init_from_truth};
 use monoslam::scene::{Scene, simulate};
 use proptest::prelude::*;
 
@@ -45,7 +45,7 @@ proptest! {
         let mut config = Config::from_json(&text).unwrap();
         let truth = Truth::from_frames(&sim.truth);
         let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
-        let out = pipeline::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+        let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
         prop_assert!(out.report.is_finite(), "a reported value is not finite");
         if let Some(e) = &out.failure {
             // A failure names the frame; the frames before it are all reported.

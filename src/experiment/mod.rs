@@ -39,12 +39,11 @@ use crate::ekf::Config;
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::json::{SpecError, parse_json};
-use crate::pipeline::{self, FrameReport, RunOptions, Truth};
+use crate::run::{self, RunOptions, Truth};
 use crate::scene::{Scene, simulate};
 use crate::tracks::parse_tracks;
 use serde::Deserialize;
 use serde_json::{Map, Value};
-use std::fmt::Write;
 
 /// The built-in scenes, by name.
 pub fn builtin_scene(name: &str) -> Option<&'static str> {
@@ -390,7 +389,7 @@ impl Experiment {
             init_from_truth: self.init_from_truth && truth.is_some(),
         };
         let t0 = clock();
-        let out = pipeline::run(&tracks, &config, options, clock, &mut |_, _| {})
+        let out = run::run(&tracks, &config, options, clock, &mut |_, _| {})
             .map_err(|e| format!("run {}: {e}", self.label(spec)))?;
         let time_ms = clock() - t0;
         let m = &out.report.metrics;
@@ -446,42 +445,6 @@ pub const SUMMARY_COLUMNS: [&str; 12] = [
     "diverged",
 ];
 
-/// The per-frame CSV of a run.
-pub fn frames_csv(frames: &[FrameReport]) -> String {
-    let mut out =
-        String::from("frame,position_error,reprojection_rms,nis,nis_dof,nees,features_in_state,measured,rejected\n");
-    for f in frames {
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{}",
-            f.frame,
-            num(f.position_error),
-            num(f.reprojection_rms),
-            num(f.nis),
-            f.nis_dof,
-            num(f.nees),
-            f.features_in_state,
-            f.measured,
-            f.rejected
-        );
-    }
-    out
-}
-
-/// A number rounded to 6 significant digits in its shortest form; empty for `None` or non-finite.
-pub fn num(v: Option<f64>) -> String {
-    match v {
-        Some(x) if x.is_finite() => {
-            if x == 0.0 {
-                return "0".to_string();
-            }
-            let rounded: f64 = format!("{x:.5e}").parse().expect("a formatted number parses");
-            format!("{rounded}")
-        }
-        _ => String::new(),
-    }
-}
-
 fn value_field(v: &Value) -> String {
     match v {
         Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |x| num(Some(x))),
@@ -516,117 +479,12 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
-/// One line of a run's per-frame CSV, read back.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FrameRow {
-    /// Frame number.
-    pub frame: u32,
-    /// ‖r̂ − r‖.
-    pub position_error: Option<f64>,
-    /// Reprojection RMS, px.
-    pub reprojection_rms: Option<f64>,
-    /// NIS.
-    pub nis: Option<f64>,
-    /// Its degrees of freedom.
-    pub nis_dof: usize,
-    /// Position NEES.
-    pub nees: Option<f64>,
-    /// Features in the state.
-    pub features_in_state: usize,
-    /// Observations used.
-    pub measured: usize,
-    /// Observations rejected.
-    pub rejected: usize,
-}
-
-impl FrameRow {
-    /// NIS / dof, when there were measurements.
-    pub fn nis_per_dof(&self) -> Option<f64> {
-        self.nis.filter(|_| self.nis_dof > 0).map(|n| n / self.nis_dof as f64)
-    }
-}
-
-/// Reads a per-frame CSV written by [`frames_csv`].
-pub fn parse_frames_csv(text: &str) -> Result<Vec<FrameRow>, String> {
-    let mut lines = text.lines();
-    let header = lines.next().ok_or("empty file")?;
-    if !header.starts_with("frame,position_error") {
-        return Err(format!("not a per-frame file (header `{header}`)"));
-    }
-    lines
-        .enumerate()
-        .map(|(i, line)| {
-            let f: Vec<&str> = line.split(',').collect();
-            let bad = || format!("line {}: malformed `{line}`", i + 2);
-            if f.len() != 9 {
-                return Err(bad());
-            }
-            let opt = |s: &str| -> Result<Option<f64>, String> {
-                if s.is_empty() { Ok(None) } else { s.parse().map(Some).map_err(|_| bad()) }
-            };
-            let int = |s: &str| -> Result<usize, String> { s.parse().map_err(|_| bad()) };
-            Ok(FrameRow {
-                frame: f[0].parse().map_err(|_| bad())?,
-                position_error: opt(f[1])?,
-                reprojection_rms: opt(f[2])?,
-                nis: opt(f[3])?,
-                nis_dof: int(f[4])?,
-                nees: opt(f[5])?,
-                features_in_state: int(f[6])?,
-                measured: int(f[7])?,
-                rejected: int(f[8])?,
-            })
-        })
-        .collect()
-}
-
-/// Per-frame statistics over the seeds of one point of a sweep: the mean and the 5 % and 95 %
-/// quantiles of a per-frame series, for the frames every seed has.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Band {
-    /// Frame numbers.
-    pub frames: Vec<u32>,
-    /// Mean over seeds.
-    pub mean: Vec<f64>,
-    /// 5 % quantile over seeds.
-    pub low: Vec<f64>,
-    /// 95 % quantile over seeds.
-    pub high: Vec<f64>,
-}
-
-/// Mean and the 5 % and 95 % quantiles (linear interpolation) of some values.
-pub fn mean_and_quantiles(values: &[f64]) -> Option<(f64, f64, f64)> {
-    if values.is_empty() {
-        return None;
-    }
-    let mut vs = values.to_vec();
-    vs.sort_by(f64::total_cmp);
-    let q = |p: f64| {
-        let x = p * (vs.len() - 1) as f64;
-        let (i, t) = (x.floor() as usize, x - x.floor());
-        if i + 1 < vs.len() { vs[i] * (1.0 - t) + vs[i + 1] * t } else { vs[i] }
-    };
-    Some((vs.iter().sum::<f64>() / vs.len() as f64, q(0.05), q(0.95)))
-}
+pub use crate::run::stats::{Band, mean_and_quantiles};
+pub use crate::run::writers::{FrameRow, frames_csv, num, parse_frames_csv};
 
 /// The [`Band`] of `value(frame)` over runs (frames where every run has a value).
 pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> Band {
-    let mut b = Band::default();
-    let Some(first) = runs.first() else { return b };
-    for (k, f) in first.iter().enumerate() {
-        let vs: Vec<f64> =
-            runs.iter().filter_map(|r| r.get(k).filter(|g| g.frame == f.frame).and_then(value)).collect();
-        if vs.len() != runs.len() {
-            continue;
-        }
-        if let Some((mean, low, high)) = mean_and_quantiles(&vs) {
-            b.frames.push(f.frame);
-            b.mean.push(mean);
-            b.low.push(low);
-            b.high.push(high);
-        }
-    }
-    b
+    crate::run::stats::band(runs, |f| f.frame, value)
 }
 
 #[cfg(test)]

@@ -9,7 +9,8 @@ use monoslam::ekf::config::{FilterSpec, parse_filter_spec};
 use monoslam::ekf::{Config, MapPoint};
 use monoslam::formats::points::{IdPoint, parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
-use monoslam::pipeline::{self, RunOptions, RunOutput, Truth};
+use monoslam::run::writers::{map_text, report_json, trajectory_tum};
+use monoslam::run::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::{Tracks, write_tracks};
 use output::Outputs;
@@ -234,33 +235,20 @@ fn run_pipeline(tracks: &Tracks, config: &Config, options: RunOptions) -> Result
             let _ = std::io::stderr().flush();
         }
     };
-    let out = pipeline::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(e.to_string()));
+    let out = run::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(e.to_string()));
     if tty && last_shown > 0.0 {
         eprint!("\r\x1b[K");
     }
     out
 }
 
-/// The `id x y z` file of map points; points at infinity are left out (and counted in a comment).
-fn map_text(points: &[&MapPoint]) -> String {
-    let finite: Vec<IdPoint> =
-        points.iter().filter_map(|p| p.position.map(|x| IdPoint { id: p.id, position: x.into() })).collect();
-    let mut text = write_points(&finite);
-    let skipped = points.len() - finite.len();
-    if skipped > 0 {
-        text.push_str(&format!("# {skipped} features at infinity (inverse depth ≤ 0) are not listed\n"));
-    }
-    text
-}
-
 /// Writes the outputs of a run all-or-nothing.
 fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>, Failure> {
     let mut outputs = Outputs::default();
     if let Some(p) = &paths.report {
-        let json = serde_json::to_string_pretty(&out.report).context("serialising the report")?;
-        outputs.add(Some(p), json + "\n");
+        outputs.add(Some(p), report_json(&out.report));
     }
-    outputs.add(paths.trajectory.as_deref(), write_tum(&out.trajectory));
+    outputs.add(paths.trajectory.as_deref(), trajectory_tum(&out.trajectory));
     outputs.add(paths.map.as_deref(), map_text(&out.map.iter().collect::<Vec<_>>()));
     if paths.map_all.is_some() {
         let all: Vec<&MapPoint> = out.every_feature();

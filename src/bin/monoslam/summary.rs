@@ -1,6 +1,6 @@
 //! The summary table that `run` and `demo` print.
 
-use monoslam::pipeline::RunOutput;
+use monoslam::run::RunOutput;
 
 fn opt(v: Option<f64>, unit: &str, digits: usize) -> String {
     v.map_or("n/a (needs truth)".to_string(), |x| format!("{x:.digits$}{unit}"))
@@ -12,7 +12,7 @@ pub fn print(source: &str, out: &RunOutput) {
     let f = &out.report.per_frame;
     let t = &out.report.timing;
     let n = f.len().max(1) as f64;
-    let mean = |g: &dyn Fn(&monoslam::pipeline::FrameReport) -> usize| f.iter().map(g).sum::<usize>() as f64 / n;
+    let mean = |g: &dyn Fn(&monoslam::run::FrameReport) -> usize| f.iter().map(g).sum::<usize>() as f64 / n;
     let (first, last) = (f.first().map_or(0, |x| x.frame), f.last().map_or(0, |x| x.frame));
     println!("{source}");
     println!(

@@ -17,11 +17,14 @@
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
 //! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
 
-use crate::ekf::config::{FilterSpec, parse_filter_spec};
+mod core;
+
+pub use self::core::RunJsOptions;
+use self::core::{config_from, points_from, runner_from, truth_from};
 use crate::ekf::{self, Config};
-use crate::formats::points::{IdPoint, parse_points, write_points};
-use crate::formats::tum::{parse_tum, write_tum};
-use crate::pipeline::{self, RunOptions, Truth};
+use crate::formats::points::{IdPoint, write_points};
+use crate::formats::tum::write_tum;
+use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{Observation, parse_tracks, write_tracks};
 use serde::{Deserialize, Serialize};
@@ -50,8 +53,8 @@ fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
 #[wasm_bindgen(js_name = exampleScene)]
 pub fn example_scene(name: &str) -> Result<String, JsError> {
     match name {
-        "room" => Ok(include_str!("../examples/scenes/room.json").to_string()),
-        "corridor" => Ok(include_str!("../examples/scenes/corridor.json").to_string()),
+        "room" => Ok(include_str!("../../examples/scenes/room.json").to_string()),
+        "corridor" => Ok(include_str!("../../examples/scenes/corridor.json").to_string()),
         other => Err(JsError::new(&format!("no example scene called `{other}` (there are `room` and `corridor`)"))),
     }
 }
@@ -85,21 +88,8 @@ pub fn simulate(scene_json: &str) -> Result<JsValue, JsError> {
     })
 }
 
-/// Options of [`run_slam`] and of the `Slam` constructor.
-#[derive(Default, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-struct RunJsOptions {
-    /// `id x y z` text of the true points.
-    truth_points: Option<String>,
-    /// Start from the first two truth poses (`--init-from-truth`).
-    #[serde(default)]
-    init_from_truth: bool,
-    /// JSON of filter fields that replace the config's (`--filter`).
-    filter: Option<String>,
-    /// TUM text of the truth (for the `Slam` constructor's `initFromTruth`).
-    truth_tum: Option<String>,
-    /// The first frame, for `initFromTruth` in the `Slam` constructor (default: the truth's first).
-    first_frame: Option<u32>,
+fn js<T>(r: Result<T, String>) -> Result<T, JsError> {
+    r.map_err(|e| JsError::new(&e))
 }
 
 fn options_from(js: JsValue) -> Result<RunJsOptions, JsError> {
@@ -107,19 +97,6 @@ fn options_from(js: JsValue) -> Result<RunJsOptions, JsError> {
         return Ok(RunJsOptions::default());
     }
     serde_wasm_bindgen::from_value(js).map_err(|e| JsError::new(&format!("options: {e}")))
-}
-
-fn config_from(config_json: &str, filter: Option<&str>) -> Result<Config, JsError> {
-    let overrides = match filter {
-        None => FilterSpec::default(),
-        Some(f) => parse_filter_spec(f).map_err(|e| JsError::new(&format!("filter: {e}")))?,
-    };
-    Config::from_json_with(config_json, &overrides).map_err(|e| JsError::new(&format!("config: {e}")))
-}
-
-fn truth_from(tum: &str, fps: f64) -> Result<Truth, JsError> {
-    let poses = parse_tum(tum).map_err(|e| JsError::new(&e.located("truth")))?;
-    Truth::from_tum(&poses, fps).map_err(|e| JsError::new(&format!("truth: {e}")))
 }
 
 /// Runs the filter over a track file: the report object of `monoslam run --report` (same keys,
@@ -132,7 +109,7 @@ pub fn run_slam(
     options: JsValue,
 ) -> Result<JsValue, JsError> {
     let options = options_from(options)?;
-    let config = config_from(config_json, options.filter.as_deref())?;
+    let config = js(config_from(config_json, options.filter.as_deref()))?;
     let tracks = parse_tracks(tracks_text).map_err(|e| JsError::new(&e.located("tracks")))?;
     report_of(&tracks, config, truth_tum.as_deref(), &options, &mut |_, _| {})
 }
@@ -149,7 +126,7 @@ pub fn run_slam_tracks(
     on_progress: Option<js_sys::Function>,
 ) -> Result<JsValue, JsError> {
     let options = options_from(options)?;
-    let config = config_from(config_json, options.filter.as_deref())?;
+    let config = js(config_from(config_json, options.filter.as_deref()))?;
     let mut progress = |done: usize, total: usize| {
         if let Some(f) = &on_progress
             && (done == total || done.is_multiple_of((total / 100).max(1)))
@@ -169,18 +146,15 @@ fn report_of(
     options: &RunJsOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<JsValue, JsError> {
-    let truth = truth_tum.map(|t| truth_from(t, config.filter.fps)).transpose()?;
-    let points: Option<Vec<IdPoint>> = options
-        .truth_points
-        .as_deref()
-        .map(|t| parse_points(t).map_err(|e| JsError::new(&e.located("truth points"))))
-        .transpose()?;
+    let truth = js(truth_tum.map(|t| truth_from(t, config.filter.fps, "truth")).transpose())?;
+    let points: Option<Vec<IdPoint>> =
+        js(options.truth_points.as_deref().map(|t| points_from(t, "truth points")).transpose())?;
     if options.init_from_truth && truth.is_none() {
         return Err(JsError::new("initFromTruth needs the truth"));
     }
     let run_options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: options.init_from_truth };
-    let out = pipeline::run(tracks, &config, run_options, &mut performance_now, progress)
+    let out = run::run(tracks, &config, run_options, &mut performance_now, progress)
         .map_err(|e| JsError::new(&e.to_string()))?;
     // Through serde_json, so that the object is exactly what the CLI writes.
     let json = serde_json::to_string(&out.report).map_err(|e| JsError::new(&e.to_string()))?;
@@ -195,6 +169,7 @@ struct ParsedFrame {
 }
 
 #[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
 struct ParsedTracks {
     frames: Vec<ParsedFrame>,
     observations: usize,
@@ -234,8 +209,7 @@ struct ParsedPose {
 /// Parses a TUM trajectory into `{frame, position, rotation [w,x,y,z]}` by `round(t · fps)`.
 #[wasm_bindgen(js_name = parseTruth)]
 pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsError> {
-    let poses = parse_tum(text).map_err(|e| JsError::new(&e.located(name)))?;
-    let truth = Truth::from_tum(&poses, fps).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    let truth = js(truth_from(text, fps, name))?;
     let list: Vec<ParsedPose> = truth
         .poses
         .iter()
@@ -247,7 +221,7 @@ pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsErr
 /// Parses `id x y z` lines into `[id, x, y, z]` rows.
 #[wasm_bindgen(js_name = parsePoints)]
 pub fn parse_points_js(text: &str, name: &str) -> Result<JsValue, JsError> {
-    let points = parse_points(text).map_err(|e| JsError::new(&e.located(name)))?;
+    let points = js(points_from(text, name))?;
     let rows: Vec<(u32, f64, f64, f64)> =
         points.iter().map(|p| (p.id, p.position.x, p.position.y, p.position.z)).collect();
     to_js(&rows)
@@ -264,6 +238,7 @@ struct CameraJs {
 }
 
 #[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
 struct ConfigJs {
     camera: CameraJs,
     fps: f64,
@@ -370,9 +345,10 @@ impl TrackSet {
         Ok(self.slice(index)?.iter().flat_map(|o| [f64::from(o.feature), o.u, o.v]).collect())
     }
 
-    /// Counts: `{observations, features, frames, first_frame, last_frame}`.
+    /// Counts: `{observations, features, frames, firstFrame, lastFrame}`.
     pub fn stats(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
         struct S {
             observations: usize,
             features: usize,
@@ -505,8 +481,11 @@ impl ExperimentJs {
 #[wasm_bindgen(js_name = experimentBand)]
 pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue, JsError> {
     use crate::experiment::{FrameRow, band, parse_frames_csv};
-    let runs: Vec<Vec<FrameRow>> =
-        frames_csvs.iter().map(|t| parse_frames_csv(t)).collect::<Result<_, _>>().map_err(|e| JsError::new(&e))?;
+    let runs: Vec<Vec<FrameRow>> = frames_csvs
+        .iter()
+        .map(|t| parse_frames_csv(t))
+        .collect::<Result<_, _>>()
+        .map_err(|e| JsError::new(&format!("per-frame CSV: {e}")))?;
     let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
     let value: &dyn Fn(&FrameRow) -> Option<f64> = match column {
         "position_error" => &|f| f.position_error,
@@ -552,12 +531,12 @@ impl Slam {
     #[wasm_bindgen(constructor)]
     pub fn new(config_json: &str, options: JsValue) -> Result<Slam, JsError> {
         let options = options_from(options)?;
-        let mut config = config_from(config_json, options.filter.as_deref())?;
+        let mut config = js(config_from(config_json, options.filter.as_deref()))?;
         if options.init_from_truth {
             let tum = options.truth_tum.as_deref().ok_or_else(|| JsError::new("initFromTruth needs truthTum"))?;
-            let truth = truth_from(tum, config.filter.fps)?;
+            let truth = js(truth_from(tum, config.filter.fps, "truth"))?;
             let first = options.first_frame.or_else(|| truth.poses.keys().next().copied()).unwrap_or(0);
-            pipeline::init_from_truth(&mut config, &truth, first).map_err(|e| JsError::new(&e.to_string()))?;
+            run::init_from_truth(&mut config, &truth, first).map_err(|e| JsError::new(&e.to_string()))?;
         }
         Ok(Slam { inner: ekf::Slam::new(config.camera, config.filter) })
     }
@@ -643,4 +622,90 @@ impl Slam {
             .collect();
         to_js(&list)
     }
+}
+
+/// The engine behind the page: the filter stepped frame by frame with the truth beside it
+/// ([`crate::run::Runner`]). Each step returns `{estimate, row, retired}`; the summary, the
+/// trajectory and the map files come from here, computed once, as the CLI computes them.
+#[wasm_bindgen(js_name = Runner)]
+pub struct RunnerJs {
+    inner: run::Runner<'static>,
+}
+
+#[wasm_bindgen(js_class = Runner)]
+impl RunnerJs {
+    /// A run of a config (or scene) file. `options`: `{filter?, truthTum?, truthPoints?,
+    /// initFromTruth?, firstFrame?}`.
+    #[wasm_bindgen(constructor)]
+    pub fn new(config_json: &str, options: JsValue) -> Result<RunnerJs, JsError> {
+        let options = options_from(options)?;
+        Ok(RunnerJs { inner: js(runner_from(config_json, &options))? })
+    }
+
+    /// Steps one frame of `{feature, u, v}` observations: `{estimate, row, retired}`.
+    pub fn step(&mut self, frame: u32, observations: JsValue) -> Result<JsValue, JsError> {
+        let obs: Vec<ObservationJs> =
+            serde_wasm_bindgen::from_value(observations).map_err(|e| JsError::new(&format!("observations: {e}")))?;
+        let obs: Vec<Observation> =
+            obs.into_iter().map(|o| Observation { frame, feature: o.feature, u: o.u, v: o.v }).collect();
+        let step = self.inner.step(frame, &obs).map_err(|e| JsError::new(&e.to_string()))?;
+        to_js(&step)
+    }
+
+    /// Steps the `index`-th frame of a `TrackSet`: `{estimate, row, retired}`.
+    #[wasm_bindgen(js_name = stepTracks)]
+    pub fn step_tracks(&mut self, set: &TrackSet, index: usize) -> Result<JsValue, JsError> {
+        let frame = set.frame_number(index)?;
+        let step = self.inner.step(frame, set.slice(index)?).map_err(|e| JsError::new(&e.to_string()))?;
+        to_js(&step)
+    }
+
+    /// The run so far in numbers (`LiveSummary`, camelCase).
+    pub fn summary(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.summary())
+    }
+
+    /// Frames stepped.
+    #[wasm_bindgen(getter)]
+    pub fn frames(&self) -> usize {
+        self.inner.per_frame().len()
+    }
+
+    /// The estimated trajectory so far as a TUM file (`monoslam run --trajectory`).
+    #[wasm_bindgen(js_name = trajectoryTum)]
+    pub fn trajectory_tum(&self) -> String {
+        run::writers::trajectory_tum(&self.inner.trajectory())
+    }
+
+    /// Every feature estimated so far as an `id x y z` file (`monoslam run --map-all`).
+    #[wasm_bindgen(js_name = mapText)]
+    pub fn map_text(&self) -> String {
+        let slam = self.inner.slam();
+        let map = slam.map();
+        run::writers::map_text(&run::every_feature(&map, slam.retired()))
+    }
+
+    /// The per-frame CSV so far (as `monoslam sweep` writes for each run).
+    #[wasm_bindgen(js_name = framesCsv)]
+    pub fn frames_csv(&self) -> String {
+        run::writers::frames_csv(self.inner.per_frame())
+    }
+}
+
+/// The 95 % two-sided band `[χ²₀.₀₂₅(dof), χ²₀.₉₇₅(dof)]` of a χ² variable.
+#[wasm_bindgen(js_name = chi2Band)]
+pub fn chi2_band(dof: usize) -> Result<Vec<f64>, JsError> {
+    if dof == 0 {
+        return Err(JsError::new("chi2Band needs dof ≥ 1"));
+    }
+    let (low, high) = run::stats::chi2_band(dof);
+    Ok(vec![low, high])
+}
+
+/// The mean and the 5 % and 95 % quantiles of some values (`{mean, low, high, n}`), as the
+/// sweep's summary computes them; `null` for none. Non-finite values are left out.
+#[wasm_bindgen]
+pub fn spread(values: Vec<f64>) -> Result<JsValue, JsError> {
+    let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
+    to_js(&run::stats::spread(&finite))
 }

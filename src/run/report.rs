@@ -1,73 +1,14 @@
-//! A whole run: the filter over every frame of a track file, compared with the truth when there
-//! is one, summarised as the report that `monoslam run --report` writes and the page shows.
-//!
-//! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
+//! The report of a run: its per-frame lines, its metrics against the truth, its outputs.
 
-use crate::ekf::{Config, FrameEstimate, MapPoint, Parametrization, Slam, SlamError};
+use super::{SETTLE_FRAMES, Truth};
+pub use crate::ekf::MapPoint;
+use crate::ekf::{FrameEstimate, Parametrization, SlamError};
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
-use crate::geometry::Pose;
 use crate::metrics::{self, Sim3};
-use crate::tracks::Tracks;
 use nalgebra::Vector3;
 use serde::Serialize;
 use std::collections::BTreeMap;
-
-/// Frames at the start of a run that the "settled" metrics leave out (the filter's transient).
-pub const SETTLE_FRAMES: u32 = 30;
-
-/// Ground-truth camera poses by frame.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Truth {
-    /// world_from_camera of each frame that has one.
-    pub poses: BTreeMap<u32, Pose>,
-}
-
-impl Truth {
-    /// From a TUM trajectory: frame = round(timestamp · fps). Fails if a timestamp is not within
-    /// 1 % of a frame time, or two poses fall on one frame.
-    pub fn from_tum(poses: &[StampedPose], fps: f64) -> Result<Truth, String> {
-        let mut map = BTreeMap::new();
-        for (i, p) in poses.iter().enumerate() {
-            let f = p.timestamp * fps;
-            let frame = f.round();
-            if !(frame >= 0.0 && frame <= u32::MAX as f64) || (f - frame).abs() > 0.01 {
-                return Err(format!("pose {} (timestamp {}) is not at a frame time of {fps} fps", i + 1, p.timestamp));
-            }
-            if map.insert(frame as u32, p.pose).is_some() {
-                return Err(format!("two poses fall on frame {frame} (timestamp {})", p.timestamp));
-            }
-        }
-        Ok(Truth { poses: map })
-    }
-
-    /// From per-frame poses starting at frame 0 (the simulator's truth).
-    pub fn from_frames(poses: &[Pose]) -> Truth {
-        Truth { poses: poses.iter().enumerate().map(|(i, p)| (i as u32, *p)).collect() }
-    }
-}
-
-/// What a run needs besides the tracks and the config.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct RunOptions<'a> {
-    /// Ground-truth trajectory, for errors and NEES.
-    pub truth: Option<&'a Truth>,
-    /// Ground-truth points, for the map error.
-    pub truth_points: Option<&'a [IdPoint]>,
-    /// Take the initial pose and velocities from the first two truth poses.
-    pub init_from_truth: bool,
-}
-
-/// A run that could not start.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum RunError {
-    /// The track file has no observations.
-    #[error("the tracks have no observations")]
-    NoObservations,
-    /// `init_from_truth` without the truth of the first two frames.
-    #[error("--init-from-truth needs truth poses for frames {0} and {1}")]
-    NoTruthToInitFrom(u32, u32),
-}
 
 /// One line of the report's `per_frame`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -231,100 +172,8 @@ impl RunOutput {
     }
 }
 
-/// Initial pose and velocities from the truth of the first two frames: `v = Δr·fps/Δframe`,
-/// `ω = log(q₀* ⊗ q₁)·fps/Δframe` (camera frame, as the motion model's `q' = q ⊗ q(ωΔt)`).
-pub fn init_from_truth(config: &mut Config, truth: &Truth, first_frame: u32) -> Result<(), RunError> {
-    let mut it = truth.poses.range(first_frame..);
-    let (f0, p0) = it
-        .next()
-        .filter(|(f, _)| **f == first_frame)
-        .ok_or(RunError::NoTruthToInitFrom(first_frame, first_frame + 1))?;
-    let (f1, p1) = it.next().ok_or(RunError::NoTruthToInitFrom(first_frame, first_frame + 1))?;
-    let dt = f64::from(f1 - f0) / config.filter.fps;
-    let c = &mut config.filter;
-    c.initial_position = p0.position;
-    c.initial_rotation = p0.world_from_camera;
-    c.initial_velocity = (p1.position - p0.position) / dt;
-    c.initial_angular_velocity = (p0.world_from_camera.conjugate() * p1.world_from_camera).to_rotation_vector() / dt;
-    Ok(())
-}
-
-/// Runs the filter over every frame of `tracks` that has observations, in order.
-///
-/// `clock` returns milliseconds (any origin); `progress(done, total)` is called after each frame.
-/// A numerical failure ends the run early: the output then covers the frames before it and
-/// carries the error.
-pub fn run(
-    tracks: &Tracks,
-    config: &Config,
-    options: RunOptions,
-    clock: &mut dyn FnMut() -> f64,
-    progress: &mut dyn FnMut(usize, usize),
-) -> Result<RunOutput, RunError> {
-    let (first, _) = tracks.frame_range().ok_or(RunError::NoObservations)?;
-    let mut config = config.clone();
-    if options.init_from_truth {
-        let truth = options.truth.ok_or(RunError::NoTruthToInitFrom(first, first + 1))?;
-        init_from_truth(&mut config, truth, first)?;
-    }
-    let fps = config.filter.fps;
-    let mut slam = Slam::new(config.camera, config.filter.clone());
-    // Only frames with observations are stepped: the prediction spans the frames between them,
-    // and sparse frame ids cost nothing.
-    let total = tracks.frames().count();
-    let t_start = clock();
-    let mut step_ms = Vec::with_capacity(total);
-    // Each frame is kept as its report line (about a quarter of the estimate's size): the map
-    // and the measurements of every frame are for live viewers, only the final map is kept.
-    let mut per_frame: Vec<FrameReport> = Vec::with_capacity(total);
-    let mut failure = None;
-    for (done, f) in tracks.frames().enumerate() {
-        let t0 = clock();
-        let result = slam.step(f.frame, f.observations);
-        step_ms.push(clock() - t0);
-        match result {
-            Ok(e) => per_frame.push(frame_report(&e, options.truth)),
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
-        }
-        progress(done + 1, total);
-    }
-    let total_ms = clock() - t_start;
-    let map = slam.map();
-    let retired = slam.retired().to_vec();
-    let (metrics, alignment) = evaluate(&per_frame, &map, &retired, options.truth, options.truth_points);
-    step_ms.sort_by(f64::total_cmp);
-    let timing = Timing {
-        total_ms,
-        step_ms_median: step_ms.get(step_ms.len() / 2).copied().unwrap_or(0.0),
-        step_ms_max: step_ms.last().copied().unwrap_or(0.0),
-    };
-    let trajectory = per_frame
-        .iter()
-        .map(|f| StampedPose {
-            timestamp: f64::from(f.frame) / fps,
-            pose: Pose::new(Vector3::from(f.position), crate::geometry::Quat::from_array(f.rotation)),
-        })
-        .collect();
-    Ok(RunOutput {
-        report: Report { metrics, per_frame, timing, error: failure.as_ref().map(|e| e.to_string()) },
-        trajectory,
-        map,
-        retired,
-        alignment,
-        failure,
-    })
-}
-
-fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
-    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    (n > 0).then(|| sum / n as f64)
-}
-
 /// The report line of a frame's estimate; the error and NEES against the truth when it has one.
-fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameReport {
+pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameReport {
     let (position_error, nees) = match truth.and_then(|t| t.poses.get(&e.frame)) {
         None => (None, None),
         Some(t) => {
@@ -350,7 +199,7 @@ fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameReport {
 }
 
 /// The metrics of a run from its report lines, its map and the truth.
-fn evaluate(
+pub(crate) fn evaluate(
     per_frame: &[FrameReport],
     map: &[MapPoint],
     retired: &[MapPoint],
@@ -365,23 +214,13 @@ fn evaluate(
         }
     }
     let settle_from = per_frame.first().map_or(0, |e| e.frame + SETTLE_FRAMES);
-    let reprojection = |from: u32| {
-        let (sum, count) = per_frame
-            .iter()
-            .filter(|e| e.frame >= from)
-            .filter_map(|e| e.reprojection_rms.map(|r| (r * r * e.nis_dof as f64, e.nis_dof)))
-            .fold((0.0, 0usize), |(s, c), (a, b)| (s + a, c + b));
-        (count > 0).then(|| (sum / count as f64).sqrt())
-    };
-    let nis = |from: u32| {
-        mean(
-            per_frame
-                .iter()
-                .filter(|e| e.frame >= from && e.nis_dof > 0)
-                .filter_map(|e| e.nis.map(|v| v / e.nis_dof as f64)),
-        )
-    };
-    let nees = |from: u32| mean(per_frame.iter().filter(|f| f.frame >= from).filter_map(|f| f.nees));
+    let (mut all, mut settled) = (Totals::default(), Totals::default());
+    for f in per_frame {
+        all.push(f);
+        if f.frame >= settle_from {
+            settled.push(f);
+        }
+    }
 
     let ate_sim3 = metrics::ate_sim3(&est_pos, &true_pos);
     let alignment = ate_sim3.map(|(_, s)| s);
@@ -410,16 +249,97 @@ fn evaluate(
         sim3_scale: alignment.map(|s| s.scale),
         map_rmse_sim3,
         map_points,
-        reprojection_rms: reprojection(0),
-        mean_nis: nis(0),
-        mean_nees: nees(0),
+        reprojection_rms: all.reprojection_rms(),
+        mean_nis: all.mean_nis_per_dof(),
+        mean_nees: all.mean_nees(),
         settle_frames: SETTLE_FRAMES,
-        reprojection_rms_settled: reprojection(settle_from),
-        mean_nis_settled: nis(settle_from),
-        mean_nees_settled: nees(settle_from),
-        rejected: per_frame.iter().map(|e| e.rejected).sum(),
-        rejected_by_gate: per_frame.iter().map(|e| e.rejected_by_gate).sum(),
-        rejected_by_ransac: per_frame.iter().map(|e| e.rejected_by_ransac).sum(),
+        reprojection_rms_settled: settled.reprojection_rms(),
+        mean_nis_settled: settled.mean_nis_per_dof(),
+        mean_nees_settled: settled.mean_nees(),
+        rejected: all.rejected,
+        rejected_by_gate: all.rejected_by_gate,
+        rejected_by_ransac: all.rejected_by_ransac,
     };
     (metrics, alignment)
+}
+
+/// Running sums over report lines, in frame order: what the report's means and the page's live
+/// summary are computed from (so both are one definition, and exact whatever the page draws).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Totals {
+    /// Lines added.
+    pub frames: usize,
+    /// `Σ rms² · dof` over frames with measurements (dof = 2 × measured).
+    reprojection_sq: f64,
+    /// `Σ dof` over the same frames.
+    reprojection_dof: usize,
+    /// `Σ NIS/dof` and its count.
+    nis_per_dof: (f64, usize),
+    /// `Σ NEES` and its count.
+    nees: (f64, usize),
+    /// `Σ ‖r̂ − r‖²` and its count.
+    error_sq: (f64, usize),
+    /// Observations rejected over the lines.
+    pub rejected: usize,
+    /// Of which by the gate.
+    pub rejected_by_gate: usize,
+    /// Of which by 1-point RANSAC.
+    pub rejected_by_ransac: usize,
+}
+
+impl Totals {
+    /// Adds a line.
+    pub fn push(&mut self, f: &FrameReport) {
+        self.frames += 1;
+        if let Some(r) = f.reprojection_rms {
+            self.reprojection_sq += r * r * f.nis_dof as f64;
+            self.reprojection_dof += f.nis_dof;
+        }
+        if let Some(v) = f.nis_per_dof() {
+            self.nis_per_dof.0 += v;
+            self.nis_per_dof.1 += 1;
+        }
+        if let Some(v) = f.nees {
+            self.nees.0 += v;
+            self.nees.1 += 1;
+        }
+        if let Some(e) = f.position_error {
+            self.error_sq.0 += e * e;
+            self.error_sq.1 += 1;
+        }
+        self.rejected += f.rejected;
+        self.rejected_by_gate += f.rejected_by_gate;
+        self.rejected_by_ransac += f.rejected_by_ransac;
+    }
+
+    /// The reprojection RMS pooled over every measured coordinate, `√(Σ rms² · dof / Σ dof)`, px.
+    pub fn reprojection_rms(&self) -> Option<f64> {
+        (self.reprojection_dof > 0).then(|| (self.reprojection_sq / self.reprojection_dof as f64).sqrt())
+    }
+
+    /// The mean over frames of NIS/dof (1 for a consistent filter).
+    pub fn mean_nis_per_dof(&self) -> Option<f64> {
+        ratio(self.nis_per_dof)
+    }
+
+    /// The mean over frames of the position NEES (3 for a consistent filter).
+    pub fn mean_nees(&self) -> Option<f64> {
+        ratio(self.nees)
+    }
+
+    /// RMS of the position error without alignment, m.
+    pub fn ate_raw(&self) -> Option<f64> {
+        ratio(self.error_sq).map(f64::sqrt)
+    }
+}
+
+fn ratio((sum, n): (f64, usize)) -> Option<f64> {
+    (n > 0).then(|| sum / n as f64)
+}
+
+impl FrameReport {
+    /// NIS / dof, when there were measurements.
+    pub fn nis_per_dof(&self) -> Option<f64> {
+        self.nis.filter(|_| self.nis_dof > 0).map(|n| n / self.nis_dof as f64)
+    }
 }

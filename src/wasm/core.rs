@@ -1,0 +1,105 @@
+//! The bindings' logic in plain Rust (no `JsValue`), so that it compiles, is linted and is
+//! unit-tested on the host: the JS layer in [`super`] only converts.
+
+use crate::ekf::Config;
+use crate::ekf::config::{FilterSpec, parse_filter_spec};
+use crate::formats::points::{IdPoint, parse_points};
+use crate::formats::tum::parse_tum;
+use crate::run::{Runner, Truth};
+use serde::Deserialize;
+use std::borrow::Cow;
+
+/// Options of `runSlam`, `runSlamTracks`, the `Slam` and `Runner` constructors (camelCase keys).
+#[derive(Debug, Default, Deserialize, PartialEq)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+pub struct RunJsOptions {
+    /// `id x y z` text of the true points.
+    pub truth_points: Option<String>,
+    /// Start from the first two truth poses (`--init-from-truth`).
+    #[serde(default)]
+    pub init_from_truth: bool,
+    /// JSON of filter fields that replace the config's (`--filter`).
+    pub filter: Option<String>,
+    /// TUM text of the truth (for the constructors).
+    pub truth_tum: Option<String>,
+    /// The first frame, for `initFromTruth` in the constructors (default: the truth's first).
+    pub first_frame: Option<u32>,
+}
+
+/// The config of a config (or scene) file with the `filter` overrides applied.
+pub fn config_from(config_json: &str, filter: Option<&str>) -> Result<Config, String> {
+    let overrides = match filter {
+        None => FilterSpec::default(),
+        Some(f) => parse_filter_spec(f).map_err(|e| format!("filter: {e}"))?,
+    };
+    Config::from_json_with(config_json, &overrides).map_err(|e| format!("config: {e}"))
+}
+
+/// The truth of a TUM text at `fps`; errors name `name`.
+pub fn truth_from(tum: &str, fps: f64, name: &str) -> Result<Truth, String> {
+    let poses = parse_tum(tum).map_err(|e| e.located(name))?;
+    Truth::from_tum(&poses, fps).map_err(|e| format!("{name}: {e}"))
+}
+
+/// The points of an `id x y z` text; errors name `name`.
+pub fn points_from(text: &str, name: &str) -> Result<Vec<IdPoint>, String> {
+    parse_points(text).map_err(|e| e.located(name))
+}
+
+/// A [`Runner`] from a config and the JS options (the truth given as text).
+pub fn runner_from(config_json: &str, options: &RunJsOptions) -> Result<Runner<'static>, String> {
+    let config = config_from(config_json, options.filter.as_deref())?;
+    let truth = options.truth_tum.as_deref().map(|t| truth_from(t, config.filter.fps, "truth")).transpose()?;
+    let points = options.truth_points.as_deref().map(|t| points_from(t, "truth points")).transpose()?;
+    if options.init_from_truth && truth.is_none() {
+        return Err("initFromTruth needs truthTum".to_string());
+    }
+    let first =
+        options.first_frame.or_else(|| truth.as_ref().and_then(|t| t.poses.keys().next().copied())).unwrap_or(0);
+    Runner::with(&config, truth.map(Cow::Owned), points.map(Cow::Owned), options.init_from_truth, first)
+        .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SCENE: &str = include_str!("../../examples/scenes/room.json");
+
+    fn options(json: &str) -> RunJsOptions {
+        serde_json::from_str(json).unwrap()
+    }
+
+    #[test]
+    fn options_are_camel_case_and_strict() {
+        let o = options(r#"{"truthPoints": "1 0 0 0", "initFromTruth": true, "firstFrame": 3}"#);
+        assert_eq!((o.init_from_truth, o.first_frame), (true, Some(3)));
+        assert!(serde_json::from_str::<RunJsOptions>(r#"{"truth_points": ""}"#).is_err());
+    }
+
+    #[test]
+    fn errors_name_their_source() {
+        assert!(config_from(SCENE, Some(r#"{"pixel_stdd": 1}"#)).unwrap_err().starts_with("filter: "));
+        assert!(config_from("{}", None).unwrap_err().starts_with("config: "));
+        assert_eq!(truth_from("0 1 2\n", 30.0, "truth.tum").unwrap_err().split(':').next(), Some("truth.tum"));
+        assert!(points_from("1 2 x 4\n", "points.txt").unwrap_err().starts_with("points.txt:1:"));
+        let e = runner_from(SCENE, &options(r#"{"initFromTruth": true}"#)).unwrap_err();
+        assert_eq!(e, "initFromTruth needs truthTum");
+    }
+
+    #[test]
+    fn a_runner_from_the_options_steps_the_scene() {
+        let scene = crate::scene::Scene::from_json(SCENE).unwrap();
+        let sim = crate::scene::simulate(&scene);
+        let o = RunJsOptions {
+            truth_tum: Some(crate::formats::tum::write_tum(&sim.stamped_truth())),
+            init_from_truth: true,
+            ..RunJsOptions::default()
+        };
+        let mut runner = runner_from(SCENE, &o).unwrap();
+        let frame = sim.tracks.frames().next().unwrap();
+        let step = runner.step(frame.frame, frame.observations).unwrap();
+        assert_eq!(step.row.position_error, Some(0.0), "started from the truth");
+        assert_eq!(runner.summary().frames, 1);
+    }
+}
