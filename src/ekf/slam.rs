@@ -102,6 +102,7 @@ pub enum MeasurementStatus {
 
 /// One observation of the frame with its prediction (before the update).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct MeasurementInfo {
     /// Track id.
     pub feature: u32,
@@ -119,6 +120,7 @@ pub struct MeasurementInfo {
 
 /// A feature of the map, in XYZ.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct MapPoint {
     /// Track id.
     pub id: u32,
@@ -138,6 +140,7 @@ pub struct MapPoint {
 
 /// The estimate after one frame.
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct FrameEstimate {
     /// Frame number.
     pub frame: u32,
