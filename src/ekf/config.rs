@@ -117,7 +117,7 @@ mod tests {
         assert_eq!(base("").unwrap().filter.ransac, None);
         assert_eq!(base(r#", "ransac": null"#).unwrap().filter.ransac, None);
         let r = base(r#", "ransac": {}"#).unwrap().filter.ransac.unwrap();
-        assert_eq!((r.threshold, r.probability, r.max_hypotheses), (0.8, 0.99, 1000));
+        assert_eq!((r.threshold_px(0.8), r.probability, r.max_hypotheses), (0.8, 0.99, 1000));
         assert_eq!(base(r#", "ransac": {"probability": 1}"#).unwrap_err().key, "filter.ransac.probability");
         assert_eq!(base(r#", "ransac": {"treshold": 1}"#).unwrap_err().key, "filter.ransac.treshold");
     }

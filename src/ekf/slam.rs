@@ -560,7 +560,9 @@ impl Slam {
                         &c.position,
                         c.rotation,
                     );
-                    self.camera.project_unbounded(&h).is_ok_and(|px| (m.z - px).norm() < ransac.threshold)
+                    self.camera
+                        .project_unbounded(&h)
+                        .is_ok_and(|px| (m.z - px).norm() < ransac.threshold_px(self.config.pixel_std))
                 })
                 .collect();
             if support.len() > best.len() {
@@ -594,7 +596,7 @@ impl Slam {
         }
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
         let blocks = update::innovation_covariances(&self.state, &again, pixel_var, &mut self.workspace);
-        let rescue_gate = self.config.gate_chi2.unwrap_or(5.9915);
+        let rescue_gate = self.config.gate_chi2.unwrap_or(crate::metrics::chi2::CHI2_95_2DOF);
         let mut high: Vec<Measurement> = Vec::new();
         for ((m, s), &i) in again.iter().zip(&blocks).zip(&rescued_from) {
             match update::mahalanobis(&m.innovation(), s) {

@@ -1,6 +1,10 @@
 //! χ² distribution: CDF through the regularised lower incomplete gamma function, and quantiles
 //! by bisection (for consistency bands of NIS and NEES).
 
+/// The 95 % quantile of χ² with 2 degrees of freedom, `−2 ln 0.05`: the gate on a pixel
+/// innovation `νᵀ S⁻¹ ν` in Civera's code (and this filter's default).
+pub const CHI2_95_2DOF: f64 = 5.9915;
+
 /// `P(a, x)`, the regularised lower incomplete gamma function (series for `x < a + 1`, continued
 /// fraction otherwise; Numerical Recipes §6.2).
 fn gamma_p(a: f64, x: f64) -> f64 {

@@ -1,126 +1,174 @@
-//! The `"filter"` section: the filter's parameters as written (every field optional) and
-//! validated ([`FilterConfig`], whose `Default` documents every default). SI units, per second
-//! (Δt = 1 / fps).
+//! The `"filter"` section: the filter's parameters, each declared once below (type, default,
+//! range, label, unit, hint). From that one list come [`FilterConfig`] (validated, with its
+//! `Default`), [`FilterSpec`] (as written: every field optional, unknown keys refused), the
+//! override of one by another, the validation and [`FilterSpec::schema`], from which the page
+//! builds its parameter panel. SI units, per second (Δt = 1 / fps).
 
+use super::param::Range;
 use crate::geometry::Quat;
-use crate::json::{SpecError, non_negative, parse_json, positive, vector3};
+use crate::json::{SpecError, parse_json};
+use crate::metrics::chi2::CHI2_95_2DOF;
 use nalgebra::Vector3;
-use serde::{Deserialize, Deserializer};
+use serde::Deserialize;
 
-/// The filter's parameters, validated. [`FilterConfig::default`] documents every default.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FilterConfig {
-    /// Frames per second; Δt between consecutive frames is `1 / fps` seconds. Default 30.
-    pub fps: f64,
-    /// Initial camera position r⁰ (world, metres). Default the origin.
-    pub initial_position: Vector3<f64>,
-    /// Initial orientation q⁰, world_from_camera, unit `[w, x, y, z]`. Default identity.
-    pub initial_rotation: Quat,
-    /// Initial linear velocity v⁰ (world, m/s). Default zero.
-    pub initial_velocity: Vector3<f64>,
-    /// Initial angular velocity ω⁰ (camera frame, rad/s). Default zero.
-    pub initial_angular_velocity: Vector3<f64>,
-    /// Standard deviation of each component of v⁰, m/s. Default 0.75 (Civera's 0.025 m/frame).
-    pub velocity_std: f64,
-    /// Standard deviation of each component of ω⁰, rad/s. Default 0.75 (0.025 rad/frame).
-    pub angular_velocity_std: f64,
-    /// Process noise: standard deviation σ_a of the linear acceleration, m/s². Default 2.
-    pub linear_accel_std: f64,
-    /// Process noise: standard deviation σ_α of the angular acceleration, rad/s². Default 2.
-    pub angular_accel_std: f64,
-    /// Measurement noise: standard deviation of u and of v, pixels. Default 1.
-    pub pixel_std: f64,
-    /// Inverse depth ρ₀ given to a new feature, 1/m. Default 0.1 (Civera et al. 2008).
-    pub initial_inverse_depth: f64,
-    /// Standard deviation σ_ρ of ρ₀, 1/m. Default 0.5 (Civera et al. 2008).
-    pub inverse_depth_std: f64,
-    /// A feature is converted to XYZ when its linearity index falls below this. Default 0.1.
-    pub linearity_threshold: f64,
-    /// Mahalanobis gate: an observation with `νᵀ S⁻¹ ν` above this χ² value (2 dof) is rejected.
-    /// `None` disables the gate. Default 5.9915 (95 %, as Civera's code). Real trackers make
-    /// mismatches that a looser gate lets through (on the s3 tracks, 13.8 let the scale collapse);
-    /// for purely Gaussian synthetic noise 13.8155 (99.9 %) loses fewer good observations.
-    pub gate_chi2: Option<f64>,
-    /// A feature not measured for more than this many frames is deleted. Default 20.
-    pub max_missed: u32,
-    /// A feature predicted in more than `delete_after` frames but used in fewer than this fraction
-    /// of them is deleted (Civera's map management: a feature born from a mismatch, or on an
-    /// edge the tracker slides along). Default 0.5; 0 turns the rule off.
-    pub delete_below_ratio: f64,
-    /// See `delete_below_ratio`. Default 5 frames.
-    pub delete_after: u32,
-    /// At most this many features in the state (`None`: no cap). Default 100.
-    pub max_features: Option<usize>,
-    /// New features are initialised, best spread over the image first, until this many are
-    /// measured in the frame (`None`: initialise every new feature). Default 30.
-    pub target_measured: Option<usize>,
-    /// A new feature is initialised only from a track that was also observed in the previous
-    /// frame, less than this many pixels away (`None`: no such check). A mismatched pixel rarely
-    /// lands next to the track's previous one, so features are not born from mismatches — which
-    /// the spread over the image would otherwise favour, since mismatches fall where no features
-    /// are. The first frame has no previous one. Default 30.
-    pub init_max_displacement: Option<f64>,
-    /// Iterations of the measurement update: 1 is the EKF, more is the iterated EKF, which
-    /// re-linearises at each new estimate (see `crate::ekf::update::iterated_update`). Default 1.
-    pub update_iterations: usize,
-    /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; `None`: off.
-    pub ransac: Option<RansacConfig>,
+crate::params! {
+    /// The filter's parameters, validated. Each default is given with its field.
+    config FilterConfig;
+    /// The `"filter"` section as written; `null` turns off the optional limits.
+    spec FilterSpec;
+    fields {
+        /// Frames per second; Δt between consecutive frames is `1 / fps` seconds. Default 30 (or
+        /// the scene's `trajectory.fps`).
+        fps: f64 = super::DEFAULT_FPS;
+            range Range::POSITIVE, label "frame rate", unit "frames/s", basic true,
+            hint "Δt = 1/fps between frames";
+        /// Initial camera position r⁰ (world, metres). Default the origin.
+        initial_position: Vector3<f64> = Vector3::zeros();
+            range Range::ANY, label "initial position r⁰", unit "m", basic false,
+            hint "world, known exactly (defines the world frame); taken from the truth when starting from the truth";
+        /// Initial orientation q⁰, world_from_camera, unit `[w, x, y, z]`. Default identity.
+        initial_rotation: Quat = Quat::IDENTITY;
+            range Range::ANY, label "initial rotation q⁰", unit "[w, x, y, z]", basic false,
+            hint "world_from_camera, known exactly; taken from the truth when starting from the truth";
+        /// Initial linear velocity v⁰ (world, m/s). Default zero.
+        initial_velocity: Vector3<f64> = Vector3::zeros();
+            range Range::ANY, label "initial velocity v⁰", unit "m/s", basic false,
+            hint "world frame; from the first two truth poses when starting from the truth";
+        /// Initial angular velocity ω⁰ (camera frame, rad/s). Default zero.
+        initial_angular_velocity: Vector3<f64> = Vector3::zeros();
+            range Range::ANY, label "initial angular velocity ω⁰", unit "rad/s", basic false,
+            hint "camera frame; from the first two truth poses when starting from the truth";
+        /// Standard deviation of each component of v⁰, m/s. Default 0.75 (Civera's 0.025 m/frame).
+        velocity_std: f64 = 0.75;
+            range Range::NON_NEGATIVE, label "σ of v⁰", unit "m/s", basic false,
+            hint "initial uncertainty of each component of v⁰";
+        /// Standard deviation of each component of ω⁰, rad/s. Default 0.75 (0.025 rad/frame).
+        angular_velocity_std: f64 = 0.75;
+            range Range::NON_NEGATIVE, label "σ of ω⁰", unit "rad/s", basic false,
+            hint "initial uncertainty of each component of ω⁰";
+        /// Process noise: standard deviation σ_a of the linear acceleration, m/s². Default 2.
+        linear_accel_std: f64 = 2.0;
+            range Range::NON_NEGATIVE, label "σ_a (process noise)", unit "m/s²", basic true,
+            hint "linear acceleration impulses of the constant-velocity model";
+        /// Process noise: standard deviation σ_α of the angular acceleration, rad/s². Default 2.
+        angular_accel_std: f64 = 2.0;
+            range Range::NON_NEGATIVE, label "σ_α (process noise)", unit "rad/s²", basic true,
+            hint "angular acceleration impulses of the constant-velocity model";
+        /// Measurement noise: standard deviation of u and of v, pixels. Default 1.
+        pixel_std: f64 = 1.0;
+            range Range::POSITIVE, label "measurement σ", unit "px", basic true,
+            hint "R: the filter's σ of u and of v";
+        /// Inverse depth ρ₀ given to a new feature, 1/m. Default 0.1 (Civera et al. 2008).
+        initial_inverse_depth: f64 = 0.1;
+            range Range::NON_NEGATIVE, label "initial inverse depth ρ₀", unit "1/m", basic true,
+            hint "given to every new feature";
+        /// Standard deviation σ_ρ of ρ₀, 1/m. Default 0.5 (Civera et al. 2008).
+        inverse_depth_std: f64 = 0.5;
+            range Range::POSITIVE, label "σ_ρ", unit "1/m", basic true,
+            hint "uncertainty of ρ₀";
+        /// A feature is converted to XYZ when its linearity index falls below this. Default 0.1.
+        linearity_threshold: f64 = 0.1;
+            range Range::NON_NEGATIVE, label "linearity threshold", unit "", basic false,
+            hint "convert to XYZ when the linearity index 4σ_d|cos α|/d falls below this";
+        /// Mahalanobis gate: an observation with `νᵀ S⁻¹ ν` above this χ² value (2 dof) is
+        /// rejected. `None` disables the gate. Default 5.9915 (95 %, as Civera's code). Real
+        /// trackers make mismatches that a looser gate lets through (on the s3 tracks, 13.8 let the
+        /// scale collapse); for purely Gaussian synthetic noise 13.8155 (99.9 %) loses fewer good
+        /// observations.
+        gate_chi2: Option<f64> = Some(CHI2_95_2DOF);
+            range Range::POSITIVE, label "χ² gate", unit "χ², 2 dof", basic true, null "no gate", suggest CHI2_95_2DOF,
+            hint "reject an observation whose νᵀS⁻¹ν exceeds this (5.9915 = 95 %, 13.8155 = 99.9 %)";
+        /// A feature not measured for more than this many frames is deleted. Default 20.
+        max_missed: u32 = 20;
+            range Range::ANY, label "max missed", unit "frames", basic false,
+            hint "delete a feature not measured for more than this many frames";
+        /// A feature predicted in more than `delete_after` frames but used in fewer than this
+        /// fraction of them is deleted (Civera's map management: a feature born from a mismatch,
+        /// or on an edge the tracker slides along). Default 0.5; 0 turns the rule off.
+        delete_below_ratio: f64 = 0.5;
+            range Range::UNIT, label "delete below ratio", unit "of predicted", basic false,
+            hint "delete a feature used in fewer than this fraction of the frames it was predicted in (Civera's map management: born from a mismatch, or sliding along an edge); 0: off";
+        /// See `delete_below_ratio`. Default 5 frames.
+        delete_after: u32 = 5;
+            range Range::ANY, label "delete after", unit "frames", basic false,
+            hint "the ratio rule applies once a feature has been predicted in more than this many frames";
+        /// At most this many features in the state (`None`: no cap). Default 100.
+        max_features: Option<usize> = Some(100);
+            range Range::at_least(1.0), label "max features", unit "features", basic true, null "no cap", suggest 100,
+            hint "at most this many features in the state";
+        /// New features are initialised, best spread over the image first, until this many are
+        /// measured in the frame (`None`: initialise every new feature). Default 30.
+        target_measured: Option<usize> = Some(30);
+            range Range::at_least(1.0), label "target measured", unit "per frame", basic true, null "every new one", suggest 30,
+            hint "initialise new features (spread over the image) until this many are measured";
+        /// A new feature is initialised only from a track that was also observed in the previous
+        /// frame, less than this many pixels away (`None`: no such check). A mismatched pixel
+        /// rarely lands next to the track's previous one, so features are not born from
+        /// mismatches — which the spread over the image would otherwise favour, since mismatches
+        /// fall where no features are. The first frame has no previous one. Default 30.
+        init_max_displacement: Option<f64> = Some(30.0);
+            range Range::POSITIVE, label "init max displacement", unit "px", basic false, null "no check", suggest 30,
+            hint "initialise a new feature only from a track also seen in the previous frame less than this far away: a mismatch rarely lands next to the track's last pixel";
+        /// Iterations of the measurement update: 1 is the EKF, more is the iterated EKF, which
+        /// re-linearises at each new estimate (see `crate::ekf::update::iterated_update`).
+        /// Default 1.
+        update_iterations: usize = 1;
+            range Range::between(1.0, 50.0), label "update iterations", unit "", basic false,
+            hint "1: EKF; more: iterated EKF";
+        /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; `None`
+        /// (the default): off. In a file, an object (`{}` for its defaults) turns it on.
+        ransac: Option<RansacConfig> = None;
+            range Range::ANY, label "1-point RANSAC", unit "", basic true, null "off",
+            hint "after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone";
+    }
 }
 
-/// Parameters of 1-point RANSAC.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct RansacConfig {
-    /// A measurement supports a hypothesis when its residual is below this, pixels (default: the
-    /// filter's `pixel_std`, as Civera's code).
-    pub threshold: f64,
-    /// Probability of drawing at least one outlier-free hypothesis (default 0.99).
-    pub probability: f64,
-    /// At most this many hypotheses per frame (default 1000, Civera's starting count).
-    pub max_hypotheses: usize,
-    /// Seed of the hypothesis draws (mixed with the frame number; default 0).
-    pub seed: u64,
+crate::params! {
+    /// Parameters of 1-point RANSAC.
+    #[derive(Copy)]
+    config RansacConfig;
+    /// The `"ransac"` object as written; every field optional.
+    spec RansacSpec;
+    fields {
+        /// A measurement supports a hypothesis when its residual is below this, pixels (`None`,
+        /// the default: the filter's `pixel_std`, as Civera's code).
+        threshold: Option<f64> = None;
+            range Range::POSITIVE, label "inlier threshold", unit "px", basic false, null "= measurement σ", suggest 2.0,
+            hint "a measurement supports a hypothesis when its residual after that hypothesis's update is below this";
+        /// Probability of drawing at least one outlier-free hypothesis (default 0.99).
+        probability: f64 = 0.99;
+            range Range::OPEN_UNIT, label "success probability", unit "", basic false,
+            hint "of drawing at least one outlier-free hypothesis; sets how many are drawn (0 < p < 1)";
+        /// At most this many hypotheses per frame (default 1000, Civera's starting count).
+        max_hypotheses: usize = 1000;
+            range Range::at_least(1.0), label "max hypotheses", unit "per frame", basic false,
+            hint "at most this many hypotheses per frame";
+        /// Seed of the hypothesis draws (mixed with the frame number; default 0).
+        seed: u64 = 0;
+            range Range::ANY, label "RANSAC seed", unit "", basic false,
+            hint "of the hypothesis draws, mixed with the frame number";
+    }
 }
 
-/// The `"ransac"` object as written; every field optional.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct RansacSpec {
-    /// See [`RansacConfig::threshold`].
-    pub threshold: Option<f64>,
-    /// See [`RansacConfig::probability`].
-    pub probability: Option<f64>,
-    /// See [`RansacConfig::max_hypotheses`].
-    pub max_hypotheses: Option<usize>,
-    /// See [`RansacConfig::seed`].
-    pub seed: Option<u64>,
+impl RansacConfig {
+    /// The inlier threshold in pixels: [`RansacConfig::threshold`], or the filter's `pixel_std`.
+    pub fn threshold_px(&self, pixel_std: f64) -> f64 {
+        self.threshold.unwrap_or(pixel_std)
+    }
 }
 
-impl Default for FilterConfig {
-    fn default() -> Self {
-        FilterConfig {
-            fps: 30.0,
-            initial_position: Vector3::zeros(),
-            initial_rotation: Quat::IDENTITY,
-            initial_velocity: Vector3::zeros(),
-            initial_angular_velocity: Vector3::zeros(),
-            velocity_std: 0.75,
-            angular_velocity_std: 0.75,
-            linear_accel_std: 2.0,
-            angular_accel_std: 2.0,
-            pixel_std: 1.0,
-            initial_inverse_depth: 0.1,
-            inverse_depth_std: 0.5,
-            linearity_threshold: 0.1,
-            gate_chi2: Some(5.9915),
-            max_missed: 20,
-            delete_below_ratio: 0.5,
-            delete_after: 5,
-            max_features: Some(100),
-            target_measured: Some(30),
-            init_max_displacement: Some(30.0),
-            update_iterations: 1,
-            ransac: None,
-        }
+/// The `"ransac"` object is a section of the filter's schema.
+impl super::param::Param for RansacConfig {
+    type Raw = RansacSpec;
+    const KIND: &'static str = "section";
+    fn build(key: &str, raw: RansacSpec, _: &Range) -> Result<Self, SpecError> {
+        raw.build_over(&RansacConfig::default(), &format!("{key}."))
+    }
+    fn to_json(&self) -> serde_json::Value {
+        RansacSpec::schema().iter().map(|f| (f.key.to_string(), f.default.clone())).collect()
+    }
+    fn fields() -> Option<Vec<super::param::FieldSchema>> {
+        Some(RansacSpec::schema())
     }
 }
 
@@ -131,201 +179,15 @@ impl FilterConfig {
     }
 }
 
-/// The `"filter"` section as written; `null` disables the optional limits.
-#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct FilterSpec {
-    /// See [`FilterConfig::fps`].
-    pub fps: Option<f64>,
-    /// See [`FilterConfig::initial_position`].
-    pub initial_position: Option<[f64; 3]>,
-    /// See [`FilterConfig::initial_rotation`].
-    pub initial_rotation: Option<[f64; 4]>,
-    /// See [`FilterConfig::initial_velocity`].
-    pub initial_velocity: Option<[f64; 3]>,
-    /// See [`FilterConfig::initial_angular_velocity`].
-    pub initial_angular_velocity: Option<[f64; 3]>,
-    /// See [`FilterConfig::velocity_std`].
-    pub velocity_std: Option<f64>,
-    /// See [`FilterConfig::angular_velocity_std`].
-    pub angular_velocity_std: Option<f64>,
-    /// See [`FilterConfig::linear_accel_std`].
-    pub linear_accel_std: Option<f64>,
-    /// See [`FilterConfig::angular_accel_std`].
-    pub angular_accel_std: Option<f64>,
-    /// See [`FilterConfig::pixel_std`].
-    pub pixel_std: Option<f64>,
-    /// See [`FilterConfig::initial_inverse_depth`].
-    pub initial_inverse_depth: Option<f64>,
-    /// See [`FilterConfig::inverse_depth_std`].
-    pub inverse_depth_std: Option<f64>,
-    /// See [`FilterConfig::linearity_threshold`].
-    pub linearity_threshold: Option<f64>,
-    /// See [`FilterConfig::gate_chi2`]; `null` disables the gate.
-    #[serde(default, deserialize_with = "present")]
-    pub gate_chi2: Option<Option<f64>>,
-    /// See [`FilterConfig::max_missed`].
-    pub max_missed: Option<u32>,
-    /// See [`FilterConfig::delete_below_ratio`].
-    pub delete_below_ratio: Option<f64>,
-    /// See [`FilterConfig::delete_after`].
-    pub delete_after: Option<u32>,
-    /// See [`FilterConfig::max_features`]; `null` for no cap.
-    #[serde(default, deserialize_with = "present")]
-    pub max_features: Option<Option<usize>>,
-    /// See [`FilterConfig::target_measured`]; `null` to initialise every new feature.
-    #[serde(default, deserialize_with = "present")]
-    pub target_measured: Option<Option<usize>>,
-    /// See [`FilterConfig::init_max_displacement`]; `null` for no check.
-    #[serde(default, deserialize_with = "present")]
-    pub init_max_displacement: Option<Option<f64>>,
-    /// See [`FilterConfig::update_iterations`].
-    pub update_iterations: Option<usize>,
-    /// See [`FilterConfig::ransac`]: an object (`{}` for the defaults) turns it on, `null` off.
-    #[serde(default, deserialize_with = "present")]
-    pub ransac: Option<Option<RansacSpec>>,
-}
-
-/// Distinguishes an absent key (`None`, via `#[serde(default)]`) from `null` (`Some(None)`).
-fn present<'de, T: Deserialize<'de>, D: Deserializer<'de>>(d: D) -> Result<Option<Option<T>>, D::Error> {
-    Option::<T>::deserialize(d).map(Some)
-}
-
 impl FilterSpec {
-    /// This spec with every field that `other` sets replaced by `other`'s.
-    pub fn overridden_by(&self, other: &FilterSpec) -> FilterSpec {
-        macro_rules! pick {
-            ($($f:ident),*) => { FilterSpec { $($f: other.$f.clone().or_else(|| self.$f.clone())),* } };
-        }
-        pick!(
-            fps,
-            initial_position,
-            initial_rotation,
-            initial_velocity,
-            initial_angular_velocity,
-            velocity_std,
-            angular_velocity_std,
-            linear_accel_std,
-            angular_accel_std,
-            pixel_std,
-            initial_inverse_depth,
-            inverse_depth_std,
-            linearity_threshold,
-            gate_chi2,
-            max_missed,
-            delete_below_ratio,
-            delete_after,
-            max_features,
-            target_measured,
-            init_max_displacement,
-            update_iterations,
-            ransac
-        )
-    }
-
-    /// The validated parameters; `default_fps` applies when the spec gives none.
+    /// The validated parameters; `default_fps` applies when the spec gives none. Errors name
+    /// `filter.{field}`.
     pub fn build(&self, default_fps: f64) -> Result<FilterConfig, SpecError> {
-        let d = FilterConfig::default();
-        let k = |f: &str| format!("filter.{f}");
-        let pos = |name: &str, v: Option<f64>, default: f64| positive(&k(name), v.unwrap_or(default));
-        let nonneg = |name: &str, v: Option<f64>, default: f64| non_negative(&k(name), v.unwrap_or(default));
-        let vec3 = |name: &str, v: Option<[f64; 3]>, default: Vector3<f64>| match v {
-            Some(a) => vector3(&k(name), a),
-            None => Ok(default),
-        };
-        let initial_rotation = match self.initial_rotation {
-            None => d.initial_rotation,
-            Some(a) => {
-                if a.iter().any(|x| !x.is_finite()) {
-                    return Err(SpecError::new(k("initial_rotation"), "has a non-finite component"));
-                }
-                let q = Quat::from_array(a);
-                if (q.norm() - 1.0).abs() > 1e-3 {
-                    return Err(SpecError::new(
-                        k("initial_rotation"),
-                        format!("has norm {}, but must be a unit quaternion [w, x, y, z]", q.norm()),
-                    ));
-                }
-                q.normalized().expect("norm is near 1")
-            }
-        };
-        let gate_chi2 = match self.gate_chi2 {
-            None => d.gate_chi2,
-            Some(None) => None,
-            Some(Some(g)) => Some(positive(&k("gate_chi2"), g)?),
-        };
-        let cap = |name: &str, v: Option<Option<usize>>, default: Option<usize>| match v {
-            None => Ok(default),
-            Some(None) => Ok(None),
-            Some(Some(0)) => Err(SpecError::new(k(name), "must be at least 1, or null for no limit")),
-            Some(Some(n)) => Ok(Some(n)),
-        };
-        Ok(FilterConfig {
-            fps: pos("fps", self.fps, default_fps)?,
-            initial_position: vec3("initial_position", self.initial_position, d.initial_position)?,
-            initial_rotation,
-            initial_velocity: vec3("initial_velocity", self.initial_velocity, d.initial_velocity)?,
-            initial_angular_velocity: vec3(
-                "initial_angular_velocity",
-                self.initial_angular_velocity,
-                d.initial_angular_velocity,
-            )?,
-            velocity_std: nonneg("velocity_std", self.velocity_std, d.velocity_std)?,
-            angular_velocity_std: nonneg("angular_velocity_std", self.angular_velocity_std, d.angular_velocity_std)?,
-            linear_accel_std: nonneg("linear_accel_std", self.linear_accel_std, d.linear_accel_std)?,
-            angular_accel_std: nonneg("angular_accel_std", self.angular_accel_std, d.angular_accel_std)?,
-            pixel_std: pos("pixel_std", self.pixel_std, d.pixel_std)?,
-            initial_inverse_depth: nonneg(
-                "initial_inverse_depth",
-                self.initial_inverse_depth,
-                d.initial_inverse_depth,
-            )?,
-            inverse_depth_std: pos("inverse_depth_std", self.inverse_depth_std, d.inverse_depth_std)?,
-            linearity_threshold: nonneg("linearity_threshold", self.linearity_threshold, d.linearity_threshold)?,
-            gate_chi2,
-            max_missed: self.max_missed.unwrap_or(d.max_missed),
-            delete_below_ratio: match self.delete_below_ratio.unwrap_or(d.delete_below_ratio) {
-                r if (0.0..=1.0).contains(&r) => r,
-                r => {
-                    return Err(SpecError::new(k("delete_below_ratio"), format!("must be between 0 and 1, found {r}")));
-                }
-            },
-            delete_after: self.delete_after.unwrap_or(d.delete_after),
-            max_features: cap("max_features", self.max_features, d.max_features)?,
-            target_measured: cap("target_measured", self.target_measured, d.target_measured)?,
-            init_max_displacement: match self.init_max_displacement {
-                None => d.init_max_displacement,
-                Some(None) => None,
-                Some(Some(px)) => Some(positive(&k("init_max_displacement"), px)?),
-            },
-            update_iterations: match self.update_iterations {
-                None => d.update_iterations,
-                Some(i) if (1..=50).contains(&i) => i,
-                Some(i) => return Err(SpecError::new(k("update_iterations"), format!("must be 1 to 50, found {i}"))),
-            },
-            ransac: match &self.ransac {
-                None | Some(None) => None,
-                Some(Some(r)) => {
-                    let pixel_std = pos("pixel_std", self.pixel_std, d.pixel_std)?;
-                    let probability = r.probability.unwrap_or(0.99);
-                    if !(probability > 0.0 && probability < 1.0) {
-                        return Err(SpecError::new(
-                            k("ransac.probability"),
-                            format!("must be between 0 and 1, found {probability}"),
-                        ));
-                    }
-                    Some(RansacConfig {
-                        threshold: positive(&k("ransac.threshold"), r.threshold.unwrap_or(pixel_std))?,
-                        probability,
-                        max_hypotheses: match r.max_hypotheses {
-                            Some(0) => return Err(SpecError::new(k("ransac.max_hypotheses"), "must be at least 1")),
-                            h => h.unwrap_or(1000),
-                        },
-                        seed: r.seed.unwrap_or(0),
-                    })
-                }
-            },
-        })
+        let defaults = FilterConfig { fps: default_fps, ..FilterConfig::default() };
+        if self.fps.is_none() {
+            Range::POSITIVE.check("filter.fps", default_fps)?;
+        }
+        self.build_over(&defaults, "filter.")
     }
 }
 
@@ -342,5 +204,56 @@ pub fn parse_filter_spec(text: &str) -> Result<FilterSpec, SpecError> {
     } else {
         let spec: FilterSpec = parse_json(text)?;
         Ok(spec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::param::FieldSchema;
+
+    /// The spec that sets every field to the schema's default.
+    fn spec_of_defaults(schema: &[FieldSchema]) -> serde_json::Value {
+        schema.iter().map(|f| (f.key.to_string(), f.default.clone())).collect()
+    }
+
+    #[test]
+    fn the_schema_defaults_are_the_config_defaults() {
+        let schema = FilterSpec::schema();
+        let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
+        assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
+        let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
+        assert_eq!(keys.len(), 22);
+        assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
+        let basic = schema.iter().filter(|f| f.basic).count();
+        assert!((8..=12).contains(&basic), "{basic} basic fields");
+        let ransac = schema.iter().find(|f| f.key == "ransac").unwrap();
+        assert_eq!((ransac.kind, ransac.default.is_null()), ("section", true));
+        let fields = ransac.fields.as_ref().unwrap();
+        let r: RansacSpec = serde_json::from_value(spec_of_defaults(fields)).unwrap();
+        assert_eq!(r.build_over(&RansacConfig::default(), "").unwrap(), RansacConfig::default());
+    }
+
+    #[test]
+    fn every_range_admits_its_default_and_nullable_fields_say_what_null_means() {
+        for f in FilterSpec::schema().iter().chain(RansacSpec::schema().iter()) {
+            if let Some(v) = f.default.as_f64() {
+                assert!(f.range.contains(v), "{}: default {v} outside its range", f.key);
+            }
+            assert_eq!(f.nullable.is_some(), f.default.is_null() || f.suggest.is_some(), "{}", f.key);
+            assert!(!f.label.is_empty() && !f.hint.is_empty(), "{}", f.key);
+        }
+    }
+
+    #[test]
+    fn null_turns_off_only_the_nullable_fields() {
+        let spec: FilterSpec = serde_json::from_str(r#"{"gate_chi2": null, "max_features": null}"#).unwrap();
+        let c = spec.build(30.0).unwrap();
+        assert_eq!((c.gate_chi2, c.max_features), (None, None));
+        assert!(serde_json::from_str::<FilterSpec>(r#"{"pixel_std": null}"#).is_err());
+        let e = parse_filter_spec(r#"{"update_iterations": 60}"#).unwrap().build(30.0).unwrap_err();
+        assert_eq!(e.key, "filter.update_iterations");
+        let e = parse_filter_spec(r#"{"ransac": {"probability": 1}}"#).unwrap().build(30.0).unwrap_err();
+        assert_eq!(e.key, "filter.ransac.probability");
     }
 }

@@ -7,9 +7,11 @@
 //! | [`camera`] | `"camera"`: intrinsics and distortion |
 //! | [`scene`] | a scene file: points, trajectory, noise, corruption |
 //! | [`filter`] | `"filter"`: every parameter of the filter, its default, unit and range |
+//! | [`param`] | the `params!` declaration behind it: one definition per parameter, and the schema |
 
 pub mod camera;
 pub mod filter;
+pub mod param;
 pub mod scene;
 
 pub use camera::{CameraSpec, DistortionSpec};

@@ -709,3 +709,11 @@ pub fn spread(values: Vec<f64>) -> Result<JsValue, JsError> {
     let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
     to_js(&run::stats::spread(&finite))
 }
+
+/// The `"filter"` section's fields, in order: `{key, label, unit, hint, kind, nullable, default,
+/// suggest, min, max, minExclusive, maxExclusive, basic, fields}` (one definition in
+/// [`crate::spec::filter`]; the page's parameter panel is built from it).
+#[wasm_bindgen(js_name = filterSchema)]
+pub fn filter_schema() -> Result<JsValue, JsError> {
+    to_js(&crate::spec::FilterSpec::schema())
+}
