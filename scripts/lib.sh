@@ -50,6 +50,17 @@ ensure_chromium() {
     fi
 }
 
+# The style check of scripts/ needs Debian's shellcheck.
+ensure_shellcheck() {
+    if ! command -v shellcheck >/dev/null; then
+        step "installing Debian's shellcheck"
+        local sudo=""
+        [ "$(id -u)" -eq 0 ] || sudo="sudo"
+        $sudo apt-get update -qq
+        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq shellcheck
+    fi
+}
+
 # Builds pkg/ (release, wasm-opt from npm's binaryen) for the page.
 build_pkg() {
     step "building pkg/ with wasm-pack"
