@@ -160,7 +160,7 @@ mod tests {
             position_error: None,
             nees: Some(2.25),
         };
-        let rows = parse_frames_csv(&frames_csv(&[f.clone()])).unwrap();
+        let rows = parse_frames_csv(&frames_csv(std::slice::from_ref(&f))).unwrap();
         let r = rows[0];
         assert_eq!((r.frame, r.nis_dof, r.features_in_state, r.measured, r.rejected), (7, 18, 12, 9, 2));
         assert_eq!((r.position_error, r.reprojection_rms, r.nis, r.nees), (None, Some(0.8125), Some(17.5), Some(2.25)));

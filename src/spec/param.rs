@@ -60,7 +60,7 @@ impl Range {
         }
         let what = match (self.min, self.max) {
             (Some(m), None) if m == 0.0 && self.min_exclusive => "must be a positive number".to_string(),
-            (Some(m), None) if m == 0.0 => "must be a number ≥ 0".to_string(),
+            (Some(0.0), None) => "must be a number ≥ 0".to_string(),
             (Some(m), None) => format!("must be at least {m}"),
             (None, Some(m)) => format!("must be at most {m}"),
             (Some(a), Some(b)) => format!("must be between {a} and {b}"),
