@@ -367,19 +367,20 @@ impl Experiment {
     }
 
     /// Runs one run of the plan. `clock` returns milliseconds.
-    pub fn run(&self, spec: &RunSpec, clock: &mut dyn FnMut() -> f64) -> Result<RunResult, String> {
+    pub fn run(&self, spec: &RunSpec, clock: &mut dyn FnMut() -> f64) -> Result<RunResult, RunFailure> {
         let text = spec.document.to_string();
-        let config = Config::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+        let failure = |cause: RunFailureCause| RunFailure { run: self.label(spec), cause };
+        let config = Config::from_json(&text).map_err(|e| failure(RunFailureCause::Spec(e)))?;
         let (tracks, truth, truth_points) = match &self.source {
             Source::Scene(_) => {
-                let scene = Scene::from_json(&text).map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+                let scene = Scene::from_json(&text).map_err(|e| failure(RunFailureCause::Spec(e)))?;
                 let sim = simulate(&scene);
                 let truth = Truth::from_frames(&sim.truth);
                 let stamped = sim.stamped_truth();
                 (sim.tracks, Some((truth, stamped)), sim.points)
             }
             Source::Tracks { tracks, .. } => {
-                let t = parse_tracks(tracks).map_err(|e| e.located("tracks"))?;
+                let t = parse_tracks(tracks).map_err(|e| failure(RunFailureCause::Tracks(e.located("tracks"))))?;
                 (t, None, Vec::new())
             }
         };
@@ -389,8 +390,8 @@ impl Experiment {
             init_from_truth: self.init_from_truth && truth.is_some(),
         };
         let t0 = clock();
-        let out = run::run(&tracks, &config, options, clock, &mut |_, _| {})
-            .map_err(|e| format!("run {}: {e}", self.label(spec)))?;
+        let out =
+            run::run(&tracks, &config, options, clock, &mut |_, _| {}).map_err(|e| failure(RunFailureCause::Run(e)))?;
         let time_ms = clock() - t0;
         let m = &out.report.metrics;
         let mut summary: Vec<String> = self.points[spec.point].iter().map(value_field).collect();
@@ -427,6 +428,30 @@ impl Experiment {
             diverged: out.failure.is_some(),
         })
     }
+}
+
+/// A run of an experiment that could not be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("run {run}: {cause}")]
+pub struct RunFailure {
+    /// The run's label (`param=value, …, seed=s`).
+    pub run: String,
+    /// What went wrong.
+    pub cause: RunFailureCause,
+}
+
+/// Why a run could not be made.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RunFailureCause {
+    /// Its scene or config, with the experiment's values set, is not valid.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Its track file is not valid (`tracks:LINE: …`).
+    #[error("{0}")]
+    Tracks(String),
+    /// The run could not start.
+    #[error(transparent)]
+    Run(#[from] run::RunError),
 }
 
 /// The columns of the tidy CSV after the parameters (then `time_ms`).

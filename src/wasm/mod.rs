@@ -451,7 +451,7 @@ impl ExperimentJs {
     /// tidy CSV (with this run's `time_ms`).
     pub fn run(&self, index: usize) -> Result<JsValue, JsError> {
         let spec = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
-        let r = self.inner.run(spec, &mut performance_now).map_err(|e| JsError::new(&e))?;
+        let r = self.inner.run(spec, &mut performance_now).map_err(|e| JsError::new(&e.to_string()))?;
         #[derive(Serialize)]
         #[serde(rename_all = "camelCase")]
         struct R {
