@@ -99,7 +99,7 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
         const kind = { accepted: 'accepted', rejected_by_gate: 'rejected', rejected_by_ransac: 'ransac' }[m.status];
         const [px, py] = toCanvas(m.predicted);
         // S is in pixels², in canvas units it scales by scale²; the ellipse at k = 2 (2-σ).
-        const [[a, b], [, d]] = m.innovation_covariance;
+        const [[a, b], [, d]] = m.innovationCovariance;
         const s2 = scale * scale;
         addEllipse(ellipses[kind], px, py, ellipseFromCovariance(a * s2, b * s2, d * s2, 2));
         links[kind].moveTo(px, py);

@@ -1,9 +1,10 @@
-// Experiments on the page's side, with no DOM and no wasm: the sweeps the Experiments panel
-// builds (a scene, one parameter, a range of values, seeds → an experiment file as
+// Experiments on the page's side, with no DOM and no wasm of its own: the sweeps the Experiments
+// panel builds (a scene, one parameter, a range of values, seeds → an experiment file as
 // `monoslam sweep` reads it), the files shipped in examples/experiments/, the points of an
-// experiment read back from its JSON, the tidy CSV's rows read back, and the statistics over
-// seeds that the plots draw (the mean and the 5–95 % band, computed as the Rust
-// `mean_and_quantiles` does). The wasm `Experiment` (in the Workers) parses, validates and runs.
+// experiment read back from its JSON, the tidy CSV's rows read back, and the results as they
+// come in. The wasm `Experiment` (in the Workers) parses, validates and runs; the statistics over
+// seeds that the plots draw (the mean and the 5–95 % band) are the wasm `spread`, given to
+// `ExperimentResults` by the panel.
 
 /** The experiment files shipped in examples/experiments/ (the page fetches them from its own
  * server); `s3-real.json` needs files the page cannot read, and says so when chosen. */
@@ -211,20 +212,6 @@ export const FRAME_COLUMNS = [
   { key: 'nis_per_dof', label: 'NIS / dof' },
 ];
 
-/** Mean and the 5 % and 95 % quantiles (linear interpolation) of some values, as the Rust
- * `experiment::mean_and_quantiles`; null for none. */
-export function meanAndQuantiles(values) {
-  if (values.length === 0) return null;
-  const vs = [...values].sort((a, b) => a - b);
-  const q = (p) => {
-    const x = p * (vs.length - 1);
-    const i = Math.floor(x);
-    const t = x - i;
-    return i + 1 < vs.length ? vs[i] * (1 - t) + vs[i + 1] * t : vs[i];
-  };
-  return { mean: vs.reduce((s, v) => s + v, 0) / vs.length, low: q(0.05), high: q(0.95), n: vs.length };
-}
-
 /**
  * The results of an experiment as they come in, in any order: each run's CSV row (kept by run
  * index, for the CSV in index order), its summary values, its per-frame CSV (for the bands; at
@@ -232,9 +219,12 @@ export function meanAndQuantiles(values) {
  * memory) and the runs that failed.
  */
 export class ExperimentResults {
-  /** `meta`: the Worker's `experiment` reply ({header, parameters, runCount, pointCount, seeds}). */
-  constructor(meta, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
+  /** `meta`: the Worker's `experiment` reply ({header, parameters, runCount, pointCount, seeds});
+   * `spread(values)`: the wasm `spread` ({mean, low, high, n} of the finite values, the sweep's
+   * own statistics; null for none). */
+  constructor(meta, spread, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
     this.meta = meta;
+    this.spread = spread;
     this.columns = csvFields(meta.header);
     this.rows = new Array(meta.runCount).fill(null); // CSV lines by run index
     this.values = new Array(meta.runCount).fill(null); // {column: number|null} by run index
@@ -309,7 +299,7 @@ export class ExperimentResults {
           bySeed[s] = x;
         }
       }
-      const m = meanAndQuantiles(values);
+      const m = this.spread(values);
       return { runs: n, count: values.length, diverged, bySeed, mean: m?.mean ?? null, low: m?.low ?? null, high: m?.high ?? null };
     });
   }

@@ -1,4 +1,5 @@
-// Small linear algebra for the page: quaternions, uncertainty ellipses, NEES. No DOM.
+// Small linear algebra for drawing: quaternions, uncertainty ellipses, covariance projections.
+// No DOM. (The metrics, NEES among them, are the library's: the wasm Runner's rows.)
 
 /** Rotates v by the unit quaternion q = [w, x, y, z]: v' = v + 2w (q⃗ × v) + 2 q⃗ × (q⃗ × v). */
 export function rotate(q, v) {
@@ -41,33 +42,8 @@ export function projectCovariance(P, right, up) {
   return [dot(right, Pr), dot(right, Pu), dot(up, Pu)];
 }
 
-/** Position NEES eᵀ P⁻¹ e for a 3-vector e and a 3×3 covariance P, through the Cholesky factor
- * P = L Lᵀ (then eᵀ P⁻¹ e = |L⁻¹ e|²). Null if P is not positive definite. */
-export function nees3(e, P) {
-  const l11 = Math.sqrt(P[0][0]);
-  if (!(l11 > 0)) return null;
-  const l21 = P[1][0] / l11;
-  const l31 = P[2][0] / l11;
-  const s22 = P[1][1] - l21 * l21;
-  if (!(s22 > 0)) return null;
-  const l22 = Math.sqrt(s22);
-  const l32 = (P[2][1] - l31 * l21) / l22;
-  const s33 = P[2][2] - l31 * l31 - l32 * l32;
-  if (!(s33 > 0)) return null;
-  const l33 = Math.sqrt(s33);
-  // Forward substitution L y = e.
-  const y1 = e[0] / l11;
-  const y2 = (e[1] - l21 * y1) / l22;
-  const y3 = (e[2] - l31 * y1 - l32 * y2) / l33;
-  return y1 * y1 + y2 * y2 + y3 * y3;
-}
-
 export function dot(a, b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
-export function subtract(a, b) {
-  return [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 }
 
 function multiply3(P, v) {

@@ -13,6 +13,11 @@ export function isScene(source) {
   return source.kind === 'example' || source.kind === 'scene-file';
 }
 
+/** Whether a source comes with the truth (scenes always do; uploads when a truth was given). */
+export function hasTruth(source) {
+  return isScene(source) || Boolean(source.truth);
+}
+
 /**
  * The inputs of a run: {sceneJson (scenes only: the scene to simulate, which is also the
  * config), tracksName, configJson, filterJson, truthTum (uploads: the uploaded truth or null;

@@ -1,5 +1,6 @@
 // The page's side of one filter run: what the Worker has sent of it so far (the series, the last
-// full estimate, the deleted features for drawing) and the truth to draw against it. No DOM.
+// full estimate, the Runner's summary, the deleted features for drawing) and the truth to draw
+// against it. No DOM.
 
 import { Series, MAX_POINTS } from './series.js';
 
@@ -16,6 +17,8 @@ export class LiveRun {
     this.total = 0;
     this.index = 0; // frames stepped
     this.latest = null; // the full estimate of the last frame stepped
+    this.lastRow = null; // its row (the Runner's)
+    this.summary = null; // the Runner's summary after the last frame stepped
     this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position}
     this.error = null; // the filter's error (a step failed)
     this.failure = null; // the run could not start (bad parameters, bad files)
@@ -27,7 +30,7 @@ export class LiveRun {
     this.total = started.total;
     this.firstFrame = started.firstFrame;
     this.lastFrame = started.lastFrame;
-    this.series = new Series(started.neesBand, started.total);
+    this.series = new Series();
     this.truthPoints = started.truthPoints;
     this.truthPoses = started.truthPoses; // [{frame, position, rotation}] in frame order, or null
     this.truthFrames = (started.truthPoses ?? []).map((p) => p.frame);
@@ -56,6 +59,8 @@ export class LiveRun {
     for (const d of reply.deleted) this.deleted.push(d);
     if (this.deleted.length > MAX_DELETED_SHOWN) this.deleted.splice(0, this.deleted.length - MAX_DELETED_SHOWN);
     if (reply.latest) this.latest = reply.latest;
+    if (reply.rows.length) this.lastRow = reply.rows[reply.rows.length - 1];
+    if (reply.summary) this.summary = reply.summary;
     this.index = reply.index;
     this.error = reply.error;
   }

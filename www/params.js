@@ -5,40 +5,56 @@
 // swap_max_distance, swap_seed}, filter: {…every field of the config's "filter" section but
 // "ransac"…}, ransac: {enabled, threshold, probability, max_hypotheses, seed}, initFromTruth: bool}.
 // `noise` and `corruption` exist for simulated scenes only (null otherwise). The defaults of a
-// source are its file's values merged over the documented defaults (README, config table).
+// source are its file's values merged over the library's defaults.
+//
+// The filter's and RANSAC's fields (labels, units, hints, kinds, defaults) are the library's:
+// `initParams(wasm.filterSchema())` builds them, before anything else here is used (the page,
+// Node tests). The camera, noise and corruption fields are the page's own: they describe the
+// scene file's values, which have no library defaults but the swap distance (20 px, below).
 
-/** The documented defaults of the config's "filter" section (README, `FilterConfig::default`). */
-export const FILTER_DEFAULTS = Object.freeze({
-  fps: 30,
-  initial_position: [0, 0, 0],
-  initial_rotation: [1, 0, 0, 0],
-  initial_velocity: [0, 0, 0],
-  initial_angular_velocity: [0, 0, 0],
-  velocity_std: 0.75,
-  angular_velocity_std: 0.75,
-  linear_accel_std: 2,
-  angular_accel_std: 2,
-  pixel_std: 1,
-  initial_inverse_depth: 0.1,
-  inverse_depth_std: 0.5,
-  linearity_threshold: 0.1,
-  gate_chi2: 5.9915,
-  max_missed: 20,
-  delete_below_ratio: 0.5,
-  delete_after: 5,
-  max_features: 100,
-  target_measured: 30,
-  init_max_displacement: 30,
-  update_iterations: 1,
-});
+/** The defaults of the config's "filter" section but "ransac" (`FilterConfig::default`, from
+ * the schema). */
+export let FILTER_DEFAULTS = null;
 
-/** The defaults of the `"ransac"` object of the filter section (`RansacConfig`); threshold null
- * means "the filter's pixel_std". */
-export const RANSAC_DEFAULTS = Object.freeze({ enabled: false, threshold: null, probability: 0.99, max_hypotheses: 1000, seed: 0 });
+/** The defaults of the `"ransac"` object of the filter section (`RansacConfig`, from the
+ * schema), and `enabled` (its default: off); threshold null means "the filter's pixel_std". */
+export let RANSAC_DEFAULTS = null;
 
-// type: "number" (finite), "int" (non-negative integer), "vec3", "quat" (4 numbers), "bool" (a
-// checkbox); nullable: the label of the null choice; suggest: the value a null field's box offers
-// when its default is null too.
+let FILTER_FIELDS = null;
+let RANSAC_FIELDS = null;
+
+/** A field of the wasm schema as the panel takes it (kind → type; null choices undefined). */
+function panelField(f) {
+  return { key: f.key, label: f.label, unit: f.unit, type: f.kind, hint: f.hint, nullable: f.nullable ?? undefined, suggest: f.suggest ?? undefined };
+}
+
+/**
+ * Builds the filter's and RANSAC's fields and defaults from `schema`, the wasm `filterSchema()`
+ * (one descriptor per key of the "filter" section, in display order; the "ransac" object a
+ * section with its own fields). The RANSAC group gets an on/off switch, `enabled`, for the
+ * section's null (off) or object (on).
+ */
+export function initParams(schema) {
+  const sections = schema.filter((f) => f.kind === 'section');
+  const ransac = sections.find((f) => f.key === 'ransac');
+  if (!ransac || sections.length !== 1) throw new Error(`the filter schema has sections ${sections.map((f) => f.key).join(', ') || 'none'}; the page knows one, ransac`);
+  const plain = schema.filter((f) => f.kind !== 'section');
+  FILTER_FIELDS = plain.map(panelField);
+  FILTER_DEFAULTS = Object.freeze(Object.fromEntries(plain.map((f) => [f.key, f.default])));
+  RANSAC_FIELDS = [{ key: 'enabled', label: ransac.label, unit: '', type: 'bool', hint: ransac.hint }, ...ransac.fields.map(panelField)];
+  const on = ransac.default !== null;
+  RANSAC_DEFAULTS = Object.freeze({ enabled: on, ...Object.fromEntries(ransac.fields.map((f) => [f.key, f.default])), ...(on ? ransac.default : {}) });
+  GROUPS.splice(0, GROUPS.length,
+    { group: 'camera', title: 'Camera', fields: CAMERA_FIELDS },
+    { group: 'noise', title: 'Simulated noise', fields: NOISE_FIELDS },
+    { group: 'corruption', title: 'Simulated corruption', fields: CORRUPTION_FIELDS },
+    { group: 'filter', title: 'Filter', fields: FILTER_FIELDS },
+    { group: 'ransac', title: '1-point RANSAC', fields: RANSAC_FIELDS, switch: 'enabled' });
+}
+
+// The page's own fields. type: "number" (finite), "int" (non-negative integer), "vec3", "quat" (4
+// numbers), "bool" (a checkbox); nullable: the label of the null choice; suggest: the value a null
+// field's box offers when its default is null too. (The schema's kinds are the same words.)
 const CAMERA_FIELDS = [
   { key: 'width', label: 'width', unit: 'px', type: 'int', hint: 'image width; points are seen when 0 ≤ u < width' },
   { key: 'height', label: 'height', unit: 'px', type: 'int', hint: 'image height; points are seen when 0 ≤ v < height' },
@@ -53,38 +69,6 @@ const NOISE_FIELDS = [
   { key: 'seed', label: 'noise seed', unit: '', type: 'int', hint: 'the same seed gives the same track file' },
 ];
 
-const FILTER_FIELDS = [
-  { key: 'fps', label: 'frame rate', unit: 'frames/s', type: 'number', hint: 'Δt = 1/fps between frames' },
-  { key: 'initial_position', label: 'initial position r⁰', unit: 'm', type: 'vec3', hint: 'world, known exactly (defines the world frame); taken from the truth when starting from the truth' },
-  { key: 'initial_rotation', label: 'initial rotation q⁰', unit: '[w, x, y, z]', type: 'quat', hint: 'world_from_camera, known exactly; taken from the truth when starting from the truth' },
-  { key: 'initial_velocity', label: 'initial velocity v⁰', unit: 'm/s', type: 'vec3', hint: 'world frame; from the first two truth poses when starting from the truth' },
-  { key: 'initial_angular_velocity', label: 'initial angular velocity ω⁰', unit: 'rad/s', type: 'vec3', hint: 'camera frame; from the first two truth poses when starting from the truth' },
-  { key: 'velocity_std', label: 'σ of v⁰', unit: 'm/s', type: 'number', hint: 'initial uncertainty of each component of v⁰' },
-  { key: 'angular_velocity_std', label: 'σ of ω⁰', unit: 'rad/s', type: 'number', hint: 'initial uncertainty of each component of ω⁰' },
-  { key: 'linear_accel_std', label: 'σ_a (process noise)', unit: 'm/s²', type: 'number', hint: 'linear acceleration impulses of the constant-velocity model' },
-  { key: 'angular_accel_std', label: 'σ_α (process noise)', unit: 'rad/s²', type: 'number', hint: 'angular acceleration impulses of the constant-velocity model' },
-  { key: 'pixel_std', label: 'measurement σ', unit: 'px', type: 'number', hint: 'R: the filter\'s σ of u and of v' },
-  { key: 'initial_inverse_depth', label: 'initial inverse depth ρ₀', unit: '1/m', type: 'number', hint: 'given to every new feature' },
-  { key: 'inverse_depth_std', label: 'σ_ρ', unit: '1/m', type: 'number', hint: 'uncertainty of ρ₀' },
-  { key: 'linearity_threshold', label: 'linearity threshold', unit: '', type: 'number', hint: 'convert to XYZ when the linearity index 4σ_d|cos α|/d falls below this' },
-  { key: 'gate_chi2', label: 'χ² gate', unit: 'χ², 2 dof', type: 'number', nullable: 'no gate', hint: 'reject an observation whose νᵀS⁻¹ν exceeds this (5.9915 = 95 %, 13.8155 = 99.9 %)' },
-  { key: 'max_missed', label: 'max missed', unit: 'frames', type: 'int', hint: 'delete a feature not measured for more than this many frames' },
-  { key: 'delete_below_ratio', label: 'delete below ratio', unit: 'of predicted', type: 'number', hint: 'delete a feature used in fewer than this fraction of the frames it was predicted in (Civera\'s map management: born from a mismatch, or sliding along an edge); 0: off' },
-  { key: 'delete_after', label: 'delete after', unit: 'frames', type: 'int', hint: 'the ratio rule applies once a feature has been predicted in more than this many frames' },
-  { key: 'max_features', label: 'max features', unit: 'features', type: 'int', nullable: 'no cap', hint: 'at most this many features in the state' },
-  { key: 'target_measured', label: 'target measured', unit: 'per frame', type: 'int', nullable: 'every new one', hint: 'initialise new features (spread over the image) until this many are measured' },
-  { key: 'init_max_displacement', label: 'init max displacement', unit: 'px', type: 'number', nullable: 'no check', hint: 'initialise a new feature only from a track also seen in the previous frame less than this far away: a mismatch rarely lands next to the track\'s last pixel' },
-  { key: 'update_iterations', label: 'update iterations', unit: '', type: 'int', hint: '1: EKF; more: iterated EKF' },
-];
-
-const RANSAC_FIELDS = [
-  { key: 'enabled', label: '1-point RANSAC', unit: '', type: 'bool', hint: 'after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone' },
-  { key: 'threshold', label: 'inlier threshold', unit: 'px', type: 'number', nullable: '= measurement σ', suggest: 2, hint: 'a measurement supports a hypothesis when its residual after that hypothesis\'s update is below this' },
-  { key: 'probability', label: 'success probability', unit: '', type: 'number', hint: 'of drawing at least one outlier-free hypothesis; sets how many are drawn (0 < p < 1)' },
-  { key: 'max_hypotheses', label: 'max hypotheses', unit: 'per frame', type: 'int', hint: 'at most this many hypotheses per frame' },
-  { key: 'seed', label: 'RANSAC seed', unit: '', type: 'int', hint: 'of the hypothesis draws, mixed with the frame number' },
-];
-
 const CORRUPTION_FIELDS = [
   { key: 'outlier_fraction', label: 'outliers', unit: 'fraction', type: 'number', hint: 'each observation is replaced, with this probability, by a pixel uniform over the image (a mismatch); 0: none' },
   { key: 'outlier_seed', label: 'outlier seed', unit: '', type: 'int', hint: 'of the outliers (each corruption has its own seed)' },
@@ -95,15 +79,9 @@ const CORRUPTION_FIELDS = [
   { key: 'swap_seed', label: 'swap seed', unit: '', type: 'int', hint: 'of the swaps' },
 ];
 
-/** The groups of the parameter panel, in order. A group whose value is null in a parameter set
- * (noise and corruption for uploaded tracks) is not shown. */
-export const GROUPS = [
-  { group: 'camera', title: 'Camera', fields: CAMERA_FIELDS },
-  { group: 'noise', title: 'Simulated noise', fields: NOISE_FIELDS },
-  { group: 'corruption', title: 'Simulated corruption', fields: CORRUPTION_FIELDS },
-  { group: 'filter', title: 'Filter', fields: FILTER_FIELDS },
-  { group: 'ransac', title: '1-point RANSAC', fields: RANSAC_FIELDS, switch: 'enabled' },
-];
+/** The groups of the parameter panel, in order (filled by `initParams`). A group whose value is
+ * null in a parameter set (noise and corruption for uploaded tracks) is not shown. */
+export const GROUPS = [];
 
 /** The checkbox "start from the truth". */
 export const INIT_FIELD = {
@@ -118,6 +96,7 @@ const clone = (v) => JSON.parse(JSON.stringify(v));
  * simulated (then it has noise and the truth), `hasTruth` whether a truth comes with it.
  */
 export function defaultsFor(file, { isScene, hasTruth }) {
+  if (!FILTER_DEFAULTS) throw new Error('params.js: initParams(wasm.filterSchema()) first');
   const cam = file.camera;
   const filter = { ...clone(FILTER_DEFAULTS) };
   if (file.trajectory && Number.isFinite(file.trajectory.fps)) filter.fps = file.trajectory.fps;
@@ -140,7 +119,7 @@ function corruptionOf(file) {
     dropout_fraction: file.dropout?.fraction ?? 0,
     dropout_seed: file.dropout?.seed ?? 0,
     swap_count: file.track_swaps?.count ?? 0,
-    swap_max_distance: file.track_swaps?.max_distance ?? 20,
+    swap_max_distance: file.track_swaps?.max_distance ?? 20, // the simulator's default (src/scene)
     swap_seed: file.track_swaps?.seed ?? 0,
   };
 }

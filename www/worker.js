@@ -7,8 +7,8 @@
 // |---|---|
 // | `parse {file, name}` | `progress {phase: 'reading', done, total, lines}` per chunk, then `{stats, lines, seconds}` |
 // | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
-// | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, neesBand, truthPoses, truthPoints}` |
-// | `step {runId, count, budgetMs}` | `{rows, latest, deleted, index, total, done, error}` |
+// | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
+// | `step {runId, count, budgetMs}` | `{rows, latest, deleted, summary, index, total, done, error}`: the Runner's rows and summary |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
 // | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
@@ -123,14 +123,14 @@ const HANDLERS = {
       total: r.total,
       firstFrame: r.firstFrame,
       lastFrame: r.lastFrame,
-      neesBand: r.neesBand,
       truthPoses: r.truthPoses,
       truthPoints: r.truthPoints,
     };
   },
 
-  /** Steps up to `count` frames, for at most about `budgetMs`: their rows, and the full estimate
-   * of the last one (the one the page draws). */
+  /** Steps up to `count` frames, for at most about `budgetMs`: their rows, the full estimate of
+   * the last one (the one the page draws), the features they deleted (id, kind and position
+   * only: what the views draw) and the run's summary after them. */
   async step({ runId, count, budgetMs }) {
     if (!run || run.id !== runId) return { stale: true };
     const r = run.run;
@@ -142,11 +142,11 @@ const HANDLERS = {
       const s = r.step();
       if (!s) break;
       rows.push(s.row);
-      for (const d of s.deleted) deleted.push(d);
+      for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position });
       latest = s.estimate;
       if (performance.now() - t0 > budgetMs) break;
     }
-    return { rows, latest, deleted, index: r.index, total: r.total, done: r.done, error: r.error };
+    return { rows, latest, deleted, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };
   },
 
   /** A download, as a Blob made in here (the page never holds the whole text). */
@@ -165,7 +165,7 @@ const HANDLERS = {
     if (!run) throw new Error('no run');
     switch (what) {
       case 'trajectory':
-        return { blob: text(run.run.trajectoryTum(upTo)) };
+        return { blob: text([firstPoses(run.run.trajectoryTum(), upTo)]) };
       case 'map':
         return { blob: text([run.run.mapText()]) };
       case 'report': {
@@ -223,6 +223,23 @@ function pointsAndSeeds(json, e) {
   } catch {
     return { points: null, seedList: null };
   }
+}
+
+/** A TUM text cut to its first `n` poses (comment lines kept): the frames the page has shown
+ * when a step was still in flight at the click. All of it for `n` undefined. */
+function firstPoses(tum, n) {
+  if (n === undefined) return tum;
+  let at = 0;
+  for (let poses = 0; at < tum.length; ) {
+    const end = tum.indexOf('\n', at);
+    const next = end < 0 ? tum.length : end + 1;
+    if (tum[at] !== '#') {
+      if (poses === n) break;
+      poses += 1;
+    }
+    at = next;
+  }
+  return tum.slice(0, at);
 }
 
 /** Drops the run and the tracks. */

@@ -22,10 +22,10 @@ import init, * as wasm from '../../pkg/monoslam.js';
 import { Run } from '../../www/engine.js';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
-import { defaultsFor } from '../../www/params.js';
-import { ellipseFromCovariance, projectCovariance, nees3 } from '../../www/geometry.js';
+import { defaultsFor, initParams, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
+import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
-  SHIPPED, buildExperiment, rangeValues, csvFields, meanAndQuantiles, experimentPoints, experimentSeeds, runLabel, ExperimentResults, METRICS,
+  SHIPPED, buildExperiment, rangeValues, csvFields, experimentPoints, experimentSeeds, runLabel, ExperimentResults, METRICS,
 } from '../../www/experiment.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
@@ -307,9 +307,10 @@ async function toggleLatencies(page, n) {
 
 async function main() {
   await init({ module_or_path: await readFile(path.join(ROOT, 'pkg', 'monoslam_bg.wasm')) });
+  initParams(wasm.filterSchema()); // as the page does before its panel is built
   await mkdir(SHOTS, { recursive: true });
   // The DOM-free parts first, in Node: they are the page's maths.
-  await check('geometry: 2-σ ellipse, covariance projection, NEES', () => {
+  await check('geometry: 2-σ ellipse, covariance projection', () => {
     const close = (a, b) => Math.abs(a - b) < 1e-12;
     const e = ellipseFromCovariance(4, 0, 1, 2);
     assert(close(e.rx, 4) && close(e.ry, 2) && close(e.angle, 0), `diag(4, 1): ${JSON.stringify(e)}`);
@@ -319,8 +320,23 @@ async function main() {
     const P = [[1, 0.5, 0.2], [0.5, 2, 0.3], [0.2, 0.3, 3]];
     const [a, b, d] = projectCovariance(P, [1, 0, 0], [0, 0, -1]);
     assert(a === 1 && b === -0.2 && d === 3, `projection onto (x, −z): ${[a, b, d]}`);
-    assert(close(nees3([1, 2, 3], [[1, 0, 0], [0, 4, 0], [0, 0, 9]]), 3), 'NEES of a diagonal covariance');
-    assert(nees3([1, 0, 0], [[0, 0, 0], [0, 1, 0], [0, 0, 1]]) === null, 'NEES of a singular covariance');
+  });
+
+  await check('the parameter panel\'s filter fields and defaults are the library\'s (wasm filterSchema)', () => {
+    const schema = wasm.filterSchema();
+    initParams(schema);
+    const filter = GROUPS.find((g) => g.group === 'filter').fields;
+    const ransac = GROUPS.find((g) => g.group === 'ransac').fields;
+    const plain = schema.filter((f) => f.kind !== 'section');
+    assert(JSON.stringify(filter.map((f) => f.key)) === JSON.stringify(plain.map((f) => f.key)), `filter fields ${filter.map((f) => f.key)}`);
+    assert(ransac[0].key === 'enabled' && ransac.slice(1).map((f) => f.key).join() === 'threshold,probability,max_hypotheses,seed', `RANSAC fields ${ransac.map((f) => f.key)}`);
+    // The defaults are the ones the library fills in for a config without a filter section.
+    const parsed = wasm.parseConfig(JSON.stringify({ camera: PLAIN_CAMERA }), 'plain.json');
+    assert(parsed.pixelStd === FILTER_DEFAULTS.pixel_std && parsed.gateChi2 === FILTER_DEFAULTS.gate_chi2 && parsed.fps === FILTER_DEFAULTS.fps, `parseConfig ${JSON.stringify(parsed)}, defaults ${JSON.stringify(FILTER_DEFAULTS)}`);
+    assert(RANSAC_DEFAULTS.enabled === false && RANSAC_DEFAULTS.threshold === null && RANSAC_DEFAULTS.probability === 0.99, `RANSAC defaults ${JSON.stringify(RANSAC_DEFAULTS)}`);
+    const gate = filter.find((f) => f.key === 'gate_chi2');
+    assert(gate.nullable === 'no gate' && gate.type === 'number', `gate_chi2 ${JSON.stringify(gate)}`);
+    return `${filter.length} filter fields and ${ransac.length - 1} RANSAC fields from the schema; defaults as parseConfig's`;
   });
 
   // What the Worker does, in Node: simulate into a TrackSet, run, rows into the series.
@@ -332,27 +348,61 @@ async function main() {
   const roomRunInput = { ...roomInput, truthTum: roomSim.truthTum, truthPoints: roomSim.truthPoints };
   const roomRows = [];
 
-  await check('the engine (DOM-free, in Node) reproduces the CLI report frame by frame', () => {
+  await check('the page\'s engine (the wasm Runner, in Node) gives the CLI report\'s rows, summary, trajectory and map', () => {
     const run = new Run(wasm, roomSet, roomRunInput);
-    const series = new Series(run.neesBand, run.total);
+    const series = new Series();
+    const retired = [];
     for (let s = run.step(); s; s = run.step()) {
       series.push(s.row);
       roomRows.push(s.row);
+      retired.push(...s.retired);
     }
+    const m = run.summary();
+    const tum = run.trajectoryTum();
+    const mapText = run.mapText();
     const report = run.report();
     run.free();
-    assert(run.error === null && report.per_frame.length === series.frame.length, 'frame counts differ');
-    let worst = 0;
+    assert(run.error === null && report.per_frame.length === roomRows.length && series.frame.length === roomRows.length, 'frame counts differ');
+    // The same engine: the rows are the report's lines, exactly.
+    const [low, high] = wasm.chi2Band(3);
     report.per_frame.forEach((f, i) => {
-      for (const [want, got] of [[f.nees, series.nees[i]], [f.position_error, series.positionError[i]], [f.reprojection_rms, series.reprojectionRms[i]]]) {
-        assert((want === null) === (got === null), `frame ${f.frame}: null against a value`);
-        if (want !== null) worst = Math.max(worst, Math.abs(want - got) / Math.max(Math.abs(want), 1e-12));
+      const r = roomRows[i];
+      const pairs = [
+        ['frame', f.frame, r.frame], ['nees', f.nees, r.nees], ['position_error', f.position_error, r.positionError],
+        ['reprojection_rms', f.reprojection_rms, r.reprojectionRms], ['nis_dof', f.nis_dof, r.nisDof],
+        ['nis / dof', f.nis === null ? null : f.nis / f.nis_dof, r.nisPerDof], ['features_in_state', f.features_in_state, r.featuresInState],
+        ['measured', f.measured, r.measured], ['rejected', f.rejected, r.rejected], ['rejected_by_ransac', f.rejected_by_ransac, r.rejectedByRansac],
+      ];
+      for (const [key, want, got] of pairs) {
+        const same = key === 'nis / dof' ? (want === null) === (got === null) && (want === null || Math.abs(want - got) <= 1e-12 * Math.abs(want)) : want === got;
+        assert(same, `frame ${f.frame}: ${key} ${got}, the report's ${want}`);
+      }
+      assert(f.position.every((v, k) => v === r.position[k]), `frame ${f.frame}: position`);
+      assert(r.neesLow === low && r.neesHigh === high, `frame ${f.frame}: NEES band [${r.neesLow}, ${r.neesHigh}], chi2Band(3) [${low}, ${high}]`);
+      if (r.nisPerDof !== null) {
+        const [a, b] = wasm.chi2Band(r.nisDof);
+        assert(Math.abs(r.nisLow - a / r.nisDof) < 1e-12 && Math.abs(r.nisHigh - b / r.nisDof) < 1e-12, `frame ${f.frame}: NIS band`);
       }
     });
-    assert(worst < 1e-9, `largest relative difference ${worst}`);
-    const m = series.summary();
-    assert(Math.abs(m.meanNees - report.metrics.mean_nees) < 1e-9 && Math.abs(m.meanNisPerDof - report.metrics.mean_nis) < 1e-12, 'means differ');
-    return `300 frames; NEES, position error and reprojection RMS agree to ${worst.toExponential(1)}`;
+    const x = report.metrics;
+    const close = (a, b) => Math.abs(a - b) <= 1e-12 * Math.max(Math.abs(b), 1);
+    assert(m.frames === x.frames && close(m.reprojectionRms, x.reprojection_rms) && close(m.meanNisPerDof, x.mean_nis) && close(m.meanNees, x.mean_nees) && close(m.ateRaw, x.ate_rmse),
+      `summary ${JSON.stringify(m)} against the report's metrics`);
+    assert(m.rejected === x.rejected && m.rejectedByGate === x.rejected_by_gate && m.rejectedByRansac === x.rejected_by_ransac && m.error === null, 'rejection counts differ');
+    // The trajectory file: the report's poses, one line per frame (TUM: t x y z qx qy qz qw).
+    const poses = dataLines(tum).map((l) => l.split(' ').map(Number));
+    assert(tum.startsWith('# ') && poses.length === report.per_frame.length, `trajectory: ${poses.length} poses`);
+    report.per_frame.forEach((f, i) => {
+      const p = poses[i];
+      const want = [f.frame / roomInput.fps, ...f.position, f.rotation[1], f.rotation[2], f.rotation[3], f.rotation[0]];
+      assert(want.every((v, k) => Math.abs(v - p[k]) <= 1e-12 * Math.max(Math.abs(v), 1)), `trajectory line ${i + 1}: ${p} ≠ ${want}`);
+    });
+    // The map file: `monoslam run --map-all`'s header, each feature once, the deleted ones too.
+    const mapLines = dataLines(mapText);
+    const ids = mapLines.map((l) => Number(l.split(' ')[0]));
+    assert(mapText.split('\n')[0] === '# id x y z (world coordinates)', `map header ${mapText.split('\n')[0]}`);
+    assert(new Set(ids).size === ids.length && retired.every((p) => !p.position || ids.includes(p.id)), 'map: an id twice, or a deleted feature missing');
+    return `${roomRows.length} rows equal to the report's lines; summary equal to its metrics (reprojection RMS ${m.reprojectionRms.toFixed(4)} px); ${poses.length} poses, ${mapLines.length} map points (${retired.length} deleted)`;
   });
 
   await check('runSlamTracks (over a TrackSet) gives runSlam\'s report, with progress', () => {
@@ -367,17 +417,17 @@ async function main() {
     return `same report; ${calls.length} progress calls`;
   });
 
-  await check('the series thinned for long runs keeps an exact summary', () => {
-    const full = new Series([0.2, 9.3], roomRows.length);
-    const thin = new Series([0.2, 9.3], roomRows.length, 16);
+  await check('the series thinned for long runs keeps every stride-th row', () => {
+    const full = new Series();
+    const thin = new Series(16);
     for (const r of roomRows) {
       full.push(r);
       thin.push(r);
     }
-    assert(JSON.stringify(full.summary()) === JSON.stringify(thin.summary()), 'summaries differ');
+    assert(full.frame.length === roomRows.length && thin.rows === roomRows.length, `${full.frame.length} points of ${roomRows.length} rows`);
     assert(thin.frame.length <= 16 && thin.stride === 32, `${thin.frame.length} points, stride ${thin.stride}`);
-    assert(thin.frame.every((f, i) => f === full.frame[i * thin.stride]), 'thinned frames are not every stride-th');
-    return `300 rows into ${thin.frame.length} points (every ${thin.stride}th), same summary`;
+    assert(thin.frame.every((f, i) => f === full.frame[i * thin.stride] && thin.nees[i] === full.nees[i * thin.stride]), 'thinned rows are not every stride-th');
+    return `300 rows into ${thin.frame.length} points (every ${thin.stride}th)`;
   });
 
   await check('experiments (DOM-free, in Node): the builder, the points, the CSV and the band statistics agree with the wasm', async () => {
@@ -426,23 +476,25 @@ async function main() {
     // The CSV's fields, quoted ones too.
     const fields = csvFields('"noise.pixel_std,filter.pixel_std",seed,"a ""b"" c",,x');
     assert(JSON.stringify(fields) === JSON.stringify(['noise.pixel_std,filter.pixel_std', 'seed', 'a "b" c', '', 'x']), `fields ${JSON.stringify(fields)}`);
-    // Mean and 5–95 % as the wasm's band, over per-frame files of one frame each.
+    // The wasm spread (what the plots draw over seeds) is the wasm band's, over per-frame files
+    // of one frame each; non-finite values are left out, none gives null.
     const values = [0.3, 2.5, 1.1, 0.7, 9, 4.25, 0.05];
     const csvs = values.map((v) => `frame,position_error,reprojection_rms,nis,nis_dof,nees,features_in_state,measured,rejected\n0,${v},1,1,2,1,1,1,0\n`);
     const band = wasm.experimentBand(csvs, 'position_error');
-    const mine = meanAndQuantiles(values);
-    for (const k of ['mean', 'low', 'high']) assert(Math.abs(band[k][0] - mine[k]) < 1e-12, `${k}: wasm ${band[k][0]}, page ${mine[k]}`);
+    const spread = wasm.spread([...values, NaN, Infinity]);
+    for (const k of ['mean', 'low', 'high']) assert(band[k][0] === spread[k], `${k}: band ${band[k][0]}, spread ${spread[k]}`);
+    assert(spread.n === values.length && wasm.spread([]) === null, `spread n ${spread.n}, of none ${wasm.spread([])}`);
     // The results of the golden experiment, its runs done here in another order, give its CSV.
     const golden = await readFile(GOLDEN_EXPERIMENT, 'utf8');
     const g = new wasm.Experiment(golden);
-    const results = new ExperimentResults({ header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount });
+    const results = new ExperimentResults({ header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount }, wasm.spread);
     for (const i of [5, 0, 3, 1, 4, 2]) results.add({ index: i, ...g.run(i) });
     g.free();
     const diff = csvDifference(results.csv(), await readFile(GOLDEN_SUMMARY, 'utf8'));
     assert(results.complete && diff === null, `the golden CSV from runs out of order: ${diff}`);
     const ate = results.stats(METRICS[0]);
     assert(ate.length === 2 && ate.every((st) => st.runs === 3 && st.count === 3 && st.low <= st.mean && st.mean <= st.high), `stats ${JSON.stringify(ate)}`);
-    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them read back from their JSON; quantiles equal to the wasm band's; the golden CSV from 6 runs done out of order`;
+    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them read back from their JSON; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
   });
 
   const started = await startServer();

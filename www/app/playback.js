@@ -1,0 +1,136 @@
+// Playing the live run: one filter step per animation frame at speed 1 (more at higher speeds,
+// as many as fit in a time budget at "max"), asked of the run's Worker; the replies go into the
+// run at once and are drawn at the next animation frame. Also the frames-per-second display.
+
+import { setText } from './dom.js';
+import { Cancelled } from '../worker-client.js';
+
+/** The longest the Worker may spend stepping for one animation frame at speeds above 1 (ms):
+ * beyond it the rest is dropped, never carried over, so that the page does not fall behind. */
+const STEP_BUDGET_MS = 24;
+/** At speed "max", the Worker steps for this long per request, and the next request goes as soon
+ * as the reply is in. */
+const MAX_SPEED_BUDGET_MS = 40;
+
+export class Playback {
+  /**
+   * `run()`: the current LiveRun (or null); `shown()`: whether the live run is on screen (it is
+   * neither stepped nor drawn otherwise); `draw(now)`: draws what the last reply brought;
+   * `onStatus()`: the play state or the run changed; `onFailure(live, message)`: a step request
+   * failed; `fps`: the element of the frames-per-second display.
+   */
+  constructor({ run, shown, draw, onStatus, onFailure, fps }) {
+    this.run = run;
+    this.shown = shown;
+    this.draw = draw;
+    this.onStatus = onStatus;
+    this.onFailure = onFailure;
+    this.fpsElement = fps;
+    this.playing = true;
+    this.speed = 1;
+    this.carry = 0; // fractional steps owed at speeds below 1
+    this.dirty = false; // a step reply came in: draw at the next animation frame
+    this.stepLog = []; // {t, n}: when step replies came in and how many frames they had
+    this.tick = this.tick.bind(this);
+  }
+
+  /** Starts the animation loop. */
+  start() {
+    requestAnimationFrame(this.tick);
+  }
+
+  /** Forgets the owed steps and the fps measurements (a new run, the tab shown again). */
+  resetClock() {
+    this.carry = 0;
+    this.stepLog = [];
+  }
+
+  /** `v`: a number of steps per animation frame, or Infinity ("max"). */
+  setSpeed(v) {
+    this.speed = v;
+    this.carry = 0;
+  }
+
+  play() {
+    this.playing = true;
+  }
+
+  pause() {
+    this.playing = false;
+  }
+
+  /** Each animation frame: draw what the last step reply brought, then ask for the next steps. */
+  tick(now) {
+    requestAnimationFrame(this.tick);
+    if (!this.shown()) return;
+    const live = this.run();
+    if (this.dirty && live?.ready) {
+      this.dirty = false;
+      this.draw(now);
+    }
+    if (this.playing && live?.ready && !live.done && !live.inFlight) {
+      const count = this.stepsOwed();
+      if (count > 0) this.requestSteps(live, count);
+    }
+    this.updateFps(now);
+  }
+
+  /** Steps owed this animation frame: `speed` of them, with at most one frame's work carried
+   * (speeds < 1); at "max" as many as the Worker's budget allows. */
+  stepsOwed() {
+    if (this.speed === Infinity) return Number.MAX_SAFE_INTEGER;
+    this.carry = Math.min(this.carry + this.speed, Math.max(this.speed, 1));
+    const n = Math.floor(this.carry);
+    this.carry -= n;
+    return n;
+  }
+
+  /** Asks the Worker for `count` steps of `live`; the reply goes into the run at once (so that
+   * the status is the Worker's), and is drawn at the next animation frame. */
+  requestSteps(live, count) {
+    live.inFlight = true;
+    const budgetMs = this.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
+    live.client.request('step', { runId: live.id, count, budgetMs }).then((reply) => {
+      live.inFlight = false;
+      if (live !== this.run() || reply.stale) return;
+      live.apply(reply);
+      this.stepLog.push({ t: performance.now(), n: reply.rows.length });
+      this.dirty = true;
+      if (live.done) this.playing = false;
+      if (!this.playing || live.done) this.onStatus(); // "paused" once nothing is in flight
+      else if (this.speed === Infinity && this.shown()) this.requestSteps(live, Number.MAX_SAFE_INTEGER);
+    }, (e) => {
+      live.inFlight = false;
+      if (live !== this.run() || e instanceof Cancelled) return;
+      this.onFailure(live, e.message);
+    });
+  }
+
+  /** The Step button: pauses, and steps one frame. */
+  stepOnce() {
+    this.playing = false;
+    const live = this.run();
+    if (live?.ready && !live.done && !live.inFlight) this.requestSteps(live, 1);
+    this.onStatus();
+  }
+
+  /** Frames processed per second over the last second of step replies. */
+  updateFps(now) {
+    const log = this.stepLog;
+    while (log.length && log[0].t < now - 1000) log.shift();
+    const el = this.fpsElement;
+    if (!this.playing || log.length < 2) {
+      // Keep the last measurement (data-fps) and say that it is not running now.
+      const last = el.dataset.fps ? ` (last ${Number(el.dataset.fps).toFixed(1)})` : '';
+      const live = this.run();
+      const state = live?.error || live?.failure ? 'stopped' : live?.done ? 'done' : 'paused';
+      setText(el, `${state}${last}`);
+      return;
+    }
+    let frames = 0;
+    for (let i = 1; i < log.length; i++) frames += log[i].n;
+    const fps = frames / ((log[log.length - 1].t - log[0].t) / 1000);
+    setText(el, `${fps.toFixed(1)} frames/s`);
+    el.dataset.fps = fps.toFixed(2);
+  }
+}

@@ -1,0 +1,136 @@
+// The live run's data: the source (an example scene, an uploaded scene, uploaded tracks), its
+// defaults, the current parameters, and the current run (a LiveRun) — with the only methods that
+// change them. A change of source or parameter re-runs from frame 0 in the source's Worker.
+
+import { runInput, isScene, hasTruth } from '../inputs.js';
+import { defaultsFor, applyOverrides, applyFilterFields, toQuery, clone } from '../params.js';
+import { LiveRun } from '../live-run.js';
+import { Cancelled } from '../worker-client.js';
+
+/** A run that takes longer than this to start (ms; a big simulation, a busy Worker) shows in
+ * the progress box, with Cancel. */
+const SLOW_MS = 300;
+
+/** The source of a built-in example scene (`room`, `corridor`), from the wasm's text. */
+export function exampleSource(wasm, name) {
+  const text = wasm.exampleScene(name);
+  return { kind: 'example', key: name, name: `${name}.json`, text, file: JSON.parse(text) };
+}
+
+export class Session {
+  /**
+   * `workers`: the Workers; `tasks`: the progress box; `panel`: the ParamPanel; `sourceMenu`:
+   * the source <select>. Hooks: `onRestart()` (a new run was made), `onStarted(live)` (it has
+   * begun: draw its first, empty frame), `onFailed(live, message)` (it could not start),
+   * `onCancel(client, why)` (Cancel of a slow start: the Worker must go).
+   */
+  constructor({ workers, tasks, panel, sourceMenu, onRestart, onStarted, onFailed, onCancel }) {
+    Object.assign(this, { workers, tasks, panel, sourceMenu, onRestart, onStarted, onFailed, onCancel });
+    this.source = null;
+    this.defaults = null; // the source's defaults
+    this.params = null; // the current parameters
+    this.live = null; // the current LiveRun
+    this.runId = 0;
+  }
+
+  get hasTruth() {
+    return hasTruth(this.source);
+  }
+
+  /**
+   * Makes `source` current: its defaults, with `overrides` ([{group, key, value}]) and
+   * `initFromTruth` applied, or the current parameters kept (`keepParams`); then re-runs.
+   */
+  setSource(source, { overrides = [], initFromTruth, keepParams = false } = {}) {
+    const truth = hasTruth(source);
+    const defaults = defaultsFor(source.file, { isScene: isScene(source), hasTruth: truth });
+    let params = keepParams && this.params ? keepCommon(this.params, defaults) : defaults;
+    params = applyOverrides(params, overrides);
+    if (initFromTruth !== undefined) params.initFromTruth = initFromTruth;
+    if (!truth) params.initFromTruth = false;
+    this.source = source;
+    this.defaults = defaults;
+    this.params = params;
+    this.sourceMenu.value = source.kind === 'example' ? source.key : source.kind;
+    this.renderPanel();
+    this.restart();
+  }
+
+  /** A parameter edited in the panel (group "initFromTruth" for the checkbox). */
+  setParam(group, key, value) {
+    if (group === 'initFromTruth') this.params.initFromTruth = value;
+    else this.params[group][key] = value;
+    this.panel.mark(this.params, this.defaults);
+    this.restart();
+  }
+
+  /** Back to the source's defaults. */
+  resetParams() {
+    this.params = clone(this.defaults);
+    if (!this.hasTruth) this.params.initFromTruth = false;
+    this.renderPanel();
+    this.restart();
+  }
+
+  /** The fields of a `"filter"` section (an uploaded filter file) applied. */
+  applyFilter(section) {
+    this.params = applyFilterFields(this.params, section);
+    this.renderPanel();
+    this.restart();
+  }
+
+  renderPanel() {
+    this.panel.render(this.params, this.defaults, { hasTruth: this.hasTruth });
+  }
+
+  /** The query string of the source and the parameters that differ from its defaults, with
+   * `extra` pairs. */
+  query(extra) {
+    return toQuery(this.source.kind === 'example' ? this.source.key : this.source.kind, this.params, this.defaults, extra);
+  }
+
+  /** Re-runs from frame 0 with the current source and parameters. */
+  restart() {
+    this.runId += 1;
+    const live = new LiveRun(this.runId, this.workers.clientFor(this.source), runInput(this.source, this.params));
+    this.live = live;
+    this.onRestart();
+    this.start(live);
+  }
+
+  /** Simulates (scenes) and starts `live` in its Worker. */
+  async start(live) {
+    const client = live.client;
+    const sourceName = this.source.name;
+    let task = null; // shown if the start is slow
+    const slow = setTimeout(() => {
+      if (live !== this.live || live.ready) return;
+      const what = live.input.sceneJson ? `the simulation of ${sourceName}` : `the start of the filter on ${live.input.tracksName}`;
+      task = this.tasks.begin({ phase: 'starting', label: `${what}…`, cancellable: true, cancel: () => this.onCancel(client, `${what} was cancelled`) });
+    }, SLOW_MS);
+    try {
+      if (!client || client.dead) throw new Error(`the tracks are gone${client?.dead ? ` (${client.dead.message})` : ''}; upload them again`);
+      const { sceneJson, camera, ...input } = live.input;
+      if (sceneJson) await client.request('simulate', { sceneJson, name: sourceName });
+      if (live !== this.live) return;
+      const started = await client.request('start', { runId: live.id, input });
+      if (live !== this.live) return;
+      live.begin(started);
+      this.onStarted(live);
+    } catch (e) {
+      if (live !== this.live || e instanceof Cancelled) return;
+      live.fail(e.message);
+      this.onFailed(live, e.message);
+    } finally {
+      clearTimeout(slow);
+      task?.end();
+    }
+  }
+}
+
+/** The current parameters for a source with `defaults`: the groups that both have. */
+function keepCommon(params, defaults) {
+  const p = clone(params);
+  for (const group of Object.keys(defaults)) if ((p[group] === null) !== (defaults[group] === null)) p[group] = clone(defaults[group]);
+  return p;
+}

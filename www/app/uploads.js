@@ -1,0 +1,161 @@
+// The upload panel: a scene file (simulated in a fresh Worker first), a track file (read in
+// chunks in a fresh Worker, where it stays), a config, a truth, a filter file. Each message goes
+// next to its input, as text. A link made from uploaded files waits here (`pending`) for the
+// upload of its kind, whose run then gets the link's parameters.
+
+import { $, hide, enableSource, disableSource } from './dom.js';
+import { runInput } from '../inputs.js';
+import { defaultsFor, applyOverrides, FILTER_DEFAULTS } from '../params.js';
+import { readText, parseJson, checkSize } from '../files.js';
+
+export class Uploads {
+  /** `wasm`: this thread's module (it checks small uploads); `session`, `workers`, `playback`. */
+  constructor({ wasm, session, workers, playback }) {
+    Object.assign(this, { wasm, session, workers, playback });
+    this.files = { tracks: null, config: null, truth: null, scene: null };
+    this.pending = null; // the parsed query of a link made from uploaded files (params.js fromQuery)
+  }
+
+  /** Whether the uploaded tracks can run (they and a config are in). */
+  get ready() {
+    return Boolean(this.files.tracks && this.files.config);
+  }
+
+  /** The source of the uploaded tracks, config and truth. */
+  source() {
+    const { tracks, config, truth } = this.files;
+    return { kind: 'upload', key: 'upload', name: tracks.name, tracks, config, truth, file: config.file };
+  }
+
+  /** The uploaded scene's source, or null. */
+  get scene() {
+    return this.files.scene;
+  }
+
+  /** The tracks' Worker is gone (Cancel): they must be uploaded again. */
+  forgetTracks(why) {
+    this.files.tracks = null;
+    disableSource('upload', 'uploaded tracks');
+    const msg = $('upload-tracks-msg');
+    msg.textContent = `${why}: upload the track file again to run it`;
+    msg.className = 'msg error';
+  }
+
+  /** The parameters of a link made from uploaded files, once, for the upload of that kind
+   * (`consume` false: only look). */
+  takePending(kind, consume = true) {
+    const q = this.pending;
+    if (!q || q.source !== kind) return {};
+    if (consume) {
+      this.pending = null;
+      hide($('notice'));
+    }
+    return { overrides: q.overrides, initFromTruth: q.initFromTruth };
+  }
+
+  wire() {
+    const { wasm, session, workers } = this;
+    onFile($('upload-scene'), async (file) => {
+      const name = file.name;
+      const text = await readText(file, 'scene');
+      const json = parseJson(text, name);
+      wasm.parseConfig(text, name); // camera and filter, with the key in the message
+      const source = { kind: 'scene-file', key: 'scene-file', name, text, file: json };
+      // Simulated in a fresh Worker first: a scene that does not simulate leaves the page as it was.
+      const pending = this.takePending('scene-file', false);
+      const params = applyOverrides(defaultsFor(json, { isScene: true, hasTruth: true }), pending.overrides ?? []);
+      const { client } = await workers.load(file, 'simulating', 'simulate', { sceneJson: runInput(source, params).sceneJson, name });
+      workers.useForScenes(client);
+      this.files.scene = source;
+      enableSource('scene-file', `uploaded scene: ${name}`);
+      this.takePending('scene-file');
+      session.setSource(source, pending);
+      this.playback.play();
+      return `${name}: scene with camera ${json.camera.width}×${json.camera.height}; simulated and running`;
+    });
+    onFile($('upload-tracks'), async (file) => {
+      // Read in chunks in a fresh Worker, where the tracks stay; never whole into this thread.
+      checkSize(file, 'tracks');
+      const { client, reply } = await workers.load(file, 'reading', 'parse', { file, name: file.name });
+      workers.useForTracks(client);
+      this.files.tracks = { name: file.name, file, stats: reply.stats };
+      this.startIfReady();
+      const s = reply.stats;
+      return `${file.name}: ${s.frames} frames (${s.firstFrame}…${s.lastFrame}), ${s.observations} observations of ${s.features} features; read in ${reply.seconds.toFixed(1)} s`;
+    });
+    onFile($('upload-config'), async (file) => {
+      const name = file.name;
+      const text = await readText(file, 'config');
+      const json = parseJson(text, name);
+      const c = wasm.parseConfig(text, name);
+      this.files.config = { name, text, file: json };
+      this.startIfReady();
+      const distortion = json.camera.distortion?.model ?? 'none';
+      return `${name}: camera ${c.camera.width}×${c.camera.height}, fx ${round(c.camera.fx)}, fy ${round(c.camera.fy)}, distortion ${distortion}; ${c.fps} fps`;
+    });
+    onFile($('upload-truth'), async (file) => {
+      const name = file.name;
+      const text = await readText(file, 'truth');
+      const config = this.files.config;
+      const fps = config ? wasm.parseConfig(config.text, config.name).fps : FILTER_DEFAULTS.fps;
+      const poses = wasm.parseTruth(text, fps, name);
+      this.files.truth = { name, text };
+      if (session.source.kind === 'upload') session.setSource(this.source(), { keepParams: true });
+      else this.startIfReady();
+      return `${name}: ${poses.length} poses (frames ${poses[0]?.frame ?? '—'}…${poses[poses.length - 1]?.frame ?? '—'} at ${fps} fps)`;
+    });
+    onFile($('upload-filter'), async (file) => {
+      const name = file.name;
+      const text = await readText(file, 'filter');
+      let filter = parseJson(text, name);
+      if (typeof filter !== 'object' || filter === null || Array.isArray(filter)) throw new Error(`${name}: expected a JSON object of filter fields`);
+      if (Object.keys(filter).length === 1 && filter.filter && typeof filter.filter === 'object') filter = filter.filter; // {"filter": {…}}
+      // Validated by the wasm config parser, so that the message names the key.
+      wasm.parseConfig(JSON.stringify({ camera: session.source.file.camera, filter }), name);
+      session.applyFilter(filter);
+      return `${name}: applied ${Object.keys(filter).join(', ') || 'nothing'}`;
+    });
+  }
+
+  /** Runs the uploaded tracks once they and a config are in (keeping the parameters when they
+   * already run). */
+  startIfReady() {
+    if (!this.ready) return;
+    enableSource('upload', `uploaded tracks: ${this.files.tracks.name}`);
+    const keep = this.session.source?.kind === 'upload';
+    const pending = this.takePending('upload');
+    this.session.setSource(this.source(), keep ? { keepParams: true } : pending);
+    this.playback.play();
+  }
+}
+
+/** On a file chosen in `input`, `handle(file)` resolves to the message to show or throws; the
+ * message (or the error) goes next to the input, as text. Only the file chosen last writes
+ * there: one it replaced (still reading when the next came) stays quiet. */
+function onFile(input, handle) {
+  let latest = 0;
+  input.addEventListener('change', async () => {
+    const msg = $(`${input.id}-msg`);
+    const file = input.files[0];
+    if (!file) return;
+    const seq = ++latest;
+    input.value = ''; // so that choosing the same file again (after a Cancel, an edit) is a change
+    msg.className = 'msg';
+    msg.textContent = `reading ${file.name}…`;
+    let text;
+    let ok = true;
+    try {
+      text = await handle(file);
+    } catch (e) {
+      text = e.message;
+      ok = false;
+    }
+    if (seq !== latest) return;
+    msg.textContent = text;
+    msg.className = ok ? 'msg ok' : 'msg error';
+  });
+}
+
+function round(x) {
+  return Math.round(x * 100) / 100;
+}
