@@ -1,0 +1,141 @@
+//! Experiments driven run by run from JS (e.g. one Web Worker per core), and their statistics.
+
+use super::{performance_now, to_js};
+use serde::Serialize;
+use wasm_bindgen::prelude::*;
+
+/// An experiment (as `monoslam sweep` reads it) whose runs JS drives one by one, e.g. spread over
+/// Web Workers. The page cannot read files: scenes must be built in (`room`, `corridor`) or inline.
+#[wasm_bindgen(js_name = Experiment)]
+pub struct ExperimentJs {
+    inner: crate::experiment::Experiment,
+    plan: Vec<crate::experiment::RunSpec>,
+}
+
+#[wasm_bindgen(js_class = Experiment)]
+impl ExperimentJs {
+    /// Parses an experiment file; errors name the key (and the run).
+    #[wasm_bindgen(constructor)]
+    pub fn new(json: &str) -> Result<ExperimentJs, JsError> {
+        let mut no_files = |p: &str| Err(format!("the page cannot read `{p}`: use a built-in scene or an inline one"));
+        let inner = crate::experiment::Experiment::from_json(json, &mut no_files)
+            .map_err(|e| JsError::new(&format!("experiment: {e}")))?;
+        let plan = inner.plan().map_err(|e| JsError::new(&format!("experiment: {e}")))?;
+        Ok(ExperimentJs { inner, plan })
+    }
+
+    /// Its name.
+    #[wasm_bindgen(getter)]
+    pub fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// What it shows.
+    #[wasm_bindgen(getter)]
+    pub fn description(&self) -> String {
+        self.inner.description.clone()
+    }
+
+    /// Number of runs (points × seeds).
+    #[wasm_bindgen(getter, js_name = runCount)]
+    pub fn run_count(&self) -> usize {
+        self.plan.len()
+    }
+
+    /// Number of points of the sweep.
+    #[wasm_bindgen(getter, js_name = pointCount)]
+    pub fn point_count(&self) -> usize {
+        self.inner.points.len()
+    }
+
+    /// The swept parameters.
+    pub fn parameters(&self) -> Vec<String> {
+        self.inner.parameters.clone()
+    }
+
+    /// The point (index into the sweep's points) of run `index`.
+    #[wasm_bindgen(js_name = pointOf)]
+    pub fn point_of(&self, index: usize) -> Result<usize, JsError> {
+        self.plan.get(index).map(|r| r.point).ok_or_else(|| JsError::new(&format!("no run {index}")))
+    }
+
+    /// `param=value, …, seed=s` of run `index`.
+    pub fn label(&self, index: usize) -> Result<String, JsError> {
+        let r = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
+        Ok(self.inner.label(r))
+    }
+
+    /// The tidy CSV's header line.
+    pub fn header(&self) -> String {
+        self.inner.summary_header()
+    }
+
+    /// Runs run `index`: `{row, framesCsv, id, point, seed, diverged}`; `row` is its line of the
+    /// tidy CSV (with this run's `time_ms`).
+    pub fn run(&self, index: usize) -> Result<JsValue, JsError> {
+        let spec = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
+        let r = self.inner.run(spec, &mut performance_now).map_err(|e| JsError::new(&e.to_string()))?;
+        #[derive(Serialize)]
+        #[serde(rename_all = "camelCase")]
+        struct R {
+            row: String,
+            frames_csv: String,
+            id: String,
+            point: usize,
+            seed: Option<u64>,
+            diverged: bool,
+        }
+        let mut row = r.summary.join(",");
+        row.push(',');
+        row.push_str(&crate::experiment::num(Some(r.time_ms)));
+        to_js(&R {
+            row,
+            frames_csv: r.frames_csv,
+            id: spec.id.clone(),
+            point: spec.point,
+            seed: spec.seed,
+            diverged: r.diverged,
+        })
+    }
+}
+
+/// Mean and 5–95 % band over runs of a per-frame column (`position_error`, `reprojection_rms`,
+/// `nees`, `nis_per_dof`) from their per-frame CSVs: `{frames, mean, low, high}`.
+#[wasm_bindgen(js_name = experimentBand)]
+pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue, JsError> {
+    use crate::experiment::{FrameRow, band, parse_frames_csv};
+    let runs: Vec<Vec<FrameRow>> = frames_csvs
+        .iter()
+        .map(|t| parse_frames_csv(t))
+        .collect::<Result<_, _>>()
+        .map_err(|e| JsError::new(&format!("per-frame CSV: {e}")))?;
+    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+    let value: &dyn Fn(&FrameRow) -> Option<f64> = match column {
+        "position_error" => &|f| f.position_error,
+        "reprojection_rms" => &|f| f.reprojection_rms,
+        "nees" => &|f| f.nees,
+        "nis_per_dof" => &|f| f.nis_per_dof(),
+        other => {
+            return Err(JsError::new(&format!(
+                "no per-frame column `{other}` (position_error, reprojection_rms, nees, nis_per_dof)"
+            )));
+        }
+    };
+    let b = band(&refs, value);
+    #[derive(Serialize)]
+    struct B {
+        frames: Vec<u32>,
+        mean: Vec<f64>,
+        low: Vec<f64>,
+        high: Vec<f64>,
+    }
+    to_js(&B { frames: b.frames, mean: b.mean, low: b.low, high: b.high })
+}
+
+/// The mean and the 5 % and 95 % quantiles of some values (`{mean, low, high, n}`), as the
+/// sweep's summary computes them; `null` for none. Non-finite values are left out.
+#[wasm_bindgen]
+pub fn spread(values: Vec<f64>) -> Result<JsValue, JsError> {
+    let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
+    to_js(&crate::run::stats::spread(&finite))
+}
