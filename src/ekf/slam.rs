@@ -16,10 +16,11 @@
 use super::config::{FilterConfig, RansacConfig};
 use super::inverse_depth::{InverseDepth, initialise, linearity_index};
 use super::measurement::{self, Parametrization};
-use super::motion::{CameraState, MotionJacobian, R, V, W};
+use super::motion::{CAMERA_DIM, CameraState, MotionJacobian, R, V, W};
 use super::state::{Fate, State};
 use super::update::{self, Measurement, UpdateError, Workspace};
 use crate::geometry::{Camera, Pose, Quat};
+use crate::metrics::chi2::CHI2_95_2DOF;
 use crate::rng::Rng;
 use crate::tracks::Observation;
 use nalgebra::{SMatrix, Vector2, Vector3};
@@ -483,7 +484,7 @@ impl Slam {
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
         let camera = self.camera;
         let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
-            let c = CameraState::from_slice(&x.as_slice()[..13]);
+            let c = CameraState::from_slice(&x.as_slice()[..CAMERA_DIM]);
             ms.iter()
                 .map(|m| {
                     let y = &x.as_slice()[m.offset..m.offset + m.dim];
@@ -521,7 +522,7 @@ impl Slam {
     ///    `⌈log(1 − p) / log(ε)⌉` for the outlier ratio ε of the best support so far;
     /// 2. an EKF update with the best support (the low-innovation inliers);
     /// 3. the others are predicted again from the updated state, and those within the χ² gate
-    ///    (`gate_chi2`, or 5.9915) are rescued (high-innovation inliers) for a second update.
+    ///    (`gate_chi2`, or [`CHI2_95_2DOF`]) are rescued (high-innovation inliers) for a second update.
     ///
     /// Returns the measurements used, the summed NIS, and the indices rejected.
     fn ransac_update(
@@ -545,7 +546,7 @@ impl Slam {
             else {
                 continue;
             };
-            let c = CameraState::from_slice(&x_i.as_slice()[..13]);
+            let c = CameraState::from_slice(&x_i.as_slice()[..CAMERA_DIM]);
             let support: Vec<usize> = gated
                 .iter()
                 .copied()
@@ -591,7 +592,7 @@ impl Slam {
         }
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
         let blocks = update::innovation_covariances(&self.state, &again, pixel_var, &mut self.workspace);
-        let rescue_gate = self.config.gate_chi2.unwrap_or(5.9915);
+        let rescue_gate = self.config.gate_chi2.unwrap_or(CHI2_95_2DOF);
         let mut high: Vec<Measurement> = Vec::new();
         for ((m, s), &i) in again.iter().zip(&blocks).zip(&rescued_from) {
             match update::mahalanobis(&m.innovation(), s) {

@@ -48,6 +48,11 @@ fn gamma_p(a: f64, x: f64) -> f64 {
     }
 }
 
+/// The 95 % quantile of χ² with 2 degrees of freedom (5.991 464 5…, to the 4 decimals Civera's
+/// code writes): the gate on a pixel measurement's `νᵀ S⁻¹ ν`, the filter's default `gate_chi2`
+/// and the 1-point RANSAC rescue's gate when `gate_chi2` is off.
+pub const CHI2_95_2DOF: f64 = 5.9915;
+
 /// The χ² CDF with `dof` degrees of freedom.
 pub fn chi2_cdf(x: f64, dof: f64) -> f64 {
     gamma_p(dof / 2.0, x / 2.0)
@@ -99,6 +104,11 @@ mod tests {
             let got = chi2_quantile(p, dof);
             assert!((got - q).abs() < 1e-6 * q, "χ²({dof}) {p}: {got} vs {q}");
         }
+    }
+
+    #[test]
+    fn the_civera_gate_is_the_95_percent_quantile_of_2_dof() {
+        assert!((chi2_quantile(0.95, 2.0) - CHI2_95_2DOF).abs() < 1e-4);
     }
 
     #[test]

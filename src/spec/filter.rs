@@ -111,7 +111,7 @@ impl Default for FilterConfig {
             initial_inverse_depth: 0.1,
             inverse_depth_std: 0.5,
             linearity_threshold: 0.1,
-            gate_chi2: Some(5.9915),
+            gate_chi2: Some(crate::metrics::chi2::CHI2_95_2DOF),
             max_missed: 20,
             delete_below_ratio: 0.5,
             delete_after: 5,
