@@ -64,7 +64,7 @@ fn measurements(slam: &Slam, frame: u32, tracks: &Tracks) -> (monoslam::ekf::sta
             Some(Measurement {
                 feature_id: o.feature,
                 offset: f.offset,
-                dim: f.kind.dim(),
+                kind: f.kind,
                 z: Vector2::new(o.u, o.v),
                 h: p.pixel,
                 d_camera: p.d_camera,

@@ -202,7 +202,7 @@ fn localisation_against_known_points_is_consistent() {
                     Some(Measurement {
                         feature_id: o.feature,
                         offset: f.offset,
-                        dim: 3,
+                        kind: f.kind,
                         z: Vector2::new(o.u, o.v),
                         h: pr.pixel,
                         d_camera: pr.d_camera,

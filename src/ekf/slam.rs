@@ -368,7 +368,7 @@ impl Slam {
                             candidates.push(Measurement {
                                 feature_id: o.feature,
                                 offset: f.offset,
-                                dim: f.kind.dim(),
+                                kind: f.kind,
                                 z: Vector2::new(o.u, o.v),
                                 h: pred.pixel,
                                 d_camera: pred.d_camera,
@@ -487,8 +487,8 @@ impl Slam {
             let c = CameraState::from_slice(&x.as_slice()[..CAMERA_DIM]);
             ms.iter()
                 .map(|m| {
-                    let y = &x.as_slice()[m.offset..m.offset + m.dim];
-                    let p = measurement::predict(&camera, kind_of(m), y, &c.position, c.rotation).ok()?;
+                    let y = &x.as_slice()[m.offset..m.offset + m.dim()];
+                    let p = measurement::predict(&camera, m.kind, y, &c.position, c.rotation).ok()?;
                     Some(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..*m })
                 })
                 .collect()
@@ -553,8 +553,8 @@ impl Slam {
                 .filter(|&j| {
                     let m = &candidates[j];
                     let h = measurement::camera_direction(
-                        kind_of(m),
-                        &x_i.as_slice()[m.offset..m.offset + m.dim],
+                        m.kind,
+                        &x_i.as_slice()[m.offset..m.offset + m.dim()],
                         &c.position,
                         c.rotation,
                     );
@@ -582,7 +582,7 @@ impl Slam {
         for &i in gated.iter().filter(|i| !best.contains(i)) {
             let m = candidates[i];
             let f = self.state.index_of(m.feature_id).expect("gated features are in the state");
-            match measurement::predict(&self.camera, kind_of(&m), self.state.feature_mean(f), &c.position, c.rotation) {
+            match measurement::predict(&self.camera, m.kind, self.state.feature_mean(f), &c.position, c.rotation) {
                 Ok(p) => {
                     again.push(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..m });
                     rescued_from.push(i);
@@ -722,11 +722,6 @@ impl Slam {
         self.state.add_features(&chosen, self.config.pixel_std.powi(2), self.config.inverse_depth_std.powi(2), frame);
         chosen.len()
     }
-}
-
-/// The parametrisation of a measured feature, from its dimension.
-fn kind_of(m: &Measurement) -> Parametrization {
-    if m.dim == 6 { Parametrization::InverseDepth } else { Parametrization::Xyz }
 }
 
 fn rows3(m: &SMatrix<f64, 3, 3>) -> [[f64; 3]; 3] {

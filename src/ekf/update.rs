@@ -15,6 +15,7 @@
 //! The last line is the only `O(n²)` product; it runs through `matrixmultiply`'s GEMM.
 //! Before the batch, each measurement is gated on its own innovation `νᵢᵀ Sᵢᵢ⁻¹ νᵢ` (χ², 2 dof).
 
+use super::measurement::Parametrization;
 use super::state::State;
 use nalgebra::{DMatrixView, DVector, Matrix2, SMatrix, Vector2};
 
@@ -25,19 +26,24 @@ pub struct Measurement {
     pub feature_id: u32,
     /// Offset of the feature in the state.
     pub offset: usize,
-    /// Its dimension (6 or 3).
-    pub dim: usize,
+    /// Its parametrisation (6 or 3 entries from `offset`, see [`Measurement::dim`]).
+    pub kind: Parametrization,
     /// Observed pixel.
     pub z: Vector2<f64>,
     /// Predicted pixel.
     pub h: Vector2<f64>,
     /// `∂h/∂(r, q)`.
     pub d_camera: SMatrix<f64, 2, 7>,
-    /// `∂h/∂y` (first `dim` columns).
+    /// `∂h/∂y` (first [`Measurement::dim`] columns).
     pub d_feature: SMatrix<f64, 2, 6>,
 }
 
 impl Measurement {
+    /// The feature's dimension in the state, 6 or 3.
+    pub fn dim(&self) -> usize {
+        self.kind.dim()
+    }
+
     /// The innovation `z − h`.
     pub fn innovation(&self) -> Vector2<f64> {
         self.z - self.h
@@ -174,7 +180,7 @@ pub fn iterated_update(
                     for k in 0..7 {
                         hd += m.d_camera[(a, k)] * (x0[k] - x_i[k]);
                     }
-                    for k in 0..m.dim {
+                    for k in 0..m.dim() {
                         hd += m.d_feature[(a, k)] * (x0[m.offset + k] - x_i[m.offset + k]);
                     }
                     r[a] -= hd;
@@ -295,7 +301,7 @@ fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize) {
 /// Row `a` of the measurement's `H` dotted with a state-sized column.
 fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
     let camera: f64 = col[..7].iter().enumerate().map(|(k, c)| m.d_camera[(a, k)] * c).sum();
-    let feature: f64 = col[m.offset..m.offset + m.dim].iter().enumerate().map(|(k, c)| m.d_feature[(a, k)] * c).sum();
+    let feature: f64 = col[m.offset..m.offset + m.dim()].iter().enumerate().map(|(k, c)| m.d_feature[(a, k)] * c).sum();
     camera + feature
 }
 
@@ -319,7 +325,7 @@ fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
         for k in 0..7 {
             axpy(k, m.d_camera[(0, k)], m.d_camera[(1, k)]);
         }
-        for k in 0..m.dim {
+        for k in 0..m.dim() {
             axpy(m.offset + k, m.d_feature[(0, k)], m.d_feature[(1, k)]);
         }
     }
@@ -383,11 +389,11 @@ mod tests {
         s
     }
 
-    fn measurement(id: u32, offset: usize, dim: usize, seed: f64) -> Measurement {
+    fn measurement(id: u32, offset: usize, kind: Parametrization, seed: f64) -> Measurement {
         Measurement {
             feature_id: id,
             offset,
-            dim,
+            kind,
             z: Vector2::new(seed.sin(), seed.cos()),
             h: Vector2::new(0.1, -0.2),
             d_camera: SMatrix::from_fn(|i, j| ((i + 2 * j) as f64 + seed).cos()),
@@ -402,7 +408,7 @@ mod tests {
         let mut nu = DVector::zeros(2 * ms.len());
         for (i, m) in ms.iter().enumerate() {
             h.view_mut((2 * i, 0), (2, 7)).copy_from(&m.d_camera);
-            h.view_mut((2 * i, m.offset), (2, m.dim)).copy_from(&m.d_feature.columns(0, m.dim));
+            h.view_mut((2 * i, m.offset), (2, m.dim())).copy_from(&m.d_feature.columns(0, m.dim()));
             nu.rows_mut(2 * i, 2).copy_from(&m.innovation());
         }
         let s_mat = &h * &s.p * h.transpose() + DMatrix::identity(2 * ms.len(), 2 * ms.len()) * var;
@@ -421,8 +427,8 @@ mod tests {
             let s0 = state(n_features);
             let ms: Vec<Measurement> = (0..n_features.min(12))
                 .map(|i| {
-                    let dim = if i % 3 == 2 { 3 } else { 6 };
-                    measurement(i as u32, 13 + 6 * i, dim, 0.3 + i as f64)
+                    let kind = if i % 3 == 2 { Parametrization::Xyz } else { Parametrization::InverseDepth };
+                    measurement(i as u32, 13 + 6 * i, kind, 0.3 + i as f64)
                 })
                 .collect();
             let (x, p, nis) = dense(&s0, &ms, 0.5);
@@ -438,7 +444,9 @@ mod tests {
     #[test]
     fn innovation_blocks_match_the_dense_s_and_are_reused() {
         let s0 = state(5);
-        let ms: Vec<Measurement> = (0..5).map(|i| measurement(i, 13 + 6 * i as usize, 6, 1.0 + i as f64)).collect();
+        let ms: Vec<Measurement> = (0..5)
+            .map(|i| measurement(i, 13 + 6 * i as usize, Parametrization::InverseDepth, 1.0 + i as f64))
+            .collect();
         let mut ws = Workspace::default();
         let blocks = innovation_covariances(&s0, &ms, 0.5, &mut ws);
         let n = s0.dim();
@@ -460,7 +468,7 @@ mod tests {
     fn an_indefinite_s_is_an_error_and_leaves_the_state_alone() {
         let mut s = state(2);
         let before = s.clone();
-        let ms = [measurement(0, 13, 6, 0.4)];
+        let ms = [measurement(0, 13, Parametrization::InverseDepth, 0.4)];
         assert_eq!(
             update(&mut s, &ms, -1e6, &mut Workspace::default(), false),
             Err(UpdateError::InnovationNotPositiveDefinite)
@@ -475,7 +483,7 @@ mod tests {
         // measurements of the truth: at convergence the MAP cost
         // (x − x₀)ᵀ P⁻¹ (x − x₀) + |z − h(x)|² / σ² has zero gradient, P⁻¹(x − x₀) = Hᵀ(z − h(x))/σ².
         use crate::ekf::inverse_depth::from_xyz;
-        use crate::ekf::measurement::{Parametrization, predict};
+        use crate::ekf::measurement::predict;
         use crate::geometry::Camera;
         let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
         let truth_points = [Vector3::new(0.3, -0.2, 3.0), Vector3::new(-0.5, 0.4, 2.0)];
@@ -506,7 +514,7 @@ mod tests {
                     Measurement {
                         feature_id: i as u32,
                         offset: off,
-                        dim: 6,
+                        kind: Parametrization::InverseDepth,
                         z: z[i],
                         h: pr.pixel,
                         d_camera: pr.d_camera,
