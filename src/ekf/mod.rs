@@ -14,12 +14,22 @@
 //! | [`measurement`] | `h^C` for both parametrisations and its Jacobians |
 //! | [`state`] | mean, covariance, prediction, augmentation, deletion and conversion |
 //! | [`update`] | the sparse batched EKF update and the χ² gate |
-//! | [`slam`] | the streaming filter: [`Slam::step`] per frame |
+//! | [`slam`] | the streaming filter: [`Slam`], [`SlamError`], and [`Slam::step`] per frame, which runs the stages below |
+//! | `predict.rs` | step 1: the camera over Δt, then the pixel of every observed feature of the state |
+//! | `associate.rs` | step 2: the per-measurement χ² gate and 1-point RANSAC with its rescue |
+//! | `apply.rs` | step 2: an (iterated) EKF update, the normalisation of `q`, the finiteness check |
+//! | `map.rs` | step 3: the features' tallies, deletion, conversion to XYZ, new features spread over the image |
+//! | `report.rs` | step 4: [`FrameEstimate`], [`MeasurementInfo`], [`MeasurementStatus`], [`MapPoint`] |
 
+mod apply;
+mod associate;
 pub mod config;
 pub mod inverse_depth;
+mod map;
 pub mod measurement;
 pub mod motion;
+mod predict;
+mod report;
 pub mod slam;
 pub mod state;
 pub mod update;

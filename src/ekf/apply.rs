@@ -1,0 +1,55 @@
+//! The application of an update: one EKF or iterated-EKF update ([`super::update`]) with the
+//! chosen measurements, re-linearised at each iterate; the normalisation of `q` (with its Jacobian
+//! on `P`, [`State::normalize_quaternion`]); and the check that the state stayed finite.
+//!
+//! [`State::normalize_quaternion`]: super::state::State::normalize_quaternion
+
+use super::measurement;
+use super::motion::{CAMERA_DIM, CameraState};
+use super::slam::{Slam, SlamError};
+use super::update::{self, Measurement, UpdateError};
+
+impl Slam {
+    /// One EKF (or iterated EKF) update with `ms`, the normalisation of `q`, and the finiteness
+    /// check. `reuse`: the workspace holds `P Hᵀ` for exactly these measurements.
+    pub(super) fn apply_update(&mut self, frame: u32, ms: &[Measurement], reuse: bool) -> Result<f64, SlamError> {
+        let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        let camera = self.camera;
+        let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
+            let c = CameraState::from_slice(&x.as_slice()[..CAMERA_DIM]);
+            ms.iter()
+                .map(|m| {
+                    let y = &x.as_slice()[m.offset..m.offset + m.dim()];
+                    let p = measurement::predict(&camera, m.kind, y, &c.position, c.rotation).ok()?;
+                    Some(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..*m })
+                })
+                .collect()
+        };
+        let nis = update::iterated_update(
+            &mut self.state,
+            ms,
+            pixel_var,
+            &mut self.workspace,
+            reuse,
+            self.config.update_iterations,
+            &mut relinearize,
+        )
+        .map_err(|e| match e {
+            UpdateError::InnovationNotPositiveDefinite => SlamError::InnovationNotPositiveDefinite { frame },
+        })?;
+        if !ms.is_empty() {
+            self.state.normalize_quaternion();
+        }
+        if !self.state_is_finite() {
+            return Err(SlamError::NonFinite { frame });
+        }
+        Ok(nis)
+    }
+
+    /// The mean and the diagonal of `P` are finite, and the diagonal non-negative.
+    fn state_is_finite(&self) -> bool {
+        let n = self.state.dim();
+        self.state.x.iter().all(|v| v.is_finite())
+            && (0..n).all(|i| self.state.p[(i, i)].is_finite() && self.state.p[(i, i)] >= 0.0)
+    }
+}

@@ -1,0 +1,171 @@
+//! Data association: which of the predicted measurements (the candidates of [`super::predict`])
+//! the update uses.
+//!
+//! 1. Each candidate is gated on its own innovation, `νᵢᵀ Sᵢᵢ⁻¹ νᵢ` against `gate_chi2` (χ², 2 dof;
+//!    [`CHI2_95_2DOF`] by default);
+//! 2. without RANSAC, all that pass go into one update; with it, 1-point RANSAC chooses the
+//!    low-innovation inliers among them and then rescues the high-innovation ones.
+//!
+//! The updates themselves are [`Slam::apply_update`]'s ([`super::apply`]).
+
+use super::config::RansacConfig;
+use super::measurement;
+use super::motion::{CAMERA_DIM, CameraState};
+use super::report::{MeasurementInfo, MeasurementStatus};
+use super::slam::{Slam, SlamError};
+use super::update::{self, Measurement};
+use crate::metrics::chi2::CHI2_95_2DOF;
+use crate::rng::Rng;
+use nalgebra::Matrix2;
+
+impl Slam {
+    /// Gates each candidate on its own innovation: fills its `innovation_covariance`, `chi2` and
+    /// status (`Accepted` or `RejectedByGate`) in `infos`, and returns the indices (into
+    /// `candidates`) that pass with the 2×2 innovation covariance of every candidate. The
+    /// workspace is left holding `P Hᵀ` for all candidates.
+    pub(super) fn gate(
+        &mut self,
+        frame: u32,
+        candidates: &[Measurement],
+        candidate_info: &[usize],
+        infos: &mut [MeasurementInfo],
+    ) -> Result<(Vec<usize>, Vec<Matrix2<f64>>), SlamError> {
+        let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        let blocks = update::innovation_covariances(&self.state, candidates, pixel_var, &mut self.workspace);
+        let mut gated: Vec<usize> = Vec::with_capacity(candidates.len());
+        for (i, (m, s)) in candidates.iter().zip(&blocks).enumerate() {
+            let chi2 =
+                update::mahalanobis(&m.innovation(), s).ok_or(SlamError::InnovationNotPositiveDefinite { frame })?;
+            let info = &mut infos[candidate_info[i]];
+            info.innovation_covariance = Some([[s[(0, 0)], s[(0, 1)]], [s[(1, 0)], s[(1, 1)]]]);
+            info.chi2 = Some(chi2);
+            if self.config.gate_chi2.is_some_and(|g| chi2 > g) {
+                info.status = MeasurementStatus::RejectedByGate;
+            } else {
+                info.status = MeasurementStatus::Accepted;
+                gated.push(i);
+            }
+        }
+        Ok((gated, blocks))
+    }
+
+    /// Updates with the `gated` candidates (the output of [`Slam::gate`]): all of them, or, with
+    /// `ransac` configured and at least two, those 1-point RANSAC keeps (the others are marked
+    /// `RejectedByRansac` in `infos`). Returns the measurements used and the NIS.
+    pub(super) fn select_and_update(
+        &mut self,
+        frame: u32,
+        candidates: &[Measurement],
+        candidate_info: &[usize],
+        (gated, blocks): (&[usize], &[Matrix2<f64>]),
+        infos: &mut [MeasurementInfo],
+    ) -> Result<(Vec<Measurement>, f64), SlamError> {
+        Ok(match self.config.ransac {
+            Some(ransac) if gated.len() >= 2 => {
+                let (accepted, nis, rejected) = self.ransac_update(frame, candidates, gated, blocks, &ransac)?;
+                for i in rejected {
+                    infos[candidate_info[i]].status = MeasurementStatus::RejectedByRansac;
+                }
+                (accepted, nis)
+            }
+            _ => {
+                let accepted: Vec<Measurement> = gated.iter().map(|&i| candidates[i]).collect();
+                let nis = self.apply_update(frame, &accepted, accepted.len() == candidates.len())?;
+                (accepted, nis)
+            }
+        })
+    }
+
+    /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010, Alg. 1) over the gated
+    /// measurements `gated` (indices into `candidates`, whose `P Hᵀ` and 2×2 innovation covariances
+    /// `blocks` are in the workspace):
+    /// 1. hypotheses: the mean after an EKF update with one random measurement; its support is
+    ///    the measurements it predicts within `threshold` pixels; the number of hypotheses is
+    ///    `⌈log(1 − p) / log(ε)⌉` for the outlier ratio ε of the best support so far;
+    /// 2. an EKF update with the best support (the low-innovation inliers);
+    /// 3. the others are predicted again from the updated state, and those within the χ² gate
+    ///    (`gate_chi2`, or [`CHI2_95_2DOF`]) are rescued (high-innovation inliers) for a second update.
+    ///
+    /// Returns the measurements used, the summed NIS, and the indices rejected.
+    fn ransac_update(
+        &mut self,
+        frame: u32,
+        candidates: &[Measurement],
+        gated: &[usize],
+        blocks: &[nalgebra::Matrix2<f64>],
+        ransac: &RansacConfig,
+    ) -> Result<(Vec<Measurement>, f64, Vec<usize>), SlamError> {
+        let mut rng = Rng::new(ransac.seed ^ u64::from(frame).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+        let x = self.state.x.clone();
+        let mut best: Vec<usize> = Vec::new();
+        let mut hypotheses = ransac.max_hypotheses;
+        let mut drawn = 0;
+        while drawn < hypotheses {
+            drawn += 1;
+            let pick = gated[rng.below(gated.len() as u64) as usize];
+            let m = &candidates[pick];
+            let Some(x_i) = update::single_measurement_mean(&x, &self.workspace, pick, &blocks[pick], &m.innovation())
+            else {
+                continue;
+            };
+            let c = CameraState::from_slice(&x_i.as_slice()[..CAMERA_DIM]);
+            let support: Vec<usize> = gated
+                .iter()
+                .copied()
+                .filter(|&j| {
+                    let m = &candidates[j];
+                    let h = measurement::camera_direction(
+                        m.kind,
+                        &x_i.as_slice()[m.offset..m.offset + m.dim()],
+                        &c.position,
+                        c.rotation,
+                    );
+                    self.camera.project_unbounded(&h).is_ok_and(|px| (m.z - px).norm() < ransac.threshold)
+                })
+                .collect();
+            if support.len() > best.len() {
+                best = support;
+                let outlier_ratio = 1.0 - best.len() as f64 / gated.len() as f64;
+                if outlier_ratio <= 0.0 {
+                    break;
+                }
+                let needed = (libm::log(1.0 - ransac.probability) / libm::log(outlier_ratio)).ceil();
+                hypotheses = hypotheses.min(needed.max(1.0) as usize);
+            }
+        }
+        // Low-innovation inliers.
+        let low: Vec<Measurement> = best.iter().map(|&i| candidates[i]).collect();
+        let mut nis = self.apply_update(frame, &low, false)?;
+        // Rescue the others against the updated state.
+        let c = self.state.camera();
+        let mut rescued_from: Vec<usize> = Vec::new();
+        let mut again: Vec<Measurement> = Vec::new();
+        let mut rejected: Vec<usize> = Vec::new();
+        for &i in gated.iter().filter(|i| !best.contains(i)) {
+            let m = candidates[i];
+            let f = self.state.index_of(m.feature_id).expect("gated features are in the state");
+            match measurement::predict(&self.camera, m.kind, self.state.feature_mean(f), &c.position, c.rotation) {
+                Ok(p) => {
+                    again.push(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..m });
+                    rescued_from.push(i);
+                }
+                Err(_) => rejected.push(i),
+            }
+        }
+        let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        let blocks = update::innovation_covariances(&self.state, &again, pixel_var, &mut self.workspace);
+        let rescue_gate = self.config.gate_chi2.unwrap_or(CHI2_95_2DOF);
+        let mut high: Vec<Measurement> = Vec::new();
+        for ((m, s), &i) in again.iter().zip(&blocks).zip(&rescued_from) {
+            match update::mahalanobis(&m.innovation(), s) {
+                Some(chi2) if chi2 < rescue_gate => high.push(*m),
+                _ => rejected.push(i),
+            }
+        }
+        let reuse = high.len() == again.len();
+        nis += self.apply_update(frame, &high, reuse)?;
+        let mut accepted = low;
+        accepted.extend(high);
+        Ok((accepted, nis, rejected))
+    }
+}

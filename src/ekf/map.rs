@@ -1,0 +1,156 @@
+//! Map management, after the update of each frame:
+//! - every feature's tallies: in how many frames it was predicted, and measured;
+//! - deletion of the features unmeasured for more than `max_missed` frames, and of those used in
+//!   fewer than `delete_below_ratio` of the frames they were predicted in (after `delete_after`
+//!   such frames); they are kept, at their last estimate, in [`Slam::retired`];
+//! - conversion to XYZ of the inverse-depth features whose linearity index is below
+//!   `linearity_threshold`;
+//! - initialisation of new features from this frame's observations of unknown ids (with
+//!   `init_max_displacement`, only those that moved less than that since the last frame), best
+//!   spread over a [`GRID`]×[`GRID`] division of the image first, until `target_measured` are
+//!   measured, within `max_features`.
+
+use super::inverse_depth::{InverseDepth, initialise, linearity_index};
+use super::measurement::Parametrization;
+use super::report::{MeasurementInfo, MeasurementStatus};
+use super::slam::Slam;
+use super::state::Fate;
+use super::update::Measurement;
+use crate::tracks::Observation;
+use nalgebra::Vector2;
+
+/// The image is divided into this many cells per side to spread new features.
+const GRID: usize = 4;
+
+impl Slam {
+    /// Counts the frame for every predicted feature (`candidates`) and, as measured, for those of
+    /// the update (`accepted`).
+    pub(super) fn count_measurements(&mut self, frame: u32, candidates: &[Measurement], accepted: &[Measurement]) {
+        for m in candidates {
+            let i = self.state.index_of(m.feature_id).expect("predicted features are in the state");
+            self.state.feature_mut(i).times_predicted += 1;
+        }
+        for m in accepted {
+            let i = self.state.index_of(m.feature_id).expect("measured features are in the state");
+            let f = self.state.feature_mut(i);
+            f.last_measured = frame;
+            f.times_measured += 1;
+        }
+    }
+
+    /// Deletes and converts features; returns how many of each.
+    pub(super) fn delete_and_convert(&mut self, frame: u32) -> (usize, usize) {
+        let r = self.state.camera().position;
+        let mut fates = Vec::with_capacity(self.state.features().len());
+        for (i, f) in self.state.features().iter().enumerate() {
+            let unreliable = f.times_predicted > self.config.delete_after
+                && f64::from(f.times_measured) < self.config.delete_below_ratio * f64::from(f.times_predicted);
+            let fate = if frame - f.last_measured > self.config.max_missed || unreliable {
+                Fate::Delete
+            } else if f.kind == Parametrization::InverseDepth {
+                let y = InverseDepth::from_column_slice(self.state.feature_mean(i));
+                let rho_std = self.state.p[(f.offset + 5, f.offset + 5)].sqrt();
+                if linearity_index(&y, rho_std, &r) < self.config.linearity_threshold {
+                    Fate::Convert
+                } else {
+                    Fate::Keep
+                }
+            } else {
+                Fate::Keep
+            };
+            fates.push(fate);
+        }
+        let deleted = fates.iter().filter(|f| **f == Fate::Delete).count();
+        let converted = fates.iter().filter(|f| **f == Fate::Convert).count();
+        for (i, fate) in fates.iter().enumerate() {
+            if *fate == Fate::Delete {
+                let point = self.map_point(i);
+                self.retired.push(point);
+            }
+        }
+        self.state.restructure(&fates);
+        (deleted, converted)
+    }
+
+    /// The observations of unknown ids (`new_ids`, indices into `observations`) that may start a
+    /// feature: with `init_max_displacement`, after the first frame, only those observed in the
+    /// last frame stepped less than that many pixels away.
+    pub(super) fn initialisable(
+        &self,
+        observations: &[Observation],
+        new_ids: Vec<usize>,
+        first_frame: bool,
+    ) -> Vec<usize> {
+        match self.config.init_max_displacement {
+            Some(max) if !first_frame => new_ids
+                .into_iter()
+                .filter(|&k| {
+                    let o = &observations[k];
+                    self.previous.get(&o.feature).is_some_and(|&(u, v)| (o.u - u).hypot(o.v - v) < max)
+                })
+                .collect(),
+            _ => new_ids,
+        }
+    }
+
+    /// Chooses and initialises new features among this frame's observations of unknown ids.
+    pub(super) fn initialise_features(
+        &mut self,
+        frame: u32,
+        observations: &[Observation],
+        new_ids: &[usize],
+        accepted: &[Measurement],
+        infos: &mut [MeasurementInfo],
+    ) -> usize {
+        let room = self.config.max_features.map_or(usize::MAX, |m| m.saturating_sub(self.state.features().len()));
+        let want = self.config.target_measured.map_or(usize::MAX, |t| t.saturating_sub(accepted.len()));
+        let count = room.min(want).min(new_ids.len());
+        if count == 0 {
+            return 0;
+        }
+        // Spread: repeatedly take a candidate from the least occupied image cell.
+        let cell = |u: f64, v: f64| {
+            let cx = ((u / self.camera.width as f64) * GRID as f64).clamp(0.0, (GRID - 1) as f64) as usize;
+            let cy = ((v / self.camera.height as f64) * GRID as f64).clamp(0.0, (GRID - 1) as f64) as usize;
+            cy * GRID + cx
+        };
+        let mut occupancy = [0usize; GRID * GRID];
+        for m in accepted {
+            occupancy[cell(m.z.x, m.z.y)] += 1;
+        }
+        let mut per_cell: Vec<Vec<usize>> = vec![Vec::new(); GRID * GRID];
+        for &k in new_ids {
+            per_cell[cell(observations[k].u, observations[k].v)].push(k);
+        }
+        for list in &mut per_cell {
+            // Lowest id first within a cell; popped from the end.
+            list.sort_by_key(|&k| std::cmp::Reverse(observations[k].feature));
+        }
+        let c = self.state.camera();
+        let mut chosen = Vec::with_capacity(count);
+        while chosen.len() < count {
+            let best = (0..GRID * GRID).filter(|&i| !per_cell[i].is_empty()).min_by_key(|&i| (occupancy[i], i));
+            let Some(i) = best else { break };
+            let k = per_cell[i].pop().expect("the cell has candidates");
+            occupancy[i] += 1;
+            let o = &observations[k];
+            let f = initialise(
+                &self.camera,
+                &c.position,
+                c.rotation,
+                &Vector2::new(o.u, o.v),
+                self.config.initial_inverse_depth,
+            );
+            chosen.push((o.feature, f));
+            infos[k].status = MeasurementStatus::Initialised;
+        }
+        chosen.sort_by_key(|(id, _)| *id);
+        self.state.add_features(&chosen, self.config.pixel_std.powi(2), self.config.inverse_depth_std.powi(2), frame);
+        chosen.len()
+    }
+
+    /// Keeps this frame's observations for the next frame's `init_max_displacement`.
+    pub(super) fn remember_observations(&mut self, observations: &[Observation]) {
+        self.previous = observations.iter().map(|o| (o.feature, (o.u, o.v))).collect();
+    }
+}

@@ -1,0 +1,88 @@
+//! The prediction of a step: the camera over `Δt = (k − k_prev) / fps` (the constant-velocity
+//! model of [`super::motion`], applied to the mean and covariance by [`State::predict`]), then the
+//! pixel and the Jacobian blocks of every observed feature of the state
+//! ([`super::measurement::predict`]), the candidates of [`super::associate`].
+//!
+//! [`State::predict`]: super::state::State::predict
+
+use super::measurement;
+use super::report::{MeasurementInfo, MeasurementStatus};
+use super::slam::Slam;
+use super::update::Measurement;
+use crate::tracks::Observation;
+use nalgebra::Vector2;
+
+/// The observations of a frame after the prediction.
+pub(super) struct Predictions {
+    /// Every observation, in the order given, with its prediction (status `Ignored` for the new
+    /// ones until map management decides).
+    pub infos: Vec<MeasurementInfo>,
+    /// The observations of features in the state that could be predicted.
+    pub candidates: Vec<Measurement>,
+    /// For each candidate, its index in `infos` (and in the observations).
+    pub candidate_info: Vec<usize>,
+    /// Indices (into the observations) of the ids not in the state.
+    pub new_ids: Vec<usize>,
+}
+
+impl Slam {
+    /// The EKF prediction to `frame` (none for the first frame), which becomes the last frame.
+    pub(super) fn predict_camera(&mut self, frame: u32) {
+        let cfg = &self.config;
+        if let Some(previous) = self.last_frame {
+            let dt = f64::from(frame - previous) / cfg.fps;
+            self.state.predict(dt, cfg.linear_accel_std, cfg.angular_accel_std);
+        }
+        self.last_frame = Some(frame);
+    }
+
+    /// Predicts every observed feature of the state from the predicted camera; a feature behind
+    /// the camera or beyond the lens model is `Unpredictable`.
+    pub(super) fn predict_observations(&self, observations: &[Observation]) -> Predictions {
+        let c = self.state.camera();
+        let mut infos: Vec<MeasurementInfo> = Vec::with_capacity(observations.len());
+        let mut candidates: Vec<Measurement> = Vec::new();
+        let mut candidate_info: Vec<usize> = Vec::new();
+        let mut new_ids: Vec<usize> = Vec::new();
+        for (k, o) in observations.iter().enumerate() {
+            let mut info = MeasurementInfo {
+                feature: o.feature,
+                observed: [o.u, o.v],
+                predicted: None,
+                innovation_covariance: None,
+                chi2: None,
+                status: MeasurementStatus::Ignored,
+            };
+            match self.state.index_of(o.feature) {
+                None => new_ids.push(k),
+                Some(i) => {
+                    let f = self.state.features()[i];
+                    match measurement::predict(
+                        &self.camera,
+                        f.kind,
+                        self.state.feature_mean(i),
+                        &c.position,
+                        c.rotation,
+                    ) {
+                        Err(_) => info.status = MeasurementStatus::Unpredictable,
+                        Ok(pred) => {
+                            info.predicted = Some([pred.pixel.x, pred.pixel.y]);
+                            candidate_info.push(k);
+                            candidates.push(Measurement {
+                                feature_id: o.feature,
+                                offset: f.offset,
+                                kind: f.kind,
+                                z: Vector2::new(o.u, o.v),
+                                h: pred.pixel,
+                                d_camera: pred.d_camera,
+                                d_feature: pred.d_feature,
+                            });
+                        }
+                    }
+                }
+            }
+            infos.push(info);
+        }
+        Predictions { infos, candidates, candidate_info, new_ids }
+    }
+}

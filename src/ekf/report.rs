@@ -1,0 +1,231 @@
+//! What a step reports: every observation of the frame and what became of it
+//! ([`MeasurementInfo`], [`MeasurementStatus`]), the map in XYZ ([`MapPoint`]), and the estimate
+//! after the frame ([`FrameEstimate`]), built from the state by [`Slam::step`].
+
+use super::measurement::{self, Parametrization};
+use super::motion::R;
+use super::slam::Slam;
+use super::update::Measurement;
+use crate::geometry::{Pose, Quat};
+use nalgebra::{SMatrix, Vector3};
+use serde::Serialize;
+
+/// What happened to one observation of the frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MeasurementStatus {
+    /// Used in the update.
+    Accepted,
+    /// Rejected by the Mahalanobis gate.
+    RejectedByGate,
+    /// Passed the gate but rejected by 1-point RANSAC (not supported, not rescued).
+    RejectedByRansac,
+    /// The feature cannot be predicted (behind the camera, beyond the lens model).
+    Unpredictable,
+    /// Not in the state before this frame: used to initialise a new feature.
+    Initialised,
+    /// Not in the state and not initialised (the state is full or enough are measured).
+    Ignored,
+}
+
+/// One observation of the frame with its prediction (before the update).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MeasurementInfo {
+    /// Track id.
+    pub feature: u32,
+    /// Observed pixel.
+    pub observed: [f64; 2],
+    /// Predicted pixel, for features in the state that could be predicted.
+    pub predicted: Option<[f64; 2]>,
+    /// Innovation covariance `Hᵢ P Hᵢᵀ + R` (pixels²), row-major.
+    pub innovation_covariance: Option<[[f64; 2]; 2]>,
+    /// `νᵀ S⁻¹ ν`.
+    pub chi2: Option<f64>,
+    /// What happened to it.
+    pub status: MeasurementStatus,
+}
+
+/// A feature of the map, in XYZ.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MapPoint {
+    /// Track id.
+    pub id: u32,
+    /// Its parametrisation in the state.
+    pub kind: Parametrization,
+    /// World position, `None` for an inverse-depth feature with ρ ≤ 0 (at or beyond infinity).
+    pub position: Option<[f64; 3]>,
+    /// 3×3 covariance of the position (row-major), through the conversion Jacobian.
+    pub covariance: Option<[[f64; 3]; 3]>,
+    /// Inverse depth ρ (1/m) for inverse-depth features.
+    pub inverse_depth: Option<f64>,
+    /// Frame of its initialisation.
+    pub first_frame: u32,
+    /// Last frame it was measured in.
+    pub last_measured: u32,
+}
+
+/// The estimate after one frame.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FrameEstimate {
+    /// Frame number.
+    pub frame: u32,
+    /// Camera position r^W.
+    pub position: [f64; 3],
+    /// Camera orientation q^WC `[w, x, y, z]` (world_from_camera).
+    pub rotation: [f64; 4],
+    /// Linear velocity v^W (per second).
+    pub velocity: [f64; 3],
+    /// Angular velocity ω^C (rad/s).
+    pub angular_velocity: [f64; 3],
+    /// Covariance of `(r, q)` (7×7, row-major).
+    pub pose_covariance: [[f64; 7]; 7],
+    /// Features in the state after the step.
+    pub features_in_state: usize,
+    /// Of which still in inverse depth.
+    pub inverse_depth_features: usize,
+    /// Observations used in the update.
+    pub measured: usize,
+    /// Observations of features in the state that were not used: the sum of the three below.
+    pub rejected: usize,
+    /// Rejected by the χ² gate.
+    pub rejected_by_gate: usize,
+    /// Rejected by 1-point RANSAC.
+    pub rejected_by_ransac: usize,
+    /// Not predictable (behind the camera, beyond the lens model).
+    pub unpredictable: usize,
+    /// Features initialised in this frame.
+    pub initialised: usize,
+    /// Features converted to XYZ in this frame.
+    pub converted: usize,
+    /// Features deleted in this frame.
+    pub deleted: usize,
+    /// Normalised innovation squared `νᵀ S⁻¹ ν` of the update (`None` without measurements).
+    pub nis: Option<f64>,
+    /// Its degrees of freedom, `2 × measured`.
+    pub nis_dof: usize,
+    /// RMS over the u and v coordinates of the measured features of `z − h(x)` after the
+    /// update, pixels (`None` without measurements).
+    pub reprojection_rms: Option<f64>,
+    /// Every observation of the frame and what became of it.
+    pub measurements: Vec<MeasurementInfo>,
+    /// The map after the step.
+    pub map: Vec<MapPoint>,
+}
+
+impl FrameEstimate {
+    /// The estimated pose.
+    pub fn pose(&self) -> Pose {
+        Pose::new(Vector3::from(self.position), Quat::from_array(self.rotation))
+    }
+
+    /// The 3×3 covariance of the position.
+    pub fn position_covariance(&self) -> SMatrix<f64, 3, 3> {
+        SMatrix::<f64, 3, 3>::from_fn(|i, j| self.pose_covariance[i][j])
+    }
+}
+
+/// What map management ([`super::map`]) did in the frame, for the report.
+pub(super) struct MapChanges {
+    /// Features initialised.
+    pub initialised: usize,
+    /// Features converted to XYZ.
+    pub converted: usize,
+    /// Features deleted.
+    pub deleted: usize,
+}
+
+impl Slam {
+    /// Feature `i` of the state as a map point, in XYZ.
+    pub(super) fn map_point(&self, i: usize) -> MapPoint {
+        let f = self.state.features()[i];
+        let rho = (f.kind == Parametrization::InverseDepth).then(|| self.state.feature_mean(i)[5]);
+        let finite = rho.is_none_or(|r| r > 0.0);
+        let (p, cov) = self.state.feature_xyz(i);
+        let finite = finite && p.iter().all(|v| v.is_finite()) && cov.iter().all(|v| v.is_finite());
+        MapPoint {
+            id: f.id,
+            kind: f.kind,
+            position: finite.then(|| [p.x, p.y, p.z]),
+            covariance: finite.then(|| rows3(&cov)),
+            inverse_depth: rho,
+            first_frame: f.first_frame,
+            last_measured: f.last_measured,
+        }
+    }
+
+    /// RMS of `z − h(x)` over the coordinates of the measured features, after the update.
+    pub(super) fn reprojection_rms(&self, accepted: &[Measurement]) -> Option<f64> {
+        if accepted.is_empty() {
+            return None;
+        }
+        let c = self.state.camera();
+        let mut sum = 0.0;
+        let mut count = 0usize;
+        for m in accepted {
+            let i = self.state.index_of(m.feature_id).expect("measured features are in the state");
+            let f = self.state.features()[i];
+            let h = measurement::camera_direction(f.kind, self.state.feature_mean(i), &c.position, c.rotation);
+            // A point the update pushed behind the camera has no residual to count.
+            if let Ok(px) = self.camera.project_unbounded(&h) {
+                sum += (m.z - px).norm_squared();
+                count += 2;
+            }
+        }
+        (count > 0).then(|| (sum / count as f64).sqrt())
+    }
+
+    /// The estimate after the frame, from the state after map management: `infos` are every
+    /// observation of the frame, `accepted` the measurements of the update and `nis` its NIS.
+    pub(super) fn estimate(
+        &self,
+        frame: u32,
+        infos: Vec<MeasurementInfo>,
+        accepted: &[Measurement],
+        nis: f64,
+        reprojection_rms: Option<f64>,
+        changes: MapChanges,
+    ) -> FrameEstimate {
+        let MapChanges { initialised, converted, deleted } = changes;
+        let c = self.state.camera();
+        let mut pose_covariance = [[0.0; 7]; 7];
+        for (i, row) in pose_covariance.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = self.state.p[(R + i, R + j)];
+            }
+        }
+        let features = self.state.features();
+        let count = |status: MeasurementStatus| infos.iter().filter(|i| i.status == status).count();
+        let (by_gate, by_ransac, unpredictable) = (
+            count(MeasurementStatus::RejectedByGate),
+            count(MeasurementStatus::RejectedByRansac),
+            count(MeasurementStatus::Unpredictable),
+        );
+        FrameEstimate {
+            frame,
+            position: c.position.into(),
+            rotation: c.rotation.to_array(),
+            velocity: c.velocity.into(),
+            angular_velocity: c.angular_velocity.into(),
+            pose_covariance,
+            features_in_state: features.len(),
+            inverse_depth_features: features.iter().filter(|f| f.kind == Parametrization::InverseDepth).count(),
+            measured: accepted.len(),
+            rejected: by_gate + by_ransac + unpredictable,
+            rejected_by_gate: by_gate,
+            rejected_by_ransac: by_ransac,
+            unpredictable,
+            initialised,
+            converted,
+            deleted,
+            nis: (!accepted.is_empty()).then_some(nis),
+            nis_dof: 2 * accepted.len(),
+            reprojection_rms,
+            measurements: infos,
+            map: self.map(),
+        }
+    }
+}
+
+fn rows3(m: &SMatrix<f64, 3, 3>) -> [[f64; 3]; 3] {
+    [[m[(0, 0)], m[(0, 1)], m[(0, 2)]], [m[(1, 0)], m[(1, 1)], m[(1, 2)]], [m[(2, 0)], m[(2, 1)], m[(2, 2)]]]
+}
