@@ -17,7 +17,8 @@
 
 use super::measurement::Parametrization;
 use super::state::State;
-use nalgebra::{DMatrixView, DVector, Matrix2, SMatrix, Vector2};
+use nalgebra::linalg::Cholesky;
+use nalgebra::{DMatrix, DMatrixView, DVector, DVectorViewMut, Matrix2, SMatrix, Vector2};
 
 /// One measurement: the observed pixel, its prediction and the non-zero blocks of its Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -189,7 +190,8 @@ pub fn iterated_update(
             ws.nu.extend_from_slice(&[r.x, r.y]);
         }
         let k = ws.nu.len();
-        forward_substitute(&ws.s, k, &mut ws.nu);
+        // ws.nu ← L⁻¹ ws.nu (the diagonal of L is positive, so the solve succeeds).
+        DMatrixView::from_slice(&ws.s, k, k).solve_lower_triangular_mut(&mut DVectorViewMut::from_slice(&mut ws.nu, k));
         if it == 0 {
             nis = ws.nu.iter().map(|v| v * v).sum();
         }
@@ -246,7 +248,16 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
             }
         }
     }
-    cholesky_in_place(&mut ws.s, k)?;
+    // nalgebra's Cholesky reads the lower triangle only and works in place in the buffer (moved in
+    // and out, no allocation); it rejects a zero, negative or NaN pivot, and an infinite one is
+    // rejected here. Its right-looking column AXPYs subtract the same products in the same order
+    // as a left-looking loop would, so L is the same to the bit.
+    let s = DMatrix::from_vec(k, k, std::mem::take(&mut ws.s));
+    let l = Cholesky::new(s).ok_or(UpdateError::InnovationNotPositiveDefinite)?.unpack_dirty();
+    if !l.diagonal().iter().all(|d| d.is_finite()) {
+        return Err(UpdateError::InnovationNotPositiveDefinite);
+    }
+    ws.s = l.data.into();
     solve_lower_transposed(&mut ws.b[..n * k], n, &ws.s, k);
     Ok(())
 }
@@ -266,6 +277,13 @@ fn mirror_columns(p: &mut nalgebra::DMatrix<f64>, c0: usize, c1: usize) {
 /// `W ← W L⁻ᵀ` in place for the n×k column-major `w` and the k×k lower-triangular `l`: column
 /// `j` of the result is `(W_j − Σ_{i<j} L_ji X_i) / L_jj`. Columns go in blocks: the part of the
 /// sum over earlier blocks is one GEMM, the rest short AXPYs.
+///
+/// Kept by hand: nalgebra's `solve_lower_triangular_mut` over the transposed view of `w` (k×n,
+/// row stride n) makes the whole update ([`update`]) about 1.5× slower, `cargo bench --bench
+/// step`, medians of 101 updates, k ≈ 58, two runs each: 0.21 / 0.20 ms vs 0.18 / 0.14 ms at
+/// n = 163, 0.48 / 0.45 ms vs 0.30 / 0.30 ms at n = 301, 1.32 / 2.12 ms vs 0.89 / 0.91 ms at
+/// n = 607 (3.9 / 4.1 ms vs 3.3 / 4.0 ms at n = 1207, where `P − W Wᵀ` dominates); it also
+/// changes the last digits of the estimate, since its sums run in another order.
 fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize) {
     const BLOCK: usize = 16;
     let mut j0 = 0;
@@ -328,41 +346,6 @@ fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
         for k in 0..m.dim() {
             axpy(m.offset + k, m.d_feature[(0, k)], m.d_feature[(1, k)]);
         }
-    }
-}
-
-/// Cholesky factorisation `S = L Lᵀ` of a column-major k×k matrix whose lower triangle is
-/// filled; `L` overwrites it.
-fn cholesky_in_place(s: &mut [f64], k: usize) -> Result<(), UpdateError> {
-    for j in 0..k {
-        let mut d = s[j * k + j];
-        for p in 0..j {
-            d -= s[p * k + j] * s[p * k + j];
-        }
-        if !(d > 0.0) || !d.is_finite() {
-            return Err(UpdateError::InnovationNotPositiveDefinite);
-        }
-        let d = d.sqrt();
-        s[j * k + j] = d;
-        for i in j + 1..k {
-            let mut v = s[j * k + i];
-            for p in 0..j {
-                v -= s[p * k + i] * s[p * k + j];
-            }
-            s[j * k + i] = v / d;
-        }
-    }
-    Ok(())
-}
-
-/// `v ← L⁻¹ v` for the lower-triangular factor `l` (column-major k×k).
-fn forward_substitute(l: &[f64], k: usize, v: &mut [f64]) {
-    for i in 0..k {
-        let mut x = v[i];
-        for p in 0..i {
-            x -= l[p * k + i] * v[p];
-        }
-        v[i] = x / l[i * k + i];
     }
 }
 
