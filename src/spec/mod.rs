@@ -1,6 +1,6 @@
 //! The file formats' schemas: what users write in scene, camera, filter and experiment files,
 //! before and after validation. Below [`crate::scene`] and [`crate::ekf`], which both read from
-//! it; it depends only on [`crate::geometry`] and [`crate::json`].
+//! it; it depends only on [`crate::geometry`], [`crate::json`] and one constant of [`crate::metrics`].
 //!
 //! | module | what it is for |
 //! |---|---|
