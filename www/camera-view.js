@@ -30,13 +30,17 @@ const LEGEND = [
 ];
 
 const CAPTION_HEIGHT = 22;
+/** A canvas smaller than this (CSS px) is not drawn on. */
+const MIN_SIZE = 40;
 
 /** Draws the camera view of `estimate` (or an empty image before the first frame). */
 export function drawCameraView(canvas, camera, estimate, caption) {
   const { ctx, width, height } = prepare(canvas);
+  if (width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
   const legendHeight = legendLineCount(ctx, LEGEND, width - 20) * LEGEND_LINE + 10;
   // The image rectangle, scaled uniformly to fit between the caption and the legend.
   const availableH = height - legendHeight - CAPTION_HEIGHT;
+  if (availableH < MIN_SIZE / 2) return;
   const scale = Math.min((width - 4) / camera.width, (availableH - 4) / camera.height);
   const image = {
     x: (width - camera.width * scale) / 2,

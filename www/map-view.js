@@ -45,6 +45,8 @@ const LEGEND = [
 ];
 
 const TITLE_HEIGHT = 20;
+/** A canvas smaller than this (CSS px) is not drawn on. */
+const MIN_SIZE = 40;
 const MARGIN = 8;
 /** The view is refitted when the bounds it should show differ from the shown ones by more than
  * this fraction of their size; in between, the view (and its cached background) stays put. */
@@ -84,7 +86,9 @@ export class MapView {
    */
   draw(data) {
     const { ctx, width, height } = prepare(this.canvas);
+    if (width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
     this.header = TITLE_HEIGHT + (this.withLegend ? legendLineCount(ctx, LEGEND, width - 16) * LEGEND_LINE + 2 : 0);
+    if (height - this.header - 2 * MARGIN < MIN_SIZE / 2) return;
     const target = this.targetBounds(data);
     if (!this.bounds || differs(this.bounds, target, REFIT)) this.bounds = target;
     const [x0, x1, y0, y1] = this.bounds;

@@ -22,7 +22,7 @@ import init, * as wasm from '../../pkg/monoslam.js';
 import { Run } from '../../www/engine.js';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
-import { defaultsFor, initParams, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
+import { defaultsFor, applyFilterFields, applyOverrides, initParams, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, csvFields, experimentPoints, experimentSeeds, runLabel, ExperimentResults, METRICS,
@@ -126,6 +126,30 @@ async function download(page, id) {
 }
 
 const dataLines = (text) => text.split('\n').filter((l) => l.trim() !== '' && !l.startsWith('#'));
+
+/** The page's engine (engine.js over a wasm TrackSet, as its Worker runs it) in Node, for
+ * `frames` frames (all by default): its trajectory and map files. */
+function engineFiles(set, input, frames = Infinity) {
+  const run = new Run(wasm, set, input);
+  try {
+    for (let i = 0; i < frames && run.step(); i++);
+    return { tum: run.trajectoryTum(), map: run.mapText(), frames: run.index };
+  } finally {
+    run.free();
+  }
+}
+
+/** `monoslam run` with the native build (into a fresh DIR): its trajectory and map-all files,
+ * or null when the binary has not been built. */
+async function nativeRun(args, dir) {
+  if (!existsSync(NATIVE)) return null;
+  rmSync(dir, { recursive: true, force: true });
+  await mkdir(dir, { recursive: true });
+  const [tum, map] = [path.join(dir, 'estimate.tum'), path.join(dir, 'map.txt')];
+  const r = spawnSync(NATIVE, ['run', ...args, '--trajectory', tum, '--map-all', map], { encoding: 'utf8', timeout: 60000 });
+  if (r.status !== 0) throw new Error(`monoslam run failed (${r.status}): ${(r.stderr || r.stdout).trim().split('\n').at(-1)}`);
+  return { tum: await readFile(tum, 'utf8'), map: await readFile(map, 'utf8') };
+}
 
 /** Uploads `text` as a file called `name` into the input `id`; resolves to the message shown
  * next to it once it says ok or error. */
@@ -580,6 +604,11 @@ async function main() {
       assert(mapLines.length > 10, `map: ${mapLines.length} points`);
       assert(mapLines.every((l) => new RegExp(`^\\d+ ${number} ${number} ${number}$`).test(l)), 'map: a line that is not `id x y z`');
       assert(wasm.parsePoints(map.bytes.toString(), map.name).length === mapLines.length, 'map does not parse');
+      // The same files as the page's engine writes in Node for the same parameters and frames.
+      const params = applyOverrides(defaultsFor(roomSource.file, { isScene: true, hasTruth: true }), [{ group: 'filter', key: 'pixel_std', value: 2 }]);
+      const mine = engineFiles(roomSet, { ...runInput(roomSource, params), truthTum: roomSim.truthTum, truthPoints: roomSim.truthPoints }, frames);
+      assert(estimate.bytes.toString() === mine.tum, 'the estimate is not the engine\'s trajectory file');
+      assert(map.bytes.toString() === mine.map, 'the map is not the engine\'s map file');
       const report = JSON.parse((await download(page, 'dl-report')).bytes.toString());
       assert(report.metrics && Array.isArray(report.per_frame) && report.timing, 'report: no metrics, per_frame or timing');
       assert(report.per_frame.length === 300 && report.error === null, `report: ${report.per_frame.length} frames, error ${report.error}`);
@@ -632,10 +661,25 @@ async function main() {
       const last = dataLines((await download(upload, 'dl-trajectory')).bytes.toString()).at(-1).split(' ').map(Number);
       const want = report.per_frame.at(-1).position;
       assert(want.every((v, i) => Math.abs(v - last[i + 1]) < 1e-9), `last position ${last.slice(1, 4)} ≠ the report's ${want}`);
+      // Its estimate and map files, byte for byte: the engine's in Node over the same inputs, and
+      // `monoslam run --trajectory --map-all`'s when the CLI is built.
+      const tracksText = await readFile(path.join(S3, 'tracks.txt'), 'utf8');
+      const cameraText = await readFile(path.join(S3, 'camera.json'), 'utf8');
+      const filterPath = path.join(ROOT, 'examples', 'filters', 's3.json');
+      const source = { kind: 'upload', key: 'upload', name: 'tracks.txt', tracks: { name: 'tracks.txt' }, config: { name: 'camera.json', text: cameraText, file: JSON.parse(cameraText) }, truth: null, file: JSON.parse(cameraText) };
+      const params = applyFilterFields(defaultsFor(source.file, { isScene: false, hasTruth: false }), JSON.parse(await readFile(filterPath, 'utf8')));
+      const s3Set = wasm.TrackSet.fromText(tracksText, 'tracks.txt');
+      const mine = engineFiles(s3Set, { ...runInput(source, params), truthPoints: null });
+      s3Set.free();
+      const estimate = (await download(upload, 'dl-trajectory')).bytes.toString();
+      const map = (await download(upload, 'dl-map')).bytes.toString();
+      assert(mine.frames === 720 && estimate === mine.tum && map === mine.map, `the downloads are not the engine's files (${mine.frames} frames)`);
+      const native = await nativeRun([path.join(S3, 'tracks.txt'), '--config', path.join(S3, 'camera.json'), '--filter', filterPath], path.join(ROOT, 'out', 'run-s3-native'));
+      if (native !== null) assert(estimate === native.tum && map === native.map, 'the downloads are not monoslam run\'s files');
       const png = await download(upload, 'dl-png');
       assert(png.bytes.subarray(0, 4).equals(Buffer.from([0x89, 0x50, 0x4e, 0x47])), 'PNG signature');
       await writeFile(path.join(SHOTS, 's3-views.png'), png.bytes);
-      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's`;
+      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's; estimate and map files equal the engine's${native === null ? ' (no target/release/monoslam to compare with)' : ' and monoslam run\'s'}`;
     });
 
     await check('binary, non-finite, too big and hostile uploads and bad configs are reported with their line or key, as text', async () => {
