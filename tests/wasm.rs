@@ -1,13 +1,15 @@
 //! The wasm bindings in headless Node (`wasm-pack test --node`): the simulator's bytes and the
 //! filter's report agree with the native build, errors arrive as JS `Error`s with the CLI's text,
-//! and the streaming `Slam` class round-trips.
+//! the streaming `Slam` class round-trips, the page's `Runner` gives the golden report's numbers
+//! and files, and `spread`, `chi2Band` and `filterSchema` are what the page draws and builds from.
 #![cfg(target_arch = "wasm32")]
 
 mod common;
 
 use js_sys::Reflect;
 use monoslam::wasm::{
-    ExperimentJs, Slam, TrackParser, TrackSet, example_scene, experiment_band, parse_tracks_js, run_slam, simulate,
+    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, chi2_band, example_scene, experiment_band, filter_schema,
+    parse_config_js, parse_tracks_js, parse_truth_js, run_slam, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -112,6 +114,9 @@ fn a_track_file_fed_in_pieces_is_the_whole_file() {
     let set = parser.finish().unwrap();
     assert_eq!(set.to_text(), text);
     assert_eq!(set.frame_count(), 6);
+    let stats = to_json(&set.stats().unwrap());
+    assert_eq!((stats["frames"].as_u64(), stats["firstFrame"].as_u64()), (Some(6), Some(0)), "camelCase counts");
+    assert_eq!(to_json(&parse_tracks_js(&text, "small.txt").unwrap())["lastFrame"], stats["lastFrame"]);
     let whole = TrackSet::from_text(&text, "small.txt").unwrap();
     assert_eq!(set.observations(2).unwrap(), whole.observations(2).unwrap());
     let mut bad = TrackParser::new("bad.txt", None);
@@ -158,4 +163,112 @@ fn an_experiment_gives_the_native_csv() {
     assert!(
         message(ExperimentJs::new(r#"{"scene": {"file": "x.json"}}"#).err().unwrap()).contains("cannot read `x.json`")
     );
+}
+
+/// `{feature, u, v}` objects of the `index`-th frame of a set, as the page passes them to `step`.
+fn observations_of(set: &TrackSet, index: usize) -> JsValue {
+    let obs = js_sys::Array::new();
+    for o in set.observations(index).unwrap().chunks(3) {
+        let x = js_sys::Object::new();
+        Reflect::set(&x, &"feature".into(), &JsValue::from_f64(o[0])).unwrap();
+        Reflect::set(&x, &"u".into(), &JsValue::from_f64(o[1])).unwrap();
+        Reflect::set(&x, &"v".into(), &JsValue::from_f64(o[2])).unwrap();
+        obs.push(&x);
+    }
+    obs.into()
+}
+
+fn close(a: &serde_json::Value, b: &serde_json::Value, what: &str) {
+    let (x, y) = (a.as_f64().unwrap_or_else(|| panic!("{what}: {a}")), b.as_f64().unwrap());
+    assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{what}: {x} vs {y}");
+}
+
+#[wasm_bindgen_test]
+fn the_runner_steps_the_golden_run_and_writes_its_files() {
+    let sim = simulate(common::RUN_SCENE).unwrap();
+    let options = js_sys::Object::new();
+    Reflect::set(&options, &"truthTum".into(), &field(&sim, "truthTum")).unwrap();
+    Reflect::set(&options, &"truthPoints".into(), &field(&sim, "truthPoints")).unwrap();
+    Reflect::set(&options, &"initFromTruth".into(), &JsValue::TRUE).unwrap();
+    let mut runner = RunnerJs::new(common::RUN_SCENE, options.into()).unwrap();
+    let set = TrackSet::from_text(&text(&sim, "tracks"), "tracks.txt").unwrap();
+    let golden: serde_json::Value = serde_json::from_str(common::RUN_REPORT).unwrap();
+    let lines = golden["per_frame"].as_array().unwrap();
+    assert_eq!(set.frame_count(), lines.len());
+    for (i, want) in lines.iter().enumerate() {
+        // Every other frame through `step` (observations from JS), the rest through `stepTracks`.
+        let step = if i % 2 == 0 {
+            runner.step_tracks(&set, i).unwrap()
+        } else {
+            runner.step(set.frame_number(i).unwrap(), observations_of(&set, i)).unwrap()
+        };
+        let step = to_json(&step);
+        let (row, estimate) = (&step["row"], &step["estimate"]);
+        assert_eq!(row["frame"], want["frame"]);
+        assert_eq!(row["featuresInState"], want["features_in_state"]);
+        assert_eq!(row["nisDof"], want["nis_dof"]);
+        assert_eq!(estimate["featuresInState"], want["features_in_state"], "the estimate is camelCase");
+        assert_eq!(estimate["poseCovariance"].as_array().map(Vec::len), Some(7));
+        assert!(step["retired"].is_array());
+        for (key, golden_key) in
+            [("reprojectionRms", "reprojection_rms"), ("nees", "nees"), ("positionError", "position_error")]
+        {
+            if want[golden_key].is_null() {
+                assert!(row[key].is_null(), "frame {i}: {key}");
+            } else {
+                close(&row[key], &want[golden_key], &format!("frame {i}: {key}"));
+            }
+        }
+    }
+    assert_eq!(runner.frames(), lines.len());
+    let summary = to_json(&runner.summary().unwrap());
+    let metrics = &golden["metrics"];
+    assert_eq!(summary["frames"], metrics["frames"]);
+    close(&summary["reprojectionRms"], &metrics["reprojection_rms"], "summary reprojection RMS");
+    close(&summary["meanNisPerDof"], &metrics["mean_nis"], "summary mean NIS/dof");
+    close(&summary["meanNees"], &metrics["mean_nees"], "summary mean NEES");
+    close(&summary["ateRaw"], &metrics["ate_rmse"], "summary raw ATE");
+    assert_eq!(summary["rejected"], metrics["rejected"]);
+    assert!(summary["error"].is_null());
+    // The trajectory is a TUM file with one pose per frame, the map an `id x y z` file.
+    let tum = runner.trajectory_tum();
+    let poses: Vec<Vec<f64>> = tum
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(' ').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(poses.len(), lines.len());
+    assert!(poses.iter().all(|p| p.len() == 8));
+    let fps = to_json(&parse_config_js(common::RUN_SCENE, "run-scene.json").unwrap())["fps"].as_f64().unwrap();
+    let parsed = js_sys::Array::from(&parse_truth_js(&tum, fps, "estimate.tum").unwrap());
+    assert_eq!(parsed.length() as usize, lines.len(), "the trajectory parses as TUM, frame by frame");
+    for (p, want) in poses.iter().zip(lines) {
+        for k in 0..3 {
+            close(&serde_json::json!(p[k + 1]), &want["position"][k], "trajectory position");
+        }
+    }
+    let map = runner.map_text();
+    assert_eq!(map.lines().next(), Some("# id x y z (world coordinates)"));
+    assert!(map.lines().skip(1).all(|l| l.split(' ').count() == 4));
+    assert_eq!(runner.frames_csv().lines().count(), lines.len() + 1, "a header and one line per frame");
+}
+
+#[wasm_bindgen_test]
+fn spread_chi2_band_and_the_filter_schema() {
+    let s = to_json(&spread(vec![3.0, 1.0, 2.0, f64::NAN, f64::INFINITY]).unwrap());
+    assert_eq!((s["mean"].as_f64(), s["n"].as_u64()), (Some(2.0), Some(3)), "non-finite values are left out");
+    close(&s["low"], &serde_json::json!(1.1), "5 % quantile");
+    close(&s["high"], &serde_json::json!(2.9), "95 % quantile");
+    assert!(spread(vec![]).unwrap().is_null());
+    let band = chi2_band(3).unwrap();
+    assert!((band[0] - 0.2158).abs() < 1e-4 && (band[1] - 9.3484).abs() < 1e-4, "{band:?}");
+    assert!(message(chi2_band(0).unwrap_err()).contains("dof"));
+    let schema = to_json(&filter_schema().unwrap());
+    let fields = schema.as_array().unwrap();
+    assert_eq!(fields[0]["key"], "fps");
+    let ransac = fields.iter().find(|f| f["key"] == "ransac").unwrap();
+    assert_eq!((ransac["kind"].as_str(), ransac["default"].is_null()), (Some("section"), true));
+    assert!(ransac["fields"].as_array().unwrap().iter().any(|f| f["key"] == "threshold"));
+    let gate = fields.iter().find(|f| f["key"] == "gate_chi2").unwrap();
+    assert_eq!(gate["nullable"], "no gate");
 }
