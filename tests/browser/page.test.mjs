@@ -139,6 +139,25 @@ function engineFiles(set, input, frames = Infinity) {
   }
 }
 
+/** The first difference between two files of numbers (a TUM or an `id x y z` file) beyond `rel`
+ * relative, or null: the same comment lines, the same number of lines and of fields, the same
+ * ids, numbers equal to `rel` (the native build and the wasm agree to ~1e-13, not to the bit:
+ * their libm differs). */
+function numbersDifference(a, b, rel = 1e-9) {
+  const [x, y] = [a.split('\n'), b.split('\n')];
+  if (x.length !== y.length) return `${x.length} lines against ${y.length}`;
+  for (let i = 0; i < x.length; i++) {
+    if (x[i] === y[i]) continue;
+    const [p, q] = [x[i].split(' '), y[i].split(' ')];
+    const bad = x[i].startsWith('#') || p.length !== q.length || p.some((v, k) => {
+      const [u, w] = [Number(v), Number(q[k])];
+      return k === 0 && !x[i].includes('.') ? v !== q[k] : !(Math.abs(u - w) <= rel * Math.max(Math.abs(u), Math.abs(w), 1));
+    });
+    if (bad) return `line ${i + 1}: ${x[i]} ≠ ${y[i]}`;
+  }
+  return null;
+}
+
 /** `monoslam run` with the native build (into a fresh DIR): its trajectory and map-all files,
  * or null when the binary has not been built. */
 async function nativeRun(args, dir) {
@@ -675,11 +694,14 @@ async function main() {
       const map = (await download(upload, 'dl-map')).bytes.toString();
       assert(mine.frames === 720 && estimate === mine.tum && map === mine.map, `the downloads are not the engine's files (${mine.frames} frames)`);
       const native = await nativeRun([path.join(S3, 'tracks.txt'), '--config', path.join(S3, 'camera.json'), '--filter', filterPath], path.join(ROOT, 'out', 'run-s3-native'));
-      if (native !== null) assert(estimate === native.tum && map === native.map, 'the downloads are not monoslam run\'s files');
+      if (native !== null) {
+        const d = numbersDifference(estimate, native.tum) ?? numbersDifference(map, native.map);
+        assert(d === null, `the downloads against monoslam run's files: ${d}`);
+      }
       const png = await download(upload, 'dl-png');
       assert(png.bytes.subarray(0, 4).equals(Buffer.from([0x89, 0x50, 0x4e, 0x47])), 'PNG signature');
       await writeFile(path.join(SHOTS, 's3-views.png'), png.bytes);
-      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's; estimate and map files equal the engine's${native === null ? ' (no target/release/monoslam to compare with)' : ' and monoslam run\'s'}`;
+      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's; estimate and map files equal the engine's${native === null ? ' (no target/release/monoslam to compare with)' : ', and monoslam run\'s to 1e-9 (same lines, ids and format)'}`;
     });
 
     await check('binary, non-finite, too big and hostile uploads and bad configs are reported with their line or key, as text', async () => {
