@@ -327,6 +327,11 @@ impl Totals {
         ratio(self.nees)
     }
 
+    /// Frames with a NIS (with measurements) and with a NEES (with truth).
+    pub fn nis_and_nees_frames(&self) -> (usize, usize) {
+        (self.nis_per_dof.1, self.nees.1)
+    }
+
     /// RMS of the position error without alignment, m.
     pub fn ate_raw(&self) -> Option<f64> {
         ratio(self.error_sq).map(f64::sqrt)

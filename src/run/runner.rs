@@ -229,8 +229,7 @@ impl<'a> Runner<'a> {
     pub fn summary(&self) -> LiveSummary {
         let t = &self.totals;
         let share = |inside: usize, of: usize| (of > 0).then(|| inside as f64 / of as f64);
-        let nees_count = self.per_frame.iter().filter(|f| f.nees.is_some()).count();
-        let nis_count = self.per_frame.iter().filter(|f| f.nis_per_dof().is_some()).count();
+        let (nis_count, nees_count) = t.nis_and_nees_frames();
         LiveSummary {
             frames: t.frames,
             reprojection_rms: t.reprojection_rms(),
