@@ -24,11 +24,11 @@ const PROGRESS_INTERVAL_MS = 250;
 const DEFAULT_METRIC = METRICS[0].key;
 
 export class ExperimentPanel {
-  /** `wasm`: the page's initialised module (for `experimentBand` and `spread`); `cores`: Workers to run on;
+  /** `wasm`: the page's initialised module (for the sweep's statistics: `spread`, `atePercent`); `cores`: Workers to run on;
    * `onChange()`: the settings changed (main.js rewrites the address). */
   constructor({ wasm, cores, onChange }) {
     this.cores = Math.max(1, cores | 0);
-    this.spread = wasm.spread; // the sweep's mean and 5–95 % quantiles
+    this.wasm = wasm; // the sweep's statistics (spread, atePercent)
     this.onChange = onChange;
     this.mode = 'build';
     this.build = builderDefaults();
@@ -317,7 +317,7 @@ export class ExperimentPanel {
   newResults() {
     const meta = this.current?.meta;
     $('exp-dl-msg').textContent = '';
-    this.results = meta ? new ExperimentResults(meta, this.spread) : null;
+    this.results = meta ? new ExperimentResults(meta, this.wasm) : null;
     this.session = null;
     this.framePoint = 0;
     this.pointLabels = meta ? pointLabels(meta) : [];

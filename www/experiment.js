@@ -103,42 +103,6 @@ function inline(v) {
   return JSON.stringify(v);
 }
 
-/**
- * The points of an experiment, read from its JSON as the Rust parser makes them: for `grid`,
- * every combination in the order of `parameters` (the first varies slowest); for `list`, its
- * entries; with neither, one point with no parameters. Each point is an array of JSON values,
- * one per parameter. Returns null when the JSON does not give `pointCount` points (the page then
- * labels points by number).
- */
-export function experimentPoints(spec, parameters, pointCount) {
-  let points;
-  if (spec.grid && typeof spec.grid === 'object') {
-    points = [[]];
-    for (const k of parameters) {
-      const values = spec.grid[k];
-      if (!Array.isArray(values)) return null;
-      points = points.flatMap((p) => values.map((v) => [...p, v]));
-    }
-  } else if (Array.isArray(spec.list)) {
-    points = spec.list.map((entry) => parameters.map((k) => entry[k]));
-  } else {
-    points = [[]];
-  }
-  return points.length === pointCount ? points : null;
-}
-
-/** The seeds of an experiment's runs, read from its JSON as the Rust parser makes them (a count
- * `n`: 0…n−1; a list; none: seed 0; real tracks: no seed), or null when that does not give
- * `count` seeds. */
-export function experimentSeeds(spec, count) {
-  let seeds;
-  if (spec.tracks !== undefined) seeds = [null];
-  else if (spec.seeds === undefined) seeds = [0];
-  else if (typeof spec.seeds === 'number') seeds = Array.from({ length: spec.seeds }, (_, i) => i);
-  else if (Array.isArray(spec.seeds)) seeds = spec.seeds;
-  return seeds?.length === count ? seeds : null;
-}
-
 /** `param=value, …, seed=s` of run `index`, as the wasm `label` writes it (for a run whose
  * Worker failed before it could say). */
 export function runLabel(meta, index) {
@@ -193,7 +157,7 @@ export function csvFields(line) {
 /** The metrics the panel plots against the swept parameter, from a run's summary row (an
  * object of the CSV's columns, numbers or null). `log`: drawn on a log axis when positive. */
 export const METRICS = [
-  { key: 'ate_pct', label: 'Sim(3) ATE, % of the path length', short: 'Sim(3) ATE / length (%)', value: (r) => (r.ate_rmse_sim3 !== null && r.trajectory_length > 0 ? (100 * r.ate_rmse_sim3) / r.trajectory_length : null) },
+  { key: 'ate_pct', label: 'Sim(3) ATE, % of the path length', short: 'Sim(3) ATE / length (%)', value: (r, lib) => lib.atePercent(r.ate_rmse_sim3 ?? undefined, r.trajectory_length ?? undefined) ?? null },
   { key: 'ate_rmse_sim3', label: 'Sim(3) ATE (m)', short: 'Sim(3) ATE (m)' },
   { key: 'ate_rmse', label: 'raw ATE, unaligned (m)', short: 'raw ATE (m)' },
   { key: 'reprojection_rms_settled', label: 'reprojection RMS from frame 30 (px)', short: 'reprojection RMS, settled (px)' },
@@ -203,6 +167,7 @@ export const METRICS = [
   { key: 'map_rmse_sim3', label: 'map RMSE after Sim(3) (m)', short: 'map RMSE (m)' },
 ];
 for (const m of METRICS) m.value ??= (r) => r[m.key];
+// `lib`: the wasm module (or anything with its `spread` and `atePercent`), for derived metrics.
 
 /** The per-frame columns `experimentBand` takes. */
 export const FRAME_COLUMNS = [
@@ -220,11 +185,11 @@ export const FRAME_COLUMNS = [
  */
 export class ExperimentResults {
   /** `meta`: the Worker's `experiment` reply ({header, parameters, runCount, pointCount, seeds});
-   * `spread(values)`: the wasm `spread` ({mean, low, high, n} of the finite values, the sweep's
-   * own statistics; null for none). */
-  constructor(meta, spread, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
+   * `lib`: the wasm module, whose `spread(values)` ({mean, low, high, n} of the finite values,
+   * the sweep's own statistics; null for none) and `atePercent` the results use. */
+  constructor(meta, lib, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
     this.meta = meta;
-    this.spread = spread;
+    this.lib = lib;
     this.columns = csvFields(meta.header);
     this.rows = new Array(meta.runCount).fill(null); // CSV lines by run index
     this.values = new Array(meta.runCount).fill(null); // {column: number|null} by run index
@@ -293,13 +258,13 @@ export class ExperimentResults {
         if (!v) continue;
         n += 1;
         if (v.diverged === true) diverged += 1;
-        const x = metric.value(v);
+        const x = metric.value(v, this.lib);
         if (x !== null && Number.isFinite(x)) {
           values.push(x);
           bySeed[s] = x;
         }
       }
-      const m = this.spread(values);
+      const m = this.lib.spread(values);
       return { runs: n, count: values.length, diverged, bySeed, mean: m?.mean ?? null, low: m?.low ?? null, high: m?.high ?? null };
     });
   }

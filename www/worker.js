@@ -25,7 +25,6 @@
 
 import init, * as wasm from '../pkg/monoslam.js';
 import { Run } from './engine.js';
-import { experimentPoints, experimentSeeds } from './experiment.js';
 
 /** Bytes read from an uploaded file at a time. */
 const CHUNK_BYTES = 4 << 20;
@@ -190,7 +189,7 @@ const HANDLERS = {
       pointCount: e.pointCount,
       seeds: e.runCount / e.pointCount,
       parameters: e.parameters(),
-      ...pointsAndSeeds(json, e),
+      ...pointsAndSeeds(e),
       header: e.header(),
     };
   },
@@ -215,14 +214,9 @@ const HANDLERS = {
   },
 };
 
-/** The points and seeds of an experiment, read back from its JSON (null if they cannot be). */
-function pointsAndSeeds(json, e) {
-  try {
-    const spec = JSON.parse(json);
-    return { points: experimentPoints(spec, e.parameters(), e.pointCount), seedList: experimentSeeds(spec, e.runCount / e.pointCount) };
-  } catch {
-    return { points: null, seedList: null };
-  }
+/** The points and seeds of an experiment, as the wasm `Experiment` made them. */
+function pointsAndSeeds(e) {
+  return { points: e.points(), seedList: e.seeds() };
 }
 
 /** A TUM text cut to its first `n` poses (comment lines kept): the frames the page has shown

@@ -430,6 +430,13 @@ impl Experiment {
     }
 }
 
+/// The Sim(3) ATE as a percentage of the true path's length, the sweep's headline metric;
+/// `None` without either or for a path of no length.
+pub fn ate_percent(ate_rmse_sim3: Option<f64>, trajectory_length: Option<f64>) -> Option<f64> {
+    let (ate, length) = (ate_rmse_sim3?, trajectory_length?);
+    (length > 0.0).then(|| 100.0 * ate / length)
+}
+
 /// A run of an experiment that could not be made.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("run {run}: {cause}")]
@@ -515,6 +522,13 @@ pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> B
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ate_percentage_needs_both_and_a_path() {
+        assert_eq!(ate_percent(Some(0.05), Some(10.0)), Some(0.5));
+        assert_eq!(ate_percent(None, Some(10.0)), None);
+        assert_eq!(ate_percent(Some(0.05), Some(0.0)), None);
+    }
 
     fn no_files(_: &str) -> Result<String, String> {
         Err("no files here".to_string())

@@ -165,7 +165,7 @@ impl super::param::Param for RansacConfig {
         raw.build_over(&RansacConfig::default(), &format!("{key}."))
     }
     fn to_json(&self) -> serde_json::Value {
-        RansacSpec::schema().iter().map(|f| (f.key.to_string(), f.default.clone())).collect()
+        self.to_section()
     }
     fn fields() -> Option<Vec<super::param::FieldSchema>> {
         Some(RansacSpec::schema())
@@ -243,6 +243,20 @@ mod tests {
             assert_eq!(f.nullable.is_some(), f.default.is_null() || f.suggest.is_some(), "{}", f.key);
             assert!(!f.label.is_empty() && !f.hint.is_empty(), "{}", f.key);
         }
+    }
+
+    #[test]
+    fn a_config_written_as_a_section_reads_back_the_same() {
+        let spec: FilterSpec = serde_json::from_str(
+            r#"{"fps": 20, "gate_chi2": null, "max_features": 40, "initial_velocity": [1, 2, 3],
+                "ransac": {"threshold": 1.5, "seed": 7}}"#,
+        )
+        .unwrap();
+        let c = spec.build(30.0).unwrap();
+        let back: FilterSpec = serde_json::from_value(c.to_section()).unwrap();
+        assert_eq!(back.build(99.0).unwrap(), c);
+        let d = FilterConfig::default().to_section();
+        assert_eq!((d["ransac"].is_null(), d["gate_chi2"].as_f64()), (true, Some(CHI2_95_2DOF)));
     }
 
     #[test]

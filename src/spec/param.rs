@@ -226,6 +226,18 @@ macro_rules! params {
             }
         }
 
+        impl $config {
+            /// The section as a file would write it, every field given (`null` where off).
+            pub fn to_section(&self) -> serde_json::Value {
+                let mut m = serde_json::Map::new();
+                $(m.insert(
+                    stringify!($field).to_string(),
+                    <$ty as $crate::spec::param::Param>::to_json(&self.$field),
+                );)*
+                serde_json::Value::Object(m)
+            }
+        }
+
         $(#[$smeta])*
         #[derive(Clone, Debug, Default, serde::Deserialize, PartialEq)]
         #[serde(deny_unknown_fields)]

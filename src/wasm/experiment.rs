@@ -53,6 +53,16 @@ impl ExperimentJs {
         self.inner.parameters.clone()
     }
 
+    /// The sweep's points, in run order: for each, its values of [`Self::parameters`] (JSON).
+    pub fn points(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.points)
+    }
+
+    /// The seeds every point is run with, in run order (`null` for real tracks: no seed).
+    pub fn seeds(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.seeds)
+    }
+
     /// The point (index into the sweep's points) of run `index`.
     #[wasm_bindgen(js_name = pointOf)]
     pub fn point_of(&self, index: usize) -> Result<usize, JsError> {
@@ -138,4 +148,11 @@ pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue
 pub fn spread(values: Vec<f64>) -> Result<JsValue, JsError> {
     let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
     to_js(&crate::run::stats::spread(&finite))
+}
+
+/// The Sim(3) ATE as a percentage of the path length (`experiment::ate_percent`); `undefined`
+/// without either or for a path of no length.
+#[wasm_bindgen(js_name = atePercent)]
+pub fn ate_percent(ate_rmse_sim3: Option<f64>, trajectory_length: Option<f64>) -> Option<f64> {
+    crate::experiment::ate_percent(ate_rmse_sim3, trajectory_length)
 }

@@ -36,7 +36,7 @@ use crate::formats::tum::write_tum;
 use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
-pub use experiment::{ExperimentJs, experiment_band, spread};
+pub use experiment::{ExperimentJs, ate_percent, experiment_band, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::Serialize;
 pub use tracks::{TrackParser, TrackSet};
@@ -288,4 +288,13 @@ pub fn chi2_band(dof: usize) -> Result<Vec<f64>, JsError> {
 #[wasm_bindgen(js_name = filterSchema)]
 pub fn filter_schema() -> Result<JsValue, JsError> {
     to_js(&crate::spec::FilterSpec::schema())
+}
+
+/// The `"filter"` section a config (or scene) file amounts to, every field given: its own
+/// fields over the defaults, the frame rate from its trajectory unless it sets one (snake_case
+/// keys: it is the file format). Errors name `name` and the key.
+#[wasm_bindgen(js_name = effectiveFilter)]
+pub fn effective_filter(json: &str, name: &str) -> Result<JsValue, JsError> {
+    let c = Config::from_json(json).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
+    to_js(&c.filter.to_section())
 }

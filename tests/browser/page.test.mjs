@@ -25,7 +25,7 @@ import { runInput } from '../../www/inputs.js';
 import { defaultsFor, applyFilterFields, applyOverrides, initParams, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
-  SHIPPED, buildExperiment, rangeValues, csvFields, experimentPoints, experimentSeeds, runLabel, ExperimentResults, METRICS,
+  SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
 } from '../../www/experiment.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
@@ -350,7 +350,7 @@ async function toggleLatencies(page, n) {
 
 async function main() {
   await init({ module_or_path: await readFile(path.join(ROOT, 'pkg', 'monoslam_bg.wasm')) });
-  initParams(wasm.filterSchema()); // as the page does before its panel is built
+  initParams(wasm.filterSchema(), wasm.effectiveFilter); // as the page does before its panel is built
   await mkdir(SHOTS, { recursive: true });
   // The DOM-free parts first, in Node: they are the page's maths.
   await check('geometry: 2-σ ellipse, covariance projection', () => {
@@ -367,7 +367,7 @@ async function main() {
 
   await check('the parameter panel\'s filter fields and defaults are the library\'s (wasm filterSchema)', () => {
     const schema = wasm.filterSchema();
-    initParams(schema);
+    initParams(schema, wasm.effectiveFilter);
     const filter = GROUPS.find((g) => g.group === 'filter').fields;
     const ransac = GROUPS.find((g) => g.group === 'ransac').fields;
     const plain = schema.filter((f) => f.kind !== 'section');
@@ -503,11 +503,10 @@ async function main() {
         assert(file === 's3-real.json' && err.message.includes('cannot read'), `${file}: ${err.message}`);
         continue;
       }
-      const spec = JSON.parse(text);
       const meta = { parameters: x.parameters(), pointCount: x.pointCount, seeds: x.runCount / x.pointCount };
-      meta.points = experimentPoints(spec, meta.parameters, meta.pointCount);
-      meta.seedList = experimentSeeds(spec, meta.seeds);
-      assert(meta.points && meta.seedList, `${file}: points or seeds not read back`);
+      meta.points = x.points();
+      meta.seedList = x.seeds();
+      assert(meta.points.length === meta.pointCount && meta.seedList.length === meta.seeds, `${file}: ${meta.points.length} points, ${meta.seedList.length} seeds`);
       // The wasm writes a value as JSON does (1.0 stays 1.0): compare numbers as numbers.
       const norm = (l) => l.replace(/=(-?[\d.e+-]+)/g, (_, v) => `=${Number(v)}`);
       for (let i = 0; i < x.runCount; i++) {
@@ -530,14 +529,17 @@ async function main() {
     // The results of the golden experiment, its runs done here in another order, give its CSV.
     const golden = await readFile(GOLDEN_EXPERIMENT, 'utf8');
     const g = new wasm.Experiment(golden);
-    const results = new ExperimentResults({ header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount }, wasm.spread);
+    const results = new ExperimentResults({ header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount }, wasm);
     for (const i of [5, 0, 3, 1, 4, 2]) results.add({ index: i, ...g.run(i) });
     g.free();
     const diff = csvDifference(results.csv(), await readFile(GOLDEN_SUMMARY, 'utf8'));
     assert(results.complete && diff === null, `the golden CSV from runs out of order: ${diff}`);
     const ate = results.stats(METRICS[0]);
+    const v = results.values[0];
+    const pct = METRICS[0].value(v, wasm);
+    assert(METRICS[0].key === 'ate_pct' && Math.abs(pct - (100 * v.ate_rmse_sim3) / v.trajectory_length) < 1e-12 * pct, `ate_pct ${pct} of ${JSON.stringify(v)}`);
     assert(ate.length === 2 && ate.every((st) => st.runs === 3 && st.count === 3 && st.low <= st.mean && st.mean <= st.high), `stats ${JSON.stringify(ate)}`);
-    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them read back from their JSON; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
+    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them from the wasm Experiment's points and seeds; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
   });
 
   const started = await startServer();

@@ -7,7 +7,9 @@
 use crate::cli::{Failure, bad_input};
 use anyhow::Context;
 use monoslam::experiment::plot::{self, Plane, Series};
-use monoslam::experiment::{Experiment, FrameRow, RunSpec, Source, band, mean_and_quantiles, num, parse_frames_csv};
+use monoslam::experiment::{
+    Experiment, FrameRow, RunSpec, Source, ate_percent, band, mean_and_quantiles, num, parse_frames_csv,
+};
 use monoslam::formats::points::{parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
 use monoslam::metrics::chi2::chi2_quantile;
@@ -275,7 +277,7 @@ fn write_plots(
         )?;
     }
     // A metric against a single numeric parameter.
-    let ate_pct = |r: &Vec<String>| Some(100.0 * column(e, r, "ate_rmse_sim3")? / column(e, r, "trajectory_length")?);
+    let ate_pct = |r: &Vec<String>| ate_percent(column(e, r, "ate_rmse_sim3"), column(e, r, "trajectory_length"));
     if e.parameters.len() == 1 && e.points.len() > 1 && e.points.iter().all(|p| p[0].is_number()) {
         let mut pts = Vec::new();
         let mut reproj = Vec::new();
