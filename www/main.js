@@ -31,7 +31,7 @@ main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
 async function main() {
   await init(); // this thread's own wasm: the schema, the example scenes, checking small uploads
-  initParams(wasm.filterSchema(), wasm.effectiveFilter);
+  initParams(wasm);
   startPage(location.search, navigator.hardwareConcurrency || 1);
 }
 

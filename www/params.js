@@ -8,7 +8,7 @@
 // source are its file's values merged over the library's defaults.
 //
 // The filter's and RANSAC's fields (labels, units, hints, kinds, defaults) are the library's:
-// `initParams(wasm.filterSchema(), wasm.effectiveFilter)` builds them, before anything else here is used (the page,
+// `initParams(wasm)` builds them (from `wasm.filterSchema()`), before anything else here is used (the page,
 // Node tests). The camera, noise and corruption fields are the page's own: they describe the
 // scene file's values, which have no library defaults but the swap distance (20 px, below).
 
@@ -22,8 +22,9 @@ export let RANSAC_DEFAULTS = null;
 
 let FILTER_FIELDS = null;
 let RANSAC_FIELDS = null;
-/** The wasm `effectiveFilter(json, name)`: a file's whole "filter" section as the library reads it. */
-let EFFECTIVE_FILTER = null;
+/** The wasm module: its `effectiveFilter(json, name)` (a file's whole "filter" section as the
+ * library reads it) and `sceneNoise(json, name)` (a scene's noise and corruption, likewise). */
+let LIBRARY = null;
 
 /** A field of the wasm schema as the panel takes it (kind → type; null choices undefined). */
 function panelField(f) {
@@ -36,9 +37,9 @@ function panelField(f) {
  * section with its own fields). The RANSAC group gets an on/off switch, `enabled`, for the
  * section's null (off) or object (on).
  */
-export function initParams(schema, effectiveFilter) {
-  if (typeof effectiveFilter !== 'function') throw new Error('initParams(wasm.filterSchema(), wasm.effectiveFilter)');
-  EFFECTIVE_FILTER = effectiveFilter;
+export function initParams(wasm) {
+  const schema = wasm.filterSchema();
+  LIBRARY = wasm;
   const sections = schema.filter((f) => f.kind === 'section');
   const ransac = sections.find((f) => f.key === 'ransac');
   if (!ransac || sections.length !== 1) throw new Error(`the filter schema has sections ${sections.map((f) => f.key).join(', ') || 'none'}; the page knows one, ransac`);
@@ -100,33 +101,22 @@ const clone = (v) => JSON.parse(JSON.stringify(v));
  * simulated (then it has noise and the truth), `hasTruth` whether a truth comes with it.
  */
 export function defaultsFor(file, { isScene, hasTruth }) {
-  if (!FILTER_DEFAULTS) throw new Error('params.js: initParams(wasm.filterSchema(), wasm.effectiveFilter) first');
+  if (!LIBRARY) throw new Error('params.js: initParams(wasm) first');
   const cam = file.camera;
+  const text = JSON.stringify(file);
+  const simulated = isScene ? LIBRARY.sceneNoise(text, 'the scene') : null;
   const filter = { ...clone(FILTER_DEFAULTS) };
   const params = {
     camera: { width: cam.width, height: cam.height, fx: cam.fx, fy: cam.fy, cx: cam.cx, cy: cam.cy },
-    noise: isScene ? { pixel_std: file.noise?.pixel_std ?? 0, seed: file.noise?.seed ?? 0 } : null,
-    corruption: isScene ? corruptionOf(file) : null,
+    noise: simulated?.noise ?? null,
+    corruption: simulated?.corruption ?? null,
     filter,
     ransac: { ...RANSAC_DEFAULTS },
     initFromTruth: Boolean(isScene && hasTruth),
   };
   // The file's whole "filter" section as the library reads it (its fields over the defaults, the
   // frame rate from its trajectory unless it sets one).
-  return applyFilterFields(params, EFFECTIVE_FILTER(JSON.stringify(file), 'the source'));
-}
-
-/** The corruption of a scene file as panel values (0 where absent). */
-function corruptionOf(file) {
-  return {
-    outlier_fraction: file.outliers?.fraction ?? 0,
-    outlier_seed: file.outliers?.seed ?? 0,
-    dropout_fraction: file.dropout?.fraction ?? 0,
-    dropout_seed: file.dropout?.seed ?? 0,
-    swap_count: file.track_swaps?.count ?? 0,
-    swap_max_distance: file.track_swaps?.max_distance ?? 20, // the simulator's default (src/scene)
-    swap_seed: file.track_swaps?.seed ?? 0,
-  };
+  return applyFilterFields(params, LIBRARY.effectiveFilter(text, 'the source'));
 }
 
 /**

@@ -97,13 +97,19 @@ impl Scene {
         let camera = spec.camera.build("camera")?;
         let points = build_points(spec)?;
         let (poses, fps) = build_trajectory(&spec.trajectory)?;
-        let (pixel_std, noise_seed) = match &spec.noise {
-            None => (0.0, 0),
-            Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
-        };
-        let corruption = build_corruption(spec)?;
+        let (pixel_std, noise_seed, corruption) = noise_and_corruption(spec)?;
         Ok(Scene { camera, points, poses, fps, pixel_std, noise_seed, corruption })
     }
+}
+
+/// The pixel noise (σ in pixels, seed) and the corruption of a scene, validated, without building
+/// its points or trajectory (no noise: σ 0; absent corruptions: none).
+pub fn noise_and_corruption(spec: &SceneSpec) -> Result<(f64, u64, Corruption), SpecError> {
+    let (pixel_std, noise_seed) = match &spec.noise {
+        None => (0.0, 0),
+        Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
+    };
+    Ok((pixel_std, noise_seed, build_corruption(spec)?))
 }
 
 fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
@@ -326,6 +332,18 @@ fn explicit_poses(list: &[spec::PoseSpec], frames: Option<u32>) -> Result<Vec<Po
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn noise_and_corruption_are_read_without_the_rest() {
+        let spec: SceneSpec = json::parse_json(
+            r#"{"camera": {"width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0},
+                "random_points": {"count": 9000000, "min": [0, 0, 0], "max": [1, 1, 1]},
+                "trajectory": {"poses": []}, "noise": {"pixel_std": 0.5, "seed": 4}, "track_swaps": {"count": 2}}"#,
+        )
+        .unwrap();
+        let (sigma, seed, c) = noise_and_corruption(&spec).unwrap();
+        assert_eq!((sigma, seed, c.swaps, c.swap_max_distance, c.outlier_fraction), (0.5, 4, 2, 20.0, 0.0));
+    }
 
     const BASE: &str = r#"{
         "camera": {"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240},

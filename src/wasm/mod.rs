@@ -298,3 +298,23 @@ pub fn effective_filter(json: &str, name: &str) -> Result<JsValue, JsError> {
     let c = Config::from_json(json).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
     to_js(&c.filter.to_section())
 }
+
+/// The simulated noise and corruption of a scene file as the simulator reads them (its points are
+/// not built, so this is cheap for any scene), every value
+/// given (its defaults where the file is silent): `{noise: {pixel_std, seed}, corruption:
+/// {outlier_fraction, outlier_seed, dropout_fraction, dropout_seed, swap_count, swap_max_distance,
+/// swap_seed}}` (the keys of the page's parameter groups). Errors name `name` and the key.
+#[wasm_bindgen(js_name = sceneNoise)]
+pub fn scene_noise(json: &str, name: &str) -> Result<JsValue, JsError> {
+    let located = |e: crate::json::SpecError| JsError::new(&format!("{name}: {e}"));
+    let spec: crate::spec::SceneSpec = crate::json::parse_json(json).map_err(located)?;
+    let (pixel_std, seed, c) = crate::scene::noise_and_corruption(&spec).map_err(located)?;
+    to_js(&serde_json::json!({
+        "noise": {"pixel_std": pixel_std, "seed": seed},
+        "corruption": {
+            "outlier_fraction": c.outlier_fraction, "outlier_seed": c.outlier_seed,
+            "dropout_fraction": c.dropout_fraction, "dropout_seed": c.dropout_seed,
+            "swap_count": c.swaps, "swap_max_distance": c.swap_max_distance, "swap_seed": c.swap_seed,
+        },
+    }))
+}

@@ -350,7 +350,7 @@ async function toggleLatencies(page, n) {
 
 async function main() {
   await init({ module_or_path: await readFile(path.join(ROOT, 'pkg', 'monoslam_bg.wasm')) });
-  initParams(wasm.filterSchema(), wasm.effectiveFilter); // as the page does before its panel is built
+  initParams(wasm); // as the page does before its panel is built
   await mkdir(SHOTS, { recursive: true });
   // The DOM-free parts first, in Node: they are the page's maths.
   await check('geometry: 2-σ ellipse, covariance projection', () => {
@@ -367,7 +367,7 @@ async function main() {
 
   await check('the parameter panel\'s filter fields and defaults are the library\'s (wasm filterSchema)', () => {
     const schema = wasm.filterSchema();
-    initParams(schema, wasm.effectiveFilter);
+    initParams(wasm);
     const filter = GROUPS.find((g) => g.group === 'filter').fields;
     const ransac = GROUPS.find((g) => g.group === 'ransac').fields;
     const plain = schema.filter((f) => f.kind !== 'section');
