@@ -32,11 +32,13 @@
 //!   features observed there less than `max_distance` pixels apart (default 20), and exchanges
 //!   their ids from that frame on (a tracker jumping from one track to its neighbour).
 
+pub mod from_trajectory;
 pub mod noise;
 pub mod simulate;
 pub use crate::spec::scene as spec;
 
 pub use crate::spec::{CameraSpec, DEFAULT_FPS, DistortionSpec, SceneSpec};
+pub use from_trajectory::{TrajectoryScene, TrajectorySceneError, TrajectorySceneInfo, scene_from_trajectory};
 pub use simulate::{Simulation, simulate};
 
 use crate::geometry::{Camera, LookAtError, Pose, Quat, look_at};

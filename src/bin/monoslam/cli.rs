@@ -46,6 +46,35 @@ enum Command {
         #[arg(long, value_name = "OUT.txt")]
         truth_points: Option<PathBuf>,
     },
+    /// Make a scene file around a recorded camera path (TUM): its poses, the frame rate from its
+    /// timestamps, and seeded points on the walls, floor and ceiling of a box around it and clutter
+    /// away from it, about 200 seen per frame.
+    Scene {
+        /// The trajectory, TUM format (`timestamp tx ty tz qx qy qz qw`, world_from_camera).
+        #[arg(long, value_name = "PATH.tum")]
+        trajectory: PathBuf,
+        /// Output: the scene file (JSON).
+        #[arg(long, value_name = "SCENE.json")]
+        out: PathBuf,
+        /// The camera: a config or scene file (its "camera") or a camera object (default 640×480, f = 500 px).
+        #[arg(long, value_name = "CAMERA.json")]
+        camera: Option<PathBuf>,
+        /// Number of points (default: about 200 seen in the median frame).
+        #[arg(long)]
+        points: Option<usize>,
+        /// Seed of the points and of the pixel noise.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// First pose used (0-based).
+        #[arg(long, default_value_t = 0)]
+        start: usize,
+        /// Poses used from --start (default: to the end).
+        #[arg(long)]
+        frames: Option<usize>,
+        /// σ of the simulated pixel noise, px.
+        #[arg(long, default_value_t = 1.0)]
+        pixel_std: f64,
+    },
     /// Inspect track files.
     Tracks {
         #[command(subcommand)]
@@ -138,6 +167,19 @@ pub fn main() -> ExitCode {
         Command::Simulate { scene, tracks, truth, truth_points } => {
             cmd_simulate(&scene, &tracks, truth.as_deref(), truth_points.as_deref())
         }
+        Command::Scene { trajectory, out, camera, points, seed, start, frames, pixel_std } => {
+            if !(pixel_std.is_finite() && pixel_std >= 0.0) {
+                Err(bad_input(format!("--pixel-std must be a number ≥ 0, found {pixel_std}")))
+            } else {
+                let options = monoslam::scene::TrajectoryScene { start, frames, points, seed, pixel_std };
+                crate::scene_cmd::cmd_scene(&crate::scene_cmd::SceneArgs {
+                    trajectory: &trajectory,
+                    out: &out,
+                    camera: camera.as_deref(),
+                    options,
+                })
+            }
+        }
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
         Command::Run {
             tracks,
@@ -167,7 +209,7 @@ pub fn main() -> ExitCode {
     }
 }
 
-fn read_text(path: &Path) -> Result<String, Failure> {
+pub fn read_text(path: &Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
 }
 
