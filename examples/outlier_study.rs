@@ -2,7 +2,8 @@
 //!
 //! The room and the corridor with 0, 10, 30 and 50 % of the observations replaced by uniform
 //! pixels (`"outliers"` in the scene), filtered from the truth with no rejection, the χ² gate
-//! (5.9915) and the gate followed by 1-point RANSAC. For each: the mean Sim(3) ATE over the seeds
+//! (5.9915), the gate followed by 1-point RANSAC (all three over the scene's tuned `"filter"`
+//! section), and the default filter (the scene's section removed). For each: the mean Sim(3) ATE over the seeds
 //! (as a percentage of the trajectory length), the share of the outliers (of features in the state)
 //! that the update used, the share of the inliers it rejected, and the median time per step.
 
@@ -14,6 +15,9 @@ use monoslam::scene::{Scene, simulate};
 use nalgebra::Vector3;
 use std::collections::HashSet;
 use std::time::Instant;
+
+/// The method that runs the default filter: the scene's `"filter"` section is removed.
+const DEFAULTS: &str = "defaults";
 
 struct Cell {
     ate_pct: Vec<f64>,
@@ -27,10 +31,14 @@ struct Cell {
 
 fn run(text: &str, filter: &str, fraction: f64, seed: u64, cell: &mut Cell) {
     let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    if filter == DEFAULTS {
+        v.as_object_mut().unwrap().remove("filter");
+    }
     v["noise"]["seed"] = seed.into();
     v["outliers"] = serde_json::json!({"fraction": fraction, "seed": 1000 + seed});
     let scene = Scene::from_json(&v.to_string()).unwrap();
-    let mut config = Config::from_json_with(&v.to_string(), &parse_filter_spec(filter).unwrap()).unwrap();
+    let overrides = if filter == DEFAULTS { "{}" } else { filter };
+    let mut config = Config::from_json_with(&v.to_string(), &parse_filter_spec(overrides).unwrap()).unwrap();
     let sim = simulate(&scene);
     init_from_truth(&mut config, &Truth::from_frames(&sim.truth), 0).unwrap();
     let bad: HashSet<(u32, u32)> = sim.outliers.iter().copied().collect();
@@ -73,6 +81,7 @@ fn main() {
         ("no rejection", r#"{"gate_chi2": null}"#),
         ("χ² gate", r#"{"gate_chi2": 5.9915}"#),
         ("1-point RANSAC", r#"{"gate_chi2": 5.9915, "ransac": {}}"#),
+        ("defaults", DEFAULTS),
     ];
     println!("{seeds} seeds per line (noise seeds 0..{seeds}, outlier seeds 1000..)\n");
     println!(

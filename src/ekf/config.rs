@@ -112,12 +112,16 @@ mod tests {
     }
 
     #[test]
-    fn ransac_is_off_unless_given_and_takes_its_defaults() {
+    fn ransac_is_on_unless_null_and_takes_its_defaults() {
         let base = |extra: &str| Config::from_json(&format!(r#"{{{CAMERA}, "filter": {{"pixel_std": 0.8{extra}}}}}"#));
-        assert_eq!(base("").unwrap().filter.ransac, None);
+        assert_eq!(base("").unwrap().filter.ransac, Some(RansacConfig::default()));
         assert_eq!(base(r#", "ransac": null"#).unwrap().filter.ransac, None);
         let r = base(r#", "ransac": {}"#).unwrap().filter.ransac.unwrap();
-        assert_eq!((r.threshold_px(0.8), r.probability, r.max_hypotheses), (0.8, 0.99, 1000));
+        // The default threshold is 2σ of the measurement noise.
+        assert_eq!(r.threshold_px(0.8), 1.6);
+        assert_eq!((r.probability, r.max_hypotheses), (0.99, 1000));
+        let r = base(r#", "ransac": {"threshold": 3}"#).unwrap().filter.ransac.unwrap();
+        assert_eq!(r.threshold_px(0.8), 3.0);
         assert_eq!(base(r#", "ransac": {"probability": 1}"#).unwrap_err().key, "filter.ransac.probability");
         assert_eq!(base(r#", "ransac": {"treshold": 1}"#).unwrap_err().key, "filter.ransac.treshold");
     }

@@ -268,7 +268,8 @@ mod tests {
             let d = poses[20..].iter().map(|c| (p - c.pose.position).norm()).fold(f64::MAX, f64::min);
             assert!(d >= CLUTTER_CLEARANCE - 1e-9, "a point {d} m from the path");
         }
-        let again = scene_from_trajectory(&poses, &cam, &cam_json, &TrajectoryScene { start: 20, ..Default::default() });
+        let again =
+            scene_from_trajectory(&poses, &cam, &cam_json, &TrajectoryScene { start: 20, ..Default::default() });
         assert_eq!(again.unwrap().0, scene, "the same seed gives the same scene");
     }
 

@@ -38,20 +38,25 @@ crate::params! {
         initial_angular_velocity: Vector3<f64> = Vector3::zeros();
             range Range::ANY, label "initial angular velocity ω⁰", unit "rad/s", basic false,
             hint "camera frame; from the first two truth poses when starting from the truth";
-        /// Standard deviation of each component of v⁰, m/s. Default 0.75 (Civera's 0.025 m/frame).
-        velocity_std: f64 = 0.75;
+        /// Standard deviation of each component of v⁰, m/s. Default 0.25: starting from rest
+        /// with a looser prior let the scale run away on scenes whose camera was already moving
+        /// (the README's robustness study: 0.1–0.3 hold everywhere, 0.4 and more do not).
+        velocity_std: f64 = 0.25;
             range Range::NON_NEGATIVE, label "σ of v⁰", unit "m/s", basic false,
             hint "initial uncertainty of each component of v⁰";
         /// Standard deviation of each component of ω⁰, rad/s. Default 0.75 (0.025 rad/frame).
         angular_velocity_std: f64 = 0.75;
             range Range::NON_NEGATIVE, label "σ of ω⁰", unit "rad/s", basic false,
             hint "initial uncertainty of each component of ω⁰";
-        /// Process noise: standard deviation σ_a of the linear acceleration, m/s². Default 2.
-        linear_accel_std: f64 = 2.0;
+        /// Process noise: standard deviation σ_a of the linear acceleration, m/s². Default 8,
+        /// sized for real hand-held and flying cameras (2 gated out every measurement at their
+        /// jerks; 6 to 12 hold on the recorded motions of the README's robustness study).
+        linear_accel_std: f64 = 8.0;
             range Range::NON_NEGATIVE, label "σ_a (process noise)", unit "m/s²", basic true,
             hint "linear acceleration impulses of the constant-velocity model";
-        /// Process noise: standard deviation σ_α of the angular acceleration, rad/s². Default 2.
-        angular_accel_std: f64 = 2.0;
+        /// Process noise: standard deviation σ_α of the angular acceleration, rad/s². Default 8
+        /// (as σ_a).
+        angular_accel_std: f64 = 8.0;
             range Range::NON_NEGATIVE, label "σ_α (process noise)", unit "rad/s²", basic true,
             hint "angular acceleration impulses of the constant-velocity model";
         /// Measurement noise: standard deviation of u and of v, pixels. Default 1.
@@ -97,9 +102,10 @@ crate::params! {
             range Range::at_least(1.0), label "max features", unit "features", basic true, null "no cap", suggest 100,
             hint "at most this many features in the state";
         /// New features are initialised, best spread over the image first, until this many are
-        /// measured in the frame (`None`: initialise every new feature). Default 30.
-        target_measured: Option<usize> = Some(30);
-            range Range::at_least(1.0), label "target measured", unit "per frame", basic true, null "every new one", suggest 30,
+        /// measured in the frame (`None`: initialise every new feature). Default 50 (30 let the
+        /// scale drift on the recorded motions).
+        target_measured: Option<usize> = Some(50);
+            range Range::at_least(1.0), label "target measured", unit "per frame", basic true, null "every new one", suggest 50,
             hint "initialise new features (spread over the image) until this many are measured";
         /// A new feature is initialised only from a track that was also observed in the previous
         /// frame, less than this many pixels away (`None`: no such check). A mismatched pixel
@@ -115,9 +121,10 @@ crate::params! {
         update_iterations: usize = 1;
             range Range::between(1.0, 50.0), label "update iterations", unit "", basic false,
             hint "1: EKF; more: iterated EKF";
-        /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; `None`
-        /// (the default): off. In a file, an object (`{}` for its defaults) turns it on.
-        ransac: Option<RansacConfig> = None;
+        /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; on by
+        /// default (with the larger process noise the gate is a search region, and RANSAC keeps
+        /// a real tracker's mismatches out). `null` turns it off; an object sets its fields.
+        ransac: Option<RansacConfig> = Some(RansacConfig::default());
             range Range::ANY, label "1-point RANSAC", unit "", basic true, null "off",
             hint "after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone";
     }
@@ -131,9 +138,9 @@ crate::params! {
     spec RansacSpec;
     fields {
         /// A measurement supports a hypothesis when its residual is below this, pixels (`None`,
-        /// the default: the filter's `pixel_std`, as Civera's code).
+        /// the default: [`RANSAC_THRESHOLD_SIGMAS`] × `pixel_std`).
         threshold: Option<f64> = None;
-            range Range::POSITIVE, label "inlier threshold", unit "px", basic false, null "= measurement σ", suggest 2.0,
+            range Range::POSITIVE, label "inlier threshold", unit "px", basic false, null "= 2 × measurement σ", suggest 2.0,
             hint "a measurement supports a hypothesis when its residual after that hypothesis's update is below this";
         /// Probability of drawing at least one outlier-free hypothesis (default 0.99).
         probability: f64 = 0.99;
@@ -151,11 +158,19 @@ crate::params! {
 }
 
 impl RansacConfig {
-    /// The inlier threshold in pixels: [`RansacConfig::threshold`], or the filter's `pixel_std`.
+    /// The inlier threshold in pixels: [`RansacConfig::threshold`], or
+    /// [`RANSAC_THRESHOLD_SIGMAS`] times the filter's `pixel_std`.
     pub fn threshold_px(&self, pixel_std: f64) -> f64 {
-        self.threshold.unwrap_or(pixel_std)
+        self.threshold.unwrap_or(RANSAC_THRESHOLD_SIGMAS * pixel_std)
     }
 }
+
+/// The default inlier threshold of 1-point RANSAC in units of the measurement σ. A good
+/// measurement's residual after a correct hypothesis is about `N(0, σ² I₂)`, so `|r| < 2σ` keeps
+/// `1 − e⁻² = 86 %` of the good ones as low-innovation inliers (the χ² rescue takes the rest);
+/// Civera's code uses 1σ (39 %), which rejected most good measurements of real motion, and 2.45σ
+/// (the gate's 95 %) let the real s3 tracks' mismatches bend the path (README, robustness).
+pub const RANSAC_THRESHOLD_SIGMAS: f64 = 2.0;
 
 /// The `"ransac"` object is a section of the filter's schema.
 impl super::param::Param for RansacConfig {
@@ -228,7 +243,7 @@ mod tests {
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");
         let ransac = schema.iter().find(|f| f.key == "ransac").unwrap();
-        assert_eq!((ransac.kind, ransac.default.is_null()), ("section", true));
+        assert_eq!((ransac.kind, ransac.default.is_object()), ("section", true), "on by default");
         let fields = ransac.fields.as_ref().unwrap();
         let r: RansacSpec = serde_json::from_value(spec_of_defaults(fields)).unwrap();
         assert_eq!(r.build_over(&RansacConfig::default(), "").unwrap(), RansacConfig::default());
@@ -240,7 +255,8 @@ mod tests {
             if let Some(v) = f.default.as_f64() {
                 assert!(f.range.contains(v), "{}: default {v} outside its range", f.key);
             }
-            assert_eq!(f.nullable.is_some(), f.default.is_null() || f.suggest.is_some(), "{}", f.key);
+            assert_eq!(f.nullable.is_some(), f.admits_null, "{}: a field that may be null says what null means", f.key);
+            assert!(!f.default.is_null() || f.admits_null, "{}", f.key);
             assert!(!f.label.is_empty() && !f.hint.is_empty(), "{}", f.key);
         }
     }
@@ -256,7 +272,7 @@ mod tests {
         let back: FilterSpec = serde_json::from_value(c.to_section()).unwrap();
         assert_eq!(back.build(99.0).unwrap(), c);
         let d = FilterConfig::default().to_section();
-        assert_eq!((d["ransac"].is_null(), d["gate_chi2"].as_f64()), (true, Some(CHI2_95_2DOF)));
+        assert_eq!((d["ransac"]["threshold"].is_null(), d["gate_chi2"].as_f64()), (true, Some(CHI2_95_2DOF)));
     }
 
     #[test]

@@ -77,6 +77,8 @@ pub trait Param: Clone {
     type Raw: DeserializeOwned + Clone + PartialEq + std::fmt::Debug;
     /// The schema's kind: `number`, `int`, `vec3`, `quat` or `section`.
     const KIND: &'static str;
+    /// Whether `null` is a value of it.
+    const NULLABLE: bool = false;
     /// The checked value of `raw`, or an error at `key`.
     fn build(key: &str, raw: Self::Raw, range: &Range) -> Result<Self, SpecError>;
     /// The value as JSON, for the schema's defaults.
@@ -150,6 +152,7 @@ impl Param for Quat {
 impl<T: Param> Param for Option<T> {
     type Raw = Option<T::Raw>;
     const KIND: &'static str = T::KIND;
+    const NULLABLE: bool = true;
     fn build(key: &str, raw: Option<T::Raw>, range: &Range) -> Result<Self, SpecError> {
         raw.map(|r| T::build(key, r, range)).transpose()
     }
@@ -177,6 +180,9 @@ pub struct FieldSchema {
     pub kind: &'static str,
     /// For a parameter that may be `null`: what `null` means ("no gate").
     pub nullable: Option<&'static str>,
+    /// Whether its type admits `null` ([`Param::NULLABLE`]): then `nullable` must say what it means.
+    #[serde(skip)]
+    pub admits_null: bool,
     /// The default, as JSON.
     pub default: Value,
     /// The value a `null`-default field offers when switched on.
@@ -279,6 +285,7 @@ macro_rules! params {
                         hint: $hint,
                         kind: <$ty as $crate::spec::param::Param>::KIND,
                         nullable: $crate::params!(@opt $($null)?),
+                        admits_null: <$ty as $crate::spec::param::Param>::NULLABLE,
                         default: <$ty as $crate::spec::param::Param>::to_json(&d.$field),
                         suggest: $crate::params!(@opt $(serde_json::Value::from($suggest))?),
                         range: $range,

@@ -35,7 +35,8 @@ pub fn cmd_scene(a: &SceneArgs) -> Result<(), Failure> {
             (cam, name)
         }
     };
-    let spec: CameraSpec = parse_json(&camera_json.to_string()).map_err(|e| bad_input(format!("{camera_name}: {e}")))?;
+    let spec: CameraSpec =
+        parse_json(&camera_json.to_string()).map_err(|e| bad_input(format!("{camera_name}: {e}")))?;
     let camera = spec.build("camera").map_err(|e| bad_input(format!("{camera_name}: {e}")))?;
     let text = read_text(a.trajectory)?;
     let poses = parse_tum(&text).map_err(|e| bad_input(e.located(&a.trajectory.display().to_string())))?;
