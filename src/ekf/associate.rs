@@ -18,7 +18,41 @@ use crate::metrics::chi2::CHI2_95_2DOF;
 use crate::rng::Rng;
 use nalgebra::Matrix2;
 
+/// Recovery ([`crate::ekf::FilterConfig::recovery`]) is considered with at least this many
+/// predicted observations.
+pub const RECOVERY_MIN_CANDIDATES: usize = 6;
+/// Each recovery round multiplies the step's process noise σ by this (its variance by the square).
+pub const RECOVERY_SIGMA_FACTOR: f64 = 3.0;
+/// At most this many rounds per step (σ × 9 in all).
+pub const RECOVERY_ROUNDS: u32 = 2;
+
 impl Slam {
+    /// [`Slam::gate`], and while fewer than half of at least [`RECOVERY_MIN_CANDIDATES`] pass (and
+    /// recovery is on, with a gate), the step's process noise inflated by
+    /// [`RECOVERY_SIGMA_FACTOR`] and the gate again, at most [`RECOVERY_ROUNDS`] times. Returns
+    /// the gate's output and the rounds taken.
+    pub(super) fn gate_with_recovery(
+        &mut self,
+        frame: u32,
+        candidates: &[Measurement],
+        candidate_info: &[usize],
+        infos: &mut [MeasurementInfo],
+    ) -> Result<(Vec<usize>, Vec<Matrix2<f64>>, u32), SlamError> {
+        let (mut gated, mut blocks) = self.gate(frame, candidates, candidate_info, infos)?;
+        let mut rounds = 0;
+        while self.config.recovery
+            && self.config.gate_chi2.is_some()
+            && candidates.len() >= RECOVERY_MIN_CANDIDATES
+            && 2 * gated.len() < candidates.len()
+            && rounds < RECOVERY_ROUNDS
+        {
+            self.state.inflate_process_noise(RECOVERY_SIGMA_FACTOR * RECOVERY_SIGMA_FACTOR);
+            rounds += 1;
+            (gated, blocks) = self.gate(frame, candidates, candidate_info, infos)?;
+        }
+        Ok((gated, blocks, rounds))
+    }
+
     /// Gates each candidate on its own innovation: fills its `innovation_covariance`, `chi2` and
     /// status (`Accepted` or `RejectedByGate`) in `infos`, and returns the indices (into
     /// `candidates`) that pass with the 2×2 innovation covariance of every candidate. The

@@ -102,6 +102,9 @@ pub struct FrameEstimate {
     pub converted: usize,
     /// Features deleted in this frame.
     pub deleted: usize,
+    /// Recovery rounds: times the step's process noise was inflated because most predicted
+    /// observations fell outside the gate (see [`crate::ekf::FilterConfig::recovery`]).
+    pub recoveries: u32,
     /// Normalised innovation squared `νᵀ S⁻¹ ν` of the update (`None` without measurements).
     pub nis: Option<f64>,
     /// Its degrees of freedom, `2 × measured`.
@@ -135,6 +138,8 @@ pub(super) struct MapChanges {
     pub converted: usize,
     /// Features deleted.
     pub deleted: usize,
+    /// Recovery rounds taken by the gate.
+    pub recoveries: u32,
 }
 
 impl Slam {
@@ -188,7 +193,7 @@ impl Slam {
         reprojection_rms: Option<f64>,
         changes: MapChanges,
     ) -> FrameEstimate {
-        let MapChanges { initialised, converted, deleted } = changes;
+        let MapChanges { initialised, converted, deleted, recoveries } = changes;
         let c = self.state.camera();
         let mut pose_covariance = [[0.0; 7]; 7];
         for (i, row) in pose_covariance.iter_mut().enumerate() {
@@ -220,6 +225,7 @@ impl Slam {
             initialised,
             converted,
             deleted,
+            recoveries,
             nis: (!accepted.is_empty()).then_some(nis),
             nis_dof: 2 * accepted.len(),
             reprojection_rms,

@@ -38,6 +38,8 @@ pub struct State {
     pub p: DMatrix<f64>,
     features: Vec<Feature>,
     by_id: HashMap<u32, usize>,
+    /// `G Q Gᵀ` of the last prediction (zero before the first), for [`State::inflate_process_noise`].
+    last_process_noise: MotionJacobian,
 }
 
 /// What happens to one feature when the state is restructured.
@@ -57,7 +59,7 @@ impl State {
         let x = DVector::from_column_slice(camera.to_vector().as_slice());
         let mut p = DMatrix::zeros(CAMERA_DIM, CAMERA_DIM);
         p.copy_from(p_cc);
-        State { x, p, features: Vec::new(), by_id: HashMap::new() }
+        State { x, p, features: Vec::new(), by_id: HashMap::new(), last_process_noise: MotionJacobian::zeros() }
     }
 
     /// Size of the state.
@@ -116,6 +118,7 @@ impl State {
         let q = motion::process_noise(&g, linear_accel_std, angular_accel_std, dt);
         self.x.rows_mut(0, CAMERA_DIM).copy_from(&next.to_vector());
         let p_cc: MotionJacobian = self.p.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0).into_owned();
+        self.last_process_noise = q;
         let new_cc = f * p_cc * f.transpose() + q;
         let new_cc = (new_cc + new_cc.transpose()) * 0.5;
         self.p.fixed_view_mut::<CAMERA_DIM, CAMERA_DIM>(0, 0).copy_from(&new_cc);
@@ -125,6 +128,15 @@ impl State {
             self.p.fixed_view_mut::<CAMERA_DIM, 1>(0, j).copy_from(&col);
             self.p.fixed_view_mut::<1, CAMERA_DIM>(j, 0).copy_from(&col.transpose());
         }
+    }
+
+    /// As if the last prediction had used `variance_factor` times its process noise `Q`: since
+    /// `P' = F P Fᵀ + G Q Gᵀ`, that is `P_cc += (variance_factor − 1) G Q Gᵀ` (the mean and the
+    /// other blocks do not depend on `Q`).
+    pub fn inflate_process_noise(&mut self, variance_factor: f64) {
+        let extra = self.last_process_noise * (variance_factor - 1.0);
+        let mut cc = self.p.fixed_view_mut::<CAMERA_DIM, CAMERA_DIM>(0, 0);
+        cc += extra;
     }
 
     /// Normalises `q` and applies the Jacobian of the normalisation to `P`.

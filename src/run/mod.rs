@@ -6,11 +6,13 @@
 //!
 //! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
 
+pub mod health;
 pub mod report;
 pub mod runner;
 pub mod stats;
 pub mod writers;
 
+pub use health::{Health, Warning, WarningKind};
 pub use report::{FrameReport, Metrics, Report, RunOutput, Timing, Totals, every_feature};
 pub use runner::{LiveRow, LiveSummary, Runner, Step};
 

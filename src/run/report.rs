@@ -1,5 +1,6 @@
 //! The report of a run: its per-frame lines, its metrics against the truth, its outputs.
 
+use super::health::Health;
 use super::{SETTLE_FRAMES, Truth};
 pub use crate::ekf::MapPoint;
 use crate::ekf::{FrameEstimate, Parametrization, SlamError};
@@ -29,6 +30,8 @@ pub struct FrameReport {
     pub rejected_by_gate: usize,
     /// Rejected by 1-point RANSAC.
     pub rejected_by_ransac: usize,
+    /// Recovery rounds of the gate (the process noise inflated because most predictions missed).
+    pub recoveries: u32,
     /// RMS over u and v of the measured features after the update, pixels.
     pub reprojection_rms: Option<f64>,
     /// NIS of the update.
@@ -102,6 +105,8 @@ pub struct Report {
     pub timing: Timing,
     /// The numerical failure that ended the run early, if any.
     pub error: Option<String>,
+    /// Whether the run can be trusted, and why not.
+    pub health: Health,
 }
 
 impl Report {
@@ -190,6 +195,7 @@ pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameRep
         rejected: e.rejected,
         rejected_by_gate: e.rejected_by_gate,
         rejected_by_ransac: e.rejected_by_ransac,
+        recoveries: e.recoveries,
         reprojection_rms: e.reprojection_rms,
         nis: e.nis,
         nis_dof: e.nis_dof,

@@ -261,11 +261,10 @@ impl<'a> Runner<'a> {
             evaluate(&self.per_frame, &map, &retired, self.truth.as_deref(), self.truth_points.as_deref());
         let trajectory = trajectory_of(&self.per_frame, self.fps);
         RunOutput {
-            report: super::Report {
-                metrics,
-                per_frame: self.per_frame,
-                timing,
-                error: self.failure.as_ref().map(|e| e.to_string()),
+            report: {
+                let error = self.failure.as_ref().map(|e| e.to_string());
+                let health = super::health::assess(&self.per_frame, metrics.mean_nis_settled, error.as_deref());
+                super::Report { metrics, per_frame: self.per_frame, timing, error, health }
             },
             trajectory,
             map,

@@ -154,6 +154,7 @@ mod tests {
             rejected: 2,
             rejected_by_gate: 1,
             rejected_by_ransac: 1,
+            recoveries: 0,
             reprojection_rms: Some(0.8125),
             nis: Some(17.5),
             nis_dof: 18,

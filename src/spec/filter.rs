@@ -83,6 +83,14 @@ crate::params! {
         gate_chi2: Option<f64> = Some(CHI2_95_2DOF);
             range Range::POSITIVE, label "χ² gate", unit "χ², 2 dof", basic true, null "no gate", suggest CHI2_95_2DOF,
             hint "reject an observation whose νᵀS⁻¹ν exceeds this (5.9915 = 95 %, 13.8155 = 99.9 %)";
+        /// Recovery when most predictions miss: when fewer than half of at least
+        /// `RECOVERY_MIN_CANDIDATES` predicted observations pass the gate, the step's process
+        /// noise is inflated (σ × `RECOVERY_SIGMA_FACTOR`, at most `RECOVERY_ROUNDS` times) and
+        /// the observations gated again, instead of running blind on the motion model. Default on;
+        /// `false` gives the filter without it.
+        recovery: bool = true;
+            range Range::ANY, label "recovery", unit "", basic false,
+            hint "when most predicted observations fall outside the gate (a jerk the process noise did not allow), inflate this step's process noise and gate again instead of going blind";
         /// A feature not measured for more than this many frames is deleted. Default 20.
         max_missed: u32 = 20;
             range Range::ANY, label "max missed", unit "frames", basic false,
@@ -238,7 +246,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 22);
+        assert_eq!(keys.len(), 23);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");

@@ -75,7 +75,7 @@ impl Range {
 pub trait Param: Clone {
     /// Its JSON form.
     type Raw: DeserializeOwned + Clone + PartialEq + std::fmt::Debug;
-    /// The schema's kind: `number`, `int`, `vec3`, `quat` or `section`.
+    /// The schema's kind: `number`, `int`, `bool`, `vec3`, `quat` or `section`.
     const KIND: &'static str;
     /// Whether `null` is a value of it.
     const NULLABLE: bool = false;
@@ -115,6 +115,17 @@ macro_rules! integer_param {
     )*};
 }
 integer_param!(u32, u64, usize);
+
+impl Param for bool {
+    type Raw = bool;
+    const KIND: &'static str = "bool";
+    fn build(_: &str, raw: bool, _: &Range) -> Result<bool, SpecError> {
+        Ok(raw)
+    }
+    fn to_json(&self) -> Value {
+        Value::from(*self)
+    }
+}
 
 impl Param for Vector3<f64> {
     type Raw = [f64; 3];

@@ -73,4 +73,15 @@ pub fn print(source: &str, out: &RunOutput) {
     if let Some(e) = &out.report.error {
         println!("  STOPPED EARLY       {e}");
     }
+    let h = &out.report.health;
+    let share = h.rejected_share.map_or("—".to_string(), |s| format!("{:.1} %", 100.0 * s));
+    println!(
+        "  health              {}: {} frames with no accepted measurement, {share} of the observations rejected, recovery in {} frames",
+        if h.trusted { "trusted" } else { "NOT TRUSTED" },
+        h.blind_frames,
+        h.recovery_frames
+    );
+    for w in &h.warnings {
+        println!("  warning             {}", w.message);
+    }
 }

@@ -1,0 +1,211 @@
+//! Whether a run can be trusted: the stretches of frames with no accepted measurement, the share
+//! of observations rejected, the consistency of the innovations, the recoveries taken, a
+//! numerical failure — each a [`Warning`] that names its frames and says what to do.
+
+use super::report::FrameReport;
+use serde::Serialize;
+
+/// A settled mean NIS/dof above this says the filter is over-confident (1 if consistent; the
+/// 95 % band of one frame's NIS/dof with 60 dof reaches 1.4, a mean over frames far less).
+pub const NIS_PER_DOF_HIGH: f64 = 3.0;
+/// A run that rejected more than this share of its predicted observations is suspect.
+pub const REJECTED_SHARE_HIGH: f64 = 0.3;
+/// Recoveries in more than this share of the frames are worth a warning.
+pub const RECOVERY_SHARE_HIGH: f64 = 0.05;
+/// At most this many stretches of blind frames are listed one by one.
+pub const MAX_LISTED_STRETCHES: usize = 5;
+
+/// What a warning is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WarningKind {
+    /// Frames with no accepted measurement: the filter ran on its motion model alone.
+    Blind,
+    /// Many observations rejected.
+    Rejections,
+    /// Innovations larger than the filter expects.
+    Inconsistent,
+    /// The process noise was inflated often.
+    Recoveries,
+    /// The filter failed numerically.
+    Failed,
+}
+
+/// One warning about a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// What it is about.
+    pub kind: WarningKind,
+    /// The frames it concerns, first and last (the whole run for run-wide warnings).
+    pub frames: [u32; 2],
+    /// One sentence for a person: what happened, and what to try.
+    pub message: String,
+}
+
+/// The health of a run.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Health {
+    /// Frames after the first with no accepted measurement.
+    pub blind_frames: usize,
+    /// Share of the observations of state features that were not used (gate, RANSAC,
+    /// unpredictable); `None` without any.
+    pub rejected_share: Option<f64>,
+    /// Frames in which the gate's recovery inflated the process noise.
+    pub recovery_frames: usize,
+    /// False when a warning other than about recoveries was raised.
+    pub trusted: bool,
+    /// What went wrong, in frame order, then the run-wide ones.
+    pub warnings: Vec<Warning>,
+}
+
+/// The health of a run from its report lines; `settled_nis` is the mean NIS/dof after the
+/// transient, `failure` the message of a numerical failure.
+pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Option<&str>) -> Health {
+    let (Some(first), Some(last)) = (per_frame.first(), per_frame.last()) else {
+        return Health { trusted: failure.is_none(), ..Health::default() };
+    };
+    let whole = [first.frame, last.frame];
+    let mut warnings = Vec::new();
+    // Stretches of consecutive blind frames (the first frame only initialises).
+    let blind: Vec<&FrameReport> = per_frame.iter().skip(1).filter(|f| f.measured == 0).collect();
+    let mut stretches: Vec<(u32, u32, usize)> = Vec::new(); // first, last, of them rejected
+    for f in &blind {
+        match stretches.last_mut() {
+            Some((_, end, rejected)) if next_frame(per_frame, *end) == Some(f.frame) => {
+                *end = f.frame;
+                *rejected += f.rejected;
+            }
+            _ => stretches.push((f.frame, f.frame, f.rejected)),
+        }
+    }
+    for &(a, b, rejected) in stretches.iter().take(MAX_LISTED_STRETCHES) {
+        let what = if rejected > 0 {
+            "no measurement passed the gate: the motion is faster than the process noise allows (raise linear_accel_std and angular_accel_std) or the tracks are wrong there"
+        } else {
+            "no feature of the state was observed (the tracks were lost, or none was initialised)"
+        };
+        warnings.push(Warning { kind: WarningKind::Blind, frames: [a, b], message: format!("{}: {what}", span(a, b)) });
+    }
+    if stretches.len() > MAX_LISTED_STRETCHES {
+        let rest = &stretches[MAX_LISTED_STRETCHES..];
+        let frames: usize =
+            rest.iter().map(|s| blind.iter().filter(|f| f.frame >= s.0 && f.frame <= s.1).count()).sum();
+        warnings.push(Warning {
+            kind: WarningKind::Blind,
+            frames: [rest[0].0, rest[rest.len() - 1].1],
+            message: format!("{} more stretches of frames with no accepted measurement ({frames} frames)", rest.len()),
+        });
+    }
+    let (measured, rejected): (usize, usize) =
+        per_frame.iter().fold((0, 0), |(m, r), f| (m + f.measured, r + f.rejected));
+    let rejected_share = (measured + rejected > 0).then(|| rejected as f64 / (measured + rejected) as f64);
+    if let Some(share) = rejected_share.filter(|s| *s > REJECTED_SHARE_HIGH) {
+        warnings.push(Warning {
+            kind: WarningKind::Rejections,
+            frames: whole,
+            message: format!(
+                "{:.0} % of the observations of mapped features were rejected: the tracker makes many mismatches, or the process noise is too small for the motion",
+                100.0 * share
+            ),
+        });
+    }
+    if let Some(nis) = settled_nis.filter(|n| *n > NIS_PER_DOF_HIGH) {
+        warnings.push(Warning {
+            kind: WarningKind::Inconsistent,
+            frames: whole,
+            message: format!(
+                "the mean NIS/dof is {nis:.2} (1 if consistent): the innovations are larger than the filter expects — pixel_std may be too small for the tracks, or the motion model too confident"
+            ),
+        });
+    }
+    let recovery_frames = per_frame.iter().filter(|f| f.recoveries > 0).count();
+    let recoveries_many = recovery_frames as f64 > RECOVERY_SHARE_HIGH * per_frame.len() as f64;
+    if recoveries_many {
+        warnings.push(Warning {
+            kind: WarningKind::Recoveries,
+            frames: whole,
+            message: format!(
+                "in {recovery_frames} frames most predictions missed and the process noise was inflated to find the measurements again: the motion is rougher than linear_accel_std and angular_accel_std allow"
+            ),
+        });
+    }
+    if let Some(message) = failure {
+        warnings.push(Warning {
+            kind: WarningKind::Failed,
+            frames: [last.frame, last.frame],
+            message: message.to_string(),
+        });
+    }
+    let trusted = warnings.iter().all(|w| w.kind == WarningKind::Recoveries);
+    Health { blind_frames: blind.len(), rejected_share, recovery_frames, trusted, warnings }
+}
+
+/// The frame stepped after `frame` in the run.
+fn next_frame(per_frame: &[FrameReport], frame: u32) -> Option<u32> {
+    let i = per_frame.partition_point(|f| f.frame <= frame);
+    per_frame.get(i).map(|f| f.frame)
+}
+
+fn span(a: u32, b: u32) -> String {
+    if a == b { format!("frame {a}") } else { format!("frames {a}–{b}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(frame: u32, measured: usize, rejected: usize) -> FrameReport {
+        FrameReport {
+            frame,
+            position: [0.0; 3],
+            rotation: [1.0, 0.0, 0.0, 0.0],
+            features_in_state: 10,
+            measured,
+            rejected,
+            rejected_by_gate: rejected,
+            rejected_by_ransac: 0,
+            reprojection_rms: None,
+            nis: None,
+            nis_dof: 2 * measured,
+            position_error: None,
+            nees: None,
+            recoveries: 0,
+        }
+    }
+
+    #[test]
+    fn blind_stretches_are_named_with_their_frames() {
+        let mut run: Vec<FrameReport> = (0..30).map(|f| line(f, 20, 1)).collect();
+        run[0].measured = 0; // the first frame only initialises: not blind
+        for f in &mut run[10..13] {
+            f.measured = 0;
+            f.rejected = 21;
+        }
+        run[20].measured = 0;
+        run[20].rejected = 0;
+        let h = assess(&run, Some(1.0), None);
+        assert_eq!(h.blind_frames, 4);
+        assert!(!h.trusted);
+        assert_eq!(h.warnings.len(), 2, "{:?}", h.warnings);
+        assert_eq!(h.warnings[0].frames, [10, 12]);
+        assert!(
+            h.warnings[0].message.starts_with("frames 10–12: no measurement passed the gate"),
+            "{}",
+            h.warnings[0].message
+        );
+        assert!(h.warnings[1].message.starts_with("frame 20: no feature of the state was observed"));
+    }
+
+    #[test]
+    fn a_healthy_run_is_trusted_and_run_wide_problems_are_warned() {
+        let run: Vec<FrameReport> = (0..30).map(|f| line(f, 20, 1)).collect();
+        let h = assess(&run, Some(1.1), None);
+        assert!(h.trusted && h.warnings.is_empty(), "{h:?}");
+        assert!((h.rejected_share.unwrap() - 30.0 / 630.0).abs() < 1e-12);
+        let h = assess(&run, Some(4.0), Some("frame 29: the filter diverged"));
+        let kinds: Vec<WarningKind> = h.warnings.iter().map(|w| w.kind).collect();
+        assert_eq!(kinds, vec![WarningKind::Inconsistent, WarningKind::Failed]);
+        let noisy: Vec<FrameReport> = (0..30).map(|f| line(f, 10, 10)).collect();
+        assert_eq!(assess(&noisy, None, None).warnings[0].kind, WarningKind::Rejections);
+    }
+}
