@@ -18,6 +18,10 @@ use crate::metrics::chi2::CHI2_95_2DOF;
 use crate::rng::Rng;
 use nalgebra::Matrix2;
 
+/// What the gate gives: the indices (into the candidates) that pass, and every candidate's 2×2
+/// innovation covariance.
+pub(super) type Gated = (Vec<usize>, Vec<Matrix2<f64>>);
+
 /// Recovery ([`crate::ekf::FilterConfig::recovery`]) is considered with at least this many
 /// predicted observations.
 pub const RECOVERY_MIN_CANDIDATES: usize = 6;
@@ -37,7 +41,7 @@ impl Slam {
         candidates: &[Measurement],
         candidate_info: &[usize],
         infos: &mut [MeasurementInfo],
-    ) -> Result<(Vec<usize>, Vec<Matrix2<f64>>, u32), SlamError> {
+    ) -> Result<(Gated, u32), SlamError> {
         let (mut gated, mut blocks) = self.gate(frame, candidates, candidate_info, infos)?;
         let mut rounds = 0;
         while self.config.recovery
@@ -50,7 +54,7 @@ impl Slam {
             rounds += 1;
             (gated, blocks) = self.gate(frame, candidates, candidate_info, infos)?;
         }
-        Ok((gated, blocks, rounds))
+        Ok(((gated, blocks), rounds))
     }
 
     /// Gates each candidate on its own innovation: fills its `innovation_covariance`, `chi2` and
@@ -63,7 +67,7 @@ impl Slam {
         candidates: &[Measurement],
         candidate_info: &[usize],
         infos: &mut [MeasurementInfo],
-    ) -> Result<(Vec<usize>, Vec<Matrix2<f64>>), SlamError> {
+    ) -> Result<Gated, SlamError> {
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
         let blocks = update::innovation_covariances(&self.state, candidates, pixel_var, &mut self.workspace);
         let mut gated: Vec<usize> = Vec::with_capacity(candidates.len());

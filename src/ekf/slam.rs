@@ -200,7 +200,7 @@ impl Slam {
         let Predictions { mut infos, candidates, candidate_info, new_ids } = self.predict_observations(observations);
 
         // 2. Data association and update: the χ² gate, then all that pass or RANSAC's choice.
-        let (gated, blocks, recoveries) = self.gate_with_recovery(frame, &candidates, &candidate_info, &mut infos)?;
+        let ((gated, blocks), recoveries) = self.gate_with_recovery(frame, &candidates, &candidate_info, &mut infos)?;
         let (accepted, nis) =
             self.select_and_update(frame, &candidates, &candidate_info, (&gated, &blocks), &mut infos)?;
         self.count_measurements(frame, &candidates, &accepted);
