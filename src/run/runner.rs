@@ -248,6 +248,16 @@ impl<'a> Runner<'a> {
         }
     }
 
+    /// The health of the run so far, as the report's (O(frames): call it now and then, not every
+    /// step).
+    pub fn health(&self) -> super::Health {
+        let settle_from = self.per_frame.first().map_or(0, |f| f.frame + super::SETTLE_FRAMES);
+        let mut settled = Totals::default();
+        self.per_frame.iter().filter(|f| f.frame >= settle_from).for_each(|f| settled.push(f));
+        let error = self.failure.as_ref().map(|e| e.to_string());
+        super::health::assess(&self.per_frame, settled.mean_nis_per_dof(), error.as_deref())
+    }
+
     /// The estimated trajectory so far (timestamp = frame / fps).
     pub fn trajectory(&self) -> Vec<crate::formats::tum::StampedPose> {
         trajectory_of(&self.per_frame, self.fps)

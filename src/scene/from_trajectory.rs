@@ -15,6 +15,9 @@ use crate::rng::Rng;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
+/// The camera of scenes made without one: 640×480, f = 500 px (as the example scenes).
+pub const DEFAULT_CAMERA: &str = r#"{"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240}"#;
+
 /// Distance from the path's bounding box to the walls, metres.
 pub const WALL_MARGIN: f64 = 2.0;
 /// Clutter is at least this far from every camera position, metres.

@@ -60,6 +60,28 @@ pub fn runner_from(config_json: &str, options: &RunJsOptions) -> Result<Runner<'
         .map_err(|e| e.to_string())
 }
 
+/// A scene file (JSON text) around the TUM trajectory `tum` (errors name `name`), seen by the
+/// camera of `camera_json` (a camera object, or a config or scene file with one; the default
+/// camera when `None`).
+pub fn scene_from_trajectory(
+    tum: &str,
+    name: &str,
+    camera_json: Option<&str>,
+    options: &crate::scene::TrajectoryScene,
+) -> Result<(String, crate::scene::TrajectorySceneInfo), String> {
+    let value: serde_json::Value =
+        crate::json::parse_json(camera_json.unwrap_or(crate::scene::from_trajectory::DEFAULT_CAMERA))
+            .map_err(|e| format!("camera: {e}"))?;
+    let camera_value = value.get("camera").cloned().unwrap_or(value);
+    let spec: crate::spec::CameraSpec =
+        crate::json::parse_json(&camera_value.to_string()).map_err(|e| format!("camera: {e}"))?;
+    let camera = spec.build("camera").map_err(|e| format!("camera: {e}"))?;
+    let poses = parse_tum(tum).map_err(|e| e.located(name))?;
+    let (scene, info) = crate::scene::scene_from_trajectory(&poses, &camera, &camera_value, options)
+        .map_err(|e| format!("{name}: {e}"))?;
+    Ok((scene.to_string(), info))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -75,6 +97,18 @@ mod tests {
         let o = options(r#"{"truthPoints": "1 0 0 0", "initFromTruth": true, "firstFrame": 3}"#);
         assert_eq!((o.init_from_truth, o.first_frame), (true, Some(3)));
         assert!(serde_json::from_str::<RunJsOptions>(r#"{"truth_points": ""}"#).is_err());
+    }
+
+    #[test]
+    fn a_trajectory_becomes_a_scene_and_bad_ones_say_where() {
+        let tum = "0 0 0 0 0 0 0 1\n0.05 0.05 0 0 0 0 0 1\n0.1 0.1 0 0 0 0 0 1\n";
+        let (scene, info) = scene_from_trajectory(tum, "t.tum", None, &Default::default()).unwrap();
+        assert_eq!((info.frames, info.fps), (3, 20.0));
+        assert_eq!(crate::scene::Scene::from_json(&scene).unwrap().poses.len(), 3);
+        let e = scene_from_trajectory("0 1 2\n", "t.tum", None, &Default::default()).unwrap_err();
+        assert!(e.starts_with("t.tum:1:"), "{e}");
+        let e = scene_from_trajectory(tum, "t.tum", Some(r#"{"width": 0}"#), &Default::default()).unwrap_err();
+        assert!(e.starts_with("camera: "), "{e}");
     }
 
     #[test]

@@ -166,6 +166,13 @@ impl RunnerJs {
         to_js(&self.inner.summary())
     }
 
+    /// The health of the run so far: the report's `health` section (its file's snake_case keys:
+    /// `blind_frames`, `rejected_share`, `recovery_frames`, `trusted`, `warnings: [{kind, frames,
+    /// message}]`). O(frames): call it now and then.
+    pub fn health(&self) -> Result<JsValue, JsError> {
+        to_js(&self.inner.health())
+    }
+
     /// Frames stepped.
     #[wasm_bindgen(getter)]
     pub fn frames(&self) -> usize {

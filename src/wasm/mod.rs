@@ -38,7 +38,7 @@ use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
 pub use experiment::{ExperimentJs, ate_percent, experiment_band, spread};
 pub use filter::{RunnerJs, Slam};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 pub use tracks::{TrackParser, TrackSet};
 use wasm_bindgen::prelude::*;
 
@@ -317,4 +317,61 @@ pub fn scene_noise(json: &str, name: &str) -> Result<JsValue, JsError> {
             "swap_count": c.swaps, "swap_max_distance": c.swap_max_distance, "swap_seed": c.swap_seed,
         },
     }))
+}
+
+/// A scene file around a recorded camera path (`monoslam scene --trajectory`): `tum` the TUM
+/// text, `cameraJson` the camera object (or a config or scene with one; the CLI's default camera
+/// when `null`), `options` `{start?, frames?, points?, seed?, pixelStd?}`. Returns `{scene (the
+/// JSON text), frames, fps, points, medianVisible, irregularSteps}`. Errors name `name`.
+#[wasm_bindgen(js_name = sceneFromTrajectory)]
+pub fn scene_from_trajectory_js(
+    tum: &str,
+    name: &str,
+    camera_json: Option<String>,
+    options: JsValue,
+) -> Result<JsValue, JsError> {
+    #[derive(Default, Deserialize)]
+    #[serde(rename_all = "camelCase", deny_unknown_fields)]
+    struct Options {
+        start: Option<usize>,
+        frames: Option<usize>,
+        points: Option<usize>,
+        seed: Option<u64>,
+        pixel_std: Option<f64>,
+    }
+    #[derive(Serialize)]
+    #[serde(rename_all = "camelCase")]
+    struct Out {
+        scene: String,
+        frames: usize,
+        fps: f64,
+        points: usize,
+        median_visible: usize,
+        irregular_steps: usize,
+    }
+    let o: Options = if options.is_undefined() || options.is_null() {
+        Options::default()
+    } else {
+        serde_wasm_bindgen::from_value(options).map_err(|e| JsError::new(&format!("options: {e}")))?
+    };
+    let (scene, info) = js(self::core::scene_from_trajectory(
+        tum,
+        name,
+        camera_json.as_deref(),
+        &crate::scene::TrajectoryScene {
+            start: o.start.unwrap_or(0),
+            frames: o.frames,
+            points: o.points,
+            seed: o.seed.unwrap_or(0),
+            pixel_std: o.pixel_std.unwrap_or(1.0),
+        },
+    ))?;
+    to_js(&Out {
+        scene,
+        frames: info.frames,
+        fps: info.fps,
+        points: info.points,
+        median_visible: info.median_visible,
+        irregular_steps: info.irregular_steps,
+    })
 }

@@ -10,8 +10,7 @@ use monoslam::spec::CameraSpec;
 use serde_json::Value;
 use std::path::Path;
 
-/// The camera of scenes made without `--camera`: 640×480, f = 500 px (as the example scenes).
-pub const DEFAULT_CAMERA: &str = r#"{"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240}"#;
+use monoslam::scene::from_trajectory::DEFAULT_CAMERA;
 
 /// The arguments of `monoslam scene`.
 pub struct SceneArgs<'a> {
