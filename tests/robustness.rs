@@ -1,0 +1,84 @@
+//! The default filter holds on real camera motion (issue 10, point 2), on the repository's copy
+//! of three recorded EuRoC paths (`tests/data/motions/`, 600 frames each) and on the example
+//! scenes without their tuned `"filter"` sections: with only the camera, the frame rate and the
+//! pixel noise given, for noise seeds 1 and 2, started from the truth and from rest, every run's
+//! Sim(3) ATE is under 1 % of the path's length and the median under 0.5 %.
+#![cfg(not(target_arch = "wasm32"))]
+
+use monoslam::ekf::Config;
+use monoslam::formats::tum::parse_tum;
+use monoslam::run::{self, RunOptions, Truth};
+use monoslam::scene::{Scene, TrajectoryScene, scene_from_trajectory, simulate};
+use serde_json::{Value, json};
+
+const EUROC_CAMERA: &str =
+    r#"{"width": 752, "height": 480, "fx": 458.654, "fy": 457.296, "cx": 367.215, "cy": 248.375}"#;
+
+/// Sim(3) ATE as % of the path length, and whether the run was trusted, of the default filter
+/// (the scene has no "filter" section) over `scene` with noise seed `seed`.
+fn run_defaults(scene: &Value, seed: u64, from_truth: bool) -> (f64, bool) {
+    let mut scene = scene.clone();
+    scene["noise"] = json!({"pixel_std": 1.0, "seed": seed});
+    scene.as_object_mut().unwrap().remove("filter");
+    let text = scene.to_string();
+    let sim = simulate(&Scene::from_json(&text).unwrap());
+    let config = Config::from_json(&text).unwrap();
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: from_truth };
+    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let m = &out.report.metrics;
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    (100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap(), out.report.health.trusted)
+}
+
+fn motion(name: &str) -> Value {
+    let path = format!("{}/tests/data/motions/{name}-200-800.tum", env!("CARGO_MANIFEST_DIR"));
+    let poses = parse_tum(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let camera_json: Value = serde_json::from_str(EUROC_CAMERA).unwrap();
+    let spec: monoslam::spec::CameraSpec = serde_json::from_value(camera_json.clone()).unwrap();
+    let camera = spec.build("camera").unwrap();
+    let options = TrajectoryScene { seed: 1, ..TrajectoryScene::default() };
+    scene_from_trajectory(&poses, &camera, &camera_json, &options).unwrap().0
+}
+
+fn example(name: &str) -> Value {
+    let path = format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn check(scenes: &[(&str, Value)]) {
+    let mut results = Vec::new();
+    for (name, scene) in scenes {
+        for seed in [1, 2] {
+            for from_truth in [true, false] {
+                let (ate, trusted) = run_defaults(scene, seed, from_truth);
+                results.push((
+                    format!("{name} seed {seed} from {}", if from_truth { "truth" } else { "rest" }),
+                    ate,
+                    trusted,
+                ));
+            }
+        }
+    }
+    let table: Vec<String> =
+        results.iter().map(|(n, a, t)| format!("{n}: {a:.3} %{}", if *t { "" } else { " (not trusted)" })).collect();
+    for (name, ate, trusted) in &results {
+        assert!(*ate < 1.0, "{name}: Sim(3) ATE {ate:.3} % of the path\n{}", table.join("\n"));
+        // A run that holds raises no warning: the health check gives no false alarm here.
+        assert!(*trusted, "{name} is not trusted\n{}", table.join("\n"));
+    }
+    let mut ates: Vec<f64> = results.iter().map(|r| r.1).collect();
+    ates.sort_by(f64::total_cmp);
+    let median = (ates[(ates.len() - 1) / 2] + ates[ates.len() / 2]) / 2.0;
+    assert!(median < 0.5, "median Sim(3) ATE {median:.3} %\n{}", table.join("\n"));
+}
+
+#[test]
+fn the_default_filter_holds_on_recorded_motion() {
+    check(&[("MH01", motion("MH01")), ("V101", motion("V101")), ("V102", motion("V102"))]);
+}
+
+#[test]
+fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
+    check(&[("room", example("room")), ("corridor", example("corridor"))]);
+}
