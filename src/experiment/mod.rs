@@ -25,6 +25,10 @@
 //!   seeds of `outliers`, `dropout` and `track_swaps` (when present) to `s + 1000`, `s + 2000`,
 //!   `s + 3000`.
 //! - `init_from_truth` (default true for scenes): start each run from its truth.
+//! - Two grid (or list) parameters act on the run rather than on its file: `"scene"`, whose values
+//!   are scenes as for `scene` (a name, an object or `{"file": …}`) — each point then starts from
+//!   its own scene, and the top-level `scene` may be left out — and `"init_from_truth"` (`true` or
+//!   `false`), which overrides the setting above for its points.
 //!
 //! Each run has an id (a hash of everything that determines it): re-running an experiment skips
 //! the runs whose results exist, and a changed parameter gives a new id. Numbers in the CSVs are
@@ -113,9 +117,16 @@ pub struct Experiment {
     pub set: Vec<(String, Value)>,
     /// Seeds (a single `None` for real tracks).
     pub seeds: Vec<Option<u64>>,
-    /// Start each run from its truth.
+    /// Start each run from its truth (unless an `init_from_truth` parameter says otherwise).
     pub init_from_truth: bool,
+    /// For each point, the scene its `"scene"` parameter names (`None`: the source's).
+    pub point_scenes: Vec<Option<Value>>,
 }
+
+/// The grid parameter that gives each point its own scene.
+pub const SCENE_PARAMETER: &str = "scene";
+/// The grid parameter that starts each point's runs from the truth or not.
+pub const INIT_PARAMETER: &str = "init_from_truth";
 
 /// One run of an experiment.
 #[derive(Clone, Debug, PartialEq)]
@@ -130,6 +141,8 @@ pub struct RunSpec {
     pub document: Value,
     /// A hash of everything that determines the run (16 hex digits).
     pub id: String,
+    /// Whether it starts from its truth.
+    pub init_from_truth: bool,
 }
 
 /// Everything a run produces that the sweep writes.
@@ -173,20 +186,30 @@ impl Experiment {
         let json_of = |key: &str, text: &str| -> Result<Value, SpecError> {
             serde_json::from_str(text).map_err(|e| SpecError::new(key, format!("the file is not JSON: {e}")))
         };
+        type FileText<'a> = dyn FnMut(&str, &Value) -> Result<String, SpecError> + 'a;
+        let scene_of = |file_text: &mut FileText, key: &str, v: &Value| -> Result<Value, SpecError> {
+            match v {
+                Value::String(name) => {
+                    let text = builtin_scene(name).ok_or_else(|| {
+                        SpecError::new(key, format!("no built-in scene `{name}` (there are `room` and `corridor`)"))
+                    })?;
+                    Ok(serde_json::from_str(text).expect("built-in scenes are JSON"))
+                }
+                Value::Object(o) if o.contains_key("file") && o.len() == 1 => {
+                    json_of(&format!("{key}.file"), &file_text(key, v)?)
+                }
+                Value::Object(_) => Ok(v.clone()),
+                _ => Err(SpecError::new(key, "expected a name, a scene object or {\"file\": …}")),
+            }
+        };
+        let grid_scenes = spec.grid.as_ref().and_then(|g| g.get(SCENE_PARAMETER)).and_then(Value::as_array).cloned();
         let source = match (&spec.scene, &spec.tracks) {
             (Some(_), Some(_)) => return Err(SpecError::new("scene", "give either `scene` or `tracks`, not both")),
-            (None, None) => return Err(SpecError::new("scene", "missing `scene` (or `tracks` with `config`)")),
-            (Some(Value::String(name)), None) => {
-                let text = builtin_scene(name).ok_or_else(|| {
-                    SpecError::new("scene", format!("no built-in scene `{name}` (there are `room` and `corridor`)"))
-                })?;
-                Source::Scene(serde_json::from_str(text).expect("built-in scenes are JSON"))
-            }
-            (Some(v @ Value::Object(o)), None) if o.contains_key("file") && o.len() == 1 => {
-                Source::Scene(json_of("scene.file", &file_text("scene", v)?)?)
-            }
-            (Some(v @ Value::Object(_)), None) => Source::Scene(v.clone()),
-            (Some(_), None) => return Err(SpecError::new("scene", "expected a name, a scene object or {\"file\": …}")),
+            (None, None) => match grid_scenes.as_ref().and_then(|s| s.first()) {
+                Some(first) => Source::Scene(scene_of(&mut file_text, "grid.scene[0]", first)?),
+                None => return Err(SpecError::new("scene", "missing `scene` (or `tracks` with `config`)")),
+            },
+            (Some(v), None) => Source::Scene(scene_of(&mut file_text, "scene", v)?),
             (None, Some(t)) => {
                 let tracks = file_text("tracks", t)?;
                 let config_ref =
@@ -257,8 +280,32 @@ impl Experiment {
             }
             (None, None) => (Vec::new(), vec![Vec::new()]),
         };
-        const MAX_RUNS: usize = 100_000;
         let is_scene = matches!(source, Source::Scene(_));
+        let mut point_scenes: Vec<Option<Value>> = vec![None; points.len()];
+        if let Some(k) = parameters.iter().position(|p| p == SCENE_PARAMETER) {
+            if !is_scene {
+                return Err(SpecError::new("grid.scene", "a `scene` parameter needs scenes, not `tracks`"));
+            }
+            let mut resolved: Vec<(Value, Value)> = Vec::new();
+            for (i, point) in points.iter().enumerate() {
+                let v = &point[k];
+                let doc = match resolved.iter().find(|(key, _)| key == v) {
+                    Some((_, doc)) => doc.clone(),
+                    None => {
+                        let doc = scene_of(&mut file_text, &format!("scene (point {i})"), v)?;
+                        resolved.push((v.clone(), doc.clone()));
+                        doc
+                    }
+                };
+                point_scenes[i] = Some(doc);
+            }
+        }
+        if let Some(k) = parameters.iter().position(|p| p == INIT_PARAMETER)
+            && let Some(i) = points.iter().position(|p| !p[k].is_boolean())
+        {
+            return Err(SpecError::new(format!("{INIT_PARAMETER} (point {i})"), "expected true or false"));
+        }
+        const MAX_RUNS: usize = 100_000;
         let seeds: Vec<Option<u64>> = if !is_scene {
             vec![None]
         } else {
@@ -296,6 +343,7 @@ impl Experiment {
             set,
             seeds,
             init_from_truth: spec.init_from_truth.unwrap_or(is_scene),
+            point_scenes,
         };
         // Every run must be valid: check them all now, before anything runs.
         for run in experiment.plan()? {
@@ -309,11 +357,19 @@ impl Experiment {
         let mut runs = Vec::with_capacity(self.points.len() * self.seeds.len());
         for (point, values) in self.points.iter().enumerate() {
             for &seed in &self.seeds {
-                let mut document = match &self.source {
-                    Source::Scene(s) => s.clone(),
-                    Source::Tracks { config, .. } => config.clone(),
+                let mut document = match (&self.point_scenes[point], &self.source) {
+                    (Some(s), _) | (None, Source::Scene(s)) => s.clone(),
+                    (None, Source::Tracks { config, .. }) => config.clone(),
                 };
-                for (k, v) in self.set.iter().map(|(k, v)| (k, v)).chain(self.parameters.iter().zip(values)) {
+                let mut init_from_truth = self.init_from_truth;
+                let on_file = self.parameters.iter().zip(values).filter(|(k, v)| {
+                    if *k == INIT_PARAMETER {
+                        init_from_truth = v.as_bool().unwrap_or(init_from_truth);
+                    }
+                    *k != SCENE_PARAMETER && *k != INIT_PARAMETER
+                });
+                let on_file: Vec<(&String, &Value)> = on_file.collect();
+                for (k, v) in self.set.iter().map(|(k, v)| (k, v)).chain(on_file) {
                     for path in k.split(',') {
                         set_path(&mut document, path.trim(), v.clone()).map_err(|e| SpecError::new(k.clone(), e))?;
                     }
@@ -327,10 +383,10 @@ impl Experiment {
                         }
                     }
                 }
-                let identity = serde_json::json!({"document": document, "init_from_truth": self.init_from_truth,
+                let identity = serde_json::json!({"document": document, "init_from_truth": init_from_truth,
                                                   "tracks": match &self.source { Source::Tracks { tracks, .. } => fnv1a(tracks.as_bytes()), _ => 0 }});
                 let id = format!("{:016x}", fnv1a(identity.to_string().as_bytes()));
-                runs.push(RunSpec { index: runs.len(), point, seed, document, id });
+                runs.push(RunSpec { index: runs.len(), point, seed, document, id, init_from_truth });
             }
         }
         Ok(runs)
@@ -350,8 +406,12 @@ impl Experiment {
 
     /// `param=value, …, seed=s` of a run, for messages.
     pub fn label(&self, run: &RunSpec) -> String {
-        let mut parts: Vec<String> =
-            self.parameters.iter().zip(&self.points[run.point]).map(|(k, v)| format!("{k}={v}")).collect();
+        let mut parts: Vec<String> = self
+            .parameters
+            .iter()
+            .zip(&self.points[run.point])
+            .map(|(k, v)| format!("{k}={}", value_text(v)))
+            .collect();
         if let Some(s) = run.seed {
             parts.push(format!("seed={s}"));
         }
@@ -387,7 +447,7 @@ impl Experiment {
         let options = RunOptions {
             truth: truth.as_ref().map(|(t, _)| t),
             truth_points: (!truth_points.is_empty()).then_some(truth_points.as_slice()),
-            init_from_truth: self.init_from_truth && truth.is_some(),
+            init_from_truth: spec.init_from_truth && truth.is_some(),
         };
         let t0 = clock();
         let out =
@@ -478,11 +538,24 @@ pub const SUMMARY_COLUMNS: [&str; 12] = [
 ];
 
 fn value_field(v: &Value) -> String {
+    if let Some(path) = file_path(v) {
+        return csv_field(path);
+    }
     match v {
         Value::Number(n) => n.as_f64().map_or_else(|| n.to_string(), |x| num(Some(x))),
         Value::String(s) => csv_field(s),
         other => csv_field(&other.to_string()),
     }
+}
+
+/// A parameter's value for a person: the path of a `{"file": path}`, else the JSON.
+pub fn value_text(v: &Value) -> String {
+    file_path(v).map_or_else(|| v.to_string(), str::to_string)
+}
+
+/// The path of a `{"file": path}` value.
+fn file_path(v: &Value) -> Option<&str> {
+    v.as_object().filter(|o| o.len() == 1).and_then(|o| o.get("file")).and_then(Value::as_str)
 }
 
 fn csv_field(s: &str) -> String {
@@ -522,6 +595,29 @@ pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> B
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scene_and_init_from_truth_parameters_act_on_the_run() {
+        let e = parse(
+            r#"{"grid": {"scene": ["room", "corridor"], "init_from_truth": [true, false]}, "seeds": [1],
+                "set": {"trajectory.frames": null}}"#,
+        );
+        // `set` paths apply to each point's own scene; `trajectory.frames` null keeps its own.
+        let e = e.unwrap();
+        let plan = e.plan().unwrap();
+        assert_eq!(plan.len(), 4);
+        let room: Value = serde_json::from_str(builtin_scene("room").unwrap()).unwrap();
+        assert_eq!(plan[0].document["camera"], room["camera"]);
+        assert_ne!(plan[0].document["trajectory"], plan[2].document["trajectory"], "room, then corridor");
+        assert_eq!(plan.iter().map(|r| r.init_from_truth).collect::<Vec<_>>(), [true, false, true, false]);
+        assert!(plan[0].document.get("init_from_truth").is_none() && plan[0].document.get("scene").is_none());
+        assert_ne!(plan[0].id, plan[1].id, "the start mode is part of the run's identity");
+        assert_eq!(e.label(&plan[3]), "scene=\"corridor\", init_from_truth=false, seed=1");
+        let bad = parse(r#"{"grid": {"scene": ["room"], "init_from_truth": [1]}}"#).unwrap_err();
+        assert_eq!(bad.key, "init_from_truth (point 0)");
+        let bad = parse(r#"{"grid": {"scene": ["nowhere"]}}"#).unwrap_err();
+        assert!(bad.key.starts_with("grid.scene"), "{bad}");
+    }
 
     #[test]
     fn the_ate_percentage_needs_both_and_a_path() {

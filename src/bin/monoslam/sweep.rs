@@ -165,7 +165,7 @@ fn point_label(e: &Experiment, point: usize) -> String {
         .parameters
         .iter()
         .zip(&e.points[point])
-        .map(|(k, v)| format!("{} = {v}", k.split(',').next().unwrap_or(k).trim()))
+        .map(|(k, v)| format!("{} = {}", k.split(',').next().unwrap_or(k).trim(), monoslam::experiment::value_text(v)))
         .collect();
     if parts.is_empty() { e.name.clone() } else { parts.join(", ") }
 }
