@@ -112,6 +112,24 @@ enum Command {
         #[arg(long, value_name = "MAP.txt")]
         map_all: Option<PathBuf>,
     },
+    /// Suggest the process noise (σ_a = σ_α) and the measurement noise (pixel_std) for a track
+    /// file without ground truth; prints the candidates and the chosen "filter" section.
+    Tune {
+        /// The track file.
+        tracks: PathBuf,
+        /// The config (camera and filter), or a scene file with an optional "filter" section.
+        #[arg(long, value_name = "CONFIG.json")]
+        config: PathBuf,
+        /// Filter parameters that replace those of the config, field by field.
+        #[arg(long, value_name = "FILTER.json")]
+        filter: Option<PathBuf>,
+        /// Output: the suggested "filter" section, usable as `monoslam run --filter`.
+        #[arg(long, value_name = "FILTER.json")]
+        out: Option<PathBuf>,
+        /// Run each candidate over the first N frames with observations (0: all).
+        #[arg(long, value_name = "N", default_value_t = 600)]
+        max_frames: usize,
+    },
     /// Run an experiment: a grid of scene and filter parameters × seeds, in parallel and
     /// resumable; writes a tidy CSV, per-frame CSVs and SVG plots.
     Sweep {
@@ -197,6 +215,15 @@ pub fn main() -> ExitCode {
             let inputs = RunInputs { tracks, config, filter, truth, truth_points, init_from_truth };
             cmd_run(&inputs, &outputs)
         }
+        Command::Tune { tracks, config, filter, out, max_frames } => {
+            crate::tune_cmd::cmd_tune(&crate::tune_cmd::TuneArgs {
+                tracks: &tracks,
+                config: &config,
+                filter: filter.as_deref(),
+                out: out.as_deref(),
+                max_frames,
+            })
+        }
         Command::Demo { out } => cmd_demo(&out),
         Command::Sweep { experiment, out, jobs } => crate::sweep::cmd_sweep(&experiment, &out, jobs),
     };
@@ -213,7 +240,7 @@ pub fn read_text(path: &Path) -> Result<String, Failure> {
     std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
 }
 
-fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
+pub fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
     let file = std::fs::File::open(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
     // Streamed: memory holds the observations, not the text.
     let size = file.metadata().map_or(0, |m| m.len() as usize);
@@ -221,7 +248,7 @@ fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
         .map_err(|e| bad_input(e.located(&path.display().to_string())))
 }
 
-fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
+pub fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
     let overrides = match filter {
         None => FilterSpec::default(),
         Some(f) => parse_filter_spec(&read_text(f)?).map_err(|e| bad_input(format!("{}: {e}", f.display())))?,

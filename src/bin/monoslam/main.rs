@@ -16,6 +16,9 @@ mod summary;
 mod sweep;
 
 #[cfg(not(target_arch = "wasm32"))]
+mod tune_cmd;
+
+#[cfg(not(target_arch = "wasm32"))]
 fn main() -> std::process::ExitCode {
     cli::main()
 }
