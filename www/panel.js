@@ -26,7 +26,7 @@ export class ParamPanel {
       set.append(legend);
       for (const field of fields) {
         const row = field.type === 'bool'
-          ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key])
+          ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key], field.key === onOff)
           : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
         set.append(row);
       }
@@ -35,8 +35,9 @@ export class ParamPanel {
     }
   }
 
-  /** A parameter that is a checkbox (a group's on/off switch dims the rest of its group). */
-  boolRow(group, field, value, defaultValue) {
+  /** A parameter that is a checkbox; a group's on/off switch (`isSwitch`: RANSAC's `enabled`)
+   * also dims the rest of its group, a plain one (the filter's `recovery`) does not. */
+  boolRow(group, field, value, defaultValue, isSwitch) {
     const row = document.createElement('div');
     row.className = 'field checkbox';
     row.dataset.group = group;
@@ -48,7 +49,7 @@ export class ParamPanel {
     input.id = `p-${group}-${field.key}`;
     input.checked = value;
     input.addEventListener('change', () => {
-      input.closest('fieldset')?.classList.toggle('off', !input.checked);
+      if (isSwitch) input.closest('fieldset')?.classList.toggle('off', !input.checked);
       this.onChange(group, field.key, input.checked);
     });
     const label = document.createElement('label');

@@ -17,7 +17,8 @@
 export let FILTER_DEFAULTS = null;
 
 /** The defaults of the `"ransac"` object of the filter section (`RansacConfig`, from the
- * schema), and `enabled` (its default: off); threshold null means "the filter's pixel_std". */
+ * schema), and `enabled` (on when the schema's default section is an object, off when null);
+ * threshold null means "the filter's pixel_std". */
 export let RANSAC_DEFAULTS = null;
 
 let FILTER_FIELDS = null;
