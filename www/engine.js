@@ -55,6 +55,12 @@ export class Run {
     return this.runner.summary();
   }
 
+  /** The health of the run so far (the Runner's: the report's `health` section, snake_case
+   * keys). O(frames): the Worker asks for it now and then, not every frame. */
+  health() {
+    return this.runner.health();
+  }
+
   /** The estimated trajectory so far: the text of `monoslam run --trajectory`. */
   trajectoryTum() {
     return this.runner.trajectoryTum();

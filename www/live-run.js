@@ -1,11 +1,13 @@
 // The page's side of one filter run: what the Worker has sent of it so far (the series, the last
-// full estimate, the Runner's summary, the deleted features for drawing) and the truth to draw
-// against it. No DOM.
+// full estimate, the Runner's summary and health, the deleted features and the frames with
+// recoveries for drawing) and the truth to draw against it. No DOM.
 
 import { Series, MAX_POINTS } from './series.js';
 
 /** At most this many deleted features are drawn (the most recent ones). */
 export const MAX_DELETED_SHOWN = 20_000;
+/** At most this many frames with recoveries are marked on the plots (the most recent ones). */
+export const MAX_RECOVERIES_SHOWN = 5_000;
 
 export class LiveRun {
   /** `client`: the WorkerClient that runs it; `input`: inputs.js `runInput`. */
@@ -19,6 +21,8 @@ export class LiveRun {
     this.latest = null; // the full estimate of the last frame stepped
     this.lastRow = null; // its row (the Runner's)
     this.summary = null; // the Runner's summary after the last frame stepped
+    this.health = null; // the Runner's health (the report's `health` section), as last sent
+    this.recoveries = []; // frames where the gate's recovery inflated the process noise (the last MAX_RECOVERIES_SHOWN)
     this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position}
     this.error = null; // the filter's error (a step failed)
     this.failure = null; // the run could not start (bad parameters, bad files)
@@ -61,6 +65,9 @@ export class LiveRun {
     if (reply.latest) this.latest = reply.latest;
     if (reply.rows.length) this.lastRow = reply.rows[reply.rows.length - 1];
     if (reply.summary) this.summary = reply.summary;
+    if (reply.health) this.health = reply.health;
+    for (const f of reply.recoveries ?? []) this.recoveries.push(f);
+    if (this.recoveries.length > MAX_RECOVERIES_SHOWN) this.recoveries.splice(0, this.recoveries.length - MAX_RECOVERIES_SHOWN);
     this.index = reply.index;
     this.error = reply.error;
   }

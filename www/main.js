@@ -39,7 +39,7 @@ async function main() {
 function startPage(search, cores) {
   const tasks = new Tasks(new ProgressBox($('progress'), () => tasks.cancel()), filteringTask);
   const workers = new Workers(tasks);
-  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), plots: $('plots'), viewSummary: $('view-summary') });
+  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
   const status = new StatusLine($('status'), $('play'));
   const panel = new ParamPanel($('params'), { onChange: (group, key, value) => session.setParam(group, key, value), onError: showParamError });
   const session = new Session({
@@ -112,7 +112,7 @@ function startPage(search, cores) {
     const extra = { view: view.viewUp === 'auto' ? undefined : view.viewUp };
     if (tabs.current === 'experiments') Object.assign(extra, { tab: 'experiments' }, experiments.query());
     if (source.kind === 'upload') extra.files = [source.tracks.name, source.config.name, source.truth?.name].filter(Boolean).join(',');
-    if (source.kind === 'scene-file') extra.files = source.name;
+    if (source.kind === 'scene-file') extra.files = source.upload ?? source.name; // a camera path: its TUM file
     history.replaceState(null, '', `${location.pathname}?${session.query(extra)}`);
   }
 

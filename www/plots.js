@@ -1,10 +1,19 @@
 // The plots over frames (uPlot): position error, reprojection RMS, NIS/dof with its 95 % band,
-// position NEES with its 95 % band, and the feature counts.
+// position NEES with its 95 % band, and the feature counts. Behind the lines, the frames the
+// run's health warns about are shaded, and the frames with recoveries ticked at the foot of
+// each plot (what to mark is given: setMarks; nothing is judged here).
 
 import uPlot from './vendor/uplot/uPlot.esm.js';
 
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
+/** The shading of the frames a warning names, by its kind (the page's legend uses the same). */
+export const MARK_FILL = { blind: 'rgba(214, 39, 40, 0.16)', failed: 'rgba(214, 39, 40, 0.4)' };
+/** The ticks of the frames with recoveries. */
+export const RECOVERY_FILL = 'rgba(224, 123, 0, 0.95)';
+/** A shaded stretch is at least this wide, and a tick this wide and tall (CSS px). */
+const MIN_MARK_PX = 3;
+const TICK_PX = [1.5, 6];
 
 /** The plots: `series` name columns of series.js's `Series`; `band` names the [high, low]
  * series (uPlot indices, x being 0) between which the 95 % band is filled. */
@@ -59,6 +68,13 @@ export class Plots {
   constructor(container) {
     this.container = container;
     this.plots = [];
+    this.marks = { bands: [], ticks: [] };
+  }
+
+  /** What to mark at the next redraw: `bands` [{first, last, kind}] (frames, shaded by kind,
+   * MARK_FILL), `ticks` [frame] (the frames with recoveries). */
+  setMarks(marks) {
+    this.marks = marks;
   }
 
   /** New, empty plots for a run over frames [first, last]; the truth-only ones show a note when
@@ -77,14 +93,15 @@ export class Plots {
     this.container.append(this.summary);
   }
 
-  /** Shows [label, value text] rows in the summary box. */
+  /** Shows [label, value text, class?] rows in the summary box (the class on both). */
   setSummary(rows) {
     const items = [];
-    for (const [label, value] of rows) {
+    for (const [label, value, cls] of rows) {
       const dt = document.createElement('dt');
       dt.textContent = label;
       const dd = document.createElement('dd');
       dd.textContent = value;
+      if (cls) dt.className = dd.className = cls;
       items.push(dt, dd);
     }
     this.summaryList.replaceChildren(...items);
@@ -126,6 +143,7 @@ export class Plots {
         ...def.series.map((s) => ({ label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, points: { show: false } })),
       ],
       bands: def.band ? [{ series: def.band, fill: BAND_FILL }] : [],
+      hooks: { drawClear: [(u) => this.drawMarks(u, box)] },
     };
     const empty = [[], ...def.series.map(() => [])];
     return { def, box, uplot: new uPlot(opts, empty, box) };
@@ -139,6 +157,39 @@ export class Plots {
       p.uplot.setData([series.frame, ...ys]);
       p.box.dataset.points = String(ys[0].filter((v) => v !== null).length);
     }
+  }
+
+  /** Behind the series (uPlot's drawClear): the shaded stretches and the recovery ticks, clipped
+   * to the plot area. `box` says what it shows: data-marks "first-last …", data-mark-px the
+   * canvas columns of the first stretch, data-ticks the number of ticks. */
+  drawMarks(u, box) {
+    const { ctx, bbox } = u;
+    const { bands, ticks } = this.marks;
+    const dpr = devicePixelRatio || 1; // canvas px per CSS px, as uPlot draws
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(bbox.left, bbox.top, bbox.width, bbox.height);
+    ctx.clip();
+    let firstPx = '';
+    for (const b of bands) {
+      let x0 = u.valToPos(b.first - 0.5, 'x', true);
+      let x1 = u.valToPos(b.last + 0.5, 'x', true);
+      if (x1 - x0 < MIN_MARK_PX * dpr) {
+        const c = (x0 + x1) / 2;
+        [x0, x1] = [c - (MIN_MARK_PX * dpr) / 2, c + (MIN_MARK_PX * dpr) / 2];
+      }
+      ctx.fillStyle = MARK_FILL[b.kind] ?? MARK_FILL.blind;
+      ctx.fillRect(x0, bbox.top, x1 - x0, bbox.height);
+      if (!firstPx) firstPx = `${Math.round(Math.max(x0, bbox.left))},${Math.round(Math.min(x1, bbox.left + bbox.width))}`;
+    }
+    ctx.fillStyle = RECOVERY_FILL;
+    const [w, h] = TICK_PX.map((v) => v * dpr);
+    for (const f of ticks) ctx.fillRect(u.valToPos(f, 'x', true) - w / 2, bbox.top + bbox.height - h, w, h);
+    ctx.restore();
+    const marks = bands.map((b) => `${b.first}-${b.last}`).join(' ');
+    if (box.dataset.marks !== marks) box.dataset.marks = marks;
+    if (box.dataset.markPx !== firstPx) box.dataset.markPx = firstPx;
+    if (box.dataset.ticks !== String(ticks.length)) box.dataset.ticks = String(ticks.length);
   }
 
   /** The plots' canvases, for the PNG. */

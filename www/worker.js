@@ -8,7 +8,8 @@
 // | `parse {file, name}` | `progress {phase: 'reading', done, total, lines}` per chunk, then `{stats, lines, seconds}` |
 // | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
-// | `step {runId, count, budgetMs}` | `{rows, latest, deleted, summary, index, total, done, error}`: the Runner's rows and summary |
+// | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
+// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
 // | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
@@ -28,10 +29,13 @@ import { Run } from './engine.js';
 
 /** Bytes read from an uploaded file at a time. */
 const CHUNK_BYTES = 4 << 20;
+/** The run's health (O(frames) in the wasm) is sent at most this often (ms), as the page redraws
+ * its plots, and always at the end of the run. */
+const HEALTH_MS = 100;
 
 let exports = null; // the wasm instance's exports (for its memory)
 let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
-let run = null; // {id, run: Run}
+let run = null; // {id, run: Run, healthAt: when its health was last sent}
 let experiment = null; // a wasm Experiment
 
 const ready = init().then((e) => (exports = e));
@@ -117,7 +121,7 @@ const HANDLERS = {
     run = null;
     const runInput = { ...input, truthTum: input.truthTum === undefined ? data.truthTum ?? null : input.truthTum, truthPoints: data.truthPoints ?? null };
     const r = new Run(wasm, data.set, runInput);
-    run = { id: runId, run: r };
+    run = { id: runId, run: r, healthAt: -Infinity };
     return {
       total: r.total,
       firstFrame: r.firstFrame,
@@ -129,23 +133,38 @@ const HANDLERS = {
 
   /** Steps up to `count` frames, for at most about `budgetMs`: their rows, the full estimate of
    * the last one (the one the page draws), the features they deleted (id, kind and position
-   * only: what the views draw) and the run's summary after them. */
-  async step({ runId, count, budgetMs }) {
+   * only: what the views draw), the frames with recoveries, and the run's summary after them
+   * (and its health when due). */
+  async step({ runId, count, budgetMs, health }) {
     if (!run || run.id !== runId) return { stale: true };
     const r = run.run;
     const t0 = performance.now();
     const rows = [];
     const deleted = [];
+    const recoveries = [];
     let latest = null;
     while (rows.length < count && !r.done) {
       const s = r.step();
       if (!s) break;
       rows.push(s.row);
       for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position });
+      if (s.estimate.recoveries > 0) recoveries.push(s.estimate.frame);
       latest = s.estimate;
       if (performance.now() - t0 > budgetMs) break;
     }
-    return { rows, latest, deleted, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };
+    const reply = { rows, latest, deleted, recoveries, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };
+    const now = performance.now();
+    if (health || r.done || now - run.healthAt >= HEALTH_MS) {
+      reply.health = r.health();
+      run.healthAt = now;
+    }
+    return reply;
+  },
+
+  /** A scene around an uploaded camera path (TUM), as `monoslam scene --trajectory` makes it:
+   * the scene file's text and what was made. Errors name the file and the line. */
+  async trajectoryScene({ tum, name, cameraJson, options }) {
+    return wasm.sceneFromTrajectory(tum, name, cameraJson, options ?? {});
   },
 
   /** A download, as a Blob made in here (the page never holds the whole text). */

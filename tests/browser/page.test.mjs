@@ -22,7 +22,7 @@ import init, * as wasm from '../../pkg/monoslam.js';
 import { Run } from '../../www/engine.js';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
-import { defaultsFor, applyFilterFields, applyOverrides, initParams, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
+import { defaultsFor, applyFilterFields, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
@@ -59,8 +59,10 @@ const problems = []; // console errors and failed requests, from every page
 
 /** Runs one case: `ok name (detail)` or `FAIL name: why`. */
 async function check(name, fn) {
+  const t0 = Date.now();
   try {
     const detail = await fn();
+    if (process.env.TIMES) console.log(`  ${((Date.now() - t0) / 1000).toFixed(1)} s`);
     results.push(true);
     console.log(`ok ${name}${detail ? ` (${detail})` : ''}`);
   } catch (e) {
@@ -346,6 +348,55 @@ async function toggleLatencies(page, n) {
   return { inside: Math.max(...inside), outside: Math.max(...outside), all: [inside, outside].map((v) => v.map(Math.round).join('/')) };
 }
 
+/** The frames [from, to) where troubleTracks moves every observation far from its track. */
+const TROUBLE = { from: 150, to: 160, seed: 7 };
+
+/** A track file with trouble: `tracks` with each feature's u (or v) moved by a random ±60…140 px
+ * (its own, so that no motion explains them all) in the TROUBLE frames: the gate rejects them. */
+function troubleTracks(tracks) {
+  let seed = TROUBLE.seed;
+  const random = () => (seed = (Math.imul(seed, 1103515245) + 12345) >>> 0) / 4294967296;
+  const offsets = new Map();
+  return tracks.split('\n').map((l) => {
+    const p = l.split(' ');
+    if (l.startsWith('#') || p.length !== 4 || Number(p[0]) < TROUBLE.from || Number(p[0]) >= TROUBLE.to) return l;
+    const key = `${p[1]} ${p[2]}`;
+    if (!offsets.has(key)) offsets.set(key, (random() < 0.5 ? -1 : 1) * (60 + 80 * random()));
+    return `${p[0]} ${p[1]} ${p[2]} ${(Number(p[3]) + offsets.get(key)).toFixed(3)}`;
+  }).join('\n');
+}
+
+/** The run input of uploaded tracks with `configText` (a scene file as the config), no truth,
+ * the default parameters: what the page runs for troubleTracks. */
+function troubleInput(configText) {
+  const file = JSON.parse(configText);
+  const source = { kind: 'upload', key: 'upload', name: 'jumps.txt', tracks: { name: 'jumps.txt' }, config: { name: 'room.json', text: configText, file }, truth: null, file };
+  return { ...runInput(source, defaultsFor(file, { isScene: false, hasTruth: false })), truthPoints: null };
+}
+
+/** A smooth camera path as a TUM file: `n` poses at 30 Hz, moving forward and swaying, turning
+ * slowly about the vertical (y) axis; one timestamp left out after pose `gap` (a dropped frame:
+ * an irregular step). */
+function smoothPath(n, gap) {
+  const lines = ['# timestamp tx ty tz qx qy qz qw: made by tests/browser/page.test.mjs'];
+  for (let i = 0, k = 0; i < n; i++, k++) {
+    if (i === gap) k += 1;
+    const t = k / 30;
+    const yaw = 0.25 * Math.sin(t / 2);
+    lines.push([t.toFixed(6), 0.6 * Math.sin(t / 1.5), 0.1 * Math.sin(t), 0.3 * t, 0, Math.sin(yaw / 2), 0, Math.cos(yaw / 2)].map((v) => (typeof v === 'number' ? Number(v.toFixed(9)) : v)).join(' '));
+  }
+  return `${lines.join('\n')}\n`;
+}
+
+/** In the page: the opaque pixels of the column at canvas x `x` of the plot `id`'s canvas. */
+const columnInk = (page, id, x) => page.evaluate(([id, x]) => {
+  const canvas = document.querySelector(`#${id} canvas`);
+  const data = canvas.getContext('2d').getImageData(x, 0, 1, canvas.height).data;
+  let n = 0;
+  for (let i = 3; i < data.length; i += 4) if (data[i] > 0) n += 1;
+  return { ink: n, height: canvas.height };
+}, [id, x]);
+
 // ---- the cases ----------------------------------------------------------------------------------
 
 async function main() {
@@ -376,7 +427,11 @@ async function main() {
     // The defaults are the ones the library fills in for a config without a filter section.
     const parsed = wasm.parseConfig(JSON.stringify({ camera: PLAIN_CAMERA }), 'plain.json');
     assert(parsed.pixelStd === FILTER_DEFAULTS.pixel_std && parsed.gateChi2 === FILTER_DEFAULTS.gate_chi2 && parsed.fps === FILTER_DEFAULTS.fps, `parseConfig ${JSON.stringify(parsed)}, defaults ${JSON.stringify(FILTER_DEFAULTS)}`);
-    assert(RANSAC_DEFAULTS.enabled === false && RANSAC_DEFAULTS.threshold === null && RANSAC_DEFAULTS.probability === 0.99, `RANSAC defaults ${JSON.stringify(RANSAC_DEFAULTS)}`);
+    // RANSAC is on by default when the schema's default "ransac" is an object (null: off).
+    const ransacDefault = schema.find((f) => f.key === 'ransac').default;
+    assert(RANSAC_DEFAULTS.enabled === (ransacDefault !== null) && RANSAC_DEFAULTS.threshold === (ransacDefault?.threshold ?? null) && RANSAC_DEFAULTS.probability === 0.99, `RANSAC defaults ${JSON.stringify(RANSAC_DEFAULTS)}, the schema's ${JSON.stringify(ransacDefault)}`);
+    const parsedRansac = wasm.effectiveFilter(JSON.stringify({ camera: PLAIN_CAMERA }), 'plain.json').ransac;
+    assert((parsedRansac !== null) === RANSAC_DEFAULTS.enabled, `the library's default ransac ${JSON.stringify(parsedRansac)}, the panel's enabled ${RANSAC_DEFAULTS.enabled}`);
     const gate = filter.find((f) => f.key === 'gate_chi2');
     assert(gate.nullable === 'no gate' && gate.type === 'number', `gate_chi2 ${JSON.stringify(gate)}`);
     return `${filter.length} filter fields and ${ransac.length - 1} RANSAC fields from the schema; defaults as parseConfig's`;
@@ -471,6 +526,43 @@ async function main() {
     assert(thin.frame.length <= 16 && thin.stride === 32, `${thin.frame.length} points, stride ${thin.stride}`);
     assert(thin.frame.every((f, i) => f === full.frame[i * thin.stride] && thin.nees[i] === full.nees[i * thin.stride]), 'thinned rows are not every stride-th');
     return `300 rows into ${thin.frame.length} points (every ${thin.stride}th)`;
+  });
+
+  await check('a bool field of the filter group (recovery) is in the panel and round-trips through the query', () => {
+    const field = GROUPS.find((g) => g.group === 'filter').fields.find((f) => f.key === 'recovery');
+    assert(field && field.type === 'bool' && FILTER_DEFAULTS.recovery === true, `recovery: ${JSON.stringify(field)}, default ${FILTER_DEFAULTS.recovery}`);
+    const defaults = defaultsFor(roomSource.file, { isScene: true, hasTruth: true });
+    const off = applyOverrides(defaults, [{ group: 'filter', key: 'recovery', value: false }]);
+    const query = toQuery('room', off, defaults);
+    assert(new URLSearchParams(query).get('filter.recovery') === 'false', `query ${query}`);
+    const back = fromQuery(`?${query}`);
+    assert(back.errors.length === 0 && JSON.stringify(back.overrides) === '[{"group":"filter","key":"recovery","value":false}]', `read back: ${JSON.stringify(back)}`);
+    assert(!new URLSearchParams(toQuery('room', defaults, defaults)).has('filter.recovery'), 'the default is in the query');
+    assert(JSON.parse(runInput(roomSource, off).filterJson).recovery === false, 'the run\'s filter does not get recovery false');
+    assert(fromQuery('?filter.recovery=maybe').errors[0]?.includes('expected true or false'), 'a bad bool is not reported');
+    return query;
+  });
+
+  await check('the run\'s health (wasm Runner.health, as the Worker sends it) is the report\'s; a run with a bad stretch is not trusted', () => {
+    const run = new Run(wasm, roomSet, roomRunInput);
+    while (run.step());
+    const health = run.health();
+    const report = run.report();
+    run.free();
+    assert(JSON.stringify(health) === JSON.stringify(report.health), `health ${JSON.stringify(health)} ≠ the report's ${JSON.stringify(report.health)}`);
+    assert(health.trusted === true && health.warnings.length === 0 && health.blind_frames === 0, `the room: ${JSON.stringify(health)}`);
+    const bad = troubleTracks(roomSim.tracks);
+    const set = wasm.TrackSet.fromText(bad, 'jumps.txt');
+    const r = new Run(wasm, set, troubleInput(roomText));
+    let recoveries = 0;
+    for (let s = r.step(); s; s = r.step()) recoveries += s.estimate.recoveries > 0 ? 1 : 0;
+    const h = r.health();
+    r.free();
+    set.free();
+    const blind = h.warnings.filter((w) => w.kind === 'blind');
+    assert(!h.trusted && blind.length >= 1 && blind[0].frames[0] >= TROUBLE.from && blind[0].frames[1] < TROUBLE.to, `the jumps: ${JSON.stringify(h)}`);
+    assert(h.recovery_frames === recoveries && recoveries > 0, `${h.recovery_frames} recovery frames in the health, ${recoveries} estimates with recoveries`);
+    return `the room: trusted, no warning, equal to the report's health; observations jumping in frames ${TROUBLE.from}–${TROUBLE.to - 1}: NOT TRUSTED, "${blind[0].message.slice(0, 60)}…", ${recoveries} frames with recoveries`;
   });
 
   await check('experiments (DOM-free, in Node): the builder, the points, the CSV and the band statistics agree with the wasm', async () => {
@@ -882,6 +974,138 @@ async function main() {
       assert(rms < 1.5, `reprojection RMS ${rms} px: the outliers got in`);
       assert(q.get('ransac.enabled') === 'true' && q.get('corruption.outlier_fraction') === '0.1' && q.get('filter.gate_chi2') === 'null', `URL ${q}`);
       return `frame ${s.frames}: ${ransac} rejected by RANSAC; so far rejected by the gate / RANSAC / unpredictable: ${summary}; reprojection RMS ${rms} px`;
+    });
+
+    let healthy;
+    await check('the filter\'s recovery (a bool of the filter group) opens off from the URL, unmarks its group nothing, and back on leaves the URL', async () => {
+      healthy = await openPage(browser, `${base}/?source=room&filter.recovery=false`);
+      const box = await healthy.evaluate(() => {
+        const input = document.getElementById('p-filter-recovery');
+        return { checked: input?.checked, changed: input?.closest('.field').classList.contains('changed'), off: input?.closest('fieldset').classList.contains('off'), group: input?.closest('fieldset').dataset.group };
+      });
+      assert(box.checked === false && box.changed && box.group === 'filter' && !box.off, `the recovery box from the URL: ${JSON.stringify(box)}`);
+      const run = (await status(healthy)).run;
+      await healthy.click('#p-filter-recovery');
+      await healthy.waitForFunction((r) => document.getElementById('status').dataset.run !== r, run);
+      const q = new URL(healthy.url()).searchParams;
+      const after = await healthy.evaluate(() => document.getElementById('p-filter-recovery').closest('.field').classList.contains('changed'));
+      assert(!q.has('filter.recovery') && !after, `after ticking it: URL ${healthy.url()}, marked ${after}`);
+      await healthy.click('#p-filter-recovery');
+      await healthy.waitForFunction(() => new URL(location.href).searchParams.get('filter.recovery') === 'false');
+      await healthy.click('#p-filter-recovery');
+      await healthy.waitForFunction(() => !new URL(location.href).searchParams.has('filter.recovery'));
+      return `opened with filter.recovery=false unticked and marked; ticked: re-ran, out of the URL; unticked again: ${new URL(healthy.url()).search}`;
+    });
+
+    await check('a healthy default run (the room) says "trusted" in its summary and shows no warning', async () => {
+      assert(healthy, 'no page');
+      await healthy.selectOption('#speed', 'max');
+      await healthy.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
+      await healthy.waitForTimeout(150); // the last redraw
+      const got = await healthy.evaluate(() => ({
+        health: document.querySelector('#summary dd.health-line')?.textContent,
+        box: { ...document.getElementById('health').dataset, hidden: document.getElementById('health').hidden, items: document.querySelectorAll('#health li').length },
+        marks: [...document.querySelectorAll('.plot[data-marks]')].map((p) => p.dataset.marks).filter(Boolean),
+        blind: [...document.querySelectorAll('#summary dt')].find((dt) => dt.textContent.startsWith('frames with no measurement'))?.nextElementSibling.textContent,
+      }));
+      await healthy.close();
+      assert(got.health === 'trusted', `the summary says ${got.health}`);
+      assert(got.box.hidden && got.box.trusted === 'true' && got.box.warnings === '0' && got.box.items === 0, `the warnings box: ${JSON.stringify(got.box)}`);
+      assert(got.marks.length === 0 && got.blind === '0', `marks ${got.marks}, blind frames ${got.blind}`);
+      return `summary: ${got.health}; no warning, nothing shaded, ${got.blind} frames with no measurement`;
+    });
+
+    await check('a run in trouble (tracks jumping in frames 150–159) lists the warnings, says NOT TRUSTED and shades the frames on the plots; the layout holds at 1366 and 390 px', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.click('#uploads summary');
+      await page.selectOption('#speed', 'max');
+      const tracks = troubleTracks(roomSim.tracks);
+      // The Node engine's health for the same inputs: what the page must show.
+      const set = wasm.TrackSet.fromText(tracks, 'jumps.txt');
+      const run = new Run(wasm, set, troubleInput(roomText));
+      const recoveries = [];
+      for (let s = run.step(); s; s = run.step()) if (s.estimate.recoveries > 0) recoveries.push(s.estimate.frame);
+      const want = run.health();
+      run.free();
+      set.free();
+      assert((await uploadText(page, 'upload-config', 'room.json', roomText)).ok, 'config not accepted');
+      assert((await uploadText(page, 'upload-tracks', 'jumps.txt', tracks)).ok, 'tracks not accepted');
+      await page.waitForFunction(() => ['done', 'error'].includes(document.getElementById('status').dataset.state), null, { timeout: 30000 });
+      await page.waitForTimeout(150);
+      const got = await page.evaluate(() => ({
+        state: document.getElementById('status').dataset.state,
+        health: document.querySelector('#summary dd.health-line')?.textContent,
+        box: { ...document.getElementById('health').dataset, hidden: document.getElementById('health').hidden },
+        title: document.querySelector('#health .health-title')?.textContent,
+        items: [...document.querySelectorAll('#health li')].map((li) => ({ kind: li.dataset.kind, frames: li.dataset.frames, text: li.textContent })),
+        plots: Object.fromEntries([...document.querySelectorAll('.plot[data-points]')].map((p) => [p.id, { marks: p.dataset.marks ?? '', px: p.dataset.markPx ?? '', ticks: Number(p.dataset.ticks ?? 0), drawn: Boolean(p.querySelector('canvas')) }])),
+      }));
+      assert(got.state === 'done', `state ${got.state}`);
+      assert(got.health === 'NOT TRUSTED' && got.box.trusted === 'false' && !got.box.hidden, `summary ${got.health}, box ${JSON.stringify(got.box)}`);
+      assert(got.title.includes('NOT TRUSTED'), `title ${got.title}`);
+      assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
+      const shaded = want.warnings.filter((w) => ['blind', 'failed'].includes(w.kind)).map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
+      assert(shaded && got.items.some((i) => i.kind === 'blind' && i.frames === shaded.split(' ')[0]), `blind items ${JSON.stringify(got.items)}`);
+      for (const [id, p] of Object.entries(got.plots)) {
+        if (!p.drawn) continue;
+        assert(p.marks === shaded && p.ticks === recoveries.length, `${id}: marks "${p.marks}" (want "${shaded}"), ${p.ticks} ticks (want ${recoveries.length})`);
+      }
+      // The shading is drawn: the band's column is inked over the plot's height, a column left of
+      // it (before the trouble) only where lines and grid cross it.
+      const [x0, x1] = got.plots['plot-reprojection'].px.split(',').map(Number);
+      const inside = await columnInk(page, 'plot-reprojection', Math.round((x0 + x1) / 2));
+      const outside = await columnInk(page, 'plot-reprojection', x0 - 40);
+      assert(inside.ink > 0.6 * inside.height && inside.ink > 2 * outside.ink, `the band's column has ${inside.ink} inked pixels, one before it ${outside.ink}, of ${inside.height}`);
+      await page.screenshot({ path: path.join(SHOTS, 'health-trouble.png') });
+      // The layout at a laptop's and a phone's width: the box is within the page, no sideways scroll.
+      const widths = [];
+      for (const width of [1366, 390]) {
+        await page.setViewportSize({ width, height: 900 });
+        await page.waitForTimeout(200);
+        const box = await page.evaluate(() => {
+          const r = document.getElementById('health').getBoundingClientRect();
+          const p = document.getElementById('plots').getBoundingClientRect();
+          return { left: r.left, right: r.right, above: r.bottom <= p.top + 1, scroll: document.documentElement.scrollWidth, width: innerWidth };
+        });
+        await page.evaluate(() => document.getElementById('health').scrollIntoView({ block: 'start' }));
+        await page.screenshot({ path: path.join(SHOTS, `health-${width}.png`) });
+        assert(box.left >= 0 && box.right <= width && box.above && box.scroll <= width, `at ${width} px: ${JSON.stringify(box)}`);
+        widths.push(`${width} px: box ${Math.round(box.left)}–${Math.round(box.right)}`);
+      }
+      await page.close();
+      return `${got.items.length} warning(s): "${got.items[0].text.slice(0, 70)}…"; shaded ${shaded} on every plot (band column ${inside.ink} inked px, before it ${outside.ink}); ${recoveries.length} recovery ticks; ${widths.join(', ')}`;
+    });
+
+    await check('a camera path (TUM) upload becomes a scene that plays with its truth, with a note of its frames, fps, points and irregular steps; a bad line is named', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.click('#uploads summary');
+      const bad = await uploadText(page, 'upload-path', 'bad.tum', '0 0 0 0 0 0 0 1\n0.1 0 0\n');
+      assert(!bad.ok && bad.text.includes('bad.tum:2'), `a bad line: ${bad.text}`);
+      const tum = smoothPath(240, 120);
+      const camera = JSON.parse(roomText).camera;
+      const want = wasm.sceneFromTrajectory(tum, 'sway.tum', JSON.stringify({ ...camera, ...defaultsFor(JSON.parse(roomText), { isScene: true, hasTruth: true }).camera }), {});
+      assert(want.frames === 240 && want.irregularSteps === 1 && Math.abs(want.fps - 30) < 1e-9, `the wasm scene: ${JSON.stringify({ ...want, scene: undefined })}`);
+      await page.selectOption('#speed', '16');
+      const note = await uploadText(page, 'upload-path', 'sway.tum', tum);
+      assert(note.ok, `not accepted: ${note.text}`);
+      for (const part of [`${want.frames} frames`, `${want.fps} fps`, `${want.points} points`, `${want.medianVisible} seen`, '1 irregular time step']) {
+        assert(note.text.includes(part), `the note "${note.text}" does not say ${part}`);
+      }
+      await page.waitForFunction(() => ['done', 'error'].includes(document.getElementById('status').dataset.state), null, { timeout: 30000 });
+      await page.waitForTimeout(150);
+      const s = await status(page);
+      const got = await page.evaluate(() => ({
+        source: document.getElementById('source').value,
+        error: document.getElementById('run-error').hidden ? null : document.getElementById('run-error').textContent,
+        points: Number(document.querySelector('#plot-error').dataset.points),
+        health: document.querySelector('#summary dd.health-line')?.textContent,
+        url: new URL(location.href).searchParams.get('files'),
+      }));
+      await page.screenshot({ path: path.join(SHOTS, 'camera-path.png') });
+      await page.close();
+      assert(s.state === 'done' && s.total === String(want.frames) && !got.error, `state ${s.state}, ${s.frames} of ${s.total}: ${got.error}`);
+      assert(got.source === 'scene-file' && got.points > 100 && got.url === 'sway.tum', `source ${got.source}, ${got.points} position errors plotted, files=${got.url}`);
+      return `"${note.text}"; played to the end (${s.frames} frames, with the truth; health: ${got.health}); bad.tum: "${bad.text.slice(0, 80)}"`;
     });
 
     let lab; // the page of the Experiments cases

@@ -1,16 +1,22 @@
-// The live run on screen: the robot's-eye view, the top and side views, the plots over frames and
-// the summary box. It draws what a LiveRun holds (rows, estimate and summary all from the wasm
-// Runner, through the Worker); it computes no metric.
+// The live run on screen: the robot's-eye view, the top and side views, the plots over frames,
+// the summary box and the run's health (its warnings above the plots, the frames they name
+// shaded on the plots, the frames with recoveries ticked). It draws what a LiveRun holds (rows,
+// estimate, summary and health all from the wasm Runner, through the Worker); it computes no
+// metric and judges nothing.
 
 import { drawCameraView } from '../camera-view.js';
 import { MapView, VIEW_PRESETS } from '../map-view.js';
-import { Plots } from '../plots.js';
+import { Plots, MARK_FILL } from '../plots.js';
 import { lastIndexAtMost } from '../live-run.js';
 import { isScene } from '../inputs.js';
 import { clearCanvas } from './dom.js';
 
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;
+
+/** The kinds of warning that name a stretch of frames (the Rust `WarningKind`s other than the
+ * run-wide ones: rejections, inconsistent, recoveries), shaded on the plots. */
+const SHADED_KINDS = new Set(['blind', 'failed']);
 
 /** The summary before the first frame. */
 const NO_FRAMES = {
@@ -19,7 +25,8 @@ const NO_FRAMES = {
 };
 
 export class LiveView {
-  /** `elements`: {camera, top, side (canvases), plots (the plots' container), viewSummary}. */
+  /** `elements`: {camera, top, side (canvases), plots (the plots' container), viewSummary,
+   * health (the warnings' box above the plots)}. */
   constructor(elements) {
     this.elements = elements;
     this.plots = new Plots(elements.plots);
@@ -27,6 +34,7 @@ export class LiveView {
     this.sideView = new MapView(elements.side, 'Side view', false);
     this.viewUp = 'auto'; // 'auto' or a key of VIEW_PRESETS
     this.plottedAt = 0; // when the plots were last redrawn
+    this.healthShown = null; // the key of the warnings shown
   }
 
   /** Sets which way is up ('auto' or a key of VIEW_PRESETS); false if there is no such preset. */
@@ -65,7 +73,9 @@ export class LiveView {
   /** Nothing to show (a run that could not start). */
   clear() {
     for (const canvas of [this.elements.camera, this.elements.top, this.elements.side]) clearCanvas(canvas);
+    this.plots.setMarks({ bands: [], ticks: [] });
     this.plots.reset(0, 1, false);
+    this.showHealth(null);
   }
 
   /** Whether the plots are due for a redraw at `now` while `live` plays. */
@@ -92,10 +102,50 @@ export class LiveView {
     this.topView.draw(data);
     this.sideView.draw(data);
     if (plots) {
+      const warnings = live.health?.warnings ?? [];
+      this.plots.setMarks({
+        bands: warnings.filter((w) => SHADED_KINDS.has(w.kind)).map((w) => ({ first: w.frames[0], last: w.frames[1], kind: w.kind })),
+        ticks: live.recoveries,
+      });
       this.plots.update(live.series);
-      this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth));
+      this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth, live.health));
+      this.showHealth(live.health);
       this.plottedAt = performance.now();
     }
+  }
+
+  /** The health's warnings above the plots (hidden when there is none): each message, its kind
+   * and frames in data attributes, a swatch of its shading for the shaded kinds. The box's
+   * data-trusted and data-warnings say what it shows. */
+  showHealth(health) {
+    const box = this.elements.health;
+    const warnings = health?.warnings ?? [];
+    const key = health ? JSON.stringify([health.trusted, warnings]) : '';
+    if (key === this.healthShown) return;
+    this.healthShown = key;
+    box.dataset.trusted = health ? String(health.trusted) : '';
+    box.dataset.warnings = String(warnings.length);
+    box.hidden = warnings.length === 0;
+    const title = document.createElement('p');
+    title.className = 'health-title';
+    title.textContent = health?.trusted
+      ? 'Notes on this run (it is still trusted):'
+      : `This run is NOT TRUSTED${warnings.some((w) => SHADED_KINDS.has(w.kind)) ? ' — the frames named are shaded on the plots' : ''}:`;
+    const list = document.createElement('ul');
+    for (const w of warnings) {
+      const li = document.createElement('li');
+      li.dataset.kind = w.kind;
+      li.dataset.frames = `${w.frames[0]}-${w.frames[1]}`;
+      if (SHADED_KINDS.has(w.kind)) {
+        const swatch = document.createElement('span');
+        swatch.className = 'swatch';
+        swatch.style.background = MARK_FILL[w.kind];
+        li.append(swatch);
+      }
+      li.append(document.createTextNode(w.message));
+      list.append(li);
+    }
+    box.replaceChildren(title, list);
   }
 
   /** The canvases of the views, for the PNG: the camera view, then the top and side views. */
@@ -104,11 +154,13 @@ export class LiveView {
   }
 }
 
-/** The summary box's rows: the Runner's summary `m` as text. */
-function summaryRows(m, total, withTruth) {
+/** The summary box's rows: the Runner's summary `m` and `health` (or null: not sent yet) as
+ * text. */
+function summaryRows(m, total, withTruth, health) {
   const f = (v, digits) => (v === null ? '—' : v.toFixed(digits));
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
+    ['health', health ? (health.trusted ? 'trusted' : 'NOT TRUSTED') : '—', health ? (health.trusted ? 'health-line trusted' : 'health-line untrusted') : 'health-line'],
     ['frames', `${m.frames} of ${total}`],
     ['reprojection RMS', `${f(m.reprojectionRms, 3)} px`],
     ['mean NIS / dof (1 if consistent)', f(m.meanNisPerDof, 3)],
@@ -122,6 +174,10 @@ function summaryRows(m, total, withTruth) {
   rows.push(['rejected observations', String(m.rejected)]);
   rows.push(['… by the gate / RANSAC / unpredictable', `${m.rejectedByGate} / ${m.rejectedByRansac} / ${m.unpredictable}`]);
   rows.push(['features in the state / deleted', `${m.featuresInState} / ${m.deleted}`]);
+  if (health) {
+    rows.push(['frames with no measurement (shaded)', String(health.blind_frames)]);
+    rows.push(['frames with recoveries (ticks at the foot)', String(health.recovery_frames)]);
+  }
   return rows;
 }
 

@@ -90,7 +90,8 @@ export class Playback {
   requestSteps(live, count) {
     live.inFlight = true;
     const budgetMs = this.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
-    live.client.request('step', { runId: live.id, count, budgetMs }).then((reply) => {
+    // Paused (the Step button): the health of every frame stepped, not only now and then.
+    live.client.request('step', { runId: live.id, count, budgetMs, health: !this.playing }).then((reply) => {
       live.inFlight = false;
       if (live !== this.run() || reply.stale) return;
       live.apply(reply);

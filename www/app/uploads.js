@@ -1,6 +1,7 @@
-// The upload panel: a scene file (simulated in a fresh Worker first), a track file (read in
-// chunks in a fresh Worker, where it stays), a config, a truth, a filter file. Each message goes
-// next to its input, as text. A link made from uploaded files waits here (`pending`) for the
+// The upload panel: a scene file (simulated in a fresh Worker first), a camera path (TUM: made
+// into a scene there by the wasm, as `monoslam scene --trajectory` does, then simulated like an
+// uploaded scene), a track file (read in chunks in a fresh Worker, where it stays), a config, a
+// truth, a filter file. Each message goes next to its input, as text. A link made from uploaded files waits here (`pending`) for the
 // upload of its kind, whose run then gets the link's parameters.
 
 import { $, hide, enableSource, disableSource } from './dom.js';
@@ -72,6 +73,35 @@ export class Uploads {
       session.setSource(source, pending);
       this.playback.play();
       return `${name}: scene with camera ${json.camera.width}×${json.camera.height}; simulated and running`;
+    });
+    onFile($('upload-path'), async (file) => {
+      const name = file.name;
+      const tum = await readText(file, 'truth');
+      // The camera the current run uses (the panel's), or the library's default.
+      const current = session.source && session.params ? { ...session.source.file.camera, ...session.params.camera } : null;
+      const cameraJson = current ? JSON.stringify(current) : null;
+      const sceneName = `${name.replace(/\.(tum|txt)$/i, '')}-scene.json`;
+      let source = null;
+      const pending = this.takePending('scene-file', false);
+      // Made into a scene and simulated in a fresh Worker: a path that does not become a scene
+      // leaves the page as it was.
+      const { client, reply: made } = await workers.load(file, 'simulating', 'trajectoryScene', { tum, name, cameraJson, options: {} }, async (c, r) => {
+        const json = parseJson(r.scene, sceneName);
+        source = { kind: 'scene-file', key: 'scene-file', name: sceneName, text: r.scene, file: json, upload: name };
+        const params = applyOverrides(defaultsFor(json, { isScene: true, hasTruth: true }), pending.overrides ?? []);
+        await c.request('simulate', { sceneJson: runInput(source, params).sceneJson, name: sceneName });
+        return r;
+      });
+      workers.useForScenes(client);
+      this.files.scene = source;
+      enableSource('scene-file', `uploaded camera path: ${name}`);
+      this.takePending('scene-file');
+      session.setSource(source, pending);
+      this.playback.play();
+      const irregular = made.irregularSteps > 0
+        ? `; ${made.irregularSteps} irregular time step${made.irregularSteps === 1 ? '' : 's'} (dropped or doubled frames: the scene assumes a constant rate, so the motion jumps there)`
+        : '';
+      return `${name}: ${made.frames} frames at ${round(made.fps)} fps, ${made.points} points, ${made.medianVisible} seen in the median frame (camera ${current ? `${current.width}×${current.height}, fx ${round(current.fx)}` : 'default'})${irregular}; simulated and running`;
     });
     onFile($('upload-tracks'), async (file) => {
       // Read in chunks in a fresh Worker, where the tracks stay; never whole into this thread.

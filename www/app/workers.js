@@ -26,11 +26,13 @@ export class Workers {
 
   /**
    * Loads an upload into a fresh Worker with `request` (parse or simulate), showing its progress;
-   * resolves to {client, reply}. Cancel terminates that Worker: nothing else changes. A load
+   * resolves to {client, reply}. `then(client, reply)`, if given, makes further requests of that
+   * Worker under the same progress box and Cancel, and its result is the reply (a camera path:
+   * its scene, then the simulation). Cancel terminates that Worker: nothing else changes. A load
    * already under way is cancelled first. The caller adopts the client (useForScenes,
    * useForTracks).
    */
-  async load(file, phase, request, payload) {
+  async load(file, phase, request, payload, then = null) {
     this.loading?.terminate(`replaced by ${file.name}`);
     const client = new WorkerClient();
     this.loading = client;
@@ -44,7 +46,8 @@ export class Workers {
       label: `reading ${file.name}: ${megabytes(p.done, p.total)}, ${p.lines.toLocaleString('en')} lines · worker memory ${memoryText(p.memory)}`,
     });
     try {
-      const reply = await client.request(request, payload, { onProgress });
+      let reply = await client.request(request, payload, { onProgress });
+      if (then) reply = await then(client, reply);
       return { client, reply };
     } catch (e) {
       client.terminate();
