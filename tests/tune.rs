@@ -46,7 +46,7 @@ fn tune_prints_the_candidates_and_writes_a_filter_that_run_accepts() {
     assert!(stdout[start..].starts_with(&file), "{stdout}\n{file}");
     let v: serde_json::Value = serde_json::from_str(&file).unwrap();
     let f = v["filter"].as_object().unwrap();
-    assert_eq!(f.len(), 22);
+    assert_eq!(f.len(), monoslam::spec::FilterSpec::schema().len());
     assert_eq!(f["linear_accel_std"], f["angular_accel_std"]);
     // The room's own fields are kept: its gate, RANSAC off.
     assert_eq!((f["gate_chi2"].as_f64(), f["ransac"].is_null()), (Some(13.8155), true));
