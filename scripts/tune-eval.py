@@ -12,7 +12,8 @@ seeds = [int(s) for s in (sys.argv[1] if len(sys.argv) > 1 else '1').split(',')]
 for m in ['MH01', 'V101', 'V102']:
     for seed in seeds:
         b = f'{D}/{m}-s{seed}'
-        subprocess.run([B, 'scene', '--trajectory', f'../shared/data/motions/{m}.tum', '--camera', f'{D}/euroc.json', '--start', '200', '--frames', '600', '--seed', str(seed), '--out', b + '.json'], check=True, capture_output=True)
+        # The repository's copy of poses 200–799 of the shared EuRoC paths (tests/data/motions/).
+        subprocess.run([B, 'scene', '--trajectory', f'tests/data/motions/{m}-200-800.tum', '--camera', f'{D}/euroc.json', '--seed', str(seed), '--out', b + '.json'], check=True, capture_output=True)
         subprocess.run([B, 'simulate', b + '.json', '--tracks', b + '.txt', '--truth', b + '.tum'], check=True, capture_output=True)
         t = subprocess.run([B, 'tune', b + '.txt', '--config', b + '.json', '--out', b + '.filter.json'], check=True, capture_output=True, text=True)
         sugg = [l for l in t.stdout.splitlines() if l.startswith('suggested')][0]
