@@ -1,7 +1,9 @@
 //! The wasm bindings in headless Node (`wasm-pack test --node`): the simulator's bytes and the
 //! filter's report agree with the native build, errors arrive as JS `Error`s with the CLI's text,
 //! the streaming `Slam` class round-trips, the page's `Runner` gives the golden report's numbers
-//! and files, and `spread`, `chi2Band` and `filterSchema` are what the page draws and builds from.
+//! and files and its health (the report's), `sceneFromTrajectory` makes a scene that simulates
+//! and names a bad line, and `spread`, `chi2Band` and `filterSchema` are what the page draws and
+//! builds from.
 #![cfg(target_arch = "wasm32")]
 
 mod common;
@@ -9,7 +11,7 @@ mod common;
 use js_sys::Reflect;
 use monoslam::wasm::{
     ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, chi2_band, example_scene, experiment_band, filter_schema,
-    parse_config_js, parse_tracks_js, parse_truth_js, run_slam, simulate, spread,
+    parse_config_js, parse_tracks_js, parse_truth_js, run_slam, scene_from_trajectory_js, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -267,8 +269,65 @@ fn spread_chi2_band_and_the_filter_schema() {
     let fields = schema.as_array().unwrap();
     assert_eq!(fields[0]["key"], "fps");
     let ransac = fields.iter().find(|f| f["key"] == "ransac").unwrap();
-    assert_eq!((ransac["kind"].as_str(), ransac["default"].is_null()), (Some("section"), true));
+    // On by default (the library's FilterConfig default): the page's RANSAC switch starts ticked.
+    let on = monoslam::ekf::FilterConfig::default().ransac.is_some();
+    assert_eq!((ransac["kind"].as_str(), ransac["default"].is_object()), (Some("section"), on));
+    // The gate's recovery is a bool of the filter group: the panel shows it as a checkbox.
+    let recovery = fields.iter().find(|f| f["key"] == "recovery").unwrap();
+    assert_eq!((recovery["kind"].as_str(), recovery["default"].as_bool()), (Some("bool"), Some(true)));
     assert!(ransac["fields"].as_array().unwrap().iter().any(|f| f["key"] == "threshold"));
     let gate = fields.iter().find(|f| f["key"] == "gate_chi2").unwrap();
     assert_eq!(gate["nullable"], "no gate");
+}
+
+#[wasm_bindgen_test]
+fn the_runner_health_is_the_report_health() {
+    let sim = simulate(common::RUN_SCENE).unwrap();
+    let options = || {
+        let o = js_sys::Object::new();
+        Reflect::set(&o, &"truthPoints".into(), &field(&sim, "truthPoints")).unwrap();
+        Reflect::set(&o, &"initFromTruth".into(), &JsValue::TRUE).unwrap();
+        o
+    };
+    let run_options = options();
+    Reflect::set(&run_options, &"truthTum".into(), &field(&sim, "truthTum")).unwrap();
+    let mut runner = RunnerJs::new(common::RUN_SCENE, run_options.into()).unwrap();
+    let set = TrackSet::from_text(&text(&sim, "tracks"), "tracks.txt").unwrap();
+    let empty = to_json(&runner.health().unwrap());
+    assert_eq!((empty["trusted"].as_bool(), empty["warnings"].as_array().map(Vec::len)), (Some(true), Some(0)));
+    for i in 0..set.frame_count() {
+        runner.step_tracks(&set, i).unwrap();
+    }
+    let health = to_json(&runner.health().unwrap());
+    let report =
+        to_json(&run_slam(&text(&sim, "tracks"), common::RUN_SCENE, Some(text(&sim, "truthTum")), options().into()).unwrap());
+    assert_eq!(health, report["health"], "Runner.health() is the report's health section");
+    for key in ["blind_frames", "rejected_share", "recovery_frames", "trusted", "warnings"] {
+        assert!(health.get(key).is_some(), "health has no {key}: {health}");
+    }
+}
+
+#[wasm_bindgen_test]
+fn scene_from_trajectory_makes_a_scene_that_simulates() {
+    let tum: String = (0..60)
+        .map(|i| {
+            let t = f64::from(i) / 30.0;
+            format!("{t:.6} {} 0 {} 0 0 0 1\n", 0.2 * t.sin(), 0.3 * t)
+        })
+        .collect();
+    let options = js_sys::Object::new();
+    Reflect::set(&options, &"points".into(), &JsValue::from(300)).unwrap();
+    let made = scene_from_trajectory_js(&tum, "walk.tum", None, options.into()).unwrap();
+    let info = to_json(&made);
+    assert_eq!((info["frames"].as_u64(), info["points"].as_u64(), info["irregularSteps"].as_u64()), (Some(60), Some(300), Some(0)));
+    assert!((info["fps"].as_f64().unwrap() - 30.0).abs() < 1e-6, "{info}");
+    assert!(info["medianVisible"].as_u64().unwrap() > 0);
+    let sim = simulate(&text(&made, "scene")).unwrap();
+    assert_eq!(text(&sim, "truthTum").lines().filter(|l| !l.starts_with('#')).count(), 60);
+    let camera = r#"{"width": 320, "height": 240, "fx": 250, "fy": 250, "cx": 160, "cy": 120}"#;
+    let small = to_json(&scene_from_trajectory_js(&tum, "walk.tum", Some(camera.into()), JsValue::UNDEFINED).unwrap());
+    let scene: serde_json::Value = serde_json::from_str(small["scene"].as_str().unwrap()).unwrap();
+    assert_eq!(scene["camera"]["width"], 320, "the camera given is the scene's");
+    let e = message(scene_from_trajectory_js("0 0 0 0 0 0 0 1\n0.1 0 0\n", "bad.tum", None, JsValue::UNDEFINED).unwrap_err());
+    assert!(e.starts_with("bad.tum:2"), "{e}");
 }
