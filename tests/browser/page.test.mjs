@@ -586,15 +586,19 @@ async function main() {
     const files = (await readdir(path.join(ROOT, 'examples', 'experiments'))).filter((f) => f.endsWith('.json')).sort();
     assert(JSON.stringify(files) === JSON.stringify(SHIPPED.map((x) => x.file).sort()), `examples/experiments/ has ${files}, the panel lists ${SHIPPED.map((x) => x.file)}`);
     let labels = 0;
+    let readable = 0;
     for (const file of files) {
       const text = await readFile(path.join(ROOT, 'examples', 'experiments', file), 'utf8');
       let x;
       try {
         x = new wasm.Experiment(text);
       } catch (err) {
-        assert(file === 's3-real.json' && err.message.includes('cannot read'), `${file}: ${err.message}`);
+        // The shipped files that need files the page cannot read say so (and the panel's title too).
+        const needsFiles = SHIPPED.find((x) => x.file === file)?.title.includes('needs files');
+        assert(needsFiles && err.message.includes('cannot read'), `${file}: ${err.message}`);
         continue;
       }
+      readable += 1;
       const meta = { parameters: x.parameters(), pointCount: x.pointCount, seeds: x.runCount / x.pointCount };
       meta.points = x.points();
       meta.seedList = x.seeds();
@@ -631,7 +635,7 @@ async function main() {
     const pct = METRICS[0].value(v, wasm);
     assert(METRICS[0].key === 'ate_pct' && Math.abs(pct - (100 * v.ate_rmse_sim3) / v.trajectory_length) < 1e-12 * pct, `ate_pct ${pct} of ${JSON.stringify(v)}`);
     assert(ate.length === 2 && ate.every((st) => st.runs === 3 && st.count === 3 && st.low <= st.mean && st.mean <= st.high), `stats ${JSON.stringify(ate)}`);
-    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${files.length - 1} of them from the wasm Experiment's points and seeds; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
+    return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${readable} of them from the wasm Experiment's points and seeds; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
   });
 
   const started = await startServer();
@@ -1085,7 +1089,7 @@ async function main() {
       const camera = JSON.parse(roomText).camera;
       const want = wasm.sceneFromTrajectory(tum, 'sway.tum', JSON.stringify({ ...camera, ...defaultsFor(JSON.parse(roomText), { isScene: true, hasTruth: true }).camera }), {});
       assert(want.frames === 240 && want.irregularSteps === 1 && Math.abs(want.fps - 30) < 1e-9, `the wasm scene: ${JSON.stringify({ ...want, scene: undefined })}`);
-      await page.selectOption('#speed', '16');
+      await page.selectOption('#speed', 'max');
       const note = await uploadText(page, 'upload-path', 'sway.tum', tum);
       assert(note.ok, `not accepted: ${note.text}`);
       for (const part of [`${want.frames} frames`, `${want.fps} fps`, `${want.points} points`, `${want.medianVisible} seen`, '1 irregular time step']) {
