@@ -6,9 +6,10 @@
 //! - a candidate is **admissible** when the run did not fail, it rejected (χ² gate + 1-point
 //!   RANSAC) at most [`TuneOptions::max_rejected_share`] of the observations of state features,
 //!   and it lost no frame after the first [`SETTLE_FRAMES`] — a frame is *lost* when it had no
-//!   accepted measurement, or when more than half of its observations were rejected (with a 95 %
+//!   accepted measurement, when more than half of its observations were rejected (with a 95 %
 //!   gate a consistent filter rejects 5 %; a majority rejected means the prediction missed: the
-//!   process noise is too small for the motion);
+//!   process noise is too small for the motion), or when the gate's recovery had to inflate the
+//!   process noise to find the measurements at all (the same miss, caught);
 //! - its **score** is `|ln(mean NIS/dof ÷ E)|`, where `E` is what a consistent filter's mean
 //!   NIS/dof is with the config's gate: the gate drops the largest innovations, so the accepted
 //!   ones are a χ²₂ truncated at `g`, whose mean per dof is `1 − (g/2)e^{−g/2}/(1 − e^{−g/2})`
@@ -259,7 +260,7 @@ fn judge(stage: u8, accel: f64, pixel: f64, report: &super::Report, first: u32, 
         }
         let no_measurement = f.measured == 0;
         blind += usize::from(no_measurement);
-        if f.frame >= first + SETTLE_FRAMES && (no_measurement || 2 * r > f.measured + r) {
+        if f.frame >= first + SETTLE_FRAMES && (no_measurement || 2 * r > f.measured + r || f.recoveries > 0) {
             lost += 1;
         }
     }
