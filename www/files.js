@@ -6,7 +6,7 @@ const MB = 1 << 20;
 /** The largest uploads, by kind (bytes). All but the tracks are read whole into the page. Track
  * files are read in pieces by the Worker, whose wasm memory (at most 4 GB, and one allocation
  * at most 2 GB) holds about 2.2 times the file. */
-export const SIZE_LIMITS = { tracks: 1024 * MB, scene: 16 * MB, config: 1 * MB, filter: 1 * MB, truth: 16 * MB, experiment: 16 * MB };
+export const SIZE_LIMITS = { tracks: 1024 * MB, scene: 16 * MB, config: 1 * MB, filter: 1 * MB, truth: 16 * MB, 'camera path': 16 * MB, experiment: 16 * MB };
 
 const WHY = { tracks: ' (the filter holds about 2.2 times the file in memory; for bigger files use the command line)' };
 

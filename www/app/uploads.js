@@ -76,7 +76,7 @@ export class Uploads {
     });
     onFile($('upload-path'), async (file) => {
       const name = file.name;
-      const tum = await readText(file, 'truth');
+      const tum = await readText(file, 'camera path');
       // The camera the current run uses (the panel's), or the library's default.
       const current = session.source && session.params ? { ...session.source.file.camera, ...session.params.camera } : null;
       const cameraJson = current ? JSON.stringify(current) : null;
