@@ -299,8 +299,9 @@ fn the_runner_health_is_the_report_health() {
         runner.step_tracks(&set, i).unwrap();
     }
     let health = to_json(&runner.health().unwrap());
-    let report =
-        to_json(&run_slam(&text(&sim, "tracks"), common::RUN_SCENE, Some(text(&sim, "truthTum")), options().into()).unwrap());
+    let report = to_json(
+        &run_slam(&text(&sim, "tracks"), common::RUN_SCENE, Some(text(&sim, "truthTum")), options().into()).unwrap(),
+    );
     assert_eq!(health, report["health"], "Runner.health() is the report's health section");
     for key in ["blind_frames", "rejected_share", "recovery_frames", "trusted", "warnings"] {
         assert!(health.get(key).is_some(), "health has no {key}: {health}");
@@ -319,7 +320,10 @@ fn scene_from_trajectory_makes_a_scene_that_simulates() {
     Reflect::set(&options, &"points".into(), &JsValue::from(300)).unwrap();
     let made = scene_from_trajectory_js(&tum, "walk.tum", None, options.into()).unwrap();
     let info = to_json(&made);
-    assert_eq!((info["frames"].as_u64(), info["points"].as_u64(), info["irregularSteps"].as_u64()), (Some(60), Some(300), Some(0)));
+    assert_eq!(
+        (info["frames"].as_u64(), info["points"].as_u64(), info["irregularSteps"].as_u64()),
+        (Some(60), Some(300), Some(0))
+    );
     assert!((info["fps"].as_f64().unwrap() - 30.0).abs() < 1e-6, "{info}");
     assert!(info["medianVisible"].as_u64().unwrap() > 0);
     let sim = simulate(&text(&made, "scene")).unwrap();
@@ -328,6 +332,8 @@ fn scene_from_trajectory_makes_a_scene_that_simulates() {
     let small = to_json(&scene_from_trajectory_js(&tum, "walk.tum", Some(camera.into()), JsValue::UNDEFINED).unwrap());
     let scene: serde_json::Value = serde_json::from_str(small["scene"].as_str().unwrap()).unwrap();
     assert_eq!(scene["camera"]["width"], 320, "the camera given is the scene's");
-    let e = message(scene_from_trajectory_js("0 0 0 0 0 0 0 1\n0.1 0 0\n", "bad.tum", None, JsValue::UNDEFINED).unwrap_err());
+    let e = message(
+        scene_from_trajectory_js("0 0 0 0 0 0 0 1\n0.1 0 0\n", "bad.tum", None, JsValue::UNDEFINED).unwrap_err(),
+    );
     assert!(e.starts_with("bad.tum:2"), "{e}");
 }
