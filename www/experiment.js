@@ -7,7 +7,7 @@
 // `ExperimentResults` by the panel.
 
 /** The experiment files shipped in examples/experiments/ (the page fetches them from its own
- * server); `s3-real.json` needs files the page cannot read, and says so when chosen. */
+ * server); `s3-real.json` and `robustness.json` need files the page cannot read, and say so when chosen. */
 export const SHIPPED = [
   { file: 'noise-levels.json', title: 'accuracy against the pixel noise (10 levels × 20 seeds)' },
   { file: 'focal-length.json', title: 'accuracy against the focal length (5 × 10)' },
@@ -16,6 +16,7 @@ export const SHIPPED = [
   { file: 'fig5-trajectory.json', title: 'thesis Fig. 5: route and map (one run)' },
   { file: 'fig6-reprojection.json', title: 'thesis Fig. 6: reprojection error, 4 noise levels (4 × 10)' },
   { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (needs files)' },
+  { file: 'robustness.json', title: 'the default filter on recorded EuRoC camera paths (needs files)' },
 ];
 
 /** The parameters the panel can sweep: a dotted path (several, joined by commas, take the same
