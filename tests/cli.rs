@@ -3,26 +3,12 @@
 
 mod common;
 
+use common::cli::{monoslam, s, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn monoslam(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_monoslam")).args(args).output().expect("the binary runs")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("cli-{name}"));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use std::process::Output;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 fn example(name: &str) -> String {

@@ -3,6 +3,9 @@
 
 use serde_json::Value;
 
+#[cfg(not(target_arch = "wasm32"))]
+pub mod cli;
+
 /// Asserts that two JSON values agree: the same keys and types, strings equal, numbers within
 /// `rel` relative (with `rel` as the absolute floor near zero). Keys in `skip` are not compared.
 pub fn assert_json_close(a: &Value, b: &Value, rel: f64, skip: &[&str], path: &str) {
