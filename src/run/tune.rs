@@ -57,8 +57,9 @@ impl Default for TuneOptions {
     }
 }
 
-/// One candidate's run, in the figures it was judged by.
+/// One candidate's run, in the figures it was judged by (camelCase when serialised, for JS).
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct Candidate {
     /// The search stage that ran it first: 1 pixel σ, 2 process noise, 3 pixel σ again.
     pub stage: u8,
@@ -87,8 +88,9 @@ pub struct Candidate {
     pub score: Option<f64>,
 }
 
-/// The suggestion and every candidate behind it.
+/// The suggestion and every candidate behind it (camelCase when serialised, for JS).
 #[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
 pub struct Tuning {
     /// Every candidate run, in the order run.
     pub candidates: Vec<Candidate>,

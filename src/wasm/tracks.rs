@@ -126,3 +126,47 @@ impl TrackSet {
         Ok(&self.tracks.observations()[start..end])
     }
 }
+
+/// `monoslam tune` over a `TrackSet` (in a Worker: it runs the filter about 18 times):
+/// `{candidates: [{stage, accelStd, pixelStd, frames, meanNis, rejectedShare, blindFrames,
+/// lostFrames, reprojectionRms, error, admissible, score}], chosen, expectedNis, admissible,
+/// filter}` — `filter` the whole suggested `"filter"` section (the file format's snake_case keys,
+/// as `monoslam tune --out` writes it), `admissible` whether the chosen candidate is. `options`:
+/// `{filter?: JSON of overrides, maxFrames?: frames per run (default 600, 0 for all)}`;
+/// `onProgress(done, total)` after each candidate run.
+#[wasm_bindgen(js_name = tuneTracks)]
+pub fn tune_tracks(
+    set: &TrackSet,
+    config_json: &str,
+    options: JsValue,
+    on_progress: Option<js_sys::Function>,
+) -> Result<JsValue, JsError> {
+    #[derive(Default, serde::Deserialize)]
+    #[serde(rename_all = "camelCase", deny_unknown_fields)]
+    struct Options {
+        filter: Option<String>,
+        max_frames: Option<usize>,
+    }
+    let o: Options = if options.is_undefined() || options.is_null() {
+        Options::default()
+    } else {
+        serde_wasm_bindgen::from_value(options).map_err(|e| JsError::new(&format!("options: {e}")))?
+    };
+    let config = super::js(super::core::config_from(config_json, o.filter.as_deref()))?;
+    let mut tune_options = crate::run::tune::TuneOptions::default();
+    if let Some(n) = o.max_frames {
+        tune_options.max_frames = (n > 0).then_some(n);
+    }
+    let mut progress = |done: usize, total: usize| {
+        if let Some(f) = &on_progress {
+            // A throwing callback cannot stop the search; its error is ignored.
+            let _ = f.call2(&JsValue::NULL, &JsValue::from(done as f64), &JsValue::from(total as f64));
+        }
+    };
+    let t = crate::run::tune::tune(&set.tracks, &config, &tune_options, &mut progress)
+        .map_err(|e| JsError::new(&e.to_string()))?;
+    let mut value = serde_json::to_value(&t).map_err(|e| JsError::new(&e.to_string()))?;
+    value["admissible"] = t.admissible().into();
+    value["filter"] = t.filter.to_section();
+    to_js(&value)
+}
