@@ -371,3 +371,31 @@ fn the_shipped_experiments_are_valid() {
     }
     assert!(n >= 7);
 }
+
+#[test]
+fn a_closed_or_full_stdout_is_not_a_panic() {
+    // A pipe whose reader is already gone (`monoslam tracks info T | head -1`, with `head` done):
+    // the first write fails with EPIPE, whatever the timing.
+    let tracks = format!("{}/tests/golden/small-tracks.txt", env!("CARGO_MANIFEST_DIR"));
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_monoslam"))
+        .args(["tracks", "info", &tracks])
+        .stdout(writer)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && !err.contains("panicked"), "{:?}: {err}", out.status);
+    // A full device: a message and status 1.
+    if std::path::Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_monoslam"))
+            .args(["tracks", "info", &tracks])
+            .stdout(full)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(err.contains("cannot write to stdout") && !err.contains("panicked"), "{err}");
+    }
+}

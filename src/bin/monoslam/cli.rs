@@ -14,7 +14,7 @@ use monoslam::run::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::{Tracks, write_tracks};
 use output::Outputs;
-use std::io::{IsTerminal, Write as _};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -230,7 +230,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("monoslam: {}", f.message);
+            errln!("monoslam: {}", f.message);
             ExitCode::from(f.status)
         }
     }
@@ -300,13 +300,12 @@ fn run_pipeline(tracks: &Tracks, config: &Config, options: RunOptions) -> Result
         let t = start.elapsed().as_secs_f64();
         if tty && t > 0.5 && (t - last_shown > 0.1 || done == total) {
             last_shown = t;
-            eprint!("\rframe {done}/{total} ({:.0}%)", 100.0 * done as f64 / total as f64);
-            let _ = std::io::stderr().flush();
+            err!("\rframe {done}/{total} ({:.0}%)", 100.0 * done as f64 / total as f64);
         }
     };
     let out = run::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(e.to_string()));
     if tty && last_shown > 0.0 {
-        eprint!("\r\x1b[K");
+        err!("\r\x1b[K");
     }
     out
 }
@@ -342,7 +341,7 @@ fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
     let written = write_run_outputs(&out, paths)?;
     summary::print(&inputs.tracks.display().to_string(), &out);
     if !written.is_empty() {
-        println!("wrote {}", written.join(", "));
+        outln!("wrote {}", written.join(", "));
     }
     match &out.failure {
         None => Ok(()),
@@ -375,11 +374,11 @@ fn cmd_demo(dir: &Path) -> Result<(), Failure> {
     };
     write_run_outputs(&out, &paths)?;
     summary::print("the room scene (examples/scenes/room.json), σ = 1 px, initialised from the truth", &out);
-    println!(
+    outln!(
         "wrote {}/: scene.json tracks.txt truth.tum truth-points.txt estimate.tum map.txt map-all.txt report.json",
         dir.display()
     );
-    println!(
+    outln!(
         "again by hand: monoslam run {0}/tracks.txt --config {0}/scene.json --truth {0}/truth.tum --truth-points {0}/truth-points.txt --init-from-truth",
         dir.display()
     );
@@ -409,7 +408,7 @@ fn cmd_simulate(
         sim.tracks.frames().map(|f| f.observations.len()).collect(),
         (sim.truth.len() - stats.frames_with_observations) as u64,
     );
-    println!(
+    outln!(
         "{}: {} frames at {} fps, {} points, pixel noise σ = {} px",
         scene_path.display(),
         sim.truth.len(),
@@ -417,24 +416,28 @@ fn cmd_simulate(
         sim.points.len(),
         scene.pixel_std
     );
-    println!(
+    outln!(
         "{} observations of {} features; visible per frame: min {}, mean {:.1}, max {}",
-        stats.observations, stats.features, per_frame.min, per_frame.mean, per_frame.max
+        stats.observations,
+        stats.features,
+        per_frame.min,
+        per_frame.mean,
+        per_frame.max
     );
     let blind = sim.truth.len() - stats.frames_with_observations;
     if blind > 0 {
-        println!("note: {blind} frames see no point");
+        outln!("note: {blind} frames see no point");
     }
-    println!("wrote {}", written.join(", "));
+    outln!("wrote {}", written.join(", "));
     Ok(())
 }
 
 fn cmd_tracks_info(path: &Path) -> Result<(), Failure> {
     let tracks = read_tracks(path)?;
     let s = tracks.stats();
-    println!("{}", path.display());
+    outln!("{}", path.display());
     if tracks.is_empty() {
-        println!("  no observations");
+        outln!("  no observations");
         return Ok(());
     }
     let (mut u_min, mut u_max, mut v_min, mut v_max) =
@@ -446,16 +449,18 @@ fn cmd_tracks_info(path: &Path) -> Result<(), Failure> {
         v_max = v_max.max(o.v);
     }
     let span = u64::from(s.last_frame - s.first_frame) + 1;
-    println!("  observations  {} (u, v pairs)", s.observations);
-    println!(
+    outln!("  observations  {} (u, v pairs)", s.observations);
+    outln!(
         "  frames        {} with observations, frames {}..={} ({span} in range)",
-        s.frames_with_observations, s.first_frame, s.last_frame
+        s.frames_with_observations,
+        s.first_frame,
+        s.last_frame
     );
-    println!("  features      {}", s.features);
+    outln!("  features      {}", s.features);
     let t = s.track_length;
-    println!("  track length  min {}, median {}, mean {:.1}, max {} frames", t.min, t.median, t.mean, t.max);
+    outln!("  track length  min {}, median {}, mean {:.1}, max {} frames", t.min, t.median, t.mean, t.max);
     let p = s.observations_per_frame;
-    println!("  per frame     min {}, median {}, mean {:.1}, max {} observations", p.min, p.median, p.mean, p.max);
-    println!("  pixels        u in [{u_min:.1}, {u_max:.1}], v in [{v_min:.1}, {v_max:.1}]");
+    outln!("  per frame     min {}, median {}, mean {:.1}, max {} observations", p.min, p.median, p.mean, p.max);
+    outln!("  pixels        u in [{u_min:.1}, {u_max:.1}], v in [{v_min:.1}, {v_max:.1}]");
     Ok(())
 }

@@ -5,6 +5,9 @@
 //! Native only: in a wasm build (the tests of `wasm-pack test`) the binary is empty.
 
 #[cfg(not(target_arch = "wasm32"))]
+#[macro_use]
+mod console;
+#[cfg(not(target_arch = "wasm32"))]
 mod cli;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;

@@ -45,7 +45,7 @@ pub fn cmd_scene(a: &SceneArgs) -> Result<(), Failure> {
     outputs.add(Some(a.out), serde_json::to_string(&scene).context("serialising the scene")? + "\n");
     outputs.commit().context("writing the scene (nothing was changed)")?;
     let [lo, hi] = info.room;
-    println!(
+    outln!(
         "{}: {} frames from pose {} at {} fps; {} points on the walls of a {:.1} × {:.1} × {:.1} m box and around the path; {} seen in the median frame",
         a.trajectory.display(),
         info.frames,
@@ -58,13 +58,13 @@ pub fn cmd_scene(a: &SceneArgs) -> Result<(), Failure> {
         info.median_visible
     );
     if info.irregular_steps > 0 {
-        println!(
+        outln!(
             "note: {} timestamp steps are more than 50 % off the median {:.4} s (dropped frames?): the scene plays the poses at a constant {} fps",
             info.irregular_steps,
             1.0 / info.fps,
             info.fps
         );
     }
-    println!("wrote {}", a.out.display());
+    outln!("wrote {}", a.out.display());
     Ok(())
 }

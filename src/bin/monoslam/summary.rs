@@ -14,74 +14,77 @@ pub fn print(source: &str, out: &RunOutput) {
     let n = f.len().max(1) as f64;
     let mean = |g: &dyn Fn(&monoslam::run::FrameReport) -> usize| f.iter().map(g).sum::<usize>() as f64 / n;
     let (first, last) = (f.first().map_or(0, |x| x.frame), f.last().map_or(0, |x| x.frame));
-    println!("{source}");
-    println!(
+    outln!("{source}");
+    outln!(
         "  frames              {} ({first}..={last}); step median {:.2} ms, max {:.2} ms, total {:.0} ms",
-        m.frames, t.step_ms_median, t.step_ms_max, t.total_ms
+        m.frames,
+        t.step_ms_median,
+        t.step_ms_max,
+        t.total_ms
     );
-    println!(
+    outln!(
         "  features            in state: mean {:.1}, max {}; measured per frame: mean {:.1}",
         mean(&|x| x.features_in_state),
         f.iter().map(|x| x.features_in_state).max().unwrap_or(0),
         mean(&|x| x.measured),
     );
-    println!(
+    outln!(
         "  rejected            {} in all: {} by the χ² gate, {} by 1-point RANSAC, {} unpredictable",
         m.rejected,
         m.rejected_by_gate,
         m.rejected_by_ransac,
         m.rejected - m.rejected_by_gate - m.rejected_by_ransac
     );
-    println!(
+    outln!(
         "  reprojection RMS    {} (from frame {}: {})",
         opt(m.reprojection_rms, " px", 3),
         first + m.settle_frames,
         opt(m.reprojection_rms_settled, " px", 3)
     );
-    println!("  mean NIS / dof      {} (1 if consistent)", opt(m.mean_nis, "", 3));
+    outln!("  mean NIS / dof      {} (1 if consistent)", opt(m.mean_nis, "", 3));
     if let Some(len) = m.trajectory_length {
-        println!("  trajectory length   {len:.3} m (truth)");
-        println!("  ATE RMSE            {} raw", opt(m.ate_rmse, " m", 4));
+        outln!("  trajectory length   {len:.3} m (truth)");
+        outln!("  ATE RMSE            {} raw", opt(m.ate_rmse, " m", 4));
         let pct = m.ate_rmse_sim3.map(|a| 100.0 * a / len);
-        println!(
+        outln!(
             "  ATE RMSE Sim(3)     {} ({} of the length), scale {}",
             opt(m.ate_rmse_sim3, " m", 4),
             opt(pct, " %", 2),
             opt(m.sim3_scale, "", 4)
         );
         match m.map_rmse_sim3 {
-            Some(e) => println!("  map RMSE Sim(3)     {e:.4} m over {} converged (XYZ) points", m.map_points),
-            None => println!("  map RMSE Sim(3)     n/a (no converged XYZ points with true positions)"),
+            Some(e) => outln!("  map RMSE Sim(3)     {e:.4} m over {} converged (XYZ) points", m.map_points),
+            None => outln!("  map RMSE Sim(3)     n/a (no converged XYZ points with true positions)"),
         }
-        println!(
+        outln!(
             "  mean NEES (pos.)    {} (3 if consistent; from frame {}: {})",
             opt(m.mean_nees, "", 2),
             first + m.settle_frames,
             opt(m.mean_nees_settled, "", 2)
         );
     } else {
-        println!("  (no truth given: no trajectory or map errors)");
+        outln!("  (no truth given: no trajectory or map errors)");
     }
     let path: Vec<nalgebra::Vector3<f64>> = out.trajectory.iter().map(|p| p.pose.position).collect();
     if let (Some((rms, max)), Some(a), Some(b)) = (monoslam::metrics::straightness(&path), path.first(), path.last()) {
-        println!(
+        outln!(
             "  estimated path      {:.3} long, {:.3} from start to end, {rms:.3} RMS ({max:.3} max) off its best straight line (filter units)",
             monoslam::metrics::path_length(&path),
             (b - a).norm()
         );
     }
     if let Some(e) = &out.report.error {
-        println!("  STOPPED EARLY       {e}");
+        outln!("  STOPPED EARLY       {e}");
     }
     let h = &out.report.health;
     let share = h.rejected_share.map_or("—".to_string(), |s| format!("{:.1} %", 100.0 * s));
-    println!(
+    outln!(
         "  health              {}: {} frames with no accepted measurement, {share} of the observations rejected, recovery in {} frames",
         if h.trusted { "trusted" } else { "NOT TRUSTED" },
         h.blind_frames,
         h.recovery_frames
     );
     for w in &h.warnings {
-        println!("  warning             {}", w.message);
+        outln!("  warning             {}", w.message);
     }
 }

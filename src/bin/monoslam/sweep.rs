@@ -14,7 +14,7 @@ use monoslam::formats::points::{parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
 use monoslam::metrics::chi2::chi2_quantile;
 use rayon::prelude::*;
-use std::io::{IsTerminal, Write as _};
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
@@ -74,7 +74,7 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
 
     let todo: Vec<&RunSpec> = plan.iter().filter(|r| !run_file(out, r, "row").exists()).collect();
     let skipped = plan.len() - todo.len();
-    eprintln!(
+    errln!(
         "{}: {} runs ({} points × {} seeds); {} already in {}, {} to run",
         path.display(),
         plan.len(),
@@ -108,21 +108,20 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
                         100.0 * p.0 as f64 / todo.len() as f64
                     );
                     if tty {
-                        eprint!("\r{line}\x1b[K");
+                        err!("\r{line}\x1b[K");
                     } else {
-                        eprintln!("{line}");
+                        errln!("{line}");
                     }
-                    let _ = std::io::stderr().flush();
                 }
                 result.err().map(|err| format!("run {}: {err:#}", e.label(run)))
             })
             .collect()
     });
     if tty && !todo.is_empty() {
-        eprintln!();
+        errln!();
     }
     for f in &failures {
-        eprintln!("monoslam: {f}");
+        errln!("monoslam: {f}");
     }
 
     // The tidy CSV, in plan order, from the run files (fresh or from an earlier sweep).
@@ -140,7 +139,7 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
     write_atomic(&out.join("summary.csv"), &summary)?;
     let written = write_plots(&e, &plan, &rows, out)?;
     print_summary(&e, &plan, &rows);
-    println!("wrote {}/summary.csv, {}/runs/, {}", out.display(), out.display(), written.join(", "));
+    outln!("wrote {}/summary.csv, {}/runs/, {}", out.display(), out.display(), written.join(", "));
     if failures.is_empty() {
         Ok(())
     } else {
@@ -171,10 +170,15 @@ fn point_label(e: &Experiment, point: usize) -> String {
 }
 
 fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>]) {
-    println!("{} — {}", e.name, e.description);
-    println!(
+    outln!("{} — {}", e.name, e.description);
+    outln!(
         "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
-        "point", "runs", "Sim(3) ATE/len", "reproj. RMS", "mean NEES", "diverged"
+        "point",
+        "runs",
+        "Sim(3) ATE/len",
+        "reproj. RMS",
+        "mean NEES",
+        "diverged"
     );
     for point in 0..e.points.len() {
         let rs: Vec<&Vec<String>> =
@@ -188,7 +192,7 @@ fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>])
         let nees = mean(&|r| column(e, r, "mean_nees"));
         let diverged = rs.iter().filter(|r| field(e, r, "diverged") == Some("true")).count();
         let show = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3}{unit}"));
-        println!(
+        outln!(
             "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
             point_label(e, point),
             rs.len(),

@@ -6,7 +6,7 @@ use crate::output::Outputs;
 use anyhow::Context;
 use monoslam::run::SETTLE_FRAMES;
 use monoslam::run::tune::{Candidate, TuneOptions, Tuning, tune};
-use std::io::{IsTerminal, Write as _};
+use std::io::IsTerminal;
 use std::path::Path;
 use std::time::Instant;
 
@@ -30,14 +30,13 @@ pub fn cmd_tune(a: &TuneArgs) -> Result<(), Failure> {
     let mut progress = |done: usize, total: usize| {
         if tty && start.elapsed().as_secs_f64() > 0.5 {
             shown = true;
-            eprint!("\rrun {done}/{total}");
-            let _ = std::io::stderr().flush();
+            err!("\rrun {done}/{total}");
         }
     };
     let tuning = tune(&tracks, &config, &options, &mut progress)
         .map_err(|e| bad_input(format!("{}: {e}", a.tracks.display())))?;
     if shown {
-        eprint!("\r\x1b[K");
+        err!("\r\x1b[K");
     }
     let text = filter_json(&tuning.filter.to_section());
     if let Some(out) = a.out {
@@ -46,12 +45,12 @@ pub fn cmd_tune(a: &TuneArgs) -> Result<(), Failure> {
         outputs.commit().context("writing the filter (nothing was changed)")?;
     }
     print_table(a.tracks, &tuning, &options, start.elapsed().as_secs_f64());
-    print!("{text}");
+    out!("{text}");
     if let Some(out) = a.out {
-        println!("wrote {}", out.display());
+        outln!("wrote {}", out.display());
     }
     if !tuning.admissible() {
-        eprintln!(
+        errln!(
             "monoslam: note: no candidate was admissible (each lost frames or rejected more than {:.0} % of the observations); the least bad is shown",
             100.0 * options.max_rejected_share
         );
@@ -74,23 +73,23 @@ fn opt(v: Option<f64>, decimals: usize) -> String {
 
 fn print_table(tracks: &Path, t: &Tuning, options: &TuneOptions, seconds: f64) {
     let frames = t.candidates.first().map_or(0, |c| c.frames);
-    println!(
+    outln!(
         "{}: {} runs of up to {frames} frames from the config's initial state, no truth, {seconds:.1} s",
         tracks.display(),
         t.candidates.len()
     );
-    println!(
+    outln!(
         "admissible: no failure, ≤ {:.0} % rejected, no frame lost (none or under half accepted) after the first {SETTLE_FRAMES}; score |ln(NIS/dof ÷ {:.3})|, {:.3} = a consistent filter's mean NIS/dof under this gate",
         100.0 * options.max_rejected_share,
         t.expected_nis,
         t.expected_nis
     );
-    println!("stage   σ_a=σ_α  pixel σ  NIS/dof  rejected  blind  lost  reproj. RMS  score  ");
+    outln!("stage   σ_a=σ_α  pixel σ  NIS/dof  rejected  blind  lost  reproj. RMS  score  ");
     for (i, c) in t.candidates.iter().enumerate() {
-        println!("{}", row(c, i == t.chosen));
+        outln!("{}", row(c, i == t.chosen));
     }
     let c = t.choice();
-    println!(
+    outln!(
         "suggested: σ_a = σ_α = {}, pixel_std = {} (NIS/dof {}, {:.1} % rejected, {} frames lost)",
         c.accel_std,
         c.pixel_std,
