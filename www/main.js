@@ -49,6 +49,7 @@ function startPage(search, cores) {
       hideErrors();
       updateUrl();
       updateStatus();
+      uploads.updateSuggest();
     },
     onStarted: (live) => {
       view.applyPlanes(session.source, session.params);
@@ -76,7 +77,7 @@ function startPage(search, cores) {
     fps: $('fps'),
   });
   const downloads = new Downloads({ session, tasks, view, onCancel: resetWorker });
-  const uploads = new Uploads({ wasm, session, workers, playback });
+  const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
   const tabs = new Tabs(onTab);
   const experiments = new ExperimentPanel({ wasm, cores, onChange: updateUrl });
 

@@ -10,6 +10,7 @@
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
 // | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
 // | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
@@ -165,6 +166,16 @@ const HANDLERS = {
    * the scene file's text and what was made. Errors name the file and the line. */
   async trajectoryScene({ tum, name, cameraJson, options }) {
     return wasm.sceneFromTrajectory(tum, name, cameraJson, options ?? {});
+  },
+
+  /** `monoslam tune` over the tracks held here: the suggested process and measurement noise
+   * (the search is the wasm's; nothing of it is computed here). */
+  async tune({ configJson, filterJson, maxFrames }, progress) {
+    if (!data) throw new Error('no tracks are loaded');
+    const options = { filter: filterJson };
+    if (maxFrames !== undefined) options.maxFrames = maxFrames;
+    const tuning = wasm.tuneTracks(data.set, configJson, options, (done, total) => progress({ phase: 'tuning', done, total }));
+    return { tuning };
   },
 
   /** A download, as a Blob made in here (the page never holds the whole text). */

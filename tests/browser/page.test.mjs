@@ -1080,6 +1080,55 @@ async function main() {
       return `${got.items.length} warning(s): "${got.items[0].text.slice(0, 70)}…"; shaded ${shaded} on every plot (band column ${inside.ink} inked px, before it ${outside.ink}); ${recoveries.length} recovery ticks; ${widths.join(', ')}`;
     });
 
+    await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {
+      const before = problems.length;
+      const tracks = `${roomSim.tracks.split('\n').filter((l) => l.startsWith('#') || (l.trim() !== '' && Number(l.split(' ')[0]) < 80)).join('\n')}\n`;
+      const file = JSON.parse(roomText);
+      delete file.filter;
+      const configText = JSON.stringify(file);
+      // What the page must suggest: the wasm's search over the same tracks, config and panel filter.
+      const source = { kind: 'upload', key: 'upload', name: 'room-80.txt', tracks: { name: 'room-80.txt' }, config: { name: 'room-config.json', text: configText, file }, truth: null, file };
+      const input = runInput(source, defaultsFor(file, { isScene: false, hasTruth: false }));
+      const set = wasm.TrackSet.fromText(tracks, 'room-80.txt');
+      let want;
+      try {
+        want = wasm.tuneTracks(set, input.configJson, { filter: input.filterJson });
+      } finally {
+        set.free();
+      }
+      const chosen = want.candidates[want.chosen];
+      assert(want.admissible, `the Node search found no admissible candidate: ${JSON.stringify(chosen)}`);
+      const page = await openPage(browser, `${base}/`);
+      await page.click('#uploads summary');
+      const off = await page.evaluate(() => ({ disabled: document.getElementById('suggest').disabled, hint: document.getElementById('suggest-hint').hidden ? null : document.getElementById('suggest-hint').textContent }));
+      assert(off.disabled && off.hint?.includes('for uploaded tracks'), `on the room: ${JSON.stringify(off)}`);
+      assert((await uploadText(page, 'upload-config', 'room-config.json', configText)).ok, 'config not accepted');
+      assert((await uploadText(page, 'upload-tracks', 'room-80.txt', tracks)).ok, 'tracks not accepted');
+      await page.waitForFunction(() => !document.getElementById('suggest').disabled, null, { timeout: 10000 });
+      const accelBefore = await page.inputValue('#p-filter-linear_accel_std');
+      await page.click('#suggest');
+      await page.waitForSelector('#progress[data-phase="tuning"]', { timeout: 10000 });
+      await page.waitForFunction(() => document.getElementById('suggest-msg').textContent.startsWith('suggested'), null, { timeout: 120000 });
+      const got = await page.evaluate(() => ({
+        line: document.getElementById('suggest-msg').textContent,
+        cls: document.getElementById('suggest-msg').className,
+        phase: document.getElementById('progress').dataset.phase,
+      }));
+      const line = `suggested: σ_a = σ_α = ${chosen.accelStd}, pixel_std = ${chosen.pixelStd} px (mean NIS/dof ${chosen.meanNis.toFixed(2)}, ${(100 * chosen.rejectedShare).toFixed(1)} % rejected) — applied`;
+      assert(got.line === line && got.cls === 'msg ok', `the line "${got.line}" (${got.cls}), want "${line}"`);
+      assert(got.phase !== 'tuning', 'the progress box still shows the search');
+      const panel = { linear: await page.inputValue('#p-filter-linear_accel_std'), angular: await page.inputValue('#p-filter-angular_accel_std'), pixel: await page.inputValue('#p-filter-pixel_std') };
+      assert(panel.linear === String(want.filter.linear_accel_std) && panel.angular === String(want.filter.angular_accel_std) && panel.pixel === String(want.filter.pixel_std),
+        `the panel ${JSON.stringify(panel)}, the Node result ${want.filter.linear_accel_std}/${want.filter.angular_accel_std}/${want.filter.pixel_std}`);
+      await page.waitForFunction(() => ['playing', 'done'].includes(document.getElementById('status').dataset.state), null, { timeout: 10000 });
+      const url = new URL(page.url()).searchParams;
+      assert(url.get('source') === 'upload' && (panel.linear === accelBefore || url.get('filter.linear_accel_std') === panel.linear), `URL ${page.url()}`);
+      await page.screenshot({ path: path.join(SHOTS, 'suggest-settings.png') });
+      await page.close();
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `"${got.line}"; linear_accel_std ${accelBefore} → ${panel.linear}`;
+    });
+
     await check('a camera path (TUM) upload becomes a scene that plays with its truth, with a note of its frames, fps, points and irregular steps; a bad line is named', async () => {
       const page = await openPage(browser, `${base}/`);
       await page.click('#uploads summary');

@@ -2,17 +2,24 @@
 // into a scene there by the wasm, as `monoslam scene --trajectory` does, then simulated like an
 // uploaded scene), a track file (read in chunks in a fresh Worker, where it stays), a config, a
 // truth, a filter file. Each message goes next to its input, as text. A link made from uploaded files waits here (`pending`) for the
-// upload of its kind, whose run then gets the link's parameters.
+// upload of its kind, whose run then gets the link's parameters. "Suggest settings" runs the
+// wasm's `monoslam tune` over the uploaded tracks in their Worker and applies its suggestion to
+// the panel.
 
 import { $, hide, enableSource, disableSource } from './dom.js';
 import { runInput } from '../inputs.js';
 import { defaultsFor, applyOverrides, FILTER_DEFAULTS } from '../params.js';
+import { Cancelled } from '../worker-client.js';
+import { memoryText } from '../progress.js';
 import { readText, parseJson, checkSize } from '../files.js';
 
 export class Uploads {
-  /** `wasm`: this thread's module (it checks small uploads); `session`, `workers`, `playback`. */
-  constructor({ wasm, session, workers, playback }) {
-    Object.assign(this, { wasm, session, workers, playback });
+  /** `wasm`: this thread's module (it checks small uploads); `session`, `workers`, `playback`;
+   * `tasks`: the progress box; `onCancel(client, why)`: Cancel of the suggestion (its Worker
+   * must go). */
+  constructor({ wasm, session, workers, playback, tasks, onCancel }) {
+    Object.assign(this, { wasm, session, workers, playback, tasks, onCancel });
+    this.tuning = null; // the client of the suggestion under way
     this.files = { tracks: null, config: null, truth: null, scene: null };
     this.pending = null; // the parsed query of a link made from uploaded files (params.js fromQuery)
   }
@@ -54,8 +61,76 @@ export class Uploads {
     return { overrides: q.overrides, initFromTruth: q.initFromTruth };
   }
 
+  /** "Suggest settings" is on for uploaded tracks only (a hint says so otherwise). */
+  updateSuggest() {
+    const on = this.session.source?.kind === 'upload' && Boolean(this.workers.tracks) && !this.tuning;
+    $('suggest').disabled = !on;
+    $('suggest-hint').hidden = this.session.source?.kind === 'upload';
+  }
+
+  /** `monoslam tune` over the uploaded tracks, in their Worker, with the panel's filter as the
+   * starting point: its progress in the box (Cancel terminates the Worker, as the report's
+   * does), then one line, and the suggestion applied to the panel when a candidate passed. */
+  async suggest() {
+    const { session } = this;
+    const source = session.source;
+    const client = this.workers.tracks;
+    if (source?.kind !== 'upload' || !client || this.tuning) return;
+    const msg = $('suggest-msg');
+    const input = runInput(source, session.params);
+    this.tuning = client;
+    this.updateSuggest();
+    msg.className = 'msg';
+    msg.textContent = `searching for settings for ${source.tracks.name}…`;
+    const task = this.tasks.begin({
+      phase: 'tuning', done: 0, total: null, cancellable: true, memory: client.memory,
+      label: `suggesting settings for ${source.tracks.name}…`,
+      cancel: () => this.onCancel(client, 'the suggestion of settings was cancelled'),
+    });
+    const onProgress = (p) => task.update({
+      done: p.done, total: p.total, memory: p.memory,
+      label: `suggesting settings for ${source.tracks.name}: filter run ${p.done} of ${p.total} · worker memory ${memoryText(p.memory)}`,
+    });
+    try {
+      const { tuning } = await client.request('tune', { configJson: input.configJson, filterJson: input.filterJson }, { onProgress });
+      const c = tuning.candidates[tuning.chosen];
+      const nis = c.meanNis == null ? 'no NIS' : `mean NIS/dof ${c.meanNis.toFixed(2)}`;
+      const line = `suggested: σ_a = σ_α = ${c.accelStd}, pixel_std = ${c.pixelStd} px (${nis}, ${(100 * c.rejectedShare).toFixed(1)} % rejected)`;
+      msg.dataset.admissible = String(tuning.admissible);
+      msg.dataset.accelStd = String(c.accelStd);
+      msg.dataset.pixelStd = String(c.pixelStd);
+      if (!tuning.admissible) {
+        msg.textContent = `${line} — no candidate passed; the least bad one is shown, not applied`;
+        msg.className = 'msg error';
+        return;
+      }
+      const stale = session.source !== source;
+      msg.textContent = `${line} — ${stale ? 'not applied: the source changed meanwhile' : 'applied'}`;
+      msg.className = 'msg ok';
+      if (stale) return;
+      // The suggestion is the panel's filter with these three changed: only they are applied, so
+      // that an edit made meanwhile stays.
+      const f = tuning.filter;
+      session.applyFilter({ linear_accel_std: f.linear_accel_std, angular_accel_std: f.angular_accel_std, pixel_std: f.pixel_std });
+      this.playback.play();
+    } catch (e) {
+      if (e instanceof Cancelled) {
+        msg.textContent = 'cancelled';
+        msg.className = 'msg';
+        return;
+      }
+      msg.textContent = e.message;
+      msg.className = 'msg error';
+    } finally {
+      this.tuning = null;
+      task.end();
+      this.updateSuggest();
+    }
+  }
+
   wire() {
     const { wasm, session, workers } = this;
+    $('suggest').addEventListener('click', () => this.suggest());
     onFile($('upload-scene'), async (file) => {
       const name = file.name;
       const text = await readText(file, 'scene');
