@@ -20,9 +20,15 @@ impl SpecError {
     }
 }
 
-/// Parses JSON text into `T`, naming the key of any error.
+/// `text` without a leading UTF-8 byte-order mark (which editors on Windows write, and which
+/// would otherwise read as part of the first field or key).
+pub fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// Parses JSON text into `T`, naming the key of any error; a leading byte-order mark is skipped.
 pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
+    let de = &mut serde_json::Deserializer::from_str(without_bom(text));
     let value = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { String::new() } else { path };

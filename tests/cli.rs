@@ -373,6 +373,16 @@ fn the_shipped_experiments_are_valid() {
 }
 
 #[test]
+fn an_empty_track_file_is_named_in_the_message() {
+    let dir = scratch("empty-tracks");
+    let empty = dir.join("empty.txt");
+    std::fs::write(&empty, "# nothing yet\n").unwrap();
+    let o = monoslam(&["run", s(&empty), "--config", &example("room")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim(), format!("monoslam: {}: the tracks have no observations", empty.display()));
+}
+
+#[test]
 fn a_closed_or_full_stdout_is_not_a_panic() {
     // A pipe whose reader is already gone (`monoslam tracks info T | head -1`, with `head` done):
     // the first write fails with EPIPE, whatever the timing.

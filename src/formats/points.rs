@@ -26,7 +26,7 @@ pub fn write_points(points: &[IdPoint]) -> String {
 pub fn parse_points(text: &str) -> Result<Vec<IdPoint>, FormatError> {
     let mut points = Vec::new();
     let mut seen = std::collections::HashMap::new();
-    for (i, line) in text.lines().enumerate() {
+    for (i, line) in crate::json::without_bom(text).lines().enumerate() {
         let line_no = i as u64 + 1;
         let err = |message: String| FormatError { line: line_no, message };
         let Some(fields) = data_fields(line) else {

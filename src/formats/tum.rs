@@ -32,7 +32,7 @@ pub fn write_tum(poses: &[StampedPose]) -> String {
 /// (a norm off by more than 1e-3 is an error: it is not a rotation).
 pub fn parse_tum(text: &str) -> Result<Vec<StampedPose>, FormatError> {
     let mut poses = Vec::new();
-    for (i, line) in text.lines().enumerate() {
+    for (i, line) in crate::json::without_bom(text).lines().enumerate() {
         let line_no = i as u64 + 1;
         let err = |message: String| FormatError { line: line_no, message };
         let Some(fields) = data_fields(line) else {

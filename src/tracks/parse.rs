@@ -171,7 +171,8 @@ impl TrackReader {
     /// slices by the page): complete lines are parsed now, the rest waits for the next chunk or
     /// [`TrackReader::finish`].
     pub fn feed(&mut self, chunk: &str) -> Result<(), TrackError> {
-        let mut rest = chunk;
+        let at_start = self.line == 0 && self.pending.is_empty();
+        let mut rest = if at_start { crate::json::without_bom(chunk) } else { chunk };
         while let Some(i) = rest.find('\n') {
             let (line, tail) = rest.split_at(i);
             if self.pending.is_empty() {
@@ -309,7 +310,7 @@ impl TrackReader {
 /// ```
 pub fn parse_tracks(text: &str) -> Result<Tracks, TrackError> {
     let mut reader = TrackReader::new();
-    for line in text.lines() {
+    for line in crate::json::without_bom(text).lines() {
         reader.read_line(line)?;
     }
     reader.finish()
@@ -358,7 +359,7 @@ pub fn read_tracks_sized<R: std::io::BufRead>(mut input: R, size_hint: usize) ->
         }
         if !(done && line.is_empty()) {
             let text = std::str::from_utf8(&line).map_err(|_| err(TrackErrorKind::NotText))?;
-            reader.read_line(text)?;
+            reader.read_line(if at == 1 { crate::json::without_bom(text) } else { text })?;
         }
         if done {
             return reader.finish();
@@ -499,6 +500,20 @@ mod tests {
         let junk = "x".repeat(500);
         let e = error_of(&format!("0 0 0 {junk}\n"));
         assert!(e.to_string().len() < 120, "{e}");
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_not_part_of_the_first_field() {
+        let text = "\u{feff}0 1 0 5\n0 1 1 6\n";
+        let expected = parse_tracks("0 1 0 5\n0 1 1 6\n").unwrap();
+        assert_eq!(parse_tracks(text).unwrap(), expected);
+        assert_eq!(read_tracks(text.as_bytes()).unwrap(), expected);
+        let mut r = TrackReader::new();
+        r.feed("").unwrap();
+        r.feed(text).unwrap();
+        assert_eq!(r.finish().unwrap(), expected);
+        // Only at the start: elsewhere it is a bad field, with its line.
+        assert_eq!(parse_tracks("0 1 0 5\n\u{feff}0 1 1 6\n").unwrap_err().line, 2);
     }
 
     #[test]

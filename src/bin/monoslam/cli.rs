@@ -290,8 +290,8 @@ struct RunOutputs {
     map_all: Option<PathBuf>,
 }
 
-/// Runs the pipeline with a progress line on a terminal.
-fn run_pipeline(tracks: &Tracks, config: &Config, options: RunOptions) -> Result<RunOutput, Failure> {
+/// Runs the pipeline with a progress line on a terminal; errors name `source`, the tracks.
+fn run_pipeline(source: &str, tracks: &Tracks, config: &Config, options: RunOptions) -> Result<RunOutput, Failure> {
     let start = Instant::now();
     let mut clock = || start.elapsed().as_secs_f64() * 1e3;
     let tty = std::io::stderr().is_terminal();
@@ -303,7 +303,8 @@ fn run_pipeline(tracks: &Tracks, config: &Config, options: RunOptions) -> Result
             err!("\rframe {done}/{total} ({:.0}%)", 100.0 * done as f64 / total as f64);
         }
     };
-    let out = run::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(e.to_string()));
+    let out =
+        run::run(tracks, config, options, &mut clock, &mut progress).map_err(|e| bad_input(format!("{source}: {e}")));
     if tty && last_shown > 0.0 {
         err!("\r\x1b[K");
     }
@@ -337,7 +338,7 @@ fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
     }
     let options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
-    let out = run_pipeline(&tracks, &config, options)?;
+    let out = run_pipeline(&inputs.tracks.display().to_string(), &tracks, &config, options)?;
     let written = write_run_outputs(&out, paths)?;
     summary::print(&inputs.tracks.display().to_string(), &out);
     if !written.is_empty() {
@@ -358,7 +359,7 @@ fn cmd_demo(dir: &Path) -> Result<(), Failure> {
     let config = Config::from_json(DEMO_SCENE).expect("the built-in scene is a valid config");
     let truth = Truth::from_frames(&sim.truth);
     let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
-    let out = run_pipeline(&sim.tracks, &config, options)?;
+    let out = run_pipeline("the demo scene", &sim.tracks, &config, options)?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     let mut inputs = Outputs::default();
     inputs.add(Some(&dir.join("scene.json")), DEMO_SCENE.to_string());
