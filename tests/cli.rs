@@ -373,6 +373,29 @@ fn the_shipped_experiments_are_valid() {
 }
 
 #[test]
+fn two_outputs_on_one_path_are_refused_and_nothing_is_written() {
+    let dir = scratch("same-path");
+    let (tracks, _, _) = simulated_room(&dir);
+    let both = dir.join("both.txt");
+    let o = monoslam(&["run", s(&tracks), "--config", &example("room"), "--trajectory", s(&both), "--map", s(&both)]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("is given for two outputs"), "{}", stderr(&o));
+    assert!(!both.exists());
+}
+
+#[test]
+fn an_endless_config_is_refused_not_read_until_memory_runs_out() {
+    if !Path::new("/dev/zero").exists() {
+        return;
+    }
+    let dir = scratch("endless");
+    let (tracks, _, _) = simulated_room(&dir);
+    let o = monoslam(&["run", s(&tracks), "--config", "/dev/zero"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("/dev/zero: larger than 256 MB"), "{}", stderr(&o));
+}
+
+#[test]
 fn an_empty_track_file_is_named_in_the_message() {
     let dir = scratch("empty-tracks");
     let empty = dir.join("empty.txt");

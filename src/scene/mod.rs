@@ -47,6 +47,8 @@ use nalgebra::Vector3;
 
 /// At most this many points (explicit and random) in a scene.
 pub const MAX_POINTS: usize = 10_000_000;
+/// At most this many track swaps in a scene (each searches a frame for a nearby pair).
+pub const MAX_SWAPS: u32 = 10_000;
 /// At most this many frames in a scene.
 pub const MAX_FRAMES: u32 = 10_000_000;
 
@@ -128,6 +130,9 @@ fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
     let (dropout_fraction, dropout_seed) = fraction("dropout", &spec.dropout)?;
     let (swaps, swap_max_distance, swap_seed) = match &spec.track_swaps {
         None => (0, 20.0, 0),
+        Some(t) if t.count > MAX_SWAPS => {
+            return Err(SpecError::new("track_swaps.count", format!("must be at most {MAX_SWAPS}, found {}", t.count)));
+        }
         Some(t) => (t.count, positive("track_swaps.max_distance", t.max_distance.unwrap_or(20.0))?, t.seed),
     };
     Ok(Corruption {
@@ -345,6 +350,16 @@ mod tests {
         .unwrap();
         let (sigma, seed, c) = noise_and_corruption(&spec).unwrap();
         assert_eq!((sigma, seed, c.swaps, c.swap_max_distance, c.outlier_fraction), (0.5, 4, 2, 20.0, 0.0));
+    }
+
+    #[test]
+    fn the_swap_count_is_bounded() {
+        let spec: SceneSpec = json::parse_json(
+            r#"{"camera": {"width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0},
+                "trajectory": {"poses": []}, "track_swaps": {"count": 100000}}"#,
+        )
+        .unwrap();
+        assert_eq!(noise_and_corruption(&spec).unwrap_err().key, "track_swaps.count");
     }
 
     const BASE: &str = r#"{

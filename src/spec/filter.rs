@@ -156,7 +156,7 @@ crate::params! {
             hint "of drawing at least one outlier-free hypothesis; sets how many are drawn (0 < p < 1)";
         /// At most this many hypotheses per frame (default 1000, Civera's starting count).
         max_hypotheses: usize = 1000;
-            range Range::at_least(1.0), label "max hypotheses", unit "per frame", basic false,
+            range Range::between(1.0, MAX_HYPOTHESES as f64), label "max hypotheses", unit "per frame", basic false,
             hint "at most this many hypotheses per frame";
         /// Seed of the hypothesis draws (mixed with the frame number; default 0).
         seed: u64 = 0;
@@ -172,6 +172,10 @@ impl RansacConfig {
         self.threshold.unwrap_or(RANSAC_THRESHOLD_SIGMAS * pixel_std)
     }
 }
+
+/// At most this many RANSAC hypotheses per frame may be asked for (each is an EKF mean update:
+/// 10⁵ of them take seconds per frame; Civera's count is 1000).
+pub const MAX_HYPOTHESES: usize = 100_000;
 
 /// The default inlier threshold of 1-point RANSAC in units of the measurement σ. A good
 /// measurement's residual after a correct hypothesis is about `N(0, σ² I₂)`, so `|r| < 2σ` keeps
@@ -293,5 +297,8 @@ mod tests {
         assert_eq!(e.key, "filter.update_iterations");
         let e = parse_filter_spec(r#"{"ransac": {"probability": 1}}"#).unwrap().build(30.0).unwrap_err();
         assert_eq!(e.key, "filter.ransac.probability");
+        // Bounded: 10¹² hypotheses would run for hours.
+        let e = parse_filter_spec(r#"{"ransac": {"max_hypotheses": 1000000000000}}"#).unwrap().build(30.0).unwrap_err();
+        assert_eq!(e.key, "filter.ransac.max_hypotheses", "{e}");
     }
 }

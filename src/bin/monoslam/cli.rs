@@ -236,8 +236,26 @@ pub fn main() -> ExitCode {
     }
 }
 
+/// The largest file read whole (scenes, configs, filters, truths, points, experiments), bytes:
+/// track files, which may be larger, are streamed.
+pub const MAX_TEXT_BYTES: u64 = 256 << 20;
+
+/// A file read whole, at most [`MAX_TEXT_BYTES`] (so that `/dev/zero` is refused, not read
+/// until memory runs out).
 pub fn read_text(path: &Path) -> Result<String, Failure> {
-    std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))
+    use std::io::Read;
+    let cannot = |e: std::io::Error| bad_input(format!("{}: cannot read: {e}", path.display()));
+    let file = std::fs::File::open(path).map_err(cannot)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_TEXT_BYTES + 1).read_to_end(&mut bytes).map_err(cannot)?;
+    if bytes.len() as u64 > MAX_TEXT_BYTES {
+        return Err(bad_input(format!(
+            "{}: larger than {} MB, the most read whole",
+            path.display(),
+            MAX_TEXT_BYTES >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|_| bad_input(format!("{}: cannot read: not UTF-8 text", path.display())))
 }
 
 pub fn read_tracks(path: &Path) -> Result<Tracks, Failure> {

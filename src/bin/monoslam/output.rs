@@ -26,8 +26,14 @@ impl Outputs {
         self.files.iter().map(|(p, _)| p.as_path()).collect()
     }
 
-    /// Writes every file to a temporary, then renames them all into place.
+    /// Writes every file to a temporary, then renames them all into place. Two outputs given
+    /// the same path are an error (one would silently replace the other), and nothing is written.
     pub fn commit(self) -> Result<()> {
+        for (i, (a, _)) in self.files.iter().enumerate() {
+            if self.files[..i].iter().any(|(b, _)| same_file(a, b)) {
+                anyhow::bail!("{} is given for two outputs", a.display());
+            }
+        }
         let mut temporaries: Vec<(PathBuf, &Path)> = Vec::new();
         let result = (|| -> Result<()> {
             for (path, contents) in &self.files {
@@ -54,4 +60,9 @@ impl Outputs {
 fn temporary_beside(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Whether two output paths name one file (the same path, or the same existing file).
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b || matches!((fs::canonicalize(a), fs::canonicalize(b)), (Ok(x), Ok(y)) if x == y)
 }
