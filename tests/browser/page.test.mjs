@@ -1375,12 +1375,15 @@ async function main() {
   }
 }
 
+// A guard against a hung browser or server, not a speed goal (the checks that are about speed
+// measure it themselves): the whole suite takes about two minutes on a 2-core machine.
+const WATCHDOG_S = 600;
 const watchdog = setTimeout(() => {
-  console.log('FAIL the test run: took longer than 115 s');
+  console.log(`FAIL the test run: took longer than ${WATCHDOG_S} s (hung?)`);
   server?.kill();
   console.log(`${results.filter(Boolean).length} passed, ${results.filter((r) => !r).length + 1} failed`);
   process.exit(1);
-}, 115_000);
+}, WATCHDOG_S * 1000);
 
 main()
   .catch((e) => {
