@@ -15,11 +15,17 @@
 //!   ones are a χ²₂ truncated at `g`, whose mean per dof is `1 − (g/2)e^{−g/2}/(1 − e^{−g/2})`
 //!   (0.843 at the 95 % gate; 1 without a gate).
 //!
-//! NIS/dof is governed by the measurement noise (it scales as 1/σ²), hardly by the process noise,
-//! so the search is a 1-D search per parameter: the pixel σ at the config's process noise (best
-//! score), then the process noise σ_a = σ_α at that pixel σ (the smallest admissible one whose
-//! score is within [`TuneOptions::tie_tolerance`] of the best: more process noise than the motion
-//! needs lets the unobservable scale drift), then the pixel σ again at that process noise.
+//! NIS/dof is governed by the measurement noise (it scales as 1/σ²), hardly by the process noise
+//! once that is large enough for the motion, so the search is a 1-D search per parameter:
+//!
+//! 1. the pixel σ at the config's process noise (best score); when none fits (score within
+//!    [`TuneOptions::fit_tolerance`], admissible), that process noise is too small for the motion
+//!    and stage 1 runs again at the next larger one;
+//! 2. the process noise σ_a = σ_α at that pixel σ: among the admissible ones scoring within
+//!    [`TuneOptions::tie_tolerance`] of the best, the config's own, else the default's, else the
+//!    smallest — the innovations cannot tell tied values apart; what differs between them is scale
+//!    drift, which no innovation shows, and more process noise than the motion needs lets it grow;
+//! 3. the pixel σ again at that process noise.
 
 use super::{RunError, RunOptions, Runner, SETTLE_FRAMES, Timing};
 use crate::ekf::Config;
@@ -38,14 +44,19 @@ pub struct TuneOptions {
     pub max_frames: Option<usize>,
     /// A candidate rejecting more than this share of the observations is not admissible.
     pub max_rejected_share: f64,
-    /// Scores within this of the best (in `|ln|` units) are ties, settled by the smaller σ_a.
+    /// Scores within this of the best (in `|ln|` units) are ties, settled by the config's σ_a
+    /// when it is one of them, then the default's, else by the smaller σ_a.
     pub tie_tolerance: f64,
+    /// A pixel σ explains the innovations when its score is at most this; when none does at a
+    /// process noise, that process noise is too small for the motion.
+    pub fit_tolerance: f64,
 }
 
 impl Default for TuneOptions {
     /// σ_a = σ_α over 1, 2, 4, …, 32; `pixel_std` over 0.5, 0.707, 1, 1.414, …, 4 (×√2, to
     /// three decimals); the first 600
-    /// frames; at most 15 % rejected; ties within 0.1 (10 % in NIS/dof).
+    /// frames; at most 15 % rejected; ties within 0.1 (10 % in NIS/dof); a fit within 0.4 (half
+    /// a step of the pixel grid, ln 2 / 2 = 0.35, and a margin).
     fn default() -> Self {
         TuneOptions {
             accel_stds: (0..6).map(|k| f64::from(1u32 << k)).collect(),
@@ -53,6 +64,7 @@ impl Default for TuneOptions {
             max_frames: Some(600),
             max_rejected_share: 0.15,
             tie_tolerance: 0.1,
+            fit_tolerance: 0.4,
         }
     }
 }
@@ -144,14 +156,34 @@ pub fn tune(
         first,
         expected: expected_nis_per_dof(config.filter.gate_chi2),
         candidates: Vec::new(),
-        total: options.pixel_stds.len() * 2 + options.accel_stds.len(),
+        total: options.pixel_stds.len() * 2
+            + options.accel_stds.len()
+            + usize::from(!options.accel_stds.contains(&config.filter.linear_accel_std)),
         progress,
     };
-    let (a0, p_sigmas, a_sigmas) = (config.filter.linear_accel_std, &options.pixel_stds, &options.accel_stds);
-    let stage1: Vec<usize> = p_sigmas.iter().map(|&p| search.run(1, a0, p)).collect::<Result<_, _>>()?;
-    let p1 = search.candidates[search.best_pixel(&stage1)].pixel_std;
-    let stage2: Vec<usize> = a_sigmas.iter().map(|&a| search.run(2, a, p1)).collect::<Result<_, _>>()?;
-    let a2 = search.candidates[search.smallest_accel(&stage2)].accel_std;
+    let (a0, p_sigmas) = (config.filter.linear_accel_std, &options.pixel_stds);
+    let mut accels = options.accel_stds.clone();
+    if !accels.contains(&a0) {
+        accels.push(a0);
+        accels.sort_by(f64::total_cmp);
+    }
+    // Stage 1 at the config's process noise; when no pixel σ explains the innovations there, the
+    // process noise is too small for the motion: stage 1 again at the next larger one.
+    let mut a1 = a0;
+    let p1 = loop {
+        let stage1: Vec<usize> = p_sigmas.iter().map(|&p| search.run(1, a1, p)).collect::<Result<_, _>>()?;
+        let best = search.best_pixel(&stage1);
+        let fits = search.scored(best).is_some_and(|s| s <= options.fit_tolerance);
+        match accels.iter().find(|&&a| a > a1) {
+            Some(&a) if !fits => {
+                search.total += p_sigmas.len();
+                a1 = a;
+            }
+            _ => break search.candidates[best].pixel_std,
+        }
+    };
+    let stage2: Vec<usize> = accels.iter().map(|&a| search.run(2, a, p1)).collect::<Result<_, _>>()?;
+    let a2 = search.candidates[search.pick_accel(&stage2, &[a0, FilterConfig::default().linear_accel_std])].accel_std;
     let stage3: Vec<usize> = p_sigmas.iter().map(|&p| search.run(3, a2, p)).collect::<Result<_, _>>()?;
     let chosen = search.best_pixel(&stage3);
     let total = search.total;
@@ -212,14 +244,22 @@ impl Search<'_, '_> {
         }
     }
 
-    /// The smallest σ_a of `indices` that is admissible and scores within the tie tolerance of
-    /// the best of them; without one, the least bad.
-    fn smallest_accel(&self, indices: &[usize]) -> usize {
+    /// Of the admissible σ_a of `indices` scoring within the tie tolerance of the best of them:
+    /// the first of `preferred` that is one, else the smallest; without an admissible one, the
+    /// least bad.
+    fn pick_accel(&self, indices: &[usize], preferred: &[f64]) -> usize {
         let best = indices.iter().filter_map(|&i| self.scored(i)).min_by(f64::total_cmp);
         let Some(best) = best else { return self.least_bad(indices) };
-        let tied =
-            indices.iter().copied().filter(|&i| self.scored(i).is_some_and(|s| s <= best + self.options.tie_tolerance));
-        tied.min_by(|&a, &b| self.candidates[a].accel_std.total_cmp(&self.candidates[b].accel_std))
+        let tied: Vec<usize> = indices
+            .iter()
+            .copied()
+            .filter(|&i| self.scored(i).is_some_and(|s| s <= best + self.options.tie_tolerance))
+            .collect();
+        let accel = |i: usize| self.candidates[i].accel_std;
+        preferred
+            .iter()
+            .find_map(|&a| tied.iter().copied().find(|&i| accel(i) == a))
+            .or_else(|| tied.iter().copied().min_by(|&a, &b| accel(a).total_cmp(&accel(b))))
             .unwrap_or(indices[0])
     }
 

@@ -67,3 +67,52 @@ fn tracks_without_observations_are_an_error() {
     let e = tune(&Tracks::default(), &config, &TuneOptions::default(), &mut |_, _| {}).unwrap_err();
     assert_eq!(e, RunError::NoObservations);
 }
+
+/// A candidate of stage 2 with the given σ_a, score and admissibility.
+fn candidate(accel_std: f64, score: f64, admissible: bool) -> Candidate {
+    Candidate {
+        stage: 2,
+        accel_std,
+        pixel_std: 1.0,
+        frames: 100,
+        mean_nis: Some(0.843 * score.exp()),
+        rejected_share: 0.05,
+        blind_frames: 0,
+        lost_frames: usize::from(!admissible),
+        reprojection_rms: Some(1.0),
+        error: None,
+        admissible,
+        score: Some(score),
+    }
+}
+
+#[test]
+fn the_process_noise_stays_the_configs_unless_the_innovations_ask_for_another() {
+    let (_, config) = room(1.0);
+    let (tracks, options) = (Tracks::default(), TuneOptions::default());
+    let pick = |cands: Vec<Candidate>, a0: f64| {
+        let mut progress = |_: usize, _: usize| {};
+        let search = Search {
+            tracks: &tracks,
+            config: &config,
+            options: &options,
+            first: 0,
+            expected: 0.843,
+            total: cands.len(),
+            candidates: cands,
+            progress: &mut progress,
+        };
+        let all: Vec<usize> = (0..search.candidates.len()).collect();
+        search.candidates[search.pick_accel(&all, &[a0, 8.0])].accel_std
+    };
+    // 4 and 8 tie (within 0.1): the config's 8 is kept, not the smaller 4.
+    let tied = || vec![candidate(2.0, 0.5, false), candidate(4.0, 0.02, true), candidate(8.0, 0.08, true)];
+    assert_eq!(pick(tied(), 8.0), 8.0);
+    // A config value outside the tie (or not admissible) gives way to the default's (8), then
+    // to the smallest tied one.
+    assert_eq!(pick(tied(), 2.0), 8.0);
+    let spread = vec![candidate(2.0, 0.01, false), candidate(4.0, 0.02, true), candidate(16.0, 0.05, true)];
+    assert_eq!(pick(spread, 2.0), 4.0);
+    assert_eq!(pick(vec![candidate(4.0, 0.02, true), candidate(8.0, 0.3, true)], 8.0), 4.0);
+    assert_eq!(pick(vec![candidate(8.0, 0.01, false), candidate(16.0, 0.05, true)], 8.0), 16.0);
+}
