@@ -1,5 +1,5 @@
 # Shared set-up steps for scripts/serve and scripts/test: each installs what is missing and does
-# nothing when it is there (see ../shared/notes/wasm-toolchain.md for why each step is so).
+# nothing when it is there (see the README's Set-up section for why each step is so).
 # shellcheck shell=bash
 
 WASM_PACK_VERSION=0.15.1

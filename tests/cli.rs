@@ -92,7 +92,7 @@ fn tracks_info_reports_counts_of_the_real_tracks() {
     let o = monoslam(&["tracks", "info", s(&common::s3_dir().join("tracks.txt"))]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = String::from_utf8(o.stdout).unwrap();
-    // shared/data/s3/README.md: 720 frames, 273 feature tracks, 67,575 observations, median track 240.
+    // data/s3/README.md: 720 frames, 273 feature tracks, 67,575 observations, median track 240.
     assert!(out.contains("observations  67575"), "{out}");
     assert!(out.contains("features      273"), "{out}");
     assert!(out.contains("720 with observations"), "{out}");

@@ -10,8 +10,9 @@ mod common;
 
 use js_sys::Reflect;
 use monoslam::wasm::{
-    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, chi2_band, example_scene, experiment_band, filter_schema,
-    parse_config_js, parse_tracks_js, parse_truth_js, run_slam, scene_from_trajectory_js, simulate, spread,
+    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, chi2_band, example_scene, experiment_band, experiment_files,
+    filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam, scene_from_trajectory_js, simulate,
+    spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -146,7 +147,7 @@ fn a_track_file_fed_in_pieces_is_the_whole_file() {
 
 #[wasm_bindgen_test]
 fn an_experiment_gives_the_native_csv() {
-    let e = ExperimentJs::new(common::SWEEP_EXPERIMENT).unwrap();
+    let e = ExperimentJs::new(common::SWEEP_EXPERIMENT, JsValue::UNDEFINED).unwrap();
     let mut csv = e.header() + "\n";
     let mut frames = Vec::new();
     for i in 0..e.run_count() {
@@ -162,9 +163,15 @@ fn an_experiment_gives_the_native_csv() {
     );
     let band = to_json(&experiment_band(frames[..3].to_vec(), "reprojection_rms").unwrap());
     assert_eq!(band["frames"].as_array().unwrap().len(), band["mean"].as_array().unwrap().len());
-    assert!(
-        message(ExperimentJs::new(r#"{"scene": {"file": "x.json"}}"#).err().unwrap()).contains("cannot read `x.json`")
-    );
+    let needs = r#"{"scene": {"file": "x.json"}}"#;
+    assert_eq!(experiment_files(needs).unwrap(), ["x.json"]);
+    let e = ExperimentJs::new(needs, JsValue::NULL).err().unwrap();
+    assert!(message(e).contains("the page needs the file `x.json`"));
+    // Given as `{path: text}`, the file is read: here the room scene, inline.
+    let files = js_sys::Object::new();
+    Reflect::set(&files, &"x.json".into(), &monoslam::experiment::builtin_scene("room").unwrap().into()).unwrap();
+    let e = ExperimentJs::new(needs, files.into()).unwrap();
+    assert_eq!(e.run_count(), 1);
 }
 
 /// `{feature, u, v}` objects of the `index`-th frame of a set, as the page passes them to `step`.

@@ -14,6 +14,18 @@ import { SweepFigure, FrameFigure } from './experiment-plots.js';
 import { WorkerClient, Cancelled } from './worker-client.js';
 import { save, readText } from './files.js';
 
+/** The text at `url`; an error says `what` could not be fetched, and why. */
+async function fetchText(url, what) {
+  let response;
+  try {
+    response = await fetch(url);
+  } catch (e) {
+    throw new Error(`${what} could not be fetched from this page's server (${e.message})`);
+  }
+  if (!response.ok) throw new Error(`${what} could not be fetched from this page's server (HTTP ${response.status})`);
+  return response.text();
+}
+
 const $ = (id) => document.getElementById(id);
 
 /** While runs come in, the figure is redrawn at most this often (ms), the per-frame one less
@@ -34,6 +46,7 @@ export class ExperimentPanel {
     this.build = builderDefaults();
     this.file = SHIPPED[0].file;
     this.upload = null; // {name, text}
+    this.uploadFiles = new Map(); // file name → text: the uploaded files an experiment refers to
     this.metricKey = DEFAULT_METRIC;
     this.frameColumn = FRAME_COLUMNS[0].key;
     this.framePoint = 0;
@@ -46,6 +59,7 @@ export class ExperimentPanel {
     this.runWhenChecked = false; // Run was clicked while the shown text was being checked
     this.checker = null; // the Worker that checks experiments
     this.shipped = new Map(); // file → text, once fetched
+    this.referenced = new Map(); // URL → text of a file a shipped experiment refers to, once fetched
     this.visible = false;
     this.started = false; // shown once (the first check waits for it)
     this.stale = true; // the figures must be rebuilt (made while hidden, or resized)
@@ -86,6 +100,7 @@ export class ExperimentPanel {
       this.refresh();
     });
     $('exp-upload').addEventListener('change', () => this.onUpload());
+    $('exp-upload-files').addEventListener('change', () => this.onUploadFiles());
     $('exp-run').addEventListener('click', () => this.run());
     $('exp-cancel').addEventListener('click', () => this.runner?.cancel());
     $('exp-clear').addEventListener('click', () => {
@@ -174,17 +189,67 @@ export class ExperimentPanel {
     this.refresh();
   }
 
+  /** Reads the files an uploaded experiment refers to (scenes, tracks, configs), by name. */
+  async onUploadFiles() {
+    const input = $('exp-upload-files');
+    const files = [...input.files];
+    input.value = '';
+    const msg = $('exp-upload-files-msg');
+    msg.className = 'msg';
+    msg.textContent = `reading ${plural(files.length, 'file')}…`;
+    const errors = [];
+    for (const f of files) {
+      try {
+        this.uploadFiles.set(f.name, await readText(f, f.name));
+      } catch (e) {
+        errors.push(e.message);
+      }
+    }
+    const names = [...this.uploadFiles.keys()];
+    msg.textContent = errors.length ? errors.join('; ') : `${plural(names.length, 'file')} given: ${names.join(', ')}`;
+    msg.className = errors.length ? 'msg error' : 'msg ok';
+    this.refresh();
+  }
+
+  /**
+   * `{path: text}` of the files `text` refers to (`{"file": path}`, wasm `experimentFiles`): for
+   * a shipped experiment fetched beside it from this page's server, for an upload taken from the
+   * files uploaded with it (matched by file name). Throws, naming what is missing; an experiment
+   * that is not JSON gives `{}` (the check then says what is wrong with it).
+   */
+  async filesFor(text, name) {
+    let refs;
+    try {
+      refs = this.wasm.experimentFiles(text);
+    } catch {
+      return {};
+    }
+    const files = {};
+    if (this.mode === 'file') {
+      const base = new URL(`../examples/experiments/${encodeURIComponent(name)}`, import.meta.url);
+      for (const ref of refs) {
+        const url = new URL(ref, base).href;
+        if (!this.referenced.has(url)) this.referenced.set(url, await fetchText(url, `${name} refers to ${ref}, which`));
+        files[ref] = this.referenced.get(url);
+      }
+      return files;
+    }
+    const missing = [];
+    for (const ref of refs) {
+      const text = this.uploadFiles.get(ref.split(/[\\/]/).pop());
+      if (text === undefined) missing.push(ref);
+      else files[ref] = text;
+    }
+    if (missing.length) {
+      throw new Error(`${name} refers to ${plural(missing.length, 'file')} not given yet: ${missing.join(', ')} — add ${missing.length > 1 ? 'them' : 'it'} under "files it refers to" (matched by file name)`);
+    }
+    return files;
+  }
+
   async fetchShipped(file) {
     if (!this.shipped.has(file)) {
       const url = new URL(`../examples/experiments/${encodeURIComponent(file)}`, import.meta.url);
-      let response;
-      try {
-        response = await fetch(url);
-      } catch (e) {
-        throw new Error(`${file}: could not be fetched from this page's server (${e.message})`);
-      }
-      if (!response.ok) throw new Error(`${file}: could not be fetched from this page's server (HTTP ${response.status})`);
-      this.shipped.set(file, await response.text());
+      this.shipped.set(file, await fetchText(url, file));
     }
     return this.shipped.get(file);
   }
@@ -207,6 +272,7 @@ export class ExperimentPanel {
     const seq = ++this.seq;
     let text = null;
     let name = 'experiment.json';
+    let files = {};
     try {
       if (this.mode === 'build') {
         const built = buildExperiment(this.build);
@@ -230,6 +296,7 @@ export class ExperimentPanel {
         if (this.upload.error) throw new Error(this.upload.error);
         text = this.upload.text;
       }
+      if (this.mode !== 'build') files = await this.filesFor(text, name);
     } catch (e) {
       if (seq === this.seq) {
         this.checkSeq = seq;
@@ -239,18 +306,19 @@ export class ExperimentPanel {
     }
     if (seq !== this.seq) return;
     const c = this.current;
-    if (c && c.text === text && c.name === name && (c.meta || c.checking || c.checked)) return;
+    const filesKey = Object.keys(files).join('\n');
+    if (c && c.text === text && c.name === name && c.filesKey === filesKey && (c.meta || c.checking || c.checked)) return;
     this.checkSeq = seq; // a check under way for an older text is dropped when it replies
-    this.setCurrent({ text, name, meta: null, error: null, checking: true });
+    this.setCurrent({ text, name, files, filesKey, meta: null, error: null, checking: true });
     try {
-      const reply = await this.checkerClient().request('experiment', { json: text });
+      const reply = await this.checkerClient().request('experiment', { json: text, files });
       if (seq !== this.checkSeq) return;
       const { ok, id, memory, ...meta } = reply;
-      this.setCurrent({ text, name, meta, error: null });
+      this.setCurrent({ text, name, files, filesKey, meta, error: null });
       if (this.runWhenChecked) this.run();
     } catch (e) {
       if (seq !== this.checkSeq || e instanceof Cancelled) return;
-      this.setCurrent({ text, name, meta: null, error: `${name}: ${e.message}`, checked: true });
+      this.setCurrent({ text, name, files, filesKey, meta: null, error: `${name}: ${e.message}`, checked: true });
     } finally {
       if (seq === this.checkSeq) this.runWhenChecked = false;
     }
@@ -440,6 +508,7 @@ export class ExperimentPanel {
     const session = { startedAt: performance.now(), endedAt: null, todo: indices.length, finished: 0, workers, slots: new Set(), state: 'running', message: null };
     this.session = session;
     this.runner = new ExperimentRunner(c.text, indices, {
+      files: c.files,
       workers,
       onResult: (reply, slot) => {
         results.add(reply);

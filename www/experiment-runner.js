@@ -1,5 +1,5 @@
 // The runs of an experiment, spread over Web Workers: one per core, each a worker.js instance
-// (through worker-client.js) given the experiment once (`experiment {json}`) and then one run
+// (through worker-client.js) given the experiment once (`experiment {json, files}`) and then one run
 // index at a time (`experimentRun {index}`) from a shared queue, so that a slow run holds up no
 // other. A run that throws is reported and the others go on; a Worker that traps (a panic, out
 // of memory) is replaced by a fresh one. Cancel terminates every Worker at once. No DOM.
@@ -8,14 +8,16 @@ import { WorkerClient, Cancelled } from './worker-client.js';
 
 export class ExperimentRunner {
   /**
-   * `json`: the experiment's text; `indices`: the runs to do, handed out in this order;
+   * `json`: the experiment's text; `files`: `{path: text}` of the files it refers to (or null);
+   * `indices`: the runs to do, handed out in this order;
    * `workers`: how many Workers; `onResult(reply, slot)` for each run done (worker.js
    * `experimentRun`'s reply; `slot`: which Worker, 0…workers−1), `onFailure(index, label|null,
    * message)` for each run that failed, `onEnd(state, message?)` once: 'done', 'cancelled', or
    * 'failed' (the experiment could not be loaded in a Worker).
    */
-  constructor(json, indices, { workers, onResult, onFailure, onEnd, makeClient = () => new WorkerClient() }) {
+  constructor(json, indices, { files = null, workers, onResult, onFailure, onEnd, makeClient = () => new WorkerClient() }) {
     this.json = json;
+    this.files = files;
     this.queue = [...indices];
     this.total = indices.length;
     this.workers = Math.max(1, Math.min(workers, indices.length || 1));
@@ -63,7 +65,7 @@ export class ExperimentRunner {
     const client = this.makeClient();
     this.clients[k] = client;
     try {
-      await client.request('experiment', { json: this.json });
+      await client.request('experiment', { json: this.json, files: this.files });
       return client;
     } catch (e) {
       if (!(e instanceof Cancelled) && this.state === 'running') {

@@ -7,7 +7,8 @@
 // `ExperimentResults` by the panel.
 
 /** The experiment files shipped in examples/experiments/ (the page fetches them from its own
- * server); `s3-real.json` and `robustness.json` need files the page cannot read, and say so when chosen. */
+ * server, with the files they refer to: `s3-real.json` the s3 tracks in data/s3/, `robustness.json` the
+ * scenes in examples/scenes/motions/). */
 export const SHIPPED = [
   { file: 'noise-levels.json', title: 'accuracy against the pixel noise (10 levels × 20 seeds)' },
   { file: 'focal-length.json', title: 'accuracy against the focal length (5 × 10)' },
@@ -15,8 +16,8 @@ export const SHIPPED = [
   { file: 'fig3-position-error.json', title: 'thesis Fig. 3: noise-free and σ = 1 (2 × 20)' },
   { file: 'fig5-trajectory.json', title: 'thesis Fig. 5: route and map (one run)' },
   { file: 'fig6-reprojection.json', title: 'thesis Fig. 6: reprojection error, 4 noise levels (4 × 10)' },
-  { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (needs files)' },
-  { file: 'robustness.json', title: 'the default filter on recorded EuRoC camera paths (needs files)' },
+  { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (1 run)' },
+  { file: 'robustness.json', title: 'the default filter on recorded EuRoC camera paths (3 × 2 × 2)' },
 ];
 
 /** The parameters the panel can sweep: a dotted path (several, joined by commas, take the same
@@ -115,9 +116,13 @@ export function runLabel(meta, index) {
   return parts.length ? parts.join(', ') : 'the only run';
 }
 
-/** A JSON value as a short text ("0.25", "[1,2]", "\"a\""). */
+/** A JSON value as a short text ("0.25", "[1,2]", "\"a\""); a `{"file": path}` as its path (as the
+ * wasm's run labels write it). */
 export function valueText(v) {
-  return typeof v === 'number' ? String(v) : JSON.stringify(v);
+  if (typeof v === 'number') return String(v);
+  const keys = v && typeof v === 'object' && !Array.isArray(v) ? Object.keys(v) : [];
+  if (keys.length === 1 && keys[0] === 'file' && typeof v.file === 'string') return v.file;
+  return JSON.stringify(v);
 }
 
 /** The fields of one CSV line (quoted fields as the Rust writer makes them: `"a,b"`, `""`). */

@@ -12,7 +12,7 @@
 // | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
-// | `experiment {json}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
+// | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
 // | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
 //
 // The Experiments panel (experiment-runner.js) gives each of its Workers (one per core) the
@@ -207,10 +207,10 @@ const HANDLERS = {
   },
 
   /** Parses an experiment file (the wasm checks every run's scene and config). */
-  async experiment({ json }) {
+  async experiment({ json, files = null }) {
     experiment?.free();
     experiment = null;
-    const e = new wasm.Experiment(json);
+    const e = new wasm.Experiment(json, files);
     experiment = e;
     return {
       name: e.name,

@@ -553,6 +553,29 @@ pub fn value_text(v: &Value) -> String {
     file_path(v).map_or_else(|| v.to_string(), str::to_string)
 }
 
+/// The paths of every `{"file": path}` reference in an experiment's text, each once, in the
+/// order written: the files [`Experiment::from_json`] may ask its `load` for (the page fetches or
+/// asks for them first, since it cannot read paths).
+pub fn file_references(text: &str) -> Result<Vec<String>, SpecError> {
+    fn walk(v: &Value, out: &mut Vec<String>) {
+        if let Some(p) = file_path(v) {
+            if !out.iter().any(|o| o == p) {
+                out.push(p.to_string());
+            }
+            return;
+        }
+        match v {
+            Value::Array(a) => a.iter().for_each(|x| walk(x, out)),
+            Value::Object(o) => o.values().for_each(|x| walk(x, out)),
+            _ => {}
+        }
+    }
+    let v: Value = parse_json(text)?;
+    let mut out = Vec::new();
+    walk(&v, &mut out);
+    Ok(out)
+}
+
 /// The path of a `{"file": path}` value.
 fn file_path(v: &Value) -> Option<&str> {
     v.as_object().filter(|o| o.len() == 1).and_then(|o| o.get("file")).and_then(Value::as_str)
@@ -720,5 +743,25 @@ mod tests {
         for i in 0..b.frames.len() {
             assert!(b.low[i] <= b.mean[i] && b.mean[i] <= b.high[i]);
         }
+    }
+
+    #[test]
+    fn the_file_references_are_every_file_the_parser_asks_for() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/experiments");
+        for name in ["robustness.json", "s3-real.json", "noise-levels.json"] {
+            let text = std::fs::read_to_string(format!("{dir}/{name}")).unwrap();
+            let refs = file_references(&text).unwrap();
+            let mut asked = Vec::new();
+            let mut load = |p: &str| {
+                asked.push(p.to_string());
+                std::fs::read_to_string(format!("{dir}/{p}")).map_err(|e| e.to_string())
+            };
+            Experiment::from_json(&text, &mut load).unwrap();
+            asked.dedup();
+            assert_eq!(refs, asked, "{name}");
+        }
+        let refs = file_references(r#"{"grid": {"scene": [{"file": "a.json"}, {"file": "a.json"}, "room"]}}"#);
+        assert_eq!(refs.unwrap(), ["a.json"]);
+        assert!(file_references("{").is_err());
     }
 }

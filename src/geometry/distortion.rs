@@ -123,7 +123,7 @@ mod tests {
     use crate::testing::{assert_jacobian, numeric_jacobian};
     use nalgebra::DVector;
 
-    /// The calibration of the s3 robot camera (`shared/data/s3/camera.json`).
+    /// The calibration of the s3 robot camera (`data/s3/camera.json`).
     fn s3() -> (Distortion, Vector2<f64>) {
         (
             Distortion::Civera { k1: -7.613e-3, k2: 9.388e-4, dx: 0.00702161875, dy: 0.007027222916667 },

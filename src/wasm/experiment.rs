@@ -2,10 +2,12 @@
 
 use super::{performance_now, to_js};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use wasm_bindgen::prelude::*;
 
 /// An experiment (as `monoslam sweep` reads it) whose runs JS drives one by one, e.g. spread over
-/// Web Workers. The page cannot read files: scenes must be built in (`room`, `corridor`) or inline.
+/// Web Workers. The page cannot read paths: the texts of the files it refers to
+/// ([`experiment_files`]) come with it, keyed by the path as written.
 #[wasm_bindgen(js_name = Experiment)]
 pub struct ExperimentJs {
     inner: crate::experiment::Experiment,
@@ -14,11 +16,19 @@ pub struct ExperimentJs {
 
 #[wasm_bindgen(js_class = Experiment)]
 impl ExperimentJs {
-    /// Parses an experiment file; errors name the key (and the run).
+    /// Parses an experiment file; `files` (optional) is `{path: text}` for its `{"file": path}`
+    /// references. Errors name the key (and the run), and a file that was not given.
     #[wasm_bindgen(constructor)]
-    pub fn new(json: &str) -> Result<ExperimentJs, JsError> {
-        let mut no_files = |p: &str| Err(format!("the page cannot read `{p}`: use a built-in scene or an inline one"));
-        let inner = crate::experiment::Experiment::from_json(json, &mut no_files)
+    pub fn new(json: &str, files: JsValue) -> Result<ExperimentJs, JsError> {
+        let files: BTreeMap<String, String> = if files.is_undefined() || files.is_null() {
+            BTreeMap::new()
+        } else {
+            serde_wasm_bindgen::from_value(files).map_err(|e| JsError::new(&format!("experiment files: {e}")))?
+        };
+        let mut load = |p: &str| {
+            files.get(p).cloned().ok_or_else(|| format!("the page needs the file `{p}`: give it with the experiment"))
+        };
+        let inner = crate::experiment::Experiment::from_json(json, &mut load)
             .map_err(|e| JsError::new(&format!("experiment: {e}")))?;
         let plan = inner.plan().map_err(|e| JsError::new(&format!("experiment: {e}")))?;
         Ok(ExperimentJs { inner, plan })
@@ -107,6 +117,13 @@ impl ExperimentJs {
             diverged: r.diverged,
         })
     }
+}
+
+/// The paths of an experiment's `{"file": path}` references, each once, in the order written:
+/// the files to fetch or ask for before `new Experiment(json, files)`.
+#[wasm_bindgen(js_name = experimentFiles)]
+pub fn experiment_files(json: &str) -> Result<Vec<String>, JsError> {
+    crate::experiment::file_references(json).map_err(|e| JsError::new(&format!("experiment: {e}")))
 }
 
 /// Mean and 5–95 % band over runs of a per-frame column (`position_error`, `reprojection_rms`,

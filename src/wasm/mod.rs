@@ -11,7 +11,8 @@
 //! | `parseTracks(text, name)`, `parseTruth(tum, fps, name)`, `parsePoints(text, name)`, `parseConfig(json, name)` | parsers with located errors |
 //! | `exampleScene(name)` | the text of a built-in scene (`"room"`, `"corridor"`) |
 //! | `chi2Quantile(p, dof)` | a χ² quantile, for consistency bands |
-//! | `new Experiment(json)`, `.run(i)`, `.header()` | an experiment's runs one by one (for Workers): the same CSV lines as `monoslam sweep` |
+//! | `new Experiment(json, files)`, `.run(i)`, `.header()` | an experiment's runs one by one (for Workers): the same CSV lines as `monoslam sweep`; `files`: `{path: text}` of its `{"file"}` references |
+//! | `experimentFiles(json)` | the paths an experiment refers to (to fetch or ask for first) |
 //! | `experimentBand(framesCsvs, column)` | mean and 5–95 % band over runs of a per-frame column |
 //! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
@@ -36,7 +37,7 @@ use crate::formats::tum::write_tum;
 use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
-pub use experiment::{ExperimentJs, ate_percent, experiment_band, spread};
+pub use experiment::{ExperimentJs, ate_percent, experiment_band, experiment_files, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
 pub use tracks::{TrackParser, TrackSet};

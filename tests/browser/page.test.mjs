@@ -29,7 +29,7 @@ import {
 } from '../../www/experiment.js';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
-const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, '..', 'shared', 'data', 's3');
+const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, 'data', 's3');
 const SHOTS = path.join(ROOT, 'out', 'screenshots');
 const CHROMIUM_ARGS = [
   '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
@@ -589,15 +589,21 @@ async function main() {
     let readable = 0;
     for (const file of files) {
       const text = await readFile(path.join(ROOT, 'examples', 'experiments', file), 'utf8');
-      let x;
-      try {
-        x = new wasm.Experiment(text);
-      } catch (err) {
-        // The shipped files that need files the page cannot read say so (and the panel's title too).
-        const needsFiles = SHIPPED.find((x) => x.file === file)?.title.includes('needs files');
-        assert(needsFiles && err.message.includes('cannot read'), `${file}: ${err.message}`);
-        continue;
+      // The files it refers to, read beside it as the page fetches them; without them it says
+      // which it needs.
+      const refs = wasm.experimentFiles(text);
+      const given = {};
+      for (const ref of refs) given[ref] = await readFile(path.join(ROOT, 'examples', 'experiments', ref), 'utf8');
+      if (refs.length) {
+        let message = null;
+        try {
+          new wasm.Experiment(text, null).free();
+        } catch (err) {
+          message = err.message;
+        }
+        assert(message?.includes(`the page needs the file \`${refs[0]}\``), `${file} without its files: ${message}`);
       }
+      const x = new wasm.Experiment(text, given);
       readable += 1;
       const meta = { parameters: x.parameters(), pointCount: x.pointCount, seeds: x.runCount / x.pointCount };
       meta.points = x.points();
@@ -1326,15 +1332,34 @@ async function main() {
       return `cancelled at ${a.done} of 200 runs, answered in ${cancelMs} ms; workers back to ${workersBefore}; "${a.label}"; partial CSV of ${a.done} rows; the live run went on (${f0} → ${s.frames} frames)`;
     });
 
-    await check('Experiments: s3-real.json shows its "cannot read" error inline; bad ranges and uploads name the key or the file, as text', async () => {
+    await check('Experiments: the shipped s3-real.json and robustness.json fetch the files they refer to and run; uploaded, robustness.json names the files still needed', async () => {
       assert(lab, 'no page');
       await lab.check('#exp-mode-file');
       await lab.selectOption('#exp-file', 's3-real.json');
       const s3 = await experimentReady(lab);
-      assert(s3.state === 'error' && s3.error?.includes('s3-real.json') && s3.error.includes('cannot read') && s3.error.includes('tracks.txt'), `s3-real.json: ${JSON.stringify(s3)}`);
-      assert(await lab.isVisible('#exp-error') && await lab.isDisabled('#exp-run'), 'the error is not shown, or Run is enabled');
-      await lab.screenshot({ path: path.join(SHOTS, 'experiments-s3-error.png') });
-      const shown = [s3.error];
+      assert(s3.state === 'ready' && s3.runs === '1', `s3-real.json: ${JSON.stringify(s3)}`);
+      await lab.click('#exp-run');
+      await lab.waitForFunction(() => document.getElementById('exp-progress').dataset.state !== 'running', null, { timeout: 60000 });
+      const s3run = await experimentState(lab);
+      assert(s3run.state === 'done' && s3run.done === 1 && s3run.failed === 0, `s3-real.json run: ${JSON.stringify(s3run)}`);
+      const s3csv = (await download(lab, 'exp-dl-csv')).bytes.toString().trim().split('\n');
+      const s3row = Object.fromEntries(csvFields(s3csv[0]).map((k, i) => [k, csvFields(s3csv[1])[i]]));
+      const rms = Number(s3row.reprojection_rms);
+      assert(s3csv.length === 2 && rms > 0.3 && rms < 1.5, `s3-real.json CSV: ${s3csv.join(' | ')}`);
+      await lab.selectOption('#exp-file', 'robustness.json');
+      const rob = await experimentReady(lab);
+      assert(rob.state === 'ready' && rob.runs === '12', `robustness.json: ${JSON.stringify(rob)}`);
+      await lab.check('#exp-mode-upload');
+      await lab.setInputFiles('#exp-upload', path.join(ROOT, 'examples', 'experiments', 'robustness.json'));
+      await lab.waitForFunction(() => document.getElementById('exp-error').textContent.includes('not given yet'), null, { timeout: 10000 });
+      const needs = await experimentReady(lab);
+      assert(needs.state === 'error' && ['MH01.json', 'V101.json', 'V102.json', '3 files'].every((n) => needs.error.includes(n)) && await lab.isDisabled('#exp-run'), `robustness.json uploaded alone: ${JSON.stringify(needs)}`);
+      await lab.screenshot({ path: path.join(SHOTS, 'experiments-needs-files.png') });
+      await lab.setInputFiles('#exp-upload-files', ['MH01', 'V101', 'V102'].map((m) => path.join(ROOT, 'examples', 'scenes', 'motions', `${m}.json`)));
+      await lab.waitForFunction(() => document.getElementById('exp-summary').dataset.runs === '12', null, { timeout: 15000 });
+      const given = await experimentReady(lab);
+      assert(given.state === 'ready' && given.error === null, `robustness.json with its files: ${JSON.stringify(given)}`);
+      const shown = [needs.error];
       await lab.check('#exp-mode-build');
       await lab.selectOption('#exp-param', 'camera.fx,camera.fy');
       await lab.selectOption('#exp-spacing', 'linear');
@@ -1361,7 +1386,8 @@ async function main() {
       const injected = await lab.evaluate(() => ({ flag: window.__injected, images: document.querySelectorAll('img').length, children: document.getElementById('exp-error').children.length }));
       assert(injected.flag === undefined && injected.images === 0 && injected.children === 0, `markup got into the page: ${JSON.stringify(injected)}`);
       await lab.close();
-      return shown.map((m) => (m.length > 90 ? `${m.slice(0, 90)}…` : m)).join(' | ');
+      return `s3-real.json fetched its tracks and ran (reprojection RMS ${rms.toFixed(3)} px); robustness.json ready with 12 runs, fetched and uploaded; errors: `
+        + shown.map((m) => (m.length > 90 ? `${m.slice(0, 90)}…` : m)).join(' | ');
     });
 
 

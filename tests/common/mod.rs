@@ -48,12 +48,13 @@ pub fn without_time(csv: &str) -> String {
     csv.lines().map(|l| l.rsplit_once(',').map_or(l, |(a, _)| a)).collect::<Vec<_>>().join("\n")
 }
 
-/// The real tracks of `shared/data/s3` (read in place; never copied into the repository).
+/// The real s3 tracks and camera: the repository's copy in `data/s3/` (or `MONOSLAM_S3_DIR`, e.g. to
+/// run the same tests on another drive).
 #[cfg(not(target_arch = "wasm32"))]
 pub fn s3_dir() -> std::path::PathBuf {
     let dir = std::env::var_os("MONOSLAM_S3_DIR")
         .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/s3"));
+        .unwrap_or_else(|| std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/s3"));
     assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
     dir
 }
