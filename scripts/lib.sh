@@ -1,5 +1,9 @@
 # Shared set-up steps for scripts/serve and scripts/test: each installs what is missing and does
 # nothing when it is there (see ../shared/notes/wasm-toolchain.md for why each step is so).
+#
+# MONOSLAM_DRY_RUN=1: every install step prints the command it would run ("would run: ...") instead
+# of running it; what is missing is still detected for real. tests/setup.rs runs these functions in
+# a dry run against stub commands, with MONOSLAM_CHROMIUM_DIR for /usr/bin (read only in a dry run).
 # shellcheck shell=bash
 
 WASM_PACK_VERSION=0.15.1
@@ -7,17 +11,52 @@ export PATH="$PWD/node_modules/.bin:$HOME/.cargo/bin:$PATH"
 
 step() { echo "== $*"; }
 
-ensure_wasm_target() {
-    if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
-        step "installing the wasm32-unknown-unknown target"
-        rustup target add wasm32-unknown-unknown
+dry_run() { [ "${MONOSLAM_DRY_RUN:-}" = 1 ]; }
+
+# Runs an install command, or prints it in a dry run; a missing command is named, not run.
+install_cmd() {
+    if ! command -v "$1" >/dev/null; then
+        echo "!! $1 not found; it is needed to run: $*" >&2
+        return 1
+    fi
+    if dry_run; then
+        echo "would run: $*"
+    else
+        "$@"
     fi
 }
 
+# Debian packages: apt-get as root, through sudo for a user who has it; else says what to install.
+apt_install() {
+    local sudo=()
+    if ! command -v apt-get >/dev/null; then
+        echo "!! no apt-get here: install $* (Debian's package names) by hand, then run this again" >&2
+        return 1
+    fi
+    if [ "$(id -u)" != 0 ]; then
+        if ! command -v sudo >/dev/null; then
+            echo "!! installing Debian's $* needs root, and there is no sudo here: run this as root," \
+                "or have root run 'apt-get install $*', then run this again" >&2
+            return 1
+        fi
+        sudo=(sudo)
+    fi
+    install_cmd "${sudo[@]}" apt-get update -qq \
+        && install_cmd "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"
+}
+
+ensure_wasm_target() {
+    if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+        step "installing the wasm32-unknown-unknown target"
+        install_cmd rustup target add wasm32-unknown-unknown
+    fi
+}
+
+# The two cargo installs are most of a first set-up: about 18 minutes together on 2 cores.
 ensure_wasm_pack() {
     if ! wasm-pack --version 2>/dev/null | grep -q " $WASM_PACK_VERSION$"; then
-        step "installing wasm-pack $WASM_PACK_VERSION (cargo install, about 2 minutes)"
-        cargo install wasm-pack --locked --version "$WASM_PACK_VERSION"
+        step "installing wasm-pack $WASM_PACK_VERSION (cargo install, several minutes)"
+        install_cmd cargo install wasm-pack --locked --version "$WASM_PACK_VERSION"
     fi
 }
 
@@ -25,10 +64,14 @@ ensure_wasm_pack() {
 ensure_wasm_bindgen_cli() {
     local want
     want=$(awk '/^name = "wasm-bindgen"$/{getline; gsub(/version = |"/,""); print; exit}' Cargo.lock)
+    if [ -z "$want" ]; then
+        echo "!! no wasm-bindgen in Cargo.lock" >&2
+        return 1
+    fi
     if ! wasm-bindgen --version 2>/dev/null | grep -q " $want$"; then
-        step "installing wasm-bindgen-cli $want (cargo install, about 2.5 minutes)"
+        step "installing wasm-bindgen-cli $want (cargo install, several minutes)"
         # Not --locked: its lock file pins a webpki-roots the registry here lacks.
-        cargo install wasm-bindgen-cli --version "$want"
+        install_cmd cargo install wasm-bindgen-cli --version "$want"
     fi
 }
 
@@ -36,17 +79,17 @@ ensure_wasm_bindgen_cli() {
 ensure_node_modules() {
     if [ ! -x node_modules/.bin/wasm-opt ] || [ ! -d node_modules/playwright-core ]; then
         step "npm ci (playwright-core, binaryen)"
-        npm ci --no-audit --no-fund
+        install_cmd npm ci --no-audit --no-fund
     fi
 }
 
+# The browser test runs /usr/bin/chromium, where apt-get puts it.
 ensure_chromium() {
-    if [ ! -x /usr/bin/chromium ] || [ ! -x /usr/bin/chromedriver ]; then
+    local dir=/usr/bin
+    if dry_run; then dir=${MONOSLAM_CHROMIUM_DIR:-/usr/bin}; fi
+    if [ ! -x "$dir/chromium" ] || [ ! -x "$dir/chromedriver" ]; then
         step "installing Debian's chromium and chromium-driver"
-        local sudo=""
-        [ "$(id -u)" -eq 0 ] || sudo="sudo"
-        $sudo apt-get update -qq
-        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver
+        apt_install chromium chromium-driver
     fi
 }
 
@@ -54,15 +97,13 @@ ensure_chromium() {
 ensure_shellcheck() {
     if ! command -v shellcheck >/dev/null; then
         step "installing Debian's shellcheck"
-        local sudo=""
-        [ "$(id -u)" -eq 0 ] || sudo="sudo"
-        $sudo apt-get update -qq
-        $sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq shellcheck
+        apt_install shellcheck
     fi
 }
 
 # Builds pkg/ (release, wasm-opt from npm's binaryen) for the page.
 build_pkg() {
     step "building pkg/ with wasm-pack"
-    wasm-pack build --release --target web --out-dir pkg --no-pack
+    local build=(wasm-pack build --release --target web --out-dir pkg --no-pack)
+    if dry_run; then echo "would run: ${build[*]}"; else "${build[@]}"; fi
 }
