@@ -14,9 +14,24 @@ pub struct SpecError {
 }
 
 impl SpecError {
-    /// An error at `key`.
+    /// An error at `key`. Both are clipped ([`clip`]: a key to [`MAX_KEY_CHARS`] characters, a
+    /// message to [`MAX_MESSAGE_CHARS`]), so that input echoed in them (a huge JSON key, say)
+    /// never makes a huge message.
     pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
-        SpecError { key: key.into(), message: message.into() }
+        SpecError { key: clip(&key.into(), MAX_KEY_CHARS), message: clip(&message.into(), MAX_MESSAGE_CHARS) }
+    }
+}
+
+/// The longest key an error names, in characters.
+pub const MAX_KEY_CHARS: usize = 200;
+/// The longest message an error gives, in characters.
+pub const MAX_MESSAGE_CHARS: usize = 600;
+
+/// `text` cut to its first `max` characters, with "…" when it was longer.
+pub fn clip(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        None => text.to_string(),
+        Some((i, _)) => format!("{}…", &text[..i]),
     }
 }
 
@@ -32,7 +47,7 @@ pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
     let value = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { String::new() } else { path };
-        SpecError { key, message: e.into_inner().to_string() }
+        SpecError::new(key, e.into_inner().to_string())
     })?;
     Ok(value)
 }

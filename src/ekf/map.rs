@@ -16,6 +16,7 @@ use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::state::Fate;
 use super::update::Measurement;
+use crate::spec::filter::MAX_STATE_FEATURES;
 use crate::tracks::Observation;
 use nalgebra::Vector2;
 
@@ -102,7 +103,8 @@ impl Slam {
         accepted: &[Measurement],
         infos: &mut [MeasurementInfo],
     ) -> usize {
-        let room = self.config.max_features.map_or(usize::MAX, |m| m.saturating_sub(self.state.features().len()));
+        let cap = self.config.max_features.map_or(MAX_STATE_FEATURES, |m| m.min(MAX_STATE_FEATURES));
+        let room = cap.saturating_sub(self.state.features().len());
         let want = self.config.target_measured.map_or(usize::MAX, |t| t.saturating_sub(accepted.len()));
         let count = room.min(want).min(new_ids.len());
         if count == 0 {

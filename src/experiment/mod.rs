@@ -119,9 +119,18 @@ pub struct Experiment {
     pub seeds: Vec<Option<u64>>,
     /// Start each run from its truth (unless an `init_from_truth` parameter says otherwise).
     pub init_from_truth: bool,
-    /// For each point, the scene its `"scene"` parameter names (`None`: the source's).
-    pub point_scenes: Vec<Option<Value>>,
+    /// For each point, the index in `scenes` of the scene its `"scene"` parameter names
+    /// (`None`: the source's).
+    pub point_scenes: Vec<Option<usize>>,
+    /// The scenes the `"scene"` parameter names, each once.
+    pub scenes: Vec<Value>,
 }
+
+/// At most this many runs (points × seeds) in an experiment; the grid's product is checked
+/// before the points are made.
+pub const MAX_RUNS: usize = 100_000;
+/// Seeds are at most 2⁵³ (the page holds them as JS numbers, exact up to there).
+pub const MAX_SEED: u64 = 1 << 53;
 
 /// The grid parameter that gives each point its own scene.
 pub const SCENE_PARAMETER: &str = "scene";
@@ -137,8 +146,6 @@ pub struct RunSpec {
     pub point: usize,
     /// Its seed (`None` for real tracks).
     pub seed: Option<u64>,
-    /// The scene (or config) file after the parameters, as JSON.
-    pub document: Value,
     /// A hash of everything that determines the run (16 hex digits).
     pub id: String,
     /// Whether it starts from its truth.
@@ -237,6 +244,13 @@ impl Experiment {
             (Some(_), Some(_)) => return Err(SpecError::new("grid", "give either `grid` or `list`, not both")),
             (Some(grid), None) => {
                 let parameters: Vec<String> = grid.keys().cloned().collect();
+                let product = grid.values().fold(1usize, |n, v| n.saturating_mul(v.as_array().map_or(1, Vec::len)));
+                if product > MAX_RUNS {
+                    return Err(SpecError::new(
+                        "grid",
+                        format!("its {product} points are more than the limit of {MAX_RUNS} runs"),
+                    ));
+                }
                 let mut points: Vec<Vec<Value>> = vec![Vec::new()];
                 for (k, values) in grid {
                     let values = values
@@ -281,23 +295,24 @@ impl Experiment {
             (None, None) => (Vec::new(), vec![Vec::new()]),
         };
         let is_scene = matches!(source, Source::Scene(_));
-        let mut point_scenes: Vec<Option<Value>> = vec![None; points.len()];
+        let mut point_scenes: Vec<Option<usize>> = vec![None; points.len()];
+        let mut scenes: Vec<Value> = Vec::new();
         if let Some(k) = parameters.iter().position(|p| p == SCENE_PARAMETER) {
             if !is_scene {
                 return Err(SpecError::new("grid.scene", "a `scene` parameter needs scenes, not `tracks`"));
             }
-            let mut resolved: Vec<(Value, Value)> = Vec::new();
+            let mut named: Vec<Value> = Vec::new(); // the parameter's values, as `scenes` holds them
             for (i, point) in points.iter().enumerate() {
                 let v = &point[k];
-                let doc = match resolved.iter().find(|(key, _)| key == v) {
-                    Some((_, doc)) => doc.clone(),
+                let index = match named.iter().position(|n| n == v) {
+                    Some(j) => j,
                     None => {
-                        let doc = scene_of(&mut file_text, &format!("scene (point {i})"), v)?;
-                        resolved.push((v.clone(), doc.clone()));
-                        doc
+                        scenes.push(scene_of(&mut file_text, &format!("scene (point {i})"), v)?);
+                        named.push(v.clone());
+                        named.len() - 1
                     }
                 };
-                point_scenes[i] = Some(doc);
+                point_scenes[i] = Some(index);
             }
         }
         if let Some(k) = parameters.iter().position(|p| p == INIT_PARAMETER)
@@ -305,7 +320,6 @@ impl Experiment {
         {
             return Err(SpecError::new(format!("{INIT_PARAMETER} (point {i})"), "expected true or false"));
         }
-        const MAX_RUNS: usize = 100_000;
         let seeds: Vec<Option<u64>> = if !is_scene {
             vec![None]
         } else {
@@ -318,10 +332,18 @@ impl Experiment {
                         .ok_or_else(|| SpecError::new("seeds", "expected a count from 1 to 10000"))?;
                     (0..n).map(Some).collect()
                 }
+                Some(Value::Array(a)) if a.is_empty() => {
+                    return Err(SpecError::new("seeds", "an empty list gives no run: give at least one seed"));
+                }
+                Some(Value::Array(a)) if a.len() > MAX_RUNS => {
+                    return Err(SpecError::new("seeds", format!("more than the limit of {MAX_RUNS} runs")));
+                }
                 Some(Value::Array(a)) => a
                     .iter()
                     .map(|v| {
-                        v.as_u64().map(Some).ok_or_else(|| SpecError::new("seeds", "expected non-negative integers"))
+                        v.as_u64().filter(|&s| s <= MAX_SEED).map(Some).ok_or_else(|| {
+                            SpecError::new("seeds", format!("expected non-negative integers up to 2^53 = {MAX_SEED}"))
+                        })
                     })
                     .collect::<Result<_, _>>()?,
                 Some(_) => return Err(SpecError::new("seeds", "expected a count or a list of seeds")),
@@ -344,57 +366,81 @@ impl Experiment {
             seeds,
             init_from_truth: spec.init_from_truth.unwrap_or(is_scene),
             point_scenes,
+            scenes,
         };
-        // Every run must be valid: check them all now, before anything runs.
-        for run in experiment.plan()? {
-            experiment.check(&run)?;
+        // Every run must be valid: check each point now, before anything runs (a seed changes
+        // only seeds, which are valid whatever they are).
+        let runs = experiment.plan()?;
+        for run in runs.iter().step_by(experiment.seeds.len()) {
+            experiment.check(run)?;
         }
         Ok(experiment)
     }
 
-    /// The runs, in order: each point with each seed.
+    /// The runs, in order: each point with each seed. Their files are made when asked for
+    /// ([`Self::document`]), so that a plan of many runs holds no copy of the scene per run.
     pub fn plan(&self) -> Result<Vec<RunSpec>, SpecError> {
+        let tracks_hash = match &self.source {
+            Source::Tracks { tracks, .. } => fnv1a(tracks.as_bytes()),
+            _ => 0,
+        };
         let mut runs = Vec::with_capacity(self.points.len() * self.seeds.len());
-        for (point, values) in self.points.iter().enumerate() {
+        for point in 0..self.points.len() {
+            let (document, init_from_truth) = self.point_document(point)?;
+            let document_hash = fnv1a(document.to_string().as_bytes());
+            drop(document);
             for &seed in &self.seeds {
-                let mut document = match (&self.point_scenes[point], &self.source) {
-                    (Some(s), _) | (None, Source::Scene(s)) => s.clone(),
-                    (None, Source::Tracks { config, .. }) => config.clone(),
-                };
-                let mut init_from_truth = self.init_from_truth;
-                let on_file = self.parameters.iter().zip(values).filter(|(k, v)| {
-                    if *k == INIT_PARAMETER {
-                        init_from_truth = v.as_bool().unwrap_or(init_from_truth);
-                    }
-                    *k != SCENE_PARAMETER && *k != INIT_PARAMETER
-                });
-                let on_file: Vec<(&String, &Value)> = on_file.collect();
-                for (k, v) in self.set.iter().map(|(k, v)| (k, v)).chain(on_file) {
-                    for path in k.split(',') {
-                        set_path(&mut document, path.trim(), v.clone()).map_err(|e| SpecError::new(k.clone(), e))?;
-                    }
-                }
-                if let Some(s) = seed {
-                    set_path(&mut document, "noise.seed", s.into()).map_err(|e| SpecError::new("seeds", e))?;
-                    for (key, offset) in [("outliers", 1000), ("dropout", 2000), ("track_swaps", 3000)] {
-                        if document.get(key).is_some_and(Value::is_object) {
-                            set_path(&mut document, &format!("{key}.seed"), (s + offset).into())
-                                .map_err(|e| SpecError::new("seeds", e))?;
-                        }
-                    }
-                }
-                let identity = serde_json::json!({"document": document, "init_from_truth": init_from_truth,
-                                                  "tracks": match &self.source { Source::Tracks { tracks, .. } => fnv1a(tracks.as_bytes()), _ => 0 }});
-                let id = format!("{:016x}", fnv1a(identity.to_string().as_bytes()));
-                runs.push(RunSpec { index: runs.len(), point, seed, document, id, init_from_truth });
+                let identity = format!("{document_hash:016x} {seed:?} {init_from_truth} {tracks_hash:016x}");
+                let id = format!("{:016x}", fnv1a(identity.as_bytes()));
+                runs.push(RunSpec { index: runs.len(), point, seed, id, init_from_truth });
             }
         }
         Ok(runs)
     }
 
+    /// The scene (or config) file of `point` after the parameters (before the seed), and whether
+    /// its runs start from the truth.
+    fn point_document(&self, point: usize) -> Result<(Value, bool), SpecError> {
+        let values = &self.points[point];
+        let mut document = match (self.point_scenes[point], &self.source) {
+            (Some(k), _) => self.scenes[k].clone(),
+            (None, Source::Scene(s)) => s.clone(),
+            (None, Source::Tracks { config, .. }) => config.clone(),
+        };
+        let mut init_from_truth = self.init_from_truth;
+        let on_file = self.parameters.iter().zip(values).filter(|(k, v)| {
+            if *k == INIT_PARAMETER {
+                init_from_truth = v.as_bool().unwrap_or(init_from_truth);
+            }
+            *k != SCENE_PARAMETER && *k != INIT_PARAMETER
+        });
+        let on_file: Vec<(&String, &Value)> = on_file.collect();
+        for (k, v) in self.set.iter().map(|(k, v)| (k, v)).chain(on_file) {
+            for path in k.split(',') {
+                set_path(&mut document, path.trim(), v.clone()).map_err(|e| SpecError::new(k.clone(), e))?;
+            }
+        }
+        Ok((document, init_from_truth))
+    }
+
+    /// The scene (or config) file of a run after the parameters and its seed, as JSON.
+    pub fn document(&self, run: &RunSpec) -> Result<Value, SpecError> {
+        let (mut document, _) = self.point_document(run.point)?;
+        if let Some(s) = run.seed {
+            set_path(&mut document, "noise.seed", s.into()).map_err(|e| SpecError::new("seeds", e))?;
+            for (key, offset) in [("outliers", 1000), ("dropout", 2000), ("track_swaps", 3000)] {
+                if document.get(key).is_some_and(Value::is_object) {
+                    set_path(&mut document, &format!("{key}.seed"), (s + offset).into())
+                        .map_err(|e| SpecError::new("seeds", e))?;
+                }
+            }
+        }
+        Ok(document)
+    }
+
     /// Checks that a run's files are valid (scene and config), naming the run.
     fn check(&self, run: &RunSpec) -> Result<(), SpecError> {
-        let text = run.document.to_string();
+        let text = self.document(run)?.to_string();
         let label = self.label(run);
         let wrap = |e: SpecError| SpecError::new(e.key.clone(), format!("{} (in run {label})", e.message));
         if matches!(self.source, Source::Scene(_)) {
@@ -428,8 +474,8 @@ impl Experiment {
 
     /// Runs one run of the plan. `clock` returns milliseconds.
     pub fn run(&self, spec: &RunSpec, clock: &mut dyn FnMut() -> f64) -> Result<RunResult, RunFailure> {
-        let text = spec.document.to_string();
         let failure = |cause: RunFailureCause| RunFailure { run: self.label(spec), cause };
+        let text = self.document(spec).map_err(|e| failure(RunFailureCause::Spec(e)))?.to_string();
         let config = Config::from_json(&text).map_err(|e| failure(RunFailureCause::Spec(e)))?;
         let (tracks, truth, truth_points) = match &self.source {
             Source::Scene(_) => {
@@ -630,10 +676,17 @@ mod tests {
         let plan = e.plan().unwrap();
         assert_eq!(plan.len(), 4);
         let room: Value = serde_json::from_str(builtin_scene("room").unwrap()).unwrap();
-        assert_eq!(plan[0].document["camera"], room["camera"]);
-        assert_ne!(plan[0].document["trajectory"], plan[2].document["trajectory"], "room, then corridor");
+        assert_eq!(e.document(&plan[0]).unwrap()["camera"], room["camera"]);
+        assert_ne!(
+            e.document(&plan[0]).unwrap()["trajectory"],
+            e.document(&plan[2]).unwrap()["trajectory"],
+            "room, then corridor"
+        );
         assert_eq!(plan.iter().map(|r| r.init_from_truth).collect::<Vec<_>>(), [true, false, true, false]);
-        assert!(plan[0].document.get("init_from_truth").is_none() && plan[0].document.get("scene").is_none());
+        assert!(
+            e.document(&plan[0]).unwrap().get("init_from_truth").is_none()
+                && e.document(&plan[0]).unwrap().get("scene").is_none()
+        );
         assert_ne!(plan[0].id, plan[1].id, "the start mode is part of the run's identity");
         assert_eq!(e.label(&plan[3]), "scene=\"corridor\", init_from_truth=false, seed=1");
         let bad = parse(r#"{"grid": {"scene": ["room"], "init_from_truth": [1]}}"#).unwrap_err();
@@ -663,10 +716,10 @@ mod tests {
         assert_eq!(e.points.len(), 6);
         let plan = e.plan().unwrap();
         assert_eq!(plan.len(), 18);
-        assert_eq!(plan[4].document["noise"]["pixel_std"], 0);
-        assert_eq!(plan[4].document["filter"]["linear_accel_std"], 0.3);
+        assert_eq!(e.document(&plan[4]).unwrap()["noise"]["pixel_std"], 0);
+        assert_eq!(e.document(&plan[4]).unwrap()["filter"]["linear_accel_std"], 0.3);
         assert_eq!(plan[4].seed, Some(1));
-        assert_eq!(plan[4].document["noise"]["seed"], 1);
+        assert_eq!(e.document(&plan[4]).unwrap()["noise"]["seed"], 1);
         // Ids are distinct, and stable.
         let ids: std::collections::HashSet<&str> = plan.iter().map(|r| r.id.as_str()).collect();
         assert_eq!(ids.len(), 18);
@@ -677,11 +730,9 @@ mod tests {
     fn comma_paths_set_several_keys_and_seeds_reach_the_corruption() {
         let e = parse(r#"{"scene": "room", "seeds": [7], "set": {"outliers": {"fraction": 0.1}}, "list": [{"camera.fx,camera.fy": 400}]}"#).unwrap();
         let run = &e.plan().unwrap()[0];
-        assert_eq!(
-            (run.document["camera"]["fx"].as_f64(), run.document["camera"]["fy"].as_f64()),
-            (Some(400.0), Some(400.0))
-        );
-        assert_eq!(run.document["outliers"]["seed"], 1007);
+        let doc = e.document(run).unwrap();
+        assert_eq!((doc["camera"]["fx"].as_f64(), doc["camera"]["fy"].as_f64()), (Some(400.0), Some(400.0)));
+        assert_eq!(doc["outliers"]["seed"], 1007);
         assert_eq!(e.label(run), "camera.fx,camera.fy=400, seed=7");
     }
 

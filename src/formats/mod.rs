@@ -29,6 +29,7 @@ fn data_fields(line: &str) -> Option<Vec<&str>> {
 
 /// A finite number, or a message naming the field.
 fn parse_finite(name: &str, text: &str) -> Result<f64, String> {
-    let v: f64 = text.parse().map_err(|_| format!("{name}: expected a number, found `{text}`"))?;
-    if v.is_finite() { Ok(v) } else { Err(format!("{name}: `{text}` is not finite")) }
+    let shown = crate::json::clip(text, 40);
+    let v: f64 = text.parse().map_err(|_| format!("{name}: expected a number, found `{shown}`"))?;
+    if v.is_finite() { Ok(v) } else { Err(format!("{name}: `{shown}` is not finite")) }
 }

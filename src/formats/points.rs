@@ -1,6 +1,7 @@
 //! Point lists: `id x y z`, one point per line (the truth points and the estimated map).
 
 use super::{FormatError, data_fields, parse_finite};
+use crate::geometry::MAX_COORDINATE;
 use nalgebra::Vector3;
 use std::fmt::Write;
 
@@ -35,15 +36,18 @@ pub fn parse_points(text: &str) -> Result<Vec<IdPoint>, FormatError> {
         if fields.len() != 4 {
             return Err(err(format!("expected 4 fields (id x y z), found {}", fields.len())));
         }
-        let id: u32 = fields[0]
-            .parse()
-            .map_err(|_| err(format!("id: expected a non-negative integer below 2^32, found `{}`", fields[0])))?;
+        let id: u32 = fields[0].parse().map_err(|_| {
+            err(format!("id: expected a non-negative integer below 2^32, found `{}`", crate::json::clip(fields[0], 40)))
+        })?;
         if let Some(first) = seen.insert(id, line_no) {
             return Err(err(format!("id {id} is given twice (first on line {first})")));
         }
         let x = parse_finite("x", fields[1]).map_err(err)?;
         let y = parse_finite("y", fields[2]).map_err(err)?;
         let z = parse_finite("z", fields[3]).map_err(err)?;
+        if let Some((name, c)) = [("x", x), ("y", y), ("z", z)].into_iter().find(|(_, c)| c.abs() > MAX_COORDINATE) {
+            return Err(err(format!("{name}: {c:e} is beyond the limit of ±{MAX_COORDINATE:e} m")));
+        }
         points.push(IdPoint { id, position: Vector3::new(x, y, z) });
     }
     Ok(points)

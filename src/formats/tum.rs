@@ -46,6 +46,10 @@ pub fn parse_tum(text: &str) -> Result<Vec<StampedPose>, FormatError> {
         for k in 0..8 {
             v[k] = parse_finite(names[k], fields[k]).map_err(err)?;
         }
+        if let Some(k) = (1..4).find(|&k| v[k].abs() > crate::geometry::MAX_COORDINATE) {
+            let limit = crate::geometry::MAX_COORDINATE;
+            return Err(err(format!("{}: {:e} is beyond the limit of ±{limit:e} m", names[k], v[k])));
+        }
         let q = Quat::new(v[7], v[4], v[5], v[6]);
         if (q.norm() - 1.0).abs() > 1e-3 {
             return Err(err(format!("the quaternion has norm {}, not 1", q.norm())));
@@ -70,6 +74,13 @@ mod tests {
         let text = write_tum(&poses);
         assert!(text.contains("\n0.03333333333333333 -0.1 0.000000001 7.25 -0.5 0.5 0.5 0.5\n"), "{text}");
         assert_eq!(parse_tum(&text).unwrap(), poses);
+    }
+
+    #[test]
+    fn positions_beyond_the_coordinate_limit_are_refused() {
+        let e = parse_tum("0 0 0 0 0 0 0 1\n1 0 -2e200 0 0 0 0 1\n").unwrap_err();
+        assert_eq!((e.line, e.message.as_str()), (2, "ty: -2e200 is beyond the limit of ±1e6 m"));
+        assert!(parse_tum("0 1e6 -1e6 0 0 0 0 1\n").is_ok());
     }
 
     #[test]

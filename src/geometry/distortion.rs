@@ -32,8 +32,11 @@ pub enum Distortion {
     },
 }
 
-/// Newton's method stops after this many iterations without converging.
-const MAX_NEWTON_ITERATIONS: usize = 50;
+/// The inversion stops after this many iterations without converging (a bisection halves the
+/// bracket each time: 200 cover any f64 range).
+const MAX_NEWTON_ITERATIONS: usize = 200;
+/// The bracket of the inversion grows (doubling) at most this many times.
+const MAX_BRACKET_DOUBLINGS: usize = 64;
 
 impl Distortion {
     /// The undistorted pixel of a distorted one (closed form for both models).
@@ -77,25 +80,43 @@ impl Distortion {
                 }
                 let f = |r: f64| r * (1.0 + k1 * r * r + k2 * r.powi(4)) - r_u;
                 let df = |r: f64| 1.0 + 3.0 * k1 * r * r + 5.0 * k2 * r.powi(4);
-                let mut r = r_u;
+                // Bracket the root: f(0) = −r_u < 0; grow `hi` until f(hi) ≥ 0, on the increasing
+                // branch (a slope ≤ 0 on the way: the map folds before reaching r_u).
+                let (mut lo, mut hi) = (0.0, r_u);
+                let mut grown = 0;
+                while !(f(hi) >= 0.0) {
+                    if !(df(hi) > 0.0) || grown == MAX_BRACKET_DOUBLINGS {
+                        return None;
+                    }
+                    (lo, hi) = (hi, 2.0 * hi);
+                    grown += 1;
+                }
+                // Newton's method kept inside the bracket (a bisection when a step would leave it),
+                // so that it converges however far r_u is from the root (a large k2, say).
+                let mut r = hi;
                 let mut converged = false;
                 for _ in 0..MAX_NEWTON_ITERATIONS {
-                    let slope = df(r);
-                    if !(slope > 0.0) {
-                        return None;
+                    let (value, slope) = (f(r), df(r));
+                    if value == 0.0 {
+                        converged = true;
+                        break;
                     }
-                    let step = f(r) / slope;
-                    r -= step;
-                    if !(r > 0.0) || !r.is_finite() {
-                        return None;
+                    if value < 0.0 {
+                        lo = r;
+                    } else {
+                        hi = r;
                     }
-                    if step.abs() <= 1e-15 * r {
+                    let newton = r - value / slope;
+                    let next = if slope > 0.0 && newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
+                    let step = (next - r).abs();
+                    r = next;
+                    if step <= 1e-15 * r || hi - lo <= 1e-15 * hi {
                         converged = true;
                         break;
                     }
                 }
                 // The root must lie on the increasing branch, where the inverse is unique.
-                if !converged || !(df(r) > 0.0) {
+                if !converged || !(r > 0.0) || !(df(r) > 0.0) {
                     return None;
                 }
                 let g = 1.0 + k1 * r * r + k2 * r.powi(4);
@@ -187,6 +208,20 @@ mod tests {
         let (d0, d1) = (p - c, u - c);
         assert!(d1.norm() > d0.norm());
         assert!((d0.normalize() - d1.normalize()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn distort_inverts_a_strong_model_over_the_whole_image() {
+        // k2 this large passes the check (the map increases everywhere) and puts the undistorted
+        // corners 10⁸ px out: plain Newton from r_u needed more than 50 steps there and gave up.
+        let model = Distortion::Civera { k1: 0.0, k2: 1e3, dx: 0.01, dy: 0.01 };
+        let c = Vector2::new(320.0, 240.0);
+        for &(u, v) in &[(0.0, 0.0), (640.0, 480.0), (320.0, 0.0), (330.0, 250.0), (100.0, 400.0)] {
+            let d = Vector2::new(u, v);
+            let und = model.undistort(&c, &d);
+            let back = model.distort(&c, &und).unwrap_or_else(|| panic!("({u}, {v}) → {und:?} did not invert"));
+            assert!((back - d).norm() < 1e-6 * (1.0 + (d - c).norm()), "({u}, {v}): {back:?}");
+        }
     }
 
     #[test]

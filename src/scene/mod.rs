@@ -51,6 +51,17 @@ pub const MAX_POINTS: usize = 10_000_000;
 pub const MAX_SWAPS: u32 = 10_000;
 /// At most this many frames in a scene.
 pub const MAX_FRAMES: u32 = 10_000_000;
+/// At most this many point-frames (points × frames) in a scene: the simulator projects every
+/// point in every frame, and each one seen is an observation kept in memory (24 bytes), so
+/// this bounds its work (about a second) and its memory (1.2 GB if every point were seen).
+pub const MAX_POINT_FRAMES: u64 = 50_000_000;
+pub use crate::geometry::MAX_COORDINATE;
+/// At most this many swap-point-frames (swaps × points × frames): each swap relabels the
+/// observations after its frame (about a second of work at the limit).
+pub const MAX_SWAP_WORK: u64 = 2_000_000_000;
+/// The pixel noise σ is at most this many pixels (far beyond any image; larger values overflow
+/// the pixels written).
+pub const MAX_PIXEL_STD: f64 = 1e4;
 
 /// A validated scene, ready to simulate.
 #[derive(Clone, Debug, PartialEq)]
@@ -99,6 +110,7 @@ impl Scene {
     /// Validates a parsed scene file.
     pub fn from_spec(spec: &SceneSpec) -> Result<Scene, SpecError> {
         let camera = spec.camera.build("camera")?;
+        check_size(spec)?;
         let points = build_points(spec)?;
         let (poses, fps) = build_trajectory(&spec.trajectory)?;
         let (pixel_std, noise_seed, corruption) = noise_and_corruption(spec)?;
@@ -111,6 +123,12 @@ impl Scene {
 pub fn noise_and_corruption(spec: &SceneSpec) -> Result<(f64, u64, Corruption), SpecError> {
     let (pixel_std, noise_seed) = match &spec.noise {
         None => (0.0, 0),
+        Some(n) if n.pixel_std > MAX_PIXEL_STD => {
+            return Err(SpecError::new(
+                "noise.pixel_std",
+                format!("must be at most {MAX_PIXEL_STD} px, found {:e}", n.pixel_std),
+            ));
+        }
         Some(n) => (non_negative("noise.pixel_std", n.pixel_std)?, n.seed),
     };
     Ok((pixel_std, noise_seed, build_corruption(spec)?))
@@ -146,6 +164,53 @@ fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
     })
 }
 
+/// The number of points and of frames a scene asks for, checked against the limits before
+/// anything is built.
+fn check_size(spec: &SceneSpec) -> Result<(), SpecError> {
+    let points = spec.points.len() as u64 + spec.random_points.0.iter().map(|r| u64::from(r.count)).sum::<u64>();
+    if points > MAX_POINTS as u64 {
+        return Err(SpecError::new("points", format!("{points} points is more than the limit of {MAX_POINTS}")));
+    }
+    let t = &spec.trajectory;
+    let frames = match (t.frames, &t.keyframes, &t.poses) {
+        (Some(n), _, _) => u64::from(n),
+        (None, Some(k), _) => k.last().map_or(0, |k| u64::from(k.frame) + 1),
+        (None, None, Some(p)) => p.len() as u64,
+        (None, None, None) => 0,
+    };
+    if points.saturating_mul(frames) > MAX_POINT_FRAMES {
+        return Err(SpecError::new(
+            "points",
+            format!(
+                "{points} points × {frames} frames is more than the limit of {MAX_POINT_FRAMES} point-frames \
+                 (each point is projected in each frame): fewer points or frames"
+            ),
+        ));
+    }
+    let swaps = spec.track_swaps.as_ref().map_or(0, |t| u64::from(t.count));
+    if swaps.saturating_mul(points.saturating_mul(frames)) > MAX_SWAP_WORK {
+        return Err(SpecError::new(
+            "track_swaps.count",
+            format!(
+                "{swaps} swaps over {points} points × {frames} frames is more than the limit of {MAX_SWAP_WORK:e} \
+                 (each swap relabels the tracks after its frame): fewer swaps, points or frames"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A point or position in metres: finite and within ±[`MAX_COORDINATE`].
+fn coordinate(key: &str, p: [f64; 3]) -> Result<Vector3<f64>, SpecError> {
+    let v = vector3(key, p)?;
+    match v.iter().position(|x| x.abs() > MAX_COORDINATE) {
+        Some(axis) => {
+            Err(SpecError::new(key, format!("[{axis}] = {:e} is beyond the limit of ±{MAX_COORDINATE:e} m", v[axis])))
+        }
+        None => Ok(v),
+    }
+}
+
 fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
     let total = spec.points.len() as u64 + spec.random_points.0.iter().map(|r| u64::from(r.count)).sum::<u64>();
     if total > MAX_POINTS as u64 {
@@ -153,13 +218,13 @@ fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
     }
     let mut points = Vec::with_capacity(total as usize);
     for (i, p) in spec.points.iter().enumerate() {
-        points.push(vector3(&format!("points[{i}]"), *p)?);
+        points.push(coordinate(&format!("points[{i}]"), *p)?);
     }
     let many = spec.random_points.0.len() > 1;
     for (i, r) in spec.random_points.0.iter().enumerate() {
         let key = if many { format!("random_points[{i}]") } else { "random_points".to_string() };
-        let min = vector3(&format!("{key}.min"), r.min)?;
-        let max = vector3(&format!("{key}.max"), r.max)?;
+        let min = coordinate(&format!("{key}.min"), r.min)?;
+        let max = coordinate(&format!("{key}.max"), r.max)?;
         if let Some(axis) = (0..3).find(|&a| min[a] > max[a]) {
             return Err(SpecError::new(
                 format!("{key}.min"),
@@ -234,8 +299,8 @@ fn interpolate_keyframes(
                 format!("keyframes must have increasing frames: {} follows {}", k.frame, keys[i - 1].frame),
             ));
         }
-        positions.push(vector3(&format!("{key}.position"), k.position)?);
-        targets.push(vector3(&format!("{key}.look_at"), k.look_at)?);
+        positions.push(coordinate(&format!("{key}.position"), k.position)?);
+        targets.push(coordinate(&format!("{key}.look_at"), k.look_at)?);
     }
     let last = keys[keys.len() - 1].frame;
     if last >= MAX_FRAMES {
@@ -320,7 +385,7 @@ fn explicit_poses(list: &[spec::PoseSpec], frames: Option<u32>) -> Result<Vec<Po
         .enumerate()
         .map(|(i, p)| {
             let key = format!("trajectory.poses[{i}]");
-            let position = vector3(&format!("{key}.position"), p.position)?;
+            let position = coordinate(&format!("{key}.position"), p.position)?;
             for (j, x) in p.rotation.iter().enumerate() {
                 finite(&format!("{key}.rotation[{j}]"), *x)?;
             }

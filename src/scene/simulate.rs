@@ -83,6 +83,27 @@ pub fn simulate(scene: &Scene) -> Simulation {
     }
 }
 
+/// The pairs `(seen[i].feature, seen[j].feature)`, `i < j`, closer than `max_distance` pixels, in
+/// the order of `(i, j)`: found by a sweep over the observations sorted by `u` (only those within
+/// `max_distance` in `u` are compared), not by comparing every pair.
+fn close_pairs(seen: &[Observation], max_distance: f64) -> Vec<(u32, u32)> {
+    let mut by_u: Vec<usize> = (0..seen.len()).collect();
+    by_u.sort_by(|&a, &b| seen[a].u.total_cmp(&seen[b].u).then(a.cmp(&b)));
+    let mut found: Vec<(usize, usize)> = Vec::new();
+    for (k, &i) in by_u.iter().enumerate() {
+        for &j in &by_u[k + 1..] {
+            if seen[j].u - seen[i].u >= max_distance {
+                break;
+            }
+            if (seen[i].u - seen[j].u).hypot(seen[i].v - seen[j].v) < max_distance {
+                found.push((i.min(j), i.max(j)));
+            }
+        }
+    }
+    found.sort_unstable();
+    found.into_iter().map(|(i, j)| (seen[i].feature, seen[j].feature)).collect()
+}
+
 /// Dropout and outliers: each observation draws one number from each generator (whether or not
 /// the option is on), so the streams never depend on each other.
 fn corrupt(scene: &Scene, observations: Vec<Observation>) -> (Vec<Observation>, Vec<(u32, u32)>) {
@@ -122,26 +143,22 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
     }
     let mut rng = Rng::new(c.swap_seed);
     let frames = scene.poses.len() as u64;
+    // The observations are in frame order (simulate makes them so, and corrupt keeps it).
+    debug_assert!(observations.windows(2).all(|w| w[0].frame <= w[1].frame));
     // A few draws per swap: a frame may have no pair close enough.
     for _ in 0..c.swaps.saturating_mul(20) {
         if swaps.len() == c.swaps as usize {
             break;
         }
         let frame = rng.below(frames) as u32;
-        let seen: Vec<&Observation> = observations.iter().filter(|o| o.frame == frame).collect();
-        let mut pairs = Vec::new();
-        for (i, a) in seen.iter().enumerate() {
-            for b in &seen[i + 1..] {
-                if (a.u - b.u).hypot(a.v - b.v) < c.swap_max_distance {
-                    pairs.push((a.feature, b.feature));
-                }
-            }
-        }
+        let start = observations.partition_point(|o| o.frame < frame);
+        let end = start + observations[start..].partition_point(|o| o.frame == frame);
+        let pairs = close_pairs(&observations[start..end], c.swap_max_distance);
         if pairs.is_empty() {
             continue;
         }
         let (a, b) = pairs[rng.below(pairs.len() as u64) as usize];
-        for o in observations.iter_mut().filter(|o| o.frame >= frame) {
+        for o in observations[start..].iter_mut() {
             if o.feature == a {
                 o.feature = b;
             } else if o.feature == b {
@@ -151,4 +168,33 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
         swaps.push(TrackSwap { frame, a, b });
     }
     (observations, swaps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_sweep_finds_the_close_pairs_of_the_all_pairs_loop_in_its_order() {
+        let mut rng = Rng::new(5);
+        for n in [0usize, 1, 2, 30, 400] {
+            let seen: Vec<Observation> = (0..n)
+                .map(|k| Observation {
+                    frame: 0,
+                    feature: (k * 7 % 1009) as u32,
+                    u: 640.0 * rng.uniform(),
+                    v: 480.0 * rng.uniform(),
+                })
+                .collect();
+            let mut all = Vec::new();
+            for (i, a) in seen.iter().enumerate() {
+                for b in &seen[i + 1..] {
+                    if (a.u - b.u).hypot(a.v - b.v) < 20.0 {
+                        all.push((a.feature, b.feature));
+                    }
+                }
+            }
+            assert_eq!(close_pairs(&seen, 20.0), all, "{n} observations");
+        }
+    }
 }

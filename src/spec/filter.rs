@@ -105,10 +105,11 @@ crate::params! {
         delete_after: u32 = 5;
             range Range::ANY, label "delete after", unit "frames", basic false,
             hint "the ratio rule applies once a feature has been predicted in more than this many frames";
-        /// At most this many features in the state (`None`: no cap). Default 100.
+        /// At most this many features in the state (`None`: no cap but the limit,
+        /// [`MAX_STATE_FEATURES`]). Default 100.
         max_features: Option<usize> = Some(100);
-            range Range::at_least(1.0), label "max features", unit "features", basic true, null "no cap", suggest 100,
-            hint "at most this many features in the state";
+            range Range::between(1.0, MAX_STATE_FEATURES as f64), label "max features", unit "features", basic true, null "no cap (up to 1000)", suggest 100,
+            hint "at most this many features in the state; the covariance grows as its square (1000 features: 290 MB, seconds per frame)";
         /// New features are initialised, best spread over the image first, until this many are
         /// measured in the frame (`None`: initialise every new feature). Default 50 (30 let the
         /// scale drift on the recorded motions).
@@ -176,6 +177,10 @@ impl RansacConfig {
 /// At most this many RANSAC hypotheses per frame may be asked for (each is an EKF mean update:
 /// 10⁵ of them take seconds per frame; Civera's count is 1000).
 pub const MAX_HYPOTHESES: usize = 100_000;
+/// At most this many features in the state, whatever `max_features` says: the covariance of
+/// 1000 inverse-depth features is 6013² doubles (290 MB) and a step costs seconds; beyond, a
+/// frame of new features would ask for more memory than a machine (or a browser tab) has.
+pub const MAX_STATE_FEATURES: usize = 1000;
 
 /// The default inlier threshold of 1-point RANSAC in units of the measurement σ. A good
 /// measurement's residual after a correct hypothesis is about `N(0, σ² I₂)`, so `|r| < 2σ` keeps

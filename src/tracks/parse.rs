@@ -415,11 +415,7 @@ fn parse_id(field: &'static str, text: &str) -> Result<u32, TrackErrorKind> {
 
 /// The text of a field for an error message, cut to 40 characters.
 fn shorten(text: &str) -> String {
-    const MAX: usize = 40;
-    match text.char_indices().nth(MAX) {
-        None => text.to_string(),
-        Some((i, _)) => format!("{}…", &text[..i]),
-    }
+    crate::json::clip(text, 40)
 }
 
 #[cfg(test)]

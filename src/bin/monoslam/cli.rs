@@ -447,6 +447,14 @@ fn cmd_simulate(
     if blind > 0 {
         outln!("note: {blind} frames see no point");
     }
+    let asked = scene.corruption.swaps as usize;
+    if sim.swaps.len() < asked {
+        outln!(
+            "note: {} of the {asked} track swaps asked for were made: the frames drawn had no pair of tracks closer than track_swaps.max_distance = {} px",
+            sim.swaps.len(),
+            scene.corruption.swap_max_distance
+        );
+    }
     outln!("wrote {}", written.join(", "));
     Ok(())
 }

@@ -2,8 +2,24 @@
 
 use monoslam::run::RunOutput;
 
+/// `v` with its unit, or "n/a (why)" (a value that is not finite is shown as n/a too: nothing
+/// non-finite is printed).
+fn opt_why(v: Option<f64>, unit: &str, digits: usize, why: &str) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}{unit}"),
+        _ => format!("n/a ({why})"),
+    }
+}
+
+/// A measure of the innovations: none when nothing was measured.
 fn opt(v: Option<f64>, unit: &str, digits: usize) -> String {
-    v.map_or("n/a (needs truth)".to_string(), |x| format!("{x:.digits$}{unit}"))
+    opt_why(v, unit, digits, "nothing measured")
+}
+
+/// A measure against the truth (which was given): none when the estimate could not be aligned
+/// with it or no frame had both.
+fn opt_truth(v: Option<f64>, unit: &str, digits: usize) -> String {
+    opt_why(v, unit, digits, "no alignment: too few frames with truth, or a path with no extent")
 }
 
 /// Prints the summary of a run.
@@ -44,13 +60,13 @@ pub fn print(source: &str, out: &RunOutput) {
     outln!("  mean NIS / dof      {} (1 if consistent)", opt(m.mean_nis, "", 3));
     if let Some(len) = m.trajectory_length {
         outln!("  trajectory length   {len:.3} m (truth)");
-        outln!("  ATE RMSE            {} raw", opt(m.ate_rmse, " m", 4));
+        outln!("  ATE RMSE            {} raw", opt_truth(m.ate_rmse, " m", 4));
         let pct = m.ate_rmse_sim3.map(|a| 100.0 * a / len);
         outln!(
             "  ATE RMSE Sim(3)     {} ({} of the length), scale {}",
-            opt(m.ate_rmse_sim3, " m", 4),
-            opt(pct, " %", 2),
-            opt(m.sim3_scale, "", 4)
+            opt_truth(m.ate_rmse_sim3, " m", 4),
+            opt_truth(pct, " %", 2),
+            opt_truth(m.sim3_scale, "", 4)
         );
         match m.map_rmse_sim3 {
             Some(e) => outln!("  map RMSE Sim(3)     {e:.4} m over {} converged (XYZ) points", m.map_points),
@@ -58,9 +74,9 @@ pub fn print(source: &str, out: &RunOutput) {
         }
         outln!(
             "  mean NEES (pos.)    {} (3 if consistent; from frame {}: {})",
-            opt(m.mean_nees, "", 2),
+            opt_why(m.mean_nees, "", 2, "no frame with truth"),
             first + m.settle_frames,
-            opt(m.mean_nees_settled, "", 2)
+            opt_why(m.mean_nees_settled, "", 2, "no frame with truth")
         );
     } else {
         outln!("  (no truth given: no trajectory or map errors)");
