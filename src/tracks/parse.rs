@@ -9,6 +9,10 @@ use super::{Observation, Tracks};
 
 /// Lines longer than this (bytes) are refused rather than buffered.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// At most this many coordinate lines in a track file: each is held (32 bytes) until the file is
+/// read and paired, so this bounds the memory of reading (about 1.3 GB at the limit, with the
+/// observations).
+pub const MAX_RECORDS: usize = 30_000_000;
 
 /// What is wrong with a track file, and on which line.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
@@ -107,6 +111,9 @@ pub enum TrackErrorKind {
     /// The line is not UTF-8 text.
     #[error("is not UTF-8 text (is this a binary file?)")]
     NotText,
+    /// More coordinate lines than [`MAX_RECORDS`].
+    #[error("more than the limit of {MAX_RECORDS} coordinate lines ({} million observations): split the file", MAX_RECORDS / 2_000_000)]
+    TooMany,
     /// The stream could not be read.
     #[error("cannot read: {0}")]
     Read(String),
@@ -161,7 +168,7 @@ impl TrackReader {
     pub fn with_size_hint(bytes: usize) -> Self {
         // Real data lines are 20 bytes or more. A reservation that cannot be had (a huge hint,
         // a 32-bit address space) only loses the optimisation: the buffer then grows as needed.
-        const MOST: usize = 1 << 26; // 64 M records, 1.5 GB
+        const MOST: usize = MAX_RECORDS;
         let mut r = TrackReader::new();
         let _ = r.records.try_reserve((bytes / 20).min(MOST));
         r
@@ -231,6 +238,9 @@ impl TrackReader {
         let value: f64 = fields[3].parse().map_err(|_| err(TrackErrorKind::NotANumber { text: shorten(fields[3]) }))?;
         if !value.is_finite() {
             return Err(err(TrackErrorKind::NotFinite { text: shorten(fields[3]) }));
+        }
+        if self.records.len() >= MAX_RECORDS {
+            return Err(err(TrackErrorKind::TooMany));
         }
         let record = Record { frame, feature, value, line: at, dim };
         if let Some(last) = self.records.last()

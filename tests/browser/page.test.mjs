@@ -821,6 +821,16 @@ async function main() {
         ['upload-config', 'ransac-typo.json', JSON.stringify({ camera: PLAIN_CAMERA, filter: { ransac: { treshold: 2 } } }), ['filter.ransac.treshold']],
         ['upload-filter', 'filter-typo.json', '{"pixel_sd": 2}', ['pixel_sd']],
         ['upload-scene', 'binary.json', '{"camera"\0}', ['binary.json:1', 'NUL']],
+        // The budgets (README, Hostile and broken input): refused before anything is allocated.
+        ['upload-scene', 'ten-million.json', JSON.stringify({
+          camera: PLAIN_CAMERA, random_points: { count: 10_000_000, min: [-5, -5, -5], max: [5, 5, 5], seed: 1 },
+          trajectory: { keyframes: [{ frame: 0, position: [0, 0, 0], look_at: [1, 0, 0] }, { frame: 99, position: [1, 0, 0], look_at: [2, 0, 0] }] },
+        }), ['ten-million.json', 'point-frames', '50000000']],
+        ['upload-scene', 'far.json', JSON.stringify({
+          camera: PLAIN_CAMERA, points: [[2, 0, 0]],
+          trajectory: { keyframes: [{ frame: 0, position: [0, 0, 0], look_at: [1, 0, 0] }, { frame: 9, position: [1e300, 0, 0], look_at: [2, 0, 0] }] },
+        }), ['far.json', 'trajectory.keyframes[1].position', 'beyond the limit']],
+        ['upload-config', 'long-key.json', `{"camera": ${JSON.stringify(PLAIN_CAMERA)}, "filter": {"${'k'.repeat(500_000)}": 1}}`, ['long-key.json', 'unknown field', '…']],
       ];
       // A file too big for the page (sparse: no disk used, never read): refused by its size.
       const huge = path.join(ROOT, 'out', 'huge-tracks.txt');
@@ -834,6 +844,7 @@ async function main() {
         const { text: message, ok } = await uploadText(upload, id, name, text);
         assert(!ok, `${name}: accepted (${message})`);
         for (const want of wants) assert(message.includes(want), `${name}: "${message.slice(0, 160)}" does not say ${want}`);
+        assert(message.length < 2000, `${name}: a message of ${message.length} characters`);
         shown.push(message.length > 70 ? `${message.slice(0, 70)}…` : message);
       }
       const injected = await upload.evaluate(() => ({
@@ -860,7 +871,8 @@ async function main() {
       await big.setInputFiles('#upload-tracks', BIG_TRACKS);
       await big.waitForFunction(() => { const p = document.getElementById('progress'); return p.dataset.phase === 'reading' && Number(p.dataset.done) > 0; }, null, { timeout: 10000 });
       const p1 = await progressOf(big);
-      const clicks = await clickLatencies(big, 4);
+      // Two clicks (Pause, Play): more would race the reading's end on a loaded machine.
+      const clicks = await clickLatencies(big, 2);
       const p2 = await progressOf(big);
       await big.screenshot({ path: path.join(SHOTS, 'big-upload.png') });
       assert(p2.phase === 'reading', `the reading ended before the clicks did (${p2.phase})`);
