@@ -378,9 +378,134 @@ fn two_outputs_on_one_path_are_refused_and_nothing_is_written() {
     let (tracks, _, _) = simulated_room(&dir);
     let both = dir.join("both.txt");
     let o = monoslam(&["run", s(&tracks), "--config", &example("room"), "--trajectory", s(&both), "--map", s(&both)]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("is given for two outputs"), "{}", stderr(&o));
     assert!(!both.exists());
+}
+
+/// The names in `dir` that start with a dot: temporaries (`.NAME.tmp-PID`) or backups.
+fn hidden_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect()
+}
+
+#[test]
+fn a_directory_as_an_output_is_refused_before_anything_is_written() {
+    let dir = scratch("directory-output");
+    let tracks = dir.join("t.txt");
+    std::fs::write(&tracks, "previous contents\n").unwrap();
+    let sub = dir.join("some_dir");
+    std::fs::create_dir(&sub).unwrap();
+    for target in [format!("{}/", sub.display()), sub.display().to_string()] {
+        let o = monoslam(&["simulate", &example("room"), "--tracks", s(&tracks), "--truth-points", &target]);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        assert_eq!(
+            stderr(&o).trim(),
+            format!("monoslam: {target}: is a directory; an output must be a file (nothing was written)")
+        );
+        assert_eq!(std::fs::read_to_string(&tracks).unwrap(), "previous contents\n", "the first output is untouched");
+        assert!(hidden_files(&dir).is_empty(), "temporaries left: {:?}", hidden_files(&dir));
+        assert_eq!(std::fs::read_dir(&sub).unwrap().count(), 0);
+    }
+    // A directory that does not exist yet, named with a slash, is not a file either.
+    let o = monoslam(&["simulate", &example("room"), "--tracks", s(&tracks), "--truth", s(&dir.join("new/"))]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("new/: names a directory"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&tracks).unwrap(), "previous contents\n");
+    // And when all is well, the outputs replace the previous files and nothing else is left.
+    let o = monoslam(&["simulate", &example("room"), "--tracks", s(&tracks), "--truth", s(&dir.join("truth.tum"))]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_ne!(std::fs::read_to_string(&tracks).unwrap(), "previous contents\n");
+    assert!(hidden_files(&dir).is_empty(), "temporaries or backups left: {:?}", hidden_files(&dir));
+}
+
+/// An experiment of `seeds` runs on a 20-frame room, quick to run.
+fn tiny_experiment(seeds: usize) -> String {
+    format!(
+        r#"{{"name": "tiny", "description": "a few frames", "scene": "room", "seeds": {seeds},
+  "set": {{"trajectory.frames": 20, "trajectory.keyframes": [
+      {{"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]}},
+      {{"frame": 19, "position": [-1.8, -0.8, 1.2], "look_at": [0.9, 0.2, 0.8]}}]}}}}"#
+    )
+}
+
+#[test]
+fn sweep_runs_a_damaged_saved_row_again_instead_of_copying_it() {
+    let dir = scratch("sweep-damaged");
+    let exp = dir.join("tiny.json");
+    std::fs::write(&exp, tiny_experiment(5)).unwrap();
+    let out = dir.join("out");
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&out), "--jobs", "2"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 6);
+    let mut rows: Vec<PathBuf> = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "row"))
+        .collect();
+    rows.sort();
+    assert_eq!(rows.len(), 5);
+    let row = std::fs::read_to_string(&rows[0]).unwrap();
+    let fields: Vec<&str> = row.trim_end().split(',').collect();
+    // Too few fields, a word for a number, bytes that are not UTF-8, nothing.
+    std::fs::write(&rows[0], fields[..fields.len() - 1].join(",") + "\n").unwrap();
+    let mut word =
+        std::fs::read_to_string(&rows[1]).unwrap().trim_end().split(',').map(str::to_string).collect::<Vec<_>>();
+    word[1] = "abc".to_string();
+    std::fs::write(&rows[1], word.join(",") + "\n").unwrap();
+    std::fs::write(&rows[2], b"0,\xff\xfe\n").unwrap();
+    std::fs::write(&rows[3], "").unwrap();
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    for (row, why) in [
+        (&rows[0], "12 fields, the header has 13".to_string()),
+        (&rows[1], "ate_rmse is \"abc\", expected a number or nothing".to_string()),
+        (&rows[2], "not UTF-8 text".to_string()),
+        (&rows[3], "empty".to_string()),
+    ] {
+        let needle = format!("its saved row is damaged ({}: {why}); running it again", row.display());
+        assert!(err.contains(&needle), "`{err}` lacks `{needle}`");
+    }
+    assert_eq!(err.matches("monoslam: run seed=").count(), 4, "{err}");
+    assert!(err.contains("1 already in") && err.contains("4 to run"), "{err}");
+    let again = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(common::without_time(&again), common::without_time(&csv), "the rows are the runs' again");
+}
+
+#[test]
+fn sweep_refuses_an_experiment_without_runs() {
+    let dir = scratch("sweep-no-runs");
+    let tiny = tiny_experiment(1);
+    let cases = [
+        (tiny.replace(r#""seeds": 1"#, r#""seeds": []"#), "seeds: expected at least one seed"),
+        (tiny.replace(r#""seeds": 1"#, r#""list": []"#), "list: expected at least one point"),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let exp = dir.join(format!("e{i}.json"));
+        std::fs::write(&exp, text).unwrap();
+        let out = dir.join("out");
+        let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
+        assert_eq!(o.status.code(), Some(2), "{text}: {}", stderr(&o));
+        assert_eq!(stderr(&o).trim(), format!("monoslam: {}: {needle}, found an empty list", exp.display()));
+        assert!(!out.exists(), "nothing is written");
+    }
+}
+
+#[test]
+fn sweep_caps_the_worker_threads() {
+    let dir = scratch("sweep-jobs");
+    let exp = dir.join("tiny.json");
+    std::fs::write(&exp, tiny_experiment(1)).unwrap();
+    let o = monoslam(&["sweep", s(&exp), "--out", s(&dir.join("out")), "--jobs", "100000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let cores = std::thread::available_parallelism().unwrap().get();
+    let needle = format!("--jobs 100000 is more than 4 × the {cores} cores: using {} threads", 4 * cores);
+    assert!(stderr(&o).contains(&needle), "`{}` lacks `{needle}`", stderr(&o));
 }
 
 #[test]

@@ -327,6 +327,13 @@ impl Experiment {
                 Some(_) => return Err(SpecError::new("seeds", "expected a count or a list of seeds")),
             }
         };
+        // An experiment without runs is a mistake, not a sweep that succeeds at nothing.
+        if points.is_empty() {
+            return Err(SpecError::new("list", "expected at least one point, found an empty list"));
+        }
+        if seeds.is_empty() {
+            return Err(SpecError::new("seeds", "expected at least one seed, found an empty list"));
+        }
         if points.len().saturating_mul(seeds.len()) > MAX_RUNS {
             return Err(SpecError::new(
                 "grid",
@@ -669,6 +676,8 @@ mod tests {
             (r#"{"scene": "room", "grid": {"noise.pixel_std": []}}"#, "grid.noise.pixel_std"),
             (r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#, "camera.fx"),
             (r#"{"scene": "room", "seeds": 0}"#, "seeds"),
+            (r#"{"scene": "room", "seeds": []}"#, "seeds"),
+            (r#"{"scene": "room", "list": []}"#, "list"),
             (r#"{"scene": "room", "sweep": {}}"#, "sweep"),
             (r#"{"scene": {"file": "room.json"}}"#, "scene.file"),
             (r#"{"tracks": {"file": "t.txt"}}"#, "tracks.file"),

@@ -138,7 +138,7 @@ enum Command {
         /// The output folder (runs already in it are not run again).
         #[arg(long, value_name = "DIR")]
         out: PathBuf,
-        /// Worker threads (default: one per core).
+        /// Worker threads (default: one per core; at most 4 per core).
         #[arg(long)]
         jobs: Option<usize>,
     },
@@ -329,9 +329,8 @@ fn run_pipeline(source: &str, tracks: &Tracks, config: &Config, options: RunOpti
     out
 }
 
-/// Writes the outputs of a run all-or-nothing.
-fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>, Failure> {
-    let mut outputs = Outputs::default();
+/// Adds the outputs of a run that `paths` asks for.
+fn add_run_outputs(outputs: &mut Outputs, out: &RunOutput, paths: &RunOutputs) {
     if let Some(p) = &paths.report {
         outputs.add(Some(p), report_json(&out.report));
     }
@@ -341,8 +340,12 @@ fn write_run_outputs(out: &RunOutput, paths: &RunOutputs) -> Result<Vec<String>,
         let all: Vec<&MapPoint> = out.every_feature();
         outputs.add(paths.map_all.as_deref(), map_text(&all));
     }
+}
+
+/// Writes `outputs` all-or-nothing and returns the paths written.
+fn commit(outputs: Outputs) -> Result<Vec<String>, Failure> {
     let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
-    outputs.commit().context("writing the outputs (none was changed)")?;
+    outputs.commit()?;
     Ok(written)
 }
 
@@ -357,7 +360,9 @@ fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
     let options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
     let out = run_pipeline(&inputs.tracks.display().to_string(), &tracks, &config, options)?;
-    let written = write_run_outputs(&out, paths)?;
+    let mut outputs = Outputs::default();
+    add_run_outputs(&mut outputs, &out, paths);
+    let written = commit(outputs)?;
     summary::print(&inputs.tracks.display().to_string(), &out);
     if !written.is_empty() {
         outln!("wrote {}", written.join(", "));
@@ -379,19 +384,20 @@ fn cmd_demo(dir: &Path) -> Result<(), Failure> {
     let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
     let out = run_pipeline("the demo scene", &sim.tracks, &config, options)?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-    let mut inputs = Outputs::default();
-    inputs.add(Some(&dir.join("scene.json")), DEMO_SCENE.to_string());
-    inputs.add(Some(&dir.join("tracks.txt")), write_tracks(&sim.tracks));
-    inputs.add(Some(&dir.join("truth.tum")), write_tum(&sim.stamped_truth()));
-    inputs.add(Some(&dir.join("truth-points.txt")), write_points(&sim.points));
-    inputs.commit().context("writing the demo inputs")?;
+    // The inputs and the outputs together: all or nothing.
+    let mut outputs = Outputs::default();
+    outputs.add(Some(&dir.join("scene.json")), DEMO_SCENE.to_string());
+    outputs.add(Some(&dir.join("tracks.txt")), write_tracks(&sim.tracks));
+    outputs.add(Some(&dir.join("truth.tum")), write_tum(&sim.stamped_truth()));
+    outputs.add(Some(&dir.join("truth-points.txt")), write_points(&sim.points));
     let paths = RunOutputs {
         report: Some(dir.join("report.json")),
         trajectory: Some(dir.join("estimate.tum")),
         map: Some(dir.join("map.txt")),
         map_all: Some(dir.join("map-all.txt")),
     };
-    write_run_outputs(&out, &paths)?;
+    add_run_outputs(&mut outputs, &out, &paths);
+    outputs.commit()?;
     summary::print("the room scene (examples/scenes/room.json), σ = 1 px, initialised from the truth", &out);
     outln!(
         "wrote {}/: scene.json tracks.txt truth.tum truth-points.txt estimate.tum map.txt map-all.txt report.json",
@@ -420,8 +426,7 @@ fn cmd_simulate(
     outputs.add(Some(tracks), write_tracks(&sim.tracks));
     outputs.add(truth, write_tum(&sim.stamped_truth()));
     outputs.add(truth_points, write_points(&sim.points));
-    let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
-    outputs.commit().context("writing the outputs (none was changed)")?;
+    let written = commit(outputs)?;
     let stats = sim.tracks.stats();
     let per_frame = monoslam::tracks::Summary::of_with_zeros(
         sim.tracks.frames().map(|f| f.observations.len()).collect(),

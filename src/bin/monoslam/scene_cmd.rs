@@ -43,7 +43,7 @@ pub fn cmd_scene(a: &SceneArgs) -> Result<(), Failure> {
         .map_err(|e| bad_input(format!("{}: {e}", a.trajectory.display())))?;
     let mut outputs = Outputs::default();
     outputs.add(Some(a.out), serde_json::to_string(&scene).context("serialising the scene")? + "\n");
-    outputs.commit().context("writing the scene (nothing was changed)")?;
+    outputs.commit()?;
     let [lo, hi] = info.room;
     outln!(
         "{}: {} frames from pose {} at {} fps; {} points on the walls of a {:.1} × {:.1} × {:.1} m box and around the path; {} seen in the median frame",

@@ -4,11 +4,12 @@
 //! the first seed of each point, `<id>.trajectory.tum`, `<id>.truth.tum`, `<id>.map.txt`,
 //! `<id>.truth-points.txt`; `DIR/summary.csv`, `DIR/experiment.json`, `DIR/plots/*.svg`.
 
-use crate::cli::{Failure, bad_input};
+use crate::cli::{Failure, bad_input, read_text};
 use anyhow::Context;
 use monoslam::experiment::plot::{self, Plane, Series};
 use monoslam::experiment::{
-    Experiment, FrameRow, RunSpec, Source, ate_percent, band, mean_and_quantiles, num, parse_frames_csv,
+    Experiment, FrameRow, RunSpec, SUMMARY_COLUMNS, Source, ate_percent, band, mean_and_quantiles, num,
+    parse_frames_csv,
 };
 use monoslam::formats::points::{parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
@@ -19,15 +20,102 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-/// Writes `text` to `path` through a temporary beside it.
+/// Writes `text` to `path` through a temporary beside it (removed again on failure).
 fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
     let tmp = path.with_file_name(format!(
         ".{}.tmp-{}",
         path.file_name().unwrap_or_default().to_string_lossy(),
         std::process::id()
     ));
-    std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot replace", path.display()))
+    let result = std::fs::write(&tmp, text)
+        .with_context(|| format!("{}: cannot write", path.display()))
+        .and_then(|()| std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot replace", path.display())));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// The largest `.row` file read (a row is a few hundred bytes).
+const MAX_ROW_BYTES: u64 = 1 << 20;
+
+/// A run's saved row, read and checked like input: one line ending with a newline, the header's
+/// number of fields, the run's seed, numbers where numbers belong. Returns the line (without its
+/// newline) and its fields, or what is wrong.
+fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, Vec<String>), String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|err| format!("cannot read: {err}"))?;
+    let mut bytes = Vec::new();
+    file.take(MAX_ROW_BYTES + 1).read_to_end(&mut bytes).map_err(|err| format!("cannot read: {err}"))?;
+    if bytes.len() as u64 > MAX_ROW_BYTES {
+        return Err(format!("larger than {} MB", MAX_ROW_BYTES >> 20));
+    }
+    let text = String::from_utf8(bytes).map_err(|_| "not UTF-8 text".to_string())?;
+    if text.trim().is_empty() {
+        return Err("empty".to_string());
+    }
+    let line = text.strip_suffix('\n').ok_or("no newline at its end: cut short")?;
+    if line.contains(['\n', '\r']) {
+        return Err("more than one line".to_string());
+    }
+    let fields = split_csv(line)?;
+    let expected = e.parameters.len() + SUMMARY_COLUMNS.len() + 1;
+    if fields.len() != expected {
+        return Err(format!("{} fields, the header has {expected}", fields.len()));
+    }
+    let names = SUMMARY_COLUMNS.iter().copied().chain(["time_ms"]);
+    for (name, value) in names.zip(&fields[e.parameters.len()..]) {
+        let number = || value.parse::<f64>().is_ok_and(f64::is_finite);
+        let (ok, expected) = match name {
+            "seed" => {
+                let seed = run.seed.map(|s| s.to_string()).unwrap_or_default();
+                (*value == seed, format!("{seed:?}, the run's seed"))
+            }
+            "frames" => (value.parse::<u64>().is_ok(), "a count".to_string()),
+            "diverged" => (value == "true" || value == "false", "true or false".to_string()),
+            "time_ms" => (number(), "a number".to_string()),
+            _ => (value.is_empty() || number(), "a number or nothing".to_string()),
+        };
+        if !ok {
+            let shown: String = value.chars().take(40).collect();
+            return Err(format!("{name} is {shown:?}, expected {expected}"));
+        }
+    }
+    Ok((line.to_string(), fields))
+}
+
+/// The fields of a CSV line (`"…"` quotes a field, `""` a quote inside it).
+fn split_csv(line: &str) -> Result<Vec<String>, String> {
+    let mut fields = Vec::new();
+    let mut chars = line.chars().peekable();
+    loop {
+        let mut field = String::new();
+        if chars.peek() == Some(&'"') {
+            chars.next();
+            loop {
+                match chars.next() {
+                    Some('"') if chars.peek() == Some(&'"') => {
+                        chars.next();
+                        field.push('"');
+                    }
+                    Some('"') => break,
+                    Some(c) => field.push(c),
+                    None => return Err("a quote is not closed".to_string()),
+                }
+            }
+            if !matches!(chars.peek(), None | Some(',')) {
+                return Err("a quoted field goes on after its closing quote".to_string());
+            }
+        } else {
+            while let Some(c) = chars.next_if(|c| *c != ',') {
+                field.push(c);
+            }
+        }
+        fields.push(field);
+        if chars.next().is_none() {
+            return Ok(fields);
+        }
+    }
 }
 
 fn run_file(dir: &Path, run: &RunSpec, suffix: &str) -> PathBuf {
@@ -61,18 +149,46 @@ fn execute(e: &Experiment, dir: &Path, run: &RunSpec) -> anyhow::Result<()> {
 
 /// Runs an experiment file into `out`.
 pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    let text = read_text(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut load = |p: &str| {
-        std::fs::read_to_string(base.join(p)).map_err(|e| format!("{}: cannot read: {e}", base.join(p).display()))
-    };
+    let mut load = |p: &str| read_text(&base.join(p)).map_err(|f| f.message);
     let e = Experiment::from_json(&text, &mut load).map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
     let plan = e.plan().map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
+    // More threads than this only costs memory (each has its stack): `--jobs 100000` is capped.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = match jobs {
+        Some(n) if n > 4 * cores => {
+            errln!("monoslam: --jobs {n} is more than 4 × the {cores} cores: using {} threads", 4 * cores);
+            4 * cores
+        }
+        Some(n) => n,
+        None => 0,
+    };
     std::fs::create_dir_all(out.join("runs")).with_context(|| format!("{}: cannot create", out.display()))?;
     std::fs::create_dir_all(out.join("plots")).with_context(|| format!("{}: cannot create", out.display()))?;
     write_atomic(&out.join("experiment.json"), &text)?;
 
-    let todo: Vec<&RunSpec> = plan.iter().filter(|r| !run_file(out, r, "row").exists()).collect();
+    // A run is done when its row is there and reads well; a damaged row is run again.
+    let todo: Vec<&RunSpec> = plan
+        .iter()
+        .filter(|r| {
+            let row = run_file(out, r, "row");
+            if std::fs::symlink_metadata(&row).is_err_and(|err| err.kind() == std::io::ErrorKind::NotFound) {
+                return true;
+            }
+            match read_row(&e, r, &row) {
+                Ok(_) => false,
+                Err(why) => {
+                    errln!(
+                        "monoslam: run {}: its saved row is damaged ({}: {why}); running it again",
+                        e.label(r),
+                        row.display()
+                    );
+                    true
+                }
+            }
+        })
+        .collect();
     let skipped = plan.len() - todo.len();
     errln!(
         "{}: {} runs ({} points × {} seeds); {} already in {}, {} to run",
@@ -84,10 +200,7 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
         out.display(),
         todo.len()
     );
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .context("starting the worker threads")?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().context("starting the worker threads")?;
     let tty = std::io::stderr().is_terminal();
     let started = Instant::now();
     let progress = Mutex::new((0usize, 0.0f64));
@@ -128,10 +241,11 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
     let mut summary = e.summary_header() + "\n";
     let mut rows: Vec<Option<Vec<String>>> = Vec::with_capacity(plan.len());
     for run in &plan {
-        match std::fs::read_to_string(run_file(out, run, "row")) {
-            Ok(line) => {
+        match read_row(&e, run, &run_file(out, run, "row")) {
+            Ok((line, fields)) => {
                 summary.push_str(&line);
-                rows.push(Some(line.trim_end().split(',').map(str::to_string).collect()));
+                summary.push('\n');
+                rows.push(Some(fields));
             }
             Err(_) => rows.push(None),
         }
@@ -389,4 +503,18 @@ fn write_plots(
         }
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::split_csv;
+
+    #[test]
+    fn csv_fields_may_be_quoted() {
+        assert_eq!(split_csv("a,,b").unwrap(), ["a", "", "b"]);
+        assert_eq!(split_csv(r#""x,y",1,"say ""hi""""#).unwrap(), ["x,y", "1", r#"say "hi""#]);
+        assert_eq!(split_csv("").unwrap(), [""]);
+        assert!(split_csv(r#""open,1"#).is_err());
+        assert!(split_csv(r#""a"b,1"#).is_err());
+    }
 }

@@ -3,7 +3,6 @@
 
 use crate::cli::{Failure, bad_input, read_config, read_tracks};
 use crate::output::Outputs;
-use anyhow::Context;
 use monoslam::run::SETTLE_FRAMES;
 use monoslam::run::tune::{Candidate, TuneOptions, Tuning, tune};
 use std::io::IsTerminal;
@@ -42,7 +41,7 @@ pub fn cmd_tune(a: &TuneArgs) -> Result<(), Failure> {
     if let Some(out) = a.out {
         let mut outputs = Outputs::default();
         outputs.add(Some(out), text.clone());
-        outputs.commit().context("writing the filter (nothing was changed)")?;
+        outputs.commit()?;
     }
     print_table(a.tracks, &tuning, &options, start.elapsed().as_secs_f64());
     out!("{text}");
