@@ -333,7 +333,7 @@ impl Experiment {
                     (0..n).map(Some).collect()
                 }
                 Some(Value::Array(a)) if a.is_empty() => {
-                    return Err(SpecError::new("seeds", "an empty list gives no run: give at least one seed"));
+                    return Err(SpecError::new("seeds", "expected at least one seed, found an empty list"));
                 }
                 Some(Value::Array(a)) if a.len() > MAX_RUNS => {
                     return Err(SpecError::new("seeds", format!("more than the limit of {MAX_RUNS} runs")));
@@ -352,9 +352,6 @@ impl Experiment {
         // An experiment without runs is a mistake, not a sweep that succeeds at nothing.
         if points.is_empty() {
             return Err(SpecError::new("list", "expected at least one point, found an empty list"));
-        }
-        if seeds.is_empty() {
-            return Err(SpecError::new("seeds", "expected at least one seed, found an empty list"));
         }
         if points.len().saturating_mul(seeds.len()) > MAX_RUNS {
             return Err(SpecError::new(
@@ -380,6 +377,22 @@ impl Experiment {
         let runs = experiment.plan()?;
         for run in runs.iter().step_by(experiment.seeds.len()) {
             experiment.check(run)?;
+        }
+        // Two runs that are the same run (a seed or a point given twice) would write one file.
+        let mut first_of: std::collections::HashMap<&str, &RunSpec> = std::collections::HashMap::new();
+        for run in &runs {
+            if let Some(first) = first_of.insert(&run.id, run) {
+                let key = if first.point == run.point { "seeds" } else { "grid" };
+                return Err(SpecError::new(
+                    key,
+                    format!(
+                        "runs {} and {} are the same run ({}): give each seed and each point once",
+                        first.index,
+                        run.index,
+                        experiment.label(run)
+                    ),
+                ));
+            }
         }
         Ok(experiment)
     }
@@ -751,6 +764,8 @@ mod tests {
             (r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#, "camera.fx"),
             (r#"{"scene": "room", "seeds": 0}"#, "seeds"),
             (r#"{"scene": "room", "seeds": []}"#, "seeds"),
+            (r#"{"scene": "room", "seeds": [1, 2, 1]}"#, "seeds"),
+            (r#"{"scene": "room", "grid": {"noise.pixel_std": [1, 2, 1]}}"#, "grid"),
             (r#"{"scene": "room", "list": []}"#, "list"),
             (r#"{"scene": "room", "sweep": {}}"#, "sweep"),
             (r#"{"scene": {"file": "room.json"}}"#, "scene.file"),
