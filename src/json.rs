@@ -23,9 +23,31 @@ impl SpecError {
 }
 
 /// The longest key an error names, in characters.
-pub const MAX_KEY_CHARS: usize = 200;
-/// The longest message an error gives, in characters.
+pub const MAX_KEY_CHARS: usize = 100;
+/// The longest message an error gives, in characters (the input it echoes is clipped to
+/// [`MAX_KEY_CHARS`] first).
 pub const MAX_MESSAGE_CHARS: usize = 600;
+
+/// `message` with each stretch between two quote marks (backticks or double quotes: serde echoes
+/// the input so, "unknown field `…`", "invalid type: string \"…\"") cut to `max` characters.
+pub fn clip_quoted(message: &str, max: usize) -> String {
+    let mut out = String::with_capacity(message.len().min(8 * max));
+    let mut run = 0; // characters since the last quote mark
+    for c in message.chars() {
+        if c == '`' || c == '"' {
+            run = 0;
+            out.push(c);
+            continue;
+        }
+        run += 1;
+        if run <= max {
+            out.push(c);
+        } else if run == max + 1 {
+            out.push('…');
+        }
+    }
+    out
+}
 
 /// `text` cut to its first `max` characters, with "…" when it was longer.
 pub fn clip(text: &str, max: usize) -> String {
@@ -47,7 +69,7 @@ pub fn parse_json<T: DeserializeOwned>(text: &str) -> Result<T, SpecError> {
     let value = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let key = if path == "." { String::new() } else { path };
-        SpecError::new(key, e.into_inner().to_string())
+        SpecError::new(key, clip_quoted(&e.into_inner().to_string(), MAX_KEY_CHARS))
     })?;
     Ok(value)
 }
@@ -81,4 +103,28 @@ pub fn vector3(key: &str, v: [f64; 3]) -> Result<nalgebra::Vector3<f64>, SpecErr
         finite(&format!("{key}[{i}]"), *x)?;
     }
     Ok(nalgebra::Vector3::from(v))
+}
+
+#[cfg(test)]
+mod clip_tests {
+    use super::*;
+
+    #[test]
+    fn echoed_input_is_clipped_and_the_rest_of_the_message_kept() {
+        assert_eq!(clip("abcdef", 3), "abc…");
+        assert_eq!(clip("abc", 3), "abc");
+        let key = "k".repeat(100_000);
+        let text = format!(r#"{{"{key}": 1, "b": 2}}"#);
+        #[derive(serde::Deserialize, Debug)]
+        #[serde(deny_unknown_fields)]
+        #[allow(dead_code)]
+        struct S {
+            b: u8,
+        }
+        let e = parse_json::<S>(&text).unwrap_err();
+        let expect = format!("unknown field `{}…`, expected `b`", "k".repeat(MAX_KEY_CHARS));
+        assert!(e.message.starts_with(&expect), "{}", &e.message[..300.min(e.message.len())]);
+        assert!(e.to_string().chars().count() < 2 * MAX_KEY_CHARS + 60, "{} characters", e.to_string().len());
+        assert_eq!(clip_quoted("a `abcdefgh` and \"pq\"", 5), "a `abcde…` and \"pq\"");
+    }
 }
