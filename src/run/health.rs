@@ -29,6 +29,9 @@ pub enum WarningKind {
     Recoveries,
     /// The filter failed numerically.
     Failed,
+    /// The state reached its limit of features ([`crate::spec::filter::MAX_STATE_FEATURES`]):
+    /// no more were added, and each step was slow.
+    StateLimit,
 }
 
 /// One warning about a run.
@@ -52,7 +55,7 @@ pub struct Health {
     pub rejected_share: Option<f64>,
     /// Frames in which the gate's recovery inflated the process noise.
     pub recovery_frames: usize,
-    /// False when a warning other than about recoveries was raised.
+    /// False when a warning other than about recoveries or the state's limit was raised.
     pub trusted: bool,
     /// What went wrong, in frame order, then the run-wide ones.
     pub warnings: Vec<Warning>,
@@ -129,6 +132,18 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             ),
         });
     }
+    let limit = crate::spec::filter::MAX_STATE_FEATURES;
+    let full: Vec<u32> = per_frame.iter().filter(|f| f.features_in_state >= limit).map(|f| f.frame).collect();
+    if let (Some(&a), Some(&b)) = (full.first(), full.last()) {
+        warnings.push(Warning {
+            kind: WarningKind::StateLimit,
+            frames: [a, b],
+            message: format!(
+                "frames {a}–{b}: the state held its limit of {limit} features, so new ones were not added; each step costs about a second there (P is {n}² numbers): set max_features to 100–200",
+                n = crate::ekf::motion::CAMERA_DIM + 6 * limit
+            ),
+        });
+    }
     if let Some(message) = failure {
         warnings.push(Warning {
             kind: WarningKind::Failed,
@@ -136,7 +151,8 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             message: message.to_string(),
         });
     }
-    let trusted = warnings.iter().all(|w| w.kind == WarningKind::Recoveries);
+    // A recovery or a full state is said, but does not make the estimate wrong.
+    let trusted = warnings.iter().all(|w| matches!(w.kind, WarningKind::Recoveries | WarningKind::StateLimit));
     Health { blind_frames: blind.len(), rejected_share, recovery_frames, trusted, warnings }
 }
 
@@ -207,5 +223,20 @@ mod tests {
         assert_eq!(kinds, vec![WarningKind::Inconsistent, WarningKind::Failed]);
         let noisy: Vec<FrameReport> = (0..30).map(|f| line(f, 10, 10)).collect();
         assert_eq!(assess(&noisy, None, None).warnings[0].kind, WarningKind::Rejections);
+    }
+
+    #[test]
+    fn a_full_state_is_said_with_its_frames_and_does_not_spoil_the_trust() {
+        let mut run: Vec<FrameReport> = (0..30).map(|f| line(f, 20, 1)).collect();
+        for f in &mut run[12..20] {
+            f.features_in_state = crate::spec::filter::MAX_STATE_FEATURES;
+        }
+        let h = assess(&run, Some(1.0), None);
+        assert!(h.trusted, "{h:?}");
+        assert_eq!(
+            (h.warnings.len(), h.warnings[0].kind, h.warnings[0].frames),
+            (1, WarningKind::StateLimit, [12, 19])
+        );
+        assert!(h.warnings[0].message.starts_with("frames 12–19: the state held its limit of 1000 features"));
     }
 }
