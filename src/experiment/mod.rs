@@ -131,6 +131,11 @@ pub struct Experiment {
 pub const MAX_RUNS: usize = 100_000;
 /// Seeds are at most 2⁵³ (the page holds them as JS numbers, exact up to there).
 pub const MAX_SEED: u64 = 1 << 53;
+/// At most this many bytes of parameter values in a grid's points (each value counted as its
+/// JSON text plus 16 bytes): each point holds its own copy of its values, so a large value in a
+/// grid is copied once per combination of the other parameters. Checked with the product,
+/// before the points are made.
+pub const MAX_POINT_BYTES: usize = 32 << 20;
 
 /// The grid parameter that gives each point its own scene.
 pub const SCENE_PARAMETER: &str = "scene";
@@ -251,6 +256,22 @@ impl Experiment {
                         format!("its {product} points are more than the limit of {MAX_RUNS} runs"),
                     ));
                 }
+                // Each value of a parameter with n values is copied into product / n points.
+                let bytes =
+                    grid.values().filter_map(Value::as_array).filter(|a| !a.is_empty()).fold(0usize, |sum, a| {
+                        let one: usize = a.iter().map(|v| v.to_string().len() + 16).sum();
+                        sum.saturating_add((product / a.len()).saturating_mul(one))
+                    });
+                if bytes > MAX_POINT_BYTES {
+                    return Err(SpecError::new(
+                        "grid",
+                        format!(
+                            "its {product} points would hold {bytes} bytes of parameter values, more than the limit of \
+                             {MAX_POINT_BYTES} (each point holds a copy of its values): put large values in `set` or in \
+                             the scene"
+                        ),
+                    ));
+                }
                 let mut points: Vec<Vec<Value>> = vec![Vec::new()];
                 for (k, values) in grid {
                     let values = values
@@ -266,9 +287,10 @@ impl Experiment {
             }
             (None, Some(list)) => {
                 let mut parameters: Vec<String> = Vec::new();
+                let mut seen = std::collections::HashSet::new();
                 for p in list {
                     for k in p.keys() {
-                        if !parameters.contains(k) {
+                        if seen.insert(k.as_str()) {
                             parameters.push(k.clone());
                         }
                     }
@@ -301,15 +323,16 @@ impl Experiment {
             if !is_scene {
                 return Err(SpecError::new("grid.scene", "a `scene` parameter needs scenes, not `tracks`"));
             }
-            let mut named: Vec<Value> = Vec::new(); // the parameter's values, as `scenes` holds them
+            // The parameter's values (as JSON text) and their index in `scenes`.
+            let mut named: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
             for (i, point) in points.iter().enumerate() {
                 let v = &point[k];
-                let index = match named.iter().position(|n| n == v) {
-                    Some(j) => j,
+                let index = match named.get(&v.to_string()) {
+                    Some(&j) => j,
                     None => {
                         scenes.push(scene_of(&mut file_text, &format!("scene (point {i})"), v)?);
-                        named.push(v.clone());
-                        named.len() - 1
+                        named.insert(v.to_string(), scenes.len() - 1);
+                        scenes.len() - 1
                     }
                 };
                 point_scenes[i] = Some(index);
@@ -369,10 +392,10 @@ impl Experiment {
             scenes,
         };
         // Every run must be valid: check each point now, before anything runs (a seed changes
-        // only seeds, which are valid whatever they are).
-        let runs = experiment.plan()?;
-        for run in runs.iter().step_by(experiment.seeds.len()) {
-            experiment.check(run)?;
+        // only seeds, which are valid whatever they are), one at a time, so that a bad point is
+        // named before the files of the others are made.
+        for point in 0..experiment.points.len() {
+            experiment.check(point, experiment.seeds[0])?;
         }
         Ok(experiment)
     }
@@ -425,8 +448,13 @@ impl Experiment {
 
     /// The scene (or config) file of a run after the parameters and its seed, as JSON.
     pub fn document(&self, run: &RunSpec) -> Result<Value, SpecError> {
-        let (mut document, _) = self.point_document(run.point)?;
-        if let Some(s) = run.seed {
+        self.seeded_document(run.point, run.seed)
+    }
+
+    /// The file of `point` with `seed`.
+    fn seeded_document(&self, point: usize, seed: Option<u64>) -> Result<Value, SpecError> {
+        let (mut document, _) = self.point_document(point)?;
+        if let Some(s) = seed {
             set_path(&mut document, "noise.seed", s.into()).map_err(|e| SpecError::new("seeds", e))?;
             for (key, offset) in [("outliers", 1000), ("dropout", 2000), ("track_swaps", 3000)] {
                 if document.get(key).is_some_and(Value::is_object) {
@@ -438,10 +466,10 @@ impl Experiment {
         Ok(document)
     }
 
-    /// Checks that a run's files are valid (scene and config), naming the run.
-    fn check(&self, run: &RunSpec) -> Result<(), SpecError> {
-        let text = self.document(run)?.to_string();
-        let label = self.label(run);
+    /// Checks that the files of `point` with `seed` are valid (scene and config), naming the run.
+    fn check(&self, point: usize, seed: Option<u64>) -> Result<(), SpecError> {
+        let text = self.seeded_document(point, seed)?.to_string();
+        let label = self.point_label(point, seed);
         let wrap = |e: SpecError| SpecError::new(e.key.clone(), format!("{} (in run {label})", e.message));
         if matches!(self.source, Source::Scene(_)) {
             Scene::from_json(&text).map_err(wrap)?;
@@ -452,13 +480,14 @@ impl Experiment {
 
     /// `param=value, …, seed=s` of a run, for messages.
     pub fn label(&self, run: &RunSpec) -> String {
-        let mut parts: Vec<String> = self
-            .parameters
-            .iter()
-            .zip(&self.points[run.point])
-            .map(|(k, v)| format!("{k}={}", value_text(v)))
-            .collect();
-        if let Some(s) = run.seed {
+        self.point_label(run.point, run.seed)
+    }
+
+    /// The label of `point` with `seed`.
+    fn point_label(&self, point: usize, seed: Option<u64>) -> String {
+        let mut parts: Vec<String> =
+            self.parameters.iter().zip(&self.points[point]).map(|(k, v)| format!("{k}={}", value_text(v))).collect();
+        if let Some(s) = seed {
             parts.push(format!("seed={s}"));
         }
         if parts.is_empty() { "the only run".to_string() } else { parts.join(", ") }
@@ -753,6 +782,34 @@ mod tests {
         }
         let e = parse(r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#).unwrap_err();
         assert!(e.message.contains("in run camera.fx=-1"), "{e}");
+    }
+
+    #[test]
+    fn hostile_grids_and_lists_are_refused_quickly() {
+        let numbers = |n: usize| (0..n).map(|i| i.to_string()).collect::<Vec<_>>().join(", ");
+        // A large value in a grid is copied into every point: 300 kB × 10⁴ points is refused
+        // before the points are made.
+        let big = format!("{{{}}}", (0..20_000).map(|i| format!(r#""k{i}": {i}"#)).collect::<Vec<_>>().join(", "));
+        let text = format!(
+            r#"{{"scene": "room", "grid": {{"outliers": [{big}], "noise.pixel_std": [{}]}}}}"#,
+            numbers(10_000)
+        );
+        let e = parse(&text).unwrap_err();
+        assert_eq!(e.key, "grid");
+        assert!(e.message.contains(&format!("more than the limit of {MAX_POINT_BYTES}")), "{e}");
+        // Many distinct scenes, many parameters, a large `set`: each is refused at the first bad
+        // point, in linear time (each once took minutes).
+        let start = std::time::Instant::now();
+        let scenes = (0..20_000).map(|i| format!(r#"{{"a": {i}}}"#)).collect::<Vec<_>>().join(", ");
+        let e = parse(&format!(r#"{{"scene": "room", "grid": {{"scene": [{scenes}]}}}}"#)).unwrap_err();
+        assert!(e.message.contains("(in run scene={\"a\":0}"), "{e}");
+        let list = (0..20_000).map(|i| format!(r#"{{"k{i}": 1}}"#)).collect::<Vec<_>>().join(", ");
+        assert_eq!(parse(&format!(r#"{{"scene": "room", "list": [{list}]}}"#)).unwrap_err().key, "list[0]");
+        let set = (0..20_000).map(|i| format!(r#""x{i}": 1"#)).collect::<Vec<_>>().join(", ");
+        let text =
+            format!(r#"{{"scene": "room", "set": {{{set}}}, "grid": {{"noise.pixel_std": [{}]}}}}"#, numbers(20_000));
+        assert_eq!(parse(&text).unwrap_err().key, "x0");
+        assert!(start.elapsed().as_secs_f64() < 10.0, "{:?}", start.elapsed());
     }
 
     #[test]

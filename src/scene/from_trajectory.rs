@@ -78,11 +78,37 @@ pub enum TrajectorySceneError {
         pose: usize,
     },
     /// The point count asked for is outside the scene's limits.
-    #[error("--points must be 1 to {max}, found {found}")]
+    #[error(
+        "--points must be 1 to {max} for {frames} frames (a scene is at most {} points and {} point-frames), found {found}",
+        crate::scene::MAX_POINTS,
+        crate::scene::MAX_POINT_FRAMES
+    )]
     Points {
         /// What was asked.
         found: usize,
         /// The largest allowed.
+        max: usize,
+        /// The frames of the scene.
+        frames: usize,
+    },
+    /// Fewer than two frames asked for.
+    #[error("--frames {frames}: a scene needs at least 2")]
+    FewFrames {
+        /// What was asked.
+        frames: usize,
+    },
+    /// More frames than a scene of the fewest points may have.
+    #[error(
+        "{frames} poses from pose {start} are more than the limit of {max} frames (a scene of {} points over them would be more than {} point-frames): use --start and --frames",
+        POINT_RANGE.0,
+        crate::scene::MAX_POINT_FRAMES
+    )]
+    TooLong {
+        /// The first pose asked for.
+        start: usize,
+        /// The frames asked for.
+        frames: usize,
+        /// The most allowed.
         max: usize,
     },
 }
@@ -114,10 +140,21 @@ pub fn scene_from_trajectory(
     options: &TrajectoryScene,
 ) -> Result<(Value, TrajectorySceneInfo), TrajectorySceneError> {
     let available = poses.len().saturating_sub(options.start);
+    if let Some(frames) = options.frames.filter(|&f| f < 2) {
+        return Err(TrajectorySceneError::FewFrames { frames });
+    }
     let count = options.frames.map_or(available, |f| f.min(available));
     if count < 2 {
         return Err(TrajectorySceneError::TooShort { start: options.start, available });
     }
+    // The scene is at most MAX_POINT_FRAMES point-frames (`Scene` refuses more), so the points
+    // it may have depend on its frames; the visibility measured below stays within that too.
+    let point_frames = crate::scene::MAX_POINT_FRAMES as usize;
+    let max_frames = point_frames / POINT_RANGE.0;
+    if count > max_frames {
+        return Err(TrajectorySceneError::TooLong { start: options.start, frames: count, max: max_frames });
+    }
+    let max_points = (point_frames / count).min(crate::scene::MAX_POINTS);
     let used = &poses[options.start..options.start + count];
     for (i, p) in used.iter().enumerate() {
         let pose = options.start + i + 1;
@@ -146,14 +183,16 @@ pub fn scene_from_trajectory(
     let (lo, hi) = (lo - margin, hi + margin);
     let frames: Vec<Pose> = used.iter().map(|p| p.pose).collect();
     let points = match options.points {
-        Some(n) if n == 0 || n > crate::scene::MAX_POINTS => {
-            return Err(TrajectorySceneError::Points { found: n, max: crate::scene::MAX_POINTS });
+        Some(n) if n == 0 || n > max_points => {
+            return Err(TrajectorySceneError::Points { found: n, max: max_points, frames: count });
         }
         Some(n) => draw_points(options.seed, n, &lo, &hi, &path),
         None => {
             let first = draw_points(options.seed, FIRST_DRAW, &lo, &hi, &path);
-            let seen = median_visible(camera, &frames, &first).max(1);
-            let n = (FIRST_DRAW * TARGET_VISIBLE / seen).clamp(POINT_RANGE.0, POINT_RANGE.1);
+            // Measured in every frame, or in evenly spaced ones on a path too long for that.
+            let step = (count * FIRST_DRAW).div_ceil(point_frames);
+            let seen = median_visible(camera, &frames[..].iter().step_by(step).copied().collect::<Vec<_>>(), &first);
+            let n = (FIRST_DRAW * TARGET_VISIBLE / seen.max(1)).clamp(POINT_RANGE.0, POINT_RANGE.1.min(max_points));
             draw_points(options.seed, n, &lo, &hi, &path)
         }
     };
@@ -288,7 +327,25 @@ mod tests {
             scene_from_trajectory(&back, &cam, &cam_json, &opts),
             Err(TrajectorySceneError::NotIncreasing { pose: 4, .. })
         ));
-        let e = scene_from_trajectory(&walk(5), &cam, &cam_json, &TrajectoryScene { points: Some(0), ..opts });
+        let e = scene_from_trajectory(&walk(5), &cam, &cam_json, &TrajectoryScene { points: Some(0), ..opts.clone() });
         assert!(matches!(e, Err(TrajectorySceneError::Points { found: 0, .. })));
+        let e = scene_from_trajectory(&walk(5), &cam, &cam_json, &TrajectoryScene { frames: Some(0), ..opts.clone() });
+        assert_eq!(e.unwrap_err().to_string(), "--frames 0: a scene needs at least 2");
+    }
+
+    #[test]
+    fn the_points_stay_within_the_point_frame_limit() {
+        let (cam, cam_json) = camera();
+        // 1000 frames: at most 50000 points (5·10⁷ point-frames), refused before they are drawn.
+        let opts = TrajectoryScene { points: Some(10_000_000), ..Default::default() };
+        let e = scene_from_trajectory(&walk(1000), &cam, &cam_json, &opts).unwrap_err();
+        assert_eq!(e, TrajectorySceneError::Points { found: 10_000_000, max: 50_000, frames: 1000 });
+        assert!(e.to_string().starts_with("--points must be 1 to 50000 for 1000 frames"), "{e}");
+        let poses = walk(250_001);
+        let e = scene_from_trajectory(&poses, &cam, &cam_json, &TrajectoryScene::default()).unwrap_err();
+        assert_eq!(e, TrajectorySceneError::TooLong { start: 0, frames: 250_001, max: 250_000 });
+        let opts = TrajectoryScene { frames: Some(250_000), ..Default::default() };
+        let (_, info) = scene_from_trajectory(&poses, &cam, &cam_json, &opts).unwrap();
+        assert_eq!(info.points, 200, "the automatic count stays within the limit");
     }
 }

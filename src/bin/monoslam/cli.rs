@@ -186,8 +186,12 @@ pub fn main() -> ExitCode {
             cmd_simulate(&scene, &tracks, truth.as_deref(), truth_points.as_deref())
         }
         Command::Scene { trajectory, out, camera, points, seed, start, frames, pixel_std } => {
-            if !(pixel_std.is_finite() && pixel_std >= 0.0) {
-                Err(bad_input(format!("--pixel-std must be a number ≥ 0, found {pixel_std}")))
+            if !(0.0..=monoslam::scene::MAX_PIXEL_STD).contains(&pixel_std) {
+                let found = if pixel_std.abs() < 1e6 { pixel_std.to_string() } else { format!("{pixel_std:e}") };
+                Err(bad_input(format!(
+                    "--pixel-std must be a number from 0 to {} px, found {found}",
+                    monoslam::scene::MAX_PIXEL_STD
+                )))
             } else {
                 let options = monoslam::scene::TrajectoryScene { start, frames, points, seed, pixel_std };
                 crate::scene_cmd::cmd_scene(&crate::scene_cmd::SceneArgs {

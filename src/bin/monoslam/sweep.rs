@@ -61,11 +61,10 @@ fn execute(e: &Experiment, dir: &Path, run: &RunSpec) -> anyhow::Result<()> {
 
 /// Runs an experiment file into `out`.
 pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Failure> {
-    let text = std::fs::read_to_string(path).map_err(|e| bad_input(format!("{}: cannot read: {e}", path.display())))?;
+    // Read whole, at most 256 MB each (`/dev/zero` is refused, not read until memory runs out).
+    let text = crate::cli::read_text(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut load = |p: &str| {
-        std::fs::read_to_string(base.join(p)).map_err(|e| format!("{}: cannot read: {e}", base.join(p).display()))
-    };
+    let mut load = |p: &str| crate::cli::read_text(&base.join(p)).map_err(|f| f.message);
     let e = Experiment::from_json(&text, &mut load).map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
     let plan = e.plan().map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
     std::fs::create_dir_all(out.join("runs")).with_context(|| format!("{}: cannot create", out.display()))?;
