@@ -186,6 +186,16 @@ impl Experiment {
         text: &str,
         load: &mut dyn FnMut(&str) -> Result<String, String>,
     ) -> Result<Experiment, SpecError> {
+        Self::from_json_with_progress(text, load, &mut |_, _| {})
+    }
+
+    /// [`Self::from_json`], calling `progress(done, total)` as its points are checked (each
+    /// point's scene and config are validated before anything runs: for 10⁵ points, seconds).
+    pub fn from_json_with_progress(
+        text: &str,
+        load: &mut dyn FnMut(&str) -> Result<String, String>,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<Experiment, SpecError> {
         let spec: ExperimentSpec = parse_json(text)?;
         let mut file_text = |key: &str, v: &Value| -> Result<String, SpecError> {
             match v.get("file").and_then(Value::as_str) {
@@ -398,8 +408,10 @@ impl Experiment {
         // Every run must be valid: check each point now, before anything runs (a seed changes
         // only seeds, which are valid whatever they are), one at a time, so that a bad point is
         // named before the files of the others are made.
-        for point in 0..experiment.points.len() {
+        let total = experiment.points.len();
+        for point in 0..total {
             experiment.check(point, experiment.seeds[0])?;
+            progress(point + 1, total);
         }
         // Two runs that are the same run (a seed or a point given twice) would write one file.
         let runs = experiment.plan()?;

@@ -152,7 +152,21 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
     let text = read_text(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut load = |p: &str| read_text(&base.join(p)).map_err(|f| f.message);
-    let e = Experiment::from_json(&text, &mut load).map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
+    let started = std::time::Instant::now();
+    let mut said = 0.0;
+    let mut progress = |done: usize, total: usize| {
+        let t = started.elapsed().as_secs_f64();
+        if t - said >= 1.0 && done < total {
+            said = t;
+            errln!(
+                "checking the points of {}: {done}/{total} ({:.0} %)",
+                path.display(),
+                100.0 * done as f64 / total as f64
+            );
+        }
+    };
+    let e = Experiment::from_json_with_progress(&text, &mut load, &mut progress)
+        .map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
     let plan = e.plan().map_err(|err| bad_input(format!("{}: {err}", path.display())))?;
     // More threads than this only costs memory (each has its stack): `--jobs 100000` is capped.
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
