@@ -6,26 +6,33 @@
 // - app/live-view.js: the camera, top and side views, the plots and the summary;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
-// - app/tabs.js and experiment-panel.js: the Experiments tab (its own Workers, one per core).
+// - app/tabs.js and experiment-panel.js: the Experiments tab (its own Workers, one per core);
+// - app/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
+// - app/guide.js and presets.js: the first visit's overlay, the help, the presets.
+// The state of the live run is set from a query string in one place, `applyQuery` (the URL at
+// the start, a preset's link); every change writes it back into the URL (`updateUrl`).
 // Tracks, simulation and filter live in Workers, never on this thread; the numbers the page
 // shows (rows, summary, files) are the wasm Runner's. While the Experiments tab is shown the live
 // run is neither stepped nor drawn; it goes on where it was when its tab comes back.
 
 import init, * as wasm from '../pkg/monoslam.js';
 import { fromQuery, initParams } from './params.js';
+import { presetOf } from './presets.js';
 import { ParamPanel } from './panel.js';
 import { ProgressBox, memoryText } from './progress.js';
 import { ExperimentPanel } from './experiment-panel.js';
-import { $, hideErrors, showRunError, showParamError, showNotice } from './app/dom.js';
+import { $, hide, hideErrors, showRunError, showParamError, showNotice } from './app/dom.js';
 import { Tasks } from './app/tasks.js';
 import { Workers } from './app/workers.js';
 import { Session, exampleSource } from './app/session.js';
 import { Playback } from './app/playback.js';
 import { LiveView } from './app/live-view.js';
 import { StatusLine } from './app/status.js';
-import { Uploads } from './app/uploads.js';
+import { Uploads, linkFiles, describeLinkFiles } from './app/uploads.js';
 import { Downloads } from './app/downloads.js';
 import { Tabs } from './app/tabs.js';
+import { SCENES, TRACK_SETS, sceneSource } from './app/bundles.js';
+import { Guide } from './app/guide.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
@@ -80,6 +87,76 @@ function startPage(search, cores) {
   const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
   const tabs = new Tabs(onTab);
   const experiments = new ExperimentPanel({ wasm, cores, onChange: updateUrl });
+  const guide = new Guide({
+    onPreset: (preset) => {
+      if (tabs.current !== 'live') tabs.set('live');
+      applyQuery(preset.query);
+      playback.play();
+    },
+  });
+  let sourceSeq = 0; // the latest chooseSource; an earlier one still fetching gives way
+
+  /** Whether `key` names a source the page has without an upload (the source menu's). */
+  function knownSource(key) {
+    return key === 'room' || key === 'corridor' || Boolean(SCENES[key] || TRACK_SETS[key]);
+  }
+
+  /**
+   * Makes the source `key` current (knownSource) with `options` (Session.setSource's): an example
+   * at once, a bundled scene or track set once fetched from the page's server (a track set is
+   * read into the upload panel's slots, with progress and Cancel). A source chosen meanwhile
+   * wins; a failure is shown and leaves the run as it was.
+   */
+  async function chooseSource(key, options = {}) {
+    const seq = ++sourceSeq;
+    if (key === 'room' || key === 'corridor') {
+      session.setSource(exampleSource(wasm, key), options);
+      return;
+    }
+    const changes = session.sourceChanges;
+    $('source').value = key;
+    try {
+      const source = SCENES[key] ? await sceneSource(key) : await uploads.loadTrackSet(key);
+      if (seq !== sourceSeq || session.sourceChanges !== changes) return;
+      session.setSource(source, options);
+    } catch (e) {
+      if (seq !== sourceSeq || session.sourceChanges !== changes) return;
+      showRunError(`${key}: ${e.message}`);
+      if (session.source) session.sourceMenu.value = session.sourceKey;
+      else chooseSource('room');
+    }
+  }
+
+  /**
+   * The one way the live run's state is set from a query string (params.js `fromQuery`): the URL
+   * at the start, a preset's link. The source and its parameters, the view planes, the notes
+   * (a link made from uploaded files: which to upload again); at the start (`initial`) also the
+   * Experiments panel and the tab.
+   */
+  function applyQuery(search, { initial = false } = {}) {
+    const q = fromQuery(search);
+    const up = q.extra.view ?? 'auto';
+    if (view.setViewUp(up)) $('view-up').value = up;
+    const notes = [...q.errors];
+    if (q.source === 'scene-file' || q.source === 'upload') {
+      uploads.expect(q);
+      const files = linkFiles(q);
+      const them = Object.values(files).filter(Boolean).length === 1 ? 'it' : 'them';
+      notes.unshift(`This link was made from ${describeLinkFiles(files)}; upload ${them} again (Upload, in the side panel) and the link's parameters will be applied. Meanwhile: the room.`);
+      chooseSource('room');
+    } else {
+      const key = knownSource(q.source) ? q.source : 'room';
+      if (q.source && q.source !== key) notes.push(`no scene called "${q.source}"; showing the room`);
+      chooseSource(key, { overrides: q.overrides, initFromTruth: q.initFromTruth });
+    }
+    if (initial) {
+      notes.push(...experiments.applyQuery(q.extra.exp, q.experiment));
+      if (q.extra.tab === 'experiments') tabs.set('experiments');
+      else if (q.extra.tab !== undefined && q.extra.tab !== 'live') notes.push(`no tab called "${q.extra.tab}"`);
+    }
+    if (notes.length) showNotice(notes.join(' · '));
+    else hide($('notice'));
+  }
 
   /** The progress box when no task runs: the filtering of uploaded tracks. */
   function filteringTask() {
@@ -112,9 +189,10 @@ function startPage(search, cores) {
     if (!source) return; // not started yet
     const extra = { view: view.viewUp === 'auto' ? undefined : view.viewUp };
     if (tabs.current === 'experiments') Object.assign(extra, { tab: 'experiments' }, experiments.query());
-    if (source.kind === 'upload') extra.files = [source.tracks.name, source.config.name, source.truth?.name].filter(Boolean).join(',');
+    if (source.kind === 'upload' && !source.bundled) extra.files = [source.tracks.name, source.config.name, source.truth?.name].filter(Boolean).join(',');
     if (source.kind === 'scene-file') extra.files = source.upload ?? source.name; // a camera path: its TUM file
     history.replaceState(null, '', `${location.pathname}?${session.query(extra)}`);
+    guide.showPreset(presetOf(location.search));
   }
 
   /**
@@ -169,9 +247,13 @@ function startPage(search, cores) {
     });
     $('source').addEventListener('change', () => {
       const v = $('source').value;
-      if (v === 'room' || v === 'corridor') session.setSource(exampleSource(wasm, v));
+      if (knownSource(v)) chooseSource(v);
       else if (v === 'scene-file' && uploads.scene) session.setSource(uploads.scene);
       else if (v === 'upload' && uploads.ready) session.setSource(uploads.source());
+      playback.play();
+    });
+    $('use-sample').addEventListener('click', () => {
+      chooseSource('sample');
       playback.play();
     });
     $('defaults').addEventListener('click', () => session.resetParams());
@@ -193,21 +275,9 @@ function startPage(search, cores) {
   tabs.wire();
   uploads.wire();
   downloads.wire();
-  const q = fromQuery(search);
-  if (q.extra.view && view.setViewUp(q.extra.view)) $('view-up').value = q.extra.view;
-  const notes = [...q.errors];
-  if (q.source === 'scene-file' || q.source === 'upload') {
-    uploads.pending = q;
-    notes.unshift(`This link was made from uploaded files${q.extra.files ? ` (${q.extra.files})` : ''}; upload them again and the link's parameters will be applied to them. Meanwhile: the room.`);
-    session.setSource(exampleSource(wasm, 'room'));
-  } else {
-    const name = q.source === 'corridor' ? 'corridor' : 'room';
-    if (q.source && q.source !== name) notes.push(`no scene called "${q.source}"; showing the room`);
-    session.setSource(exampleSource(wasm, name), { overrides: q.overrides, initFromTruth: q.initFromTruth });
-  }
-  notes.push(...experiments.applyQuery(q.extra.exp, q.experiment));
-  if (q.extra.tab === 'experiments') tabs.set('experiments');
-  else if (q.extra.tab !== undefined && q.extra.tab !== 'live') notes.push(`no tab called "${q.extra.tab}"`);
-  if (notes.length) showNotice(notes.join(' · '));
+  guide.wire();
+  uploads.guide();
+  applyQuery(search, { initial: true });
+  guide.firstVisit();
   playback.start();
 }

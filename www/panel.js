@@ -1,5 +1,6 @@
 // The parameter panel: one input per parameter, with its unit and hint, built from the schema
-// in params.js. Reports changes; never interprets them.
+// in params.js; the basic fields first, the others under "Advanced". Reports changes; never
+// interprets them.
 
 import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
 
@@ -12,27 +13,55 @@ export class ParamPanel {
     this.onError = onError;
   }
 
-  /** Rebuilds the form for `params`, marking values that differ from `defaults`. */
+  /**
+   * Rebuilds the form for `params`, marking values that differ from `defaults`: the basic fields
+   * first (each group's `basic` ones, in its own fieldset), then the rest under "Advanced" (a
+   * <details>, open when it was, or when one of its values differs from the defaults — a link
+   * that changes an advanced field shows it).
+   */
   render(params, defaults, { hasTruth }) {
+    const wasOpen = this.container.querySelector('#advanced')?.open ?? false;
     this.container.replaceChildren();
     const init = this.checkboxRow(params.initFromTruth, hasTruth);
     this.container.append(init);
+    const advanced = document.createElement('details');
+    advanced.id = 'advanced';
+    advanced.className = 'advanced';
+    const summary = document.createElement('summary');
+    advanced.append(summary);
+    let count = 0;
+    let changed = false;
     for (const { group, title, fields, switch: onOff } of GROUPS) {
       if (!params[group]) continue;
-      const set = document.createElement('fieldset');
-      set.dataset.group = group;
-      const legend = document.createElement('legend');
-      legend.textContent = title;
-      set.append(legend);
-      for (const field of fields) {
-        const row = field.type === 'bool'
-          ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key], field.key === onOff)
-          : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
-        set.append(row);
+      for (const basic of [true, false]) {
+        const some = fields.filter((f) => Boolean(f.basic) === basic);
+        if (some.length === 0) continue;
+        const set = document.createElement('fieldset');
+        set.dataset.group = group;
+        set.dataset.level = basic ? 'basic' : 'advanced';
+        const legend = document.createElement('legend');
+        legend.textContent = title;
+        set.append(legend);
+        for (const field of some) {
+          const row = field.type === 'bool'
+            ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key], field.key === onOff)
+            : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
+          set.append(row);
+          if (!basic && row.classList.contains('changed')) changed = true;
+        }
+        if (onOff) set.classList.toggle('off', !params[group][onOff]);
+        if (basic) {
+          this.container.append(set);
+        } else {
+          advanced.append(set);
+          count += some.length;
+        }
       }
-      if (onOff) set.classList.toggle('off', !params[group][onOff]);
-      this.container.append(set);
     }
+    summary.textContent = `Advanced: ${count} more parameter${count === 1 ? '' : 's'}`;
+    advanced.dataset.count = String(count);
+    advanced.open = wasOpen || changed;
+    if (count > 0) this.container.append(advanced);
   }
 
   /** A parameter that is a checkbox; a group's on/off switch (`isSwitch`: RANSAC's `enabled`)
@@ -49,7 +78,8 @@ export class ParamPanel {
     input.id = `p-${group}-${field.key}`;
     input.checked = value;
     input.addEventListener('change', () => {
-      if (isSwitch) input.closest('fieldset')?.classList.toggle('off', !input.checked);
+      // The group's switch dims its other fields, basic and advanced.
+      if (isSwitch) for (const set of this.container.querySelectorAll(`fieldset[data-group="${group}"]`)) set.classList.toggle('off', !input.checked);
       this.onChange(group, field.key, input.checked);
     });
     const label = document.createElement('label');

@@ -27,9 +27,10 @@ let RANSAC_FIELDS = null;
  * library reads it) and `sceneNoise(json, name)` (a scene's noise and corruption, likewise). */
 let LIBRARY = null;
 
-/** A field of the wasm schema as the panel takes it (kind → type; null choices undefined). */
+/** A field of the wasm schema as the panel takes it (kind → type; null choices undefined;
+ * `basic`: shown first, the others under "Advanced"). */
 function panelField(f) {
-  return { key: f.key, label: f.label, unit: f.unit, type: f.kind, hint: f.hint, nullable: f.nullable ?? undefined, suggest: f.suggest ?? undefined };
+  return { key: f.key, label: f.label, unit: f.unit, type: f.kind, hint: f.hint, nullable: f.nullable ?? undefined, suggest: f.suggest ?? undefined, basic: Boolean(f.basic) };
 }
 
 /**
@@ -47,7 +48,7 @@ export function initParams(wasm) {
   const plain = schema.filter((f) => f.kind !== 'section');
   FILTER_FIELDS = plain.map(panelField);
   FILTER_DEFAULTS = Object.freeze(Object.fromEntries(plain.map((f) => [f.key, f.default])));
-  RANSAC_FIELDS = [{ key: 'enabled', label: ransac.label, unit: '', type: 'bool', hint: ransac.hint }, ...ransac.fields.map(panelField)];
+  RANSAC_FIELDS = [{ key: 'enabled', label: ransac.label, unit: '', type: 'bool', hint: ransac.hint, basic: Boolean(ransac.basic) }, ...ransac.fields.map(panelField)];
   const on = ransac.default !== null;
   RANSAC_DEFAULTS = Object.freeze({ enabled: on, ...Object.fromEntries(ransac.fields.map((f) => [f.key, f.default])), ...(on ? ransac.default : {}) });
   GROUPS.splice(0, GROUPS.length,
@@ -60,7 +61,8 @@ export function initParams(wasm) {
 
 // The page's own fields. type: "number" (finite), "int" (non-negative integer), "vec3", "quat" (4
 // numbers), "bool" (a checkbox); nullable: the label of the null choice; suggest: the value a null
-// field's box offers when its default is null too. (The schema's kinds are the same words.)
+// field's box offers when its default is null too; basic: shown first (the filter's come from the
+// schema's `basic` flag), the others under "Advanced". (The schema's kinds are the same words.)
 const CAMERA_FIELDS = [
   { key: 'width', label: 'width', unit: 'px', type: 'int', hint: 'image width; points are seen when 0 ≤ u < width' },
   { key: 'height', label: 'height', unit: 'px', type: 'int', hint: 'image height; points are seen when 0 ≤ v < height' },
@@ -71,12 +73,12 @@ const CAMERA_FIELDS = [
 ];
 
 const NOISE_FIELDS = [
-  { key: 'pixel_std', label: 'pixel noise σ', unit: 'px', type: 'number', hint: 'simulated N(0, σ²) noise added to u and v' },
+  { key: 'pixel_std', label: 'pixel noise σ', unit: 'px', type: 'number', hint: 'simulated N(0, σ²) noise added to u and v', basic: true },
   { key: 'seed', label: 'noise seed', unit: '', type: 'int', hint: 'the same seed gives the same track file' },
 ];
 
 const CORRUPTION_FIELDS = [
-  { key: 'outlier_fraction', label: 'outliers', unit: 'fraction', type: 'number', hint: 'each observation is replaced, with this probability, by a pixel uniform over the image (a mismatch); 0: none' },
+  { key: 'outlier_fraction', label: 'outliers', unit: 'fraction', type: 'number', hint: 'each observation is replaced, with this probability, by a pixel uniform over the image (a mismatch); 0: none', basic: true },
   { key: 'outlier_seed', label: 'outlier seed', unit: '', type: 'int', hint: 'of the outliers (each corruption has its own seed)' },
   { key: 'dropout_fraction', label: 'dropout', unit: 'fraction', type: 'number', hint: 'each observation is removed with this probability; 0: none' },
   { key: 'dropout_seed', label: 'dropout seed', unit: '', type: 'int', hint: 'of the dropout' },
@@ -92,7 +94,7 @@ export const GROUPS = [];
 /** The checkbox "start from the truth". */
 export const INIT_FIELD = {
   key: 'initFromTruth', label: 'start from the truth',
-  hint: 'initial pose and velocities from the first two truth poses (--init-from-truth); off: the filter starts from the initial values below, its world is not the truth\'s, and the truth plots compare unaligned frames (as the CLI does)',
+  hint: 'initial pose and velocities from the first two truth poses (--init-from-truth); off: the filter starts from the initial values r⁰, q⁰, v⁰, ω⁰ (Advanced), its world is not the truth\'s, and the truth plots compare unaligned frames (as the CLI does)',
 };
 
 const clone = (v) => JSON.parse(JSON.stringify(v));

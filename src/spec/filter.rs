@@ -20,7 +20,7 @@ crate::params! {
         /// Frames per second; Δt between consecutive frames is `1 / fps` seconds. Default 30 (or
         /// the scene's `trajectory.fps`).
         fps: f64 = super::DEFAULT_FPS;
-            range Range::POSITIVE, label "frame rate", unit "frames/s", basic true,
+            range Range::POSITIVE, label "frame rate", unit "frames/s", basic false,
             hint "Δt = 1/fps between frames";
         /// Initial camera position r⁰ (world, metres). Default the origin.
         initial_position: Vector3<f64> = Vector3::zeros();
@@ -114,7 +114,7 @@ crate::params! {
         /// measured in the frame (`None`: initialise every new feature). Default 50 (30 let the
         /// scale drift on the recorded motions).
         target_measured: Option<usize> = Some(50);
-            range Range::at_least(1.0), label "target measured", unit "per frame", basic true, null "every new one", suggest 50,
+            range Range::at_least(1.0), label "target measured", unit "per frame", basic false, null "every new one", suggest 50,
             hint "initialise new features (spread over the image) until this many are measured";
         /// A new feature is initialised only from a track that was also observed in the previous
         /// frame, less than this many pixels away (`None`: no such check). A mismatched pixel

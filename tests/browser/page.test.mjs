@@ -6,7 +6,11 @@
 // downloads are valid files; and its Experiments panel runs an experiment over one Worker per
 // core, filling its plot as runs finish, and writes the CSV that `monoslam sweep` writes (but for
 // the time column), built in the panel, shipped or uploaded, with Cancel, and with the errors of
-// files it cannot read shown inline. Screenshots go to out/screenshots/; the big file to out/.
+// files it cannot read shown inline. It guides: a first visit's overlay (once), a help with a
+// paragraph per view and plot and a glossary, the basic parameters before the Advanced ones,
+// presets that each run from one click (the s3 tracks fetched, no upload), uploads that say what
+// is still needed and offer the bundled cameras, and sample files that are valid.
+// Screenshots go to out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed.
@@ -23,6 +27,7 @@ import { Run } from '../../www/engine.js';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor, applyFilterFields, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
+import { PRESETS } from '../../www/presets.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
@@ -106,8 +111,11 @@ async function startServer() {
 
 // ---- page helpers -------------------------------------------------------------------------------
 
-async function openPage(browser, url) {
+/** A new page (its own browser context: fresh storage) at `url`, once its run is under way.
+ * The first visit's overlay is marked as seen, as for a returning visitor, unless `firstVisit`. */
+async function openPage(browser, url, { firstVisit = false } = {}) {
   const page = await browser.newPage({ viewport: VIEWPORT, acceptDownloads: true });
+  if (!firstVisit) await page.addInitScript(() => localStorage.setItem('monoslam.guide-seen', '1'));
   page.on('console', (m) => m.type() === 'error' && problems.push(`console error: ${m.text()}`));
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   // A download from a blob: URL is no network request; Chromium reports it as aborted.
@@ -119,6 +127,44 @@ async function openPage(browser, url) {
 }
 
 const status = (page) => page.evaluate(() => ({ ...document.getElementById('status').dataset }));
+
+/** Makes sure the upload panel is open (it opens so; a test may have closed it). */
+const openUploads = (page) => page.evaluate(() => {
+  document.getElementById('uploads').open = true;
+});
+
+/** The summary box's rows, {label: value}. */
+const summaryOf = (page) => page.evaluate(() => Object.fromEntries([...document.querySelectorAll('#summary dt')].map((dt) => [dt.textContent, dt.nextElementSibling.textContent])));
+
+/** How far a path is from a straight line: the RMS and the largest distance of its points from
+ * their principal axis, and its extent along it (metrics' `straightness`, in JS). */
+function straightness(points) {
+  const n = points.length;
+  const mean = [0, 1, 2].map((k) => points.reduce((s, p) => s + p[k], 0) / n);
+  const c = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+  for (const p of points) for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) c[i][j] += (p[i] - mean[i]) * (p[j] - mean[j]);
+  // The principal axis by power iteration on the scatter matrix.
+  let axis = [1, 1, 1];
+  for (let it = 0; it < 200; it++) {
+    const next = [0, 1, 2].map((i) => c[i][0] * axis[0] + c[i][1] * axis[1] + c[i][2] * axis[2]);
+    const norm = Math.hypot(...next);
+    axis = next.map((v) => v / norm);
+  }
+  let sum = 0;
+  let max = 0;
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const p of points) {
+    const d = [0, 1, 2].map((k) => p[k] - mean[k]);
+    const along = d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2];
+    const off = Math.hypot(d[0] - along * axis[0], d[1] - along * axis[1], d[2] - along * axis[2]);
+    sum += off * off;
+    max = Math.max(max, off);
+    lo = Math.min(lo, along);
+    hi = Math.max(hi, along);
+  }
+  return { rms: Math.sqrt(sum / n), max, extent: hi - lo };
+}
 
 /** Clicks a download button; resolves to {name, bytes}. */
 async function download(page, id) {
@@ -745,7 +791,7 @@ async function main() {
     let upload;
     await check('a malformed track file shows its line number inline', async () => {
       upload = await openPage(browser, `${base}/`);
-      await upload.click('#uploads summary'); // open the upload panel
+      await openUploads(upload);
       await upload.setInputFiles('#upload-tracks', {
         name: 'bad-tracks.txt', mimeType: 'text/plain', buffer: Buffer.from('# frame feature dim value\n0 1 0 5\n0 1 1\n'),
       });
@@ -865,7 +911,7 @@ async function main() {
       const made = bigTrackFile();
       big = await openPage(browser, `${base}/`);
       await recordClickLatencies(big);
-      await big.click('#uploads summary');
+      await openUploads(big);
       const before = await status(big);
       const t0 = Date.now();
       await big.setInputFiles('#upload-tracks', BIG_TRACKS);
@@ -941,7 +987,7 @@ async function main() {
 
     await check('a filter that diverges is reported with its frame; the frames before it are shown and downloadable; the page goes on', async () => {
       const page = await openPage(browser, `${base}/`);
-      await page.click('#uploads summary');
+      await openUploads(page);
       const config = { camera: PLAIN_CAMERA, filter: { initial_velocity: [1e308, 1e308, 0] } };
       assert((await uploadText(page, 'upload-config', 'diverge.json', JSON.stringify(config))).ok, 'config not accepted');
       const tracks = '0 1 0 100\n0 1 1 100\n0 2 0 200\n0 2 1 200\n4000000000 1 0 100\n4000000000 1 1 100\n';
@@ -1039,7 +1085,7 @@ async function main() {
 
     await check('a run in trouble (tracks jumping in frames 150–159) lists the warnings, says NOT TRUSTED and shades the frames on the plots; the layout holds at 1366 and 390 px', async () => {
       const page = await openPage(browser, `${base}/`);
-      await page.click('#uploads summary');
+      await openUploads(page);
       await page.selectOption('#speed', 'max');
       const tracks = troubleTracks(roomSim.tracks);
       // The Node engine's health for the same inputs: what the page must show.
@@ -1117,7 +1163,7 @@ async function main() {
       const chosen = want.candidates[want.chosen];
       assert(want.admissible, `the Node search found no admissible candidate: ${JSON.stringify(chosen)}`);
       const page = await openPage(browser, `${base}/`);
-      await page.click('#uploads summary');
+      await openUploads(page);
       const off = await page.evaluate(() => ({ disabled: document.getElementById('suggest').disabled, hint: document.getElementById('suggest-hint').hidden ? null : document.getElementById('suggest-hint').textContent }));
       assert(off.disabled && off.hint?.includes('for uploaded tracks'), `on the room: ${JSON.stringify(off)}`);
       assert((await uploadText(page, 'upload-config', 'room-config.json', configText)).ok, 'config not accepted');
@@ -1149,7 +1195,7 @@ async function main() {
 
     await check('a camera path (TUM) upload becomes a scene that plays with its truth, with a note of its frames, fps, points and irregular steps; a bad line is named', async () => {
       const page = await openPage(browser, `${base}/`);
-      await page.click('#uploads summary');
+      await openUploads(page);
       const bad = await uploadText(page, 'upload-path', 'bad.tum', '0 0 0 0 0 0 0 1\n0.1 0 0\n');
       assert(!bad.ok && bad.text.includes('bad.tum:2'), `a bad line: ${bad.text}`);
       const tum = smoothPath(240, 120);
@@ -1180,6 +1226,281 @@ async function main() {
     });
 
     let lab; // the page of the Experiments cases
+    await check('the first visit shows the "what you are seeing" overlay once: dismissed, it stays so after a reload; Help opens the help', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`, { firstVisit: true });
+      const first = await page.evaluate(() => ({ open: document.getElementById('guide').open, stored: localStorage.getItem('monoslam.guide-seen') }));
+      assert(first.open && first.stored === null, `first visit: overlay open ${first.open}, stored ${first.stored}`);
+      await page.screenshot({ path: path.join(SHOTS, 'guide-overlay.png') });
+      await page.click('#guide-close');
+      const dismissed = await page.evaluate(() => ({ open: document.getElementById('guide').open, stored: localStorage.getItem('monoslam.guide-seen') }));
+      assert(!dismissed.open && dismissed.stored === '1', `after "Got it": open ${dismissed.open}, stored ${dismissed.stored}`);
+      await page.reload();
+      await page.waitForFunction(() => ['playing', 'paused', 'done'].includes(document.getElementById('status').dataset.state));
+      await page.waitForTimeout(300);
+      const again = await page.evaluate(() => document.getElementById('guide').open);
+      assert(!again, 'the overlay came back after a reload');
+      await page.click('#help-button');
+      const help = await page.evaluate(() => document.getElementById('help').open);
+      await page.keyboard.press('Escape');
+      const closed = await page.evaluate(() => !document.getElementById('help').open && !document.getElementById('guide').open);
+      // A second fresh visitor: "Open the help" from the overlay dismisses it and opens the help.
+      const other = await openPage(browser, `${base}/`, { firstVisit: true });
+      await other.click('#guide-help');
+      const second = await other.evaluate(() => ({ guide: document.getElementById('guide').open, help: document.getElementById('help').open, stored: localStorage.getItem('monoslam.guide-seen') }));
+      await other.close();
+      await page.close();
+      assert(help && closed, `Help: opened ${help}, closed with Escape ${closed}`);
+      assert(!second.guide && second.help && second.stored === '1', `"Open the help" from the overlay: ${JSON.stringify(second)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `first visit: overlay open, nothing stored; "Got it": closed, monoslam.guide-seen = 1; after a reload: not shown; Help opens the help, Escape closes it; "Open the help": overlay closed and remembered, help open`;
+    });
+
+    await check('the help has a paragraph for every view and plot, and the glossary every term with its formula (as src/ekf and the README write them); it fits at 1366 and 390 px', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.waitForFunction(() => document.querySelectorAll('#plots .plot').length >= 6);
+      await page.click('#help-button');
+      const got = await page.evaluate(() => {
+        const about = (id) => document.querySelector(`#help [data-about="${id}"]`)?.textContent.replace(/\s+/g, ' ').trim() ?? null;
+        const views = [...document.querySelectorAll('.views canvas')].map((c) => c.id);
+        const plots = [...document.querySelectorAll('#plots .plot')].map((p) => p.id);
+        return {
+          paragraphs: Object.fromEntries([...views, ...plots, 'health'].map((id) => [id, about(id)])),
+          terms: Object.fromEntries([...document.querySelectorAll('#help .glossary dt')].map((dt) => [dt.id, dt.nextElementSibling.textContent.replace(/\s+/g, ' ')])),
+          presets: document.querySelectorAll('#help-presets dt a[data-preset]').length,
+        };
+      });
+      const missing = Object.entries(got.paragraphs).filter(([, text]) => !text || text.length < 100).map(([id]) => id);
+      assert(Object.keys(got.paragraphs).length >= 9 && missing.length === 0, `no paragraph (or a short one) for ${missing.join(', ')} of ${Object.keys(got.paragraphs).join(', ')}`);
+      // Every term, with its formula as the sources write it.
+      const source = await readFile(path.join(ROOT, 'src', 'ekf', 'inverse_depth.rs'), 'utf8');
+      assert(source.includes('m(θ, φ) = (cos φ sin θ, −sin φ, cos φ cos θ)') && source.includes('L = 4 σ_d |cos α| / ‖p − r^W‖') && source.includes('σ_d = σ_ρ / ρ²'), 'inverse_depth.rs no longer writes m(θ, φ) or L as the help does');
+      const readme = await readFile(path.join(ROOT, 'README.md'), 'utf8');
+      const filterSection = readme.slice(readme.indexOf('## The filter'), readme.indexOf('### Results on the example scenes'));
+      assert(filterSection.includes('m = (cos φ sin θ, −sin φ, cos φ cos θ)') && filterSection.includes('4 σ_d |cos α| / d'), 'the README\'s "The filter" no longer writes m or the linearity index as the help does');
+      const want = {
+        'term-nis': ['NIS = νᵀ S⁻¹ ν', 'S = H P Hᵀ + R', '2m degrees of freedom'],
+        'term-nees': ['NEES = eᵀ P_rr⁻¹ e', '3 dof', '[0.22, 9.35]'],
+        'term-sim3': ['s R p + t', 'Σᵢ ‖yᵢ − (s R xᵢ + t)‖²', 'Umeyama'],
+        'term-inverse-depth': ['y = (x, y, z, θ, φ, ρ)', 'p = (x, y, z) + (1/ρ)·m(θ, φ)', 'm(θ, φ) = (cos φ sin θ, −sin φ, cos φ cos θ)'],
+        'term-rho': ['ρ₀', 'σ_ρ', '0.1 /m', '0.5 /m'],
+        'term-linearity': ['L = 4σ_d |cos α| / d', 'σ_d = σ_ρ / ρ²', 'd = ‖p − r‖', '(0.1)'],
+        'term-gate': ['νᵢᵀ Sᵢ⁻¹ νᵢ', '5.9915', '13.8155'],
+        'term-ransac': ['one measurement', '⌈log(1 − p) / log ε⌉', 'rescued'],
+      };
+      for (const [id, parts] of Object.entries(want)) {
+        const text = got.terms[id];
+        assert(text, `no glossary term ${id} (terms: ${Object.keys(got.terms).join(', ')})`);
+        for (const part of parts) assert(text.includes(part), `${id} does not say "${part}": ${text.slice(0, 160)}`);
+      }
+      // The numbers it quotes are the library's: the χ² points of 2 dof, the NEES band of 3.
+      const [low3, high3] = wasm.chi2Band(3);
+      assert(low3.toFixed(2) === '0.22' && high3.toFixed(2) === '9.35' && FILTER_DEFAULTS.gate_chi2.toFixed(4) === '5.9915' && FILTER_DEFAULTS.initial_inverse_depth === 0.1 && FILTER_DEFAULTS.inverse_depth_std === 0.5 && FILTER_DEFAULTS.linearity_threshold === 0.1,
+        `band ${low3}–${high3}, gate ${FILTER_DEFAULTS.gate_chi2}, ρ₀ ${FILTER_DEFAULTS.initial_inverse_depth}, σ_ρ ${FILTER_DEFAULTS.inverse_depth_std}, threshold ${FILTER_DEFAULTS.linearity_threshold}`);
+      assert(got.presets === PRESETS.length, `the help lists ${got.presets} presets of ${PRESETS.length}`);
+      await page.screenshot({ path: path.join(SHOTS, 'help.png') });
+      const fits = [];
+      for (const width of [1366, 390]) {
+        await page.setViewportSize({ width, height: 900 });
+        await page.waitForTimeout(200);
+        const box = await page.evaluate(() => {
+          const r = document.getElementById('help').getBoundingClientRect();
+          return { left: r.left, right: r.right, top: r.top, bottom: r.bottom, scroll: document.documentElement.scrollWidth, height: innerHeight };
+        });
+        await page.screenshot({ path: path.join(SHOTS, `help-${width}.png`) });
+        assert(box.left >= 0 && box.right <= width && box.top >= 0 && box.bottom <= box.height && box.scroll <= width, `the help at ${width} px: ${JSON.stringify(box)}`);
+        fits.push(`${width} px: ${Math.round(box.left)}–${Math.round(box.right)} × ${Math.round(box.top)}–${Math.round(box.bottom)}`);
+      }
+      await page.close();
+      return `${Object.keys(got.paragraphs).length} paragraphs (${Object.keys(got.paragraphs).join(', ')}); ${Object.keys(want).length} glossary terms with their formulas; ${got.presets} presets; ${fits.join(', ')}`;
+    });
+
+    await check('the parameter panel shows the basic parameters first (the schema\'s basic flags), the rest under a closed "Advanced" that a link changing one of them opens', async () => {
+      const page = await openPage(browser, `${base}/`);
+      const panel = () => page.evaluate(() => {
+        const keys = (sel) => [...document.querySelectorAll(sel)].map((r) => (r.dataset.group ? `${r.dataset.group}.${r.dataset.key}` : r.querySelector('input').id.replace(/^p-/, '')));
+        const advanced = document.getElementById('advanced');
+        return {
+          basic: keys('#params > .field, #params > fieldset .field'),
+          advanced: keys('#advanced .field'),
+          open: advanced.open,
+          summary: advanced.querySelector('summary').textContent,
+          firstAdvanced: [...document.getElementById('params').children].indexOf(advanced),
+          children: document.getElementById('params').children.length,
+        };
+      });
+      const room = await panel();
+      const want = ['initFromTruth', ...GROUPS.flatMap((g) => g.fields.filter((f) => f.basic).map((f) => `${g.group}.${f.key}`))];
+      const all = GROUPS.reduce((n, g) => n + g.fields.length, 1);
+      assert(JSON.stringify(room.basic) === JSON.stringify(want), `basic ${room.basic.join(', ')}; want ${want.join(', ')}`);
+      assert(room.basic.length >= 8 && room.basic.length <= 12 && room.basic.length + room.advanced.length === all, `${room.basic.length} basic + ${room.advanced.length} advanced of ${all}`);
+      assert(!room.open && room.firstAdvanced === room.children - 1 && room.summary === `Advanced: ${room.advanced.length} more parameters`, `Advanced: ${JSON.stringify(room)}`);
+      const schemaBasic = wasm.filterSchema().filter((f) => f.basic).map((f) => f.key);
+      await page.close();
+      // A link that changes an advanced field (the camera's focal length) opens Advanced.
+      const linked = await openPage(browser, `${base}/?source=room&camera.fx=400`);
+      const l = await linked.evaluate(() => ({ open: document.getElementById('advanced').open, changed: document.querySelector('#advanced .field[data-key=fx]').classList.contains('changed') }));
+      await linked.close();
+      assert(l.open && l.changed, `?camera.fx=400: Advanced open ${l.open}, fx marked ${l.changed}`);
+      return `room: ${room.basic.length} basic (${room.basic.join(', ')}), ${room.advanced.length} under Advanced (closed); the schema's basic: ${schemaBasic.join(', ')}; ?camera.fx=400 opens Advanced`;
+    });
+
+    await check('each preset runs from one click (a link: the page\'s URL becomes its query), plays frames, with no console error', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      const shown = await page.evaluate(() => [...document.querySelectorAll('#preset-list a.preset')].map((a) => ({ id: a.dataset.preset, href: a.getAttribute('href'), title: a.title })));
+      assert(shown.length === PRESETS.length && shown.every((a, i) => a.id === PRESETS[i].id && a.href === `?${PRESETS[i].query}` && a.title === PRESETS[i].teaches), `the strip: ${JSON.stringify(shown.map((a) => a.id))}`);
+      const lines = [];
+      for (const preset of PRESETS) {
+        if (preset.id === 's3') continue; // below, to the end
+        const run = (await status(page)).run;
+        const t0 = Date.now();
+        await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+        await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && Number(d.frames) >= Math.min(30, Number(d.total)) && ['playing', 'done'].includes(d.state); }, run, { timeout: 30000 });
+        const seconds = (Date.now() - t0) / 1000;
+        const got = await page.evaluate(() => ({
+          url: location.search, note: document.getElementById('preset-note').dataset.preset, current: document.querySelector('#preset-list a[aria-current=true]')?.dataset.preset,
+          error: document.getElementById('run-error').hidden ? null : document.getElementById('run-error').textContent, notice: document.getElementById('notice').hidden ? null : document.getElementById('notice').textContent,
+          source: document.getElementById('source').value,
+        }));
+        const s = await status(page);
+        const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+        assert(pairs(got.url) === pairs(preset.query) && got.note === preset.id && got.current === preset.id, `${preset.id}: URL ${got.url}, note ${got.note}, marked ${got.current}`);
+        assert(!got.error && !got.notice && got.source === new URLSearchParams(preset.query).get('source'), `${preset.id}: error ${got.error}, notice ${got.notice}, source ${got.source}`);
+        assert(problems.length === before, `${preset.id}: ${problems.slice(before).join('; ')}`);
+        const rms = (await summaryOf(page))['reprojection RMS'];
+        lines.push(`${preset.id} ${s.frames}/${s.total} frames in ${seconds.toFixed(1)} s, RMS ${rms}`);
+      }
+      await page.screenshot({ path: path.join(SHOTS, 'preset.png') });
+      // A preset's link opened as a page gives the same state.
+      const linked = await openPage(browser, `${base}/?${PRESETS.find((p) => p.id === 'outliers-ransac').query}`);
+      const l = await linked.evaluate(() => ({ note: document.getElementById('preset-note').dataset.preset, ransac: document.getElementById('p-ransac-enabled').checked, gate: document.getElementById('p-filter-gate_chi2-null').checked }));
+      await linked.close();
+      await page.close();
+      assert(l.note === 'outliers-ransac' && l.ransac && l.gate, `the outliers-ransac link opened: ${JSON.stringify(l)}`);
+      return `${lines.join('; ')}; the outliers-ransac link reproduces it`;
+    });
+
+    await check('the s3 preset: the real tracks fetched from the page\'s server (no upload) run to the end in one click — a straight path, reprojection RMS about a pixel', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      const t0 = Date.now();
+      await page.click('#preset-list a[data-preset="s3"]');
+      await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.total === '720' && ['done', 'error'].includes(d.state); }, null, { timeout: 90000 });
+      await page.waitForTimeout(200);
+      const seconds = (Date.now() - t0) / 1000;
+      const s = await status(page);
+      const rows = await summaryOf(page);
+      const rms = parseFloat(rows['reprojection RMS']);
+      const got = await page.evaluate(() => ({
+        url: location.search, source: document.getElementById('source').value, pixel: document.getElementById('p-filter-pixel_std').value,
+        tracks: document.getElementById('upload-tracks-msg').textContent, config: document.getElementById('upload-config-msg').textContent,
+      }));
+      const tum = (await download(page, 'dl-trajectory')).bytes.toString();
+      const points = dataLines(tum).map((l) => l.split(' ').slice(1, 4).map(Number));
+      const line = straightness(points);
+      await page.screenshot({ path: path.join(SHOTS, 'preset-s3.png') });
+      await page.close();
+      assert(s.state === 'done' && s.frames === '720', `state ${s.state}, ${s.frames} frames`);
+      assert(got.source === 's3' && new URLSearchParams(got.url).get('source') === 's3' && got.pixel === '1.5', `source ${got.source}, URL ${got.url}, pixel_std ${got.pixel}`);
+      assert(got.tracks.includes('bundled: data/s3/tracks.txt') && got.tracks.includes('720 frames') && got.config.includes('bundled: data/s3/camera.json'), `the upload slots: ${got.tracks} | ${got.config}`);
+      assert(rms > 0.3 && rms < 1.5, `reprojection RMS ${rms} px`);
+      assert(points.length === 720 && line.rms < 0.03 * line.extent && line.max < 0.06 * line.extent, `the path: ${points.length} poses, ${JSON.stringify(line)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
+    });
+
+    await check('uploads guide: the panel is open; after a track file alone it says a config is needed and offers the bundled cameras; one click applies one and the tracks run; a link made from it names the files to upload again', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      const start = await page.evaluate(() => ({ open: document.getElementById('uploads').open, need: document.getElementById('upload-next').dataset.need, cameras: document.getElementById('bundled-cameras').hidden }));
+      assert(start.open && start.need === 'both' && start.cameras, `at the start: ${JSON.stringify(start)}`);
+      const run = (await status(page)).run;
+      await page.setInputFiles('#upload-tracks', path.join(S3, 'tracks.txt'));
+      await page.locator('#upload-tracks-msg.ok').waitFor({ timeout: 15000 });
+      const after = await page.evaluate(() => ({
+        need: document.getElementById('upload-next').dataset.need, text: document.getElementById('upload-next').textContent,
+        cameras: [...document.querySelectorAll('#bundled-cameras button')].filter((b) => b.offsetParent !== null).map((b) => b.textContent),
+        source: document.getElementById('source').value, run: document.getElementById('status').dataset.run,
+      }));
+      assert(after.need === 'config' && after.text.includes('Now a config: the camera intrinsics') && after.cameras.length === 2, `after the track file: ${JSON.stringify(after)}`);
+      assert(after.source === 'room' && after.run === run, `the tracks alone changed the run: ${JSON.stringify(after)}`);
+      await page.screenshot({ path: path.join(SHOTS, 'upload-needs-config.png') });
+      await page.click('#use-camera-0');
+      await page.locator('#upload-config-msg.ok').waitFor({ timeout: 10000 });
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && Number(d.frames) > 10; }, run, { timeout: 20000 });
+      const applied = await page.evaluate(() => ({
+        config: document.getElementById('upload-config-msg').textContent, need: document.getElementById('upload-next').dataset.need,
+        cameras: document.getElementById('bundled-cameras').hidden, source: document.getElementById('source').value, url: location.search,
+        fx: document.getElementById('p-camera-fx').value,
+      }));
+      const q = new URLSearchParams(applied.url);
+      assert(applied.config.startsWith('camera.json (bundled: data/s3/camera.json): camera 640×480') && applied.need === 'none' && !applied.cameras, `after the s3 camera: ${JSON.stringify(applied)}`);
+      assert(applied.source === 'upload' && q.get('source') === 'upload' && q.get('files') === 'tracks.txt,camera.json' && applied.fx === '525.0601431492404', `the run: ${JSON.stringify(applied)}`);
+      // The EuRoC camera, a camera alone, is wrapped as a config.
+      const run2 = (await status(page)).run;
+      await page.click('#use-camera-1');
+      await page.waitForFunction((r) => document.getElementById('status').dataset.run !== r && document.getElementById('upload-config-msg').className === 'msg ok', run2, { timeout: 20000 });
+      const euroc = await page.textContent('#upload-config-msg');
+      assert(euroc.startsWith('euroc-camera.json (bundled: examples/scenes/motions/euroc-camera.json): camera 752×480'), `the EuRoC camera: ${euroc}`);
+      const link = page.url();
+      await page.close();
+      // The link made from these uploads: which files to upload again, at the inputs too.
+      const again = await openPage(browser, link);
+      const said = await again.evaluate(() => ({
+        notice: document.getElementById('notice').textContent, tracks: document.getElementById('upload-tracks-msg').textContent,
+        config: document.getElementById('upload-config-msg').textContent, next: document.getElementById('upload-next').textContent,
+      }));
+      await again.close();
+      assert(said.notice.includes('the track file tracks.txt and the config euroc-camera.json') && said.tracks.includes('track file tracks.txt: upload it again')
+        && said.config.includes('config euroc-camera.json') && said.config.includes('or use the bundled EuRoC camera') && said.next.includes('This link was made from'), `the link's notes: ${JSON.stringify(said)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `"${after.text.slice(0, 70)}…", offered: ${after.cameras.join(' / ')}; the s3 camera applied and ran (${q.get('files')}); the EuRoC camera wrapped; the link says "${said.notice.slice(0, 110)}…"`;
+    });
+
+    await check('the sample files download, are valid (the tracks are the sample scene\'s simulation to 0.001 px, the truth exactly) and run from one click with their truth', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      const files = {};
+      for (const a of await page.$$('#samples a[download]')) {
+        const [dl] = await Promise.all([page.waitForEvent('download', { timeout: 15000 }), a.click()]);
+        files[dl.suggestedFilename()] = await readFile(await dl.path(), 'utf8');
+      }
+      const names = Object.keys(files).sort().join(', ');
+      assert(names === 'room-150-camera.json, room-150-tracks.txt, room-150-truth.tum, room-150.json', `downloaded ${names}`);
+      const config = wasm.parseConfig(files['room-150-camera.json'], 'room-150-camera.json');
+      const set = wasm.TrackSet.fromText(files['room-150-tracks.txt'], 'room-150-tracks.txt');
+      const stats = set.stats();
+      set.free();
+      const poses = wasm.parseTruth(files['room-150-truth.tum'], config.fps, 'room-150-truth.tum');
+      assert(config.camera.width === 640 && config.camera.fx === 500 && config.fps === 30 && stats.frames === 151 && poses.length === 151, `config ${JSON.stringify(config.camera)} at ${config.fps} fps, ${stats.frames} frames, ${poses.length} poses`);
+      // Made from the sample scene: its simulation, the pixels rounded to 0.001 px.
+      const sim = wasm.simulate(files['room-150.json']);
+      const simLines = dataLines(sim.tracks);
+      const sampleLines = dataLines(files['room-150-tracks.txt']);
+      assert(simLines.length === sampleLines.length, `${sampleLines.length} lines, the simulation ${simLines.length}`);
+      let worst = 0;
+      sampleLines.forEach((l, i) => {
+        const [a, b] = [l.split(' '), simLines[i].split(' ')];
+        assert(a.slice(0, 3).join(' ') === b.slice(0, 3).join(' '), `line ${i + 1}: ${l} against ${simLines[i]}`);
+        worst = Math.max(worst, Math.abs(Number(a[3]) - Number(b[3])));
+      });
+      assert(worst <= 0.0005 + 1e-9 && files['room-150-truth.tum'] === sim.truthTum, `the tracks differ by up to ${worst} px; the truth is ${files['room-150-truth.tum'] === sim.truthTum ? '' : 'not '}the simulation's`);
+      await page.selectOption('#speed', 'max');
+      const run = (await status(page)).run;
+      await page.click('#use-sample');
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done'; }, run, { timeout: 30000 });
+      await page.waitForTimeout(200);
+      const rows = await summaryOf(page);
+      const got = await page.evaluate(() => ({ url: location.search, truth: document.getElementById('p-initFromTruth').checked, view: document.getElementById('view-summary').textContent }));
+      await page.close();
+      assert(new URLSearchParams(got.url).get('source') === 'sample' && got.truth && got.view.includes('z up'), `the samples' run: ${JSON.stringify(got)}`);
+      assert(parseFloat(rows['position error RMS (raw)']) < 0.2 && rows.health === 'trusted', `summary ${JSON.stringify(rows)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `${names}: ${stats.observations} observations in ${stats.frames} frames, within ${worst.toFixed(4)} px of the scene's simulation; ${poses.length} truth poses equal to it; run from "Run the samples": ${rows.health}, reprojection RMS ${rows['reprojection RMS']}, position error RMS ${rows['position error RMS (raw)']}, mean NEES ${rows['mean NEES (3 if consistent)']}`;
+    });
+
     await check('Experiments: the golden sweep, uploaded and run in the page, gives the native CSV (but for time_ms)', async () => {
       lab = await openPage(browser, `${base}/`);
       await lab.click('#tab-experiments');

@@ -31,6 +31,14 @@ export class Session {
     this.params = null; // the current parameters
     this.live = null; // the current LiveRun
     this.runId = 0;
+    this.sourceChanges = 0; // how many times the source was set (a fetch under way gives way to a newer one)
+  }
+
+  /** The key that names the source in the source menu and the URL: an example's or a bundled
+   * source's own key (`room`, `V102`, `s3`), else the kind of upload (`scene-file`, `upload`). */
+  get sourceKey() {
+    const s = this.source;
+    return s.kind === 'example' || s.bundled ? s.key : s.kind;
   }
 
   get hasTruth() {
@@ -44,14 +52,16 @@ export class Session {
   setSource(source, { overrides = [], initFromTruth, keepParams = false } = {}) {
     const truth = hasTruth(source);
     const defaults = defaultsFor(source.file, { isScene: isScene(source), hasTruth: truth });
+    if (source.initFromTruth && truth) defaults.initFromTruth = true; // a bundled track set's own default
     let params = keepParams && this.params ? keepCommon(this.params, defaults) : defaults;
     params = applyOverrides(params, overrides);
     if (initFromTruth !== undefined) params.initFromTruth = initFromTruth;
     if (!truth) params.initFromTruth = false;
     this.source = source;
+    this.sourceChanges += 1;
     this.defaults = defaults;
     this.params = params;
-    this.sourceMenu.value = source.kind === 'example' ? source.key : source.kind;
+    this.sourceMenu.value = this.sourceKey;
     this.renderPanel();
     this.restart();
   }
@@ -86,7 +96,7 @@ export class Session {
   /** The query string of the source and the parameters that differ from its defaults, with
    * `extra` pairs. */
   query(extra) {
-    return toQuery(this.source.kind === 'example' ? this.source.key : this.source.kind, this.params, this.defaults, extra);
+    return toQuery(this.sourceKey, this.params, this.defaults, extra);
   }
 
   /** Re-runs from frame 0 with the current source and parameters. */

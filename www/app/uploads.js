@@ -1,10 +1,13 @@
 // The upload panel: a scene file (simulated in a fresh Worker first), a camera path (TUM: made
 // into a scene there by the wasm, as `monoslam scene --trajectory` does, then simulated like an
 // uploaded scene), a track file (read in chunks in a fresh Worker, where it stays), a config, a
-// truth, a filter file. Each message goes next to its input, as text. A link made from uploaded files waits here (`pending`) for the
-// upload of its kind, whose run then gets the link's parameters. "Suggest settings" runs the
-// wasm's `monoslam tune` over the uploaded tracks in their Worker and applies its suggestion to
-// the panel.
+// truth, a filter file. Each message goes next to its input, as text, and a line above the track
+// inputs says what is still needed (after a track file: a config, with the bundled cameras
+// offered). The bundled track sets (app/bundles.js: the s3 tracks, the sample) are loaded into the
+// same slots, as if uploaded. A link made from uploaded files waits here (`pending`) for the
+// upload of its kind, whose run then gets the link's parameters; the inputs say which files it
+// was made from. "Suggest settings" runs the wasm's `monoslam tune` over the uploaded tracks in
+// their Worker and applies its suggestion to the panel.
 
 import { $, hide, enableSource, disableSource } from './dom.js';
 import { runInput } from '../inputs.js';
@@ -12,6 +15,7 @@ import { defaultsFor, applyOverrides, FILTER_DEFAULTS } from '../params.js';
 import { Cancelled } from '../worker-client.js';
 import { memoryText } from '../progress.js';
 import { readText, parseJson, checkSize } from '../files.js';
+import { TRACK_SETS, CAMERAS, baseName, fetchText, fetchAsFile } from './bundles.js';
 
 export class Uploads {
   /** `wasm`: this thread's module (it checks small uploads); `session`, `workers`, `playback`;
@@ -29,10 +33,17 @@ export class Uploads {
     return Boolean(this.files.tracks && this.files.config);
   }
 
-  /** The source of the uploaded tracks, config and truth. */
+  /** The source of the uploaded tracks, config and truth: a bundled track set's key (`bundled`
+   * true, so that the URL names it: `?source=s3`) when they are exactly its files, else
+   * "upload". */
   source() {
     const { tracks, config, truth } = this.files;
-    return { kind: 'upload', key: 'upload', name: tracks.name, tracks, config, truth, file: config.file };
+    const key = Object.keys(TRACK_SETS).find((k) => {
+      const set = TRACK_SETS[k];
+      return tracks.bundled === set.tracks && config.bundled === set.config && (truth?.bundled ?? null) === set.truth;
+    });
+    const set = TRACK_SETS[key];
+    return { kind: 'upload', key: key ?? 'upload', bundled: Boolean(key), initFromTruth: set?.initFromTruth, up: set?.up, name: tracks.name, tracks, config, truth, file: config.file };
   }
 
   /** The uploaded scene's source, or null. */
@@ -47,6 +58,7 @@ export class Uploads {
     const msg = $('upload-tracks-msg');
     msg.textContent = `${why}: upload the track file again to run it`;
     msg.className = 'msg error';
+    this.guide();
   }
 
   /** The parameters of a link made from uploaded files, once, for the upload of that kind
@@ -57,6 +69,7 @@ export class Uploads {
     if (consume) {
       this.pending = null;
       hide($('notice'));
+      this.guide();
     }
     return { overrides: q.overrides, initFromTruth: q.initFromTruth };
   }
@@ -179,36 +192,24 @@ export class Uploads {
       return `${name}: ${made.frames} frames at ${round(made.fps)} fps, ${made.points} points, ${made.medianVisible} seen in the median frame (camera ${current ? `${current.width}×${current.height}, fx ${round(current.fx)}` : 'default'})${irregular}; simulated and running`;
     });
     onFile($('upload-tracks'), async (file) => {
-      // Read in chunks in a fresh Worker, where the tracks stay; never whole into this thread.
-      checkSize(file, 'tracks');
-      const { client, reply } = await workers.load(file, 'reading', 'parse', { file, name: file.name });
-      workers.useForTracks(client);
-      this.files.tracks = { name: file.name, file, stats: reply.stats };
+      const text = await this.loadTracks(file);
       this.startIfReady();
-      const s = reply.stats;
-      return `${file.name}: ${s.frames} frames (${s.firstFrame}…${s.lastFrame}), ${s.observations} observations of ${s.features} features; read in ${reply.seconds.toFixed(1)} s`;
+      return text;
     });
     onFile($('upload-config'), async (file) => {
-      const name = file.name;
-      const text = await readText(file, 'config');
-      const json = parseJson(text, name);
-      const c = wasm.parseConfig(text, name);
-      this.files.config = { name, text, file: json };
+      const text = await this.loadConfig(file.name, await readText(file, 'config'));
       this.startIfReady();
-      const distortion = json.camera.distortion?.model ?? 'none';
-      return `${name}: camera ${c.camera.width}×${c.camera.height}, fx ${round(c.camera.fx)}, fy ${round(c.camera.fy)}, distortion ${distortion}; ${c.fps} fps`;
+      return text;
     });
     onFile($('upload-truth'), async (file) => {
-      const name = file.name;
-      const text = await readText(file, 'truth');
-      const config = this.files.config;
-      const fps = config ? wasm.parseConfig(config.text, config.name).fps : FILTER_DEFAULTS.fps;
-      const poses = wasm.parseTruth(text, fps, name);
-      this.files.truth = { name, text };
+      const text = await this.loadTruth(file.name, await readText(file, 'truth'));
       if (session.source.kind === 'upload') session.setSource(this.source(), { keepParams: true });
       else this.startIfReady();
-      return `${name}: ${poses.length} poses (frames ${poses[0]?.frame ?? '—'}…${poses[poses.length - 1]?.frame ?? '—'} at ${fps} fps)`;
+      return text;
     });
+    for (const [i, camera] of CAMERAS.entries()) {
+      $(`use-camera-${i}`).addEventListener('click', () => this.useCamera(camera));
+    }
     onFile($('upload-filter'), async (file) => {
       const name = file.name;
       const text = await readText(file, 'filter');
@@ -220,6 +221,139 @@ export class Uploads {
       session.applyFilter(filter);
       return `${name}: applied ${Object.keys(filter).join(', ') || 'nothing'}`;
     });
+  }
+
+  /** Reads a track file (a File) in a fresh Worker, which becomes the tracks Worker; `bundled`:
+   * the path it was fetched from. Resolves to the message for its input. */
+  async loadTracks(file, bundled = null) {
+    // Read in chunks in a fresh Worker, where the tracks stay; never whole into this thread.
+    checkSize(file, 'tracks');
+    const { client, reply } = await this.workers.load(file, 'reading', 'parse', { file, name: file.name });
+    this.workers.useForTracks(client);
+    this.files.tracks = { name: file.name, file, stats: reply.stats, bundled };
+    this.guide();
+    const s = reply.stats;
+    return `${file.name}${bundled ? ` (bundled: ${bundled})` : ''}: ${s.frames} frames (${s.firstFrame}…${s.lastFrame}), ${s.observations} observations of ${s.features} features; read in ${reply.seconds.toFixed(1)} s`;
+  }
+
+  /** Takes a config (or scene) file's text; resolves to the message for its input. */
+  async loadConfig(name, text, bundled = null) {
+    const json = parseJson(text, name);
+    const c = this.wasm.parseConfig(text, name);
+    this.files.config = { name, text, file: json, bundled };
+    this.guide();
+    const distortion = json.camera.distortion?.model ?? 'none';
+    return `${name}${bundled ? ` (bundled: ${bundled})` : ''}: camera ${c.camera.width}×${c.camera.height}, fx ${round(c.camera.fx)}, fy ${round(c.camera.fy)}, distortion ${distortion}; ${c.fps} fps`;
+  }
+
+  /** Takes a truth (TUM) at the config's frame rate; resolves to the message for its input. */
+  async loadTruth(name, text, bundled = null) {
+    const config = this.files.config;
+    const fps = config ? this.wasm.parseConfig(config.text, config.name).fps : FILTER_DEFAULTS.fps;
+    const poses = this.wasm.parseTruth(text, fps, name);
+    this.files.truth = { name, text, bundled };
+    this.guide();
+    return `${name}${bundled ? ` (bundled: ${bundled})` : ''}: ${poses.length} poses (frames ${poses[0]?.frame ?? '—'}…${poses[poses.length - 1]?.frame ?? '—'} at ${fps} fps)`;
+  }
+
+  /**
+   * Loads the bundled track set `key` (bundles.js TRACK_SETS) into the slots, as if its files
+   * were uploaded (each message next to its input): the config and truth first, then the tracks
+   * in their Worker. Resolves to its source; the caller runs it (with a link's parameters).
+   */
+  async loadTrackSet(key) {
+    const set = TRACK_SETS[key];
+    const show = (id, text, ok = true) => {
+      const msg = $(`${id}-msg`);
+      msg.textContent = text;
+      msg.className = ok ? 'msg ok' : 'msg error';
+    };
+    const [configText, truthText, tracksFile] = await Promise.all([
+      fetchText(set.config), set.truth ? fetchText(set.truth) : null, fetchAsFile(set.tracks),
+    ]);
+    const configMsg = await this.loadConfig(baseName(set.config), configText, set.config);
+    show('upload-config', configMsg);
+    if (set.truth) show('upload-truth', await this.loadTruth(baseName(set.truth), truthText, set.truth));
+    else this.files.truth = null;
+    show('upload-tracks', `reading ${tracksFile.name}…`);
+    try {
+      show('upload-tracks', await this.loadTracks(tracksFile, set.tracks));
+    } catch (e) {
+      show('upload-tracks', e.message, false);
+      throw e;
+    }
+    return this.source();
+  }
+
+  /** A bundled camera (bundles.js CAMERAS) as the config: fetched, wrapped as {"camera": …} when
+   * the file is a camera alone, then run with the tracks if they are in. */
+  async useCamera(camera) {
+    const msg = $('upload-config-msg');
+    msg.className = 'msg';
+    msg.textContent = `fetching ${camera.path}…`;
+    try {
+      let text = await fetchText(camera.path);
+      if (camera.bare) text = JSON.stringify({ camera: parseJson(text, baseName(camera.path)) });
+      msg.textContent = await this.loadConfig(baseName(camera.path), text, camera.path);
+      msg.className = 'msg ok';
+      this.startIfReady();
+    } catch (e) {
+      msg.textContent = e.message;
+      msg.className = 'msg error';
+    }
+  }
+
+  /**
+   * The line above the track inputs: what the uploaded tracks still need (data-need: "tracks",
+   * "config", "both" or "none"), and the bundled cameras, offered once a track file is in (first
+   * as the config it still needs, then to try another). A link made from uploaded files names the ones it was made from.
+   */
+  guide() {
+    const { tracks, config, truth } = this.files;
+    const el = $('upload-next');
+    const expected = this.pending?.source === 'upload' ? linkFiles(this.pending) : null;
+    let need;
+    let text;
+    if (tracks && config) {
+      need = 'none';
+      text = `Running ${tracks.name} with ${config.name}${truth ? ` and ${truth.name}` : ''}. Optional: ${truth ? '' : 'a truth (TUM) for the error and NEES plots, '}a filter file, or Suggest settings. Another camera:`;
+    } else if (tracks) {
+      need = 'config';
+      text = `${tracks.name} is in. Now a config: the camera intrinsics (JSON: {"camera": {"width", "height", "fx", "fy", "cx", "cy"}}, optionally "distortion" and a "filter" section)${expected?.config ? ` — this link was made with ${expected.config}` : ''}. Upload it below, or use a bundled camera:`;
+    } else if (config) {
+      need = 'tracks';
+      text = `${config.name} is in. Now a track file (one "frame feature dim value" per line, dim 0 = u, 1 = v)${expected?.tracks ? ` — this link was made with ${expected.tracks}` : ''}.`;
+    } else {
+      need = 'both';
+      text = expected
+        ? `This link was made from ${describeLinkFiles(expected)}: upload them again below and the link's parameters will be applied.`
+        : 'To run your own tracks: a track file and a config (the camera intrinsics); then, optionally, a truth (TUM) and a filter file. No files at hand? Try the samples above.';
+    }
+    el.textContent = text;
+    el.dataset.need = need;
+    $('bundled-cameras').hidden = !tracks; // offered once a track file is in (another may be tried after)
+  }
+
+  /** A link made from uploaded files (`q`, parsed): kept until that kind of upload comes, and
+   * each input says which file the link was made from. */
+  expect(q) {
+    this.pending = q;
+    const files = linkFiles(q);
+    const say = (id, name, what) => {
+      if (!name) return;
+      const msg = $(`${id}-msg`);
+      const bundled = CAMERAS.find((c) => baseName(c.path) === name);
+      msg.textContent = `this link was made with the ${what} ${name}: upload it again${bundled ? ` (or use the bundled ${bundled.label})` : ''}`;
+      msg.className = 'msg expected';
+    };
+    if (q.source === 'upload') {
+      say('upload-tracks', files.tracks, 'track file');
+      say('upload-config', files.config, 'config');
+      say('upload-truth', files.truth, 'truth');
+    } else {
+      say(files.path ? 'upload-path' : 'upload-scene', files.path ?? files.scene, files.path ? 'camera path' : 'scene');
+    }
+    this.guide();
   }
 
   /** Runs the uploaded tracks once they and a config are in (keeping the parameters when they
@@ -263,4 +397,23 @@ function onFile(input, handle) {
 
 function round(x) {
   return Math.round(x * 100) / 100;
+}
+
+/** The files a link made from uploads names (its `files` pair: the track file, the config and
+ * the truth, in that order, for uploaded tracks; the scene or the camera path otherwise). */
+export function linkFiles(q) {
+  const names = (q.extra.files ?? '').split(',').filter(Boolean);
+  if (q.source === 'upload') return { tracks: names[0] ?? null, config: names[1] ?? null, truth: names[2] ?? null };
+  const name = names[0] ?? null;
+  return name && !/\.json$/i.test(name) ? { path: name } : { scene: name };
+}
+
+/** "the track file a.txt, the config b.json and the truth c.tum" (or the scene, the camera path). */
+export function describeLinkFiles(files) {
+  const parts = [
+    files.tracks && `the track file ${files.tracks}`, files.config && `the config ${files.config}`, files.truth && `the truth ${files.truth}`,
+    files.scene && `the scene file ${files.scene}`, files.path && `the camera path ${files.path}`,
+  ].filter(Boolean);
+  if (parts.length === 0) return 'uploaded files (their names are not in the link)';
+  return parts.length === 1 ? parts[0] : `${parts.slice(0, -1).join(', ')} and ${parts.at(-1)}`;
 }

@@ -1,0 +1,59 @@
+// The presets: runs to try, each one click (and a link: its query string is the page's state, as
+// params.js `toQuery` writes it and `fromQuery` reads it) and one sentence of what it teaches.
+// The numbers in the sentences are what these runs give (the room's noise seed 42 and so on:
+// the runs are deterministic); the browser test runs each one. No DOM.
+
+export const PRESETS = [
+  {
+    id: 'noise-free', title: 'Noise-free (Fig. 3)',
+    query: 'source=room&noise.pixel_std=0',
+    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error, the drift of the unobservable scale (10 cm at the end of the 4.8 m path), and the mean NEES is 0.4 against the 3 of a consistent filter — P is more cautious than the error needs.',
+  },
+  {
+    id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
+    query: 'source=room',
+    teaches: 'The same room with σ = 1 px (its defaults): the filter fits the noise as it expects (reprojection RMS 0.94 px, NIS/dof 0.98) and the path\'s shape is as good as noise-free (Sim(3) ATE 0.20 % of its length against 0.24 %, in the report); the larger raw error (32 cm) is scale.',
+  },
+  {
+    id: 'fig6', title: 'Q and P at 0.007 (Fig. 6)',
+    query: 'source=room&noise.pixel_std=2&filter.pixel_std=2&filter.linear_accel_std=6.3&filter.angular_accel_std=6.3&filter.velocity_std=0.21&filter.angular_velocity_std=0.21',
+    teaches: 'Thesis Fig. 6: Civera\'s 0.007 per frame (σ_a = σ_α = 6.3, σ_v = σ_ω = 0.21 at 30 fps) with σ = R = 2 px — the reprojection RMS settles just under the noise (1.86 px, 93 %) within a few frames and stays there.',
+  },
+  {
+    id: 'wrong-focal', title: 'Wrong focal length',
+    query: 'source=sample&camera.fx=400&camera.fy=400',
+    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.07 px against 0.92) but the path is wrong — position error 57 cm against 8 cm, NEES in the thousands.',
+  },
+  {
+    id: 'outliers-gate', title: '10 % outliers, gate',
+    query: 'source=room&corruption.outlier_fraction=0.1',
+    teaches: 'One observation in ten replaced by a random pixel, the χ² gate alone (the room\'s 13.8, RANSAC off): mismatches land far from their predictions, so the gate rejects them (red crosses, 1,165 in all) and the path holds.',
+  },
+  {
+    id: 'outliers-ransac', title: '10 % outliers, RANSAC',
+    query: 'source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null&ransac.enabled=true',
+    teaches: 'The same mismatches with no gate and 1-point RANSAC on: RANSAC alone keeps them out (orange rings), choosing the measurements that agree with an update from a single one.',
+  },
+  {
+    id: 'no-gate', title: '10 % outliers, no gate',
+    query: 'source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null',
+    teaches: 'The same mismatches with neither the gate nor RANSAC: they go into the update, the filter loses the room within a few frames (reprojection RMS of hundreds of pixels) and the run is NOT TRUSTED.',
+  },
+  {
+    id: 'fast-motion', title: 'Fast motion (EuRoC)',
+    query: 'source=V102',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.07 %); set both to 1 and the predictions miss — blind stretches, recoveries, NOT TRUSTED.',
+  },
+  {
+    id: 's3', title: 'Real tracks (s3 robot)',
+    query: 'source=s3&filter.pixel_std=1.5',
+    teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; R = 1.5 px as in examples/filters/s3.json): the estimated path is a straight line and the reprojection RMS about 0.6 px.',
+  },
+];
+
+/** The preset whose state is the query `search` (the same pairs, in any order), or null. */
+export function presetOf(search) {
+  const pairs = (q) => [...new URLSearchParams(q)].filter(([k]) => k !== 'tab').map(([k, v]) => `${k}=${v}`).sort().join('&');
+  const want = pairs(search);
+  return PRESETS.find((p) => pairs(p.query) === want) ?? null;
+}
