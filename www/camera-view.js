@@ -29,28 +29,31 @@ const LEGEND = [
   { shape: 'dot', color: COLORS.ignored, label: 'not in the state' },
 ];
 
-const CAPTION_HEIGHT = 22;
+/** The height of a caption line (CSS px). */
+const CAPTION_LINE = 18;
 /** A canvas smaller than this (CSS px) is not drawn on. */
 const MIN_SIZE = 40;
 
 /** Draws the camera view of `estimate` (or an empty image before the first frame). */
 export function drawCameraView(canvas, camera, estimate, caption) {
-  const { ctx, width, height } = prepare(canvas);
-  if (width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
+  const { ctx, width, height, drawable } = prepare(canvas);
+  if (!drawable || width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
   const legendHeight = legendLineCount(ctx, LEGEND, width - 20) * LEGEND_LINE + 10;
+  const captionLines = captionLayout(ctx, caption, width);
+  const captionHeight = CAPTION_LINE * captionLines.length + 4;
   // The image rectangle, scaled uniformly to fit between the caption and the legend.
-  const availableH = height - legendHeight - CAPTION_HEIGHT;
+  const availableH = height - legendHeight - captionHeight;
   if (availableH < MIN_SIZE / 2) return;
   const scale = Math.min((width - 4) / camera.width, (availableH - 4) / camera.height);
   const image = {
     x: (width - camera.width * scale) / 2,
-    y: CAPTION_HEIGHT + (availableH - camera.height * scale) / 2,
+    y: captionHeight + (availableH - camera.height * scale) / 2,
     w: camera.width * scale,
     h: camera.height * scale,
   };
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, width, height);
-  drawCaption(ctx, caption, width);
+  drawCaption(ctx, captionLines);
   ctx.fillStyle = COLORS.background;
   ctx.fillRect(image.x, image.y, image.w, image.h);
   ctx.save();
@@ -65,15 +68,50 @@ export function drawCameraView(canvas, camera, estimate, caption) {
   legend(ctx, LEGEND, 10, height - legendHeight + 5 + LEGEND_LINE / 2, COLORS.text, width - 20);
 }
 
-/** "Title · details": the title in bold, the details cut to the width. */
-function drawCaption(ctx, [title, details], width) {
+const TITLE_FONT = 'bold 13px system-ui, sans-serif';
+const DETAILS_FONT = '12px system-ui, sans-serif';
+
+/** "Title · details" laid out in `width`: the title in bold, the details after it on the same
+ * line when they fit, else on lines of their own, broken at " · " (a part too long for a line
+ * is cut with "…"). [{x, text, font}] per line. */
+function captionLayout(ctx, [title, details], width) {
+  ctx.font = TITLE_FONT;
+  const x = 4 + ctx.measureText(title).width + 10;
+  ctx.font = DETAILS_FONT;
+  const room = width - 8;
+  if (x + ctx.measureText(details).width <= width - 4) return [[{ x: 4, text: title, font: TITLE_FONT }, { x, text: details, font: DETAILS_FONT }]];
+  const lines = [[{ x: 4, text: title, font: TITLE_FONT }]];
+  let line = '';
+  for (const part of details.split(' · ')) {
+    const joined = line ? `${line} · ${part}` : part;
+    if (!line || ctx.measureText(joined).width <= room) {
+      line = joined;
+      continue;
+    }
+    lines.push([{ x: 4, text: cut(ctx, line, room), font: DETAILS_FONT }]);
+    line = part;
+  }
+  if (line) lines.push([{ x: 4, text: cut(ctx, line, room), font: DETAILS_FONT }]);
+  return lines;
+}
+
+/** `text` cut with "…" to `room` px in the context's font. */
+function cut(ctx, text, room) {
+  if (ctx.measureText(text).width <= room) return text;
+  let n = text.length;
+  while (n > 0 && ctx.measureText(`${text.slice(0, n)}…`).width > room) n -= 1;
+  return `${text.slice(0, n)}…`;
+}
+
+function drawCaption(ctx, lines) {
   ctx.textBaseline = 'middle';
   ctx.fillStyle = COLORS.text;
-  ctx.font = 'bold 13px system-ui, sans-serif';
-  ctx.fillText(title, 4, CAPTION_HEIGHT / 2);
-  const x = 4 + ctx.measureText(title).width + 10;
-  ctx.font = '12px system-ui, sans-serif';
-  ctx.fillText(details, x, CAPTION_HEIGHT / 2, width - x - 4);
+  lines.forEach((line, i) => {
+    for (const { x, text, font } of line) {
+      ctx.font = font;
+      ctx.fillText(text, x, 2 + CAPTION_LINE * (i + 0.5));
+    }
+  });
 }
 
 /**

@@ -1,18 +1,26 @@
 // Canvas helpers shared by the views: sizing for the device pixel ratio, markers, legends.
 
+/** A canvas narrower or lower than this (CSS px, or backing-store px) is never drawn on: a
+ * zero-size canvas cannot be a drawImage source, and a view fitted into it divides by zero. */
+export const MIN_DRAW_PX = 2;
+
 /** Sizes a canvas's backing store to its CSS box times devicePixelRatio; returns the 2-D context
- * with a transform so that drawing is in CSS pixels, and the CSS size. */
+ * with a transform so that drawing is in CSS pixels, the CSS size, and `drawable`: false when
+ * the canvas (its box or its backing store) is under MIN_DRAW_PX either way (hidden, squeezed),
+ * and then nothing must be drawn. */
 export function prepare(canvas) {
   const dpr = window.devicePixelRatio || 1;
   const w = canvas.clientWidth;
   const h = canvas.clientHeight;
+  if (w < MIN_DRAW_PX || h < MIN_DRAW_PX) return { ctx: null, width: w, height: h, drawable: false };
   if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
     canvas.width = Math.round(w * dpr);
     canvas.height = Math.round(h * dpr);
   }
   const ctx = canvas.getContext('2d');
   ctx.setTransform(dpr, 0, 0, dpr, 0, 0);
-  return { ctx, width: w, height: h };
+  const drawable = canvas.width >= MIN_DRAW_PX && canvas.height >= MIN_DRAW_PX;
+  return { ctx, width: w, height: h, drawable };
 }
 
 /** Draws a marker of `shape` ("dot", "ring", "square", "cross", "diamond", "x") at (x, y). */

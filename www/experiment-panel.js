@@ -47,6 +47,7 @@ export class ExperimentPanel {
     this.file = SHIPPED[0].file;
     this.upload = null; // {name, text}
     this.uploadFiles = new Map(); // file name → text: the uploaded files an experiment refers to
+    this.saved = null; // {name, text}: the experiment last saved with Save JSON
     this.metricKey = DEFAULT_METRIC;
     this.frameColumn = FRAME_COLUMNS[0].key;
     this.framePoint = 0;
@@ -124,7 +125,11 @@ export class ExperimentPanel {
     $('exp-dl-csv').addEventListener('click', () => this.downloadCsv(false));
     $('exp-dl-partial').addEventListener('click', () => this.downloadCsv(true));
     $('exp-dl-json').addEventListener('click', () => {
-      if (this.current?.text) save(this.current.name, this.current.text, 'application/json');
+      const c = this.current;
+      if (!c?.text) return;
+      save(c.name, c.text, 'application/json');
+      this.saved = { name: c.name, text: c.text }; // what the command line now reads
+      this.showCli();
     });
   }
 
@@ -332,19 +337,31 @@ export class ExperimentPanel {
     const error = $('exp-error');
     error.textContent = current.error ?? '';
     error.hidden = !current.error;
-    const meta = current.meta;
+    this.showCli();
+    this.showSummary();
+    this.newResults();
+  }
+
+  /** The command line beside Save JSON: "saved as …" only once this very text was saved (a
+   * shipped file is on disk already); before, what saving it gives. Its data-saved says which. */
+  showCli() {
+    const current = this.current;
+    const meta = current?.meta;
     const cli = $('exp-cli');
     cli.replaceChildren();
     const code = document.createElement('code');
-    if (meta) {
+    const saved = Boolean(this.saved && this.saved.name === current?.name && this.saved.text === current?.text);
+    cli.dataset.saved = String(saved);
+    if (meta && this.mode === 'file') {
+      code.textContent = `monoslam sweep examples/experiments/${current.name} --out out/${meta.name}`;
+      cli.append('the command line runs it the same: ', code);
+    } else if (meta) {
       code.textContent = `monoslam sweep ${current.name} --out out/${meta.name}`;
-      cli.append('saved, it runs the same from the command line: ', code);
-    } else if (current.error && this.mode === 'file' && current.text) {
+      cli.append(saved ? `saved as ${current.name}; it runs the same from the command line: ` : 'with Save JSON, it runs the same from the command line: ', code);
+    } else if (current?.error && this.mode === 'file' && current.text) {
       code.textContent = `monoslam sweep examples/experiments/${current.name} --out out/${current.name.replace(/\.json$/, '')}`;
       cli.append('the command line reads its files: ', code);
     }
-    this.showSummary();
-    this.newResults();
   }
 
   showSummary() {

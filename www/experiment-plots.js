@@ -6,6 +6,7 @@
 
 import uPlot from './vendor/uplot/uPlot.esm.js';
 import { METRICS, valueText, plural } from './experiment.js';
+import { nameCanvas } from './plots.js';
 
 const ACCENT = '#1f5fd6';
 const DOTS = 'rgba(31, 95, 214, 0.42)';
@@ -129,7 +130,7 @@ export class SweepFigure {
     this.layout = xLayout(meta);
     const { xs, log, numeric, labels } = this.layout;
     this.dotSeeds = Math.min(meta.seeds, MAX_DOT_SEEDS);
-    const width = Math.max(this.area.clientWidth - 4, 300);
+    const width = Math.max(this.area.clientWidth - 4, 200);
     const xRange = numeric ? paddedRange(xs[0], xs.at(-1), log) : [-0.5, xs.length - 0.5];
     const dot = { stroke: DOTS, fill: DOTS, paths: () => null, points: { show: true, size: 5, width: 1, stroke: DOTS, fill: DOTS } };
     this.yLog = Boolean(this.metric.log);
@@ -161,6 +162,7 @@ export class SweepFigure {
       bands: [{ series: [3, 2], fill: BAND_FILL }],
     };
     this.uplot = new uPlot(opts, this.emptyData(), this.area);
+    nameCanvas(this.uplot, `plot: ${this.metric.label} against ${meta.parameters[0]}`, 'the mean over the seeds at each value, its 5–95 % band, and each seed\'s value as a dot');
   }
 
   emptyData() {
@@ -323,7 +325,7 @@ export class FrameFigure {
     const logOk = (a) => (column.log ? a.map((v) => (v > 0 ? v : null)) : a);
     const data = uPlot.join(tables).map((a, i) => (i === 0 ? a : logOk(a)));
     const color = PALETTE[point % PALETTE.length];
-    const width = Math.max(this.area.clientWidth - 4, 300);
+    const width = Math.max(this.area.clientWidth - 4, 200);
     const opts = {
       width,
       height: 220,
@@ -344,6 +346,7 @@ export class FrameFigure {
       bands: [{ series: [3, 2], fill: hexAlpha(color, 0.15) }],
     };
     this.uplot = new uPlot(opts, data, this.area);
+    nameCanvas(this.uplot, `plot: ${column.label ?? column.key} per frame, ${labels[point]}`, 'the mean over the seeds of each point, frame by frame; the chosen point with its 5–95 % band');
   }
 
   destroy() {

@@ -60,9 +60,12 @@ export function save(name, content, type = 'text/plain') {
  * stacked on the right, at the canvases' own resolution. Resolves to a Blob.
  */
 export function composeViews(caption, left, rightStack) {
+  // A canvas with no pixels (never drawn: hidden, or no room) cannot be drawn from: left out.
+  const drawn = (c) => c.width > 0 && c.height > 0;
+  rightStack = rightStack.filter(drawn);
   const pad = 8;
   const captionH = 26;
-  const rightW = Math.max(...rightStack.map((c) => c.width));
+  const rightW = Math.max(0, ...rightStack.map((c) => c.width));
   const rightH = rightStack.reduce((h, c) => h + c.height, 0) + pad * (rightStack.length - 1);
   const out = document.createElement('canvas');
   out.width = left.width + rightW + 3 * pad;
@@ -74,7 +77,7 @@ export function composeViews(caption, left, rightStack) {
   ctx.font = '15px system-ui, sans-serif';
   ctx.textBaseline = 'middle';
   ctx.fillText(caption, pad, pad + captionH / 2);
-  ctx.drawImage(left, pad, pad + captionH);
+  if (drawn(left)) ctx.drawImage(left, pad, pad + captionH);
   let y = pad + captionH;
   for (const c of rightStack) {
     ctx.drawImage(c, left.width + 2 * pad, y);

@@ -46,6 +46,9 @@ function startPage(search, cores) {
     workers, tasks, panel, sourceMenu: $('source'),
     onRestart: () => {
       playback.resetClock();
+      // A run that played to its end stopped there; a change or Reset plays the new one (paused
+      // by the user, it stays paused, and the status says "press Play").
+      if (playback.endedPlaying) playback.play();
       hideErrors();
       updateUrl();
       updateStatus();
@@ -176,6 +179,18 @@ function startPage(search, cores) {
     });
     $('defaults').addEventListener('click', () => session.resetParams());
     $('params').addEventListener('submit', (ev) => ev.preventDefault());
+    // The views and the plots follow their boxes' sizes, whatever changed them (the window, the
+    // layout, a scroll bar): redrawn, the plots refitted; a box of no size is not drawn on.
+    let relayout = 0;
+    const observer = new ResizeObserver(() => {
+      relayout ||= requestAnimationFrame(() => {
+        relayout = 0;
+        if (tabs.current !== 'live' || !session.live?.ready) return;
+        view.plots.fit();
+        render();
+      });
+    });
+    for (const id of ['camera-view', 'top-view', 'side-view', 'plots']) observer.observe($(id));
     window.addEventListener('resize', () => {
       if (tabs.current !== 'live') {
         experiments.resize();

@@ -1,7 +1,7 @@
 // The reconstruction seen from above and from the side: true and estimated trajectories, true
 // points, the estimated map with its projected 2-σ ellipses, and the current camera.
 
-import { prepare, marker, strokeEllipse, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
+import { prepare, MIN_DRAW_PX, marker, strokeEllipse, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
 import { dot, ellipseFromCovariance, projectCovariance, rotate } from './geometry.js';
 
 export const COLORS = {
@@ -48,6 +48,9 @@ const TITLE_HEIGHT = 20;
 /** A canvas smaller than this (CSS px) is not drawn on. */
 const MIN_SIZE = 40;
 const MARGIN = 8;
+/** Grid lines are at least this far apart (CSS px), and at most this many per axis. */
+const MIN_GRID_PX = 8;
+const MAX_GRID_LINES = 200;
 /** The view is refitted when the bounds it should show differ from the shown ones by more than
  * this fraction of their size; in between, the view (and its cached background) stays put. */
 const REFIT = 0.04;
@@ -85,8 +88,8 @@ export class MapView {
    * (intrinsics), estimatePose, truthPose ({position, rotation}) }.
    */
   draw(data) {
-    const { ctx, width, height } = prepare(this.canvas);
-    if (width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
+    const { ctx, width, height, drawable } = prepare(this.canvas);
+    if (!drawable || width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
     this.header = TITLE_HEIGHT + (this.withLegend ? legendLineCount(ctx, LEGEND, width - 16) * LEGEND_LINE + 2 : 0);
     if (height - this.header - 2 * MARGIN < MIN_SIZE / 2) return;
     const target = this.targetBounds(data);
@@ -104,8 +107,10 @@ export class MapView {
     };
     const view = { ctx, s, cx, cy, toCanvas, width, height };
 
-    const key = [width, height, this.header, this.canvas.width, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length].join();
+    if (!(s > 0 && Number.isFinite(s))) return; // bounds of no size: nothing to fit
+    const key = [width, height, this.header, this.canvas.width, this.canvas.height, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length].join();
     if (this.background?.key !== key) this.background = { key, canvas: this.drawBackground(view, data) };
+    if (this.background.canvas.width < MIN_DRAW_PX || this.background.canvas.height < MIN_DRAW_PX) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(this.background.canvas, 0, 0);
     const dpr = this.canvas.width / width;
@@ -147,7 +152,7 @@ export class MapView {
     ctx.font = 'bold 13px system-ui, sans-serif';
     ctx.textBaseline = 'middle';
     ctx.fillStyle = COLORS.text;
-    const label = `${this.title} (${this.plane.names[0]} →, ${this.plane.names[1]} ↑; grid ${formatTick(step)})`;
+    const label = `${this.title} (${this.plane.names[0]} →, ${this.plane.names[1]} ↑${step ? `; grid ${formatTick(step)}` : ''})`;
     ctx.fillText(label, 4, TITLE_HEIGHT / 2);
     if (this.withLegend) legend(ctx, LEGEND, 8, TITLE_HEIGHT + LEGEND_LINE / 2, COLORS.text, view.width - 16);
     return canvas;
@@ -178,10 +183,14 @@ export class MapView {
     else marker(view.ctx, 'diamond', x, y, 3.2, COLORS.inverseDepth);
   }
 
-  /** A grid at a round step with its values along the left and bottom edges; returns the step. */
+  /** A grid at a round step with its values along the left and bottom edges; returns the step
+   * (null, and no grid, when the view has no usable scale). The step is at least MIN_GRID_PX on
+   * screen, and a step that would still give more than MAX_GRID_LINES lines draws none: the loops
+   * below always end, whatever the canvas's size. */
   drawGrid(view) {
     const { ctx, s, cx, cy, width, height } = view;
-    const step = niceStep(Math.max(width, height) / s / 10);
+    const step = niceStep(Math.max(Math.max(width, height) / s / 10, MIN_GRID_PX / s));
+    if (!(step > 0 && Number.isFinite(step))) return null;
     ctx.strokeStyle = COLORS.grid;
     ctx.lineWidth = 1;
     ctx.fillStyle = COLORS.gridText;
@@ -190,14 +199,15 @@ export class MapView {
     ctx.beginPath();
     const a0 = Math.ceil((0 - cx) / s / step);
     const a1 = Math.floor((width - cx) / s / step);
+    const b0 = Math.ceil((cy - height) / s / step);
+    const b1 = Math.floor((cy - this.header) / s / step);
+    if (!(a1 - a0 <= MAX_GRID_LINES && b1 - b0 <= MAX_GRID_LINES)) return null;
     for (let i = a0; i <= a1; i++) {
       const x = Math.round(cx + i * step * s) + 0.5;
       ctx.moveTo(x, this.header);
       ctx.lineTo(x, height);
       ctx.fillText(formatTick(i * step), x + 2, height - 1);
     }
-    const b0 = Math.ceil((cy - height) / s / step);
-    const b1 = Math.floor((cy - this.header) / s / step);
     for (let j = b0; j <= b1; j++) {
       const y = Math.round(cy - j * step * s) + 0.5;
       ctx.moveTo(0, y);
@@ -306,8 +316,9 @@ function drawCamera(view, pose, camera, color, depth) {
   marker(ctx, 'dot', ox, oy, 3, color);
 }
 
-/** 1, 2 or 5 times a power of ten, at least `raw`. */
+/** 1, 2 or 5 times a power of ten, at least `raw` (NaN unless `raw` is finite and positive). */
 function niceStep(raw) {
+  if (!(raw > 0 && Number.isFinite(raw))) return NaN;
   const p = 10 ** Math.floor(Math.log10(raw));
   for (const m of [1, 2, 5, 10]) if (m * p >= raw) return m * p;
   return 10 * p;

@@ -3,6 +3,10 @@
 
 import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
 
+/** The names of a vector's components, by type (a quaternion is [w, x, y, z], as the schema's
+ * unit says). */
+const COMPONENTS = { vec3: ['x', 'y', 'z'], quat: ['w', 'x', 'y', 'z'] };
+
 export class ParamPanel {
   /** `onChange(group, key, value)` for a valid edit, `onError(message)` for an invalid one
    * (group "initFromTruth" for the checkbox). */
@@ -111,6 +115,8 @@ export class ParamPanel {
       input.type = 'number';
       input.step = field.type === 'int' ? '1' : 'any';
       input.id = count === 1 ? id : `${id}-${i}`;
+      // A vector's boxes share one label: each is named by it and its component.
+      if (count > 1) input.setAttribute('aria-label', `${field.label}, ${COMPONENTS[field.type][i]}`);
       input.dataset.group = group;
       input.dataset.key = field.key;
       // A null value (or default) leaves the box disabled, showing what unticking would start from.

@@ -62,6 +62,23 @@ const PLOTS = [
 ];
 
 const HEIGHT = 150;
+/** A plot is never made narrower than this (CSS px); its box clips it (overflow: hidden), so
+ * that a plot wider than its box never covers its neighbour. */
+const MIN_WIDTH = 120;
+
+/** The width for a uPlot in `box` (its border and padding left out). */
+function plotWidth(box) {
+  return Math.max(box.clientWidth - 4, MIN_WIDTH);
+}
+
+/** Names a uPlot's canvas for assistive technology: an image called `name`, described by
+ * `description` (what it shows). */
+export function nameCanvas(uplot, name, description) {
+  const canvas = uplot.ctx.canvas;
+  canvas.setAttribute('role', 'img');
+  canvas.setAttribute('aria-label', name);
+  if (description) canvas.setAttribute('aria-description', description);
+}
 
 export class Plots {
   /** Builds the plot boxes inside `container` (emptied first). */
@@ -124,9 +141,8 @@ export class Plots {
       box.append(note);
       return { def, box, uplot: null };
     }
-    const width = Math.max(box.clientWidth - 4, 200);
     const opts = {
-      width,
+      width: plotWidth(box),
       height: HEIGHT,
       scales: {
         x: { time: false, auto: false, range: [first, Math.max(last, first + 1)] },
@@ -146,7 +162,19 @@ export class Plots {
       hooks: { drawClear: [(u) => this.drawMarks(u, box)] },
     };
     const empty = [[], ...def.series.map(() => [])];
-    return { def, box, uplot: new uPlot(opts, empty, box) };
+    const uplot = new uPlot(opts, empty, box);
+    nameCanvas(uplot, `plot: ${def.title}, over frames`, def.hint);
+    return { def, box, uplot };
+  }
+
+  /** Fits each plot to its box's width (the boxes changed size: the layout changed, a scroll
+   * bar came or went); a box with no width (a hidden tab) is left alone. */
+  fit() {
+    for (const p of this.plots) {
+      if (!p.uplot || p.box.clientWidth < 2) continue;
+      const width = plotWidth(p.box);
+      if (Math.abs(width - p.uplot.width) >= 1) p.uplot.setSize({ width, height: HEIGHT });
+    }
   }
 
   /** Redraws every plot from the run's series. */

@@ -181,7 +181,7 @@ impl Experiment {
         text: &str,
         load: &mut dyn FnMut(&str) -> Result<String, String>,
     ) -> Result<Experiment, SpecError> {
-        let spec: ExperimentSpec = parse_json(text)?;
+        let spec = parse_spec(text)?;
         let mut file_text = |key: &str, v: &Value| -> Result<String, SpecError> {
             match v.get("file").and_then(Value::as_str) {
                 Some(path) if v.as_object().is_some_and(|o| o.len() == 1) => {
@@ -681,6 +681,44 @@ pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> B
     crate::run::stats::band(runs, |f| f.frame, value)
 }
 
+/// The experiment in `text`, with serde's errors in the words of the file's format: serde names
+/// the Rust type and its data model's kinds ("sequence", "map"), and reads a JSON array as the
+/// fields in order ("[0]: invalid type …, expected a string"); whoever wrote the file knows JSON's.
+fn parse_spec(text: &str) -> Result<ExperimentSpec, SpecError> {
+    let e = match parse_json::<ExperimentSpec>(text) {
+        Ok(spec) => return Ok(spec),
+        Err(e) => e,
+    };
+    let top = crate::json::without_bom(text).trim_start();
+    if !top.starts_with('{') && serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
+        let found = match top.chars().next() {
+            Some('[') => "an array",
+            Some('"') => "a string",
+            Some('t' | 'f') => "true or false",
+            Some('n') => "null",
+            _ => "a number",
+        };
+        return Err(SpecError::new(
+            "",
+            format!(
+                "the file is not an experiment: expected a JSON object {{…}} with \"scene\" (or \"tracks\" and \"config\") \
+                 and \"grid\", \"list\" or \"set\", found {found}"
+            ),
+        ));
+    }
+    let message = [
+        ("invalid type: sequence", "invalid type: an array"),
+        ("invalid type: map", "invalid type: an object"),
+        ("expected a sequence", "expected an array"),
+        ("expected a map", "expected an object"),
+        ("invalid type: floating point `", "invalid type: number `"),
+        ("invalid type: integer `", "invalid type: number `"),
+    ]
+    .iter()
+    .fold(e.message, |m, (serde, json)| m.replace(serde, json));
+    Err(SpecError::new(e.key, message))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -754,6 +792,24 @@ mod tests {
         assert_eq!((doc["camera"]["fx"].as_f64(), doc["camera"]["fy"].as_f64()), (Some(400.0), Some(400.0)));
         assert_eq!(doc["outliers"]["seed"], 1007);
         assert_eq!(e.label(run), "camera.fx,camera.fy=400, seed=7");
+    }
+
+    #[test]
+    fn a_file_that_is_not_an_experiment_is_told_so_in_json_words() {
+        for (text, found) in [
+            ("[1, 2]", "found an array"),
+            ("\"room\"", "found a string"),
+            (" 3", "found a number"),
+            ("null", "found null"),
+        ] {
+            let e = parse(text).unwrap_err();
+            assert!(e.key.is_empty(), "{text}: {e}");
+            assert!(e.message.starts_with("the file is not an experiment: expected a JSON object"), "{text}: {e}");
+            assert!(e.message.contains(found) && !e.message.contains("ExperimentSpec"), "{text}: {e}");
+        }
+        let e = parse(r#"{"scene": "room", "grid": [1]}"#).unwrap_err();
+        assert_eq!(e.key, "grid");
+        assert!(e.message.contains("invalid type: an array, expected an object"), "{e}");
     }
 
     #[test]

@@ -6,7 +6,9 @@
 // downloads are valid files; and its Experiments panel runs an experiment over one Worker per
 // core, filling its plot as runs finish, and writes the CSV that `monoslam sweep` writes (but for
 // the time column), built in the panel, shipped or uploaded, with Cancel, and with the errors of
-// files it cannot read shown inline. Screenshots go to out/screenshots/; the big file to out/.
+// files it cannot read shown inline; its layout holds on a phone, a tablet and a laptop (every
+// view drawn, nothing overlapping, 44 px touch targets), and every control and canvas has an
+// accessible name. Screenshots go to out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed.
@@ -106,8 +108,8 @@ async function startServer() {
 
 // ---- page helpers -------------------------------------------------------------------------------
 
-async function openPage(browser, url) {
-  const page = await browser.newPage({ viewport: VIEWPORT, acceptDownloads: true });
+async function openPage(browser, url, viewport = VIEWPORT) {
+  const page = await browser.newPage({ viewport, acceptDownloads: true });
   page.on('console', (m) => m.type() === 'error' && problems.push(`console error: ${m.text()}`));
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
   // A download from a blob: URL is no network request; Chromium reports it as aborted.
@@ -396,6 +398,139 @@ const columnInk = (page, id, x) => page.evaluate(([id, x]) => {
   for (let i = 3; i < data.length; i += 4) if (data[i] > 0) n += 1;
   return { ink: n, height: canvas.height };
 }, [id, x]);
+
+/** The screens the layout is checked at: a phone, a tablet, a laptop. */
+const SCREENS = [{ width: 390, height: 844 }, { width: 768, height: 1024 }, { width: 1366, height: 768 }];
+/** A touch target is at least this big (CSS px) where the page lays out for narrow or touch
+ * screens (below 900 px). */
+const TOUCH_PX = 44;
+/** What a number box needs beside its text: Chromium's spin buttons (CSS px). */
+const SPIN_PX = 15;
+
+/**
+ * The page's layout as laid out now: the boxes of the views, the plots and the panel's sections
+ * (and which of them overlap), whether each view and plot is drawn (its canvas's inked pixels;
+ * for a plot, the pixels of its series' colours), the status line and the fps, the number
+ * boxes whose value does not fit, and the touch targets smaller than TOUCH_PX.
+ */
+const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
+  const shown = (el) => el.getClientRects().length > 0 && getComputedStyle(el).visibility !== 'hidden';
+  const rect = (el) => {
+    const r = el.getBoundingClientRect();
+    return { left: r.left, top: r.top + scrollY, right: r.right, bottom: r.bottom + scrollY, width: r.width, height: r.height };
+  };
+  const name = (el) => el.id || [...el.classList].join('.') + (el.querySelector('h2') ? `:${el.querySelector('h2').textContent}` : '');
+  const parts = [...document.querySelectorAll('header, .tabs, .controls, #camera-view, #top-view, #side-view, .view-options, #health, #plots > .plot, .sidebar > section')].filter(shown);
+  const boxes = parts.map((el) => ({ name: name(el), ...rect(el) }));
+  const overlaps = [];
+  for (let i = 0; i < boxes.length; i++) {
+    for (let j = i + 1; j < boxes.length; j++) {
+      const [a, b] = [boxes[i], boxes[j]];
+      const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+      const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+      if (w > 0.5 && h > 0.5) overlaps.push(`${a.name} × ${b.name} (${w.toFixed(0)}×${h.toFixed(0)} px)`);
+    }
+  }
+  // A plot wider than its box would be clipped (or cover its neighbour).
+  for (const box of document.querySelectorAll('#plots > .plot')) {
+    const u = box.querySelector('.uplot');
+    if (u && u.getBoundingClientRect().right > box.getBoundingClientRect().right + 0.5) overlaps.push(`${box.id}'s plot is wider than its box`);
+  }
+  const inked = (canvas, test) => {
+    if (canvas.width === 0 || canvas.height === 0) return 0;
+    const d = canvas.getContext('2d').getImageData(0, 0, canvas.width, canvas.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && test(d[i], d[i + 1], d[i + 2])) n += 1;
+    return n;
+  };
+  const dpr = devicePixelRatio || 1;
+  const views = ['camera-view', 'top-view', 'side-view'].map((id) => {
+    const c = document.getElementById(id);
+    const n = inked(c, (r, g, b) => r + g + b < 700);
+    return { id, ink: n / Math.max(1, c.width * c.height), fitted: c.width === Math.round(c.clientWidth * dpr) && c.height === Math.round(c.clientHeight * dpr), css: `${c.clientWidth}×${c.clientHeight}` };
+  });
+  const plots = [...document.querySelectorAll('#plots > .plot[data-points]')].map((box) => {
+    const canvas = box.querySelector('canvas');
+    // The series' colours, from their legend markers (a non-live legend has no x row).
+    const colors = [...box.querySelectorAll('.u-legend .u-series .u-marker')].map((m) => getComputedStyle(m).borderColor.match(/\d+/g).slice(0, 3).map(Number));
+    if (!canvas || colors.length === 0) return { id: box.id, drawn: false, note: box.querySelector('.no-truth')?.textContent ?? null };
+    const n = inked(canvas, (r, g, b) => colors.some(([r0, g0, b0]) => Math.abs(r - r0) + Math.abs(g - g0) + Math.abs(b - b0) < 60));
+    return { id: box.id, drawn: true, ink: n };
+  });
+  const lineCount = (el) => {
+    const range = document.createRange();
+    range.selectNodeContents(el);
+    return new Set([...range.getClientRects()].map((r) => Math.round(r.top))).size;
+  };
+  const status = document.getElementById('status');
+  const fps = document.getElementById('fps');
+  const f = fps.getBoundingClientRect();
+  const measure = document.createElement('canvas').getContext('2d');
+  const narrow = [];
+  let slack = Infinity;
+  for (const input of document.querySelectorAll('.params input[type=number]')) {
+    if (!shown(input)) continue;
+    const cs = getComputedStyle(input);
+    measure.font = `${cs.fontWeight} ${cs.fontSize} ${cs.fontFamily}`;
+    const need = measure.measureText(input.value).width + parseFloat(cs.paddingLeft) + parseFloat(cs.paddingRight) + SPIN_PX;
+    slack = Math.min(slack, input.clientWidth - need);
+    if (need > input.clientWidth) narrow.push(`${input.id} "${input.value}" in ${input.clientWidth} px (needs ${Math.ceil(need)})`);
+  }
+  const gate = document.getElementById('p-filter-gate_chi2');
+  const small = [];
+  let smallest = Infinity;
+  for (const el of document.querySelectorAll('button, select, input, [role=tab]')) {
+    if (!shown(el) || el.closest('.u-legend')) continue;
+    const target = ['checkbox', 'radio'].includes(el.type) ? el.closest('.field, label') ?? el : el;
+    const r = target.getBoundingClientRect();
+    const size = Math.min(r.height, el.tagName === 'BUTTON' ? r.width : Infinity);
+    smallest = Math.min(smallest, size);
+    if (size < TOUCH_PX - 0.5) small.push(`${el.id || el.textContent.trim().slice(0, 20) || el.type} ${r.width.toFixed(0)}×${r.height.toFixed(0)}`);
+  }
+  const sidebar = rect(document.querySelector('.sidebar'));
+  const main = rect(document.querySelector('main'));
+  return {
+    boxes: Object.fromEntries(boxes.map((b) => [b.name, b])), overlaps, views, plots, sidebar, main,
+    scroll: document.documentElement.scrollWidth, width: innerWidth,
+    status: { text: status.textContent, title: status.title, cut: status.scrollWidth > status.clientWidth + 0.5 || status.scrollHeight > status.clientHeight + 0.5, lines: lineCount(status) },
+    fps: { text: fps.textContent, value: Number(fps.dataset.fps), inside: f.width > 0 && f.left >= 0 && f.right <= innerWidth },
+    narrow, slack, gate: gate ? { value: gate.value, width: gate.clientWidth } : null, small, smallest,
+  };
+}, { TOUCH_PX, SPIN_PX });
+
+/** Whether the page answers within `ms` (a script looping on a canvas would never). */
+const answers = (page, ms = 3000) => Promise.race([
+  page.evaluate(() => new Promise((r) => requestAnimationFrame(() => r(true)))),
+  new Promise((r) => setTimeout(() => r(false), ms)),
+]);
+
+/** The controls and images with no accessible name, from Chromium's accessibility tree (CDP
+ * Accessibility.getFullAXTree): [role, tag#id]; and how many of each role were looked at. The
+ * select's own popup (MenuListPopup, a pseudo-element of the engine) is not a control. */
+async function unnamedInAxTree(page) {
+  const cdp = await page.context().newCDPSession(page);
+  try {
+    const { nodes } = await cdp.send('Accessibility.getFullAXTree');
+    const roles = new Set(['button', 'textbox', 'spinbutton', 'combobox', 'listbox', 'checkbox', 'radio', 'switch', 'slider', 'tab', 'searchbox', 'image', 'img', 'Canvas']);
+    const counts = {};
+    const unnamed = [];
+    for (const n of nodes) {
+      const role = n.role?.value;
+      if (n.ignored || !roles.has(role)) continue;
+      counts[role] = (counts[role] ?? 0) + 1;
+      if ((n.name?.value ?? '').trim() !== '' && role !== 'Canvas') continue;
+      const d = n.backendDOMNodeId ? (await cdp.send('DOM.describeNode', { backendNodeId: n.backendDOMNodeId })).node : null;
+      const attrs = d ? Object.fromEntries(d.attributes.reduce((a, v, i, all) => (i % 2 ? a : [...a, [v, all[i + 1]]]), [])) : {};
+      unnamed.push(`${role} ${d?.nodeName.toLowerCase() ?? '?'}${attrs.id ? `#${attrs.id}` : ''}`);
+    }
+    // Every canvas in the page (shown or not) is an image with a name.
+    const canvases = await page.evaluate(() => [...document.querySelectorAll('canvas')].map((c) => ({ id: c.id || c.closest('[id]')?.id, role: c.getAttribute('role'), name: c.getAttribute('aria-label') })));
+    for (const c of canvases) if (c.role !== 'img' || !c.name) unnamed.push(`canvas in #${c.id}: role ${c.role}, name ${c.name}`);
+    return { unnamed, counts, canvases: canvases.length };
+  } finally {
+    await cdp.detach();
+  }
+}
 
 // ---- the cases ----------------------------------------------------------------------------------
 
@@ -1098,6 +1233,102 @@ async function main() {
       return `${got.items.length} warning(s): "${got.items[0].text.slice(0, 70)}…"; shaded ${shaded} on every plot (band column ${inside.ink} inked px, before it ${outside.ink}); ${recoveries.length} recovery ticks; ${widths.join(', ')}`;
     });
 
+    await check('the layout at 390×844, 768×1024 and 1366×768: one column on a phone, the sidebar under the views below 900 px and beside them above; no console error, every view and plot drawn at its size, nothing overlapping, no sideways scroll, the fps and the whole status line shown, number boxes wide enough for their values, touch targets of 44 px below 900 px', async () => {
+      const details = [];
+      for (const screen of SCREENS) {
+        const before = problems.length;
+        const page = await openPage(browser, `${base}/`, screen);
+        await page.click('#uploads summary'); // its file inputs are measured too
+        await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 60 && Number(document.getElementById('fps').dataset.fps) > 0, null, { timeout: 15000 });
+        await page.waitForTimeout(150); // the plots' next redraw
+        const got = await layoutOf(page);
+        await page.evaluate(() => scrollTo(0, 0));
+        await page.screenshot({ path: path.join(SHOTS, `layout-${screen.width}.png`) });
+        const at = `at ${screen.width} px`;
+        assert(problems.length === before, `${at}: ${problems.slice(before).join('; ')}`);
+        assert(got.scroll <= screen.width, `${at}: the page scrolls sideways (${got.scroll} px wide)`);
+        assert(got.overlaps.length === 0, `${at}: overlapping: ${got.overlaps.join(', ')}`);
+        for (const v of got.views) assert(v.fitted && v.ink > 0.01, `${at}: ${v.id} (${v.css}) ${v.fitted ? '' : 'not drawn at its size, '}${(100 * v.ink).toFixed(2)} % inked`);
+        for (const p of got.plots) assert(p.drawn && p.ink >= 30, `${at}: ${p.id} ${p.drawn ? `has ${p.ink} pixels of its series` : `is not drawn (${p.note})`}`);
+        assert(got.fps.inside && got.fps.value > 0 && /\d/.test(got.fps.text), `${at}: the fps "${got.fps.text}" (${got.fps.value}), inside the screen: ${got.fps.inside}`);
+        assert(!got.status.cut && got.status.title === got.status.text, `${at}: the status line "${got.status.text}" is cut (title "${got.status.title}")`);
+        assert(got.narrow.length === 0, `${at}: number boxes too narrow: ${got.narrow.join(', ')}`);
+        assert(got.gate && got.gate.value === '13.8155', `${at}: the gate box shows ${JSON.stringify(got.gate)}`);
+        const b = got.boxes;
+        const column = ['camera-view', 'top-view', 'side-view', 'plot-error', 'plot-features', 'summary'].map((id) => b[id]);
+        const sideBySide = (x, y) => Math.abs(x.top - y.top) < 1 && x.right <= y.left;
+        if (screen.width < 900) {
+          assert(got.sidebar.top >= b['plot-features'].bottom && got.sidebar.top >= b.summary.bottom && got.sidebar.width >= screen.width - 20, `${at}: the sidebar is not under the run: ${JSON.stringify(got.sidebar)}`);
+          assert(got.small.length === 0, `${at}: touch targets under ${TOUCH_PX} px: ${got.small.slice(0, 6).join(', ')}${got.small.length > 6 ? ` and ${got.small.length - 6} more` : ''}`);
+        } else {
+          assert(got.sidebar.left >= got.main.right - 1 && got.sidebar.top < 1, `${at}: the sidebar is not beside the run: ${JSON.stringify(got.sidebar)}`);
+        }
+        if (screen.width < 600) {
+          assert(column.every((x) => Math.abs(x.left - column[0].left) < 1 && x.width >= got.main.width - 20), `${at}: not one column: ${column.map((x) => `${x.left.toFixed(0)}+${x.width.toFixed(0)}`).join(', ')}`);
+          assert(column.every((x, i) => i === 0 || x.top >= column[i - 1].bottom), `${at}: the column is not in order`);
+        } else {
+          assert(sideBySide(b['camera-view'], b['top-view']) && sideBySide(b['plot-error'], b['plot-reprojection']), `${at}: the views or the plots are not side by side`);
+        }
+        const columns = new Set(got.plots.map((p) => Math.round(b[p.id].left))).size;
+        // Shrunk to nothing and back: no loop, no error, every view drawn again at its size.
+        let tiny = '';
+        if (screen.width === 390) {
+          for (const width of [120, 1]) {
+            await page.setViewportSize({ width, height: screen.height });
+            await page.waitForTimeout(250);
+            assert(await answers(page), `at ${width} px the page does not answer`);
+          }
+          await page.setViewportSize(screen);
+          await page.waitForTimeout(300);
+          const again = await layoutOf(page);
+          assert(problems.length === before && again.views.every((v) => v.fitted && v.ink > 0.01), `after 120 and 1 px: ${problems.slice(before).join('; ')} ${JSON.stringify(again.views)}`);
+          tiny = '; at 120 and 1 px wide it answers, and back at 390 every view is drawn again';
+        }
+        await page.close();
+        details.push(`${screen.width} px: ${got.plots.length} plots in ${columns} column(s), sidebar ${screen.width < 900 ? 'under' : 'beside'}, views ${got.views.map((v) => `${v.css} ${(100 * v.ink).toFixed(0)} %`).join(' / ')}, plot series ${got.plots.map((p) => p.ink).join('/')} px, `
+          + `fps "${got.fps.text}", status on ${got.status.lines} line(s), box slack ≥ ${got.slack.toFixed(0)} px (gate ${got.gate.value} in ${got.gate.width} px), smallest target ${got.smallest.toFixed(0)} px${tiny}`);
+      }
+      return details.join(' | ');
+    });
+
+    await check('after a run played to its end, a parameter change and Reset play again from frame 0; paused, a Reset stays paused and says "press Play"', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      const done = () => page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 30000 });
+      const playsAgain = async (what) => {
+        const run = (await status(page)).run;
+        await page.waitForFunction((r) => {
+          const d = document.getElementById('status').dataset;
+          return d.run !== r || d.state === 'playing';
+        }, run, { timeout: 2000 }).catch(() => {});
+        await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) > 0, null, { timeout: 5000 }).catch(() => {});
+        const s = await status(page);
+        assert(['playing', 'done'].includes(s.state) && Number(s.frames) > 0, `after ${what}: ${s.state} at ${s.frames} frames ("${await page.textContent('#status')}")`);
+        return `${what}: ${s.state}, ${s.frames} frames`;
+      };
+      await done();
+      const runBefore = (await status(page)).run;
+      await page.evaluate(() => {
+        const input = document.getElementById('p-filter-pixel_std');
+        input.value = '1.5';
+        input.dispatchEvent(new Event('change'));
+      });
+      assert((await status(page)).run !== runBefore, 'no new run');
+      const change = await playsAgain('a change');
+      await done();
+      await page.selectOption('#speed', '1'); // 5 s for the room: still playing when paused below
+      await page.click('#reset');
+      const reset = await playsAgain('Reset');
+      await page.click('#play'); // pause
+      await page.click('#reset');
+      await page.waitForTimeout(300);
+      const s = await status(page);
+      const text = await page.textContent('#status');
+      await page.close();
+      assert(s.state === 'paused' && s.frames === '0' && text.includes('press Play'), `paused, then Reset: ${s.state} at ${s.frames} frames, "${text}"`);
+      return `${change}; ${reset}; paused then Reset: "${text}"`;
+    });
+
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {
       const before = problems.length;
       const tracks = `${roomSim.tracks.split('\n').filter((l) => l.startsWith('#') || (l.trim() !== '' && Number(l.split(' ')[0]) < 80)).join('\n')}\n`;
@@ -1304,6 +1535,51 @@ async function main() {
       assert(got.tab === 'experiments' && got.param === 'noise.pixel_std' && got.from === '0.5' && got.to === '2' && got.values === '4' && got.seeds === '3', `the link opens ${JSON.stringify(got)}`);
       assert(got.json === want && got.runs === '12', 'the link shows another experiment');
       return new URL(builtUrl).search;
+    });
+
+    await check('every control and canvas has an accessible name (Chromium\'s accessibility tree): the live run\'s, the panel\'s and the Experiments tab\'s with results', async () => {
+      assert(lab, 'no page');
+      const experimentsTab = await unnamedInAxTree(lab);
+      const page = await openPage(browser, `${base}/`);
+      await page.click('#uploads summary');
+      const live = await unnamedInAxTree(page);
+      const vector = await page.evaluate(() => [...document.querySelectorAll('.field.vector input')].map((i) => i.getAttribute('aria-label')));
+      await page.close();
+      for (const [where, r] of [['the live run', live], ['the Experiments tab', experimentsTab]]) {
+        assert(r.unnamed.length === 0, `${where}: no name: ${r.unnamed.join(', ')}`);
+      }
+      assert(vector.length >= 13 && vector.every(Boolean) && vector.includes('initial rotation q⁰, w'), `the vector boxes: ${vector.join(', ')}`);
+      const count = (r) => Object.entries(r.counts).map(([k, v]) => `${v} ${k}`).join(', ');
+      return `live run: ${count(live)}, all named (${live.canvases} canvases as named images; vector boxes "${vector[0]}" … "${vector.at(-1)}"); Experiments tab: ${count(experimentsTab)}, all named`;
+    });
+
+    await check('Experiments: "saved as …" only after Save JSON, and not once the experiment changed; a file that is not an experiment is told so in JSON\'s words', async () => {
+      assert(lab, 'no page');
+      await lab.check('#exp-mode-build');
+      await setNumber(lab, 'exp-seeds', 2);
+      await experimentReady(lab);
+      const cli = () => lab.evaluate(() => ({ text: document.getElementById('exp-cli').textContent, saved: document.getElementById('exp-cli').dataset.saved }));
+      const before = await cli();
+      const file = await download(lab, 'exp-dl-json');
+      const after = await cli();
+      await setNumber(lab, 'exp-seeds', 3);
+      await experimentReady(lab);
+      const changed = await cli();
+      assert(before.saved === 'false' && !before.text.startsWith('saved'), `before Save JSON: ${JSON.stringify(before)}`);
+      assert(after.saved === 'true' && after.text.startsWith(`saved as ${file.name}`), `after Save JSON (${file.name}): ${JSON.stringify(after)}`);
+      assert(changed.saved === 'false' && !changed.text.startsWith('saved'), `after a change: ${JSON.stringify(changed)}`);
+      await lab.check('#exp-mode-upload');
+      const shown = [];
+      for (const [name, text] of [['array.json', '[{"scene": "room"}]'], ['string.json', '"room"']]) {
+        await lab.setInputFiles('#exp-upload', { name, mimeType: 'application/json', buffer: Buffer.from(text) });
+        await lab.waitForFunction((n) => document.getElementById('exp-error').textContent.includes(n), name, { timeout: 10000 });
+        const error = (await experimentReady(lab)).error;
+        assert(error.includes('the file is not an experiment: expected a JSON object') && !/ExperimentSpec|struct|sequence/.test(error), `${name}: ${error}`);
+        shown.push(error);
+      }
+      await lab.check('#exp-mode-build');
+      await experimentReady(lab);
+      return `before: "${before.text.slice(0, 40)}…"; after Save JSON: "${after.text.slice(0, 50)}…"; after a change: "${changed.text.slice(0, 30)}…"; ${shown.map((e) => `"${e}"`).join(' | ')}`;
     });
 
     await check('Experiments: Cancel stops a second run (noise-levels.json, 200 runs) and its workers; the partial CSV and Resume are offered; the live run plays on', async () => {

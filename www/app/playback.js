@@ -27,6 +27,7 @@ export class Playback {
     this.onFailure = onFailure;
     this.fpsElement = fps;
     this.playing = true;
+    this.endedPlaying = false; // the run came to its end (or stopped) while playing, not paused
     this.speed = 1;
     this.carry = 0; // fractional steps owed at speeds below 1
     this.dirty = false; // a step reply came in: draw at the next animation frame
@@ -53,10 +54,12 @@ export class Playback {
 
   play() {
     this.playing = true;
+    this.endedPlaying = false;
   }
 
   pause() {
     this.playing = false;
+    this.endedPlaying = false;
   }
 
   /** Each animation frame: draw what the last step reply brought, then ask for the next steps. */
@@ -97,7 +100,10 @@ export class Playback {
       live.apply(reply);
       this.stepLog.push({ t: performance.now(), n: reply.rows.length });
       this.dirty = true;
-      if (live.done) this.playing = false;
+      if (live.done && this.playing) {
+        this.playing = false;
+        this.endedPlaying = true; // a change or Reset plays again (see main.js)
+      }
       if (!this.playing || live.done) this.onStatus(); // "paused" once nothing is in flight
       else if (this.speed === Infinity && this.shown()) this.requestSteps(live, Number.MAX_SAFE_INTEGER);
     }, (e) => {
@@ -109,7 +115,7 @@ export class Playback {
 
   /** The Step button: pauses, and steps one frame. */
   stepOnce() {
-    this.playing = false;
+    this.pause();
     const live = this.run();
     if (live?.ready && !live.done && !live.inFlight) this.requestSteps(live, 1);
     this.onStatus();

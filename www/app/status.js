@@ -28,7 +28,9 @@ export class StatusLine {
     else state = live.inFlight ? 'pausing' : 'paused';
     const frame = live.latest ? live.latest.frame : '—';
     const total = live.ready ? live.total : '…';
-    setText(el, `${state} · frame ${frame} · ${live.index} of ${total} frames · ${live.latest?.featuresInState ?? 0} features in the state`);
+    // Paused before the first frame (a change or Reset while paused): say how to go on.
+    const hint = state === 'paused' && live.index === 0 ? ' — press Play to run' : '';
+    setText(el, `${state}${hint} · frame ${frame} · ${live.index} of ${total} frames · ${live.latest?.featuresInState ?? 0} features in the state`);
     if (el.title !== el.textContent) el.title = el.textContent; // the whole text, if the row cuts it
     el.dataset.state = state;
     el.dataset.frames = String(live.index);
