@@ -4,6 +4,7 @@
 
 use crate::ekf::Config;
 use crate::run::{self, RunOptions};
+use crate::scene::Scene;
 use crate::tracks::{Observation, Tracks, parse_tracks, read_tracks, write_tracks};
 
 /// The track parser: on any text, tracks or a located error; the streaming and chunked readers
@@ -81,5 +82,61 @@ pub fn pipeline(data: &[u8]) {
         if let Some(p) = m.position {
             assert!(p.iter().all(|x| x.is_finite()));
         }
+    }
+}
+
+/// The budgets (issue 11): arbitrary bytes as a scene file and as an experiment (which may not
+/// refer to files). Whatever is accepted is within the limits the parsers promise — points ×
+/// frames, swaps, pixel noise and coordinates for a scene; runs, seeds and the size of the points
+/// for an experiment, whose plan is made and whose first run's scene is checked the same way —
+/// and a scene small enough to simulate quickly simulates, within what it asked for.
+pub fn limits(data: &[u8]) {
+    use crate::experiment::{Experiment, MAX_POINT_BYTES, MAX_RUNS, MAX_SEED, Source};
+    let Ok(text) = std::str::from_utf8(data) else { return };
+    if let Ok(scene) = Scene::from_json(text) {
+        scene_within_limits(&scene);
+    }
+    let Ok(e) = Experiment::from_json(text, &mut |_| Err("no files".into())) else { return };
+    let runs = e.points.len().saturating_mul(e.seeds.len());
+    assert!(runs <= MAX_RUNS, "{runs} runs");
+    assert!(e.seeds.iter().all(|s| s.is_none_or(|s| s <= MAX_SEED)), "a seed above 2^53");
+    // A grid's points hold at most MAX_POINT_BYTES of values; a list's, copies of its entries
+    // (each at most a few times its text: `1e5` is written 100000.0).
+    let values: usize = e.points.iter().map(Vec::len).sum();
+    let bytes: usize = e.points.iter().flatten().map(|v| v.to_string().len() + 16).sum();
+    assert!(bytes <= MAX_POINT_BYTES + 4 * text.len() + 16 * values, "{bytes} bytes of point values");
+    let plan = e.plan().expect("an accepted experiment plans");
+    assert_eq!(plan.len(), runs);
+    if let (Some(run), Source::Scene(_)) = (plan.first(), &e.source) {
+        let document = e.document(run).expect("an accepted run has its file");
+        let scene = Scene::from_json(&document.to_string()).expect("an accepted run's scene is valid");
+        scene_within_limits(&scene);
+    }
+}
+
+/// Asserts what a validated scene promises, and simulates it when that is quick.
+fn scene_within_limits(scene: &Scene) {
+    use crate::scene::{
+        MAX_COORDINATE, MAX_FRAMES, MAX_PIXEL_STD, MAX_POINT_FRAMES, MAX_POINTS, MAX_SWAP_WORK, MAX_SWAPS,
+    };
+    let (points, frames) = (scene.points.len() as u64, scene.poses.len() as u64);
+    assert!((1..=MAX_POINTS as u64).contains(&points), "{points} points");
+    assert!((1..=u64::from(MAX_FRAMES)).contains(&frames), "{frames} frames");
+    assert!(points * frames <= MAX_POINT_FRAMES, "{points} × {frames} point-frames");
+    let swaps = u64::from(scene.corruption.swaps);
+    assert!(swaps <= u64::from(MAX_SWAPS) && swaps * points * frames <= MAX_SWAP_WORK, "{swaps} swaps");
+    assert!((0.0..=MAX_PIXEL_STD).contains(&scene.pixel_std), "pixel_std {}", scene.pixel_std);
+    assert!(scene.points.iter().flatten().all(|x| x.abs() <= MAX_COORDINATE), "a point beyond the limit");
+    // Keyframes are within the limit; the smooth curve between them may overshoot them, by at
+    // most 2 · 4/27 of the largest difference (the Hermite basis and Catmull–Rom tangents).
+    assert!(
+        scene.poses.iter().all(|p| p.position.iter().all(|x| x.abs() <= 2.0 * MAX_COORDINATE)),
+        "a camera position beyond the limit"
+    );
+    if points * frames <= 400_000 && swaps * points * frames <= 200_000_000 {
+        let sim = crate::scene::simulate(scene);
+        assert!(sim.tracks.len() as u64 <= points * frames, "more observations than point-frames");
+        assert!(sim.swaps.len() as u64 <= swaps, "more swaps than asked");
+        assert!(sim.tracks.observations().iter().all(|o| o.u.is_finite() && o.v.is_finite()));
     }
 }

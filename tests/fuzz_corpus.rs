@@ -33,3 +33,8 @@ fn the_scene_and_config_corpus_replays_cleanly() {
 fn the_pipeline_corpus_replays_cleanly() {
     replay("pipeline", monoslam::fuzzing::pipeline);
 }
+
+#[test]
+fn the_limits_corpus_replays_cleanly() {
+    replay("limits", monoslam::fuzzing::limits);
+}

@@ -285,7 +285,7 @@ fn a_scene_around_a_path_stays_within_the_scene_limits() {
     capped("scene --points 1e7", &["scene", "--trajectory", &path, "--out", s(&out), "--points", "10000000"])
         .holds()
         .status(2)
-        .says(&["--points must be 1 to 83333 for 600 frames", "50000000 point-frames"]);
+        .says(&["--points must be 1 to 16666 for 600 frames", "10000000 point-frames"]);
     capped("scene --pixel-std 1e300", &["scene", "--trajectory", &path, "--out", s(&out), "--pixel-std", "1e300"])
         .holds()
         .status(2)
@@ -313,7 +313,7 @@ fn scenes_of_too_many_point_frames_are_refused() {
     capped("10 M points × 100 frames", &["simulate", s(&many_points), "--tracks", s(&dir.join("t.txt"))])
         .holds()
         .status(2)
-        .says(&["points.json", "10000000 points × 100 frames", "limit of 50000000 point-frames"]);
+        .says(&["points.json", "10000000 points × 100 frames", "limit of 10000000 point-frames"]);
     let many_frames = write(
         &dir,
         "frames.json",
@@ -327,7 +327,7 @@ fn scenes_of_too_many_point_frames_are_refused() {
     capped("300 points × 10 M frames", &["simulate", s(&many_frames), "--tracks", s(&dir.join("t.txt"))])
         .holds()
         .status(2)
-        .says(&["frames.json", "300 points × 10000000 frames", "limit of 50000000 point-frames"]);
+        .says(&["frames.json", "300 points × 10000000 frames", "limit of 10000000 point-frames"]);
     assert!(!dir.join("t.txt").exists());
 }
 
@@ -388,6 +388,40 @@ fn corruption_and_search_counts_beyond_their_limits_are_refused_naming_the_key()
     let c = capped("track swaps within 0.01 px", &["simulate", s(&close), "--tracks", s(&dir.join("t.txt"))]);
     c.holds().status(0);
     assert!(c.stdout.contains("of the 50 track swaps asked for were made"), "{}", c.stdout);
+}
+
+#[test]
+fn scenes_at_the_limits_simulate_within_the_caps() {
+    let dir = scratch("hostile-at-the-limits");
+    let camera = r#"{"width": 320, "height": 240, "fx": 200, "fy": 210, "cx": 160.5, "cy": 120.25}"#;
+    let wall = |count: u32, last: u32, extra: &str| {
+        format!(
+            r#"{{"camera": {camera}, "random_points": {{"count": {count}, "min": [4, -1, 0.5], "max": [4, 1, 1.5]}},
+                "trajectory": {{"fps": 25, "keyframes": [{{"frame": 0, "position": [0, 0, 1], "look_at": [4, 0, 1]}},
+                    {{"frame": {last}, "position": [0.01, 0, 1], "look_at": [4, 0.01, 1]}}]}},
+                "noise": {{"pixel_std": 1, "seed": 1}}{extra}}}"#
+        )
+    };
+    let tracks = dir.join("t.txt");
+    // 10⁵ points × 100 frames, every one seen: 10⁷ observations, the most a scene may make
+    // (the limit was 5·10⁷ point-frames, which took 47 s and 4.2 GB here).
+    let full = write(&dir, "full.json", &wall(100_000, 99, ""));
+    let c = capped("10⁷ point-frames, all seen", &["simulate", s(&full), "--tracks", s(&tracks)]);
+    c.holds().status(0);
+    assert!(c.stdout.contains("10000000 observations"), "{}", c.stdout);
+    let _ = std::fs::remove_file(&tracks);
+    // 10⁵ points seen within a few pixels of each other, swaps with any pair close enough: the
+    // search for pairs stops at its limit and says so (it was quadratic in the points of a frame).
+    let dense =
+        write(&dir, "dense.json", &wall(100_000, 1, r#", "track_swaps": {"count": 20, "max_distance": 10000}"#));
+    let c = capped("dense swaps", &["simulate", s(&dense), "--tracks", s(&tracks)]);
+    c.holds().status(0);
+    assert!(c.stdout.contains("the search for close pairs stopped at its limit of 5e8 comparisons"), "{}", c.stdout);
+    // 10⁴ swaps over 2000 points × 100 frames, the most swap work a scene may ask for (each
+    // draw once searched its frame anew: 133 s here).
+    let swaps = write(&dir, "swaps.json", &wall(2000, 99, r#", "track_swaps": {"count": 10000, "seed": 2}"#));
+    capped("10⁴ swaps at the work limit", &["simulate", s(&swaps), "--tracks", s(&tracks)]).holds().status(0);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -336,15 +336,15 @@ mod tests {
     #[test]
     fn the_points_stay_within_the_point_frame_limit() {
         let (cam, cam_json) = camera();
-        // 1000 frames: at most 50000 points (5·10⁷ point-frames), refused before they are drawn.
+        // 1000 frames: at most 10000 points (10⁷ point-frames), refused before they are drawn.
         let opts = TrajectoryScene { points: Some(10_000_000), ..Default::default() };
         let e = scene_from_trajectory(&walk(1000), &cam, &cam_json, &opts).unwrap_err();
-        assert_eq!(e, TrajectorySceneError::Points { found: 10_000_000, max: 50_000, frames: 1000 });
-        assert!(e.to_string().starts_with("--points must be 1 to 50000 for 1000 frames"), "{e}");
-        let poses = walk(250_001);
+        assert_eq!(e, TrajectorySceneError::Points { found: 10_000_000, max: 10_000, frames: 1000 });
+        assert!(e.to_string().starts_with("--points must be 1 to 10000 for 1000 frames"), "{e}");
+        let poses = walk(50_001);
         let e = scene_from_trajectory(&poses, &cam, &cam_json, &TrajectoryScene::default()).unwrap_err();
-        assert_eq!(e, TrajectorySceneError::TooLong { start: 0, frames: 250_001, max: 250_000 });
-        let opts = TrajectoryScene { frames: Some(250_000), ..Default::default() };
+        assert_eq!(e, TrajectorySceneError::TooLong { start: 0, frames: 50_001, max: 50_000 });
+        let opts = TrajectoryScene { frames: Some(50_000), ..Default::default() };
         let (_, info) = scene_from_trajectory(&poses, &cam, &cam_json, &opts).unwrap();
         assert_eq!(info.points, 200, "the automatic count stays within the limit");
     }

@@ -52,9 +52,10 @@ pub const MAX_SWAPS: u32 = 10_000;
 /// At most this many frames in a scene.
 pub const MAX_FRAMES: u32 = 10_000_000;
 /// At most this many point-frames (points × frames) in a scene: the simulator projects every
-/// point in every frame, and each one seen is an observation kept in memory (24 bytes), so
-/// this bounds its work (about a second) and its memory (1.2 GB if every point were seen).
-pub const MAX_POINT_FRAMES: u64 = 50_000_000;
+/// point in every frame, and each one seen is an observation kept in memory (24 bytes) and
+/// written as two lines of text (about 50 bytes), so this bounds its work (seconds) and its
+/// memory: with every point seen, `monoslam simulate` peaks near 1 GB.
+pub const MAX_POINT_FRAMES: u64 = 10_000_000;
 pub use crate::geometry::MAX_COORDINATE;
 /// At most this many swap-point-frames (swaps × points × frames): each swap relabels the
 /// observations after its frame (about a second of work at the limit).

@@ -22,7 +22,15 @@ pub struct Simulation {
     pub outliers: Vec<(u32, u32)>,
     /// The track swaps: from `frame` on, features `a` and `b` carry each other's ids.
     pub swaps: Vec<TrackSwap>,
+    /// Whether the search for close pairs stopped at [`MAX_SWAP_SEARCH`] comparisons before
+    /// all the swaps asked for were made.
+    pub swap_search_exhausted: bool,
 }
+
+/// The search for pairs of tracks to swap compares at most this many pairs of observations in
+/// all (a second or two): many points close together in `u` with a large `max_distance` would
+/// otherwise make it quadratic in the points of a frame.
+pub const MAX_SWAP_SEARCH: u64 = 500_000_000;
 
 /// One exchange of track ids.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,7 +79,7 @@ pub fn simulate(scene: &Scene) -> Simulation {
         }
     }
     let (observations, outliers) = corrupt(scene, observations);
-    let (observations, swaps) = swap_tracks(scene, observations);
+    let (observations, swaps, swap_search_exhausted) = swap_tracks(scene, observations);
     let points = scene.points.iter().enumerate().map(|(id, p)| IdPoint { id: id as u32, position: *p }).collect();
     Simulation {
         tracks: Tracks::new(observations).expect("one observation per (frame, point) by construction"),
@@ -80,28 +88,92 @@ pub fn simulate(scene: &Scene) -> Simulation {
         points,
         outliers,
         swaps,
+        swap_search_exhausted,
     }
 }
 
-/// The pairs `(seen[i].feature, seen[j].feature)`, `i < j`, closer than `max_distance` pixels, in
-/// the order of `(i, j)`: found by a sweep over the observations sorted by `u` (only those within
-/// `max_distance` in `u` are compared), not by comparing every pair.
-fn close_pairs(seen: &[Observation], max_distance: f64) -> Vec<(u32, u32)> {
-    let mut by_u: Vec<usize> = (0..seen.len()).collect();
-    by_u.sort_by(|&a, &b| seen[a].u.total_cmp(&seen[b].u).then(a.cmp(&b)));
-    let mut found: Vec<(usize, usize)> = Vec::new();
-    for (k, &i) in by_u.iter().enumerate() {
-        for &j in &by_u[k + 1..] {
-            if seen[j].u - seen[i].u >= max_distance {
-                break;
-            }
-            if (seen[i].u - seen[j].u).hypot(seen[i].v - seen[j].v) < max_distance {
-                found.push((i.min(j), i.max(j)));
-            }
+/// Whether two observations are closer than `max_distance` pixels: `hypot(du, dv) < max_distance`,
+/// decided from the squares unless they are within a relative 10⁻⁶ of each other (hypot is
+/// slower by ten times, and the search compares up to [`MAX_SWAP_SEARCH`] pairs).
+fn close(a: &Observation, b: &Observation, max_distance: f64) -> bool {
+    let (du, dv) = (a.u - b.u, a.v - b.v);
+    let (d2, m2) = (du * du + dv * dv, max_distance * max_distance);
+    if m2.is_finite() && m2 > 1e-300 && d2.is_finite() {
+        if d2 < m2 * (1.0 - 1e-6) {
+            return true;
+        }
+        if d2 > m2 * (1.0 + 1e-6) {
+            return false;
         }
     }
-    found.sort_unstable();
-    found.into_iter().map(|(i, j)| (seen[i].feature, seen[j].feature)).collect()
+    du.hypot(dv) < max_distance
+}
+
+/// The close pairs `(i, j)`, `i < j`, of a frame's observations `seen`, counted by a sweep over
+/// them sorted by `u` (only those within `max_distance` in `u` are compared) and kept as counts,
+/// so that the `k`-th pair in the order of `(i, j)` is found without listing them all. The pairs
+/// are of positions in the frame, which a swap does not change (it only relabels), so a frame is
+/// counted once however often it is drawn.
+struct ClosePairs {
+    /// The positions sorted by `u` (then position).
+    by_u: Vec<u32>,
+    /// Where each position is in `by_u`.
+    rank: Vec<u32>,
+    /// `before[i]`: the pairs whose first position is below `i`; `before[n]` is their number.
+    before: Vec<u64>,
+}
+
+impl ClosePairs {
+    /// Counts the pairs, or `None` when that would take more than `budget` comparisons (which
+    /// are taken from it).
+    fn count(seen: &[Observation], max_distance: f64, budget: &mut u64) -> Option<ClosePairs> {
+        let mut by_u: Vec<u32> = (0..seen.len() as u32).collect();
+        by_u.sort_by(|&a, &b| seen[a as usize].u.total_cmp(&seen[b as usize].u).then(a.cmp(&b)));
+        let mut rank = vec![0u32; seen.len()];
+        for (r, &i) in by_u.iter().enumerate() {
+            rank[i as usize] = r as u32;
+        }
+        let mut from = vec![0u64; seen.len() + 1];
+        // The observations in `by_u` order, for a sequential inner loop.
+        let sorted: Vec<Observation> = by_u.iter().map(|&i| seen[i as usize]).collect();
+        for (k, a) in sorted.iter().enumerate() {
+            for (l, b) in sorted[k + 1..].iter().enumerate() {
+                if b.u - a.u >= max_distance {
+                    break;
+                }
+                *budget = budget.checked_sub(1)?;
+                if close(a, b, max_distance) {
+                    from[by_u[k].min(by_u[k + 1 + l]) as usize + 1] += 1;
+                }
+            }
+        }
+        for i in 1..from.len() {
+            from[i] += from[i - 1];
+        }
+        Some(ClosePairs { by_u, rank, before: from })
+    }
+
+    /// The number of pairs.
+    fn len(&self) -> u64 {
+        self.before[self.before.len() - 1]
+    }
+
+    /// The `k`-th pair in the order of `(i, j)`.
+    fn nth(&self, seen: &[Observation], max_distance: f64, k: u64) -> (usize, usize) {
+        let i = self.before.partition_point(|&b| b <= k) - 1;
+        let r = (k - self.before[i]) as usize;
+        // The close positions after `i`: within `max_distance` in `u` on either side of it.
+        let at = self.rank[i] as usize;
+        let a = &seen[i];
+        let within = |&&j: &&u32| (seen[j as usize].u - a.u).abs() < max_distance;
+        let mut js: Vec<usize> = (self.by_u[..at].iter().rev().take_while(within))
+            .chain(self.by_u[at + 1..].iter().take_while(within))
+            .map(|&j| j as usize)
+            .filter(|&j| j > i && close(a, &seen[j], max_distance))
+            .collect();
+        js.sort_unstable();
+        (i, js[r])
+    }
 }
 
 /// Dropout and outliers: each observation draws one number from each generator (whether or not
@@ -134,17 +206,20 @@ fn corrupt(scene: &Scene, observations: Vec<Observation>) -> (Vec<Observation>, 
     (kept, outliers)
 }
 
-/// Exchanges the ids of nearby pairs of tracks from random frames on.
-fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observation>, Vec<TrackSwap>) {
+/// Exchanges the ids of nearby pairs of tracks from random frames on; says whether the search
+/// stopped at [`MAX_SWAP_SEARCH`].
+fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observation>, Vec<TrackSwap>, bool) {
     let c = &scene.corruption;
     let mut swaps = Vec::new();
     if c.swaps == 0 || scene.poses.is_empty() {
-        return (observations, swaps);
+        return (observations, swaps, false);
     }
     let mut rng = Rng::new(c.swap_seed);
     let frames = scene.poses.len() as u64;
     // The observations are in frame order (simulate makes them so, and corrupt keeps it).
     debug_assert!(observations.windows(2).all(|w| w[0].frame <= w[1].frame));
+    let mut counted: std::collections::HashMap<u32, ClosePairs> = std::collections::HashMap::new();
+    let mut budget = MAX_SWAP_SEARCH;
     // A few draws per swap: a frame may have no pair close enough.
     for _ in 0..c.swaps.saturating_mul(20) {
         if swaps.len() == c.swaps as usize {
@@ -153,11 +228,21 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
         let frame = rng.below(frames) as u32;
         let start = observations.partition_point(|o| o.frame < frame);
         let end = start + observations[start..].partition_point(|o| o.frame == frame);
-        let pairs = close_pairs(&observations[start..end], c.swap_max_distance);
-        if pairs.is_empty() {
+        let seen = &observations[start..end];
+        let pairs = match counted.entry(frame) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(e) => {
+                match ClosePairs::count(seen, c.swap_max_distance, &mut budget) {
+                    Some(p) => e.insert(p),
+                    None => return (observations, swaps, true),
+                }
+            }
+        };
+        if pairs.len() == 0 {
             continue;
         }
-        let (a, b) = pairs[rng.below(pairs.len() as u64) as usize];
+        let (i, j) = pairs.nth(seen, c.swap_max_distance, rng.below(pairs.len()));
+        let (a, b) = (seen[i].feature, seen[j].feature);
         for o in observations[start..].iter_mut() {
             if o.feature == a {
                 o.feature = b;
@@ -167,7 +252,7 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
         }
         swaps.push(TrackSwap { frame, a, b });
     }
-    (observations, swaps)
+    (observations, swaps, false)
 }
 
 #[cfg(test)]
@@ -194,7 +279,25 @@ mod tests {
                     }
                 }
             }
-            assert_eq!(close_pairs(&seen, 20.0), all, "{n} observations");
+            let mut budget = u64::MAX;
+            let pairs = ClosePairs::count(&seen, 20.0, &mut budget).unwrap();
+            let listed: Vec<(u32, u32)> = (0..pairs.len())
+                .map(|k| pairs.nth(&seen, 20.0, k))
+                .map(|(i, j)| (seen[i].feature, seen[j].feature))
+                .collect();
+            assert_eq!(listed, all, "{n} observations");
         }
+    }
+
+    #[test]
+    fn the_search_for_close_pairs_stops_at_its_budget() {
+        // 400 observations within a pixel: 79800 comparisons.
+        let seen: Vec<Observation> =
+            (0..400).map(|k| Observation { frame: 0, feature: k, u: f64::from(k) * 1e-3, v: 0.0 }).collect();
+        let mut budget = 79_800;
+        assert_eq!(ClosePairs::count(&seen, 1.0, &mut budget).map(|p| p.len()), Some(79_800));
+        assert_eq!(budget, 0);
+        let mut budget = 79_799;
+        assert!(ClosePairs::count(&seen, 1.0, &mut budget).is_none());
     }
 }

@@ -452,7 +452,13 @@ fn cmd_simulate(
         outln!("note: {blind} frames see no point");
     }
     let asked = scene.corruption.swaps as usize;
-    if sim.swaps.len() < asked {
+    if sim.swap_search_exhausted {
+        outln!(
+            "note: {} of the {asked} track swaps asked for were made: the search for close pairs stopped at its limit of {:e} comparisons (many points close together in the image): a smaller track_swaps.max_distance or fewer points",
+            sim.swaps.len(),
+            monoslam::scene::simulate::MAX_SWAP_SEARCH
+        );
+    } else if sim.swaps.len() < asked {
         outln!(
             "note: {} of the {asked} track swaps asked for were made: the frames drawn had no pair of tracks closer than track_swaps.max_distance = {} px",
             sim.swaps.len(),
