@@ -96,6 +96,19 @@ pub fn limits(data: &[u8]) {
     if let Ok(scene) = Scene::from_json(text) {
         scene_within_limits(&scene);
     }
+    // An experiment is checked point by point, each as a scene (about 0.15 ms for the room), so
+    // one of up to MAX_RUNS points takes seconds: accepted experiments of more than a few
+    // thousand points are left to tests/hostile.rs, and here only their refusal is checked.
+    let points = serde_json::from_str::<serde_json::Value>(text).ok().map_or(0, |v| match (&v["grid"], &v["list"]) {
+        (serde_json::Value::Object(g), _) => {
+            g.values().fold(1usize, |n, v| n.saturating_mul(v.as_array().map_or(1, Vec::len)))
+        }
+        (_, serde_json::Value::Array(l)) => l.len(),
+        _ => 1,
+    });
+    if points > 2000 && points <= MAX_RUNS {
+        return;
+    }
     let Ok(e) = Experiment::from_json(text, &mut |_| Err("no files".into())) else { return };
     let runs = e.points.len().saturating_mul(e.seeds.len());
     assert!(runs <= MAX_RUNS, "{runs} runs");
