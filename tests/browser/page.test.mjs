@@ -1006,7 +1006,7 @@ async function main() {
         ['upload-scene', 'ten-million.json', JSON.stringify({
           camera: PLAIN_CAMERA, random_points: { count: 10_000_000, min: [-5, -5, -5], max: [5, 5, 5], seed: 1 },
           trajectory: { keyframes: [{ frame: 0, position: [0, 0, 0], look_at: [1, 0, 0] }, { frame: 99, position: [1, 0, 0], look_at: [2, 0, 0] }] },
-        }), ['ten-million.json', 'point-frames', '50000000']],
+        }), ['ten-million.json', 'point-frames', '10000000']],
         ['upload-scene', 'far.json', JSON.stringify({
           camera: PLAIN_CAMERA, points: [[2, 0, 0]],
           trajectory: { keyframes: [{ frame: 0, position: [0, 0, 0], look_at: [1, 0, 0] }, { frame: 9, position: [1e300, 0, 0], look_at: [2, 0, 0] }] },
