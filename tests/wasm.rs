@@ -237,6 +237,9 @@ fn the_runner_steps_the_golden_run_and_writes_its_files() {
     close(&summary["meanNisPerDof"], &metrics["mean_nis"], "summary mean NIS/dof");
     close(&summary["meanNees"], &metrics["mean_nees"], "summary mean NEES");
     close(&summary["ateRaw"], &metrics["ate_rmse"], "summary raw ATE");
+    close(&summary["ateSim3"], &metrics["ate_rmse_sim3"], "summary Sim(3) ATE");
+    close(&summary["sim3Scale"], &metrics["sim3_scale"], "summary Sim(3) scale");
+    close(&summary["trajectoryLength"], &metrics["trajectory_length"], "summary path length");
     assert_eq!(summary["rejected"], metrics["rejected"]);
     assert!(summary["error"].is_null());
     // The trajectory is a TUM file with one pose per frame, the map an `id x y z` file.

@@ -1,4 +1,5 @@
-// Files in and out: reading a small upload, saving a text or a blob, and the PNG of the views.
+// Files in and out: reading a small upload, saving a text or a blob, and the PNG of the views
+// and the plots.
 // (Track files, which can be big, are read in chunks by the Worker: worker.js.)
 
 const MB = 1 << 20;
@@ -56,17 +57,26 @@ export function save(name, content, type = 'text/plain') {
 }
 
 /**
- * One PNG of the views: a caption line, the camera view on the left, the reconstruction views
- * stacked on the right, at the canvases' own resolution. Resolves to a Blob.
+ * One PNG of the views and the plots: a caption line, the camera view on the left, the
+ * reconstruction views stacked on the right, at the canvases' own resolution; under them the
+ * plots (`plots`: [{title, canvas, legend: [[label, colour]]}]) in a grid, each with its title
+ * and legend. Resolves to a Blob.
  */
-export function composeViews(caption, left, rightStack) {
+export function composeViews(caption, left, rightStack, plots = []) {
   const pad = 8;
   const captionH = 26;
+  const titleH = 20;
   const rightW = Math.max(...rightStack.map((c) => c.width));
   const rightH = rightStack.reduce((h, c) => h + c.height, 0) + pad * (rightStack.length - 1);
+  const viewsW = left.width + rightW + pad;
+  const viewsH = Math.max(left.height, rightH);
+  const plotW = Math.max(0, ...plots.map((p) => p.canvas.width));
+  const plotH = Math.max(0, ...plots.map((p) => p.canvas.height)) + titleH;
+  const columns = plots.length ? Math.max(1, Math.min(plots.length, Math.floor((viewsW + pad) / (plotW + pad)))) : 1;
+  const rows = Math.ceil(plots.length / columns);
   const out = document.createElement('canvas');
-  out.width = left.width + rightW + 3 * pad;
-  out.height = captionH + Math.max(left.height, rightH) + 2 * pad;
+  out.width = Math.max(viewsW, columns * (plotW + pad) - pad) + 2 * pad;
+  out.height = captionH + viewsH + 2 * pad + (rows ? rows * (plotH + pad) : 0);
   const ctx = out.getContext('2d');
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, out.width, out.height);
@@ -80,5 +90,28 @@ export function composeViews(caption, left, rightStack) {
     ctx.drawImage(c, left.width + 2 * pad, y);
     y += c.height + pad;
   }
+  const top = pad + captionH + viewsH + pad;
+  plots.forEach((p, i) => {
+    const x = pad + (i % columns) * (plotW + pad);
+    const py = top + Math.floor(i / columns) * (plotH + pad);
+    ctx.save();
+    ctx.beginPath();
+    ctx.rect(x, py, plotW, titleH);
+    ctx.clip(); // the title and the legend stay in their cell
+    ctx.fillStyle = '#1d2329';
+    ctx.font = '600 13px system-ui, sans-serif';
+    ctx.fillText(p.title, x, py + titleH / 2);
+    let lx = x + ctx.measureText(p.title).width + 14;
+    ctx.font = '12px system-ui, sans-serif';
+    for (const [label, colour] of p.legend ?? []) {
+      ctx.fillStyle = colour;
+      ctx.fillRect(lx, py + titleH / 2 - 1.5, 14, 3);
+      ctx.fillStyle = '#5f6b76';
+      ctx.fillText(label, lx + 18, py + titleH / 2);
+      lx += 18 + ctx.measureText(label).width + 12;
+    }
+    ctx.restore();
+    ctx.drawImage(p.canvas, x, py + titleH);
+  });
   return new Promise((resolve, reject) => out.toBlob((b) => (b ? resolve(b) : reject(new Error('toBlob failed'))), 'image/png'));
 }

@@ -88,13 +88,23 @@ export class Plots {
     this.summary.id = 'summary';
     const caption = document.createElement('figcaption');
     caption.textContent = 'This run so far';
+    // The badge of a run its health flags (not trusted): the numbers under it are suspect.
+    this.badge = document.createElement('span');
+    this.badge.className = 'suspect-badge';
+    this.badge.id = 'suspect-badge';
+    this.badge.textContent = 'suspect';
+    this.badge.title = 'the run\'s health says it is not trusted: see the warnings above the plots';
+    this.badge.hidden = true;
+    caption.append(' ', this.badge);
     this.summaryList = document.createElement('dl');
     this.summary.append(caption, this.summaryList);
     this.container.append(this.summary);
   }
 
-  /** Shows [label, value text, class?] rows in the summary box (the class on both). */
-  setSummary(rows) {
+  /** Shows [label, value text, class?] rows in the summary box (the class on both), and the
+   * "suspect" badge by its title when `suspect`. */
+  setSummary(rows, suspect = false) {
+    if (this.badge) this.badge.hidden = !suspect;
     const items = [];
     for (const [label, value, cls] of rows) {
       const dt = document.createElement('dt');
@@ -195,6 +205,15 @@ export class Plots {
   /** The plots' canvases, for the PNG. */
   canvases() {
     return this.plots.filter((p) => p.uplot).map((p) => p.uplot.ctx.canvas);
+  }
+
+  /** The plots drawn, for the PNG: [{title, canvas, legend}] (legend: [[label, colour]]). */
+  figures() {
+    return this.plots.filter((p) => p.uplot).map((p) => ({
+      title: p.def.title,
+      canvas: p.uplot.ctx.canvas,
+      legend: p.def.series.map((s) => [s.label, s.stroke]),
+    }));
   }
 }
 

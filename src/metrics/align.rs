@@ -45,6 +45,12 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
     }
     sigma /= nf;
     var_x /= nf;
+    from_moments(mean_x, mean_y, &sigma, var_x)
+}
+
+/// Umeyama's similarity from the means, the cross-covariance `Σ (yᵢ − ȳ)(xᵢ − x̄)ᵀ / n` and the
+/// variance `Σ ‖xᵢ − x̄‖² / n` of the `from` points.
+fn from_moments(mean_x: Vector3<f64>, mean_y: Vector3<f64>, sigma: &Matrix3<f64>, var_x: f64) -> Option<Sim3> {
     if !(var_x > 0.0) {
         return None;
     }
@@ -63,6 +69,60 @@ pub fn umeyama(from: &[Vector3<f64>], to: &[Vector3<f64>]) -> Option<Sim3> {
     let scale = (d[0] * s[(0, 0)] + d[1] * s[(1, 1)] + d[2] * s[(2, 2)]) / var_x;
     let translation = mean_y - rotation * mean_x * scale;
     Some(Sim3 { scale, rotation, translation, collinear })
+}
+
+/// Running sums of point pairs `(xᵢ, yᵢ)` from which [`umeyama`]'s similarity and the RMS of the
+/// aligned residuals follow in O(1) per pair added (a live run's Sim(3) ATE, every frame, without
+/// going over the frames again). Raw moments, so equal to [`umeyama`] and [`crate::metrics::ate_sim3`]
+/// up to rounding (≈1e-12 relative for paths of metres).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Moments {
+    n: usize,
+    sum_x: Vector3<f64>,
+    sum_y: Vector3<f64>,
+    /// `Σ yᵢ xᵢᵀ`.
+    sum_yx: Matrix3<f64>,
+    sum_xx: f64,
+    sum_yy: f64,
+}
+
+impl Moments {
+    /// Adds a pair.
+    pub fn push(&mut self, x: &Vector3<f64>, y: &Vector3<f64>) {
+        self.n += 1;
+        self.sum_x += x;
+        self.sum_y += y;
+        self.sum_yx += y * x.transpose();
+        self.sum_xx += x.norm_squared();
+        self.sum_yy += y.norm_squared();
+    }
+
+    /// Pairs added.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// No pair added.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// The similarity [`umeyama`] gives for the pairs added, and the RMS of `yᵢ − (s R xᵢ + t)`.
+    pub fn ate_sim3(&self) -> Option<(f64, Sim3)> {
+        if self.n < 3 {
+            return None;
+        }
+        let nf = self.n as f64;
+        let (mean_x, mean_y) = (self.sum_x / nf, self.sum_y / nf);
+        let sigma = self.sum_yx / nf - mean_y * mean_x.transpose();
+        let var_x = self.sum_xx / nf - mean_x.norm_squared();
+        let var_y = self.sum_yy / nf - mean_y.norm_squared();
+        let sim = from_moments(mean_x, mean_y, &sigma, var_x)?;
+        // Σ‖(y − ȳ) − s R (x − x̄)‖² / n = var_y − 2 s tr(Rᵀ Σ) + s² var_x.
+        let cross = (sim.rotation.transpose() * sigma).trace();
+        let mse = var_y - 2.0 * sim.scale * cross + sim.scale * sim.scale * var_x;
+        Some((mse.max(0.0).sqrt(), sim))
+    }
 }
 
 #[cfg(test)]
@@ -85,6 +145,28 @@ mod tests {
         assert!((est.scale - truth.scale).abs() < 1e-12);
         assert!((est.rotation - truth.rotation).norm() < 1e-12);
         assert!((est.translation - truth.translation).norm() < 1e-12);
+    }
+
+    #[test]
+    fn moments_give_umeyamas_alignment_and_residual() {
+        let xs: Vec<Vector3<f64>> =
+            (0..50).map(|i| Vector3::new((i as f64).sin() + 3.0, (i as f64 * 0.7).cos(), i as f64 * 0.1)).collect();
+        let ys: Vec<Vector3<f64>> = xs
+            .iter()
+            .enumerate()
+            .map(|(i, x)| Vector3::new(2.0 * x.y + 1.0, -2.0 * x.x, 2.0 * x.z + 0.01 * (i as f64 * 1.3).sin()))
+            .collect();
+        let mut m = Moments::default();
+        for (k, (x, y)) in xs.iter().zip(&ys).enumerate() {
+            m.push(x, y);
+            let (Some((a, sa)), Some((b, sb))) = (m.ate_sim3(), crate::metrics::ate_sim3(&xs[..=k], &ys[..=k])) else {
+                assert!(k < 2, "pair {k}");
+                continue;
+            };
+            assert!((a - b).abs() < 1e-9, "pair {k}: {a} vs {b}");
+            assert!((sa.scale - sb.scale).abs() < 1e-9 * sb.scale, "pair {k}");
+        }
+        assert!(m.ate_sim3().unwrap().0 > 1e-3, "the noise is left");
     }
 
     #[test]

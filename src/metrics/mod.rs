@@ -4,7 +4,7 @@
 pub mod align;
 pub mod chi2;
 
-pub use align::{Sim3, umeyama};
+pub use align::{Moments, Sim3, umeyama};
 
 use nalgebra::{Matrix3, Vector3};
 

@@ -5,7 +5,9 @@ use super::stats::{Chi2Bands, chi2_band};
 use super::{RunError, RunOptions, Truth, init_from_truth, trajectory_of};
 use crate::ekf::{Config, FrameEstimate, Slam, SlamError};
 use crate::formats::points::IdPoint;
+use crate::metrics::Moments;
 use crate::tracks::Observation;
+use nalgebra::Vector3;
 use serde::Serialize;
 use std::borrow::Cow;
 
@@ -27,6 +29,11 @@ pub struct Runner<'a> {
     bands: Chi2Bands,
     nees_band: (f64, f64),
     failure: Option<SlamError>,
+    /// The (estimate, truth) positions of the frames with the truth, as running moments: the
+    /// Sim(3) ATE of the summary in O(1) a frame.
+    aligned: Moments,
+    /// The last truth position paired and the length of the truth's path through the pairs.
+    truth_path: (Option<Vector3<f64>>, f64),
 }
 
 /// One frame stepped.
@@ -103,6 +110,16 @@ pub struct LiveSummary {
     pub nees_in_band: Option<f64>,
     /// RMS position error without alignment, m.
     pub ate_raw: Option<f64>,
+    /// RMS position error after the best similarity (Umeyama, as the report's `ate_rmse_sim3`),
+    /// m: the shape of the path, whatever its scale. Kept as running moments, so exact every
+    /// frame at O(1) a frame.
+    pub ate_sim3: Option<f64>,
+    /// The similarity's scale (truth metres per estimate unit; the report's `sim3_scale`).
+    pub sim3_scale: Option<f64>,
+    /// Length of the truth's path over the frames so far, m (the report's `trajectory_length`).
+    pub trajectory_length: Option<f64>,
+    /// `ate_sim3 / trajectory_length`.
+    pub ate_sim3_of_path: Option<f64>,
     /// Observations rejected.
     pub rejected: usize,
     /// Of which by the gate.
@@ -157,6 +174,8 @@ impl<'a> Runner<'a> {
             bands: Chi2Bands::default(),
             nees_band: chi2_band(3),
             failure: None,
+            aligned: Moments::default(),
+            truth_path: (None, 0.0),
         })
     }
 
@@ -220,6 +239,13 @@ impl<'a> Runner<'a> {
             unpredictable: estimate.unpredictable,
             deleted: estimate.deleted,
         };
+        if let Some(t) = self.truth.as_deref().and_then(|t| t.poses.get(&frame)) {
+            self.aligned.push(&Vector3::from(report.position), &t.position);
+            if let Some(last) = self.truth_path.0 {
+                self.truth_path.1 += (t.position - last).norm();
+            }
+            self.truth_path.0 = Some(t.position);
+        }
         self.per_frame.push(report);
         let retired = self.slam.retired()[retired_before..].to_vec();
         Ok(Step { estimate, row, retired })
@@ -230,6 +256,8 @@ impl<'a> Runner<'a> {
         let t = &self.totals;
         let share = |inside: usize, of: usize| (of > 0).then(|| inside as f64 / of as f64);
         let (nis_count, nees_count) = t.nis_and_nees_frames();
+        let sim3 = self.aligned.ate_sim3();
+        let length = (!self.aligned.is_empty()).then_some(self.truth_path.1);
         LiveSummary {
             frames: t.frames,
             reprojection_rms: t.reprojection_rms(),
@@ -238,6 +266,10 @@ impl<'a> Runner<'a> {
             mean_nees: t.mean_nees(),
             nees_in_band: share(self.inside.0, nees_count),
             ate_raw: t.ate_raw(),
+            ate_sim3: sim3.map(|(a, _)| a),
+            sim3_scale: sim3.map(|(_, s)| s.scale),
+            trajectory_length: length,
+            ate_sim3_of_path: sim3.zip(length).and_then(|((a, _), l)| (l > 0.0).then(|| a / l)),
             rejected: t.rejected,
             rejected_by_gate: t.rejected_by_gate,
             rejected_by_ransac: t.rejected_by_ransac,

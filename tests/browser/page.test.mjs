@@ -13,7 +13,8 @@
 // Screenshots go to out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
-// The last line is "N passed, M failed"; the exit status is 1 if any case failed.
+// The last line is "N passed, M failed"; the exit status is 1 if any case failed. ONLY=regex runs
+// only the cases whose name matches.
 
 import { chromium } from 'playwright-core';
 import { spawn, spawnSync } from 'node:child_process';
@@ -64,6 +65,9 @@ const problems = []; // console errors and failed requests, from every page
 
 /** Runs one case: `ok name (detail)` or `FAIL name: why`. */
 async function check(name, fn) {
+  // ONLY=regex runs only the cases whose name matches (while working on them; a case may need an
+  // earlier one's page, so the whole suite is what counts).
+  if (process.env.ONLY && !new RegExp(process.env.ONLY).test(name)) return;
   const t0 = Date.now();
   try {
     const detail = await fn();
@@ -1105,12 +1109,14 @@ async function main() {
         health: document.querySelector('#summary dd.health-line')?.textContent,
         box: { ...document.getElementById('health').dataset, hidden: document.getElementById('health').hidden },
         title: document.querySelector('#health .health-title')?.textContent,
+        badge: !document.getElementById('suspect-badge').hidden && document.getElementById('suspect-badge').getBoundingClientRect().width > 0,
         items: [...document.querySelectorAll('#health li')].map((li) => ({ kind: li.dataset.kind, frames: li.dataset.frames, text: li.textContent })),
         plots: Object.fromEntries([...document.querySelectorAll('.plot[data-points]')].map((p) => [p.id, { marks: p.dataset.marks ?? '', px: p.dataset.markPx ?? '', ticks: Number(p.dataset.ticks ?? 0), drawn: Boolean(p.querySelector('canvas')) }])),
       }));
       assert(got.state === 'done', `state ${got.state}`);
       assert(got.health === 'NOT TRUSTED' && got.box.trusted === 'false' && !got.box.hidden, `summary ${got.health}, box ${JSON.stringify(got.box)}`);
       assert(got.title.includes('NOT TRUSTED'), `title ${got.title}`);
+      assert(got.badge, 'no "suspect" badge by the summary of a run that is not trusted');
       assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
       const shaded = want.warnings.filter((w) => ['blind', 'failed'].includes(w.kind)).map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
       assert(shaded && got.items.some((i) => i.kind === 'blind' && i.frames === shaded.split(' ')[0]), `blind items ${JSON.stringify(got.items)}`);
@@ -1142,6 +1148,82 @@ async function main() {
       }
       await page.close();
       return `${got.items.length} warning(s): "${got.items[0].text.slice(0, 70)}…"; shaded ${shaded} on every plot (band column ${inside.ink} inked px, before it ${outside.ink}); ${recoveries.length} recovery ticks; ${widths.join(', ')}`;
+    });
+
+    await check('live metrics: the summary shows the Sim(3)-aligned ATE (m, % of the path) and the scale beside the raw error, the wasm Runner\'s (the report\'s at the end); NEES has its note; no "suspect" badge on a trusted run', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      // While it runs: the aligned error is shown (a number) before the end.
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 60);
+      const early = (await summaryOf(page))['… after the best Sim(3) alignment (the shape)'];
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
+      await page.waitForTimeout(150);
+      const rows = await summaryOf(page);
+      const got = await page.evaluate(() => ({
+        badge: document.getElementById('suspect-badge')?.hidden,
+        note: document.querySelector('#summary dd.nees-note')?.textContent ?? '',
+        order: [...document.querySelectorAll('#summary dd')].map((d) => d.className),
+      }));
+      await page.locator('#summary').screenshot({ path: path.join(SHOTS, 'live-metrics.png') });
+      await page.close();
+      // The same run in Node: the Runner's summary and the report.
+      const run = new Run(wasm, roomSet, roomRunInput);
+      while (run.step());
+      const m = run.summary();
+      const x = run.report().metrics;
+      run.free();
+      const close = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(Math.abs(b), 1);
+      assert(close(m.ateSim3, x.ate_rmse_sim3) && close(m.sim3Scale, x.sim3_scale) && close(m.trajectoryLength, x.trajectory_length), `summary ${JSON.stringify(m)} ≠ report ${JSON.stringify(x)}`);
+      const aligned = rows['… after the best Sim(3) alignment (the shape)'];
+      const want = `${m.ateSim3.toFixed(4)} m · ${(100 * m.ateSim3OfPath).toFixed(2)} % of the ${m.trajectoryLength.toFixed(2)} m path`;
+      assert(aligned === want, `the page shows "${aligned}", the Runner's summary gives "${want}"`);
+      assert(rows['… the alignment\'s scale (truth m per estimate unit)'] === m.sim3Scale.toFixed(3), `scale ${rows['… the alignment\'s scale (truth m per estimate unit)']}`);
+      assert(m.ateSim3 < m.ateRaw && rows['position error RMS (raw)'] === `${m.ateRaw.toFixed(4)} m`, `raw ${rows['position error RMS (raw)']}, aligned ${m.ateSim3}`);
+      assert(got.order.indexOf('ate-sim3') === got.order.indexOf('ate-raw') + 1, `the aligned error is not beside the raw: ${got.order}`);
+      assert(/unobservable|cannot observe the scale/.test(got.note) && got.order.indexOf('nees-note') === got.order.indexOf('nees') + 1, `NEES note "${got.note}"`);
+      assert(/^\d/.test(early ?? ''), `at frame 60 the aligned error reads "${early}"`);
+      assert(got.badge === true, 'the "suspect" badge is shown on a trusted run');
+      return `raw ${rows['position error RMS (raw)']}, aligned ${aligned}, scale ${m.sim3Scale.toFixed(3)} (report: ${x.ate_rmse_sim3.toFixed(4)} m, ${x.sim3_scale.toFixed(3)}); at frame ≥ 60: ${early}; mean NEES ${rows['mean NEES (3 if consistent)']} with its note`;
+    });
+
+    await check('export: the PNG has the views and the plots (taller than the views, plot pixels inked); Start/Stop recording saves a WebM (EBML magic) of the robot\'s-eye and map views', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 30);
+      const idle = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled]);
+      await page.click('#rec-start');
+      const during = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled, document.getElementById('rec-state').dataset.state]);
+      await page.waitForTimeout(1500);
+      const webm = await download(page, 'rec-stop');
+      const after = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled]);
+      await writeFile(path.join(SHOTS, 'room-run.webm'), webm.bytes);
+      assert(JSON.stringify(idle) === '[false,true]' && JSON.stringify(during) === '[true,false,"recording"]' && JSON.stringify(after) === '[false,true]', `buttons idle ${idle}, recording ${during}, after ${after}`);
+      assert(webm.name.endsWith('.webm') && webm.bytes.length > 1000, `${webm.name}: ${webm.bytes.length} bytes`);
+      assert(webm.bytes.subarray(0, 4).equals(Buffer.from([0x1a, 0x45, 0xdf, 0xa3])), `WebM starts ${webm.bytes.subarray(0, 4).toString('hex')}, not the EBML magic 1a45dfa3`);
+      await page.click('#play'); // pause: the views and the plots stay as they are
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
+      await page.waitForTimeout(150);
+      const png = await download(page, 'dl-png');
+      await writeFile(path.join(SHOTS, 'room-views-plots.png'), png.bytes);
+      const got = await page.evaluate(async (b64) => {
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        const img = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
+        const c = document.createElement('canvas');
+        c.width = img.width;
+        c.height = img.height;
+        const ctx = c.getContext('2d');
+        ctx.drawImage(img, 0, 0);
+        const [cam, top, side] = ['camera-view', 'top-view', 'side-view'].map((id) => document.getElementById(id));
+        // composeViews: caption 26 px, padding 8 px, the camera beside the two map views.
+        const viewsH = 26 + Math.max(cam.height, top.height + side.height + 8) + 16;
+        const below = ctx.getImageData(0, viewsH, c.width, c.height - viewsH).data;
+        let ink = 0;
+        for (let i = 0; i < below.length; i += 4) if (below[i] < 200 || below[i + 1] < 200 || below[i + 2] < 200) ink += 1;
+        return { width: img.width, height: img.height, viewsH, ink, plots: document.querySelectorAll('.plot .uplot').length };
+      }, png.bytes.toString('base64'));
+      await page.close();
+      assert(got.height > got.viewsH + 100, `the PNG is ${got.width}×${got.height}, the views alone ${got.viewsH} high`);
+      assert(got.ink > 5000, `only ${got.ink} inked pixels under the views (${got.plots} plots)`);
+      return `WebM ${webm.bytes.length} bytes after 1.5 s (starts 1a45dfa3); PNG ${got.width}×${got.height} (views ${got.viewsH} px high), ${got.ink} inked pixels of ${got.plots} plots under them`;
     });
 
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {

@@ -1,10 +1,11 @@
 // The download buttons: the tracks, the truth, the estimated trajectory, the map and the report
 // are made in the run's Worker (by the wasm: the CLI's files, byte for byte); the PNG of the
-// views here.
+// views and the plots, and the WebM video of the views (app/recorder.js), here.
 
 import { $ } from './dom.js';
 import { save, composeViews } from '../files.js';
 import { Cancelled } from '../worker-client.js';
+import { Recorder } from './recorder.js';
 
 export class Downloads {
   /** `session`: the live run's Session; `tasks`: the progress box; `view`: the LiveView (for the
@@ -21,6 +22,23 @@ export class Downloads {
 
   wire() {
     const on = (id, fn) => $(id).addEventListener('click', () => this.guarded(fn));
+    this.recorder = new Recorder({
+      sources: () => [this.view.elements.camera, this.view.elements.top],
+      name: () => this.base(),
+      onState: (recording) => {
+        $('rec-start').disabled = recording;
+        $('rec-stop').disabled = !recording;
+        $('rec-state').dataset.state = recording ? 'recording' : 'idle';
+        $('rec-state').textContent = recording ? '● recording' : '';
+      },
+    });
+    on('rec-start', () => this.recorder.start());
+    $('rec-stop').addEventListener('click', () => {
+      this.recorder.stop().catch((e) => {
+        $('download-msg').textContent = e.message;
+        $('download-msg').className = 'msg error';
+      });
+    });
     on('dl-tracks', (live) => this.fromWorker(live, 'tracks', live.input.tracksName));
     on('dl-truth', (live) => live.hasTruth && this.fromWorker(live, 'truth', `${this.base()}-truth.tum`));
     on('dl-trajectory', (live) => this.fromWorker(live, 'trajectory', `${this.base()}-estimate.tum`, { upTo: live.index }));
@@ -29,8 +47,8 @@ export class Downloads {
     on('dl-png', async (live) => {
       const e = live.latest;
       const caption = `monoslam · ${this.session.source.name} · frame ${e ? e.frame : '—'} (${live.index} of ${live.total})`;
-      const { left, right } = this.view.canvases();
-      save(`${this.base()}-views.png`, await composeViews(caption, left, right));
+      const { left, right, plots } = this.view.canvases();
+      save(`${this.base()}-views.png`, await composeViews(caption, left, right, plots));
     });
   }
 

@@ -21,6 +21,7 @@ const SHADED_KINDS = new Set(['blind', 'failed']);
 /** The summary before the first frame. */
 const NO_FRAMES = {
   frames: 0, reprojectionRms: null, meanNisPerDof: null, nisInBand: null, meanNees: null, neesInBand: null, ateRaw: null,
+  ateSim3: null, sim3Scale: null, trajectoryLength: null, ateSim3OfPath: null,
   rejected: 0, rejectedByGate: 0, rejectedByRansac: 0, unpredictable: 0, featuresInState: 0, deleted: 0,
 };
 
@@ -108,7 +109,7 @@ export class LiveView {
         ticks: live.recoveries,
       });
       this.plots.update(live.series);
-      this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth, live.health));
+      this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth, live.health), live.health?.trusted === false);
       this.showHealth(live.health);
       this.plottedAt = performance.now();
     }
@@ -148,9 +149,10 @@ export class LiveView {
     box.replaceChildren(title, list);
   }
 
-  /** The canvases of the views, for the PNG: the camera view, then the top and side views. */
+  /** The canvases of the views, for the PNG: the camera view, then the top and side views; and
+   * the plots drawn ([{title, canvas, legend}]). */
   canvases() {
-    return { left: this.elements.camera, right: [this.elements.top, this.elements.side] };
+    return { left: this.elements.camera, right: [this.elements.top, this.elements.side], plots: this.plots.figures() };
   }
 }
 
@@ -167,8 +169,12 @@ function summaryRows(m, total, withTruth, health) {
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],
   ];
   if (withTruth) {
-    rows.push(['position error RMS (raw)', `${f(m.ateRaw, 4)} m`]);
-    rows.push(['mean NEES (3 if consistent)', f(m.meanNees, 2)]);
+    rows.push(['position error RMS (raw)', `${f(m.ateRaw, 4)} m`, 'ate-raw']);
+    const share = m.ateSim3OfPath === null ? '—' : `${(100 * m.ateSim3OfPath).toFixed(2)} %`;
+    rows.push(['… after the best Sim(3) alignment (the shape)', `${f(m.ateSim3, 4)} m · ${share} of the ${f(m.trajectoryLength, 2)} m path`, 'ate-sim3']);
+    rows.push(['… the alignment\'s scale (truth m per estimate unit)', f(m.sim3Scale, 3), 'sim3-scale']);
+    rows.push(['mean NEES (3 if consistent)', f(m.meanNees, 2), 'nees']);
+    rows.push(['', 'a single camera cannot observe the scale: the NEES of the raw positions grows with the scale drift even when the shape (the aligned error) is right', 'nees-note']);
     rows.push(['NEES inside its 95 % band', pct(m.neesInBand)]);
   }
   rows.push(['rejected observations', String(m.rejected)]);
