@@ -3,7 +3,8 @@
 // - app/session.js: the source, its defaults, the parameters and the current run (LiveRun);
 // - app/workers.js: the Workers that simulate, read uploads and run the filter (worker.js);
 // - app/playback.js: the animation loop, play/pause/step/speed, the fps display;
-// - app/live-view.js: the camera, top and side views, the plots and the summary;
+// - app/live-view.js: the camera, top, side and 3-D views, the plots and the summary;
+// - app/timeline.js: the slider back to any frame of the run;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
 // - app/tabs.js and experiment-panel.js: the Experiments tab (its own Workers, one per core);
@@ -33,6 +34,7 @@ import { Downloads } from './app/downloads.js';
 import { Tabs } from './app/tabs.js';
 import { SCENES, TRACK_SETS, sceneSource } from './app/bundles.js';
 import { Guide } from './app/guide.js';
+import { Timeline } from './app/timeline.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
@@ -46,7 +48,7 @@ async function main() {
 function startPage(search, cores) {
   const tasks = new Tasks(new ProgressBox($('progress'), () => tasks.cancel()), filteringTask);
   const workers = new Workers(tasks);
-  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
+  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), view3d: $('view-3d'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
   const status = new StatusLine($('status'), $('play'));
   const panel = new ParamPanel($('params'), { onChange: (group, key, value) => session.setParam(group, key, value), onError: showParamError });
   const session = new Session({
@@ -59,6 +61,7 @@ function startPage(search, cores) {
       uploads.updateSuggest();
     },
     onStarted: (live) => {
+      view.resetRun();
       view.applyPlanes(session.source, session.params);
       view.resetPlots(live);
       render();
@@ -74,7 +77,10 @@ function startPage(search, cores) {
   const playback = new Playback({
     run: () => session.live,
     shown: () => tabs.current === 'live',
-    draw: (now) => render({ plots: view.plotsDue(now, session.live) }),
+    draw: (now) => {
+      timeline.follow(); // a step came in: the latest frame
+      render({ plots: view.plotsDue(now, session.live) });
+    },
     onStatus: updateStatus,
     onFailure: (live, message) => {
       live.fail(message);
@@ -84,6 +90,15 @@ function startPage(search, cores) {
     fps: $('fps'),
   });
   const downloads = new Downloads({ session, tasks, view, onCancel: resetWorker });
+  const timeline = new Timeline({
+    view,
+    run: () => session.live,
+    pause: () => {
+      playback.pause();
+      updateStatus();
+    },
+    render: () => render(),
+  });
   const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
   const tabs = new Tabs(onTab);
   const experiments = new ExperimentPanel({ wasm, cores, onChange: updateUrl });
@@ -172,6 +187,7 @@ function startPage(search, cores) {
   function updateStatus() {
     status.update(session.live, session.runId, playback.playing);
     downloads.update(session.live);
+    timeline.update(session.live);
     tasks.refresh();
   }
 
@@ -230,6 +246,7 @@ function startPage(search, cores) {
       } else {
         if (session.live?.done && !session.live.error) session.restart(); // at the end: play again from frame 0
         playback.play();
+        timeline.follow({ redraw: true });
       }
       updateStatus();
     });
@@ -275,6 +292,7 @@ function startPage(search, cores) {
   tabs.wire();
   uploads.wire();
   downloads.wire();
+  timeline.wire();
   guide.wire();
   uploads.guide();
   applyQuery(search, { initial: true });

@@ -9,6 +9,8 @@ const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
 /** The shading of the frames a warning names, by its kind (the page's legend uses the same). */
 export const MARK_FILL = { blind: 'rgba(214, 39, 40, 0.16)', failed: 'rgba(214, 39, 40, 0.4)' };
+/** The timeline's frame on the plots. */
+const CURSOR_FILL = 'rgba(29, 35, 41, 0.55)';
 /** The ticks of the frames with recoveries. */
 export const RECOVERY_FILL = 'rgba(224, 123, 0, 0.95)';
 /** A shaded stretch is at least this wide, and a tick this wide and tall (CSS px). */
@@ -72,7 +74,8 @@ export class Plots {
   }
 
   /** What to mark at the next redraw: `bands` [{first, last, kind}] (frames, shaded by kind,
-   * MARK_FILL), `ticks` [frame] (the frames with recoveries). */
+   * MARK_FILL), `ticks` [frame] (the frames with recoveries), `cursor` (the timeline's frame, a
+   * vertical line; null when it follows the latest frame). */
   setMarks(marks) {
     this.marks = marks;
   }
@@ -195,7 +198,14 @@ export class Plots {
     ctx.fillStyle = RECOVERY_FILL;
     const [w, h] = TICK_PX.map((v) => v * dpr);
     for (const f of ticks) ctx.fillRect(u.valToPos(f, 'x', true) - w / 2, bbox.top + bbox.height - h, w, h);
+    const cursor = this.marks.cursor ?? null;
+    if (cursor !== null) {
+      ctx.fillStyle = CURSOR_FILL;
+      ctx.fillRect(Math.round(u.valToPos(cursor, 'x', true) - dpr), bbox.top, Math.max(2, Math.round(2 * dpr)), bbox.height);
+    }
     ctx.restore();
+    const shownCursor = cursor === null ? '' : String(cursor);
+    if (box.dataset.cursor !== shownCursor) box.dataset.cursor = shownCursor;
     const marks = bands.map((b) => `${b.first}-${b.last}`).join(' ');
     if (box.dataset.marks !== marks) box.dataset.marks = marks;
     if (box.dataset.markPx !== firstPx) box.dataset.markPx = firstPx;

@@ -10,6 +10,7 @@
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
 // | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `frameAt {runId, frame}` | `{frame, estimate, row}`: the estimate and row of the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
@@ -36,7 +37,48 @@ const HEALTH_MS = 100;
 
 let exports = null; // the wasm instance's exports (for its memory)
 let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
-let run = null; // {id, run: Run, healthAt: when its health was last sent}
+let run = null; // {id, run: Run, healthAt: when its health was last sent, kept: Kept}
+
+/** At most this many frames' estimates are kept for the timeline (beyond it every other one is
+ * dropped and only every stride-th frame kept from then on, as series.js thins its columns). */
+const KEPT_FRAMES = 600;
+
+/** The estimates and rows of the frames kept for the timeline, in frame order. */
+class Kept {
+  constructor() {
+    this.frames = [];
+    this.items = [];
+    this.stride = 1;
+    this.seen = 0;
+  }
+
+  push(estimate, row) {
+    if (this.seen % this.stride === 0) {
+      if (this.frames.length >= KEPT_FRAMES) {
+        this.frames = this.frames.filter((_, i) => i % 2 === 0);
+        this.items = this.items.filter((_, i) => i % 2 === 0);
+        this.stride *= 2;
+      }
+      if (this.seen % this.stride === 0) {
+        this.frames.push(estimate.frame);
+        this.items.push({ frame: estimate.frame, estimate, row });
+      }
+    }
+    this.seen += 1;
+  }
+
+  /** The item of the last kept frame at or before `frame` (the first one if none is). */
+  at(frame) {
+    let lo = 0;
+    let hi = this.frames.length;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (this.frames[mid] <= frame) lo = mid + 1;
+      else hi = mid;
+    }
+    return this.items[Math.max(lo - 1, 0)] ?? null;
+  }
+}
 let experiment = null; // a wasm Experiment
 
 const ready = init().then((e) => (exports = e));
@@ -122,7 +164,7 @@ const HANDLERS = {
     run = null;
     const runInput = { ...input, truthTum: input.truthTum === undefined ? data.truthTum ?? null : input.truthTum, truthPoints: data.truthPoints ?? null };
     const r = new Run(wasm, data.set, runInput);
-    run = { id: runId, run: r, healthAt: -Infinity };
+    run = { id: runId, run: r, healthAt: -Infinity, kept: new Kept() };
     return {
       total: r.total,
       firstFrame: r.firstFrame,
@@ -151,6 +193,7 @@ const HANDLERS = {
       for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position });
       if (s.estimate.recoveries > 0) recoveries.push(s.estimate.frame);
       latest = s.estimate;
+      run.kept.push(s.estimate, s.row);
       if (performance.now() - t0 > budgetMs) break;
     }
     const reply = { rows, latest, deleted, recoveries, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };
@@ -160,6 +203,14 @@ const HANDLERS = {
       run.healthAt = now;
     }
     return reply;
+  },
+
+  /** The timeline: a kept frame's estimate and row. */
+  async frameAt({ runId, frame }) {
+    if (!run || run.id !== runId) return { stale: true };
+    const item = run.kept.at(frame);
+    if (!item) throw new Error('no frame has been stepped yet');
+    return item;
   },
 
   /** A scene around an uploaded camera path (TUM), as `monoslam scene --trajectory` makes it:

@@ -1226,6 +1226,80 @@ async function main() {
       return `WebM ${webm.bytes.length} bytes after 1.5 s (starts 1a45dfa3); PNG ${got.width}×${got.height} (views ${got.viewsH} px high), ${got.ink} inked pixels of ${got.plots} plots under them`;
     });
 
+    await check('the 3-D view draws the run (WebGL, non-blank), a drag orbits it (the picture changes), the wheel zooms; the timeline goes back to a frame: the robot\'s-eye view\'s frame label, the views and a line on the plots follow, "latest" comes back', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
+      await page.waitForTimeout(200);
+      await page.locator('#view-3d').scrollIntoViewIfNeeded();
+      // The canvas's pixels (WebGL, preserveDrawingBuffer), read through an image of it.
+      const pixels = (id) => page.evaluate(async (id) => {
+        const c = document.getElementById(id);
+        const img = await createImageBitmap(c);
+        const o = document.createElement('canvas');
+        o.width = c.width;
+        o.height = c.height;
+        const ctx = o.getContext('2d');
+        ctx.drawImage(img, 0, 0);
+        const d = ctx.getImageData(0, 0, o.width, o.height).data;
+        let ink = 0;
+        const sample = [];
+        for (let i = 0; i < d.length; i += 4) {
+          if (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235) ink += 1;
+          if ((i / 4) % 7 === 0) sample.push(d[i], d[i + 1], d[i + 2]);
+        }
+        return { ink, total: d.length / 4, sample, orbit: c.dataset.orbit, points: Number(c.dataset.points), webgl: c.dataset.webgl };
+      }, id);
+      const differing = (a, b) => a.sample.reduce((n, v, i) => n + (Math.abs(v - b.sample[i]) > 24 ? 1 : 0), 0);
+      const before = await pixels('view-3d');
+      assert(before.webgl === 'yes' && before.ink > 0.01 * before.total && before.points > 10, `3-D view: WebGL ${before.webgl}, ${before.ink} of ${before.total} pixels inked, ${before.points} map points`);
+      const box = await page.locator('#view-3d').boundingBox();
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, { steps: 6 });
+      await page.mouse.up();
+      const dragged = await pixels('view-3d');
+      const changed = differing(before, dragged);
+      assert(dragged.orbit !== before.orbit && changed > 200 && dragged.ink > 0.01 * dragged.total, `after a drag: orbit ${before.orbit} → ${dragged.orbit}, ${changed} sampled pixels changed`);
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.wheel(0, -300);
+      await page.waitForTimeout(100);
+      const zoomed = await pixels('view-3d');
+      const distance = (o) => Number(o.orbit.split(',')[2]);
+      assert(distance(zoomed) < distance(dragged), `the wheel did not zoom in: distance ${distance(dragged)} → ${distance(zoomed)}`);
+      await page.screenshot({ path: path.join(SHOTS, 'view3d.png'), fullPage: false, clip: { x: 0, y: Math.max(0, box.y - 60), width: VIEWPORT.width, height: Math.min(VIEWPORT.height, box.height + 120) } });
+      // The timeline: back to frame 100.
+      const latest = await page.evaluate(() => document.getElementById('camera-view').dataset.caption);
+      const cameraBefore = await pixels('camera-view');
+      const top = await pixels('top-view');
+      await page.evaluate(() => {
+        const s = document.getElementById('timeline');
+        s.value = '100';
+        s.dispatchEvent(new Event('input'));
+      });
+      await page.waitForFunction(() => /^frame 100 /.test(document.getElementById('camera-view').dataset.caption ?? ''), null, { timeout: 5000 });
+      await page.waitForTimeout(100);
+      const got = await page.evaluate(() => ({
+        caption: document.getElementById('camera-view').dataset.caption,
+        label: document.getElementById('timeline-label').textContent,
+        slider: document.getElementById('timeline').value,
+        cursors: [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor),
+        state: document.getElementById('status').dataset.state,
+      }));
+      const cameraAt = await pixels('camera-view');
+      const topAt = await pixels('top-view');
+      await page.screenshot({ path: path.join(SHOTS, 'timeline.png') });
+      assert(got.cursors.length >= 3 && got.cursors.every((c) => c === '100'), `plot cursors ${got.cursors}`);
+      assert(differing(cameraBefore, cameraAt) > 100 && differing(top, topAt) > 20, `the views did not change: camera ${differing(cameraBefore, cameraAt)}, top ${differing(top, topAt)} sampled pixels`);
+      assert(got.label.startsWith('frame 100 of 299') && got.slider === '100', `timeline label "${got.label}", slider at ${got.slider}`);
+      await page.click('#timeline-live');
+      await page.waitForFunction((c) => document.getElementById('camera-view').dataset.caption === c, latest, { timeout: 5000 });
+      const cursorsAfter = await page.evaluate(() => [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor).filter(Boolean));
+      await page.close();
+      assert(cursorsAfter.length === 0, `cursors left after "latest": ${cursorsAfter}`);
+      return `3-D: ${before.ink} of ${before.total} pixels inked, ${before.points} map points; a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; "latest" back`;
+    });
+
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {
       const before = problems.length;
       const tracks = `${roomSim.tracks.split('\n').filter((l) => l.startsWith('#') || (l.trim() !== '' && Number(l.split(' ')[0]) < 80)).join('\n')}\n`;

@@ -10,6 +10,7 @@ import { Plots, MARK_FILL } from '../plots.js';
 import { lastIndexAtMost } from '../live-run.js';
 import { isScene } from '../inputs.js';
 import { clearCanvas } from './dom.js';
+import { View3D } from '../view3d.js';
 
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;
@@ -26,10 +27,14 @@ const NO_FRAMES = {
 };
 
 export class LiveView {
-  /** `elements`: {camera, top, side (canvases), plots (the plots' container), viewSummary,
-   * health (the warnings' box above the plots)}. */
+  /** `elements`: {camera, top, side, view3d (canvases), plots (the plots' container),
+   * viewSummary, health (the warnings' box above the plots)}. */
   constructor(elements) {
     this.elements = elements;
+    this.view3d = new View3D(elements.view3d);
+    // The timeline's frame: {live, frame, estimate, row} (the Worker's kept frame), or null: the
+    // latest frame stepped.
+    this.at = null;
     this.plots = new Plots(elements.plots);
     this.topView = new MapView(elements.top, 'Top view', true);
     this.sideView = new MapView(elements.side, 'Side view', false);
@@ -47,9 +52,11 @@ export class LiveView {
 
   /** Sets the views' planes for a run of `source` with `params`. */
   applyPlanes(source, params) {
-    const preset = VIEW_PRESETS[this.resolvedViewUp(source, params)];
+    const key = this.resolvedViewUp(source, params);
+    const preset = VIEW_PRESETS[key];
     this.topView.setPlane(preset.top);
     this.sideView.setPlane(preset.side);
+    this.view3d.setUp(key === 'z' ? [0, 0, 1] : [0, -1, 0]);
     this.elements.viewSummary.textContent = `showing ${preset.label}`;
   }
 
@@ -71,9 +78,16 @@ export class LiveView {
     this.plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);
   }
 
+  /** A new run: the 3-D view fits it afresh, the timeline follows its latest frame. */
+  resetRun() {
+    this.view3d.reset();
+    this.at = null;
+  }
+
   /** Nothing to show (a run that could not start). */
   clear() {
     for (const canvas of [this.elements.camera, this.elements.top, this.elements.side]) clearCanvas(canvas);
+    this.at = null;
     this.plots.setMarks({ bands: [], ticks: [] });
     this.plots.reset(0, 1, false);
     this.showHealth(null);
@@ -86,13 +100,19 @@ export class LiveView {
 
   /** Draws `live` (ready): the views, and the plots and the summary if `plots`. */
   draw(live, { plots = true } = {}) {
-    const e = live.latest;
-    drawCameraView(this.elements.camera, live.input.camera, e, cameraCaption(live, e));
+    const at = this.at?.live === live ? this.at : null; // the timeline's frame, or the latest
+    const e = at ? at.estimate : live.latest;
+    const row = at ? at.row : live.lastRow;
+    const caption = cameraCaption(live, e, row, Boolean(at));
+    drawCameraView(this.elements.camera, live.input.camera, e, caption);
+    // What the caption says, for the tests and for assistive technology.
+    if (this.elements.camera.dataset.caption !== caption[1]) this.elements.camera.dataset.caption = caption[1];
     const truthPose = e ? live.truthPoseAt(e.frame) : null;
+    const path = at ? live.series.path.slice(0, lastIndexAtMost(live.series.frame, at.frame) + 1) : live.series.path;
     const data = {
       truthPath: live.truthPath.length ? live.truthPath : null,
       truthIndex: e ? lastIndexAtMost(live.truthPathFrames, e.frame) : -1,
-      estimatePath: live.series.path,
+      estimatePath: path,
       truthPoints: live.truthPoints,
       map: e?.map ?? [],
       retired: live.deleted,
@@ -102,11 +122,13 @@ export class LiveView {
     };
     this.topView.draw(data);
     this.sideView.draw(data);
-    if (plots) {
+    this.view3d.draw(data);
+    if (plots || at) {
       const warnings = live.health?.warnings ?? [];
       this.plots.setMarks({
         bands: warnings.filter((w) => SHADED_KINDS.has(w.kind)).map((w) => ({ first: w.frames[0], last: w.frames[1], kind: w.kind })),
         ticks: live.recoveries,
+        cursor: at ? at.frame : null,
       });
       this.plots.update(live.series);
       this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth, live.health), live.health?.trusted === false);
@@ -187,12 +209,12 @@ function summaryRows(m, total, withTruth, health) {
   return rows;
 }
 
-/** The camera view's caption: the frame's row (NIS/dof, RMS) and counts. */
-function cameraCaption(live, e) {
+/** The camera view's caption: the frame's row (NIS/dof, RMS) and counts; `past`: a frame the
+ * timeline went back to. */
+function cameraCaption(live, e, row, past) {
   if (!e) return ["Robot's-eye view", `${live.input.tracksName} · frame —`];
-  const row = live.lastRow;
   const nis = row?.nisPerDof != null ? row.nisPerDof.toFixed(2) : '—';
   const rms = e.reprojectionRms !== null ? e.reprojectionRms.toFixed(2) : '—';
   const rejected = e.rejectedByRansac > 0 ? `${e.rejected} (gate ${e.rejectedByGate}, RANSAC ${e.rejectedByRansac})` : String(e.rejected);
-  return ["Robot's-eye view", `frame ${e.frame} · measured ${e.measured}, rejected ${rejected}, new ${e.initialised} · NIS/dof ${nis} · RMS ${rms} px`];
+  return [past ? "Robot's-eye view (timeline)" : "Robot's-eye view", `frame ${e.frame} · measured ${e.measured}, rejected ${rejected}, new ${e.initialised} · NIS/dof ${nis} · RMS ${rms} px`];
 }

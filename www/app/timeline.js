@@ -1,0 +1,85 @@
+// The timeline: a slider over the frames of the run to go back to any frame stepped. Moving it
+// pauses the run and asks the run's Worker for the estimate and row it kept of that frame (every
+// frame of a run up to 600, then every 2nd, 4th, …: worker.js `frameAt`); the robot's-eye view,
+// the top, side and 3-D views show that frame, the plots a line at it. "latest" (or Play, or a
+// step) goes back to following the latest frame.
+
+import { $ } from './dom.js';
+
+export class Timeline {
+  /** `view`: the LiveView; `run()`: the current LiveRun; `pause()`: pauses the playback;
+   * `render()`: redraws. */
+  constructor({ view, run, pause, render }) {
+    Object.assign(this, { view, run, pause, render });
+    this.slider = $('timeline');
+    this.label = $('timeline-label');
+    this.wanted = null; // the frame asked for while a request is in flight
+    this.busy = false;
+    this.pinned = null; // the frame the slider was moved to (until "latest", Play or a step)
+  }
+
+  wire() {
+    this.slider.addEventListener('input', () => this.go(Number(this.slider.value)));
+    $('timeline-live').addEventListener('click', () => this.follow({ redraw: true }));
+  }
+
+  /** Back to the latest frame (a step came in, Play, "latest"). */
+  follow({ redraw = false } = {}) {
+    this.pinned = null;
+    this.wanted = null;
+    if (!this.view.at) return;
+    this.view.at = null;
+    if (redraw) this.render();
+  }
+
+  /** Shows frame `frame` (the last kept one at or before it). */
+  go(frame) {
+    const live = this.run();
+    if (!live?.ready || live.index === 0) return;
+    this.pinned = frame;
+    this.pause();
+    this.wanted = frame;
+    if (!this.busy) this.fetch(live);
+  }
+
+  async fetch(live) {
+    this.busy = true;
+    try {
+      while (this.wanted !== null) {
+        const frame = this.wanted;
+        this.wanted = null;
+        const reply = await live.client.request('frameAt', { runId: live.id, frame });
+        if (reply.stale || live !== this.run() || this.pinned === null) return;
+        this.view.at = { live, frame: reply.frame, estimate: reply.estimate, row: reply.row };
+        this.render();
+      }
+    } catch {
+      // the Worker went (Cancel, a new run): nothing to show
+    } finally {
+      this.busy = false;
+    }
+  }
+
+  /** The slider follows the run: its range the frames stepped, its value the frame shown. */
+  update(live) {
+    const s = this.slider;
+    if (!live?.ready || live.index === 0) {
+      s.disabled = true;
+      this.label.textContent = '';
+      return;
+    }
+    s.disabled = false;
+    const last = live.lastRow?.frame ?? live.firstFrame;
+    const min = String(live.firstFrame);
+    const max = String(Math.max(last, live.firstFrame + 1));
+    if (s.min !== min) s.min = min;
+    if (s.max !== max) s.max = max;
+    const at = this.view.at?.live === live ? this.view.at : null;
+    const shown = at ? at.frame : last;
+    const value = String(this.pinned ?? shown);
+    if (s.value !== value) s.value = value;
+    const text = at ? `frame ${shown} of ${last} (timeline: "latest" or Play goes back)` : `frame ${shown} (latest)`;
+    if (this.label.textContent !== text) this.label.textContent = text;
+    s.dataset.frame = String(shown);
+  }
+}
