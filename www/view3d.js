@@ -38,6 +38,16 @@ export class View3D {
     this.up = [0, 0, 1];
     this.data = null;
     this.orbit = null; // {target, distance, azimuth, elevation}; null: fit at the next draw
+    // Not drawn while scrolled out of sight (WebGL without a GPU is drawn in software); drawn
+    // with the last data when it comes into sight.
+    this.visible = true;
+    this.stale = false;
+    if (typeof IntersectionObserver !== 'undefined') {
+      new IntersectionObserver((entries) => {
+        this.visible = entries[entries.length - 1].isIntersecting;
+        if (this.visible && this.stale) this.render();
+      }).observe(canvas);
+    }
     if (!this.gl) {
       canvas.dataset.webgl = 'none';
       return;
@@ -155,6 +165,11 @@ export class View3D {
     const gl = this.gl;
     const data = this.data;
     if (!gl || !data) return;
+    if (!this.visible) {
+      this.stale = true;
+      return;
+    }
+    this.stale = false;
     const dpr = window.devicePixelRatio || 1;
     const w = this.canvas.clientWidth;
     const h = this.canvas.clientHeight;

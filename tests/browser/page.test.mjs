@@ -1232,6 +1232,7 @@ async function main() {
       await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
       await page.waitForTimeout(200);
       await page.locator('#view-3d').scrollIntoViewIfNeeded();
+      await page.waitForTimeout(200); // drawn once in sight
       // The canvas's pixels (WebGL, preserveDrawingBuffer), read through an image of it.
       const pixels = (id) => page.evaluate(async (id) => {
         const c = document.getElementById(id);

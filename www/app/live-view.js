@@ -122,7 +122,8 @@ export class LiveView {
     };
     this.topView.draw(data);
     this.sideView.draw(data);
-    this.view3d.draw(data);
+    // The 3-D view as often as the plots while playing (WebGL without a GPU is drawn in software).
+    if (plots || at) this.view3d.draw(data);
     if (plots || at) {
       const warnings = live.health?.warnings ?? [];
       this.plots.setMarks({
