@@ -15,7 +15,8 @@
 // out/screenshots/; the big file to out/.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/page.test.mjs
-// The last line is "N passed, M failed"; the exit status is 1 if any case failed.
+// The last line is "N passed, M failed"; the exit status is 1 if any case failed. ONLY=regex runs
+// only the cases whose name matches.
 
 import { chromium } from 'playwright-core';
 import { spawn, spawnSync } from 'node:child_process';
@@ -66,6 +67,9 @@ const problems = []; // console errors and failed requests, from every page
 
 /** Runs one case: `ok name (detail)` or `FAIL name: why`. */
 async function check(name, fn) {
+  // ONLY=regex runs only the cases whose name matches (while working on them; a case may need an
+  // earlier one's page, so the whole suite is what counts).
+  if (process.env.ONLY && !new RegExp(process.env.ONLY).test(name)) return;
   const t0 = Date.now();
   try {
     const detail = await fn();
@@ -1240,12 +1244,14 @@ async function main() {
         health: document.querySelector('#summary dd.health-line')?.textContent,
         box: { ...document.getElementById('health').dataset, hidden: document.getElementById('health').hidden },
         title: document.querySelector('#health .health-title')?.textContent,
+        badge: !document.getElementById('suspect-badge').hidden && document.getElementById('suspect-badge').getBoundingClientRect().width > 0,
         items: [...document.querySelectorAll('#health li')].map((li) => ({ kind: li.dataset.kind, frames: li.dataset.frames, text: li.textContent })),
         plots: Object.fromEntries([...document.querySelectorAll('.plot[data-points]')].map((p) => [p.id, { marks: p.dataset.marks ?? '', px: p.dataset.markPx ?? '', ticks: Number(p.dataset.ticks ?? 0), drawn: Boolean(p.querySelector('canvas')) }])),
       }));
       assert(got.state === 'done', `state ${got.state}`);
       assert(got.health === 'NOT TRUSTED' && got.box.trusted === 'false' && !got.box.hidden, `summary ${got.health}, box ${JSON.stringify(got.box)}`);
       assert(got.title.includes('NOT TRUSTED'), `title ${got.title}`);
+      assert(got.badge, 'no "suspect" badge by the summary of a run that is not trusted');
       assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
       const shaded = want.warnings.filter((w) => ['blind', 'failed'].includes(w.kind)).map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
       assert(shaded && got.items.some((i) => i.kind === 'blind' && i.frames === shaded.split(' ')[0]), `blind items ${JSON.stringify(got.items)}`);
@@ -1373,6 +1379,157 @@ async function main() {
       await page.close();
       assert(s.state === 'paused' && s.frames === '0' && text.includes('press Play'), `paused, then Reset: ${s.state} at ${s.frames} frames, "${text}"`);
       return `${change}; ${reset}; paused then Reset: "${text}"`;
+    });
+
+    await check('live metrics: the summary shows the Sim(3)-aligned ATE (m, % of the path) and the scale beside the raw error, the wasm Runner\'s (the report\'s at the end); NEES has its note; no "suspect" badge on a trusted run', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      // While it runs: the aligned error is shown (a number) before the end.
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 60);
+      const early = (await summaryOf(page))['… after the best Sim(3) alignment (the shape)'];
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
+      await page.waitForTimeout(150);
+      const rows = await summaryOf(page);
+      const got = await page.evaluate(() => ({
+        badge: document.getElementById('suspect-badge')?.hidden,
+        note: document.querySelector('#summary dd.nees-note')?.textContent ?? '',
+        order: [...document.querySelectorAll('#summary dd')].map((d) => d.className),
+      }));
+      await page.locator('#summary').screenshot({ path: path.join(SHOTS, 'live-metrics.png') });
+      await page.close();
+      // The same run in Node: the Runner's summary and the report.
+      const run = new Run(wasm, roomSet, roomRunInput);
+      while (run.step());
+      const m = run.summary();
+      const x = run.report().metrics;
+      run.free();
+      const close = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(Math.abs(b), 1);
+      assert(close(m.ateSim3, x.ate_rmse_sim3) && close(m.sim3Scale, x.sim3_scale) && close(m.trajectoryLength, x.trajectory_length), `summary ${JSON.stringify(m)} ≠ report ${JSON.stringify(x)}`);
+      const aligned = rows['… after the best Sim(3) alignment (the shape)'];
+      const want = `${m.ateSim3.toFixed(4)} m · ${(100 * m.ateSim3OfPath).toFixed(2)} % of the ${m.trajectoryLength.toFixed(2)} m path`;
+      assert(aligned === want, `the page shows "${aligned}", the Runner's summary gives "${want}"`);
+      assert(rows['… the alignment\'s scale (truth m per estimate unit)'] === m.sim3Scale.toFixed(3), `scale ${rows['… the alignment\'s scale (truth m per estimate unit)']}`);
+      assert(m.ateSim3 < m.ateRaw && rows['position error RMS (raw)'] === `${m.ateRaw.toFixed(4)} m`, `raw ${rows['position error RMS (raw)']}, aligned ${m.ateSim3}`);
+      assert(got.order.indexOf('ate-sim3') === got.order.indexOf('ate-raw') + 1, `the aligned error is not beside the raw: ${got.order}`);
+      assert(/unobservable|cannot observe the scale/.test(got.note) && got.order.indexOf('nees-note') === got.order.indexOf('nees') + 1, `NEES note "${got.note}"`);
+      assert(/^\d/.test(early ?? ''), `at frame 60 the aligned error reads "${early}"`);
+      assert(got.badge === true, 'the "suspect" badge is shown on a trusted run');
+      return `raw ${rows['position error RMS (raw)']}, aligned ${aligned}, scale ${m.sim3Scale.toFixed(3)} (report: ${x.ate_rmse_sim3.toFixed(4)} m, ${x.sim3_scale.toFixed(3)}); at frame ≥ 60: ${early}; mean NEES ${rows['mean NEES (3 if consistent)']} with its note`;
+    });
+
+    await check('export: the PNG has the views and the plots (taller than the views, plot pixels inked); Start/Stop recording saves a WebM (EBML magic) of the robot\'s-eye and map views', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 30);
+      const idle = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled]);
+      await page.click('#rec-start');
+      const during = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled, document.getElementById('rec-state').dataset.state]);
+      await page.waitForTimeout(1500);
+      const webm = await download(page, 'rec-stop');
+      const after = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled]);
+      await writeFile(path.join(SHOTS, 'room-run.webm'), webm.bytes);
+      assert(JSON.stringify(idle) === '[false,true]' && JSON.stringify(during) === '[true,false,"recording"]' && JSON.stringify(after) === '[false,true]', `buttons idle ${idle}, recording ${during}, after ${after}`);
+      assert(webm.name.endsWith('.webm') && webm.bytes.length > 1000, `${webm.name}: ${webm.bytes.length} bytes`);
+      assert(webm.bytes.subarray(0, 4).equals(Buffer.from([0x1a, 0x45, 0xdf, 0xa3])), `WebM starts ${webm.bytes.subarray(0, 4).toString('hex')}, not the EBML magic 1a45dfa3`);
+      await page.click('#play'); // pause: the views and the plots stay as they are
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
+      await page.waitForTimeout(150);
+      const png = await download(page, 'dl-png');
+      await writeFile(path.join(SHOTS, 'room-views-plots.png'), png.bytes);
+      const got = await page.evaluate(async (b64) => {
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+        const img = await createImageBitmap(new Blob([bytes], { type: 'image/png' }));
+        const c = document.createElement('canvas');
+        c.width = img.width;
+        c.height = img.height;
+        const ctx = c.getContext('2d');
+        ctx.drawImage(img, 0, 0);
+        const [cam, top, side] = ['camera-view', 'top-view', 'side-view'].map((id) => document.getElementById(id));
+        // composeViews: caption 26 px, padding 8 px, the camera beside the two map views.
+        const viewsH = 26 + Math.max(cam.height, top.height + side.height + 8) + 16;
+        const below = ctx.getImageData(0, viewsH, c.width, c.height - viewsH).data;
+        let ink = 0;
+        for (let i = 0; i < below.length; i += 4) if (below[i] < 200 || below[i + 1] < 200 || below[i + 2] < 200) ink += 1;
+        return { width: img.width, height: img.height, viewsH, ink, plots: document.querySelectorAll('.plot .uplot').length };
+      }, png.bytes.toString('base64'));
+      await page.close();
+      assert(got.height > got.viewsH + 100, `the PNG is ${got.width}×${got.height}, the views alone ${got.viewsH} high`);
+      assert(got.ink > 5000, `only ${got.ink} inked pixels under the views (${got.plots} plots)`);
+      return `WebM ${webm.bytes.length} bytes after 1.5 s (starts 1a45dfa3); PNG ${got.width}×${got.height} (views ${got.viewsH} px high), ${got.ink} inked pixels of ${got.plots} plots under them`;
+    });
+
+    await check('the 3-D view draws the run (WebGL, non-blank), a drag orbits it (the picture changes), the wheel zooms; the timeline goes back to a frame: the robot\'s-eye view\'s frame label, the views and a line on the plots follow, "latest" comes back', async () => {
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
+      await page.waitForTimeout(200);
+      await page.locator('#view-3d').scrollIntoViewIfNeeded();
+      await page.waitForTimeout(200); // drawn once in sight
+      // The canvas's pixels (WebGL, preserveDrawingBuffer), read through an image of it.
+      const pixels = (id) => page.evaluate(async (id) => {
+        const c = document.getElementById(id);
+        const img = await createImageBitmap(c);
+        const o = document.createElement('canvas');
+        o.width = c.width;
+        o.height = c.height;
+        const ctx = o.getContext('2d');
+        ctx.drawImage(img, 0, 0);
+        const d = ctx.getImageData(0, 0, o.width, o.height).data;
+        let ink = 0;
+        const sample = [];
+        for (let i = 0; i < d.length; i += 4) {
+          if (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235) ink += 1;
+          if ((i / 4) % 7 === 0) sample.push(d[i], d[i + 1], d[i + 2]);
+        }
+        return { ink, total: d.length / 4, sample, orbit: c.dataset.orbit, points: Number(c.dataset.points), webgl: c.dataset.webgl };
+      }, id);
+      const differing = (a, b) => a.sample.reduce((n, v, i) => n + (Math.abs(v - b.sample[i]) > 24 ? 1 : 0), 0);
+      const before = await pixels('view-3d');
+      assert(before.webgl === 'yes' && before.ink > 0.01 * before.total && before.points > 10, `3-D view: WebGL ${before.webgl}, ${before.ink} of ${before.total} pixels inked, ${before.points} map points`);
+      const box = await page.locator('#view-3d').boundingBox();
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.down();
+      await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, { steps: 6 });
+      await page.mouse.up();
+      const dragged = await pixels('view-3d');
+      const changed = differing(before, dragged);
+      assert(dragged.orbit !== before.orbit && changed > 200 && dragged.ink > 0.01 * dragged.total, `after a drag: orbit ${before.orbit} → ${dragged.orbit}, ${changed} sampled pixels changed`);
+      await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
+      await page.mouse.wheel(0, -300);
+      await page.waitForTimeout(100);
+      const zoomed = await pixels('view-3d');
+      const distance = (o) => Number(o.orbit.split(',')[2]);
+      assert(distance(zoomed) < distance(dragged), `the wheel did not zoom in: distance ${distance(dragged)} → ${distance(zoomed)}`);
+      await page.screenshot({ path: path.join(SHOTS, 'view3d.png'), fullPage: false, clip: { x: 0, y: Math.max(0, box.y - 60), width: VIEWPORT.width, height: Math.min(VIEWPORT.height, box.height + 120) } });
+      // The timeline: back to frame 100.
+      const latest = await page.evaluate(() => document.getElementById('camera-view').dataset.caption);
+      const cameraBefore = await pixels('camera-view');
+      const top = await pixels('top-view');
+      await page.evaluate(() => {
+        const s = document.getElementById('timeline');
+        s.value = '100';
+        s.dispatchEvent(new Event('input'));
+      });
+      await page.waitForFunction(() => /^frame 100 /.test(document.getElementById('camera-view').dataset.caption ?? ''), null, { timeout: 5000 });
+      await page.waitForTimeout(100);
+      const got = await page.evaluate(() => ({
+        caption: document.getElementById('camera-view').dataset.caption,
+        label: document.getElementById('timeline-label').textContent,
+        slider: document.getElementById('timeline').value,
+        cursors: [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor),
+        state: document.getElementById('status').dataset.state,
+      }));
+      const cameraAt = await pixels('camera-view');
+      const topAt = await pixels('top-view');
+      await page.screenshot({ path: path.join(SHOTS, 'timeline.png') });
+      assert(got.cursors.length >= 3 && got.cursors.every((c) => c === '100'), `plot cursors ${got.cursors}`);
+      assert(differing(cameraBefore, cameraAt) > 100 && differing(top, topAt) > 20, `the views did not change: camera ${differing(cameraBefore, cameraAt)}, top ${differing(top, topAt)} sampled pixels`);
+      assert(got.label.startsWith('frame 100 of 299') && got.slider === '100', `timeline label "${got.label}", slider at ${got.slider}`);
+      await page.click('#timeline-live');
+      await page.waitForFunction((c) => document.getElementById('camera-view').dataset.caption === c, latest, { timeout: 5000 });
+      const cursorsAfter = await page.evaluate(() => [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor).filter(Boolean));
+      await page.close();
+      assert(cursorsAfter.length === 0, `cursors left after "latest": ${cursorsAfter}`);
+      return `3-D: ${before.ink} of ${before.total} pixels inked, ${before.points} map points; a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; "latest" back`;
     });
 
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {
