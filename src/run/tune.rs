@@ -149,6 +149,13 @@ pub fn tune(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Tuning, RunError> {
     let (first, _) = tracks.frame_range().ok_or(RunError::NoObservations)?;
+    // The candidate process noises, the config's own among them.
+    let a0 = config.filter.linear_accel_std;
+    let mut accels = options.accel_stds.clone();
+    if !accels.contains(&a0) {
+        accels.push(a0);
+        accels.sort_by(f64::total_cmp);
+    }
     let mut search = Search {
         tracks,
         config,
@@ -156,17 +163,10 @@ pub fn tune(
         first,
         expected: expected_nis_per_dof(config.filter.gate_chi2),
         candidates: Vec::new(),
-        total: options.pixel_stds.len() * 2
-            + options.accel_stds.len()
-            + usize::from(!options.accel_stds.contains(&config.filter.linear_accel_std)),
+        total: options.pixel_stds.len() * 2 + accels.len(),
         progress,
     };
-    let (a0, p_sigmas) = (config.filter.linear_accel_std, &options.pixel_stds);
-    let mut accels = options.accel_stds.clone();
-    if !accels.contains(&a0) {
-        accels.push(a0);
-        accels.sort_by(f64::total_cmp);
-    }
+    let p_sigmas = &options.pixel_stds;
     // Stage 1 at the config's process noise; when no pixel σ explains the innovations there, the
     // process noise is too small for the motion: stage 1 again at the next larger one.
     let mut a1 = a0;
