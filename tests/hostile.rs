@@ -2,10 +2,11 @@
 //! exit status 0, 1 or 2, before a 20 s timeout, in under 2 GB of memory, with a true message.
 //!
 //! Every case runs the `monoslam` binary as
-//! `/usr/bin/time -f %M -o RSS timeout 20 prlimit --as=4294967296 monoslam …`: the address space
+//! `python3 RSS_WRAPPER RSS timeout 20 prlimit --as=4294967296 monoslam …`: the address space
 //! is capped at 4 GB (an allocation beyond it fails, so a runaway one aborts instead of swapping
-//! the machine), `timeout` kills what runs too long (status 124), and GNU time records the peak
-//! resident set (of `timeout` and the process it waited for, so also when it was killed). The
+//! the machine), `timeout` kills what runs too long (status 124), and the wrapper records the
+//! peak resident set of what it waited for (`getrusage(RUSAGE_CHILDREN)`: `timeout` and the
+//! process it waited for, so also when it was killed). The
 //! checks are then: the status is 0, 1 or 2 (not 101, a panic; not 124, the timeout; not
 //! 128 + n, a signal such as an abort or a kill), the peak RSS is under 2 GB, stderr says
 //! nothing of a panic, and a refusal names its key or file and the limit.
@@ -13,8 +14,9 @@
 //! The time bound is the timeout, not a tight time, so that the suite does not race a loaded
 //! machine; each case prints its status, time and peak RSS (`--nocapture` shows them).
 //!
-//! The three tools are part of every Linux this runs on (util-linux, coreutils, GNU time): a
-//! missing one fails the suite with a message saying which, rather than skipping the caps.
+//! The three tools are on every machine the README's set-up expects (util-linux, coreutils and
+//! python3, which it requires; GNU time is not, so it is not used): a missing one fails the suite
+//! with a message saying which, rather than skipping the caps.
 #![cfg(all(unix, not(target_arch = "wasm32")))]
 
 mod common;
@@ -96,6 +98,14 @@ fn tool(path: &str, what: &str) -> String {
     found.unwrap_or_else(|| panic!("`{path}` ({what}) is needed to cap the runs of this suite and is not installed"))
 }
 
+/// `python3 -c RSS_WRAPPER FILE CMD…`: runs CMD (its stdin, stdout and stderr inherited), writes
+/// the peak RSS of its children in KB (Linux's `ru_maxrss`) to FILE, and exits with CMD's status
+/// (128 + n when a signal n ended it, as a shell says).
+const RSS_WRAPPER: &str = "import resource, subprocess, sys\n\
+r = subprocess.run(sys.argv[2:]).returncode\n\
+open(sys.argv[1], 'w').write(str(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss))\n\
+sys.exit(128 - r if r < 0 else r)\n";
+
 /// Runs `monoslam args` under the caps with at most `timeout` seconds, stdout to `stdout`
 /// (captured when `None`).
 fn capped_with(name: &str, args: &[&str], timeout: u32, stdout: Option<Stdio>) -> Capped {
@@ -105,11 +115,11 @@ fn capped_with(name: &str, args: &[&str], timeout: u32, stdout: Option<Stdio>) -
         std::process::id(),
         N.fetch_add(1, Ordering::Relaxed)
     ));
-    let time = tool("/usr/bin/time", "GNU time, to measure the peak RSS");
+    let python = tool("python3", "python3, to measure the peak RSS");
     let timeout_bin = tool("timeout", "coreutils, to bound the time");
     let prlimit = tool("prlimit", "util-linux, to cap the address space");
-    let mut cmd = Command::new(time);
-    cmd.args(["-f", "%M", "-o", s(&rss_file), &timeout_bin, &timeout.to_string(), &prlimit])
+    let mut cmd = Command::new(python);
+    cmd.args(["-c", RSS_WRAPPER, s(&rss_file), &timeout_bin, &timeout.to_string(), &prlimit])
         .arg(format!("--as={ADDRESS_SPACE}"))
         .arg("--")
         .arg(env!("CARGO_BIN_EXE_monoslam"))
@@ -119,17 +129,15 @@ fn capped_with(name: &str, args: &[&str], timeout: u32, stdout: Option<Stdio>) -
     let captured = stdout.is_none();
     cmd.stdout(stdout.unwrap_or_else(Stdio::piped));
     let start = Instant::now();
-    let out = cmd.output().expect("GNU time runs");
+    let out = cmd.output().expect("python3 runs");
     let secs = start.elapsed().as_secs_f64();
-    // GNU time writes "Command exited with non-zero status N" (or "terminated by signal") before
-    // the format's line.
     let record = std::fs::read_to_string(&rss_file).unwrap_or_default();
     let _ = std::fs::remove_file(&rss_file);
     let rss_kb = record
         .lines()
         .last()
         .and_then(|l| l.trim().parse().ok())
-        .unwrap_or_else(|| panic!("{name}: no peak RSS from GNU time: `{record}`"));
+        .unwrap_or_else(|| panic!("{name}: no peak RSS from the wrapper: `{record}`"));
     let c = Capped {
         name: name.to_string(),
         code: out.status.code(),
