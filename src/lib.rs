@@ -8,6 +8,7 @@
 //! | [`experiment`] | sweeps over parameters × seeds: tidy CSV, per-frame series, SVG plots |
 //! | [`geometry`] | quaternions, poses, look-at, the pinhole camera with distortion, Jacobians |
 //! | [`scene`] | the scene file, trajectory interpolation, the seeded simulator |
+//! | [`tracker`] | the feature tracker: Shi-Tomasi corners and pyramidal Lucas-Kanade, frames to tracks |
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
 //! | [`run`] | the engine: a run stepped frame by frame, its report, statistics and writers |
@@ -34,6 +35,7 @@ pub mod rng;
 pub mod run;
 pub mod scene;
 pub mod spec;
+pub mod tracker;
 pub mod tracks;
 pub mod wasm;
 

@@ -1,4 +1,4 @@
-//! The filter's parameters and the config file (`{"camera": …, "filter": …}`).
+//! The filter's parameters and the config file (`{"camera": …, "filter": …, "tracker": …}`).
 //!
 //! Every field of `"filter"` is optional; SI units, per second (Δt = 1 / fps). A scene file with a
 //! `"filter"` section serves as a config too: its `camera` is used, and its trajectory's `fps`
@@ -7,7 +7,7 @@
 use crate::geometry::Camera;
 use crate::json::{SpecError, parse_json, positive};
 pub use crate::spec::filter::{FilterConfig, FilterSpec, RansacConfig, RansacSpec, parse_filter_spec};
-use crate::spec::{CameraSpec, DEFAULT_FPS, SceneSpec};
+use crate::spec::{CameraSpec, DEFAULT_FPS, SceneSpec, TrackerConfig, TrackerSpec};
 use serde::Deserialize;
 
 /// A config: the camera and the filter's parameters.
@@ -17,6 +17,9 @@ pub struct Config {
     pub camera: Camera,
     /// The filter's parameters.
     pub filter: FilterConfig,
+    /// The feature tracker's parameters (`monoslam track`), the defaults when the file has no
+    /// `"tracker"` section (a scene file never has one).
+    pub tracker: TrackerConfig,
 }
 
 #[derive(Deserialize)]
@@ -25,6 +28,8 @@ struct ConfigSpec {
     camera: CameraSpec,
     #[serde(default)]
     filter: FilterSpec,
+    #[serde(default)]
+    tracker: TrackerSpec,
 }
 
 impl Config {
@@ -39,15 +44,19 @@ impl Config {
     pub fn from_json_with(text: &str, overrides: &FilterSpec) -> Result<Config, SpecError> {
         let value: serde_json::Value = parse_json(text)?;
         let is_scene = value.as_object().is_some_and(|o| o.contains_key("trajectory"));
-        let (camera, filter, fps) = if is_scene {
+        let (camera, filter, tracker, fps) = if is_scene {
             let scene: SceneSpec = parse_json(text)?;
             let fps = positive("trajectory.fps", scene.trajectory.fps.unwrap_or(DEFAULT_FPS))?;
-            (scene.camera, scene.filter.unwrap_or_default(), fps)
+            (scene.camera, scene.filter.unwrap_or_default(), TrackerSpec::default(), fps)
         } else {
             let spec: ConfigSpec = parse_json(text)?;
-            (spec.camera, spec.filter, DEFAULT_FPS)
+            (spec.camera, spec.filter, spec.tracker, DEFAULT_FPS)
         };
-        Ok(Config { camera: camera.build("camera")?, filter: filter.overridden_by(overrides).build(fps)? })
+        Ok(Config {
+            camera: camera.build("camera")?,
+            filter: filter.overridden_by(overrides).build(fps)?,
+            tracker: tracker.build()?,
+        })
     }
 }
 
@@ -92,6 +101,8 @@ mod tests {
             (r#""filter": {"fps": -30}"#, "filter.fps"),
             (r#""filter": {"initial_velocity": [1, 2]}"#, "filter.initial_velocity"),
             (r#""trajectroy": {}"#, "trajectroy"),
+            (r#""tracker": {"window": 20}"#, "tracker.window"),
+            (r#""tracker": {"windw": 21}"#, "tracker.windw"),
         ];
         for (extra, key) in cases {
             let e = Config::from_json(&format!("{{{CAMERA}, {extra}}}")).unwrap_err();

@@ -7,16 +7,19 @@
 //! | [`camera`] | `"camera"`: intrinsics and distortion |
 //! | [`scene`] | a scene file: points, trajectory, noise, corruption |
 //! | [`filter`] | `"filter"`: every parameter of the filter, its default, unit and range |
+//! | [`tracker`] | `"tracker"`: the feature tracker's parameters |
 //! | [`param`] | the `params!` declaration behind it: one definition per parameter, and the schema |
 
 pub mod camera;
 pub mod filter;
 pub mod param;
 pub mod scene;
+pub mod tracker;
 
 pub use camera::{CameraSpec, DistortionSpec};
 pub use filter::{FilterConfig, FilterSpec, RansacConfig, RansacSpec, parse_filter_spec};
 pub use scene::SceneSpec;
+pub use tracker::{TrackerConfig, TrackerSpec, parse_tracker_spec};
 
 /// Frame rate assumed when a file gives none, frames per second.
 pub const DEFAULT_FPS: f64 = 30.0;
