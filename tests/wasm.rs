@@ -3,16 +3,16 @@
 //! the streaming `Slam` class round-trips, the page's `Runner` gives the golden report's numbers
 //! and files and its health (the report's), `sceneFromTrajectory` makes a scene that simulates
 //! and names a bad line, and `spread`, `chi2Band` and `filterSchema` are what the page draws and
-//! builds from.
+//! builds from; the `Tracker` gives the native golden tracks of the s3 frames, bit for bit.
 #![cfg(target_arch = "wasm32")]
 
 mod common;
 
 use js_sys::Reflect;
 use monoslam::wasm::{
-    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, chi2_band, example_scene, experiment_band, experiment_files,
-    filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam, scene_from_trajectory_js, simulate,
-    spread,
+    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, chi2_band, example_scene, experiment_band,
+    experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam,
+    scene_from_trajectory_js, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -346,4 +346,26 @@ fn scene_from_trajectory_makes_a_scene_that_simulates() {
         scene_from_trajectory_js("0 0 0 0 0 0 0 1\n0.1 0 0\n", "bad.tum", None, JsValue::UNDEFINED).unwrap_err(),
     );
     assert!(e.starts_with("bad.tum:2"), "{e}");
+}
+
+#[wasm_bindgen_test]
+fn the_tracker_gives_the_native_tracks_of_the_s3_frames() {
+    let frames = common::s3_gray_frames();
+    let (w, h, _) = frames[0];
+    let mut t = TrackerJs::new(None, w, h).unwrap();
+    let mut rgba = TrackerJs::new(Some(String::new()), w, h).unwrap();
+    for (k, (_, _, gray)) in frames.iter().enumerate() {
+        let f = t.track(gray).unwrap();
+        assert_eq!(field(&f, "frame").as_f64(), Some(k as f64));
+        let ids = to_json(&field(&f, "ids"));
+        assert_eq!(ids.as_array().unwrap().len(), to_json(&field(&f, "u")).as_array().unwrap().len());
+        let bytes: Vec<u8> = gray.iter().flat_map(|&g| [g, g, g, 255]).collect();
+        assert_eq!(to_json(&rgba.track_rgba(&bytes).unwrap()), to_json(&f));
+    }
+    assert_eq!(t.frames(), 12);
+    assert!(t.tracks_text() == common::S3_TRACK_GOLDEN, "the wasm tracks differ from the native golden file");
+    let e = message(t.track(&[0; 10]).unwrap_err());
+    assert_eq!(e, "frame 12: 10 bytes, but a 640×480 grayscale frame has 307200");
+    let e = TrackerJs::new(Some(r#"{"window": 4}"#.into()), w, h).err().map(message).unwrap();
+    assert!(e.contains("tracker.window"), "{e}");
 }

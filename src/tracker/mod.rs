@@ -123,6 +123,17 @@ pub struct Tracker {
     frame_gray: Vec<u8>,
 }
 
+impl std::fmt::Debug for Tracker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Tracker")
+            .field("size", &(self.width, self.height))
+            .field("config", &self.config)
+            .field("live", &self.live.len())
+            .field("stats", &self.stats)
+            .finish_non_exhaustive()
+    }
+}
+
 impl Tracker {
     /// A tracker for `width × height` frames. With a `camera` (which must have that size), the
     /// undistorted-space gate applies when the config sets one.
@@ -203,6 +214,31 @@ impl Tracker {
         self.frame_gray = image.into_raw();
         let start = self.frame_start();
         Ok(&self.observations[start..])
+    }
+
+    /// Starts tracks at given points of the frame tracked last (for comparing trackers on the
+    /// same start points; the corners found by the tracker itself are independent of them, since
+    /// Lucas-Kanade follows each point on its own). Returns their ids; points outside the image
+    /// or not finite get none (`None`). Before the first frame nothing can be added.
+    pub fn add_points(&mut self, points: &[(f32, f32)]) -> Vec<Option<u32>> {
+        let Some(frame) = self.stats.frames.checked_sub(1) else {
+            return vec![None; points.len()];
+        };
+        let (w, h) = (self.width as f32, self.height as f32);
+        let mut ids = Vec::with_capacity(points.len());
+        for &(u, v) in points {
+            if !(u.is_finite() && v.is_finite() && u >= 0.0 && v >= 0.0 && u <= w - 1.0 && v <= h - 1.0) {
+                ids.push(None);
+                continue;
+            }
+            let id = self.next_id;
+            self.next_id += 1;
+            self.stats.started += 1;
+            self.live.push(Live { id, pos: (u, v) });
+            self.observations.push(Observation { frame, feature: id, u: f64::from(u), v: f64::from(v) });
+            ids.push(Some(id));
+        }
+        ids
     }
 
     fn check_length(&self, found: usize, per_pixel: usize, what: &'static str) -> Result<(), TrackerError> {
@@ -297,9 +333,9 @@ impl Tracker {
         let margin = c.margin();
         let (w, h) = (self.width, self.height);
         let room = c.max_features - self.live.len();
-        let inside = corners.iter().filter(|k| {
-            k.x >= margin && k.y >= margin && k.x + margin < w && k.y + margin < h && k.score.is_finite()
-        });
+        let inside = corners
+            .iter()
+            .filter(|k| k.x >= margin && k.y >= margin && k.x + margin < w && k.y + margin < h && k.score.is_finite());
         for k in inside.take(room) {
             self.live.push(Live { id: self.next_id, pos: (k.x as f32, k.y as f32) });
             self.next_id += 1;

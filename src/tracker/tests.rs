@@ -45,9 +45,7 @@ fn track_pair(first: &[u8], second: &[u8]) -> Vec<((f64, f64), (f64, f64))> {
     let mut t = Tracker::new(TrackerConfig::default(), W, H, None).unwrap();
     let a: Vec<Observation> = t.track(first).unwrap().to_vec();
     let b: Vec<Observation> = t.track(second).unwrap().to_vec();
-    b.iter()
-        .filter_map(|o| a.iter().find(|p| p.feature == o.feature).map(|p| ((p.u, p.v), (o.u, o.v))))
-        .collect()
+    b.iter().filter_map(|o| a.iter().find(|p| p.feature == o.feature).map(|p| ((p.u, p.v), (o.u, o.v)))).collect()
 }
 
 #[test]

@@ -19,14 +19,16 @@
 //! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
 //! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
 //! | `filterSchema()`, `spread(values)`, `chi2Band(dof)` | the filter's fields; sweep statistics; χ² bands |
+//! | `new Tracker(configJson, width, height)`, `.track(gray)`, `.trackRgba(rgba)`, `.tracksText()`, `.stats()`, `.frames` | the feature tracker on camera frames ([`crate::tracker`]); `trackerSchema()` its fields |
 //!
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
-//! [`experiment`] (sweeps), and `core` (the logic in plain Rust, tested on the host).
+//! [`experiment`] (sweeps), [`tracker`] (the feature tracker), and `core` (the logic in plain Rust, tested on the host).
 
 mod core;
 pub mod experiment;
 pub mod filter;
+pub mod tracker;
 pub mod tracks;
 
 pub use self::core::RunJsOptions;
@@ -40,6 +42,7 @@ use crate::tracks::{parse_tracks, write_tracks};
 pub use experiment::{ExperimentJs, ate_percent, experiment_band, experiment_files, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
+pub use tracker::{TrackerJs, tracker_schema};
 pub use tracks::{TrackParser, TrackSet};
 use wasm_bindgen::prelude::*;
 

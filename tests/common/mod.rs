@@ -58,3 +58,34 @@ pub fn s3_dir() -> std::path::PathBuf {
     assert!(dir.join("tracks.txt").exists(), "the s3 data is expected at {} (or set MONOSLAM_S3_DIR)", dir.display());
     dir
 }
+
+/// Frames 0–11 of the real s3 drive (data/s3/frames, 640×480 grey JPEG).
+pub const S3_FRAMES: [&[u8]; 12] = [
+    include_bytes!("../../data/s3/frames/00000.jpg"),
+    include_bytes!("../../data/s3/frames/00001.jpg"),
+    include_bytes!("../../data/s3/frames/00002.jpg"),
+    include_bytes!("../../data/s3/frames/00003.jpg"),
+    include_bytes!("../../data/s3/frames/00004.jpg"),
+    include_bytes!("../../data/s3/frames/00005.jpg"),
+    include_bytes!("../../data/s3/frames/00006.jpg"),
+    include_bytes!("../../data/s3/frames/00007.jpg"),
+    include_bytes!("../../data/s3/frames/00008.jpg"),
+    include_bytes!("../../data/s3/frames/00009.jpg"),
+    include_bytes!("../../data/s3/frames/00010.jpg"),
+    include_bytes!("../../data/s3/frames/00011.jpg"),
+];
+
+/// The tracks of [`S3_FRAMES`] with the default tracker, as made natively by
+/// `monoslam track data/s3/frames --out tests/golden/s3-track-frames0-11.txt`.
+pub const S3_TRACK_GOLDEN: &str = include_str!("../golden/s3-track-frames0-11.txt");
+
+/// [`S3_FRAMES`] decoded to grey bytes, with their size.
+pub fn s3_gray_frames() -> Vec<(u32, u32, Vec<u8>)> {
+    S3_FRAMES
+        .iter()
+        .map(|bytes| {
+            let g = image::load_from_memory_with_format(bytes, image::ImageFormat::Jpeg).unwrap().into_luma8();
+            (g.width(), g.height(), g.into_raw())
+        })
+        .collect()
+}

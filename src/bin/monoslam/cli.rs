@@ -75,6 +75,38 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         pixel_std: f64,
     },
+    /// Track features through frames (a folder of PNG or JPEG files, in name order, or the files
+    /// given): Shi-Tomasi corners followed by pyramidal Lucas-Kanade; writes a track file.
+    Track {
+        /// A folder (its .png, .jpg and .jpeg files, by name, are frames 0, 1, …) or the frames' files in order.
+        #[arg(required = true, value_name = "IMAGES")]
+        images: Vec<PathBuf>,
+        /// Output: the tracks, `frame feature dim value` per line (distorted pixels).
+        #[arg(long, value_name = "TRACKS.txt")]
+        out: PathBuf,
+        /// The config: its "tracker" section (default parameters without one) and its camera
+        /// (the images' size, the undistorted gate, and the filter with --run).
+        #[arg(long, value_name = "CONFIG.json")]
+        config: Option<PathBuf>,
+        /// Then run the filter on the tracks, as `monoslam run` (needs --config).
+        #[arg(long, requires = "config")]
+        run: bool,
+        /// With --run: filter parameters that replace those of the config, field by field.
+        #[arg(long, value_name = "FILTER.json", requires = "run")]
+        filter: Option<PathBuf>,
+        /// With --run: the report (JSON: metrics, per_frame, timing).
+        #[arg(long, value_name = "REPORT.json", requires = "run")]
+        report: Option<PathBuf>,
+        /// With --run: the estimated trajectory (TUM, world_from_camera).
+        #[arg(long, value_name = "EST.tum", requires = "run")]
+        trajectory: Option<PathBuf>,
+        /// With --run: the map in the final state, `id x y z`.
+        #[arg(long, value_name = "MAP.txt", requires = "run")]
+        map: Option<PathBuf>,
+        /// With --run: the final map and every feature deleted along the way.
+        #[arg(long, value_name = "MAP.txt", requires = "run")]
+        map_all: Option<PathBuf>,
+    },
     /// Inspect track files.
     Tracks {
         #[command(subcommand)]
@@ -202,6 +234,16 @@ pub fn main() -> ExitCode {
                 })
             }
         }
+        Command::Track { images, out, config, run, filter, report, trajectory, map, map_all } => {
+            crate::track_cmd::cmd_track(&crate::track_cmd::TrackArgs {
+                images: &images,
+                out: &out,
+                config: config.as_deref(),
+                filter: filter.as_deref(),
+                run,
+                run_outputs: RunOutputs { report, trajectory, map, map_all },
+            })
+        }
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
         Command::Run {
             tracks,
@@ -304,12 +346,12 @@ struct RunInputs {
     init_from_truth: bool,
 }
 
-/// Where `run` writes.
-struct RunOutputs {
-    report: Option<PathBuf>,
-    trajectory: Option<PathBuf>,
-    map: Option<PathBuf>,
-    map_all: Option<PathBuf>,
+/// Where `run` (and `track --run`) writes.
+pub struct RunOutputs {
+    pub report: Option<PathBuf>,
+    pub trajectory: Option<PathBuf>,
+    pub map: Option<PathBuf>,
+    pub map_all: Option<PathBuf>,
 }
 
 /// Runs the pipeline with a progress line on a terminal; errors name `source`, the tracks.
@@ -347,7 +389,7 @@ fn add_run_outputs(outputs: &mut Outputs, out: &RunOutput, paths: &RunOutputs) {
 }
 
 /// Writes `outputs` all-or-nothing and returns the paths written.
-fn commit(outputs: Outputs) -> Result<Vec<String>, Failure> {
+pub fn commit(outputs: Outputs) -> Result<Vec<String>, Failure> {
     let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
     outputs.commit()?;
     Ok(written)
@@ -363,17 +405,39 @@ fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
     }
     let options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
-    let out = run_pipeline(&inputs.tracks.display().to_string(), &tracks, &config, options)?;
-    let mut outputs = Outputs::default();
+    run_and_write_with(&inputs.tracks.display().to_string(), &tracks, &config, options, Outputs::default(), paths)
+}
+
+/// Runs the filter over `tracks` (named `source` in messages) without truth, then writes
+/// `outputs` and the run's outputs together, all or nothing, and prints the summary.
+pub fn run_and_write(
+    source: &str,
+    tracks: &Tracks,
+    config: &Config,
+    outputs: Outputs,
+    paths: &RunOutputs,
+) -> Result<(), Failure> {
+    run_and_write_with(source, tracks, config, RunOptions::default(), outputs, paths)
+}
+
+fn run_and_write_with(
+    source: &str,
+    tracks: &Tracks,
+    config: &Config,
+    options: RunOptions,
+    mut outputs: Outputs,
+    paths: &RunOutputs,
+) -> Result<(), Failure> {
+    let out = run_pipeline(source, tracks, config, options)?;
     add_run_outputs(&mut outputs, &out, paths);
     let written = commit(outputs)?;
-    summary::print(&inputs.tracks.display().to_string(), &out);
+    summary::print(source, &out);
     if !written.is_empty() {
         outln!("wrote {}", written.join(", "));
     }
     match &out.failure {
         None => Ok(()),
-        Some(e) => Err(Failure { status: 1, message: format!("{}: {e}", inputs.tracks.display()) }),
+        Some(e) => Err(Failure { status: 1, message: format!("{source}: {e}") }),
     }
 }
 

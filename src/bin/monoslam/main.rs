@@ -19,6 +19,8 @@ mod summary;
 mod sweep;
 
 #[cfg(not(target_arch = "wasm32"))]
+mod track_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod tune_cmd;
 
 #[cfg(not(target_arch = "wasm32"))]
