@@ -10,13 +10,16 @@ use monoslam::tracker::Tracker;
 use monoslam::tracks::{Observation, Tracks, parse_tracks, write_tracks};
 use std::collections::HashMap;
 
+/// Per frame, the reference tracks that start there: (reference id, position).
+type Starts = HashMap<u32, Vec<(u32, (f32, f32))>>;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [dir, reference, out] = args.as_slice() else {
         return Err("usage: track_from FRAMES_DIR REFERENCE.txt OUT.txt".into());
     };
     let reference = parse_tracks(&std::fs::read_to_string(reference)?)?;
-    let mut starts: HashMap<u32, Vec<(u32, (f32, f32))>> = HashMap::new();
+    let mut starts: Starts = HashMap::new();
     let mut seen = std::collections::HashSet::new();
     for o in reference.observations() {
         if seen.insert(o.feature) {

@@ -139,6 +139,8 @@ def main():
     ap.add_argument("--reference", help="another track file (e.g. data/s3/tracks.txt)")
     ap.add_argument("--frames-count", type=int, default=None)
     ap.add_argument("--write-opencv", help="write OpenCV's fresh tracks here")
+    ap.add_argument("--write-gray", help="write the decoded frames here, raw grey bytes one after "
+                    "the other (for scripts/track-bench-wasm.cjs)")
     ap.add_argument("--seeded", help="the reference's start points followed by monoslam "
                     "(cargo run --release --example track_from -- FRAMES REFERENCE OUT)")
     a = ap.parse_args()
@@ -148,6 +150,10 @@ def main():
     images = [cv2.imread(os.path.join(a.frames, n), cv2.IMREAD_GRAYSCALE) for n in names]
     decode = (time.perf_counter() - t0) / len(images)
     n = len(images)
+    if a.write_gray:
+        with open(a.write_gray, "wb") as f:
+            for img in images:
+                f.write(img.tobytes())
     ours = {f: {k: p for k, p in t.items() if k < n} for f, t in read_tracks(a.ours).items()}
     ours = {f: t for f, t in ours.items() if t}
     print(f"{n} frames; OpenCV {cv2.__version__}, decoding {1e3 * decode:.1f} ms per frame")

@@ -92,7 +92,7 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
         let (t, first) = match &mut tracker {
             Some(t) => t,
             None => {
-                let camera = config.as_ref().map(|c| c.camera.clone());
+                let camera = config.as_ref().map(|c| c.camera);
                 if let Some(c) = &camera
                     && (c.width, c.height) != (w, h)
                 {
