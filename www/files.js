@@ -59,13 +59,14 @@ export function save(name, content, type = 'text/plain') {
 /**
  * One PNG of the views and the plots: a caption line, the camera view on the left, the
  * reconstruction views stacked on the right, at the canvases' own resolution; under them the
- * plots (`plots`: [{title, canvas, legend: [[label, colour]]}]) in a grid, each with its title
- * and legend. Resolves to a Blob.
+ * `below` canvases (the 3-D view), one per line; then the plots (`plots`: [{title, canvas,
+ * legend: [[label, colour]]}]) in a grid, each with its title and legend. Resolves to a Blob.
  */
-export function composeViews(caption, left, rightStack, plots = []) {
+export function composeViews(caption, left, rightStack, plots = [], below = []) {
   // A canvas with no pixels (never drawn: hidden, or no room) cannot be drawn from: left out.
   const drawn = (c) => c.width > 0 && c.height > 0;
   rightStack = rightStack.filter(drawn);
+  below = below.filter(drawn);
   plots = plots.filter((p) => drawn(p.canvas));
   const pad = 8;
   const captionH = 26;
@@ -74,13 +75,15 @@ export function composeViews(caption, left, rightStack, plots = []) {
   const rightH = rightStack.reduce((h, c) => h + c.height, 0) + pad * (rightStack.length - 1);
   const viewsW = left.width + rightW + pad;
   const viewsH = Math.max(left.height, rightH);
+  const belowW = Math.max(0, ...below.map((c) => c.width));
+  const belowH = below.reduce((h, c) => h + c.height + pad, 0);
   const plotW = Math.max(0, ...plots.map((p) => p.canvas.width));
   const plotH = Math.max(0, ...plots.map((p) => p.canvas.height)) + titleH;
   const columns = plots.length ? Math.max(1, Math.min(plots.length, Math.floor((viewsW + pad) / (plotW + pad)))) : 1;
   const rows = Math.ceil(plots.length / columns);
   const out = document.createElement('canvas');
-  out.width = Math.max(viewsW, columns * (plotW + pad) - pad) + 2 * pad;
-  out.height = captionH + viewsH + 2 * pad + (rows ? rows * (plotH + pad) : 0);
+  out.width = Math.max(viewsW, belowW, columns * (plotW + pad) - pad) + 2 * pad;
+  out.height = captionH + viewsH + belowH + 2 * pad + (rows ? rows * (plotH + pad) : 0);
   const ctx = out.getContext('2d');
   ctx.fillStyle = '#fff';
   ctx.fillRect(0, 0, out.width, out.height);
@@ -94,7 +97,12 @@ export function composeViews(caption, left, rightStack, plots = []) {
     ctx.drawImage(c, left.width + 2 * pad, y);
     y += c.height + pad;
   }
-  const top = pad + captionH + viewsH + pad;
+  y = pad + captionH + viewsH + pad;
+  for (const c of below) {
+    ctx.drawImage(c, pad, y);
+    y += c.height + pad;
+  }
+  const top = y;
   plots.forEach((p, i) => {
     const x = pad + (i % columns) * (plotW + pad);
     const py = top + Math.floor(i / columns) * (plotH + pad);

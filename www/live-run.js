@@ -23,7 +23,7 @@ export class LiveRun {
     this.summary = null; // the Runner's summary after the last frame stepped
     this.health = null; // the Runner's health (the report's `health` section), as last sent
     this.recoveries = []; // frames where the gate's recovery inflated the process noise (the last MAX_RECOVERIES_SHOWN)
-    this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position}
+    this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position, frame}
     this.error = null; // the filter's error (a step failed)
     this.failure = null; // the run could not start (bad parameters, bad files)
     this.inFlight = false; // a step request is waiting for its reply

@@ -224,11 +224,13 @@ export class View3D {
       pc.push(...COLOURS.truthPoint);
       ps.push(3);
     }
+    let retired = 0;
     for (const p of data.retired ?? []) {
       if (!p.position) continue;
       pp.push(...p.position);
       pc.push(...COLOURS.retired);
       ps.push(3);
+      retired += 1;
     }
     let shown = 0;
     for (const p of data.map ?? []) {
@@ -242,6 +244,7 @@ export class View3D {
     }
     this.drawArrays(this.points, gl.POINTS, pp, pc, ps, mvp, dpr);
     this.canvas.dataset.points = String(shown);
+    this.canvas.dataset.retired = String(retired);
   }
 
   /** Grid lines in the ground plane through the target (its height the target's), 10 cells. */

@@ -10,7 +10,7 @@
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
 // | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
-// | `frameAt {runId, frame}` | `{frame, estimate, row}`: the estimate and row of the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
+// | `frameAt {runId, frame}` | `{frame, estimate, row, summary}`: the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
@@ -52,7 +52,8 @@ class Kept {
     this.seen = 0;
   }
 
-  push(estimate, row) {
+  /** `summary()`: the run's summary after this frame (asked for only when the frame is kept). */
+  push(estimate, row, summary) {
     if (this.seen % this.stride === 0) {
       if (this.frames.length >= KEPT_FRAMES) {
         this.frames = this.frames.filter((_, i) => i % 2 === 0);
@@ -61,7 +62,7 @@ class Kept {
       }
       if (this.seen % this.stride === 0) {
         this.frames.push(estimate.frame);
-        this.items.push({ frame: estimate.frame, estimate, row });
+        this.items.push({ frame: estimate.frame, estimate, row, summary: summary() });
       }
     }
     this.seen += 1;
@@ -175,8 +176,8 @@ const HANDLERS = {
   },
 
   /** Steps up to `count` frames, for at most about `budgetMs`: their rows, the full estimate of
-   * the last one (the one the page draws), the features they deleted (id, kind and position
-   * only: what the views draw), the frames with recoveries, and the run's summary after them
+   * the last one (the one the page draws), the features they deleted (id, kind, position and
+   * the frame that deleted them: what the views draw), the frames with recoveries, and the run's summary after them
    * (and its health when due). */
   async step({ runId, count, budgetMs, health }) {
     if (!run || run.id !== runId) return { stale: true };
@@ -190,10 +191,10 @@ const HANDLERS = {
       const s = r.step();
       if (!s) break;
       rows.push(s.row);
-      for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position });
+      for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position, frame: s.estimate.frame });
       if (s.estimate.recoveries > 0) recoveries.push(s.estimate.frame);
       latest = s.estimate;
-      run.kept.push(s.estimate, s.row);
+      run.kept.push(s.estimate, s.row, () => r.summary());
       if (performance.now() - t0 > budgetMs) break;
     }
     const reply = { rows, latest, deleted, recoveries, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };

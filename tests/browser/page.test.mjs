@@ -49,11 +49,11 @@ const BIG = { frames: 45_000, features: 50, life: 1000 };
 const BIG_TRACKS = path.join(ROOT, 'out', `big-tracks-${BIG.frames}x${BIG.features}.txt`);
 const PLAIN_CAMERA = { width: 640, height: 480, fx: 500, fy: 500, cx: 320, cy: 240 };
 /** A click must be answered within this long (ms), while the Worker reads or filters: from the
- * input event to the next frame after its handler, measured in the page. Seen from the test
- * (page.click's protocol round trips and checks, on a loaded machine) it may take longer, but
- * not more than OUTSIDE_LIMIT_MS. */
+ * input event (its timeStamp: when the browser received it, so a blocked main thread counts) to
+ * the next frame after its handler, measured in the page. The time seen from the test
+ * (page.click's protocol round trips and checks) is reported but not held to a limit: it measures
+ * the test's machine and its load, not the page. */
 const CLICK_LIMIT_MS = 200;
-const OUTSIDE_LIMIT_MS = 1000;
 const MB = 1 << 20;
 /** The experiment and CSV pinned by the native tests (tests/golden_run.rs), and the native CLI
  * (compared with too when it has been built: `cargo build --release`). */
@@ -529,7 +529,7 @@ const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
   const gate = document.getElementById('p-filter-gate_chi2');
   const small = [];
   let smallest = Infinity;
-  for (const el of document.querySelectorAll('button, select, input, [role=tab]')) {
+  for (const el of document.querySelectorAll('button, select, input, [role=tab], a.preset, summary')) {
     if (!shown(el) || el.closest('.u-legend')) continue;
     const target = ['checkbox', 'radio'].includes(el.type) ? el.closest('.field, label') ?? el : el;
     const r = target.getBoundingClientRect();
@@ -1063,7 +1063,7 @@ async function main() {
       assert(p2.phase === 'reading', `the reading ended before the clicks did (${p2.phase})`);
       assert(p2.done > p1.done, `the progress bar did not move: ${p1.done} then ${p2.done} bytes`);
       assert(p2.total === made.bytes, `progress total ${p2.total}, file ${made.bytes}`);
-      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
+      assert(clicks.inside < CLICK_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
       const tc = Date.now();
       await big.click('#cancel');
       await big.locator('#upload-tracks-msg.error').waitFor({ timeout: 5000 });
@@ -1102,7 +1102,7 @@ async function main() {
       await big.screenshot({ path: path.join(SHOTS, 'big-filtering.png') });
       const heap = await mainHeap(big);
       assert(p2.phase === 'filtering' && p2.done > p1.done && p2.total === BIG.frames, `filtering progress ${p1.done} → ${p2.done} of ${p2.total} (${p2.phase})`);
-      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
+      assert(clicks.inside < CLICK_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms seen from the test (${clicks.all.join(', ')})`);
       const ratio = (p2.memory + heap) / bytes;
       assert(p2.memory > 0 && ratio < 3, `worker wasm memory ${(p2.memory / MB).toFixed(0)} MB + page heap ${(heap / MB).toFixed(0)} MB = ${ratio.toFixed(2)}× the file`);
       const s = await status(big);
@@ -1417,7 +1417,7 @@ async function main() {
       return `raw ${rows['position error RMS (raw)']}, aligned ${aligned}, scale ${m.sim3Scale.toFixed(3)} (report: ${x.ate_rmse_sim3.toFixed(4)} m, ${x.sim3_scale.toFixed(3)}); at frame ≥ 60: ${early}; mean NEES ${rows['mean NEES (3 if consistent)']} with its note`;
     });
 
-    await check('export: the PNG has the views and the plots (taller than the views, plot pixels inked); Start/Stop recording saves a WebM (EBML magic) of the robot\'s-eye and map views', async () => {
+    await check('export: the PNG has the views, the 3-D view (its canvas\'s pixels) and the plots (plot pixels inked); Start/Stop recording saves a WebM (EBML magic) of the robot\'s-eye and map views', async () => {
       const page = await openPage(browser, `${base}/`);
       await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 30);
       const idle = await page.evaluate(() => [document.getElementById('rec-start').disabled, document.getElementById('rec-stop').disabled]);
@@ -1443,21 +1443,40 @@ async function main() {
         c.height = img.height;
         const ctx = c.getContext('2d');
         ctx.drawImage(img, 0, 0);
-        const [cam, top, side] = ['camera-view', 'top-view', 'side-view'].map((id) => document.getElementById(id));
-        // composeViews: caption 26 px, padding 8 px, the camera beside the two map views.
+        const [cam, top, side, v3] = ['camera-view', 'top-view', 'side-view', 'view-3d'].map((id) => document.getElementById(id));
+        // composeViews: caption 26 px, padding 8 px, the camera beside the two map views, the 3-D
+        // view under them, then the plots.
         const viewsH = 26 + Math.max(cam.height, top.height + side.height + 8) + 16;
-        const below = ctx.getImageData(0, viewsH, c.width, c.height - viewsH).data;
+        // The 3-D view's pixels in the PNG are the canvas's (WebGL, preserveDrawingBuffer).
+        const own = document.createElement('canvas');
+        own.width = v3.width;
+        own.height = v3.height;
+        const octx = own.getContext('2d');
+        octx.fillStyle = '#fff';
+        octx.fillRect(0, 0, own.width, own.height);
+        octx.drawImage(v3, 0, 0);
+        const a = octx.getImageData(0, 0, own.width, own.height).data;
+        const b = ctx.getImageData(8, viewsH, own.width, own.height).data;
+        let diff = 0;
+        let ink3d = 0;
+        for (let i = 0; i < a.length; i += 4) {
+          diff += Math.abs(a[i] - b[i]) + Math.abs(a[i + 1] - b[i + 1]) + Math.abs(a[i + 2] - b[i + 2]);
+          if (b[i] < 200 || b[i + 1] < 200 || b[i + 2] < 200) ink3d += 1;
+        }
+        const plotsTop = viewsH + v3.height + 8;
+        const below = ctx.getImageData(0, plotsTop, c.width, c.height - plotsTop).data;
         let ink = 0;
         for (let i = 0; i < below.length; i += 4) if (below[i] < 200 || below[i + 1] < 200 || below[i + 2] < 200) ink += 1;
-        return { width: img.width, height: img.height, viewsH, ink, plots: document.querySelectorAll('.plot .uplot').length };
+        return { width: img.width, height: img.height, viewsH, plotsTop, v3: [v3.width, v3.height], diff3d: diff / (a.length / 4), ink3d, ink, plots: document.querySelectorAll('.plot .uplot').length };
       }, png.bytes.toString('base64'));
       await page.close();
-      assert(got.height > got.viewsH + 100, `the PNG is ${got.width}×${got.height}, the views alone ${got.viewsH} high`);
+      assert(got.height > got.plotsTop + 100, `the PNG is ${got.width}×${got.height}, the views and the 3-D view alone ${got.plotsTop} high`);
+      assert(got.v3[0] > 100 && got.v3[1] > 100 && got.diff3d < 1 && got.ink3d > 1000, `the 3-D view (${got.v3.join('×')}) in the PNG differs from its canvas by ${got.diff3d.toFixed(2)} per pixel, ${got.ink3d} inked pixels`);
       assert(got.ink > 5000, `only ${got.ink} inked pixels under the views (${got.plots} plots)`);
-      return `WebM ${webm.bytes.length} bytes after 1.5 s (starts 1a45dfa3); PNG ${got.width}×${got.height} (views ${got.viewsH} px high), ${got.ink} inked pixels of ${got.plots} plots under them`;
+      return `WebM ${webm.bytes.length} bytes after 1.5 s (starts 1a45dfa3); PNG ${got.width}×${got.height} (views ${got.viewsH} px high, then the ${got.v3.join('×')} 3-D view: ${got.ink3d} inked pixels, ${got.diff3d.toFixed(3)} off its canvas per pixel), ${got.ink} inked pixels of ${got.plots} plots under them`;
     });
 
-    await check('the 3-D view draws the run (WebGL, non-blank), a drag orbits it (the picture changes), the wheel zooms; the timeline goes back to a frame: the robot\'s-eye view\'s frame label, the views and a line on the plots follow, "latest" comes back', async () => {
+    await check('the 3-D view draws the run (WebGL, non-blank), a drag orbits it (the picture changes), the wheel zooms; the timeline goes back to a frame: the robot\'s-eye view\'s frame label, the views, the deleted features, the summary box and a line on the plots follow, "latest" comes back', async () => {
       const page = await openPage(browser, `${base}/`);
       await page.selectOption('#speed', 'max');
       await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 20000 });
@@ -1502,6 +1521,15 @@ async function main() {
       await page.screenshot({ path: path.join(SHOTS, 'view3d.png'), fullPage: false, clip: { x: 0, y: Math.max(0, box.y - 60), width: VIEWPORT.width, height: Math.min(VIEWPORT.height, box.height + 120) } });
       // The timeline: back to frame 100.
       const latest = await page.evaluate(() => document.getElementById('camera-view').dataset.caption);
+      // The summary box as text, label → value; the deleted features the 3-D view draws.
+      const summaryNow = () => page.evaluate(() => {
+        const out = {};
+        const dts = [...document.querySelectorAll('#summary dt')];
+        for (const dt of dts) out[dt.textContent] = dt.nextElementSibling?.textContent ?? '';
+        return { rows: out, retired: Number(document.getElementById('view-3d').dataset.retired) };
+      });
+      const deletedOf = (rows) => Number((rows['features in the state / deleted'] ?? '').split('/')[1]);
+      const summaryLatest = await summaryNow();
       const cameraBefore = await pixels('camera-view');
       const top = await pixels('top-view');
       await page.evaluate(() => {
@@ -1520,7 +1548,14 @@ async function main() {
       }));
       const cameraAt = await pixels('camera-view');
       const topAt = await pixels('top-view');
+      const summaryAt = await summaryNow();
       await page.screenshot({ path: path.join(SHOTS, 'timeline.png') });
+      // The summary box is the run's after frame 100 (the Runner's then), the deleted features
+      // those deleted by then: fewer than at the end, and as many as the summary counts.
+      assert(/^101 of 300, up to frame 100 /.test(summaryAt.rows.frames ?? ''), `summary frames at 100: "${summaryAt.rows.frames}" (latest "${summaryLatest.rows.frames}")`);
+      assert(summaryAt.rows['reprojection RMS'] !== summaryLatest.rows['reprojection RMS'], `the summary's reprojection RMS stayed ${summaryAt.rows['reprojection RMS']}`);
+      assert(deletedOf(summaryAt.rows) < deletedOf(summaryLatest.rows) && summaryAt.retired === deletedOf(summaryAt.rows) && summaryLatest.retired === deletedOf(summaryLatest.rows),
+        `deleted: at 100 the summary says ${deletedOf(summaryAt.rows)} and the 3-D view draws ${summaryAt.retired}; at the end ${deletedOf(summaryLatest.rows)} and ${summaryLatest.retired}`);
       assert(got.cursors.length >= 3 && got.cursors.every((c) => c === '100'), `plot cursors ${got.cursors}`);
       assert(differing(cameraBefore, cameraAt) > 100 && differing(top, topAt) > 20, `the views did not change: camera ${differing(cameraBefore, cameraAt)}, top ${differing(top, topAt)} sampled pixels`);
       assert(got.label.startsWith('frame 100 of 299') && got.slider === '100', `timeline label "${got.label}", slider at ${got.slider}`);
@@ -1529,7 +1564,7 @@ async function main() {
       const cursorsAfter = await page.evaluate(() => [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor).filter(Boolean));
       await page.close();
       assert(cursorsAfter.length === 0, `cursors left after "latest": ${cursorsAfter}`);
-      return `3-D: ${before.ink} of ${before.total} pixels inked, ${before.points} map points; a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; "latest" back`;
+      return `3-D: ${before.ink} of ${before.total} pixels inked, ${before.points} map points; a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; summary "${summaryAt.rows.frames}", RMS ${summaryAt.rows['reprojection RMS']} (end ${summaryLatest.rows['reprojection RMS']}), deleted ${summaryAt.retired} (end ${summaryLatest.retired}); "latest" back`;
     });
 
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {
@@ -1973,7 +2008,7 @@ async function main() {
       assert(workersDuring >= workersBefore + cores, `${workersDuring} workers during the run, ${workersBefore} before, ${cores} cores`);
       assert(grew >= 2, `the plotted runs grew ${grew} times during the run (seen ${seen.join(', ')})`);
       assert(st.kind === 'line' && st.points === 4 && st.runs === 12, `the plot at the end: ${st.kind}, ${st.points} means, ${st.runs} runs`);
-      assert(clicks.inside < CLICK_LIMIT_MS && clicks.outside < OUTSIDE_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms from the test (${clicks.all.join(', ')})`);
+      assert(clicks.inside < CLICK_LIMIT_MS, `worst click: ${clicks.inside.toFixed(0)} ms in the page, ${clicks.outside.toFixed(0)} ms from the test (${clicks.all.join(', ')})`);
       assert(await workersDownTo(lab, workersBefore), `${lab.workers().length} workers after the run, ${workersBefore} before`);
       const csv = (await download(lab, 'exp-dl-csv')).bytes.toString();
       const lines = csv.split('\n');
@@ -2156,6 +2191,103 @@ async function main() {
         + shown.map((m) => (m.length > 90 ? `${m.slice(0, 90)}…` : m)).join(' | ');
     });
 
+
+    await check('the learner\'s page at 390, 768 and 1366 px: the first visit\'s overlay and the help fit, a preset plays from one click, the 3-D view draws, the timeline goes back, the live Sim(3) metrics show, the PNG and the WebM save, every target is in reach and every control named', async () => {
+      const details = [];
+      for (const screen of SCREENS) {
+        const at = `at ${screen.width} px`;
+        const before = problems.length;
+        const page = await openPage(browser, `${base}/`, { viewport: screen, firstVisit: true });
+        // The box of an element, and whether it lies inside the screen's width.
+        const boxOf = (sel) => page.evaluate((sel) => {
+          const r = document.querySelector(sel).getBoundingClientRect();
+          return { left: r.left, right: r.right, top: r.top, bottom: r.bottom, width: r.width, height: r.height, scroll: document.documentElement.scrollWidth };
+        }, sel);
+        const inside = (b) => b.left >= 0 && b.right <= screen.width + 0.5 && b.width > 0 && b.scroll <= screen.width;
+        // 2. The overlay on a first visit, inside the screen, its buttons big enough to touch.
+        const guide = await page.evaluate(() => document.getElementById('guide').open);
+        const guideBox = await boxOf('#guide');
+        const closeBox = await boxOf('#guide-close');
+        assert(guide && inside(guideBox) && guideBox.top >= 0 && guideBox.bottom <= screen.height, `${at}: the overlay (open ${guide}) ${JSON.stringify(guideBox)}`);
+        assert(screen.width >= 900 || closeBox.height >= TOUCH_PX, `${at}: "Got it" is ${closeBox.height} px high`);
+        if (screen.width === 390) await page.screenshot({ path: path.join(SHOTS, 'guide-390.png') });
+        await page.click('#guide-close');
+        // The help, inside the screen; Escape closes it.
+        await page.click('#help-button');
+        const helpBox = await boxOf('#help');
+        assert(inside(helpBox) && helpBox.top >= 0 && helpBox.bottom <= screen.height, `${at}: the help ${JSON.stringify(helpBox)}`);
+        await page.screenshot({ path: path.join(SHOTS, `help-open-${screen.width}.png`) });
+        await page.keyboard.press('Escape');
+        // 3. A preset from one click: the URL is its query, it plays.
+        const preset = PRESETS.find((p) => p.id === 'outliers-ransac');
+        const chip = await boxOf(`#preset-list a[data-preset="${preset.id}"]`);
+        assert(inside(chip) && (screen.width >= 900 || chip.height >= TOUCH_PX), `${at}: the ${preset.id} chip ${JSON.stringify(chip)}`);
+        const run = (await status(page)).run;
+        await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+        await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && Number(d.frames) >= 30; }, run, { timeout: 30000 });
+        const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+        const url = await page.evaluate(() => location.search);
+        assert(pairs(url) === pairs(preset.query), `${at}: after the ${preset.id} chip the URL is ${url}`);
+        // Back to the room, played to the end at full speed.
+        await page.goto(`${base}/`);
+        await page.waitForFunction(() => ['playing', 'paused', 'done'].includes(document.getElementById('status').dataset.state));
+        await page.selectOption('#speed', 'max');
+        await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 30000 });
+        // 5. The 3-D view drawn (WebGL) once in sight; the timeline back to frame 100.
+        await page.locator('#view-3d').scrollIntoViewIfNeeded();
+        await page.waitForTimeout(250);
+        const view3d = await page.evaluate(() => {
+          const c = document.getElementById('view-3d');
+          const o = document.createElement('canvas');
+          o.width = c.width;
+          o.height = c.height;
+          const ctx = o.getContext('2d');
+          ctx.drawImage(c, 0, 0);
+          const d = ctx.getImageData(0, 0, o.width, o.height).data;
+          let ink = 0;
+          for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235)) ink += 1;
+          const r = c.getBoundingClientRect();
+          return { webgl: c.dataset.webgl, ink: ink / (d.length / 4), points: Number(c.dataset.points), left: r.left, right: r.right, width: r.width, scroll: document.documentElement.scrollWidth };
+        });
+        assert(view3d.webgl === 'yes' && view3d.ink > 0.01 && view3d.points > 10 && inside(view3d), `${at}: the 3-D view ${JSON.stringify(view3d)}`);
+        if (screen.width !== 1366) await page.screenshot({ path: path.join(SHOTS, `view3d-${screen.width}.png`) });
+        const slider = await boxOf('#timeline');
+        assert(inside(slider) && (screen.width >= 900 || slider.height >= TOUCH_PX), `${at}: the timeline ${JSON.stringify(slider)}`);
+        await page.evaluate(() => {
+          const t = document.getElementById('timeline');
+          t.value = '100';
+          t.dispatchEvent(new Event('input'));
+        });
+        await page.waitForFunction(() => /^frame 100 /.test(document.getElementById('camera-view').dataset.caption ?? '') && /up to frame 100 /.test(document.querySelector('#summary dd.summary-frames')?.textContent ?? ''), null, { timeout: 5000 });
+        await page.click('#timeline-live');
+        await page.waitForFunction(() => !/timeline/.test(document.querySelector('#summary dd.summary-frames')?.textContent ?? 'timeline'), null, { timeout: 5000 });
+        // 6. The live metrics: the aligned error and the scale beside the raw one, the NEES note.
+        const rows = await summaryOf(page);
+        const aligned = rows['… after the best Sim(3) alignment (the shape)'] ?? '';
+        const scale = Number(rows['… the alignment\'s scale (truth m per estimate unit)']);
+        assert(/^\d+\.\d{4} m · \d+\.\d\d % of the/.test(aligned) && scale > 0.5 && scale < 2 && rows['position error RMS (raw)'] && Object.keys(rows).includes(''), `${at}: the summary ${JSON.stringify(rows)}`);
+        const metrics = await boxOf('#summary');
+        assert(inside(metrics), `${at}: the summary box ${JSON.stringify(metrics)}`);
+        // 7. The PNG (views, 3-D, plots) and a short WebM.
+        const png = await download(page, 'dl-png');
+        const size = png.bytes.readUInt32BE(16) + '×' + png.bytes.readUInt32BE(20);
+        assert(png.bytes.subarray(1, 4).toString() === 'PNG' && png.bytes.readUInt32BE(20) > 400, `${at}: the PNG ${png.name} ${size}`);
+        await page.click('#rec-start');
+        await page.waitForTimeout(600);
+        const webm = await download(page, 'rec-stop');
+        assert(webm.bytes.subarray(0, 4).equals(Buffer.from([0x1a, 0x45, 0xdf, 0xa3])) && webm.bytes.length > 500, `${at}: the WebM ${webm.name} ${webm.bytes.length} bytes`);
+        // 8. Every control and canvas named; every target in reach (below 900 px: 44 px).
+        const ax = await unnamedInAxTree(page);
+        assert(ax.unnamed.length === 0, `${at}: unnamed: ${ax.unnamed.join(', ')}`);
+        const got = await layoutOf(page);
+        assert(got.overlaps.length === 0 && got.scroll <= screen.width, `${at}: overlapping ${got.overlaps.join(', ')}, ${got.scroll} px wide`);
+        if (screen.width < 900) assert(got.small.length === 0, `${at}: touch targets under ${TOUCH_PX} px: ${got.small.slice(0, 6).join(', ')}`);
+        assert(problems.length === before, `${at}: ${problems.slice(before).join('; ')}`);
+        await page.close();
+        details.push(`${screen.width} px: overlay ${Math.round(guideBox.width)} px wide, help ${Math.round(helpBox.width)} px, ${preset.id} chip ${Math.round(chip.height)} px high played, 3-D ${Math.round(view3d.width)} px wide ${(100 * view3d.ink).toFixed(0)} % inked, timeline to 100 and back, aligned ${aligned.split(' ·')[0]} scale ${scale}, PNG ${size}, WebM ${webm.bytes.length} B, ${Object.values(ax.counts).reduce((a, b) => a + b, 0)} named controls`);
+      }
+      return details.join(' | ');
+    });
 
     await check('no console error and no failed request in the whole session', async () => {
       assert(problems.length === 0, problems.join('; '));

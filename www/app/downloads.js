@@ -47,8 +47,8 @@ export class Downloads {
     on('dl-png', async (live) => {
       const e = live.latest;
       const caption = `monoslam · ${this.session.source.name} · frame ${e ? e.frame : '—'} (${live.index} of ${live.total})`;
-      const { left, right, plots } = this.view.canvases();
-      save(`${this.base()}-views.png`, await composeViews(caption, left, right, plots));
+      const { left, right, below, plots } = this.view.canvases();
+      save(`${this.base()}-views.png`, await composeViews(caption, left, right, plots, below));
     });
   }
 

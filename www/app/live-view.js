@@ -115,7 +115,7 @@ export class LiveView {
       estimatePath: path,
       truthPoints: live.truthPoints,
       map: e?.map ?? [],
-      retired: live.deleted,
+      retired: at ? live.deleted.filter((d) => d.frame <= at.frame) : live.deleted,
       camera: live.input.camera,
       estimatePose: e ? { position: e.position, rotation: e.rotation } : null,
       truthPose: truthPose ? { position: truthPose.position, rotation: truthPose.rotation } : null,
@@ -132,7 +132,10 @@ export class LiveView {
         cursor: at ? at.frame : null,
       });
       this.plots.update(live.series);
-      this.plots.setSummary(summaryRows(live.summary ?? NO_FRAMES, live.total, live.hasTruth, live.health), live.health?.trusted === false);
+      // At a timeline's frame: the summary after it; the health (computed over the whole run so
+      // far) is the latest one's, and said so.
+      const summary = at ? at.summary : live.summary;
+      this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null), live.health?.trusted === false);
       this.showHealth(live.health);
       this.plottedAt = performance.now();
     }
@@ -172,21 +175,21 @@ export class LiveView {
     box.replaceChildren(title, list);
   }
 
-  /** The canvases of the views, for the PNG: the camera view, then the top and side views; and
-   * the plots drawn ([{title, canvas, legend}]). */
+  /** The canvases of the views, for the PNG: the camera view, then the top and side views, the
+   * 3-D view below them; and the plots drawn ([{title, canvas, legend}]). */
   canvases() {
-    return { left: this.elements.camera, right: [this.elements.top, this.elements.side], plots: this.plots.figures() };
+    return { left: this.elements.camera, right: [this.elements.top, this.elements.side], below: [this.elements.view3d], plots: this.plots.figures() };
   }
 }
 
 /** The summary box's rows: the Runner's summary `m` and `health` (or null: not sent yet) as
- * text. */
-function summaryRows(m, total, withTruth, health) {
+ * text; `atFrame`: the timeline's frame the summary is of (null: the latest). */
+function summaryRows(m, total, withTruth, health, atFrame = null) {
   const f = (v, digits) => (v === null ? '—' : v.toFixed(digits));
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
     ['health', health ? (health.trusted ? 'trusted' : 'NOT TRUSTED') : '—', health ? (health.trusted ? 'health-line trusted' : 'health-line untrusted') : 'health-line'],
-    ['frames', `${m.frames} of ${total}`],
+    ['frames', atFrame === null ? `${m.frames} of ${total}` : `${m.frames} of ${total}, up to frame ${atFrame} (timeline; health: the latest frame's)`, 'summary-frames'],
     ['reprojection RMS', `${f(m.reprojectionRms, 3)} px`],
     ['mean NIS / dof (1 if consistent)', f(m.meanNisPerDof, 3)],
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],

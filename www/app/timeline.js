@@ -1,7 +1,8 @@
 // The timeline: a slider over the frames of the run to go back to any frame stepped. Moving it
 // pauses the run and asks the run's Worker for the estimate and row it kept of that frame (every
 // frame of a run up to 600, then every 2nd, 4th, …: worker.js `frameAt`); the robot's-eye view,
-// the top, side and 3-D views show that frame, the plots a line at it. "latest" (or Play, or a
+// the top, side and 3-D views show that frame (the features deleted by then, not those after),
+// the plots a line at it and the summary box the run's summary after it. "latest" (or Play, or a
 // step) goes back to following the latest frame.
 
 import { $ } from './dom.js';
@@ -50,7 +51,7 @@ export class Timeline {
         this.wanted = null;
         const reply = await live.client.request('frameAt', { runId: live.id, frame });
         if (reply.stale || live !== this.run() || this.pinned === null) return;
-        this.view.at = { live, frame: reply.frame, estimate: reply.estimate, row: reply.row };
+        this.view.at = { live, frame: reply.frame, estimate: reply.estimate, row: reply.row, summary: reply.summary };
         this.render();
       }
     } catch {
