@@ -629,6 +629,70 @@ pub enum RunFailureCause {
     Run(#[from] run::RunError),
 }
 
+/// One of `count` disjoint slices of an experiment's runs (`monoslam sweep --shard INDEX/COUNT`):
+/// a run belongs to shard `fnv1a(id) mod count` (FNV-1a 64 of its id's 16 hex digits), so the
+/// assignment depends on the run alone — not on the plan's order or the machine — and the
+/// shards `0/N` … `N−1/N` together hold every run exactly once.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// 0-based: `0..count` (as Slurm's `--array=0-N−1` sets `$SLURM_ARRAY_TASK_ID`).
+    pub index: u64,
+    /// How many shards there are (≥ 1).
+    pub count: u64,
+}
+
+/// The most shards an experiment is cut into (an experiment has at most [`MAX_RUNS`] runs).
+pub const MAX_SHARDS: u64 = MAX_RUNS as u64;
+
+impl Shard {
+    /// Parses `I/N` (0 ≤ I < N ≤ [`MAX_SHARDS`]), or says what is wrong.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let form = "expected INDEX/COUNT with 0 ≤ INDEX < COUNT, e.g. 0/4 … 3/4 (0-based, as `$SLURM_ARRAY_TASK_ID` of `--array=0-3`)";
+        let (i, n) = text.split_once('/').ok_or_else(|| form.to_string())?;
+        let number = |s: &str| s.parse::<u64>().ok().filter(|_| !s.starts_with('+'));
+        let (Some(index), Some(count)) = (number(i), number(n)) else {
+            return Err(form.to_string());
+        };
+        if count == 0 {
+            return Err("the count of shards must be at least 1".to_string());
+        }
+        if count > MAX_SHARDS {
+            return Err(format!("at most {MAX_SHARDS} shards (an experiment has at most {MAX_RUNS} runs)"));
+        }
+        if index >= count {
+            return Err(format!(
+                "shard indices are 0-based: 0 to {} for {count} shards (`--array=0-{}` in Slurm)",
+                count - 1,
+                count - 1
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// The shard, of `count`, that a run id belongs to.
+    pub fn of(id: &str, count: u64) -> u64 {
+        fnv1a(id.as_bytes()) % count.max(1)
+    }
+
+    /// Whether `run` is in this shard.
+    pub fn holds(&self, run: &RunSpec) -> bool {
+        Self::of(&run.id, self.count) == self.index
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// A hash of a plan (its run ids in order, 16 hex digits): two sweeps with the same plan hash run
+/// the same runs, whatever files their experiments read.
+pub fn plan_hash(plan: &[RunSpec]) -> String {
+    let ids: Vec<&str> = plan.iter().map(|r| r.id.as_str()).collect();
+    format!("{:016x}", fnv1a(ids.join(",").as_bytes()))
+}
+
 /// The columns of the tidy CSV after the parameters (then `time_ms`).
 pub const SUMMARY_COLUMNS: [&str; 12] = [
     "seed",
@@ -710,8 +774,9 @@ fn set_path(doc: &mut Value, path: &str, value: Value) -> Result<(), String> {
     Ok(())
 }
 
-/// 64-bit FNV-1a.
-fn fnv1a(bytes: &[u8]) -> u64 {
+/// 64-bit FNV-1a (offset basis 0xcbf29ce484222325, prime 0x100000001b3): fixed, unlike Rust's
+/// `DefaultHasher`, so run ids and shard assignments stay the same across builds and machines.
+pub fn fnv1a(bytes: &[u8]) -> u64 {
     bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(*b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
@@ -964,5 +1029,60 @@ mod tests {
         let refs = file_references(r#"{"grid": {"scene": [{"file": "a.json"}, {"file": "a.json"}, "room"]}}"#);
         assert_eq!(refs.unwrap(), ["a.json"]);
         assert!(file_references("{").is_err());
+    }
+
+    #[test]
+    fn fnv1a_is_the_published_fnv1a_64() {
+        // The reference values of the FNV authors' test suite.
+        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+        assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
+    }
+
+    #[test]
+    fn shards_are_parsed_0_based_and_bad_ones_refused() {
+        assert_eq!(Shard::parse("0/4"), Ok(Shard { index: 0, count: 4 }));
+        assert_eq!(Shard::parse("3/4"), Ok(Shard { index: 3, count: 4 }));
+        assert_eq!(Shard::parse("0/1").unwrap().to_string(), "0/1");
+        for (text, needle) in [
+            ("4/4", "0-based: 0 to 3 for 4 shards"),
+            ("0/0", "at least 1"),
+            ("1", "expected INDEX/COUNT"),
+            ("a/4", "expected INDEX/COUNT"),
+            ("-1/4", "expected INDEX/COUNT"),
+            ("+1/4", "expected INDEX/COUNT"),
+            ("1/4/5", "expected INDEX/COUNT"),
+            (" 1/4", "expected INDEX/COUNT"),
+            ("0/100001", "at most 100000 shards"),
+            ("0/99999999999999999999", "expected INDEX/COUNT"),
+        ] {
+            let e = Shard::parse(text).unwrap_err();
+            assert!(e.contains(needle), "{text}: {e}");
+        }
+    }
+
+    #[test]
+    fn the_shards_cut_a_plan_into_disjoint_slices_of_about_equal_size() {
+        let text = include_str!("../../examples/experiments/noise-levels.json");
+        let plan = Experiment::from_json(text, &mut |_| Err("no files".into())).unwrap().plan().unwrap();
+        assert_eq!(plan.len(), 200);
+        for count in [1, 3, 7, 8] {
+            let shards: Vec<Shard> = (0..count).map(|index| Shard { index, count }).collect();
+            let mut sizes = vec![0usize; count as usize];
+            for run in &plan {
+                let holders: Vec<&Shard> = shards.iter().filter(|s| s.holds(run)).collect();
+                assert_eq!(holders.len(), 1, "run {} is in exactly one of {count} shards", run.id);
+                sizes[holders[0].index as usize] += 1;
+                assert_eq!(Shard::of(&run.id, count), holders[0].index);
+            }
+            // 200 runs over `count` shards: each within 50 % of the mean (a binomial's spread is
+            // far smaller; a hash that ignored bits of the id would pile runs into few shards).
+            let mean = plan.len() as f64 / count as f64;
+            assert!(sizes.iter().all(|s| (*s as f64 - mean).abs() <= 0.5 * mean), "{count} shards: {sizes:?}");
+        }
+        // The assignment is the id's alone: a pinned id and its shards.
+        assert_eq!(Shard::of("0000000000000000", 1), 0);
+        let h = fnv1a(b"0123456789abcdef");
+        assert_eq!(Shard::of("0123456789abcdef", 7), h % 7);
     }
 }

@@ -131,16 +131,31 @@ enum Command {
         max_frames: usize,
     },
     /// Run an experiment: a grid of scene and filter parameters × seeds, in parallel and
-    /// resumable; writes a tidy CSV, per-frame CSVs and SVG plots.
+    /// resumable; writes a tidy CSV, per-frame CSVs and SVG plots. With --shard, one slice of the
+    /// runs (for many machines); `monoslam sweep merge` then joins the slices.
+    #[command(
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true,
+        override_usage = "monoslam sweep EXPERIMENT.json --out DIR [--jobs N] [--shard I/N]\n       \
+                          monoslam sweep merge SHARD_DIR... --out DIR"
+    )]
     Sweep {
-        /// The experiment file (JSON).
-        experiment: PathBuf,
+        #[command(subcommand)]
+        command: Option<SweepCommand>,
+        /// The experiment file (JSON). (A file named `merge` is given as `./merge`.)
+        #[arg(required = true)]
+        experiment: Option<PathBuf>,
         /// The output folder (runs already in it are not run again).
-        #[arg(long, value_name = "DIR")]
-        out: PathBuf,
+        #[arg(long, value_name = "DIR", required = true)]
+        out: Option<PathBuf>,
         /// Worker threads (default: one per core; at most 4 per core).
         #[arg(long)]
         jobs: Option<usize>,
+        /// Run only shard I of N (0-based, 0 ≤ I < N; e.g. `--shard $SLURM_ARRAY_TASK_ID/8`): the
+        /// runs whose id hashes (FNV-1a 64) to I mod N. Writes the shard's rows and its
+        /// `shard.json`, no plots; `monoslam sweep merge` joins the N folders.
+        #[arg(long, value_name = "I/N", value_parser = parse_shard)]
+        shard: Option<monoslam::experiment::Shard>,
     },
     /// Simulate the built-in room scene, run the filter on it, and write everything to a folder.
     Demo {
@@ -148,6 +163,26 @@ enum Command {
         #[arg(long, value_name = "DIR", default_value = "out/demo")]
         out: PathBuf,
     },
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the folders of `monoslam sweep --shard I/N` (every shard of one experiment, each
+    /// once) into one sweep folder: the runs, `summary.csv` (the unsharded sweep's, byte for byte
+    /// but `time_ms`) and the plots. All or nothing: on any error --out is left as it was.
+    Merge {
+        /// The shards' output folders (any order).
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
+        /// The merged folder: new, empty, or an earlier merge of the same experiment (replaced).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+}
+
+/// `--shard I/N`.
+fn parse_shard(text: &str) -> Result<monoslam::experiment::Shard, String> {
+    monoslam::experiment::Shard::parse(text)
 }
 
 #[derive(Subcommand)]
@@ -229,7 +264,16 @@ pub fn main() -> ExitCode {
             })
         }
         Command::Demo { out } => cmd_demo(&out),
-        Command::Sweep { experiment, out, jobs } => crate::sweep::cmd_sweep(&experiment, &out, jobs),
+        Command::Sweep { command: Some(SweepCommand::Merge { shards, out }), .. } => {
+            crate::merge::cmd_merge(&shards, &out)
+        }
+        Command::Sweep { command: None, experiment: Some(experiment), out: Some(out), jobs, shard } => {
+            crate::sweep::cmd_sweep(&experiment, &out, jobs, shard)
+        }
+        // clap requires both without a subcommand; kept as an error rather than a panic.
+        Command::Sweep { .. } => {
+            Err(bad_input("sweep: give EXPERIMENT.json and --out DIR (see monoslam sweep --help)"))
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

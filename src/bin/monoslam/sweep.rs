@@ -3,25 +3,30 @@
 //! `DIR/runs/<id>.row` (the run's CSV line, written last), `<id>.frames.csv` (per frame) and, for
 //! the first seed of each point, `<id>.trajectory.tum`, `<id>.truth.tum`, `<id>.map.txt`,
 //! `<id>.truth-points.txt`; `DIR/summary.csv`, `DIR/experiment.json`, `DIR/plots/*.svg`.
+//!
+//! With `--shard I/N`, only the runs of that shard ([`Shard`]); `DIR/summary.csv` holds their rows
+//! (in plan order), `DIR/shard.json` says which experiment and shard the folder holds, and no plots
+//! are drawn: `monoslam sweep merge` (`merge.rs`) joins the shards and draws them.
 
 use crate::cli::{Failure, bad_input, read_text};
 use anyhow::Context;
 use monoslam::experiment::plot::{self, Plane, Series};
 use monoslam::experiment::{
-    Experiment, FrameRow, RunSpec, SUMMARY_COLUMNS, Source, ate_percent, band, mean_and_quantiles, num,
-    parse_frames_csv,
+    Experiment, FrameRow, RunSpec, SUMMARY_COLUMNS, Shard, Source, ate_percent, band, fnv1a, mean_and_quantiles, num,
+    parse_frames_csv, plan_hash,
 };
 use monoslam::formats::points::{parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
 use monoslam::metrics::chi2::chi2_quantile;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
 /// Writes `text` to `path` through a temporary beside it (removed again on failure).
-fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
+pub fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
     let tmp = path.with_file_name(format!(
         ".{}.tmp-{}",
         path.file_name().unwrap_or_default().to_string_lossy(),
@@ -42,7 +47,7 @@ const MAX_ROW_BYTES: u64 = 1 << 20;
 /// A run's saved row, read and checked like input: one line ending with a newline, the header's
 /// number of fields, the run's seed, numbers where numbers belong. Returns the line (without its
 /// newline) and its fields, or what is wrong.
-fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, Vec<String>), String> {
+pub fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, Vec<String>), String> {
     use std::io::Read;
     let file = std::fs::File::open(path).map_err(|err| format!("cannot read: {err}"))?;
     let mut bytes = Vec::new();
@@ -118,7 +123,7 @@ fn split_csv(line: &str) -> Result<Vec<String>, String> {
     }
 }
 
-fn run_file(dir: &Path, run: &RunSpec, suffix: &str) -> PathBuf {
+pub fn run_file(dir: &Path, run: &RunSpec, suffix: &str) -> PathBuf {
     dir.join("runs").join(format!("{}.{suffix}", run.id))
 }
 
@@ -147,8 +152,46 @@ fn execute(e: &Experiment, dir: &Path, run: &RunSpec) -> anyhow::Result<()> {
     write_atomic(&run_file(dir, run, "row"), &(row + "\n"))
 }
 
-/// Runs an experiment file into `out`.
-pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Failure> {
+/// The files a run may leave in `runs/` (`<id>.<suffix>`); the row is the last written.
+pub const RUN_FILES: [&str; 6] = ["frames.csv", "trajectory.tum", "map.txt", "truth.tum", "truth-points.txt", "row"];
+
+/// `DIR/shard.json`: which experiment and which shard a sweep folder holds.
+#[derive(Serialize, Deserialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ShardManifest {
+    /// The shard, `I/N`.
+    pub shard: String,
+    /// FNV-1a 64 of `experiment.json`'s text, 16 hex digits.
+    pub experiment_fnv1a: String,
+    /// [`plan_hash`]: the experiment's run ids (which cover the files it reads).
+    pub plan_fnv1a: String,
+    /// Runs in the whole experiment.
+    pub runs: usize,
+    /// Runs in this shard.
+    pub shard_runs: usize,
+    /// The experiment file's folder (absolute), where its `{"file": …}` references are read.
+    pub experiment_dir: String,
+}
+
+/// The name of the manifest in a shard's folder.
+pub const SHARD_MANIFEST: &str = "shard.json";
+
+/// Reads `DIR/shard.json`: `Ok(None)` when there is none.
+pub fn read_shard_manifest(dir: &Path) -> Result<Option<(ShardManifest, Shard)>, String> {
+    let path = dir.join(SHARD_MANIFEST);
+    let text = match std::fs::read_to_string(&path) {
+        Ok(t) => t,
+        Err(err) if err.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(err) => return Err(format!("{}: cannot read: {err}", path.display())),
+    };
+    let m: ShardManifest =
+        serde_json::from_str(&text).map_err(|err| format!("{}: not a shard manifest: {err}", path.display()))?;
+    let shard = Shard::parse(&m.shard).map_err(|err| format!("{}: shard: {err}", path.display()))?;
+    Ok(Some((m, shard)))
+}
+
+/// Runs an experiment file into `out` (only `shard`'s runs, when given).
+pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>, shard: Option<Shard>) -> Result<(), Failure> {
     let text = read_text(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut load = |p: &str| read_text(&base.join(p)).map_err(|f| f.message);
@@ -178,13 +221,47 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
         Some(n) => n,
         None => 0,
     };
+    // A shard's folder is its own: another shard's (or another count's) would mix their rows.
+    let manifest = match shard {
+        None => None,
+        Some(s) => {
+            if let Some((_, before)) = read_shard_manifest(out).map_err(bad_input)? {
+                if before != s {
+                    return Err(bad_input(format!(
+                        "{} holds shard {before} ({}); give shard {s} a folder of its own",
+                        out.display(),
+                        out.join(SHARD_MANIFEST).display()
+                    )));
+                }
+            }
+            let here = if base.as_os_str().is_empty() { Path::new(".") } else { base.as_path() };
+            let dir =
+                std::fs::canonicalize(here).or_else(|_| std::path::absolute(here)).unwrap_or_else(|_| base.clone());
+            Some(ShardManifest {
+                shard: s.to_string(),
+                experiment_fnv1a: format!("{:016x}", fnv1a(text.as_bytes())),
+                plan_fnv1a: plan_hash(&plan),
+                runs: plan.len(),
+                shard_runs: plan.iter().filter(|r| s.holds(r)).count(),
+                experiment_dir: dir.to_string_lossy().into_owned(),
+            })
+        }
+    };
     std::fs::create_dir_all(out.join("runs")).with_context(|| format!("{}: cannot create", out.display()))?;
-    std::fs::create_dir_all(out.join("plots")).with_context(|| format!("{}: cannot create", out.display()))?;
+    if shard.is_none() {
+        std::fs::create_dir_all(out.join("plots")).with_context(|| format!("{}: cannot create", out.display()))?;
+    }
     write_atomic(&out.join("experiment.json"), &text)?;
+    if let Some(m) = &manifest {
+        let json = serde_json::to_string_pretty(m).context("the shard manifest")? + "\n";
+        write_atomic(&out.join(SHARD_MANIFEST), &json)?;
+    }
+    let mine: Vec<&RunSpec> = plan.iter().filter(|r| shard.is_none_or(|s| s.holds(r))).collect();
 
     // A run is done when its row is there and reads well; a damaged row is run again.
-    let todo: Vec<&RunSpec> = plan
+    let todo: Vec<&RunSpec> = mine
         .iter()
+        .copied()
         .filter(|r| {
             let row = run_file(out, r, "row");
             if std::fs::symlink_metadata(&row).is_err_and(|err| err.kind() == std::io::ErrorKind::NotFound) {
@@ -203,9 +280,10 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
             }
         })
         .collect();
-    let skipped = plan.len() - todo.len();
+    let skipped = mine.len() - todo.len();
+    let slice = shard.map_or(String::new(), |s| format!(", {} of them in shard {s}", mine.len()));
     errln!(
-        "{}: {} runs ({} points × {} seeds); {} already in {}, {} to run",
+        "{}: {} runs ({} points × {} seeds){slice}; {} already in {}, {} to run",
         path.display(),
         plan.len(),
         e.points.len(),
@@ -255,6 +333,10 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
     let mut summary = e.summary_header() + "\n";
     let mut rows: Vec<Option<Vec<String>>> = Vec::with_capacity(plan.len());
     for run in &plan {
+        if shard.is_some_and(|s| !s.holds(run)) {
+            rows.push(None);
+            continue;
+        }
         match read_row(&e, run, &run_file(out, run, "row")) {
             Ok((line, fields)) => {
                 summary.push_str(&line);
@@ -265,13 +347,23 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>) -> Result<(), Fai
         }
     }
     write_atomic(&out.join("summary.csv"), &summary)?;
-    let written = write_plots(&e, &plan, &rows, out)?;
     print_summary(&e, &plan, &rows);
-    outln!("wrote {}/summary.csv, {}/runs/, {}", out.display(), out.display(), written.join(", "));
+    if let Some(s) = shard {
+        outln!(
+            "wrote {0}/summary.csv (the {1} rows of shard {s}), {0}/runs/, {0}/{SHARD_MANIFEST}; \
+             the plots come with `monoslam sweep merge` of the {2} shards",
+            out.display(),
+            rows.iter().flatten().count(),
+            s.count
+        );
+    } else {
+        let written = write_plots(&e, &plan, &rows, out)?;
+        outln!("wrote {}/summary.csv, {}/runs/, {}", out.display(), out.display(), written.join(", "));
+    }
     if failures.is_empty() {
         Ok(())
     } else {
-        Err(Failure { status: 1, message: format!("{} of {} runs failed", failures.len(), plan.len()) })
+        Err(Failure { status: 1, message: format!("{} of {} runs failed", failures.len(), mine.len()) })
     }
 }
 
@@ -297,7 +389,7 @@ fn point_label(e: &Experiment, point: usize) -> String {
     if parts.is_empty() { e.name.clone() } else { parts.join(", ") }
 }
 
-fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>]) {
+pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>]) {
     outln!("{} — {}", e.name, e.description);
     outln!(
         "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
@@ -341,7 +433,7 @@ fn point_frames(out: &Path, plan: &[RunSpec], rows: &[Option<Vec<String>>], poin
         .collect()
 }
 
-fn write_plots(
+pub fn write_plots(
     e: &Experiment,
     plan: &[RunSpec],
     rows: &[Option<Vec<String>>],
