@@ -74,11 +74,11 @@ fn n_shards_merged_equal_the_unsharded_sweep_but_for_the_time() {
         for p in &parts {
             let part = read(&p.join("summary.csv"));
             assert_eq!(part.lines().next(), csv.lines().next(), "each shard's summary has the header");
-            rows.extend(part.lines().skip(1).map(|l| common::without_time(l)));
+            rows.extend(part.lines().skip(1).map(common::without_time));
             assert!(!p.join("plots").exists(), "a shard draws no plots");
         }
         rows.sort();
-        let mut all: Vec<String> = csv.lines().skip(1).map(|l| common::without_time(l)).collect();
+        let mut all: Vec<String> = csv.lines().skip(1).map(common::without_time).collect();
         all.sort();
         assert_eq!(rows, all, "{n} shards hold every run once");
         if n == 7 {
@@ -160,7 +160,7 @@ fn merge_refuses_missing_duplicate_mixed_and_damaged_shards_writing_nothing() {
     // A folder that is not a shard's.
     let full = dir.join("full");
     assert!(monoslam(&["sweep", s(&exp), "--out", s(&full)]).status.success());
-    refused(&[full.clone()], "not a shard's folder (no shard.json)");
+    refused(std::slice::from_ref(&full), "not a shard's folder (no shard.json)");
     // A run's row damaged, and one missing: each named, nothing merged.
     let k = parts.iter().position(|p| names(&p.join("runs")).iter().filter(|n| n.ends_with(".row")).count() >= 2);
     let p = &parts[k.expect("a shard of at least 2 of the 6 runs")];

@@ -137,7 +137,11 @@ pub fn cmd_merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
                 .filter(|r| Shard::of(&r.id, count) == index)
                 .map(|r| format!("{} ({})", r.id, e.label(r)))
                 .collect();
-            let which = if runs.is_empty() { "no runs".to_string() } else { format!("runs {}", listed(&runs)) };
+            let which = match runs.len() {
+                0 => "no runs".to_string(),
+                1 => format!("1 run: {}", listed(&runs)),
+                n => format!("{n} runs: {}", listed(&runs)),
+            };
             format!("shard {index}/{count} ({which})")
         })
         .collect();
@@ -217,7 +221,12 @@ pub fn cmd_merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     print_summary(&e, &plan, &rows);
     let dir = out.display();
     let plots: Vec<String> = written.iter().map(|p| format!("{dir}/plots/{p}")).collect();
-    outln!("merged {count} shards ({} runs) into {dir}/summary.csv, {dir}/runs/, {}", plan.len(), plots.join(", "));
+    outln!(
+        "merged {count} shards ({} run{}) into {dir}/summary.csv, {dir}/runs/, {}",
+        plan.len(),
+        if plan.len() == 1 { "" } else { "s" },
+        plots.join(", ")
+    );
     Ok(())
 }
 

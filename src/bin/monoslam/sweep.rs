@@ -225,14 +225,14 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>, shard: Option<Sha
     let manifest = match shard {
         None => None,
         Some(s) => {
-            if let Some((_, before)) = read_shard_manifest(out).map_err(bad_input)? {
-                if before != s {
-                    return Err(bad_input(format!(
-                        "{} holds shard {before} ({}); give shard {s} a folder of its own",
-                        out.display(),
-                        out.join(SHARD_MANIFEST).display()
-                    )));
-                }
+            if let Some((_, before)) = read_shard_manifest(out).map_err(bad_input)?
+                && before != s
+            {
+                return Err(bad_input(format!(
+                    "{} holds shard {before} ({}); give shard {s} a folder of its own",
+                    out.display(),
+                    out.join(SHARD_MANIFEST).display()
+                )));
             }
             let here = if base.as_os_str().is_empty() { Path::new(".") } else { base.as_path() };
             let dir =
