@@ -160,7 +160,9 @@ pub fn cmd_merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
     let mut problems: Vec<String> = Vec::new();
     let mut lacking: Vec<(usize, Vec<String>)> = Vec::new();
     for run in &plan {
-        let k = shards.iter().position(|s| s.shard.holds(run)).expect("every shard of the count is given");
+        let Some(k) = shards.iter().position(|s| s.shard.holds(run)) else {
+            return Err(bad_input(format!("run {}: no shard given holds it", run.id)));
+        };
         let s = &shards[k];
         holder.push(s);
         let path = run_file(&s.dir, run, "row");
