@@ -34,8 +34,9 @@ const CAPTION_LINE = 18;
 /** A canvas smaller than this (CSS px) is not drawn on. */
 const MIN_SIZE = 40;
 
-/** Draws the camera view of `estimate` (or an empty image before the first frame). */
-export function drawCameraView(canvas, camera, estimate, caption) {
+/** Draws the camera view of `estimate` (or an empty image before the first frame);
+ * `frame` (an ImageBitmap or canvas, or null): the camera's image, drawn dimmed under the tracks. */
+export function drawCameraView(canvas, camera, estimate, caption, frame = null) {
   const { ctx, width, height, drawable } = prepare(canvas);
   if (!drawable || width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
   const legendHeight = legendLineCount(ctx, LEGEND, width - 20) * LEGEND_LINE + 10;
@@ -56,6 +57,11 @@ export function drawCameraView(canvas, camera, estimate, caption) {
   drawCaption(ctx, captionLines);
   ctx.fillStyle = COLORS.background;
   ctx.fillRect(image.x, image.y, image.w, image.h);
+  if (frame) {
+    ctx.drawImage(frame, image.x, image.y, image.w, image.h);
+    ctx.fillStyle = 'rgba(10, 14, 18, 0.35)'; // dimmed, so that the marks stand out
+    ctx.fillRect(image.x, image.y, image.w, image.h);
+  }
   ctx.save();
   ctx.beginPath();
   ctx.rect(image.x, image.y, image.w, image.h);

@@ -86,3 +86,100 @@ export class Run {
     this.runner.free();
   }
 }
+
+/**
+ * A run on camera frames (the page's Camera source: image files, a video, the webcam): each
+ * frame is tracked by the wasm `Tracker` (the library's, `monoslam track`'s) and its tracks
+ * filtered at once by a wasm `Runner`, as they come. `input`: as for Run (no truth);
+ * `size`: {width, height} of the frames, in pixels. The tracks so far are a track file
+ * (`tracksText`), so that they download and upload again.
+ */
+export class CameraRun {
+  constructor(wasm, input, { width, height }) {
+    this.wasm = wasm;
+    this.input = input;
+    this.width = width;
+    this.height = height;
+    this.total = Infinity; // frames to come: unknown until the source ends (`end`)
+    this.firstFrame = 0;
+    this.lastFrame = 0;
+    this.truthPoses = null;
+    this.truthPoints = null;
+    this.tracker = new wasm.Tracker(input.configJson, width, height);
+    try {
+      this.runner = new wasm.Runner(input.configJson, { filter: input.filterJson, initFromTruth: false, firstFrame: 0 });
+    } catch (e) {
+      this.tracker.free();
+      throw e;
+    }
+    this.index = 0; // frames tracked and filtered
+    this.error = null;
+  }
+
+  get done() {
+    return this.index >= this.total || this.error !== null;
+  }
+
+  /** No more frames will come: the run is done after those fed. */
+  end() {
+    this.total = this.index;
+    this.lastFrame = Math.max(0, this.index - 1);
+  }
+
+  /**
+   * Tracks one frame (`rgba`: its RGBA bytes, width × height × 4) and steps the filter with its
+   * tracks: {step (the Runner's {estimate, row, retired}, or null after an error), tracks (how
+   * many), trackerMs, filterMs}.
+   */
+  feed(rgba) {
+    const frame = this.index;
+    const t0 = performance.now();
+    const observations = this.tracker.trackRgba(rgba);
+    const t1 = performance.now();
+    let step = null;
+    try {
+      step = this.runner.step(frame, observations);
+      this.index += 1;
+      this.lastFrame = frame;
+    } catch (err) {
+      this.error = err.message;
+    }
+    return { step, tracks: observations.length, trackerMs: t1 - t0, filterMs: performance.now() - t1 };
+  }
+
+  /** The tracks so far as a track file (`frame feature dim value`), as `monoslam track` writes. */
+  tracksText() {
+    return this.tracker.tracksText();
+  }
+
+  summary() {
+    return this.runner.summary();
+  }
+
+  health() {
+    return this.runner.health();
+  }
+
+  trajectoryTum() {
+    return this.runner.trajectoryTum();
+  }
+
+  mapText() {
+    return this.runner.mapText();
+  }
+
+  /** The CLI's report (`monoslam run --report`) over the tracks so far. */
+  report(onProgress) {
+    const set = this.wasm.TrackSet.fromText(this.tracksText(), this.input.tracksName);
+    try {
+      return this.wasm.runSlamTracks(set, this.input.configJson, undefined, { initFromTruth: false, filter: this.input.filterJson }, onProgress);
+    } finally {
+      set.free();
+    }
+  }
+
+  free() {
+    this.runner.free();
+    this.tracker.free();
+  }
+}

@@ -31,7 +31,8 @@ export class LiveRun {
 
   /** The Worker's `start` reply. */
   begin(started) {
-    this.total = started.total;
+    this.total = started.total ?? Infinity; // Infinity: frames still to come (the Camera source)
+    this.pushed = started.total === null; // frames pushed by the page (the Camera source), not stepped on request
     this.firstFrame = started.firstFrame;
     this.lastFrame = started.lastFrame;
     this.series = new Series();
@@ -69,6 +70,7 @@ export class LiveRun {
     for (const f of reply.recoveries ?? []) this.recoveries.push(f);
     if (this.recoveries.length > MAX_RECOVERIES_SHOWN) this.recoveries.splice(0, this.recoveries.length - MAX_RECOVERIES_SHOWN);
     this.index = reply.index;
+    if (reply.total !== undefined) this.total = reply.total ?? Infinity;
     this.error = reply.error;
   }
 

@@ -7,6 +7,7 @@
 // - app/timeline.js: the slider back to any frame of the run;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
+// - app/camera.js: the Camera source (image files, a video, the webcam), tracked in a Worker;
 // - app/tabs.js and experiment-panel.js: the Experiments tab (its own Workers, one per core);
 // - app/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
 // - app/guide.js and presets.js: the first visit's overlay, the help, the presets.
@@ -35,6 +36,7 @@ import { Tabs } from './app/tabs.js';
 import { SCENES, TRACK_SETS, sceneSource } from './app/bundles.js';
 import { Guide } from './app/guide.js';
 import { Timeline } from './app/timeline.js';
+import { CameraInput } from './app/camera.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
@@ -55,6 +57,7 @@ function startPage(search, cores) {
     workers, tasks, panel, sourceMenu: $('source'),
     onRestart: () => {
       playback.resetClock();
+      if (session.source.kind !== 'camera') camera.leave();
       // A run that played to its end stopped there; a change or Reset plays the new one (paused
       // by the user, it stays paused, and the status says "press Play").
       if (playback.endedPlaying) playback.play();
@@ -68,6 +71,7 @@ function startPage(search, cores) {
       view.applyPlanes(session.source, session.params);
       view.resetPlots(live);
       render();
+      if (live.pushed) camera.begin(live); // the Camera source: its frames, from the first
     },
     onFailed: (live, message) => {
       showRunError(message);
@@ -91,6 +95,7 @@ function startPage(search, cores) {
       updateStatus();
     },
     fps: $('fps'),
+    budget: $('budget'),
   });
   const downloads = new Downloads({ session, tasks, view, onCancel: resetWorker });
   const timeline = new Timeline({
@@ -103,6 +108,7 @@ function startPage(search, cores) {
     render: () => render(),
   });
   const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
+  const camera = new CameraInput({ session, playback, view, onError: showRunError });
   const tabs = new Tabs(onTab);
   const experiments = new ExperimentPanel({ wasm, cores, onChange: updateUrl });
   const guide = new Guide({
@@ -156,7 +162,10 @@ function startPage(search, cores) {
     const up = q.extra.view ?? 'auto';
     if (view.setViewUp(up)) $('view-up').value = up;
     const notes = [...q.errors];
-    if (q.source === 'scene-file' || q.source === 'upload') {
+    if (q.source === 'camera') {
+      notes.unshift(`This link was made from the Camera source (${q.extra.files ?? 'frames'}); choose the images, the video or the webcam again (Camera, in the side panel). Meanwhile: the room.`);
+      chooseSource('room');
+    } else if (q.source === 'scene-file' || q.source === 'upload') {
       uploads.expect(q);
       const files = linkFiles(q);
       const them = Object.values(files).filter(Boolean).length === 1 ? 'it' : 'them';
@@ -197,7 +206,11 @@ function startPage(search, cores) {
   /** Draws the live run (when it is shown), then the status. */
   function render({ plots = true } = {}) {
     const live = session.live;
-    if (live?.ready && tabs.current === 'live') view.draw(live, { plots });
+    if (live?.ready && tabs.current === 'live') {
+      const t0 = performance.now();
+      view.draw(live, { plots });
+      playback.drawn(performance.now() - t0);
+    }
     updateStatus(); // last: the canvases read their size before any text changes the layout
   }
 
@@ -210,6 +223,7 @@ function startPage(search, cores) {
     if (tabs.current === 'experiments') Object.assign(extra, { tab: 'experiments' }, experiments.query());
     if (source.kind === 'upload' && !source.bundled) extra.files = [source.tracks.name, source.config.name, source.truth?.name].filter(Boolean).join(',');
     if (source.kind === 'scene-file') extra.files = source.upload ?? source.name; // a camera path: its TUM file
+    if (source.kind === 'camera') extra.files = source.name;
     history.replaceState(null, '', `${location.pathname}?${session.query(extra)}`);
     guide.showPreset(presetOf(location.search));
   }
@@ -253,7 +267,12 @@ function startPage(search, cores) {
       }
       updateStatus();
     });
-    $('step').addEventListener('click', () => playback.stepOnce());
+    $('step').addEventListener('click', () => {
+      if (session.live?.pushed) {
+        camera.stepOnce();
+        updateStatus();
+      } else playback.stepOnce();
+    });
     $('reset').addEventListener('click', () => session.restart());
     $('speed').addEventListener('change', () => {
       const v = $('speed').value;
@@ -268,6 +287,7 @@ function startPage(search, cores) {
     $('source').addEventListener('change', () => {
       const v = $('source').value;
       if (knownSource(v)) chooseSource(v);
+      else if (v === 'camera' && camera.input) camera.setSource();
       else if (v === 'scene-file' && uploads.scene) session.setSource(uploads.scene);
       else if (v === 'upload' && uploads.ready) session.setSource(uploads.source());
       playback.play();
@@ -306,6 +326,7 @@ function startPage(search, cores) {
   wireControls();
   tabs.wire();
   uploads.wire();
+  camera.wire();
   downloads.wire();
   timeline.wire();
   guide.wire();

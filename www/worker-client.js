@@ -24,13 +24,14 @@ export class WorkerClient {
     this.worker.onmessageerror = () => this.fail(new Error('the worker sent a message that could not be read'));
   }
 
-  /** Sends a request; resolves to the reply's fields, rejects with the Worker's message. */
-  request(type, payload = {}, { onProgress } = {}) {
+  /** Sends a request; resolves to the reply's fields, rejects with the Worker's message.
+   * `transfer`: buffers of the payload moved to the Worker, not copied (a camera frame). */
+  request(type, payload = {}, { onProgress, transfer = [] } = {}) {
     if (this.dead) return Promise.reject(this.dead);
     const id = this.nextId++;
     return new Promise((resolve, reject) => {
       this.pending.set(id, { resolve, reject, onProgress });
-      this.worker.postMessage({ id, type, ...payload });
+      this.worker.postMessage({ id, type, ...payload }, transfer);
     });
   }
 

@@ -9,7 +9,9 @@
 // | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
 // | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
-// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error}`: the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs}` (`filterMs`: the time per frame stepped): the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `cameraStart {runId, input, width, height}` | `{total: null, firstFrame, …}`: a run on camera frames of that size (the Camera source), which come one at a time |
+// | `cameraFrame {runId, rgba, last?}` | a `step` reply for that one frame (tracked by the wasm Tracker, then filtered), with `tracks`, `trackerMs`, `filterMs`; `total` null until the source ends (`last`, or `cameraEnd {runId}`) |
 // | `frameAt {runId, frame}` | `{frame, estimate, row, summary}`: the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
@@ -27,7 +29,7 @@
 // is not a failed request: `error` says why, `rows` has the frames before it.
 
 import init, * as wasm from '../pkg/monoslam.js';
-import { Run } from './engine.js';
+import { Run, CameraRun } from './engine.js';
 
 /** Bytes read from an uploaded file at a time. */
 const CHUNK_BYTES = 4 << 20;
@@ -80,6 +82,39 @@ class Kept {
     return this.items[Math.max(lo - 1, 0)] ?? null;
   }
 }
+
+/** What steps of a run bring back to the page: their rows, the full estimate of the last one,
+ * the features they deleted (id, kind, position and the frame that deleted them: what the views
+ * draw), the frames with recoveries; each frame kept for the timeline. */
+class Steps {
+  constructor() {
+    this.rows = [];
+    this.deleted = [];
+    this.recoveries = [];
+    this.latest = null;
+  }
+
+  add(s, r) {
+    this.rows.push(s.row);
+    for (const d of s.retired) if (d.position) this.deleted.push({ id: d.id, kind: d.kind, position: d.position, frame: s.estimate.frame });
+    if (s.estimate.recoveries > 0) this.recoveries.push(s.estimate.frame);
+    this.latest = s.estimate;
+    run.kept.push(s.estimate, s.row, () => r.summary());
+  }
+
+  /** The reply, with the run's summary after these steps and its health when due (`health`:
+   * asked for; at the end; every HEALTH_MS). */
+  reply(r, health) {
+    const reply = { rows: this.rows, latest: this.latest, deleted: this.deleted, recoveries: this.recoveries, summary: r.summary(), index: r.index, total: Number.isFinite(r.total) ? r.total : null, done: r.done, error: r.error };
+    const now = performance.now();
+    if (health || r.done || now - run.healthAt >= HEALTH_MS) {
+      reply.health = r.health();
+      run.healthAt = now;
+    }
+    return reply;
+  }
+}
+
 let experiment = null; // a wasm Experiment
 
 const ready = init().then((e) => (exports = e));
@@ -182,28 +217,54 @@ const HANDLERS = {
   async step({ runId, count, budgetMs, health }) {
     if (!run || run.id !== runId) return { stale: true };
     const r = run.run;
+    if (r instanceof CameraRun) return new Steps().reply(r, health); // its frames come from the page
     const t0 = performance.now();
-    const rows = [];
-    const deleted = [];
-    const recoveries = [];
-    let latest = null;
-    while (rows.length < count && !r.done) {
+    const steps = new Steps();
+    while (steps.rows.length < count && !r.done) {
       const s = r.step();
       if (!s) break;
-      rows.push(s.row);
-      for (const d of s.retired) if (d.position) deleted.push({ id: d.id, kind: d.kind, position: d.position, frame: s.estimate.frame });
-      if (s.estimate.recoveries > 0) recoveries.push(s.estimate.frame);
-      latest = s.estimate;
-      run.kept.push(s.estimate, s.row, () => r.summary());
+      steps.add(s, r);
       if (performance.now() - t0 > budgetMs) break;
     }
-    const reply = { rows, latest, deleted, recoveries, summary: r.summary(), index: r.index, total: r.total, done: r.done, error: r.error };
-    const now = performance.now();
-    if (health || r.done || now - run.healthAt >= HEALTH_MS) {
-      reply.health = r.health();
-      run.healthAt = now;
-    }
+    const reply = steps.reply(r, health);
+    // The filter's time per frame (ms): the Runner's steps and what they sent back, as the page's
+    // frame budget shows it.
+    if (steps.rows.length) reply.filterMs = (performance.now() - t0) / steps.rows.length;
     return reply;
+  },
+
+  /** The Camera source: a new run on frames of `width` × `height` pixels that will come one at
+   * a time (`cameraFrame`), tracked here and filtered as they come (engine.js CameraRun). */
+  async cameraStart({ runId, input, width, height }) {
+    clear();
+    const r = new CameraRun(wasm, input, { width, height });
+    data = { camera: true, name: input.tracksName };
+    run = { id: runId, run: r, healthAt: -Infinity, kept: new Kept() };
+    return { total: null, firstFrame: 0, lastFrame: 0, truthPoses: null, truthPoints: null };
+  },
+
+  /** One camera frame (`rgba`: its RGBA bytes): tracked, filtered; the reply of a `step` of one
+   * frame, with the frame's tracks and the tracker's and the filter's time (ms). `last`: no
+   * frame comes after it. */
+  async cameraFrame({ runId, rgba, last = false }) {
+    if (!run || run.id !== runId || !(run.run instanceof CameraRun)) return { stale: true };
+    const r = run.run;
+    const steps = new Steps();
+    let timing = { tracks: 0, trackerMs: 0, filterMs: 0 };
+    if (!r.done) {
+      const { step, ...t } = r.feed(new Uint8Array(rgba));
+      timing = t;
+      if (step) steps.add(step, r);
+    }
+    if (last) r.end();
+    return { ...steps.reply(r, false), ...timing };
+  },
+
+  /** The Camera source ended (the video's end, the webcam stopped): the run is done. */
+  async cameraEnd({ runId }) {
+    if (!run || run.id !== runId || !(run.run instanceof CameraRun)) return { stale: true };
+    run.run.end();
+    return new Steps().reply(run.run, false);
   },
 
   /** The timeline: a kept frame's estimate and row. */
@@ -236,6 +297,7 @@ const HANDLERS = {
     const text = (parts) => new Blob(parts, { type: 'text/plain' });
     switch (what) {
       case 'tracks':
+        if (data.camera) return { blob: text([run.run.tracksText()]) };
         return { blob: data.file ?? text([data.tracksText]) };
       case 'truth': {
         const tum = run?.run.input.truthTum ?? data.truthTum;
@@ -322,6 +384,6 @@ function firstPoses(tum, n) {
 function clear() {
   run?.run.free();
   run = null;
-  data?.set.free();
+  data?.set?.free();
   data = null;
 }

@@ -27,6 +27,7 @@
 mod core;
 pub mod experiment;
 pub mod filter;
+pub mod tracker;
 pub mod tracks;
 
 pub use self::core::RunJsOptions;
@@ -40,6 +41,7 @@ use crate::tracks::{parse_tracks, write_tracks};
 pub use experiment::{ExperimentJs, ate_percent, experiment_band, experiment_files, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
+pub use tracker::TrackerJs;
 pub use tracks::{TrackParser, TrackSet};
 use wasm_bindgen::prelude::*;
 

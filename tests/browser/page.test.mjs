@@ -48,6 +48,8 @@ const VIEWPORT = { width: 1600, height: 1000 };
 const BIG = { frames: 45_000, features: 50, life: 1000 };
 const BIG_TRACKS = path.join(ROOT, 'out', `big-tracks-${BIG.frames}x${BIG.features}.txt`);
 const PLAIN_CAMERA = { width: 640, height: 480, fx: 500, fy: 500, cx: 320, cy: 240 };
+/** The s3 frames that come with the repository (the Camera source's sample, its tests). */
+const S3_FRAMES_DIR = path.join(ROOT, 'data', 's3', 'frames');
 /** A click must be answered within this long (ms), while the Worker reads or filters: from the
  * input event (its timeStamp: when the browser received it, so a blocked main thread counts) to
  * the next frame after its handler, measured in the page. The time seen from the test
@@ -846,7 +848,7 @@ async function main() {
       return `opens playing the room, ${s.total} frames`;
     });
 
-    await check('the default scene plays at 30 fps or more and its plots fill', async () => {
+    await check('the default scene plays at 30 fps or more and its plots fill; the frame budget (filter and drawing ms a frame) is shown', async () => {
       assert(page, 'no page');
       await page.waitForTimeout(1000);
       const a = { frames: Number((await status(page)).frames), t: Date.now() };
@@ -862,7 +864,12 @@ async function main() {
         assert(points[id] >= 30, `${id} has ${points[id]} points after ${b.frames} frames`);
       }
       assert(fps >= 30, `measured ${fps.toFixed(1)} frames/s (the page shows ${shown})`);
-      return `${b.frames} frames after 3 s; measured ${fps.toFixed(1)} frames/s, the page shows ${shown}`;
+      // The frame budget: the filter's time per frame (its Worker's) and the drawing's, shown.
+      const budget = await page.evaluate(() => ({ ...document.getElementById('budget').dataset, text: document.getElementById('budget').textContent }));
+      const filterMs = Number(budget.filterMs);
+      const drawMs = Number(budget.drawMs);
+      assert(filterMs > 0 && filterMs < 1000 && drawMs > 0 && drawMs < 1000 && budget.text === `filter ${filterMs.toFixed(1)} ms · drawing ${drawMs.toFixed(1)} ms a frame`, `the frame budget: ${JSON.stringify(budget)}`);
+      return `${b.frames} frames after 3 s; measured ${fps.toFixed(1)} frames/s, the page shows ${shown}; "${budget.text}"`;
     });
 
     let changedUrl;
@@ -1880,6 +1887,139 @@ async function main() {
         && said.config.includes('config euroc-camera.json') && said.config.includes('or use the bundled EuRoC camera') && said.next.includes('This link was made from'), `the link's notes: ${JSON.stringify(said)}`);
       assert(problems.length === before, problems.slice(before).join('; '));
       return `"${after.text.slice(0, 70)}…", offered: ${after.cameras.join(' / ')}; the s3 camera applied and ran (${q.get('files')}); the EuRoC camera wrapped; the link says "${said.notice.slice(0, 110)}…"`;
+    });
+
+    await check('Camera: image files and a camera.json run live — tracked in the Worker (wasm Tracker), filtered as they come, each frame drawn under its tracks; the downloaded tracks are the wasm Tracker\'s in Node on the same pixels and upload again', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+      await page.setInputFiles('#camera-config', path.join(ROOT, 'data', 's3', 'camera.json'));
+      const run = (await status(page)).run;
+      await page.setInputFiles('#camera-images', names.map((n) => path.join(S3_FRAMES_DIR, n)));
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done'; }, run, { timeout: 60000 });
+      await page.waitForTimeout(200);
+      const got = await page.evaluate(() => {
+        const b = document.getElementById('camera-budget').dataset;
+        const c = document.getElementById('camera-view');
+        // The image rectangle's pixels: a camera image is not the flat dark background.
+        const ctx = c.getContext('2d');
+        const d = ctx.getImageData(Math.round(c.width * 0.3), Math.round(c.height * 0.35), Math.round(c.width * 0.4), Math.round(c.height * 0.3)).data;
+        const levels = new Set();
+        for (let i = 0; i < d.length; i += 4) levels.add(d[i] >> 2);
+        return {
+          fed: Number(b.fed), tracks: Number(b.tracks), trackerMs: Number(b.trackerMs), filterMs: Number(b.filterMs), skipped: Number(b.skipped),
+          image: c.dataset.image, levels: levels.size, msg: document.getElementById('camera-msg').textContent, guessed: document.getElementById('camera-msg').dataset.guessed,
+          source: document.getElementById('source').value, total: document.getElementById('status').dataset.total, frames: Number(document.getElementById('status').dataset.frames),
+          url: new URL(location.href).searchParams.get('source'),
+        };
+      });
+      await page.screenshot({ path: path.join(SHOTS, 'camera-images.png') });
+      await page.locator('#camera-view').screenshot({ path: path.join(SHOTS, 'camera-view-s3.png') });
+      assert(got.fed === names.length && got.frames === names.length && got.total === String(names.length) && got.skipped === 0, `fed ${got.fed}, status ${got.frames} of ${got.total}, skipped ${got.skipped} of ${names.length} images`);
+      assert(got.tracks >= 50 && got.trackerMs > 0 && got.filterMs > 0, `last frame: ${got.tracks} tracks, tracker ${got.trackerMs} ms, filter ${got.filterMs} ms`);
+      assert(got.image === String(names.length - 1) && got.levels > 20, `the camera view's image: frame ${got.image}, ${got.levels} grey levels in its middle`);
+      assert(got.source === 'camera' && got.url === 'camera' && got.guessed === 'false' && got.msg.includes('intrinsics from camera.json'), `source ${got.source} (URL ${got.url}); "${got.msg}"`);
+      // The tracks as a file: the wasm Tracker's on the same pixels (decoded by this browser), in Node.
+      const tracks = await download(page, 'dl-tracks');
+      const text = tracks.bytes.toString('utf8');
+      const rgba = await page.evaluate(async (files) => {
+        const out = [];
+        for (const name of files) {
+          const bitmap = await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob());
+          const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+          const ctx = c.getContext('2d', { willReadFrequently: true });
+          ctx.drawImage(bitmap, 0, 0);
+          const bytes = ctx.getImageData(0, 0, bitmap.width, bitmap.height).data;
+          let bin = '';
+          for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+          out.push(btoa(bin));
+        }
+        return out;
+      }, names);
+      const camera = JSON.parse(await readFile(path.join(ROOT, 'data', 's3', 'camera.json'), 'utf8'));
+      const tracker = new wasm.Tracker(JSON.stringify({ ...camera, filter: camera.filter }), 640, 480);
+      for (const b64 of rgba) tracker.trackRgba(new Uint8Array(Buffer.from(b64, 'base64')));
+      const want = tracker.tracksText();
+      tracker.free();
+      assert(text === want, `the page's tracks (${dataLines(text).length} lines) differ from the wasm Tracker's in Node (${dataLines(want).length} lines)`);
+      const set = wasm.TrackSet.fromText(text, tracks.name);
+      const stats = set.stats();
+      set.free();
+      assert(stats.frames === names.length && stats.features >= 50, `the downloaded ${tracks.name}: ${JSON.stringify(stats)}`);
+      const trajectory = await download(page, 'dl-trajectory');
+      const poses = dataLines(trajectory.bytes.toString('utf8'));
+      await page.close();
+      assert(poses.length === names.length, `the trajectory has ${poses.length} poses`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `${names.length} s3 images: ${got.fed} tracked and filtered, ${got.tracks} tracks in the last (tracker ${got.trackerMs} ms, filter ${got.filterMs} ms a frame), the image under them (${got.levels} grey levels); ${tracks.name}: ${stats.features} features, equal to the wasm Tracker in Node; trajectory ${poses.length} poses; "${got.msg.slice(0, 80)}…"`;
+    });
+
+    await check('Camera: a fake webcam (Chromium\'s Y4M capture, made of the s3 frames) runs live: tracks and a trajectory appear, the intrinsics are guessed from 60° and said so, skipped frames and the tracker\'s and filter\'s times are shown; Stop ends the run', async () => {
+      const before = problems.length;
+      // The Y4M: the frames' grey levels (decoded by Chromium) as its Y plane, U = V = 128.
+      const page0 = await openPage(browser, `${base}/`);
+      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+      const greys = await page0.evaluate(async (files) => {
+        const out = [];
+        for (const name of files) {
+          const bitmap = await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob());
+          const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+          const ctx = c.getContext('2d', { willReadFrequently: true });
+          ctx.drawImage(bitmap, 0, 0);
+          const d = ctx.getImageData(0, 0, bitmap.width, bitmap.height).data;
+          const y = new Uint8Array(d.length / 4);
+          for (let i = 0; i < y.length; i++) y[i] = d[4 * i];
+          let bin = '';
+          for (let i = 0; i < y.length; i += 0x8000) bin += String.fromCharCode(...y.subarray(i, i + 0x8000));
+          out.push(btoa(bin));
+        }
+        return out;
+      }, names);
+      await page0.close();
+      const [w, h] = [640, 480];
+      const chroma = Buffer.alloc((w / 2) * (h / 2) * 2, 128);
+      const parts = [Buffer.from(`YUV4MPEG2 W${w} H${h} F15:1 Ip A1:1 C420jpeg\n`)];
+      for (const g of greys) parts.push(Buffer.from('FRAME\n'), Buffer.from(g, 'base64'), chroma);
+      const y4m = path.join(ROOT, 'out', 'fake-webcam-s3.y4m');
+      await writeFile(y4m, Buffer.concat(parts));
+      const cam = await chromium.launch({
+        executablePath: '/usr/bin/chromium',
+        args: [...CHROMIUM_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`],
+      });
+      try {
+        const page = await openPage(cam, `${base}/`);
+        const run = (await status(page)).run;
+        await page.click('#camera-webcam');
+        await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && Number(d.frames) >= 30; }, run, { timeout: 60000 });
+        const during = await page.evaluate(() => ({
+          state: document.getElementById('status').dataset.state, total: document.getElementById('status').dataset.total,
+          budget: { ...document.getElementById('camera-budget').dataset }, budgetText: document.getElementById('camera-budget').textContent,
+          msg: document.getElementById('camera-msg').textContent, fx: Number(document.getElementById('camera-msg').dataset.fx), guessed: document.getElementById('camera-msg').dataset.guessed,
+          image: document.getElementById('camera-view').dataset.image, path: Number(document.querySelector('#plot-features')?.dataset.points ?? 0),
+          stop: document.getElementById('camera-stop').disabled,
+        }));
+        await page.screenshot({ path: path.join(SHOTS, 'camera-webcam.png') });
+        await page.click('#camera-stop');
+        await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 10000 });
+        const after = await page.evaluate(() => ({ frames: Number(document.getElementById('status').dataset.frames), total: document.getElementById('status').dataset.total, stop: document.getElementById('camera-stop').disabled }));
+        const trajectory = dataLines((await download(page, 'dl-trajectory')).bytes.toString('utf8'));
+        const tracks = await download(page, 'dl-tracks');
+        await page.close();
+        const set = wasm.TrackSet.fromText(tracks.bytes.toString('utf8'), tracks.name);
+        const stats = set.stats();
+        set.free();
+        const fx = 320 / Math.tan(Math.PI / 6);
+        assert(during.state === 'playing' && during.total === '' && !during.stop, `while live: state ${during.state}, total "${during.total}", Stop disabled ${during.stop}`);
+        assert(during.guessed === 'true' && Math.abs(during.fx - fx) < 1e-9 && during.msg.includes('60° horizontal field of view'), `the intrinsics: "${during.msg}" (fx ${during.fx}, want ${fx})`);
+        assert(Number(during.budget.tracks) >= 50 && Number(during.budget.trackerMs) > 0 && Number(during.budget.filterMs) > 0 && during.budget.skipped !== undefined && /skipped/.test(during.budgetText), `the budget line: ${during.budgetText}`);
+        assert(Number(during.image) >= 29, `the camera view's image is of frame ${during.image}`);
+        assert(after.frames >= 30 && after.total === String(after.frames) && after.stop && trajectory.length === after.frames && stats.frames === after.frames && stats.features >= 50,
+          `after Stop: ${after.frames} frames of ${after.total}, Stop disabled ${after.stop}; trajectory ${trajectory.length} poses, tracks ${JSON.stringify(stats)}`);
+        assert(problems.length === before, problems.slice(before).join('; '));
+        return `the webcam (a ${greys.length}-frame Y4M, looping): ${during.budgetText}; "${during.msg.slice(0, 90)}…"; after Stop ${after.frames} frames, trajectory ${trajectory.length} poses, ${stats.features} features tracked`;
+      } finally {
+        await cam.close();
+      }
     });
 
     await check('the sample files download, are valid (the tracks are the sample scene\'s simulation to 0.001 px, the truth exactly) and run from one click with their truth', async () => {

@@ -46,7 +46,7 @@ export class Downloads {
     on('dl-report', (live) => this.report(live));
     on('dl-png', async (live) => {
       const e = live.latest;
-      const caption = `monoslam · ${this.session.source.name} · frame ${e ? e.frame : '—'} (${live.index} of ${live.total})`;
+      const caption = `monoslam · ${this.session.source.name} · frame ${e ? e.frame : '—'} (${live.index}${Number.isFinite(live.total) ? ` of ${live.total}` : ''})`;
       const { left, right, below, plots } = this.view.canvases();
       save(`${this.base()}-views.png`, await composeViews(caption, left, right, plots, below));
     });
@@ -86,8 +86,8 @@ export class Downloads {
    * Cancel. */
   async report(live) {
     const task = this.tasks.begin({
-      phase: 'report', done: 0, total: live.total, cancellable: true, memory: live.client.memory,
-      label: `computing the report over ${live.total} frames…`,
+      phase: 'report', done: 0, total: Number.isFinite(live.total) ? live.total : live.index, cancellable: true, memory: live.client.memory,
+      label: `computing the report over ${Number.isFinite(live.total) ? live.total : live.index} frames…`,
       cancel: () => this.onCancel(live.client, 'the report was cancelled'),
     });
     const onProgress = (p) => task.update({ done: p.done, memory: p.memory, label: `computing the report: ${p.done} of ${p.total} frames` });

@@ -35,6 +35,7 @@ export class LiveView {
     // The timeline's frame: {live, frame, estimate, row} (the Worker's kept frame), or null: the
     // latest frame stepped.
     this.at = null;
+    this.background = null; // {frame, bitmap}: the camera frame under the tracks (the Camera source)
     this.plots = new Plots(elements.plots);
     this.topView = new MapView(elements.top, 'Top view', true);
     this.sideView = new MapView(elements.side, 'Side view', false);
@@ -80,6 +81,7 @@ export class LiveView {
 
   /** A new run: the 3-D view fits it afresh, the timeline follows its latest frame. */
   resetRun() {
+    this.setBackground(0, null);
     this.view3d.reset();
     this.at = null;
   }
@@ -93,6 +95,13 @@ export class LiveView {
     this.showHealth(null);
   }
 
+  /** The camera image of `frame` (an ImageBitmap, or null: none), drawn under its tracks in the
+   * robot's-eye view; the one before is closed. */
+  setBackground(frame, bitmap) {
+    if (this.background?.bitmap && this.background.bitmap !== bitmap) this.background.bitmap.close();
+    this.background = bitmap ? { frame, bitmap } : null;
+  }
+
   /** Whether the plots are due for a redraw at `now` while `live` plays. */
   plotsDue(now, live) {
     return live.done || now - this.plottedAt >= PLOT_INTERVAL_MS;
@@ -104,7 +113,9 @@ export class LiveView {
     const e = at ? at.estimate : live.latest;
     const row = at ? at.row : live.lastRow;
     const caption = cameraCaption(live, e, row, Boolean(at));
-    drawCameraView(this.elements.camera, live.input.camera, e, caption);
+    const image = e && this.background?.frame === e.frame ? this.background.bitmap : null;
+    drawCameraView(this.elements.camera, live.input.camera, e, caption, image);
+    this.elements.camera.dataset.image = image ? String(e.frame) : '';
     // What the caption says, for the tests and for assistive technology.
     if (this.elements.camera.dataset.caption !== caption[1]) this.elements.camera.dataset.caption = caption[1];
     const truthPose = e ? live.truthPoseAt(e.frame) : null;
@@ -189,7 +200,7 @@ function summaryRows(m, total, withTruth, health, atFrame = null) {
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
     ['health', health ? (health.trusted ? 'trusted' : 'NOT TRUSTED') : '—', health ? (health.trusted ? 'health-line trusted' : 'health-line untrusted') : 'health-line'],
-    ['frames', atFrame === null ? `${m.frames} of ${total}` : `${m.frames} of ${total}, up to frame ${atFrame} (timeline; health: the latest frame's)`, 'summary-frames'],
+    ['frames', `${m.frames}${Number.isFinite(total) ? ` of ${total}` : ''}${atFrame === null ? '' : `, up to frame ${atFrame} (timeline; health: the latest frame's)`}`, 'summary-frames'],
     ['reprojection RMS', `${f(m.reprojectionRms, 3)} px`],
     ['mean NIS / dof (1 if consistent)', f(m.meanNisPerDof, 3)],
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],

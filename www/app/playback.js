@@ -19,7 +19,7 @@ export class Playback {
    * `onStatus()`: the play state or the run changed; `onFailure(live, message)`: a step request
    * failed; `fps`: the element of the frames-per-second display.
    */
-  constructor({ run, shown, draw, onStatus, onFailure, fps }) {
+  constructor({ run, shown, draw, onStatus, onFailure, fps, budget }) {
     this.run = run;
     this.shown = shown;
     this.draw = draw;
@@ -31,7 +31,9 @@ export class Playback {
     this.speed = 1;
     this.carry = 0; // fractional steps owed at speeds below 1
     this.dirty = false; // a step reply came in: draw at the next animation frame
-    this.stepLog = []; // {t, n}: when step replies came in and how many frames they had
+    this.stepLog = []; // {t, n, filterMs}: when step replies came in, how many frames they had, the filter's ms a frame
+    this.drawLog = []; // {t, ms}: when the page drew, and how long it took
+    this.budgetElement = budget;
     this.tick = this.tick.bind(this);
   }
 
@@ -71,7 +73,8 @@ export class Playback {
       this.dirty = false;
       this.draw(now);
     }
-    if (this.playing && live?.ready && !live.done && !live.inFlight) {
+    // A run whose frames the page pushes (the Camera source) is not stepped on request.
+    if (this.playing && live?.ready && !live.done && !live.inFlight && !live.pushed) {
       const count = this.stepsOwed();
       if (count > 0) this.requestSteps(live, count);
     }
@@ -98,7 +101,7 @@ export class Playback {
       live.inFlight = false;
       if (live !== this.run() || reply.stale) return;
       live.apply(reply);
-      this.stepLog.push({ t: performance.now(), n: reply.rows.length });
+      this.stepLog.push({ t: performance.now(), n: reply.rows.length, filterMs: reply.filterMs });
       this.dirty = true;
       if (live.done && this.playing) {
         this.playing = false;
@@ -113,6 +116,20 @@ export class Playback {
     });
   }
 
+  /** A reply to a frame the page pushed (the Camera source): into the run, drawn at the next
+   * animation frame, counted in the fps. */
+  pushedReply(live, reply) {
+    if (live !== this.run() || reply.stale) return;
+    live.apply(reply);
+    this.stepLog.push({ t: performance.now(), n: reply.rows.length, filterMs: reply.filterMs });
+    this.dirty = true;
+    if (live.done) {
+      if (this.playing) this.endedPlaying = true;
+      this.playing = false;
+    }
+    this.onStatus();
+  }
+
   /** The Step button: pauses, and steps one frame. */
   stepOnce() {
     this.pause();
@@ -121,10 +138,33 @@ export class Playback {
     this.onStatus();
   }
 
+  /** The page drew the run in `ms` (the frame budget's drawing part). */
+  drawn(ms) {
+    this.drawLog.push({ t: performance.now(), ms });
+  }
+
+  /** The frame budget over the last second: the filter's ms per frame (in its Worker; the
+   * tracker's too for the Camera source) and the page's drawing ms per draw, beside the 16.7 ms
+   * of a 60 Hz screen. */
+  updateBudget(now) {
+    const el = this.budgetElement;
+    if (!el) return;
+    while (this.drawLog.length && this.drawLog[0].t < now - 1000) this.drawLog.shift();
+    const filter = this.stepLog.filter((e) => e.filterMs !== undefined);
+    const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
+    if (!filter.length && !this.drawLog.length) return; // keep the last figures
+    const f = filter.length ? mean(filter.map((e) => e.filterMs)) : null;
+    const d = this.drawLog.length ? mean(this.drawLog.map((e) => e.ms)) : null;
+    setText(el, `filter ${f === null ? '—' : f.toFixed(1)} ms · drawing ${d === null ? '—' : d.toFixed(1)} ms a frame`);
+    if (f !== null) el.dataset.filterMs = f.toFixed(3);
+    if (d !== null) el.dataset.drawMs = d.toFixed(3);
+  }
+
   /** Frames processed per second over the last second of step replies. */
   updateFps(now) {
     const log = this.stepLog;
     while (log.length && log[0].t < now - 1000) log.shift();
+    this.updateBudget(now);
     const el = this.fpsElement;
     if (!this.playing || log.length < 2) {
       // Keep the last measurement (data-fps) and say that it is not running now.

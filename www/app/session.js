@@ -1,4 +1,5 @@
-// The live run's data: the source (an example scene, an uploaded scene, uploaded tracks), its
+// The live run's data: the source (an example scene, an uploaded scene, uploaded tracks, the
+// Camera source's frames), its
 // defaults, the current parameters, and the current run (a LiveRun) — with the only methods that
 // change them. A change of source or parameter re-runs from frame 0 in the source's Worker.
 
@@ -123,7 +124,10 @@ export class Session {
       const { sceneJson, camera, ...input } = live.input;
       if (sceneJson) await client.request('simulate', { sceneJson, name: sourceName });
       if (live !== this.live) return;
-      const started = await client.request('start', { runId: live.id, input });
+      // The Camera source's frames come from the page (app/camera.js), tracked in the Worker.
+      const started = this.source.kind === 'camera'
+        ? await client.request('cameraStart', { runId: live.id, input, ...this.source.size })
+        : await client.request('start', { runId: live.id, input });
       if (live !== this.live) return;
       live.begin(started);
       this.onStarted(live);

@@ -27,14 +27,15 @@ export class StatusLine {
     else if (playing) state = 'playing';
     else state = live.inFlight ? 'pausing' : 'paused';
     const frame = live.latest ? live.latest.frame : '—';
-    const total = live.ready ? live.total : '…';
+    const total = !live.ready ? '…' : live.total;
     // Paused before the first frame (a change or Reset while paused): say how to go on.
     const hint = state === 'paused' && live.index === 0 ? ' — press Play to run' : '';
-    setText(el, `${state}${hint} · frame ${frame} · ${live.index} of ${total} frames · ${live.latest?.featuresInState ?? 0} features in the state`);
+    const counted = Number.isFinite(total) || total === '…' ? `${live.index} of ${total} frames` : `${live.index} frames so far`;
+    setText(el, `${state}${hint} · frame ${frame} · ${counted} · ${live.latest?.featuresInState ?? 0} features in the state`);
     if (el.title !== el.textContent) el.title = el.textContent; // the whole text, if the row cuts it
     el.dataset.state = state;
     el.dataset.frames = String(live.index);
-    el.dataset.total = String(live.total);
+    el.dataset.total = Number.isFinite(live.total) ? String(live.total) : '';
     el.dataset.run = String(runId);
     el.dataset.ransac = String(live.latest?.rejectedByRansac ?? 0); // of the frame shown
     setText(this.play, playing ? 'Pause' : 'Play');

@@ -1,6 +1,7 @@
 // The live run's Workers (worker.js, through worker-client.js):
 // - `scenes` simulates the scenes (examples, an uploaded scene) and runs them;
 // - `tracks` holds an uploaded track file (a TrackSet in its wasm memory) and runs it;
+// - `camera` tracks and filters the Camera source's frames (made when first needed);
 // - `loading` reads a new upload; only when that succeeds does it replace the Worker of its kind,
 //   so that Cancel (terminating it) leaves the previous run as it was.
 
@@ -13,6 +14,7 @@ export class Workers {
     this.tasks = tasks;
     this.scenes = new WorkerClient();
     this.tracks = null;
+    this.camera = null;
     this.loading = null;
   }
 
@@ -20,6 +22,10 @@ export class Workers {
    * (made afresh if it is gone). */
   clientFor(source) {
     if (source.kind === 'upload') return this.tracks;
+    if (source.kind === 'camera') {
+      if (!this.camera || this.camera.dead) this.camera = new WorkerClient();
+      return this.camera;
+    }
     if (!this.scenes || this.scenes.dead) this.scenes = new WorkerClient();
     return this.scenes;
   }
@@ -78,6 +84,10 @@ export class Workers {
     if (client === this.tracks) {
       this.tracks = null;
       return 'tracks';
+    }
+    if (client === this.camera) {
+      this.camera = null;
+      return 'camera';
     }
     if (client === this.scenes) {
       this.scenes = new WorkerClient();
