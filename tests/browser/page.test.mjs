@@ -1954,6 +1954,54 @@ async function main() {
       return `${names.length} s3 images: ${got.fed} tracked and filtered, ${got.tracks} tracks in the last (tracker ${got.trackerMs} ms, filter ${got.filterMs} ms a frame), the image under them (${got.levels} grey levels); ${tracks.name}: ${stats.features} features, equal to the wasm Tracker in Node; trajectory ${poses.length} poses; "${got.msg.slice(0, 80)}…"`;
     });
 
+    await check('Camera: a video file (a WebM this browser recorded of the s3 frames) plays, is tracked and filtered live, and ends with the video; Reset plays it again from frame 0', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+      // A WebM of the frames at 10 fps, recorded from a canvas (MediaRecorder), as a user's video.
+      const b64 = await page.evaluate(async (files) => {
+        const frames = [];
+        for (const name of files) frames.push(await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob()));
+        const c = document.createElement('canvas');
+        c.width = 640;
+        c.height = 480;
+        const ctx = c.getContext('2d');
+        ctx.drawImage(frames[0], 0, 0);
+        const stream = c.captureStream(10);
+        const rec = new MediaRecorder(stream, { mimeType: 'video/webm' });
+        const chunks = [];
+        rec.ondataavailable = (e) => chunks.push(e.data);
+        const stopped = new Promise((r) => (rec.onstop = r));
+        rec.start();
+        for (const f of [...frames, ...frames]) {
+          ctx.drawImage(f, 0, 0);
+          await new Promise((r) => setTimeout(r, 100));
+        }
+        rec.stop();
+        await stopped;
+        const bytes = new Uint8Array(await new Blob(chunks).arrayBuffer());
+        let bin = '';
+        for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+        return btoa(bin);
+      }, names);
+      const webm = path.join(ROOT, 'out', 's3-frames.webm');
+      await writeFile(webm, Buffer.from(b64, 'base64'));
+      const run = (await status(page)).run;
+      await page.setInputFiles('#camera-video', webm);
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done'; }, run, { timeout: 60000 });
+      const got = await page.evaluate(() => ({ ...document.getElementById('camera-budget').dataset, frames: Number(document.getElementById('status').dataset.frames), total: document.getElementById('status').dataset.total, msg: document.getElementById('camera-msg').textContent, image: document.getElementById('camera-view').dataset.image }));
+      assert(got.frames >= 5 && got.total === String(got.frames) && Number(got.fed) === got.frames && Number(got.tracks) >= 50 && got.image === String(got.frames - 1), `the video: ${JSON.stringify(got)}`);
+      assert(got.msg.startsWith('video s3-frames.webm: 640×480; intrinsics guessed'), `"${got.msg}"`);
+      const run2 = (await status(page)).run;
+      await page.click('#reset');
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done'; }, run2, { timeout: 60000 });
+      const again = await page.evaluate(() => ({ frames: Number(document.getElementById('status').dataset.frames), fed: Number(document.getElementById('camera-budget').dataset.fed) }));
+      await page.close();
+      assert(again.frames >= 5 && again.fed === again.frames, `after Reset: ${JSON.stringify(again)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `a ${(Buffer.from(b64, 'base64').length / 1024).toFixed(0)} KB WebM of 2.4 s: ${got.frames} frames tracked and filtered (${got.skipped} skipped while the worker was busy), ${got.tracks} tracks in the last; after Reset ${again.frames} again`;
+    });
+
     await check('Camera: a fake webcam (Chromium\'s Y4M capture, made of the s3 frames) runs live: tracks and a trajectory appear, the intrinsics are guessed from 60° and said so, skipped frames and the tracker\'s and filter\'s times are shown; Stop ends the run', async () => {
       const before = problems.length;
       // The Y4M: the frames' grey levels (decoded by Chromium) as its Y plane, U = V = 128.
