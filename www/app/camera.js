@@ -104,7 +104,8 @@ export class CameraInput {
   async useImages(files) {
     if (!files.length) return;
     this.stopStream();
-    files.sort((a, b) => a.name.localeCompare(b.name, 'en', { numeric: false }));
+    // By code unit, as `monoslam track` sorts a folder's names (frame10 before frame2: pad them).
+    files.sort((a, b) => (a.name < b.name ? -1 : a.name > b.name ? 1 : 0));
     try {
       const first = await decode(files[0]);
       this.natural = { width: first.width, height: first.height };
