@@ -134,7 +134,8 @@ export class CameraRun {
   feed(rgba) {
     const frame = this.index;
     const t0 = performance.now();
-    const observations = this.tracker.trackRgba(rgba);
+    const { ids, u, v } = this.tracker.trackRgba(rgba);
+    const observations = ids.map((feature, i) => ({ feature, u: u[i], v: v[i] }));
     const t1 = performance.now();
     let step = null;
     try {
