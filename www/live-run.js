@@ -23,7 +23,7 @@ export class LiveRun {
     this.summary = null; // the Runner's summary after the last frame stepped
     this.health = null; // the Runner's health (the report's `health` section), as last sent
     this.recoveries = []; // frames where the gate's recovery inflated the process noise (the last MAX_RECOVERIES_SHOWN)
-    this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position}
+    this.deleted = []; // features deleted so far (the last MAX_DELETED_SHOWN), {id, kind, position, frame}
     this.error = null; // the filter's error (a step failed)
     this.failure = null; // the run could not start (bad parameters, bad files)
     this.inFlight = false; // a step request is waiting for its reply
@@ -31,7 +31,8 @@ export class LiveRun {
 
   /** The Worker's `start` reply. */
   begin(started) {
-    this.total = started.total;
+    this.total = started.total ?? Infinity; // Infinity: frames still to come (the Camera source)
+    this.pushed = started.total === null; // frames pushed by the page (the Camera source), not stepped on request
     this.firstFrame = started.firstFrame;
     this.lastFrame = started.lastFrame;
     this.series = new Series();
@@ -69,6 +70,7 @@ export class LiveRun {
     for (const f of reply.recoveries ?? []) this.recoveries.push(f);
     if (this.recoveries.length > MAX_RECOVERIES_SHOWN) this.recoveries.splice(0, this.recoveries.length - MAX_RECOVERIES_SHOWN);
     this.index = reply.index;
+    if (reply.total !== undefined) this.total = reply.total ?? Infinity;
     this.error = reply.error;
   }
 
