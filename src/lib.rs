@@ -12,6 +12,7 @@
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
 //! | [`run`] | the engine: a run stepped frame by frame, its report, statistics and writers |
 //! | [`spec`] | the schemas of scene, camera and filter files, with defaults, units and ranges |
+//! | [`linalg`] | the SIMD products of the EKF update (AVX2 / AVX-512 detected at run time, wasm simd128) |
 //! | [`rng`] | the seeded generator, bit-identical natively and in wasm |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
 //! | [`wasm`] | the JS bindings (compiled and unit-tested on the host too): `simulate`, `runSlam`, the `Slam` class, parsers |
@@ -29,6 +30,7 @@ pub mod formats;
 pub mod fuzzing;
 pub mod geometry;
 pub mod json;
+pub mod linalg;
 pub mod metrics;
 pub mod rng;
 pub mod run;

@@ -17,6 +17,7 @@
 
 use super::measurement::Parametrization;
 use super::state::State;
+use crate::linalg::{self, Operand, Scratch, Shape};
 use nalgebra::linalg::Cholesky;
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorViewMut, Matrix2, SMatrix, Vector2};
 
@@ -68,6 +69,8 @@ pub struct Workspace {
     s: Vec<f64>,
     /// `ν`, then `L⁻¹ ν`.
     nu: Vec<f64>,
+    /// The packing buffers of the products.
+    scratch: Scratch,
 }
 
 /// `P Hᵀ` for the given measurements into `ws.b` (n × 2m), and the 2×2 innovation covariance of
@@ -214,18 +217,9 @@ pub fn iterated_update(
         }
     }
     state.x = x_i;
-    // P ← P − W Wᵀ on the upper triangle, column block by column block, each mirrored at once.
+    // P ← P − W Wᵀ on the upper triangle, each entry mirrored at once (`linalg`'s SIMD kernels).
     let k = 2 * current.len();
-    let w = DMatrixView::from_slice(&ws.b[..n * k], n, k);
-    const BLOCK: usize = 96;
-    let mut c0 = 0;
-    while c0 < n {
-        let c1 = (c0 + BLOCK).min(n);
-        let mut target = state.p.view_mut((0, c0), (c1, c1 - c0));
-        target.gemm(-1.0, &w.rows(0, c1), &w.rows(c0, c1 - c0).transpose(), 1.0);
-        mirror_columns(&mut state.p, c0, c1);
-        c0 = c1;
-    }
+    linalg::syrk_sub(state.p.as_mut_slice(), n, &ws.b[..n * k], k, &mut ws.scratch);
     Ok(nis)
 }
 
@@ -258,20 +252,8 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
         return Err(UpdateError::InnovationNotPositiveDefinite);
     }
     ws.s = l.data.into();
-    solve_lower_transposed(&mut ws.b[..n * k], n, &ws.s, k);
+    solve_lower_transposed(&mut ws.b[..n * k], n, &ws.s, k, &mut ws.scratch);
     Ok(())
-}
-
-/// Copies the upper triangle of columns `c0..c1` onto the lower triangle: `P[i, j] ← P[j, i]`
-/// for `i ∈ c0..c1`, `j < i` (done right after those columns are computed, while in cache).
-fn mirror_columns(p: &mut nalgebra::DMatrix<f64>, c0: usize, c1: usize) {
-    let n = p.nrows();
-    let data = p.as_mut_slice();
-    for j in 0..c1 {
-        for i in c0.max(j + 1)..c1 {
-            data[j * n + i] = data[i * n + j];
-        }
-    }
 }
 
 /// `W ← W L⁻ᵀ` in place for the n×k column-major `w` and the k×k lower-triangular `l`: column
@@ -284,7 +266,12 @@ fn mirror_columns(p: &mut nalgebra::DMatrix<f64>, c0: usize, c1: usize) {
 /// n = 163, 0.48 / 0.45 ms vs 0.30 / 0.30 ms at n = 301, 1.32 / 2.12 ms vs 0.89 / 0.91 ms at
 /// n = 607 (3.9 / 4.1 ms vs 3.3 / 4.0 ms at n = 1207, where `P − W Wᵀ` dominates); it also
 /// changes the last digits of the estimate, since its sums run in another order.
-fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize) {
+fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize, scratch: &mut Scratch) {
+    linalg::vectorized(|| solve_lower_transposed_inline(w, n, l, k, scratch))
+}
+
+#[inline(always)]
+fn solve_lower_transposed_inline(w: &mut [f64], n: usize, l: &[f64], k: usize, scratch: &mut Scratch) {
     const BLOCK: usize = 16;
     let mut j0 = 0;
     while j0 < k {
@@ -292,10 +279,9 @@ fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize) {
         let (done, rest) = w.split_at_mut(j0 * n);
         if j0 > 0 {
             // W[:, j0..j1] −= X[:, 0..j0] · L[j0..j1, 0..j0]ᵀ.
-            let x = DMatrixView::from_slice(done, n, j0);
-            let l_block = DMatrixView::from_slice_with_strides(&l[j0..], j1 - j0, j0, 1, k);
-            let mut target = nalgebra::DMatrixViewMut::from_slice(&mut rest[..(j1 - j0) * n], n, j1 - j0);
-            target.gemm(-1.0, &x, &l_block.transpose(), 1.0);
+            let x = Operand { data: done, ld: n, rows: n };
+            let l_block = Operand { data: &l[j0..], ld: k, rows: j1 - j0 };
+            linalg::sub_abt(&mut rest[..(j1 - j0) * n], n, x, l_block, j0, Shape::Full, scratch);
         }
         for j in j0..j1 {
             let (within, tail) = rest.split_at_mut((j - j0) * n);
@@ -326,6 +312,11 @@ fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
 /// `ws.b ← P Hᵀ`: each column is a combination of the 13 (or 10) columns of `P` where `H` is
 /// non-zero.
 fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
+    linalg::vectorized(|| compute_pht_inline(state, ms, ws))
+}
+
+#[inline(always)]
+fn compute_pht_inline(state: &State, ms: &[Measurement], ws: &mut Workspace) {
     let n = state.dim();
     let p = state.p.as_slice();
     ws.b.clear();

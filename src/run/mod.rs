@@ -7,6 +7,7 @@
 //!
 //! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
 
+pub mod bench;
 pub mod health;
 pub mod report;
 pub mod runner;

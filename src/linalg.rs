@@ -1,0 +1,491 @@
+//! The dense products of the EKF update with SIMD micro-kernels: `C ← C − A Bᵀ`, on the whole of
+//! `C` or, for the covariance update `P ← P − W Wᵀ`, on its upper triangle only (half the work of a
+//! full product) with each result copied to its mirror image, so that `P` stays exactly symmetric.
+//!
+//! The driver packs `A` into panels of `MR` rows and `B` into panels of `NR` rows (`k`
+//! consecutive short vectors each, zero-padded at the edge), and for every `MR × NR` tile of `C`
+//! (above the diagonal, for the triangle) calls a micro-kernel that keeps the tile in registers
+//! over the whole `k`, then subtracts it from `C`. The micro-kernels ([`Isa`]):
+//!
+//! | kernel | tile | where |
+//! |---|---|---|
+//! | AVX-512F, FMA | 16 × 8 (16 zmm accumulators) | x86-64, detected at run time |
+//! | AVX2 + FMA | 8 × 4 (8 ymm accumulators) | x86-64, detected at run time |
+//! | simd128 (f64x2 multiply, then add) | 4 × 4 (8 v128 accumulators) | wasm32 built with `+simd128` |
+//! | scalar | 4 × 4 | everywhere else, and the reference |
+//!
+//! Every kernel sums each entry over `l = 0, 1, …, k − 1` in order, starting from zero, and
+//! subtracts the sum from `C` once. The scalar and simd128 kernels round each product and each sum
+//! (wasm has no fused multiply-add), so they give the same bits; the x86 kernels fuse them (FMA),
+//! which changes the last bits, as `matrixmultiply`'s FMA kernels did before.
+//!
+//! [`vectorized`] runs the short elementwise loops of the update (the columns of `P Hᵀ`, the AXPYs
+//! of the triangular solve) compiled for AVX2 where the CPU has it: elementwise loops vectorise
+//! without reordering any sum, so their results are the same bits as the scalar loops.
+
+use std::sync::OnceLock;
+
+/// A family of micro-kernels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// Plain Rust, one product and one sum at a time.
+    Scalar,
+    /// x86-64 AVX2 with FMA, 4 lanes.
+    Avx2,
+    /// x86-64 AVX-512F (with FMA), 8 lanes.
+    Avx512,
+    /// wasm32 SIMD128, 2 lanes, no FMA.
+    Simd128,
+}
+
+impl Isa {
+    /// The fastest family this machine (or this wasm build) runs, detected once.
+    pub fn detected() -> Isa {
+        static DETECTED: OnceLock<Isa> = OnceLock::new();
+        *DETECTED.get_or_init(|| *Isa::available().last().expect("the scalar kernel is always there"))
+    }
+
+    /// Every family this machine runs, slowest first (the scalar one first).
+    pub fn available() -> Vec<Isa> {
+        #[allow(unused_mut)]
+        let mut v = vec![Isa::Scalar];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                v.push(Isa::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                v.push(Isa::Avx512);
+            }
+        }
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        v.push(Isa::Simd128);
+        v
+    }
+
+    /// Its name as the README and the benches print it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Scalar => "scalar",
+            Isa::Avx2 => "avx2+fma",
+            Isa::Avx512 => "avx512f",
+            Isa::Simd128 => "simd128",
+        }
+    }
+}
+
+/// Which entries of `C` a product writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shape {
+    /// All of them.
+    Full,
+    /// `C` is square: the upper triangle (diagonal included) is computed and each entry above the
+    /// diagonal is copied to its mirror image below it. The lower triangle is not read.
+    UpperMirrored,
+}
+
+/// Packing buffers, kept from call to call so that the products do not allocate.
+#[derive(Clone, Debug, Default)]
+pub struct Scratch {
+    a: Vec<f64>,
+    b: Vec<f64>,
+}
+
+/// A column-major matrix operand: `rows × cols` entries with column stride `ld`.
+#[derive(Clone, Copy, Debug)]
+pub struct Operand<'a> {
+    /// The entries, `data[i + j·ld]` for row `i`, column `j`.
+    pub data: &'a [f64],
+    /// The column stride (at least `rows`).
+    pub ld: usize,
+    /// The number of rows.
+    pub rows: usize,
+}
+
+/// `C ← C − A Bᵀ` with [`Isa::detected`]'s kernels: `c` is column-major with stride `ldc`, of size
+/// `a.rows × b.rows`; `A` and `B` have `k` columns. See [`sub_abt_with`].
+pub fn sub_abt(c: &mut [f64], ldc: usize, a: Operand, b: Operand, k: usize, shape: Shape, scratch: &mut Scratch) {
+    sub_abt_with(Isa::detected(), c, ldc, a, b, k, shape, scratch)
+}
+
+/// `C ← C − A Bᵀ` with the kernels of `isa` (which must be in [`Isa::available`]).
+///
+/// # Panics
+/// If an operand's slice is too short for its size and stride, if the shape is
+/// [`Shape::UpperMirrored`] and `C` is not square, or if `isa` is not available here.
+#[allow(clippy::too_many_arguments)]
+pub fn sub_abt_with(
+    isa: Isa,
+    c: &mut [f64],
+    ldc: usize,
+    a: Operand,
+    b: Operand,
+    k: usize,
+    shape: Shape,
+    scratch: &mut Scratch,
+) {
+    let (m, n) = (a.rows, b.rows);
+    if m == 0 || n == 0 || k == 0 {
+        return;
+    }
+    assert!(ldc >= m && c.len() >= ldc * (n - 1) + m, "C is too short");
+    for (op, what) in [(a, "A"), (b, "B")] {
+        assert!(op.ld >= op.rows && op.data.len() >= op.ld * (k - 1) + op.rows, "{what} is too short");
+    }
+    assert!(shape == Shape::Full || m == n, "the triangle needs a square C");
+    assert!(Isa::available().contains(&isa), "the {} kernels do not run here", isa.name());
+    match isa {
+        Isa::Scalar => drive::<4, 4>(kernel_scalar::<4, 4>, c, ldc, a, b, k, shape, scratch),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, c, ldc, a, b, k, shape, scratch),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => drive::<16, 8>(x86::kernel_avx512, c, ldc, a, b, k, shape, scratch),
+        #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+        Isa::Simd128 => drive::<4, 4>(wasm::kernel_simd128, c, ldc, a, b, k, shape, scratch),
+        #[allow(unreachable_patterns)]
+        _ => unreachable!("checked above"),
+    }
+}
+
+/// `P ← P − W Wᵀ` for the symmetric n×n `p` and the n×k `w` (both column-major, packed), on the
+/// upper triangle, mirrored.
+pub fn syrk_sub(p: &mut [f64], n: usize, w: &[f64], k: usize, scratch: &mut Scratch) {
+    let w = Operand { data: w, ld: n, rows: n };
+    sub_abt(p, n, w, w, k, Shape::UpperMirrored, scratch)
+}
+
+/// Runs `f` compiled for AVX2 where the CPU has it (wasm: as built, with `+simd128` the page's
+/// build), so that the elementwise loops inlined into it vectorise 4 lanes wide. The results are
+/// the same bits either way (elementwise loops are not reordered).
+#[inline(always)]
+pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
+    #[cfg(target_arch = "x86_64")]
+    if Isa::detected() != Isa::Scalar {
+        // SAFETY: AVX2 was detected at run time.
+        return unsafe { x86::with_avx2(f) };
+    }
+    f()
+}
+
+/// A micro-kernel: `out[c·MR + r] = Σ_l a[l·MR + r] · b[l·NR + c]` for the packed panels `a`
+/// (k × MR) and `b` (k × NR).
+type Kernel = unsafe fn(usize, *const f64, *const f64, *mut f64);
+
+/// Packs the `rows × k` operand into panels of `R` rows: `dst[p·R·k + l·R + r] = src[p·R + r, l]`,
+/// zero past the last row.
+fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
+    let panels = src.rows.div_ceil(R);
+    dst.clear();
+    dst.resize(panels * R * k, 0.0);
+    for p in 0..panels {
+        let r0 = p * R;
+        let rn = R.min(src.rows - r0);
+        let panel = &mut dst[p * R * k..(p + 1) * R * k];
+        for l in 0..k {
+            let col = &src.data[l * src.ld + r0..l * src.ld + r0 + rn];
+            panel[l * R..l * R + rn].copy_from_slice(col);
+        }
+    }
+}
+
+/// The blocked product of [`sub_abt_with`] with `MR × NR` tiles.
+#[allow(clippy::too_many_arguments)]
+fn drive<const MR: usize, const NR: usize>(
+    kernel: Kernel,
+    c: &mut [f64],
+    ldc: usize,
+    a: Operand,
+    b: Operand,
+    k: usize,
+    shape: Shape,
+    scratch: &mut Scratch,
+) {
+    let (m, n) = (a.rows, b.rows);
+    let upper = shape == Shape::UpperMirrored;
+    pack::<MR>(&mut scratch.a, a, k);
+    pack::<NR>(&mut scratch.b, b, k);
+    let mut out = [0.0f64; 128];
+    assert!(MR * NR <= out.len() && 64 % NR == 0);
+    // Blocks of NC columns; in each, row panel by row panel, the tiles along the row. So the writes
+    // of a block stay within NC columns of C, and those of the mirror image go down MR columns
+    // in runs of NC entries (not across all the columns for each tile, which thrashes the TLB).
+    const NC: usize = 64;
+    for jb in (0..n).step_by(NC) {
+        let jb_end = (jb + NC).min(n);
+        // For the triangle, the row panels that reach row jb_end − 1.
+        let i_end = if upper { jb_end.min(m) } else { m };
+        for ip in 0..i_end.div_ceil(MR) {
+            let i0 = ip * MR;
+            let im = MR.min(m - i0);
+            let a_panel = &scratch.a[ip * MR * k..(ip + 1) * MR * k];
+            for jp in jb / NR..jb_end.div_ceil(NR) {
+                let j0 = jp * NR;
+                let jn = NR.min(n - j0);
+                if upper && i0 >= j0 + jn {
+                    continue;
+                }
+                let b_panel = &scratch.b[jp * NR * k..(jp + 1) * NR * k];
+                // SAFETY: both panels hold k·MR and k·NR entries, `out` at least MR·NR, and the kernel
+                // only runs where `sub_abt_with` found its instruction set.
+                unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), out.as_mut_ptr()) };
+                // `out` becomes the tile's new values (rows i ≤ j only, on the triangle).
+                for cc in 0..jn {
+                    let j = j0 + cc;
+                    let rows = if upper { im.min((j + 1).saturating_sub(i0)) } else { im };
+                    let col = &mut c[j * ldc + i0..j * ldc + i0 + rows];
+                    for (v, s) in col.iter_mut().zip(&mut out[cc * MR..cc * MR + rows]) {
+                        *s = *v - *s;
+                        *v = *s;
+                    }
+                }
+                if upper {
+                    // The mirror image of the entries above the diagonal, C[j, i] ← C[i, j] for i < j,
+                    // written along column i (contiguous over j).
+                    for r in 0..im {
+                        let i = i0 + r;
+                        let from = j0.max(i + 1);
+                        if from < j0 + jn {
+                            let row = &mut c[i * ldc + from..i * ldc + j0 + jn];
+                            for (v, cc) in row.iter_mut().zip(from - j0..) {
+                                *v = out[cc * MR + r];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The reference kernel: each entry summed in `l` order, products and sums rounded one by one.
+///
+/// # Safety
+/// `a` holds `k·MR` entries, `b` `k·NR`, `out` `MR·NR`.
+unsafe fn kernel_scalar<const MR: usize, const NR: usize>(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+    let mut acc = [[0.0f64; MR]; NR];
+    // SAFETY: the caller's sizes.
+    let (a, b) = unsafe { (std::slice::from_raw_parts(a, k * MR), std::slice::from_raw_parts(b, k * NR)) };
+    for l in 0..k {
+        let av = &a[l * MR..(l + 1) * MR];
+        for (c, acc_c) in acc.iter_mut().enumerate() {
+            let bv = b[l * NR + c];
+            for (s, x) in acc_c.iter_mut().zip(av) {
+                *s += x * bv;
+            }
+        }
+    }
+    for (c, acc_c) in acc.iter().enumerate() {
+        for (r, s) in acc_c.iter().enumerate() {
+            // SAFETY: c·MR + r < MR·NR.
+            unsafe { *out.add(c * MR + r) = *s };
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use std::arch::x86_64::*;
+
+    /// `f` compiled with AVX2 (inlined into this function).
+    ///
+    /// # Safety
+    /// The CPU has AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn with_avx2<R>(f: impl FnOnce() -> R) -> R {
+        f()
+    }
+
+    /// 8 × 4 tile: two ymm of `a` by four broadcasts of `b` per `l`, 8 accumulators.
+    ///
+    /// # Safety
+    /// AVX2 and FMA are there; `a` holds `8k` entries, `b` `4k`, `out` 32.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn kernel_avx2(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = [_mm256_setzero_pd(); 8];
+            for l in 0..k {
+                let a0 = _mm256_loadu_pd(a.add(8 * l));
+                let a1 = _mm256_loadu_pd(a.add(8 * l + 4));
+                for c in 0..4 {
+                    let bc = _mm256_broadcast_sd(&*b.add(4 * l + c));
+                    acc[2 * c] = _mm256_fmadd_pd(a0, bc, acc[2 * c]);
+                    acc[2 * c + 1] = _mm256_fmadd_pd(a1, bc, acc[2 * c + 1]);
+                }
+            }
+            for (i, v) in acc.iter().enumerate() {
+                _mm256_storeu_pd(out.add(4 * i), *v);
+            }
+        }
+    }
+
+    /// 16 × 8 tile: two zmm of `a` by eight broadcasts of `b` per `l`, 16 accumulators.
+    ///
+    /// # Safety
+    /// AVX-512F is there; `a` holds `16k` entries, `b` `8k`, `out` 128.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn kernel_avx512(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = [_mm512_setzero_pd(); 16];
+            for l in 0..k {
+                let a0 = _mm512_loadu_pd(a.add(16 * l));
+                let a1 = _mm512_loadu_pd(a.add(16 * l + 8));
+                for c in 0..8 {
+                    let bc = _mm512_set1_pd(*b.add(8 * l + c));
+                    acc[2 * c] = _mm512_fmadd_pd(a0, bc, acc[2 * c]);
+                    acc[2 * c + 1] = _mm512_fmadd_pd(a1, bc, acc[2 * c + 1]);
+                }
+            }
+            for (i, v) in acc.iter().enumerate() {
+                _mm512_storeu_pd(out.add(8 * i), *v);
+            }
+        }
+    }
+}
+
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod wasm {
+    use core::arch::wasm32::*;
+
+    /// 4 × 4 tile: two f64x2 of `a` by four splats of `b` per `l`, 8 accumulators; a multiply then
+    /// an add (the scalar kernel's rounding).
+    ///
+    /// # Safety
+    /// `a` holds `4k` entries, `b` `4k`, `out` 16.
+    pub(super) unsafe fn kernel_simd128(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = [f64x2_splat(0.0); 8];
+            for l in 0..k {
+                let a0 = v128_load(a.add(4 * l) as *const v128);
+                let a1 = v128_load(a.add(4 * l + 2) as *const v128);
+                for c in 0..4 {
+                    let bc = f64x2_splat(*b.add(4 * l + c));
+                    acc[2 * c] = f64x2_add(acc[2 * c], f64x2_mul(a0, bc));
+                    acc[2 * c + 1] = f64x2_add(acc[2 * c + 1], f64x2_mul(a1, bc));
+                }
+            }
+            for (i, v) in acc.iter().enumerate() {
+                v128_store(out.add(2 * i) as *mut v128, *v);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand_chacha::ChaCha8Rng;
+    use rand_chacha::rand_core::{RngCore, SeedableRng};
+
+    fn random(rng: &mut ChaCha8Rng, len: usize) -> Vec<f64> {
+        (0..len).map(|_| (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0).collect()
+    }
+
+    /// The plain triple loop: `C[i, j] − Σ_l A[i, l] B[j, l]`.
+    fn reference(c: &[f64], ldc: usize, a: Operand, b: Operand, k: usize) -> Vec<f64> {
+        let mut out = c.to_vec();
+        for j in 0..b.rows {
+            for i in 0..a.rows {
+                let s: f64 = (0..k).map(|l| a.data[i + l * a.ld] * b.data[j + l * b.ld]).sum();
+                out[i + j * ldc] -= s;
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn every_kernel_matches_the_triple_loop_on_odd_sizes() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut scratch = Scratch::default();
+        for &(m, n, k) in &[(1, 1, 1), (3, 5, 1), (17, 9, 2), (33, 31, 7), (64, 64, 60), (101, 23, 13), (5, 130, 3)] {
+            for extra in [0, 3] {
+                let (lda, ldb, ldc) = (m + extra, n + extra, m + 2 * extra);
+                let a = random(&mut rng, lda * k);
+                let b = random(&mut rng, ldb * k);
+                let c0 = random(&mut rng, ldc * n);
+                let (oa, ob) = (Operand { data: &a, ld: lda, rows: m }, Operand { data: &b, ld: ldb, rows: n });
+                let want = reference(&c0, ldc, oa, ob, k);
+                for isa in Isa::available() {
+                    let mut c = c0.clone();
+                    sub_abt_with(isa, &mut c, ldc, oa, ob, k, Shape::Full, &mut scratch);
+                    for j in 0..n {
+                        for i in 0..ldc {
+                            let (g, w) = (c[i + j * ldc], want[i + j * ldc]);
+                            if i >= m {
+                                assert_eq!(g, c0[i + j * ldc], "{isa:?}: padding row {i} untouched");
+                            } else {
+                                assert!(
+                                    (g - w).abs() <= 1e-13 * k as f64,
+                                    "{isa:?} {m}×{n}×{k} at ({i}, {j}): {g} vs {w}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_triangle_is_computed_mirrored_and_the_lower_half_is_not_read() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut scratch = Scratch::default();
+        for &(n, k) in &[(1, 1), (2, 3), (7, 1), (13, 26), (40, 9), (129, 50), (613, 94)] {
+            let w = random(&mut rng, n * k);
+            let mut p0 = random(&mut rng, n * n);
+            for j in 0..n {
+                for i in 0..j {
+                    p0[j + i * n] = p0[i + j * n];
+                }
+            }
+            let ow = Operand { data: &w, ld: n, rows: n };
+            let want = reference(&p0, n, ow, ow, k);
+            // The lower triangle holds garbage: it must be overwritten, not read.
+            let mut garbage = p0.clone();
+            for j in 0..n {
+                for i in j + 1..n {
+                    garbage[i + j * n] = f64::NAN;
+                }
+            }
+            for isa in Isa::available() {
+                let mut p = garbage.clone();
+                sub_abt_with(isa, &mut p, n, ow, ow, k, Shape::UpperMirrored, &mut scratch);
+                for j in 0..n {
+                    for i in 0..n {
+                        let (g, e) = (p[i + j * n], want[i.min(j) + i.max(j) * n]);
+                        assert!((g - e).abs() <= 1e-13 * k as f64, "{isa:?} n {n} k {k} ({i}, {j}): {g} vs {e}");
+                        assert_eq!(g.to_bits(), p[j + i * n].to_bits(), "exactly symmetric");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn kernels_without_fma_give_the_scalar_bits() {
+        // The scalar kernel is the triple loop's order: the same bits as a left-to-right sum.
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let (m, n, k) = (37, 11, 29);
+        let a = random(&mut rng, m * k);
+        let b = random(&mut rng, n * k);
+        let c0 = random(&mut rng, m * n);
+        let (oa, ob) = (Operand { data: &a, ld: m, rows: m }, Operand { data: &b, ld: n, rows: n });
+        let mut want = c0.clone();
+        for j in 0..n {
+            for i in 0..m {
+                let mut s = 0.0;
+                for l in 0..k {
+                    s += a[i + l * m] * b[j + l * n];
+                }
+                want[i + j * m] -= s;
+            }
+        }
+        for isa in Isa::available().into_iter().filter(|i| matches!(i, Isa::Scalar | Isa::Simd128)) {
+            let mut c = c0.clone();
+            sub_abt_with(isa, &mut c, m, oa, ob, k, Shape::Full, &mut Scratch::default());
+            assert_eq!(c, want, "{isa:?}");
+        }
+    }
+}
