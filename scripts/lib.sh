@@ -101,9 +101,16 @@ ensure_shellcheck() {
     fi
 }
 
-# Builds pkg/ (release, wasm-opt from npm's binaryen) for the page.
+# Builds the page's two wasm packages (release, wasm-opt from npm's binaryen): pkg/ with SIMD128
+# (.cargo/config.toml's flags) and pkg-scalar/ without, for browsers that lack it (the page picks
+# one at load, www/wasm-loader.js). The scalar build has its own target directory, so that the
+# two flag sets do not rebuild each other's crates.
 build_pkg() {
-    step "building pkg/ with wasm-pack"
+    step "building pkg/ (SIMD128) with wasm-pack"
     local build=(wasm-pack build --release --target web --out-dir pkg --no-pack)
-    if dry_run; then echo "would run: ${build[*]}"; else "${build[@]}"; fi
+    local scalar=(env RUSTFLAGS="-C target-feature=-simd128" CARGO_TARGET_DIR=target/wasm-scalar
+        wasm-pack build --release --target web --out-dir pkg-scalar --no-pack)
+    if dry_run; then echo "would run: ${build[*]}"; else "${build[@]}" || return 1; fi
+    step "building pkg-scalar/ (no SIMD) with wasm-pack"
+    if dry_run; then echo "would run: ${scalar[*]}"; else "${scalar[@]}"; fi
 }

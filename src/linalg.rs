@@ -135,13 +135,13 @@ pub fn sub_abt_with(
     assert!(shape == Shape::Full || m == n, "the triangle needs a square C");
     assert!(Isa::available().contains(&isa), "the {} kernels do not run here", isa.name());
     match isa {
-        Isa::Scalar => drive::<4, 4>(kernel_scalar::<4, 4>, c, ldc, a, b, k, shape, scratch),
+        Isa::Scalar => drive::<4, 4>(kernel_scalar::<4, 4>, None, c, ldc, a, b, k, shape, scratch),
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, c, ldc, a, b, k, shape, scratch),
+        Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, None, c, ldc, a, b, k, shape, scratch),
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => drive::<16, 8>(x86::kernel_avx512, c, ldc, a, b, k, shape, scratch),
+        Isa::Avx512 => drive::<16, 8>(x86::kernel_avx512, None, c, ldc, a, b, k, shape, scratch),
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Isa::Simd128 => drive::<4, 4>(wasm::kernel_simd128, c, ldc, a, b, k, shape, scratch),
+        Isa::Simd128 => drive::<4, 4>(wasm::kernel_simd128, Some(wasm::tile_simd128), c, ldc, a, b, k, shape, scratch),
         #[allow(unreachable_patterns)]
         _ => unreachable!("checked above"),
     }
@@ -171,6 +171,11 @@ pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
 /// (k × MR) and `b` (k × NR).
 type Kernel = unsafe fn(usize, *const f64, *const f64, *mut f64);
 
+/// A micro-kernel that also writes a whole tile: as [`Kernel`], then `C[i0.., j0..] −= out` for
+/// the `MR × NR` tile of `C` at `c` (column stride `ldc`) and, with `mirror`, the transposed tile
+/// to `c_mirror` (the tile `C[j0.., i0..]`, all of it above the diagonal).
+type TileKernel = unsafe fn(usize, *const f64, *const f64, *mut f64, *mut f64, *mut f64, usize, bool);
+
 /// Packs the `rows × k` operand into panels of `R` rows: `dst[p·R·k + l·R + r] = src[p·R + r, l]`,
 /// zero past the last row.
 fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
@@ -183,7 +188,16 @@ fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
         let panel = &mut dst[p * R * k..(p + 1) * R * k];
         for l in 0..k {
             let col = &src.data[l * src.ld + r0..l * src.ld + r0 + rn];
-            panel[l * R..l * R + rn].copy_from_slice(col);
+            let dst = &mut panel[l * R..(l + 1) * R];
+            if rn == R {
+                // A fixed-size copy: moves, not a call to memcpy for R entries (slow in wasm).
+                let (d, c): (&mut [f64; R], &[f64; R]) = (dst.try_into().unwrap(), col.try_into().unwrap());
+                *d = *c;
+            } else {
+                for (d, c) in dst.iter_mut().zip(col) {
+                    *d = *c;
+                }
+            }
         }
     }
 }
@@ -192,6 +206,7 @@ fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
 #[allow(clippy::too_many_arguments)]
 fn drive<const MR: usize, const NR: usize>(
     kernel: Kernel,
+    tile_kernel: Option<TileKernel>,
     c: &mut [f64],
     ldc: usize,
     a: Operand,
@@ -225,6 +240,34 @@ fn drive<const MR: usize, const NR: usize>(
                     continue;
                 }
                 let b_panel = &scratch.b[jp * NR * k..(jp + 1) * NR * k];
+                if let Some(tile) = tile_kernel
+                    && im == MR
+                    && jn == NR
+                    && (!upper || i0 + MR <= j0)
+                {
+                    // A whole tile (above the diagonal, on the triangle): the kernel writes it.
+                    let tile_at = j0 * ldc + i0;
+                    let mirror_at = i0 * ldc + j0;
+                    assert!(tile_at + (NR - 1) * ldc + MR <= c.len());
+                    assert!(!upper || mirror_at + (MR - 1) * ldc + NR <= c.len());
+                    let base = c.as_mut_ptr();
+                    let mirror_ptr = if upper { base.wrapping_add(mirror_at) } else { std::ptr::null_mut() };
+                    // SAFETY: the panels as below; both tiles lie inside `c` (checked above) and do
+                    // not overlap when mirrored (one is above the diagonal, the other below).
+                    unsafe {
+                        tile(
+                            k,
+                            a_panel.as_ptr(),
+                            b_panel.as_ptr(),
+                            out.as_mut_ptr(),
+                            base.add(tile_at),
+                            mirror_ptr,
+                            ldc,
+                            upper,
+                        )
+                    };
+                    continue;
+                }
                 // SAFETY: both panels hold k·MR and k·NR entries, `out` at least MR·NR, and the kernel
                 // only runs where `sub_abt_with` found its instruction set.
                 unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), out.as_mut_ptr()) };
@@ -361,13 +404,67 @@ mod wasm {
                 let a0 = v128_load(a.add(4 * l) as *const v128);
                 let a1 = v128_load(a.add(4 * l + 2) as *const v128);
                 for c in 0..4 {
-                    let bc = f64x2_splat(*b.add(4 * l + c));
+                    let bc = v128_load64_splat(b.add(4 * l + c) as *const u64);
                     acc[2 * c] = f64x2_add(acc[2 * c], f64x2_mul(a0, bc));
                     acc[2 * c + 1] = f64x2_add(acc[2 * c + 1], f64x2_mul(a1, bc));
                 }
             }
             for (i, v) in acc.iter().enumerate() {
                 v128_store(out.add(2 * i) as *mut v128, *v);
+            }
+        }
+    }
+
+    /// [`kernel_simd128`] and the tile's write: `C −= acc` two rows at a time and, with `mirror`,
+    /// the 2 × 2 blocks transposed (two shuffles) into the mirror tile.
+    ///
+    /// # Safety
+    /// As [`kernel_simd128`]; `c` and `c_mirror` point at 4 × 4 tiles of stride `ldc` that do
+    /// not overlap.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn tile_simd128(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        _out: *mut f64,
+        c: *mut f64,
+        c_mirror: *mut f64,
+        ldc: usize,
+        mirror: bool,
+    ) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = [f64x2_splat(0.0); 8];
+            for l in 0..k {
+                let a0 = v128_load(a.add(4 * l) as *const v128);
+                let a1 = v128_load(a.add(4 * l + 2) as *const v128);
+                for c in 0..4 {
+                    let bc = v128_load64_splat(b.add(4 * l + c) as *const u64);
+                    acc[2 * c] = f64x2_add(acc[2 * c], f64x2_mul(a0, bc));
+                    acc[2 * c + 1] = f64x2_add(acc[2 * c + 1], f64x2_mul(a1, bc));
+                }
+            }
+            // acc[2c + h] holds rows 2h, 2h + 1 of column c.
+            let mut res = [f64x2_splat(0.0); 8];
+            for col in 0..4 {
+                for h in 0..2 {
+                    let at = c.add(col * ldc + 2 * h) as *mut v128;
+                    let v = f64x2_sub(v128_load(at), acc[2 * col + h]);
+                    v128_store(at, v);
+                    res[2 * col + h] = v;
+                }
+            }
+            if mirror {
+                // Mirror column r (row r of the tile) = (res[c][r] for c in 0..4), in pairs of columns.
+                for h in 0..2 {
+                    for cp in 0..2 {
+                        let (x, y) = (res[2 * (2 * cp) + h], res[2 * (2 * cp + 1) + h]);
+                        let lo = i64x2_shuffle::<0, 2>(x, y);
+                        let hi = i64x2_shuffle::<1, 3>(x, y);
+                        v128_store(c_mirror.add((2 * h) * ldc + 2 * cp) as *mut v128, lo);
+                        v128_store(c_mirror.add((2 * h + 1) * ldc + 2 * cp) as *mut v128, hi);
+                    }
+                }
             }
         }
     }

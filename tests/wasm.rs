@@ -347,3 +347,36 @@ fn scene_from_trajectory_makes_a_scene_that_simulates() {
     );
     assert!(e.starts_with("bad.tum:2"), "{e}");
 }
+
+/// The simd128 kernels give the scalar kernels' bits (wasm has no FMA; both sum in the same
+/// order), on the full product and on the mirrored triangle, with edge tiles and tiny `k`.
+#[wasm_bindgen_test]
+fn the_simd128_kernels_give_the_scalar_bits() {
+    use monoslam::linalg::{Isa, Operand, Scratch, Shape, sub_abt_with};
+    assert_eq!(Isa::detected(), Isa::Simd128, "the wasm tests are built with +simd128 (.cargo/config.toml)");
+    let mut state = 0x9E37_79B9_7F4A_7C15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for &(n, k) in &[(1, 1), (5, 2), (16, 3), (37, 20), (101, 58)] {
+        let w: Vec<f64> = (0..n * k).map(|_| next()).collect();
+        let mut p0: Vec<f64> = (0..n * n).map(|_| next()).collect();
+        for j in 0..n {
+            for i in 0..j {
+                p0[j + i * n] = p0[i + j * n];
+            }
+        }
+        let op = Operand { data: &w, ld: n, rows: n };
+        for shape in [Shape::Full, Shape::UpperMirrored] {
+            let run = |isa| {
+                let mut p = p0.clone();
+                sub_abt_with(isa, &mut p, n, op, op, k, shape, &mut Scratch::default());
+                p.iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+            };
+            assert_eq!(run(Isa::Simd128), run(Isa::Scalar), "n {n} k {k} {shape:?}");
+        }
+    }
+}

@@ -16,7 +16,7 @@
 // shows (rows, summary, files) are the wasm Runner's. While the Experiments tab is shown the live
 // run is neither stepped nor drawn; it goes on where it was when its tab comes back.
 
-import init, * as wasm from '../pkg/monoslam.js';
+import { init, wasm } from './wasm-loader.js';
 import { fromQuery, initParams } from './params.js';
 import { presetOf } from './presets.js';
 import { ParamPanel } from './panel.js';

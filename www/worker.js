@@ -26,7 +26,7 @@
 // run that is no longer the current one replies `{stale: true}`. A filter that fails in a step
 // is not a failed request: `error` says why, `rows` has the frames before it.
 
-import init, * as wasm from '../pkg/monoslam.js';
+import { init, wasm } from './wasm-loader.js';
 import { Run } from './engine.js';
 
 /** Bytes read from an uploaded file at a time. */

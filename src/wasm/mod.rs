@@ -19,11 +19,13 @@
 //! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
 //! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
 //! | `filterSchema()`, `spread(values)`, `chi2Band(dof)` | the filter's fields; sweep statistics; χ² bands |
+//! | `new StepBench(sceneJson, features, measured)`, `.prepare()`, `.run()`, `StepBench.kernels()` | the case of `cargo bench --bench step`, for `benches/wasm-step.mjs` |
 //!
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
-//! [`experiment`] (sweeps), and `core` (the logic in plain Rust, tested on the host).
+//! [`experiment`] (sweeps), [`bench`] (the step benchmark), and `core` (the logic in plain Rust, tested on the host).
 
+pub mod bench;
 mod core;
 pub mod experiment;
 pub mod filter;

@@ -25,7 +25,7 @@ import { mkdir, readFile, readdir, writeFile } from 'node:fs/promises';
 import { closeSync, existsSync, openSync, renameSync, rmSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
-import init, * as wasm from '../../pkg/monoslam.js';
+import { init, wasm, packageDir } from '../../www/wasm-loader.js';
 import { Run } from '../../www/engine.js';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
@@ -585,7 +585,7 @@ async function unnamedInAxTree(page) {
 // ---- the cases ----------------------------------------------------------------------------------
 
 async function main() {
-  await init({ module_or_path: await readFile(path.join(ROOT, 'pkg', 'monoslam_bg.wasm')) });
+  await init({ module_or_path: await readFile(path.join(ROOT, packageDir, 'monoslam_bg.wasm')) });
   initParams(wasm); // as the page does before its panel is built
   await mkdir(SHOTS, { recursive: true });
   // The DOM-free parts first, in Node: they are the page's maths.
