@@ -14,6 +14,21 @@ pub const REJECTED_SHARE_HIGH: f64 = 0.3;
 pub const RECOVERY_SHARE_HIGH: f64 = 0.05;
 /// At most this many stretches of blind frames are listed one by one.
 pub const MAX_LISTED_STRETCHES: usize = 5;
+/// A step estimated above this many floating-point operations ([`estimated_step_flops`]) is
+/// slow: 2·10⁸ is about a 30 fps frame (33 ms) of the filter in the page's wasm (SIMD128, about
+/// 6 GFLOP/s in the covariance update) and 5–10 ms natively (README, "Speed"). The default
+/// `max_features` (100) with 50 measured is 3.8·10⁷; 200 features with 60 measured 1.8·10⁸.
+pub const STEP_FLOP_BUDGET: f64 = 2e8;
+
+/// The floating-point operations of a step's covariance update `P ← P − W Wᵀ` (its `O(n²)` part,
+/// most of a step's time once the state holds more than a few dozen features), from the report
+/// line alone: `n (n + 1) k` with `k = 2 · measured` and `n = 13 + 6 · features_in_state` (every
+/// feature counted as inverse depth: an upper bound when some are XYZ). An estimate from counts,
+/// not a clock, so that the health of a run is the same on every machine.
+pub fn estimated_step_flops(features_in_state: usize, measured: usize) -> f64 {
+    let n = (crate::ekf::motion::CAMERA_DIM + 6 * features_in_state) as f64;
+    n * (n + 1.0) * (2 * measured) as f64
+}
 
 /// What a warning is about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -32,6 +47,9 @@ pub enum WarningKind {
     /// The state reached its limit of features ([`crate::spec::filter::MAX_STATE_FEATURES`]):
     /// no more were added, and each step was slow.
     StateLimit,
+    /// Steps whose estimated cost ([`estimated_step_flops`]) exceeds [`STEP_FLOP_BUDGET`]: the
+    /// state is so large, with so many measured, that a step takes far longer than a frame.
+    SlowSteps,
 }
 
 /// One warning about a run.
@@ -144,6 +162,33 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             ),
         });
     }
+    let slow: Vec<&FrameReport> =
+        per_frame.iter().filter(|f| estimated_step_flops(f.features_in_state, f.measured) > STEP_FLOP_BUDGET).collect();
+    if let (Some(a), Some(b)) = (slow.first(), slow.last()) {
+        let worst = slow
+            .iter()
+            .max_by(|x, y| {
+                estimated_step_flops(x.features_in_state, x.measured)
+                    .total_cmp(&estimated_step_flops(y.features_in_state, y.measured))
+            })
+            .expect("not empty");
+        let flops = estimated_step_flops(worst.features_in_state, worst.measured);
+        warnings.push(Warning {
+            kind: WarningKind::SlowSteps,
+            frames: [a.frame, b.frame],
+            message: format!(
+                "{}: {} steps cost more than {:.0e} operations each (up to {flops:.1e} at frame {}, {} features in the state, {} measured; a step then takes about {:.0} ms in the page, {:.0} natively): set max_features to 100–200 or target_measured lower",
+                span(a.frame, b.frame),
+                slow.len(),
+                STEP_FLOP_BUDGET,
+                worst.frame,
+                worst.features_in_state,
+                worst.measured,
+                flops / STEP_FLOP_BUDGET * 33.0,
+                flops / STEP_FLOP_BUDGET * 7.0,
+            ),
+        });
+    }
     if let Some(message) = failure {
         warnings.push(Warning {
             kind: WarningKind::Failed,
@@ -151,8 +196,10 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             message: message.to_string(),
         });
     }
-    // A recovery or a full state is said, but does not make the estimate wrong.
-    let trusted = warnings.iter().all(|w| matches!(w.kind, WarningKind::Recoveries | WarningKind::StateLimit));
+    // A recovery, a full state or slow steps are said, but do not make the estimate wrong.
+    let trusted = warnings
+        .iter()
+        .all(|w| matches!(w.kind, WarningKind::Recoveries | WarningKind::StateLimit | WarningKind::SlowSteps));
     Health { blind_frames: blind.len(), rejected_share, recovery_frames, trusted, warnings }
 }
 
@@ -235,8 +282,36 @@ mod tests {
         assert!(h.trusted, "{h:?}");
         assert_eq!(
             (h.warnings.len(), h.warnings[0].kind, h.warnings[0].frames),
-            (1, WarningKind::StateLimit, [12, 19])
+            (2, WarningKind::StateLimit, [12, 19])
         );
+        // 6013² · 40 operations a step: slow too.
+        assert_eq!((h.warnings[1].kind, h.warnings[1].frames), (WarningKind::SlowSteps, [12, 19]));
         assert!(h.warnings[0].message.starts_with("frames 12–19: the state held its limit of 1000 features"));
+    }
+
+    #[test]
+    fn the_step_cost_is_n_squared_m_and_over_budget_steps_are_said() {
+        // n = 613 (100 inverse-depth features), 50 measured: 613 · 614 · 100.
+        assert_eq!(estimated_step_flops(100, 50), 613.0 * 614.0 * 100.0);
+        assert!(estimated_step_flops(100, 50) < STEP_FLOP_BUDGET, "the default cap is within the budget");
+        assert!(estimated_step_flops(200, 60) < STEP_FLOP_BUDGET);
+        let mut run: Vec<FrameReport> = (0..30).map(|f| line(f, 20, 1)).collect();
+        assert!(assess(&run, Some(1.0), None).warnings.is_empty(), "20 features, 20 measured");
+        for (i, f) in run[10..16].iter_mut().enumerate() {
+            f.features_in_state = 400 + 50 * i;
+            f.measured = 300;
+        }
+        // Within the budget just below it: 13 + 6·191 = 1159, 1159 · 1160 · 2 · 74 ≈ 1.99·10⁸.
+        run[20].features_in_state = 191;
+        run[20].measured = 74;
+        assert!(estimated_step_flops(191, 74) < STEP_FLOP_BUDGET && estimated_step_flops(191, 75) > STEP_FLOP_BUDGET);
+        let h = assess(&run, Some(1.0), None);
+        assert!(h.trusted, "{h:?}");
+        assert_eq!((h.warnings.len(), h.warnings[0].kind, h.warnings[0].frames), (1, WarningKind::SlowSteps, [10, 15]));
+        let m = &h.warnings[0].message;
+        assert!(m.starts_with("frames 10–15: 6 steps cost more than 2e8 operations each (up to 9.2e9 at frame 15, 650 features in the state, 300 measured"), "{m}");
+        run[21].features_in_state = 191;
+        run[21].measured = 75;
+        assert_eq!(assess(&run, Some(1.0), None).warnings[0].frames, [10, 21], "one more over the budget");
     }
 }
