@@ -89,6 +89,10 @@ pub enum Shape {
 pub struct Scratch {
     a: Vec<f64>,
     b: Vec<f64>,
+    /// For [`sub_abt_growing`]: the columns of `A` packed so far, the panels' capacity, `A`'s rows.
+    a_cols: usize,
+    a_cap: usize,
+    a_rows: usize,
 }
 
 /// A column-major matrix operand: `rows × cols` entries with column stride `ld`.
@@ -108,6 +112,32 @@ pub fn sub_abt(c: &mut [f64], ldc: usize, a: Operand, b: Operand, k: usize, shap
     sub_abt_with(Isa::detected(), c, ldc, a, b, k, shape, scratch)
 }
 
+/// As [`sub_abt`], for a blocked solve that calls it with the same `A` and more columns each time
+/// (`k` grows, at most `capacity`): the columns packed by the calls since the last `restart` are
+/// kept, and only the new ones are packed (packing all of `A` for each block would cost
+/// `n k² / 32` copies per solve, more than the product for hundreds of measurements).
+#[allow(clippy::too_many_arguments)]
+pub fn sub_abt_growing(
+    c: &mut [f64],
+    ldc: usize,
+    a: Operand,
+    b: Operand,
+    k: usize,
+    capacity: usize,
+    restart: bool,
+    scratch: &mut Scratch,
+) {
+    check_operands(c, ldc, a, b, k, Shape::Full);
+    assert!(k <= capacity, "k beyond the capacity");
+    if restart || scratch.a_cap != capacity || scratch.a_rows != a.rows {
+        scratch.a_cols = 0;
+        scratch.a_cap = capacity;
+        scratch.a_rows = a.rows;
+    }
+    assert!(k >= scratch.a_cols, "the columns only grow");
+    run_isa(Isa::detected(), c, ldc, a, b, k, Shape::Full, scratch, true)
+}
+
 /// `C ← C − A Bᵀ` with the kernels of `isa` (which must be in [`Isa::available`]).
 ///
 /// # Panics
@@ -124,6 +154,13 @@ pub fn sub_abt_with(
     shape: Shape,
     scratch: &mut Scratch,
 ) {
+    check_operands(c, ldc, a, b, k, shape);
+    assert!(Isa::available().contains(&isa), "the {} kernels do not run here", isa.name());
+    run_isa(isa, c, ldc, a, b, k, shape, scratch, false)
+}
+
+/// The panics of [`sub_abt_with`].
+fn check_operands(c: &[f64], ldc: usize, a: Operand, b: Operand, k: usize, shape: Shape) {
     let (m, n) = (a.rows, b.rows);
     if m == 0 || n == 0 || k == 0 {
         return;
@@ -133,15 +170,38 @@ pub fn sub_abt_with(
         assert!(op.ld >= op.rows && op.data.len() >= op.ld * (k - 1) + op.rows, "{what} is too short");
     }
     assert!(shape == Shape::Full || m == n, "the triangle needs a square C");
-    assert!(Isa::available().contains(&isa), "the {} kernels do not run here", isa.name());
+}
+
+/// [`drive`] with the kernels of `isa`; `growing`: see [`sub_abt_growing`].
+#[allow(clippy::too_many_arguments)]
+fn run_isa(
+    isa: Isa,
+    c: &mut [f64],
+    ldc: usize,
+    a: Operand,
+    b: Operand,
+    k: usize,
+    shape: Shape,
+    scratch: &mut Scratch,
+    growing: bool,
+) {
+    if a.rows == 0 || b.rows == 0 || k == 0 {
+        return;
+    }
     match isa {
-        Isa::Scalar => drive::<4, 4>(kernel_scalar::<4, 4>, None, c, ldc, a, b, k, shape, scratch),
+        Isa::Scalar => {
+            drive::<4, 4>(kernel_scalar::<4, 4>, Some(tile_scalar), c, ldc, a, b, k, shape, scratch, growing)
+        }
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, None, c, ldc, a, b, k, shape, scratch),
+        Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, Some(x86::tile_avx2), c, ldc, a, b, k, shape, scratch, growing),
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => drive::<16, 8>(x86::kernel_avx512, None, c, ldc, a, b, k, shape, scratch),
+        Isa::Avx512 => {
+            drive::<16, 8>(x86::kernel_avx512, Some(x86::tile_avx512), c, ldc, a, b, k, shape, scratch, growing)
+        }
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
-        Isa::Simd128 => drive::<4, 4>(wasm::kernel_simd128, Some(wasm::tile_simd128), c, ldc, a, b, k, shape, scratch),
+        Isa::Simd128 => {
+            drive::<4, 4>(wasm::kernel_simd128, Some(wasm::tile_simd128), c, ldc, a, b, k, shape, scratch, growing)
+        }
         #[allow(unreachable_patterns)]
         _ => unreachable!("checked above"),
     }
@@ -202,6 +262,23 @@ fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
     }
 }
 
+/// Packs columns `from..to` of the operand into panels of `R` rows holding `cap` columns each:
+/// `dst[p·R·cap + l·R + r] = src[p·R + r, l]` (the rest of `dst` as it was: zero, or earlier
+/// columns).
+fn pack_columns<const R: usize>(dst: &mut [f64], src: Operand, from: usize, to: usize, cap: usize) {
+    for p in 0..src.rows.div_ceil(R) {
+        let r0 = p * R;
+        let rn = R.min(src.rows - r0);
+        let panel = &mut dst[p * R * cap..(p + 1) * R * cap];
+        for l in from..to {
+            let col = &src.data[l * src.ld + r0..l * src.ld + r0 + rn];
+            for (d, c) in panel[l * R..l * R + rn].iter_mut().zip(col) {
+                *d = *c;
+            }
+        }
+    }
+}
+
 /// The blocked product of [`sub_abt_with`] with `MR × NR` tiles.
 #[allow(clippy::too_many_arguments)]
 fn drive<const MR: usize, const NR: usize>(
@@ -214,10 +291,24 @@ fn drive<const MR: usize, const NR: usize>(
     k: usize,
     shape: Shape,
     scratch: &mut Scratch,
+    growing: bool,
 ) {
     let (m, n) = (a.rows, b.rows);
     let upper = shape == Shape::UpperMirrored;
-    pack::<MR>(&mut scratch.a, a, k);
+    // A's panels hold `a_stride / MR` columns: k, or the capacity of a growing A.
+    let a_stride = if growing {
+        let (from, cap) = (scratch.a_cols, scratch.a_cap);
+        if from == 0 {
+            scratch.a.clear();
+            scratch.a.resize(m.div_ceil(MR) * MR * cap, 0.0);
+        }
+        pack_columns::<MR>(&mut scratch.a, a, from, k, cap);
+        scratch.a_cols = k;
+        MR * cap
+    } else {
+        pack::<MR>(&mut scratch.a, a, k);
+        MR * k
+    };
     pack::<NR>(&mut scratch.b, b, k);
     let mut out = [0.0f64; 128];
     assert!(MR * NR <= out.len() && 64 % NR == 0);
@@ -232,7 +323,7 @@ fn drive<const MR: usize, const NR: usize>(
         for ip in 0..i_end.div_ceil(MR) {
             let i0 = ip * MR;
             let im = MR.min(m - i0);
-            let a_panel = &scratch.a[ip * MR * k..(ip + 1) * MR * k];
+            let a_panel = &scratch.a[ip * a_stride..ip * a_stride + MR * k];
             for jp in jb / NR..jb_end.div_ceil(NR) {
                 let j0 = jp * NR;
                 let jn = NR.min(n - j0);
@@ -300,6 +391,63 @@ fn drive<const MR: usize, const NR: usize>(
     }
 }
 
+/// The write of a whole tile from the kernel's `out`: `C −= out` column by column (fixed trip
+/// counts, so that it vectorises), `out` becoming the new values, then with `mirror` the
+/// transposed tile.
+///
+/// # Safety
+/// `out` holds `MR·NR` entries; `c` and (with `mirror`) `c_mirror` point at `MR × NR` and
+/// `NR × MR` tiles of stride `ldc` that do not overlap.
+#[inline(always)]
+unsafe fn write_tile<const MR: usize, const NR: usize>(
+    out: *mut f64,
+    c: *mut f64,
+    c_mirror: *mut f64,
+    ldc: usize,
+    mirror: bool,
+) {
+    // SAFETY: the caller's sizes.
+    unsafe {
+        for col in 0..NR {
+            for r in 0..MR {
+                let at = c.add(col * ldc + r);
+                let v = *at - *out.add(col * MR + r);
+                *at = v;
+                *out.add(col * MR + r) = v;
+            }
+        }
+        if mirror {
+            for r in 0..MR {
+                for col in 0..NR {
+                    *c_mirror.add(r * ldc + col) = *out.add(col * MR + r);
+                }
+            }
+        }
+    }
+}
+
+/// [`kernel_scalar`] with [`write_tile`].
+///
+/// # Safety
+/// As both.
+#[allow(clippy::too_many_arguments)]
+unsafe fn tile_scalar(
+    k: usize,
+    a: *const f64,
+    b: *const f64,
+    out: *mut f64,
+    c: *mut f64,
+    c_mirror: *mut f64,
+    ldc: usize,
+    mirror: bool,
+) {
+    // SAFETY: the caller's.
+    unsafe {
+        kernel_scalar::<4, 4>(k, a, b, out);
+        write_tile::<4, 4>(out, c, c_mirror, ldc, mirror);
+    }
+}
+
 /// The reference kernel: each entry summed in `l` order, products and sums rounded one by one.
 ///
 /// # Safety
@@ -359,6 +507,52 @@ mod x86 {
             for (i, v) in acc.iter().enumerate() {
                 _mm256_storeu_pd(out.add(4 * i), *v);
             }
+        }
+    }
+
+    /// [`kernel_avx2`] with [`super::write_tile`], compiled for AVX2.
+    ///
+    /// # Safety
+    /// As both.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn tile_avx2(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        out: *mut f64,
+        c: *mut f64,
+        c_mirror: *mut f64,
+        ldc: usize,
+        mirror: bool,
+    ) {
+        // SAFETY: the caller's.
+        unsafe {
+            kernel_avx2(k, a, b, out);
+            super::write_tile::<8, 4>(out, c, c_mirror, ldc, mirror);
+        }
+    }
+
+    /// [`kernel_avx512`] with [`super::write_tile`], compiled for AVX-512F.
+    ///
+    /// # Safety
+    /// As both.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn tile_avx512(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        out: *mut f64,
+        c: *mut f64,
+        c_mirror: *mut f64,
+        ldc: usize,
+        mirror: bool,
+    ) {
+        // SAFETY: the caller's.
+        unsafe {
+            kernel_avx512(k, a, b, out);
+            super::write_tile::<16, 8>(out, c, c_mirror, ldc, mirror);
         }
     }
 
@@ -583,6 +777,25 @@ mod tests {
             let mut c = c0.clone();
             sub_abt_with(isa, &mut c, m, oa, ob, k, Shape::Full, &mut Scratch::default());
             assert_eq!(c, want, "{isa:?}");
+        }
+    }
+
+    #[test]
+    fn a_growing_a_gives_the_bits_of_a_fresh_packing() {
+        // The solve's pattern: the same A with more columns each call, B a different block each.
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let (n, cap) = (45, 53);
+        let a = random(&mut rng, n * cap);
+        let l = random(&mut rng, cap * cap);
+        let mut grown = Scratch::default();
+        for (call, j0) in (16..cap).step_by(16).enumerate() {
+            let rows = 16.min(cap - j0);
+            let (oa, ob) = (Operand { data: &a, ld: n, rows: n }, Operand { data: &l[j0..], ld: cap, rows });
+            let c0 = random(&mut rng, n * rows);
+            let (mut c1, mut c2) = (c0.clone(), c0.clone());
+            sub_abt_growing(&mut c1, n, oa, ob, j0, cap, call == 0, &mut grown);
+            sub_abt(&mut c2, n, oa, ob, j0, Shape::Full, &mut Scratch::default());
+            assert_eq!(c1, c2, "call {call}");
         }
     }
 }

@@ -17,7 +17,7 @@
 
 use super::measurement::Parametrization;
 use super::state::State;
-use crate::linalg::{self, Operand, Scratch, Shape};
+use crate::linalg::{self, Operand, Scratch};
 use nalgebra::linalg::Cholesky;
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorViewMut, Matrix2, SMatrix, Vector2};
 
@@ -281,7 +281,10 @@ fn solve_lower_transposed_inline(w: &mut [f64], n: usize, l: &[f64], k: usize, s
             // W[:, j0..j1] −= X[:, 0..j0] · L[j0..j1, 0..j0]ᵀ.
             let x = Operand { data: done, ld: n, rows: n };
             let l_block = Operand { data: &l[j0..], ld: k, rows: j1 - j0 };
-            linalg::sub_abt(&mut rest[..(j1 - j0) * n], n, x, l_block, j0, Shape::Full, scratch);
+            // X's columns are final once solved: only the new block's are packed (`restart` at
+            // the first block).
+            let c = &mut rest[..(j1 - j0) * n];
+            linalg::sub_abt_growing(c, n, x, l_block, j0, k, j0 == BLOCK, scratch);
         }
         for j in j0..j1 {
             let (within, tail) = rest.split_at_mut((j - j0) * n);
