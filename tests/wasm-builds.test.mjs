@@ -1,7 +1,7 @@
 // The page's two wasm packages in Node: www/wasm-loader.js picks pkg/ (SIMD128) where SIMD is
 // validated (Node 20 has it), pkg/ runs the simd128 kernels and pkg-scalar/ the scalar ones, and
 // both give the same reports, to the bit but for the timing section, on the golden run's scene
-// and on the room example (the page's default run, 100 features in the state): wasm has no fused
+// and on the room example (the page's default run): wasm has no fused
 // multiply-add and the two kernels sum in the same order (src/linalg.rs).
 //
 // Run from the repository root after scripts/build-pkg:  node tests/wasm-builds.test.mjs

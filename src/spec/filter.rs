@@ -106,10 +106,13 @@ crate::params! {
             range Range::ANY, label "delete after", unit "frames", basic false,
             hint "the ratio rule applies once a feature has been predicted in more than this many frames";
         /// At most this many features in the state (`None`: no cap but the limit,
-        /// [`MAX_STATE_FEATURES`]). Default 100.
+        /// [`MAX_STATE_FEATURES`]). Default 100. A step costs about `n² · 2m` operations (state
+        /// size `n = 13 + 6 · features`, `m` measured): 100 features with 50 measured about 1 ms
+        /// natively, but with `None` and hundreds of features in view seconds (README, "Speed");
+        /// the run's health says so ([`crate::run::WarningKind::SlowSteps`]).
         max_features: Option<usize> = Some(100);
             range Range::between(1.0, MAX_STATE_FEATURES as f64), label "max features", unit "features", basic true, null "no cap (up to 1000)", suggest 100,
-            hint "at most this many features in the state; the covariance grows as its square (1000 features: 290 MB, seconds per frame)";
+            hint "at most this many features in the state; the covariance grows as its square and a step as its square times the number measured (100: about 1 ms natively; 600 in view: seconds per frame)";
         /// New features are initialised, best spread over the image first, until this many are
         /// measured in the frame (`None`: initialise every new feature). Default 50 (30 let the
         /// scale drift on the recorded motions).
