@@ -15,9 +15,10 @@ pub const RECOVERY_SHARE_HIGH: f64 = 0.05;
 /// At most this many stretches of blind frames are listed one by one.
 pub const MAX_LISTED_STRETCHES: usize = 5;
 /// A step estimated above this many floating-point operations ([`estimated_step_flops`]) is
-/// slow: 2·10⁸ is about a 30 fps frame (33 ms) of the filter in the page's wasm (SIMD128, about
-/// 6 GFLOP/s in the covariance update) and 5–10 ms natively (README, "Speed"). The default
-/// `max_features` (100) with 50 measured is 3.8·10⁷; 200 features with 60 measured 1.8·10⁸.
+/// slow: 2·10⁸ is 30–45 ms of the filter in the page's wasm (SIMD128: 4.5–6 GFLOP/s counted so
+/// over a whole step) and 15–20 ms natively (10–14 GFLOP/s; README, "Speed"), a frame or more at
+/// 30 fps. The default `max_features` (100) with 50 measured is 3.8·10⁷; 200 features with 60
+/// measured 1.8·10⁸.
 pub const STEP_FLOP_BUDGET: f64 = 2e8;
 
 /// The floating-point operations of a step's covariance update `P ← P − W Wᵀ` (its `O(n²)` part,
@@ -177,15 +178,15 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             kind: WarningKind::SlowSteps,
             frames: [a.frame, b.frame],
             message: format!(
-                "{}: {} steps cost more than {:.0e} operations each (up to {flops:.1e} at frame {}, {} features in the state, {} measured; a step then takes about {:.0} ms in the page, {:.0} natively): set max_features to 100–200 or target_measured lower",
+                "{}: {} steps cost more than {:.0e} operations each (up to {flops:.1e} at frame {}, {} features in the state, {} measured; a step then takes roughly {:.0} ms in the page, {:.0} natively): set max_features to 100–200 or target_measured lower",
                 span(a.frame, b.frame),
                 slow.len(),
                 STEP_FLOP_BUDGET,
                 worst.frame,
                 worst.features_in_state,
                 worst.measured,
-                flops / STEP_FLOP_BUDGET * 33.0,
-                flops / STEP_FLOP_BUDGET * 7.0,
+                flops / STEP_FLOP_BUDGET * 40.0,
+                flops / STEP_FLOP_BUDGET * 15.0,
             ),
         });
     }
