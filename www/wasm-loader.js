@@ -5,6 +5,9 @@
 //
 //   import { init, wasm } from './wasm-loader.js';   // as `import init, * as wasm from '../pkg/monoslam.js'`
 
+import * as withSimd from '../pkg/monoslam.js';
+import * as scalar from '../pkg-scalar/monoslam.js';
+
 /** A minimal module with SIMD128 in it (the bytes of the wasm-feature-detect library's `simd`
  * check): one function of type `[] → [v128]` whose body is `i32.const 0; i8x16.splat;
  * i8x16.popcnt`. It validates only where the engine supports SIMD128. */
@@ -18,8 +21,11 @@ export const simd = WebAssembly.validate(SIMD_PROBE);
 /** The directory of the package chosen: `pkg` or `pkg-scalar`. */
 export const packageDir = simd ? 'pkg' : 'pkg-scalar';
 
-/** The chosen package's namespace (every export of monoslam.js). */
-export const wasm = simd ? await import('../pkg/monoslam.js') : await import('../pkg-scalar/monoslam.js');
+/** The chosen package's namespace (every export of monoslam.js). Both packages' JS glue is
+ * imported statically (a few tens of KB); only the chosen one's .wasm is fetched, by `init()`. No
+ * top-level await here: a module Worker that awaits at its top level drops the messages that
+ * arrive meanwhile (its `onmessage` is not yet set), which stalled the page's Workers. */
+export const wasm = simd ? withSimd : scalar;
 
 /** Its initialiser (the package's default export): `await init()` in a page or Worker, `await
  * init({module_or_path: bytes})` in Node. */
