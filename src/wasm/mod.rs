@@ -20,11 +20,13 @@
 //! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
 //! | `filterSchema()`, `spread(values)`, `chi2Band(dof)` | the filter's fields; sweep statistics; χ² bands |
 //! | `new Tracker(configJson, width, height)`, `.track(gray)`, `.trackRgba(rgba)`, `.tracksText()`, `.stats()`, `.frames` | the feature tracker on camera frames ([`crate::tracker`]); `trackerSchema()` its fields |
+//! | `new StepBench(sceneJson, features, measured)`, `.prepare()`, `.run()`, `StepBench.kernels()` | the case of `cargo bench --bench step`, for `benches/wasm-step.mjs` |
 //!
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
-//! [`experiment`] (sweeps), [`tracker`] (the feature tracker), and `core` (the logic in plain Rust, tested on the host).
+//! [`experiment`] (sweeps), [`tracker`] (the feature tracker), [`bench`] (the step benchmark), and `core` (the logic in plain Rust, tested on the host).
 
+pub mod bench;
 mod core;
 pub mod experiment;
 pub mod filter;
