@@ -153,8 +153,11 @@ export class Playback {
     const filter = this.stepLog.filter((e) => e.filterMs !== undefined);
     const mean = (xs) => xs.reduce((a, b) => a + b, 0) / xs.length;
     if (!filter.length && !this.drawLog.length) return; // keep the last figures
-    const f = filter.length ? mean(filter.map((e) => e.filterMs)) : null;
-    const d = this.drawLog.length ? mean(this.drawLog.map((e) => e.ms)) : null;
+    // A part with nothing in the last second (the run ended, paused) keeps its last figure.
+    if (filter.length) this.lastFilterMs = mean(filter.map((e) => e.filterMs));
+    if (this.drawLog.length) this.lastDrawMs = mean(this.drawLog.map((e) => e.ms));
+    const f = this.lastFilterMs ?? null;
+    const d = this.lastDrawMs ?? null;
     setText(el, `filter ${f === null ? '—' : f.toFixed(1)} ms · drawing ${d === null ? '—' : d.toFixed(1)} ms a frame`);
     if (f !== null) el.dataset.filterMs = f.toFixed(3);
     if (d !== null) el.dataset.drawMs = d.toFixed(3);
