@@ -3,13 +3,39 @@
 // and the features it deleted; the summary, the trajectory, the map and the report come from the
 // Runner too. This file only drives it. No DOM: it runs in the Worker (worker.js) and in Node.
 
+/** What every run of the page reads from its wasm `Runner` (`this.runner`): the summary, the
+ * health and the CLI's files, so far. */
+class RunnerRun {
+  /** The run so far in numbers (the Runner's summary: the report's definitions). */
+  summary() {
+    return this.runner.summary();
+  }
+
+  /** The health of the run so far (the Runner's: the report's `health` section, snake_case
+   * keys). O(frames): the Worker asks for it now and then, not every frame. */
+  health() {
+    return this.runner.health();
+  }
+
+  /** The estimated trajectory so far: the text of `monoslam run --trajectory`. */
+  trajectoryTum() {
+    return this.runner.trajectoryTum();
+  }
+
+  /** The map so far: the text of `monoslam run --map-all`. */
+  mapText() {
+    return this.runner.mapText();
+  }
+}
+
 /**
  * One run of the filter over a wasm `TrackSet`. `input`: {configJson, filterJson, truthTum
  * (TUM text or null), truthName, truthPoints (`id x y z` text or null), initFromTruth, fps}.
  * Throws the wasm's Error for a bad config or truth.
  */
-export class Run {
+export class Run extends RunnerRun {
   constructor(wasm, set, input) {
+    super();
     this.wasm = wasm;
     this.set = set;
     this.input = input;
@@ -50,27 +76,6 @@ export class Run {
     }
   }
 
-  /** The run so far in numbers (the Runner's summary: the report's definitions). */
-  summary() {
-    return this.runner.summary();
-  }
-
-  /** The health of the run so far (the Runner's: the report's `health` section, snake_case
-   * keys). O(frames): the Worker asks for it now and then, not every frame. */
-  health() {
-    return this.runner.health();
-  }
-
-  /** The estimated trajectory so far: the text of `monoslam run --trajectory`. */
-  trajectoryTum() {
-    return this.runner.trajectoryTum();
-  }
-
-  /** The map so far: the text of `monoslam run --map-all`. */
-  mapText() {
-    return this.runner.mapText();
-  }
-
   /** The CLI's report (`monoslam run --report`) for the same inputs and options, over the whole
    * track set; `onProgress(done, total)` every 1 % of the frames. */
   report(onProgress) {
@@ -94,8 +99,9 @@ export class Run {
  * `size`: {width, height} of the frames, in pixels. The tracks so far are a track file
  * (`tracksText`), so that they download and upload again.
  */
-export class CameraRun {
+export class CameraRun extends RunnerRun {
   constructor(wasm, input, { width, height }) {
+    super();
     this.wasm = wasm;
     this.input = input;
     this.width = width;
@@ -151,22 +157,6 @@ export class CameraRun {
   /** The tracks so far as a track file (`frame feature dim value`), as `monoslam track` writes. */
   tracksText() {
     return this.tracker.tracksText();
-  }
-
-  summary() {
-    return this.runner.summary();
-  }
-
-  health() {
-    return this.runner.health();
-  }
-
-  trajectoryTum() {
-    return this.runner.trajectoryTum();
-  }
-
-  mapText() {
-    return this.runner.mapText();
   }
 
   /** The CLI's report (`monoslam run --report`) over the tracks so far. */

@@ -245,6 +245,28 @@ const progressOf = (page) => page.evaluate(() => {
  * Records, in the page, the time from each click's input event to the next animation frame
  * after it was handled (what the user waits for), in window.__clickLatencies.
  */
+/** The names of the s3 frames in the repository, in order. */
+const s3FrameNames = async () => (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+
+/** The s3 frames `names` as this browser decodes them: their RGBA bytes (Uint8Arrays). */
+async function decodedFrames(page, names) {
+  const b64 = await page.evaluate(async (files) => {
+    const out = [];
+    for (const name of files) {
+      const bitmap = await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob());
+      const c = new OffscreenCanvas(bitmap.width, bitmap.height);
+      const ctx = c.getContext('2d', { willReadFrequently: true });
+      ctx.drawImage(bitmap, 0, 0);
+      const bytes = ctx.getImageData(0, 0, bitmap.width, bitmap.height).data;
+      let bin = '';
+      for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+      out.push(btoa(bin));
+    }
+    return out;
+  }, names);
+  return b64.map((b) => new Uint8Array(Buffer.from(b, 'base64')));
+}
+
 async function recordClickLatencies(page) {
   await page.evaluate(() => {
     window.__clickLatencies = [];
@@ -1892,7 +1914,7 @@ async function main() {
     await check('Camera: image files and a camera.json run live — tracked in the Worker (wasm Tracker), filtered as they come, each frame drawn under its tracks; the downloaded tracks are the wasm Tracker\'s in Node on the same pixels and upload again', async () => {
       const before = problems.length;
       const page = await openPage(browser, `${base}/`);
-      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+      const names = await s3FrameNames();
       await page.setInputFiles('#camera-config', path.join(ROOT, 'data', 's3', 'camera.json'));
       const run = (await status(page)).run;
       await page.setInputFiles('#camera-images', names.map((n) => path.join(S3_FRAMES_DIR, n)));
@@ -1922,23 +1944,10 @@ async function main() {
       // The tracks as a file: the wasm Tracker's on the same pixels (decoded by this browser), in Node.
       const tracks = await download(page, 'dl-tracks');
       const text = tracks.bytes.toString('utf8');
-      const rgba = await page.evaluate(async (files) => {
-        const out = [];
-        for (const name of files) {
-          const bitmap = await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob());
-          const c = new OffscreenCanvas(bitmap.width, bitmap.height);
-          const ctx = c.getContext('2d', { willReadFrequently: true });
-          ctx.drawImage(bitmap, 0, 0);
-          const bytes = ctx.getImageData(0, 0, bitmap.width, bitmap.height).data;
-          let bin = '';
-          for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
-          out.push(btoa(bin));
-        }
-        return out;
-      }, names);
+      const rgba = await decodedFrames(page, names);
       const camera = JSON.parse(await readFile(path.join(ROOT, 'data', 's3', 'camera.json'), 'utf8'));
-      const tracker = new wasm.Tracker(JSON.stringify({ ...camera, filter: camera.filter }), 640, 480);
-      for (const b64 of rgba) tracker.trackRgba(new Uint8Array(Buffer.from(b64, 'base64')));
+      const tracker = new wasm.Tracker(JSON.stringify(camera), 640, 480);
+      for (const bytes of rgba) tracker.trackRgba(bytes);
       const want = tracker.tracksText();
       tracker.free();
       assert(text === want, `the page's tracks (${dataLines(text).length} lines) differ from the wasm Tracker's in Node (${dataLines(want).length} lines)`);
@@ -1957,7 +1966,7 @@ async function main() {
     await check('Camera: a video file (a WebM this browser recorded of the s3 frames) plays, is tracked and filtered live, and ends with the video; Reset plays it again from frame 0', async () => {
       const before = problems.length;
       const page = await openPage(browser, `${base}/`);
-      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
+      const names = await s3FrameNames();
       // A WebM of the frames at 10 fps, recorded from a canvas (MediaRecorder), as a user's video.
       const b64 = await page.evaluate(async (files) => {
         const frames = [];
@@ -2006,28 +2015,14 @@ async function main() {
       const before = problems.length;
       // The Y4M: the frames' grey levels (decoded by Chromium) as its Y plane, U = V = 128.
       const page0 = await openPage(browser, `${base}/`);
-      const names = (await readdir(S3_FRAMES_DIR)).filter((n) => n.endsWith('.jpg')).sort();
-      const greys = await page0.evaluate(async (files) => {
-        const out = [];
-        for (const name of files) {
-          const bitmap = await createImageBitmap(await (await fetch(`data/s3/frames/${name}`)).blob());
-          const c = new OffscreenCanvas(bitmap.width, bitmap.height);
-          const ctx = c.getContext('2d', { willReadFrequently: true });
-          ctx.drawImage(bitmap, 0, 0);
-          const d = ctx.getImageData(0, 0, bitmap.width, bitmap.height).data;
-          const y = new Uint8Array(d.length / 4);
-          for (let i = 0; i < y.length; i++) y[i] = d[4 * i];
-          let bin = '';
-          for (let i = 0; i < y.length; i += 0x8000) bin += String.fromCharCode(...y.subarray(i, i + 0x8000));
-          out.push(btoa(bin));
-        }
-        return out;
-      }, names);
+      const names = await s3FrameNames();
+      // Grey frames: the R of each RGBA pixel (the JPEGs are grey).
+      const greys = (await decodedFrames(page0, names)).map((d) => Buffer.from(d.filter((_, k) => k % 4 === 0)));
       await page0.close();
       const [w, h] = [640, 480];
       const chroma = Buffer.alloc((w / 2) * (h / 2) * 2, 128);
       const parts = [Buffer.from(`YUV4MPEG2 W${w} H${h} F15:1 Ip A1:1 C420jpeg\n`)];
-      for (const g of greys) parts.push(Buffer.from('FRAME\n'), Buffer.from(g, 'base64'), chroma);
+      for (const g of greys) parts.push(Buffer.from('FRAME\n'), g, chroma);
       const y4m = path.join(ROOT, 'out', 'fake-webcam-s3.y4m');
       await writeFile(y4m, Buffer.concat(parts));
       const cam = await chromium.launch({

@@ -287,26 +287,27 @@ export class CameraInput {
     }
     this.ctx.drawImage(bitmap, 0, 0, width, height);
     const rgba = this.ctx.getImageData(0, 0, width, height).data.buffer;
-    const shown = bitmap; // drawn under its tracks (the view closes the one before)
+    let reply;
     try {
-      const reply = await live.client.request('cameraFrame', { runId: live.id, rgba, last }, { transfer: [rgba] });
-      if (reply.stale || live !== this.session.live) {
-        shown?.close();
-        return;
-      }
-      if (reply.latest) this.view.setBackground(reply.latest.frame, shown);
-      else shown?.close();
-      const s = this.stats;
-      s.fed += 1;
-      s.trackerMs = reply.trackerMs;
-      s.filterMs = reply.filterMs;
-      s.tracks = reply.tracks;
-      this.showStats();
-      this.playback.pushedReply(live, reply);
+      reply = await live.client.request('cameraFrame', { runId: live.id, rgba, last }, { transfer: [rgba] });
     } catch (e) {
-      shown?.close();
+      bitmap.close();
       if (live === this.session.live) this.fail(e.message);
+      return;
     }
+    if (reply.stale || live !== this.session.live) {
+      bitmap.close();
+      return;
+    }
+    if (reply.latest) this.view.setBackground(reply.latest.frame, bitmap); // drawn under its tracks; the view closes it
+    else bitmap.close(); // the filter stopped: no frame to draw it with
+    const s = this.stats;
+    s.fed += 1;
+    s.trackerMs = reply.trackerMs;
+    s.filterMs = reply.filterMs;
+    s.tracks = reply.tracks;
+    this.showStats();
+    this.playback.pushedReply(live, reply);
   }
 
   /** The source ended (the last image, the video's end, Stop): the run is done. */
