@@ -227,21 +227,24 @@ pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
     f()
 }
 
-/// A micro-kernel: `out[c·MR + r] = Σ_l a[l·MR + r] · b[l·NR + c]` for the packed panels `a`
-/// (k × MR) and `b` (k × NR).
-type Kernel = unsafe fn(usize, *const f64, *const f64, *mut f64);
+/// A micro-kernel: `out[c·MR + r] = Σ_l a[l·MR + r] · b[l·bs + c]` for the packed panels `a`
+/// (k × MR) and `b` (k × NR, `bs ≥ NR` entries apart: NR for B's own panels, MR when B's rows are
+/// read from A's panels).
+type Kernel = unsafe fn(usize, *const f64, *const f64, usize, *mut f64);
 
 /// A micro-kernel that also writes a whole tile: as [`Kernel`], then `C[i0.., j0..] −= out` for
 /// the `MR × NR` tile of `C` at `c` (column stride `ldc`) and, with `mirror`, the transposed tile
 /// to `c_mirror` (the tile `C[j0.., i0..]`, all of it above the diagonal).
-type TileKernel = unsafe fn(usize, *const f64, *const f64, *mut f64, *mut f64, *mut f64, usize, bool);
+type TileKernel = unsafe fn(usize, *const f64, *const f64, usize, *mut f64, *mut f64, *mut f64, usize, bool);
 
 /// Packs the `rows × k` operand into panels of `R` rows: `dst[p·R·k + l·R + r] = src[p·R + r, l]`,
-/// zero past the last row.
+/// zero past the last row. Every entry of the panels is written, so `dst` is only grown, not
+/// cleared (a memset of the whole buffer per product otherwise).
 fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
     let panels = src.rows.div_ceil(R);
-    dst.clear();
-    dst.resize(panels * R * k, 0.0);
+    if dst.len() < panels * R * k {
+        dst.resize(panels * R * k, 0.0);
+    }
     for p in 0..panels {
         let r0 = p * R;
         let rn = R.min(src.rows - r0);
@@ -254,9 +257,8 @@ fn pack<const R: usize>(dst: &mut Vec<f64>, src: Operand, k: usize) {
                 let (d, c): (&mut [f64; R], &[f64; R]) = (dst.try_into().unwrap(), col.try_into().unwrap());
                 *d = *c;
             } else {
-                for (d, c) in dst.iter_mut().zip(col) {
-                    *d = *c;
-                }
+                dst[..rn].copy_from_slice(col);
+                dst[rn..].fill(0.0);
             }
         }
     }
@@ -309,7 +311,18 @@ fn drive<const MR: usize, const NR: usize>(
         pack::<MR>(&mut scratch.a, a, k);
         MR * k
     };
-    pack::<NR>(&mut scratch.b, b, k);
+    // For P − W Wᵀ, B is A: its rows are read from A's panels (NR of the MR rows of a panel, MR
+    // entries apart), so W is packed once.
+    let shared = upper
+        && !growing
+        && MR % NR == 0
+        && std::ptr::eq(a.data.as_ptr(), b.data.as_ptr())
+        && a.ld == b.ld
+        && a.rows == b.rows;
+    if !shared {
+        pack::<NR>(&mut scratch.b, b, k);
+    }
+    let b_stride = if shared { MR } else { NR };
     let mut out = [0.0f64; 128];
     assert!(MR * NR <= out.len() && 64 % NR == 0);
     // Blocks of NC columns; in each, row panel by row panel, the tiles along the row. So the writes
@@ -330,7 +343,12 @@ fn drive<const MR: usize, const NR: usize>(
                 if upper && i0 >= j0 + jn {
                     continue;
                 }
-                let b_panel = &scratch.b[jp * NR * k..(jp + 1) * NR * k];
+                let b_panel = if shared {
+                    let at = (j0 / MR) * MR * k + j0 % MR;
+                    &scratch.a[at..at + (k - 1) * MR + NR]
+                } else {
+                    &scratch.b[jp * NR * k..(jp + 1) * NR * k]
+                };
                 if let Some(tile) = tile_kernel
                     && im == MR
                     && jn == NR
@@ -350,6 +368,7 @@ fn drive<const MR: usize, const NR: usize>(
                             k,
                             a_panel.as_ptr(),
                             b_panel.as_ptr(),
+                            b_stride,
                             out.as_mut_ptr(),
                             base.add(tile_at),
                             mirror_ptr,
@@ -359,9 +378,9 @@ fn drive<const MR: usize, const NR: usize>(
                     };
                     continue;
                 }
-                // SAFETY: both panels hold k·MR and k·NR entries, `out` at least MR·NR, and the kernel
+                // SAFETY: the panels hold k·MR and (k − 1)·bs + NR entries, `out` at least MR·NR, and the kernel
                 // only runs where `sub_abt_with` found its instruction set.
-                unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), out.as_mut_ptr()) };
+                unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), b_stride, out.as_mut_ptr()) };
                 // `out` becomes the tile's new values (rows i ≤ j only, on the triangle).
                 for cc in 0..jn {
                     let j = j0 + cc;
@@ -435,6 +454,7 @@ unsafe fn tile_scalar(
     k: usize,
     a: *const f64,
     b: *const f64,
+    bs: usize,
     out: *mut f64,
     c: *mut f64,
     c_mirror: *mut f64,
@@ -443,7 +463,7 @@ unsafe fn tile_scalar(
 ) {
     // SAFETY: the caller's.
     unsafe {
-        kernel_scalar::<4, 4>(k, a, b, out);
+        kernel_scalar::<4, 4>(k, a, b, bs, out);
         write_tile::<4, 4>(out, c, c_mirror, ldc, mirror);
     }
 }
@@ -451,15 +471,21 @@ unsafe fn tile_scalar(
 /// The reference kernel: each entry summed in `l` order, products and sums rounded one by one.
 ///
 /// # Safety
-/// `a` holds `k·MR` entries, `b` `k·NR`, `out` `MR·NR`.
-unsafe fn kernel_scalar<const MR: usize, const NR: usize>(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+/// `a` holds `k·MR` entries, `b` `(k − 1)·bs + NR`, `out` `MR·NR`.
+unsafe fn kernel_scalar<const MR: usize, const NR: usize>(
+    k: usize,
+    a: *const f64,
+    b: *const f64,
+    bs: usize,
+    out: *mut f64,
+) {
     let mut acc = [[0.0f64; MR]; NR];
     // SAFETY: the caller's sizes.
-    let (a, b) = unsafe { (std::slice::from_raw_parts(a, k * MR), std::slice::from_raw_parts(b, k * NR)) };
+    let (a, b) = unsafe { (std::slice::from_raw_parts(a, k * MR), std::slice::from_raw_parts(b, (k - 1) * bs + NR)) };
     for l in 0..k {
         let av = &a[l * MR..(l + 1) * MR];
         for (c, acc_c) in acc.iter_mut().enumerate() {
-            let bv = b[l * NR + c];
+            let bv = b[l * bs + c];
             for (s, x) in acc_c.iter_mut().zip(av) {
                 *s += x * bv;
             }
@@ -486,96 +512,198 @@ mod x86 {
         f()
     }
 
-    /// 8 × 4 tile: two ymm of `a` by four broadcasts of `b` per `l`, 8 accumulators.
-    ///
-    /// # Safety
-    /// AVX2 and FMA are there; `a` holds `8k` entries, `b` `4k`, `out` 32.
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn kernel_avx2(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
-        // SAFETY: the caller's sizes.
+    /// The 8 × 4 accumulators of [`kernel_avx2`]: `acc[2c + h]` holds rows `4h..4h + 4` of column `c`.
+    #[inline(always)]
+    unsafe fn sums_avx2(k: usize, a: *const f64, b: *const f64, bs: usize) -> [__m256d; 8] {
+        // SAFETY: the caller's sizes; AVX2 and FMA are enabled in the caller.
         unsafe {
             let mut acc = [_mm256_setzero_pd(); 8];
             for l in 0..k {
                 let a0 = _mm256_loadu_pd(a.add(8 * l));
                 let a1 = _mm256_loadu_pd(a.add(8 * l + 4));
                 for c in 0..4 {
-                    let bc = _mm256_broadcast_sd(&*b.add(4 * l + c));
+                    let bc = _mm256_broadcast_sd(&*b.add(bs * l + c));
                     acc[2 * c] = _mm256_fmadd_pd(a0, bc, acc[2 * c]);
                     acc[2 * c + 1] = _mm256_fmadd_pd(a1, bc, acc[2 * c + 1]);
                 }
             }
-            for (i, v) in acc.iter().enumerate() {
+            acc
+        }
+    }
+
+    /// 8 × 4 tile: two ymm of `a` by four broadcasts of `b` per `l`, 8 accumulators.
+    ///
+    /// # Safety
+    /// AVX2 and FMA are there; `a` holds `8k` entries, `b` `(k − 1)·bs + 4`, `out` 32.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn kernel_avx2(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            for (i, v) in sums_avx2(k, a, b, bs).iter().enumerate() {
                 _mm256_storeu_pd(out.add(4 * i), *v);
             }
         }
     }
 
-    /// [`kernel_avx2`] with [`super::write_tile`], compiled for AVX2.
+    /// The transpose of the 4 × 4 block whose columns are `c0..c3`: its rows, as columns.
+    #[inline(always)]
+    unsafe fn transpose4(c: [__m256d; 4]) -> [__m256d; 4] {
+        // SAFETY: AVX is enabled in the caller.
+        unsafe {
+            let t0 = _mm256_unpacklo_pd(c[0], c[1]); // c0[0] c1[0] c0[2] c1[2]
+            let t1 = _mm256_unpackhi_pd(c[0], c[1]); // c0[1] c1[1] c0[3] c1[3]
+            let t2 = _mm256_unpacklo_pd(c[2], c[3]);
+            let t3 = _mm256_unpackhi_pd(c[2], c[3]);
+            [
+                _mm256_permute2f128_pd::<0x20>(t0, t2),
+                _mm256_permute2f128_pd::<0x20>(t1, t3),
+                _mm256_permute2f128_pd::<0x31>(t0, t2),
+                _mm256_permute2f128_pd::<0x31>(t1, t3),
+            ]
+        }
+    }
+
+    /// [`kernel_avx2`] writing the tile from its registers: `C −= acc` column by column and, with
+    /// `mirror`, the transposed tile (two 4 × 4 transposes) to `c_mirror`.
     ///
     /// # Safety
-    /// As both.
+    /// As [`kernel_avx2`]; `c` and (with `mirror`) `c_mirror` point at 8 × 4 and 4 × 8 tiles of
+    /// stride `ldc` that do not overlap.
     #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn tile_avx2(
         k: usize,
         a: *const f64,
         b: *const f64,
-        out: *mut f64,
+        bs: usize,
+        _out: *mut f64,
         c: *mut f64,
         c_mirror: *mut f64,
         ldc: usize,
         mirror: bool,
     ) {
-        // SAFETY: the caller's.
-        unsafe {
-            kernel_avx2(k, a, b, out);
-            super::write_tile::<8, 4>(out, c, c_mirror, ldc, mirror);
-        }
-    }
-
-    /// [`kernel_avx512`] with [`super::write_tile`], compiled for AVX-512F.
-    ///
-    /// # Safety
-    /// As both.
-    #[allow(clippy::too_many_arguments)]
-    #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn tile_avx512(
-        k: usize,
-        a: *const f64,
-        b: *const f64,
-        out: *mut f64,
-        c: *mut f64,
-        c_mirror: *mut f64,
-        ldc: usize,
-        mirror: bool,
-    ) {
-        // SAFETY: the caller's.
-        unsafe {
-            kernel_avx512(k, a, b, out);
-            super::write_tile::<16, 8>(out, c, c_mirror, ldc, mirror);
-        }
-    }
-
-    /// 16 × 8 tile: two zmm of `a` by eight broadcasts of `b` per `l`, 16 accumulators.
-    ///
-    /// # Safety
-    /// AVX-512F is there; `a` holds `16k` entries, `b` `8k`, `out` 128.
-    #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn kernel_avx512(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
         // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = sums_avx2(k, a, b, bs);
+            for col in 0..4 {
+                for h in 0..2 {
+                    let at = c.add(col * ldc + 4 * h);
+                    acc[2 * col + h] = _mm256_sub_pd(_mm256_loadu_pd(at), acc[2 * col + h]);
+                    _mm256_storeu_pd(at, acc[2 * col + h]);
+                }
+            }
+            if mirror {
+                // Mirror column r = row r of the tile, 4 entries.
+                for h in 0..2 {
+                    let rows = transpose4([acc[h], acc[2 + h], acc[4 + h], acc[6 + h]]);
+                    for (r, v) in rows.iter().enumerate() {
+                        _mm256_storeu_pd(c_mirror.add((4 * h + r) * ldc), *v);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The 16 × 8 accumulators of [`kernel_avx512`]: `acc[2c + h]` holds rows `8h..8h + 8` of
+    /// column `c`.
+    #[inline(always)]
+    unsafe fn sums_avx512(k: usize, a: *const f64, b: *const f64, bs: usize) -> [__m512d; 16] {
+        // SAFETY: the caller's sizes; AVX-512F is enabled in the caller.
         unsafe {
             let mut acc = [_mm512_setzero_pd(); 16];
             for l in 0..k {
                 let a0 = _mm512_loadu_pd(a.add(16 * l));
                 let a1 = _mm512_loadu_pd(a.add(16 * l + 8));
                 for c in 0..8 {
-                    let bc = _mm512_set1_pd(*b.add(8 * l + c));
+                    let bc = _mm512_set1_pd(*b.add(bs * l + c));
                     acc[2 * c] = _mm512_fmadd_pd(a0, bc, acc[2 * c]);
                     acc[2 * c + 1] = _mm512_fmadd_pd(a1, bc, acc[2 * c + 1]);
                 }
             }
-            for (i, v) in acc.iter().enumerate() {
+            acc
+        }
+    }
+
+    /// 16 × 8 tile: two zmm of `a` by eight broadcasts of `b` per `l`, 16 accumulators.
+    ///
+    /// # Safety
+    /// AVX-512F is there; `a` holds `16k` entries, `b` `(k − 1)·bs + 8`, `out` 128.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn kernel_avx512(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            for (i, v) in sums_avx512(k, a, b, bs).iter().enumerate() {
                 _mm512_storeu_pd(out.add(8 * i), *v);
+            }
+        }
+    }
+
+    /// The transpose of the 8 × 8 block whose columns are `c[0..8]`: its rows, as columns
+    /// (pairs interleaved, then 128-bit lanes gathered twice).
+    #[inline(always)]
+    unsafe fn transpose8(c: [__m512d; 8]) -> [__m512d; 8] {
+        // SAFETY: AVX-512F is enabled in the caller.
+        unsafe {
+            // t[2p] lanes: (c_2p[i], c_2p+1[i]) for i = 0, 2, 4, 6; t[2p + 1] for i = 1, 3, 5, 7.
+            let mut t = [_mm512_setzero_pd(); 8];
+            for p in 0..4 {
+                t[2 * p] = _mm512_unpacklo_pd(c[2 * p], c[2 * p + 1]);
+                t[2 * p + 1] = _mm512_unpackhi_pd(c[2 * p], c[2 * p + 1]);
+            }
+            let mut rows = [_mm512_setzero_pd(); 8];
+            for odd in 0..2 {
+                let (t0, t2, t4, t6) = (t[odd], t[2 + odd], t[4 + odd], t[6 + odd]);
+                // Lanes 0 and 2 (entries i = odd, odd + 4), then lanes 1 and 3 (odd + 2, odd + 6).
+                let u0 = _mm512_shuffle_f64x2::<0x88>(t0, t2);
+                let u1 = _mm512_shuffle_f64x2::<0x88>(t4, t6);
+                let u2 = _mm512_shuffle_f64x2::<0xDD>(t0, t2);
+                let u3 = _mm512_shuffle_f64x2::<0xDD>(t4, t6);
+                rows[odd] = _mm512_shuffle_f64x2::<0x88>(u0, u1);
+                rows[odd + 4] = _mm512_shuffle_f64x2::<0xDD>(u0, u1);
+                rows[odd + 2] = _mm512_shuffle_f64x2::<0x88>(u2, u3);
+                rows[odd + 6] = _mm512_shuffle_f64x2::<0xDD>(u2, u3);
+            }
+            rows
+        }
+    }
+
+    /// [`kernel_avx512`] writing the tile from its registers: `C −= acc` column by column and, with
+    /// `mirror`, the transposed tile (two 8 × 8 transposes) to `c_mirror`.
+    ///
+    /// # Safety
+    /// As [`kernel_avx512`]; `c` and (with `mirror`) `c_mirror` point at 16 × 8 and 8 × 16 tiles
+    /// of stride `ldc` that do not overlap.
+    #[allow(clippy::too_many_arguments)]
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn tile_avx512(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        bs: usize,
+        _out: *mut f64,
+        c: *mut f64,
+        c_mirror: *mut f64,
+        ldc: usize,
+        mirror: bool,
+    ) {
+        // SAFETY: the caller's sizes.
+        unsafe {
+            let mut acc = sums_avx512(k, a, b, bs);
+            for col in 0..8 {
+                for h in 0..2 {
+                    let at = c.add(col * ldc + 8 * h);
+                    acc[2 * col + h] = _mm512_sub_pd(_mm512_loadu_pd(at), acc[2 * col + h]);
+                    _mm512_storeu_pd(at, acc[2 * col + h]);
+                }
+            }
+            if mirror {
+                for h in 0..2 {
+                    let cols: [__m512d; 8] = std::array::from_fn(|col| acc[2 * col + h]);
+                    let rows = transpose8(cols);
+                    for (r, v) in rows.iter().enumerate() {
+                        _mm512_storeu_pd(c_mirror.add((8 * h + r) * ldc), *v);
+                    }
+                }
             }
         }
     }
@@ -589,8 +717,8 @@ mod wasm {
     /// an add (the scalar kernel's rounding).
     ///
     /// # Safety
-    /// `a` holds `4k` entries, `b` `4k`, `out` 16.
-    pub(super) unsafe fn kernel_simd128(k: usize, a: *const f64, b: *const f64, out: *mut f64) {
+    /// `a` holds `4k` entries, `b` `(k − 1)·bs + 4`, `out` 16.
+    pub(super) unsafe fn kernel_simd128(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
         // SAFETY: the caller's sizes.
         unsafe {
             let mut acc = [f64x2_splat(0.0); 8];
@@ -598,7 +726,7 @@ mod wasm {
                 let a0 = v128_load(a.add(4 * l) as *const v128);
                 let a1 = v128_load(a.add(4 * l + 2) as *const v128);
                 for c in 0..4 {
-                    let bc = v128_load64_splat(b.add(4 * l + c) as *const u64);
+                    let bc = v128_load64_splat(b.add(bs * l + c) as *const u64);
                     acc[2 * c] = f64x2_add(acc[2 * c], f64x2_mul(a0, bc));
                     acc[2 * c + 1] = f64x2_add(acc[2 * c + 1], f64x2_mul(a1, bc));
                 }
@@ -620,6 +748,7 @@ mod wasm {
         k: usize,
         a: *const f64,
         b: *const f64,
+        bs: usize,
         _out: *mut f64,
         c: *mut f64,
         c_mirror: *mut f64,
@@ -633,7 +762,7 @@ mod wasm {
                 let a0 = v128_load(a.add(4 * l) as *const v128);
                 let a1 = v128_load(a.add(4 * l + 2) as *const v128);
                 for c in 0..4 {
-                    let bc = v128_load64_splat(b.add(4 * l + c) as *const u64);
+                    let bc = v128_load64_splat(b.add(bs * l + c) as *const u64);
                     acc[2 * c] = f64x2_add(acc[2 * c], f64x2_mul(a0, bc));
                     acc[2 * c + 1] = f64x2_add(acc[2 * c + 1], f64x2_mul(a1, bc));
                 }

@@ -108,7 +108,8 @@ impl Slam {
             }
             _ => {
                 let accepted: Vec<Measurement> = gated.iter().map(|&i| candidates[i]).collect();
-                let nis = self.apply_update(frame, &accepted, accepted.len() == candidates.len())?;
+                update::retain_pht(&mut self.workspace, self.state.dim(), gated);
+                let nis = self.apply_update(frame, &accepted, true)?;
                 (accepted, nis)
             }
         })
@@ -173,9 +174,10 @@ impl Slam {
                 hypotheses = hypotheses.min(needed.max(1.0) as usize);
             }
         }
-        // Low-innovation inliers.
+        // Low-innovation inliers (`best` ascends, as `gated` does), with their P Hᵀ from the gate.
         let low: Vec<Measurement> = best.iter().map(|&i| candidates[i]).collect();
-        let mut nis = self.apply_update(frame, &low, false)?;
+        update::retain_pht(&mut self.workspace, self.state.dim(), &best);
+        let mut nis = self.apply_update(frame, &low, true)?;
         // Rescue the others against the updated state.
         let c = self.state.camera();
         let mut rescued_from: Vec<usize> = Vec::new();

@@ -98,6 +98,20 @@ pub fn innovation_covariances(
         .collect()
 }
 
+/// Keeps in `ws` the `P Hᵀ` columns of the measurements `kept` (ascending indices into those of
+/// the last [`innovation_covariances`] call), in that order, so that an update with that subset
+/// reuses them (`pht_ready`) instead of computing them again: each column depends only on its own
+/// measurement, so the copies are the bits a new computation would give.
+pub fn retain_pht(ws: &mut Workspace, n: usize, kept: &[usize]) {
+    for (t, &i) in kept.iter().enumerate() {
+        assert!(i >= t && (t == 0 || i > kept[t - 1]), "kept indices ascend");
+        if i != t {
+            ws.b.copy_within(2 * i * n..(2 * i + 2) * n, 2 * t * n);
+        }
+    }
+    ws.b.truncate(2 * kept.len() * n);
+}
+
 /// The mean after an update with the single measurement `i` of the last
 /// [`innovation_covariances`] call: `x + K_i ν_i`, `K_i = (P Hᵀ)_i S_ii⁻¹` (a 1-point RANSAC
 /// hypothesis; the covariance is not touched). `None` if `S_ii` is singular.
@@ -198,14 +212,16 @@ pub fn iterated_update(
         if it == 0 {
             nis = ws.nu.iter().map(|v| v * v).sum();
         }
-        // x_{i+1} = x₀ + W (L⁻¹ r).
+        // x_{i+1} = x₀ + W (L⁻¹ r), column by column (elementwise, so vectorised to the same bits).
         let mut next = x0.clone();
-        for (j, &c) in ws.nu.iter().enumerate() {
-            let wj = &ws.b[j * n..(j + 1) * n];
-            for (x, w) in next.iter_mut().zip(wj) {
-                *x += c * w;
+        linalg::vectorized(|| {
+            for (j, &c) in ws.nu.iter().enumerate() {
+                let wj = &ws.b[j * n..(j + 1) * n];
+                for (x, w) in next.iter_mut().zip(wj) {
+                    *x += c * w;
+                }
             }
-        }
+        });
         let step = (&next - &x_i).norm();
         x_i = next;
         if it + 1 == iterations.max(1) || step <= 1e-9 * x_i.norm() {
