@@ -9,7 +9,7 @@
 //!
 //! | kernel | tile | where |
 //! |---|---|---|
-//! | AVX-512F, FMA | 16 × 8 (16 zmm accumulators) | x86-64, detected at run time |
+//! | AVX-512F, FMA | 24 × 8 (24 zmm accumulators) | x86-64, detected at run time |
 //! | AVX2 + FMA | 8 × 4 (8 ymm accumulators) | x86-64, detected at run time |
 //! | simd128 (f64x2 multiply, then add) | 4 × 4 (8 v128 accumulators) | wasm32 built with `+simd128` |
 //! | scalar | 4 × 4 | everywhere else, and the reference |
@@ -195,9 +195,18 @@ fn run_isa(
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => drive::<8, 4>(x86::kernel_avx2, Some(x86::tile_avx2), c, ldc, a, b, k, shape, scratch, growing),
         #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => {
-            drive::<16, 8>(x86::kernel_avx512, Some(x86::tile_avx512), c, ldc, a, b, k, shape, scratch, growing)
-        }
+        Isa::Avx512 => drive::<24, 8>(
+            x86::kernel_avx512::<3>,
+            Some(x86::tile_avx512::<3>),
+            c,
+            ldc,
+            a,
+            b,
+            k,
+            shape,
+            scratch,
+            growing,
+        ),
         #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
         Isa::Simd128 => {
             drive::<4, 4>(wasm::kernel_simd128, Some(wasm::tile_simd128), c, ldc, a, b, k, shape, scratch, growing)
@@ -216,7 +225,9 @@ pub fn syrk_sub(p: &mut [f64], n: usize, w: &[f64], k: usize, scratch: &mut Scra
 
 /// Runs `f` compiled for AVX2 where the CPU has it (wasm: as built, with `+simd128` the page's
 /// build), so that the elementwise loops inlined into it vectorise 4 lanes wide. The results are
-/// the same bits either way (elementwise loops are not reordered).
+/// the same bits either way (elementwise loops are not reordered). Mark the closure
+/// `#[inline(always)]`: a closure that is not inlined into the AVX2 function is compiled for the
+/// baseline (SSE2), as are loops over nalgebra's strided iterators (iterate over slices).
 #[inline(always)]
 pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(target_arch = "x86_64")]
@@ -315,7 +326,7 @@ fn drive<const MR: usize, const NR: usize>(
     // entries apart), so W is packed once.
     let shared = upper
         && !growing
-        && MR % NR == 0
+        && MR.is_multiple_of(NR)
         && std::ptr::eq(a.data.as_ptr(), b.data.as_ptr())
         && a.ld == b.ld
         && a.rows == b.rows;
@@ -323,7 +334,7 @@ fn drive<const MR: usize, const NR: usize>(
         pack::<NR>(&mut scratch.b, b, k);
     }
     let b_stride = if shared { MR } else { NR };
-    let mut out = [0.0f64; 128];
+    let mut out = [0.0f64; 192];
     assert!(MR * NR <= out.len() && 64 % NR == 0);
     // Blocks of NC columns; in each, row panel by row panel, the tiles along the row. So the writes
     // of a block stay within NC columns of C, and those of the mirror image go down MR columns
@@ -512,6 +523,34 @@ mod x86 {
         f()
     }
 
+    /// Asks for the cache lines of the `MR × NR` tile at `c` and (with `mirror`) of the `NR × MR`
+    /// tile at `c_mirror`, first and last entry of each column (a column's run may straddle lines).
+    #[inline(always)]
+    unsafe fn prefetch_tile<const MR: usize, const NR: usize>(
+        c: *mut f64,
+        c_mirror: *mut f64,
+        ldc: usize,
+        mirror: bool,
+    ) {
+        // SAFETY: prefetches do not fault; the addresses are inside the tiles (the caller's).
+        unsafe {
+            for col in 0..NR {
+                let at = c.add(col * ldc) as *const i8;
+                for off in (0..MR).step_by(8) {
+                    _mm_prefetch::<_MM_HINT_T0>(at.add(8 * off));
+                }
+                _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (MR - 1)));
+            }
+            if mirror {
+                for r in 0..MR {
+                    let at = c_mirror.add(r * ldc) as *const i8;
+                    _mm_prefetch::<_MM_HINT_T0>(at);
+                    _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (NR - 1)));
+                }
+            }
+        }
+    }
+
     /// The 8 × 4 accumulators of [`kernel_avx2`]: `acc[2c + h]` holds rows `4h..4h + 4` of column `c`.
     #[inline(always)]
     unsafe fn sums_avx2(k: usize, a: *const f64, b: *const f64, bs: usize) -> [__m256d; 8] {
@@ -584,6 +623,7 @@ mod x86 {
     ) {
         // SAFETY: the caller's sizes.
         unsafe {
+            prefetch_tile::<8, 4>(c, c_mirror, ldc, mirror);
             let mut acc = sums_avx2(k, a, b, bs);
             for col in 0..4 {
                 for h in 0..2 {
@@ -604,36 +644,45 @@ mod x86 {
         }
     }
 
-    /// The 16 × 8 accumulators of [`kernel_avx512`]: `acc[2c + h]` holds rows `8h..8h + 8` of
+    /// The `8H × 8` accumulators of [`kernel_avx512`]: `acc[c][h]` holds rows `8h..8h + 8` of
     /// column `c`.
     #[inline(always)]
-    unsafe fn sums_avx512(k: usize, a: *const f64, b: *const f64, bs: usize) -> [__m512d; 16] {
+    unsafe fn sums_avx512<const H: usize>(k: usize, a: *const f64, b: *const f64, bs: usize) -> [[__m512d; H]; 8] {
         // SAFETY: the caller's sizes; AVX-512F is enabled in the caller.
         unsafe {
-            let mut acc = [_mm512_setzero_pd(); 16];
+            let mut acc = [[_mm512_setzero_pd(); H]; 8];
             for l in 0..k {
-                let a0 = _mm512_loadu_pd(a.add(16 * l));
-                let a1 = _mm512_loadu_pd(a.add(16 * l + 8));
-                for c in 0..8 {
+                let av: [__m512d; H] = std::array::from_fn(|h| _mm512_loadu_pd(a.add(8 * H * l + 8 * h)));
+                for (c, acc_c) in acc.iter_mut().enumerate() {
                     let bc = _mm512_set1_pd(*b.add(bs * l + c));
-                    acc[2 * c] = _mm512_fmadd_pd(a0, bc, acc[2 * c]);
-                    acc[2 * c + 1] = _mm512_fmadd_pd(a1, bc, acc[2 * c + 1]);
+                    for (s, a) in acc_c.iter_mut().zip(&av) {
+                        *s = _mm512_fmadd_pd(*a, bc, *s);
+                    }
                 }
             }
             acc
         }
     }
 
-    /// 16 × 8 tile: two zmm of `a` by eight broadcasts of `b` per `l`, 16 accumulators.
+    /// `8H × 8` tile: `H` zmm of `a` by eight broadcasts of `b` per `l`, `8H` accumulators (`H` = 3:
+    /// 24 of the 32 registers, 24 multiply-adds per 11 loads).
     ///
     /// # Safety
-    /// AVX-512F is there; `a` holds `16k` entries, `b` `(k − 1)·bs + 8`, `out` 128.
+    /// AVX-512F is there; `a` holds `8Hk` entries, `b` `(k − 1)·bs + 8`, `out` `64H`.
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn kernel_avx512(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
+    pub(super) unsafe fn kernel_avx512<const H: usize>(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        bs: usize,
+        out: *mut f64,
+    ) {
         // SAFETY: the caller's sizes.
         unsafe {
-            for (i, v) in sums_avx512(k, a, b, bs).iter().enumerate() {
-                _mm512_storeu_pd(out.add(8 * i), *v);
+            for (c, acc_c) in sums_avx512::<H>(k, a, b, bs).iter().enumerate() {
+                for (h, v) in acc_c.iter().enumerate() {
+                    _mm512_storeu_pd(out.add(8 * H * c + 8 * h), *v);
+                }
             }
         }
     }
@@ -668,14 +717,14 @@ mod x86 {
     }
 
     /// [`kernel_avx512`] writing the tile from its registers: `C −= acc` column by column and, with
-    /// `mirror`, the transposed tile (two 8 × 8 transposes) to `c_mirror`.
+    /// `mirror`, the transposed tile (`H` 8 × 8 transposes) to `c_mirror`.
     ///
     /// # Safety
-    /// As [`kernel_avx512`]; `c` and (with `mirror`) `c_mirror` point at 16 × 8 and 8 × 16 tiles
-    /// of stride `ldc` that do not overlap.
+    /// As [`kernel_avx512`]; `c` and (with `mirror`) `c_mirror` point at `8H × 8` and `8 × 8H`
+    /// tiles of stride `ldc` that do not overlap.
     #[allow(clippy::too_many_arguments)]
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn tile_avx512(
+    pub(super) unsafe fn tile_avx512<const H: usize>(
         k: usize,
         a: *const f64,
         b: *const f64,
@@ -688,18 +737,34 @@ mod x86 {
     ) {
         // SAFETY: the caller's sizes.
         unsafe {
-            let mut acc = sums_avx512(k, a, b, bs);
+            // P is larger than the L2 cache: the tile's lines are fetched while the sums run.
             for col in 0..8 {
-                for h in 0..2 {
+                let at = c.add(col * ldc) as *const i8;
+                for h in 0..H {
+                    _mm_prefetch::<_MM_HINT_T0>(at.add(64 * h));
+                }
+                _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (8 * H - 1)));
+            }
+            if mirror {
+                for r in 0..8 * H {
+                    let at = c_mirror.add(r * ldc) as *const i8;
+                    _mm_prefetch::<_MM_HINT_T0>(at);
+                    _mm_prefetch::<_MM_HINT_T0>(at.add(56));
+                }
+            }
+            let mut acc = sums_avx512::<H>(k, a, b, bs);
+            for (col, acc_c) in acc.iter_mut().enumerate() {
+                for (h, v) in acc_c.iter_mut().enumerate() {
                     let at = c.add(col * ldc + 8 * h);
-                    acc[2 * col + h] = _mm512_sub_pd(_mm512_loadu_pd(at), acc[2 * col + h]);
-                    _mm512_storeu_pd(at, acc[2 * col + h]);
+                    *v = _mm512_sub_pd(_mm512_loadu_pd(at), *v);
+                    _mm512_storeu_pd(at, *v);
                 }
             }
             if mirror {
-                for h in 0..2 {
-                    let cols: [__m512d; 8] = std::array::from_fn(|col| acc[2 * col + h]);
-                    let rows = transpose8(cols);
+                // `h` picks the block of rows in every column (the inner index of `acc`).
+                #[allow(clippy::needless_range_loop)]
+                for h in 0..H {
+                    let rows = transpose8(std::array::from_fn(|col| acc[col][h]));
                     for (r, v) in rows.iter().enumerate() {
                         _mm512_storeu_pd(c_mirror.add((8 * h + r) * ldc), *v);
                     }

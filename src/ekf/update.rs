@@ -214,14 +214,17 @@ pub fn iterated_update(
         }
         // x_{i+1} = x₀ + W (L⁻¹ r), column by column (elementwise, so vectorised to the same bits).
         let mut next = x0.clone();
-        linalg::vectorized(|| {
-            for (j, &c) in ws.nu.iter().enumerate() {
-                let wj = &ws.b[j * n..(j + 1) * n];
-                for (x, w) in next.iter_mut().zip(wj) {
-                    *x += c * w;
+        linalg::vectorized(
+            #[inline(always)]
+            || {
+                for (j, &c) in ws.nu.iter().enumerate() {
+                    let wj = &ws.b[j * n..(j + 1) * n];
+                    for (x, w) in next.as_mut_slice().iter_mut().zip(wj) {
+                        *x += c * w;
+                    }
                 }
-            }
-        });
+            },
+        );
         let step = (&next - &x_i).norm();
         x_i = next;
         if it + 1 == iterations.max(1) || step <= 1e-9 * x_i.norm() {
@@ -283,7 +286,10 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
 /// n = 607 (3.9 / 4.1 ms vs 3.3 / 4.0 ms at n = 1207, where `P − W Wᵀ` dominates); it also
 /// changes the last digits of the estimate, since its sums run in another order.
 fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize, scratch: &mut Scratch) {
-    linalg::vectorized(|| solve_lower_transposed_inline(w, n, l, k, scratch))
+    linalg::vectorized(
+        #[inline(always)]
+        || solve_lower_transposed_inline(w, n, l, k, scratch),
+    )
 }
 
 #[inline(always)]
@@ -331,7 +337,10 @@ fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
 /// `ws.b ← P Hᵀ`: each column is a combination of the 13 (or 10) columns of `P` where `H` is
 /// non-zero.
 fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
-    linalg::vectorized(|| compute_pht_inline(state, ms, ws))
+    linalg::vectorized(
+        #[inline(always)]
+        || compute_pht_inline(state, ms, ws),
+    )
 }
 
 #[inline(always)]
