@@ -347,24 +347,38 @@ fn compute_pht(state: &State, ms: &[Measurement], ws: &mut Workspace) {
 fn compute_pht_inline(state: &State, ms: &[Measurement], ws: &mut Workspace) {
     let n = state.dim();
     let p = state.p.as_slice();
-    ws.b.clear();
+    // Every entry is written below: the buffer is only resized, not cleared.
     ws.b.resize(n * 2 * ms.len(), 0.0);
     for (i, m) in ms.iter().enumerate() {
         let (c0, rest) = ws.b[2 * i * n..].split_at_mut(n);
         let c1 = &mut rest[..n];
-        let mut axpy = |col: usize, h0: f64, h1: f64| {
-            let src = &p[col * n..(col + 1) * n];
-            for ((a, b), s) in c0.iter_mut().zip(c1.iter_mut()).zip(src) {
-                *a += h0 * s;
-                *b += h1 * s;
-            }
-        };
-        for k in 0..7 {
-            axpy(k, m.d_camera[(0, k)], m.d_camera[(1, k)]);
+        match m.kind {
+            Parametrization::InverseDepth => pht_pair::<13>(c0, c1, p, m),
+            Parametrization::Xyz => pht_pair::<10>(c0, c1, p, m),
         }
-        for k in 0..m.dim() {
-            axpy(m.offset + k, m.d_feature[(0, k)], m.d_feature[(1, k)]);
+    }
+}
+
+/// The two columns of `P Hᵀ` of one measurement whose `H` has `D` non-zero columns (the camera's
+/// 7, then the feature's `D − 7`), in one pass over the rows: `c_a[r] = Σ_k H[a, k] P[r, col_k]`,
+/// summed from zero in the order of `k`.
+#[inline(always)]
+fn pht_pair<const D: usize>(c0: &mut [f64], c1: &mut [f64], p: &[f64], m: &Measurement) {
+    let n = c0.len();
+    let col = |k: usize| if k < 7 { k } else { m.offset + k - 7 };
+    let h = |a: usize, k: usize| if k < 7 { m.d_camera[(a, k)] } else { m.d_feature[(a, k - 7)] };
+    let src: [&[f64]; D] = std::array::from_fn(|k| &p[col(k) * n..(col(k) + 1) * n]);
+    let (h0, h1): ([f64; D], [f64; D]) = (std::array::from_fn(|k| h(0, k)), std::array::from_fn(|k| h(1, k)));
+    let c1 = &mut c1[..n];
+    for r in 0..n {
+        let (mut s0, mut s1) = (0.0, 0.0);
+        for k in 0..D {
+            let v = src[k][r];
+            s0 += h0[k] * v;
+            s1 += h1[k] * v;
         }
+        c0[r] = s0;
+        c1[r] = s1;
     }
 }
 
