@@ -241,7 +241,9 @@ pub fn vectorized<R>(f: impl FnOnce() -> R) -> R {
 /// A micro-kernel: `out[c·MR + r] = Σ_l a[l·MR + r] · b[l·bs + c]` for the packed panels `a`
 /// (k × MR) and `b` (k × NR, `bs ≥ NR` entries apart: NR for B's own panels, MR when B's rows are
 /// read from A's panels).
-type Kernel = unsafe fn(usize, *const f64, *const f64, usize, *mut f64);
+/// The fifth argument is the number of rows of `out` wanted (at most MR; a kernel may compute
+/// more).
+type Kernel = unsafe fn(usize, *const f64, *const f64, usize, usize, *mut f64);
 
 /// A micro-kernel that also writes a whole tile: as [`Kernel`], then `C[i0.., j0..] −= out` for
 /// the `MR × NR` tile of `C` at `c` (column stride `ldc`) and, with `mirror`, the transposed tile
@@ -391,7 +393,9 @@ fn drive<const MR: usize, const NR: usize>(
                 }
                 // SAFETY: the panels hold k·MR and (k − 1)·bs + NR entries, `out` at least MR·NR, and the kernel
                 // only runs where `sub_abt_with` found its instruction set.
-                unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), b_stride, out.as_mut_ptr()) };
+                // The rows the write below uses: on the triangle, those down to the tile's last column.
+                let wanted = if upper { im.min(j0 + jn - i0) } else { im };
+                unsafe { kernel(k, a_panel.as_ptr(), b_panel.as_ptr(), b_stride, wanted, out.as_mut_ptr()) };
                 // `out` becomes the tile's new values (rows i ≤ j only, on the triangle).
                 for cc in 0..jn {
                     let j = j0 + cc;
@@ -474,7 +478,7 @@ unsafe fn tile_scalar(
 ) {
     // SAFETY: the caller's.
     unsafe {
-        kernel_scalar::<4, 4>(k, a, b, bs, out);
+        kernel_scalar::<4, 4>(k, a, b, bs, 4, out);
         write_tile::<4, 4>(out, c, c_mirror, ldc, mirror);
     }
 }
@@ -488,6 +492,7 @@ unsafe fn kernel_scalar<const MR: usize, const NR: usize>(
     a: *const f64,
     b: *const f64,
     bs: usize,
+    _rows: usize,
     out: *mut f64,
 ) {
     let mut acc = [[0.0f64; MR]; NR];
@@ -575,7 +580,7 @@ mod x86 {
     /// # Safety
     /// AVX2 and FMA are there; `a` holds `8k` entries, `b` `(k − 1)·bs + 4`, `out` 32.
     #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn kernel_avx2(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
+    pub(super) unsafe fn kernel_avx2(k: usize, a: *const f64, b: *const f64, bs: usize, _rows: usize, out: *mut f64) {
         // SAFETY: the caller's sizes.
         unsafe {
             for (i, v) in sums_avx2(k, a, b, bs).iter().enumerate() {
@@ -647,12 +652,18 @@ mod x86 {
     /// The `8H × 8` accumulators of [`kernel_avx512`]: `acc[c][h]` holds rows `8h..8h + 8` of
     /// column `c`.
     #[inline(always)]
-    unsafe fn sums_avx512<const H: usize>(k: usize, a: *const f64, b: *const f64, bs: usize) -> [[__m512d; H]; 8] {
+    unsafe fn sums_avx512<const H: usize>(
+        k: usize,
+        a: *const f64,
+        a_stride: usize,
+        b: *const f64,
+        bs: usize,
+    ) -> [[__m512d; H]; 8] {
         // SAFETY: the caller's sizes; AVX-512F is enabled in the caller.
         unsafe {
             let mut acc = [[_mm512_setzero_pd(); H]; 8];
             for l in 0..k {
-                let av: [__m512d; H] = std::array::from_fn(|h| _mm512_loadu_pd(a.add(8 * H * l + 8 * h)));
+                let av: [__m512d; H] = std::array::from_fn(|h| _mm512_loadu_pd(a.add(a_stride * l + 8 * h)));
                 for (c, acc_c) in acc.iter_mut().enumerate() {
                     let bc = _mm512_set1_pd(*b.add(bs * l + c));
                     for (s, a) in acc_c.iter_mut().zip(&av) {
@@ -665,7 +676,8 @@ mod x86 {
     }
 
     /// `8H × 8` tile: `H` zmm of `a` by eight broadcasts of `b` per `l`, `8H` accumulators (`H` = 3:
-    /// 24 of the 32 registers, 24 multiply-adds per 11 loads).
+    /// 24 of the 32 registers, 24 multiply-adds per 11 loads); only the first `⌈rows / 8⌉` blocks of
+    /// 8 rows are summed (a tile across the diagonal of the triangle, the last row panel).
     ///
     /// # Safety
     /// AVX-512F is there; `a` holds `8Hk` entries, `b` `(k − 1)·bs + 8`, `out` `64H`.
@@ -675,13 +687,27 @@ mod x86 {
         a: *const f64,
         b: *const f64,
         bs: usize,
+        rows: usize,
         out: *mut f64,
     ) {
         // SAFETY: the caller's sizes.
         unsafe {
-            for (c, acc_c) in sums_avx512::<H>(k, a, b, bs).iter().enumerate() {
-                for (h, v) in acc_c.iter().enumerate() {
-                    _mm512_storeu_pd(out.add(8 * H * c + 8 * h), *v);
+            match rows.div_ceil(8) {
+                1 => store_avx512::<H, 1>(sums_avx512::<1>(k, a, 8 * H, b, bs), out),
+                2 if H > 2 => store_avx512::<H, 2>(sums_avx512::<2>(k, a, 8 * H, b, bs), out),
+                _ => store_avx512::<H, H>(sums_avx512::<H>(k, a, 8 * H, b, bs), out),
+            }
+        }
+    }
+
+    /// The first `G` blocks of 8 rows of an `8H × 8` tile into `out` (column stride `8H`).
+    #[inline(always)]
+    unsafe fn store_avx512<const H: usize, const G: usize>(acc: [[__m512d; G]; 8], out: *mut f64) {
+        // SAFETY: `out` holds 64H entries and G ≤ H (the caller's).
+        unsafe {
+            for (c, acc_c) in acc.iter().enumerate() {
+                for (g, v) in acc_c.iter().enumerate() {
+                    _mm512_storeu_pd(out.add(8 * H * c + 8 * g), *v);
                 }
             }
         }
@@ -752,7 +778,7 @@ mod x86 {
                     _mm_prefetch::<_MM_HINT_T0>(at.add(56));
                 }
             }
-            let mut acc = sums_avx512::<H>(k, a, b, bs);
+            let mut acc = sums_avx512::<H>(k, a, 8 * H, b, bs);
             for (col, acc_c) in acc.iter_mut().enumerate() {
                 for (h, v) in acc_c.iter_mut().enumerate() {
                     let at = c.add(col * ldc + 8 * h);
@@ -783,7 +809,14 @@ mod wasm {
     ///
     /// # Safety
     /// `a` holds `4k` entries, `b` `(k − 1)·bs + 4`, `out` 16.
-    pub(super) unsafe fn kernel_simd128(k: usize, a: *const f64, b: *const f64, bs: usize, out: *mut f64) {
+    pub(super) unsafe fn kernel_simd128(
+        k: usize,
+        a: *const f64,
+        b: *const f64,
+        bs: usize,
+        _rows: usize,
+        out: *mut f64,
+    ) {
         // SAFETY: the caller's sizes.
         unsafe {
             let mut acc = [f64x2_splat(0.0); 8];
