@@ -19,14 +19,13 @@
 // only the cases whose name matches.
 
 import { chromium } from 'playwright-core';
-import { spawn, spawnSync } from 'node:child_process';
-import { createServer } from 'node:net';
+import { spawnSync } from 'node:child_process';
 import { mkdir, readFile, readdir, writeFile } from 'node:fs/promises';
 import { closeSync, existsSync, openSync, renameSync, rmSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { init, wasm, packageDir } from '../../www/wasm-loader.js';
 import { Run } from '../../www/engine.js';
+import { ROOT, CHROMIUM, CHROMIUM_ARGS, startServer } from './harness.mjs';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor, applyFilterFields, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
@@ -36,13 +35,8 @@ import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
 } from '../../www/experiment.js';
 
-const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, 'data', 's3');
 const SHOTS = path.join(ROOT, 'out', 'screenshots');
-const CHROMIUM_ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-];
 const VIEWPORT = { width: 1600, height: 1000 };
 /** The big upload: FRAMES × FEATURES observations (two lines each), about 100 MB. */
 const BIG = { frames: 45_000, features: 50, life: 1000 };
@@ -86,35 +80,6 @@ async function check(name, fn) {
 
 function assert(condition, message) {
   if (!condition) throw new Error(message);
-}
-
-// ---- the static server ------------------------------------------------------------------------
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-async function startServer() {
-  const port = await freePort();
-  const child = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: ROOT, stdio: 'ignore' });
-  const base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 100; i++) {
-    try {
-      if ((await fetch(`${base}/index.html`)).ok) return { child, base };
-    } catch {
-      // not listening yet
-    }
-    await new Promise((r) => setTimeout(r, 100));
-  }
-  child.kill();
-  throw new Error('the static server did not start');
 }
 
 // ---- page helpers -------------------------------------------------------------------------------
@@ -858,7 +823,7 @@ async function main() {
   const base = started.base;
   let browser;
   try {
-    browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
+    browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
     let page;
 
     await check('the page loads with no console error and no failed request', async () => {
@@ -2026,7 +1991,7 @@ async function main() {
       const y4m = path.join(ROOT, 'out', 'fake-webcam-s3.y4m');
       await writeFile(y4m, Buffer.concat(parts));
       const cam = await chromium.launch({
-        executablePath: '/usr/bin/chromium',
+        executablePath: CHROMIUM,
         args: [...CHROMIUM_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`],
       });
       try {
