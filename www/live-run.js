@@ -27,6 +27,22 @@ export class LiveRun {
     this.error = null; // the filter's error (a step failed)
     this.failure = null; // the run could not start (bad parameters, bad files)
     this.inFlight = false; // a step request is waiting for its reply
+    // Step replies in, not applied yet: frames the Worker has stepped that the page has not drawn.
+    // Playback applies them at an animation frame, just before it draws them, so that every field
+    // above (and the status line, the summary, the downloads' frame count) is of frames drawn.
+    this.waiting = [];
+  }
+
+  /** A step is asked for or stepped and not drawn yet (the status says "pausing" meanwhile). */
+  get pending() {
+    return this.inFlight || this.waiting.length > 0;
+  }
+
+  /** Whether the Worker has stepped to the end (or to an error), counting the replies waiting:
+   * nothing more to ask for. */
+  get steppedAll() {
+    const last = this.waiting[this.waiting.length - 1];
+    return last ? last.done : this.done;
   }
 
   /** The Worker's `start` reply. */
@@ -58,7 +74,7 @@ export class LiveRun {
     return Boolean(this.truthPoses);
   }
 
-  /** A `step` reply: its rows into the series. */
+  /** A `step` reply: its rows into the series (Playback calls it when it draws the reply). */
   apply(reply) {
     for (const row of reply.rows) this.series.push(row);
     for (const d of reply.deleted) this.deleted.push(d);

@@ -85,7 +85,9 @@ function startPage(search, cores) {
     run: () => session.live,
     shown: () => tabs.current === 'live',
     draw: (now) => {
-      timeline.follow(); // a step came in: the latest frame
+      // Steps drawn while playing: the latest frame. Paused (by the timeline too), the steps
+      // asked for before the pause are drawn without leaving the frame the timeline shows.
+      if (playback.playing) timeline.follow();
       render({ plots: view.plotsDue(now, session.live) });
     },
     onStatus: updateStatus,
@@ -268,6 +270,7 @@ function startPage(search, cores) {
       updateStatus();
     });
     $('step').addEventListener('click', () => {
+      timeline.follow({ redraw: true }); // a step goes on from the latest frame
       if (session.live?.pushed) {
         camera.stepOnce();
         updateStatus();

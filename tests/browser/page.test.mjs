@@ -921,6 +921,62 @@ async function main() {
     });
     await page?.close();
 
+    await check('the pipelined playback (100 features in the state: the Worker steps the next frame while the page draws one): the status line never names a frame not drawn; paused, the page shows every frame stepped and Step draws exactly the next one; the timeline stays at the frame it was moved to while the last steps come in', async () => {
+      const page = await openPage(browser, `${base}/?filter.max_missed=100000&filter.target_measured=60`);
+      // Each time the status line changes: its frame and the one the robot's-eye view drew.
+      await page.evaluate(() => {
+        const frameOf = (text) => /frame (\d+|—)/.exec(text ?? '')?.[1];
+        window.statusChecks = { n: 0, bad: [] };
+        new MutationObserver(() => {
+          if (/timeline:/.test(document.getElementById('timeline-label').textContent)) return; // a past frame shown
+          const said = frameOf(document.getElementById('status').textContent);
+          const drawn = frameOf(document.getElementById('camera-view').dataset.caption);
+          window.statusChecks.n += 1;
+          if (said !== drawn && window.statusChecks.bad.length < 5) window.statusChecks.bad.push(`status frame ${said}, drawn ${drawn}`);
+        }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
+      });
+      const frameOf = (text) => Number(/frame (\d+)/.exec(text)?.[1]);
+      const shown = () => page.evaluate(() => ({ ...document.getElementById('status').dataset, text: document.getElementById('status').textContent, caption: document.getElementById('camera-view').dataset.caption, fps: document.getElementById('fps').textContent }));
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 40, null, { timeout: 30000 });
+      await page.click('#play'); // pause
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused', null, { timeout: 5000 });
+      const paused = await shown();
+      await page.waitForTimeout(300);
+      const later = await shown();
+      assert(later.frames === paused.frames && later.caption === paused.caption, `after the pause: ${paused.frames} frames, then ${later.frames}`);
+      assert(frameOf(paused.text) === Number(paused.frames) - 1 && frameOf(paused.caption) === frameOf(paused.text), `paused: "${paused.text}", drawn "${paused.caption}"`);
+      assert(/^paused \(last \d/.test(paused.fps), `the fps display says "${paused.fps}"`);
+      const features = Number(/(\d+) features in the state/.exec(paused.text)?.[1]);
+      // Step: exactly one more frame each time, drawn.
+      let at = Number(paused.frames);
+      for (let i = 0; i < 5; i++) {
+        await page.click('#step');
+        await page.waitForFunction((n) => Number(document.getElementById('status').dataset.frames) > n && document.getElementById('status').dataset.state === 'paused', at, { timeout: 5000 });
+        await page.waitForTimeout(100);
+        const s = await shown();
+        assert(Number(s.frames) === at + 1 && frameOf(s.caption) === at && frameOf(s.text) === at, `Step from ${at} frames: ${s.frames} frames, "${s.text}", drawn "${s.caption}"`);
+        at += 1;
+      }
+      // The timeline moved while playing: it pauses, and the steps asked for before come in
+      // without taking the view back to the latest frame.
+      await page.click('#play');
+      await page.waitForFunction((n) => Number(document.getElementById('status').dataset.frames) > n + 10, at, { timeout: 10000 });
+      await page.evaluate(() => {
+        const s = document.getElementById('timeline');
+        s.value = '10';
+        s.dispatchEvent(new Event('input'));
+      });
+      await page.waitForFunction(() => /^frame 10 /.test(document.getElementById('camera-view').dataset.caption ?? '') && document.getElementById('status').dataset.state === 'paused', null, { timeout: 5000 });
+      await page.waitForTimeout(300);
+      const pinned = await shown();
+      const checks = await page.evaluate(() => window.statusChecks);
+      await page.close();
+      assert(/^frame 10 /.test(pinned.caption), `the timeline's frame 10 was left for "${pinned.caption}"`);
+      assert(checks.n > 20 && checks.bad.length === 0, `${checks.n} status changes; ${checks.bad.join('; ')}`);
+      assert(features >= 80, `${features} features in the state at frame ${frameOf(paused.text)}`);
+      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn; the timeline held frame 10`;
+    });
+
     let upload;
     await check('a malformed track file shows its line number inline', async () => {
       upload = await openPage(browser, `${base}/`);

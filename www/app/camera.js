@@ -299,15 +299,16 @@ export class CameraInput {
       bitmap.close();
       return;
     }
-    if (reply.latest) this.view.setBackground(reply.latest.frame, bitmap); // drawn under its tracks; the view closes it
-    else bitmap.close(); // the filter stopped: no frame to draw it with
+    if (!reply.latest) bitmap.close(); // the filter stopped: no frame to draw it with
     const s = this.stats;
     s.fed += 1;
     s.trackerMs = reply.trackerMs;
     s.filterMs = reply.filterMs;
     s.tracks = reply.tracks;
     this.showStats();
-    this.playback.pushedReply(live, reply);
+    // The picture goes under its tracks when the reply is drawn (the view closes the one before);
+    // a reply not drawn (the run replaced meanwhile) leaves its bitmap to the garbage collector.
+    this.playback.pushedReply(live, reply, reply.latest ? () => this.view.setBackground(reply.latest.frame, bitmap) : undefined);
   }
 
   /** The source ended (the last image, the video's end, Stop): the run is done. */

@@ -1,6 +1,18 @@
 // Playing the live run: one filter step per animation frame at speed 1 (more at higher speeds,
-// as many as fit in a time budget at "max"), asked of the run's Worker; the replies go into the
-// run at once and are drawn at the next animation frame. Also the frames-per-second display.
+// as many as fit in a time budget at "max"), asked of the run's Worker ahead of the animation
+// frames that draw them; and the frames-per-second display.
+//
+// Pipelined: a step reply waits in the run (LiveRun `waiting`) for the animation frame that draws
+// it, and the next step is asked for as soon as a reply is in (up to AHEAD replies asked for and
+// not drawn), so that the Worker steps frame k + 1 while the page waits for the animation frame
+// that draws frame k: a round trip (messages, the step, the Runner's bookkeeping) longer than the
+// time left in one animation frame costs no frame, as long as the Worker steps faster than the
+// screen draws. A reply is applied to the run only when it is drawn (at the same animation frame,
+// just before), so the status line, the summary, the timeline's range and the downloads' frame
+// count are of frames drawn, never of frames the Worker has stepped ahead. Paused (Pause, the
+// Step button, the timeline), nothing more is asked for and what was already asked for is drawn
+// at the next animation frame, so that the paused page shows every frame the Worker has stepped
+// (its map and report downloads agree with what is shown); the status says "pausing" until then.
 
 import { setText } from './dom.js';
 import { Cancelled } from '../worker-client.js';
@@ -11,11 +23,15 @@ const STEP_BUDGET_MS = 24;
 /** At speed "max", the Worker steps for this long per request, and the next request goes as soon
  * as the reply is in. */
 const MAX_SPEED_BUDGET_MS = 40;
+/** At speeds up to 64×, at most this many step replies asked for and not drawn yet (in flight or
+ * waiting): one drawn at the next animation frame while the Worker steps the one after. */
+const AHEAD = 2;
 
 export class Playback {
   /**
    * `run()`: the current LiveRun (or null); `shown()`: whether the live run is on screen (it is
-   * neither stepped nor drawn otherwise); `draw(now)`: draws what the last reply brought;
+   * neither stepped nor drawn otherwise); `draw(now)`: draws the replies just applied
+   * (and the status line);
    * `onStatus()`: the play state or the run changed; `onFailure(live, message)`: a step request
    * failed; `fps`: the element of the frames-per-second display.
    */
@@ -29,9 +45,8 @@ export class Playback {
     this.playing = true;
     this.endedPlaying = false; // the run came to its end (or stopped) while playing, not paused
     this.speed = 1;
-    this.carry = 0; // fractional steps owed at speeds below 1
-    this.dirty = false; // a step reply came in: draw at the next animation frame
-    this.stepLog = []; // {t, n, filterMs}: when step replies came in, how many frames they had, the filter's ms a frame
+    this.carry = 0; // the fraction of a frame owed at speeds below 1
+    this.stepLog = []; // {t, n, filterMs}: when step replies were drawn, how many frames they had, the filter's ms a frame
     this.drawLog = []; // {t, ms}: when the page drew, and how long it took
     this.budgetElement = budget;
     this.tick = this.tick.bind(this);
@@ -64,35 +79,65 @@ export class Playback {
     this.endedPlaying = false;
   }
 
-  /** Each animation frame: draw what the last step reply brought, then ask for the next steps. */
+  /** Each animation frame: apply and draw the step replies due, then ask for the next steps. */
   tick(now) {
     requestAnimationFrame(this.tick);
     if (!this.shown()) return;
     const live = this.run();
-    if (this.dirty && live?.ready) {
-      this.dirty = false;
-      this.draw(now);
+    if (live?.ready) {
+      const due = this.repliesDue(live);
+      for (const { reply, onApply } of due) this.apply(live, reply, onApply);
+      if (due.length) {
+        this.draw(now); // the status line too (main.js render): it says what was just drawn
+      }
     }
-    // A run whose frames the page pushes (the Camera source) is not stepped on request.
-    if (this.playing && live?.ready && !live.done && !live.inFlight && !live.pushed) {
-      const count = this.stepsOwed();
-      if (count > 0) this.requestSteps(live, count);
-    }
+    if (live?.ready) this.askAhead(live);
     this.updateFps(now);
   }
 
-  /** Steps owed this animation frame: `speed` of them, with at most one frame's work carried
-   * (speeds < 1); at "max" as many as the Worker's budget allows. */
-  stepsOwed() {
-    if (this.speed === Infinity) return Number.MAX_SAFE_INTEGER;
-    this.carry = Math.min(this.carry + this.speed, Math.max(this.speed, 1));
-    const n = Math.floor(this.carry);
-    this.carry -= n;
-    return n;
+  /** The replies of `live` to apply and draw at this animation frame (taken out of its
+   * `waiting`): one at speeds 1× to 64× (each has that many steps), one every 1/speed frames
+   * below 1× (a frame owed while none is in is drawn when one comes, at most one owed), every one
+   * at "max" (each is a time budget's steps), paused (what was asked for before the pause, or the
+   * Step button's one frame) and for the Camera source (its frames come at the camera's pace). */
+  repliesDue(live) {
+    const w = live.waiting;
+    if (!w.length) {
+      if (this.speed < 1) this.carry = Math.min(this.carry + this.speed, 1);
+      return [];
+    }
+    if (!this.playing || this.speed === Infinity || live.pushed) return w.splice(0);
+    if (this.speed < 1) {
+      this.carry = Math.min(this.carry + this.speed, 1);
+      if (this.carry < 1) return [];
+      this.carry -= 1;
+    }
+    return w.splice(0, 1);
   }
 
-  /** Asks the Worker for `count` steps of `live`; the reply goes into the run at once (so that
-   * the status is the Worker's), and is drawn at the next animation frame. */
+  /** A reply into the run (just before it is drawn), counted in the fps; at the run's end the
+   * playing stops. */
+  apply(live, reply, onApply) {
+    onApply?.();
+    live.apply(reply);
+    this.stepLog.push({ t: performance.now(), n: reply.rows.length, filterMs: reply.filterMs });
+    if (live.done && this.playing) {
+      this.playing = false;
+      this.endedPlaying = true; // a change or Reset plays again (see main.js)
+    }
+  }
+
+  /** Asks for the next steps of `live` if they are due: playing, on screen, nothing in flight,
+   * fewer than AHEAD replies not drawn (at "max": as soon as the last one is in), and the Worker
+   * not at the run's end. The Camera source's frames are pushed by the page, not asked for. */
+  askAhead(live) {
+    if (!this.playing || !this.shown() || live.pushed || live.inFlight || live.steppedAll) return;
+    if (this.speed !== Infinity && live.waiting.length + 1 > AHEAD) return;
+    this.requestSteps(live, this.speed === Infinity ? Number.MAX_SAFE_INTEGER : Math.max(1, Math.floor(this.speed)));
+  }
+
+  /** Asks the Worker for `count` steps of `live`; the reply waits in the run for the animation
+   * frame that draws it, and the next steps are asked for at once (askAhead). */
   requestSteps(live, count) {
     live.inFlight = true;
     const budgetMs = this.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
@@ -100,15 +145,8 @@ export class Playback {
     live.client.request('step', { runId: live.id, count, budgetMs, health: !this.playing }).then((reply) => {
       live.inFlight = false;
       if (live !== this.run() || reply.stale) return;
-      live.apply(reply);
-      this.stepLog.push({ t: performance.now(), n: reply.rows.length, filterMs: reply.filterMs });
-      this.dirty = true;
-      if (live.done && this.playing) {
-        this.playing = false;
-        this.endedPlaying = true; // a change or Reset plays again (see main.js)
-      }
-      if (!this.playing || live.done) this.onStatus(); // "paused" once nothing is in flight
-      else if (this.speed === Infinity && this.shown()) this.requestSteps(live, Number.MAX_SAFE_INTEGER);
+      live.waiting.push({ reply });
+      if (live.ready) this.askAhead(live);
     }, (e) => {
       live.inFlight = false;
       if (live !== this.run() || e instanceof Cancelled) return;
@@ -116,25 +154,21 @@ export class Playback {
     });
   }
 
-  /** A reply to a frame the page pushed (the Camera source): into the run, drawn at the next
-   * animation frame, counted in the fps. */
-  pushedReply(live, reply) {
+  /** A reply to a frame the page pushed (the Camera source): it waits in the run for the next
+   * animation frame, which applies and draws it (with every other one in by then), counted in the
+   * fps. `onApply()`: called just before it is applied (the camera's picture of that frame). */
+  pushedReply(live, reply, onApply) {
     if (live !== this.run() || reply.stale) return;
-    live.apply(reply);
-    this.stepLog.push({ t: performance.now(), n: reply.rows.length, filterMs: reply.filterMs });
-    this.dirty = true;
-    if (live.done) {
-      if (this.playing) this.endedPlaying = true;
-      this.playing = false;
-    }
-    this.onStatus();
+    live.waiting.push({ reply, onApply });
   }
 
-  /** The Step button: pauses, and steps one frame. */
+  /** The Step button: pauses, and steps one frame — once what was asked for before is drawn:
+   * pressed while playing (or while the last step is not drawn yet) it only pauses, so that the
+   * step is always the frame after the one shown. */
   stepOnce() {
     this.pause();
     const live = this.run();
-    if (live?.ready && !live.done && !live.inFlight) this.requestSteps(live, 1);
+    if (live?.ready && !live.done && !live.pending) this.requestSteps(live, 1);
     this.onStatus();
   }
 
@@ -163,7 +197,7 @@ export class Playback {
     if (d !== null) el.dataset.drawMs = d.toFixed(3);
   }
 
-  /** Frames processed per second over the last second of step replies. */
+  /** Frames drawn per second over the last second of step replies drawn. */
   updateFps(now) {
     const log = this.stepLog;
     while (log.length && log[0].t < now - 1000) log.shift();

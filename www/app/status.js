@@ -25,7 +25,7 @@ export class StatusLine {
     else if (live.error) state = 'error';
     else if (live.done) state = 'done';
     else if (playing) state = 'playing';
-    else state = live.inFlight ? 'pausing' : 'paused';
+    else state = live.pending ? 'pausing' : 'paused'; // pausing: a step asked for or stepped is not drawn yet
     const frame = live.latest ? live.latest.frame : '—';
     const total = !live.ready ? '…' : live.total;
     // Paused before the first frame (a change or Reset while paused): say how to go on.
