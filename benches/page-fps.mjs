@@ -10,7 +10,9 @@
 // on all alike); SECONDS=s plays each for s seconds (default 5). One line per case and run: the
 // median and range of the page's fps over the samples taken while it played (every 250 ms after
 // the first second), the frames drawn a second from the status line over the same time, the last
-// frame budget, the frames played, and the features in the state (the status line's) at the end.
+// frame budget, the frames played, and the features in the state (the status line's) over that
+// time; and the animation frames the browser ran a second over that time, with the share of them
+// that drew no new filter frame (the Worker's reply was not in yet).
 
 import { chromium } from 'playwright-core';
 import { CHROMIUM, CHROMIUM_ARGS, startServer } from '../tests/browser/harness.mjs';
@@ -45,7 +47,17 @@ const sample = (page) => page.evaluate(() => {
 async function measure(browser, base, { query }) {
   const page = await browser.newPage({ viewport: VIEWPORT });
   try {
-    await page.addInitScript(() => localStorage.setItem('monoslam.guide-seen', '1')); // no first visit's overlay
+    await page.addInitScript(() => {
+      localStorage.setItem('monoslam.guide-seen', '1'); // no first visit's overlay
+      // Every animation frame: when, and the frames the status line counts then (a tiny callback).
+      window.benchFrames = [];
+      const look = (t) => {
+        const frames = Number(document.getElementById('status')?.dataset.frames ?? 0);
+        window.benchFrames.push([t, frames]);
+        requestAnimationFrame(look);
+      };
+      requestAnimationFrame(look);
+    });
     await page.goto(`${base}/${query}`);
     await page.waitForFunction(() => document.getElementById('status').dataset.state === 'playing', null, { timeout: 30000 });
     const samples = [];
@@ -60,7 +72,15 @@ async function measure(browser, base, { query }) {
     const first = playing[0];
     const last = playing[playing.length - 1];
     const fps = playing.map((s) => s.fps).filter(Number.isFinite);
+    // The animation frames over the same time: how many a second the browser ran, and the share
+    // in which no new filter frame was drawn (the Worker's reply was not in: what pipelining is
+    // for; the rest of the gap to 60 is the page's own frames coming late: its main thread).
+    const frames = (await page.evaluate(() => window.benchFrames)).filter(([t]) => t >= first.t && t <= last.t);
+    let idle = 0;
+    for (let i = 1; i < frames.length; i++) if (frames[i][1] === frames[i - 1][1]) idle += 1;
+    const span = (frames[frames.length - 1][0] - frames[0][0]) / 1000;
     return {
+      animation: { perSecond: (frames.length - 1) / span, idle: idle / (frames.length - 1) },
       end,
       fps: { median: median(fps), low: Math.min(...fps), high: Math.max(...fps) },
       statusFps: (last.frames - first.frames) / ((last.t - first.t) / 1000),
@@ -86,7 +106,7 @@ try {
         continue;
       }
       console.log(`${head} fps ${m.fps.median.toFixed(1)} (${m.fps.low.toFixed(1)}–${m.fps.high.toFixed(1)}), `
-        + `status ${m.statusFps.toFixed(1)} frames/s; filter ${e.filterMs.toFixed(1)} ms, drawing ${e.drawMs.toFixed(1)} ms a frame; `
+        + `status ${m.statusFps.toFixed(1)} frames/s; animation frames ${m.animation.perSecond.toFixed(1)}/s, ${(100 * m.animation.idle).toFixed(0)} % without a new frame; filter ${e.filterMs.toFixed(1)} ms, drawing ${e.drawMs.toFixed(1)} ms a frame; `
         + `${e.frames} frames (${e.state}); ${m.features.low}–${m.features.high} features in the state`);
     }
   }
