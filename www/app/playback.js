@@ -87,11 +87,9 @@ export class Playback {
     if (live?.ready) {
       const due = this.repliesDue(live);
       for (const { reply, onApply } of due) this.apply(live, reply, onApply);
-      if (due.length) {
-        this.draw(now); // the status line too (main.js render): it says what was just drawn
-      }
+      if (due.length) this.draw(now); // the status line too (main.js render): what was just drawn
+      this.askAhead(live);
     }
-    if (live?.ready) this.askAhead(live);
     this.updateFps(now);
   }
 
