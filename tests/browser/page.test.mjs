@@ -19,14 +19,13 @@
 // only the cases whose name matches.
 
 import { chromium } from 'playwright-core';
-import { spawn, spawnSync } from 'node:child_process';
-import { createServer } from 'node:net';
+import { spawnSync } from 'node:child_process';
 import { mkdir, readFile, readdir, writeFile } from 'node:fs/promises';
 import { closeSync, existsSync, openSync, renameSync, rmSync, statSync, truncateSync, unlinkSync, writeSync } from 'node:fs';
 import path from 'node:path';
-import { fileURLToPath } from 'node:url';
 import { init, wasm, packageDir } from '../../www/wasm-loader.js';
 import { Run } from '../../www/engine.js';
+import { ROOT, CHROMIUM, CHROMIUM_ARGS, startServer } from './harness.mjs';
 import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor, applyFilterFields, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
@@ -36,13 +35,8 @@ import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
 } from '../../www/experiment.js';
 
-const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, 'data', 's3');
 const SHOTS = path.join(ROOT, 'out', 'screenshots');
-const CHROMIUM_ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-];
 const VIEWPORT = { width: 1600, height: 1000 };
 /** The big upload: FRAMES × FEATURES observations (two lines each), about 100 MB. */
 const BIG = { frames: 45_000, features: 50, life: 1000 };
@@ -86,35 +80,6 @@ async function check(name, fn) {
 
 function assert(condition, message) {
   if (!condition) throw new Error(message);
-}
-
-// ---- the static server ------------------------------------------------------------------------
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const s = createServer();
-    s.once('error', reject);
-    s.listen(0, '127.0.0.1', () => {
-      const { port } = s.address();
-      s.close(() => resolve(port));
-    });
-  });
-}
-
-async function startServer() {
-  const port = await freePort();
-  const child = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: ROOT, stdio: 'ignore' });
-  const base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 100; i++) {
-    try {
-      if ((await fetch(`${base}/index.html`)).ok) return { child, base };
-    } catch {
-      // not listening yet
-    }
-    await new Promise((r) => setTimeout(r, 100));
-  }
-  child.kill();
-  throw new Error('the static server did not start');
 }
 
 // ---- page helpers -------------------------------------------------------------------------------
@@ -858,7 +823,7 @@ async function main() {
   const base = started.base;
   let browser;
   try {
-    browser = await chromium.launch({ executablePath: '/usr/bin/chromium', args: CHROMIUM_ARGS });
+    browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
     let page;
 
     await check('the page loads with no console error and no failed request', async () => {
@@ -955,6 +920,62 @@ async function main() {
       return `${frames} poses, ${mapLines.length} map points, report mean NIS/dof ${report.metrics.mean_nis.toFixed(3)}, PNG ${png.bytes.length} bytes`;
     });
     await page?.close();
+
+    await check('the pipelined playback (100 features in the state: the Worker steps the next frame while the page draws one): the status line never names a frame not drawn; paused, the page shows every frame stepped and Step draws exactly the next one; the timeline stays at the frame it was moved to while the last steps come in', async () => {
+      const page = await openPage(browser, `${base}/?filter.max_missed=100000&filter.target_measured=60`);
+      // Each time the status line changes: its frame and the one the robot's-eye view drew.
+      await page.evaluate(() => {
+        const frameOf = (text) => /frame (\d+|—)/.exec(text ?? '')?.[1];
+        window.statusChecks = { n: 0, bad: [] };
+        new MutationObserver(() => {
+          if (/timeline:/.test(document.getElementById('timeline-label').textContent)) return; // a past frame shown
+          const said = frameOf(document.getElementById('status').textContent);
+          const drawn = frameOf(document.getElementById('camera-view').dataset.caption);
+          window.statusChecks.n += 1;
+          if (said !== drawn && window.statusChecks.bad.length < 5) window.statusChecks.bad.push(`status frame ${said}, drawn ${drawn}`);
+        }).observe(document.getElementById('status'), { childList: true, characterData: true, subtree: true });
+      });
+      const frameOf = (text) => Number(/frame (\d+)/.exec(text)?.[1]);
+      const shown = () => page.evaluate(() => ({ ...document.getElementById('status').dataset, text: document.getElementById('status').textContent, caption: document.getElementById('camera-view').dataset.caption, fps: document.getElementById('fps').textContent }));
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 40, null, { timeout: 30000 });
+      await page.click('#play'); // pause
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused', null, { timeout: 5000 });
+      const paused = await shown();
+      await page.waitForTimeout(300);
+      const later = await shown();
+      assert(later.frames === paused.frames && later.caption === paused.caption, `after the pause: ${paused.frames} frames, then ${later.frames}`);
+      assert(frameOf(paused.text) === Number(paused.frames) - 1 && frameOf(paused.caption) === frameOf(paused.text), `paused: "${paused.text}", drawn "${paused.caption}"`);
+      assert(/^paused \(last \d/.test(paused.fps), `the fps display says "${paused.fps}"`);
+      const features = Number(/(\d+) features in the state/.exec(paused.text)?.[1]);
+      // Step: exactly one more frame each time, drawn.
+      let at = Number(paused.frames);
+      for (let i = 0; i < 5; i++) {
+        await page.click('#step');
+        await page.waitForFunction((n) => Number(document.getElementById('status').dataset.frames) > n && document.getElementById('status').dataset.state === 'paused', at, { timeout: 5000 });
+        await page.waitForTimeout(100);
+        const s = await shown();
+        assert(Number(s.frames) === at + 1 && frameOf(s.caption) === at && frameOf(s.text) === at, `Step from ${at} frames: ${s.frames} frames, "${s.text}", drawn "${s.caption}"`);
+        at += 1;
+      }
+      // The timeline moved while playing: it pauses, and the steps asked for before come in
+      // without taking the view back to the latest frame.
+      await page.click('#play');
+      await page.waitForFunction((n) => Number(document.getElementById('status').dataset.frames) > n + 10, at, { timeout: 10000 });
+      await page.evaluate(() => {
+        const s = document.getElementById('timeline');
+        s.value = '10';
+        s.dispatchEvent(new Event('input'));
+      });
+      await page.waitForFunction(() => /^frame 10 /.test(document.getElementById('camera-view').dataset.caption ?? '') && document.getElementById('status').dataset.state === 'paused', null, { timeout: 5000 });
+      await page.waitForTimeout(300);
+      const pinned = await shown();
+      const checks = await page.evaluate(() => window.statusChecks);
+      await page.close();
+      assert(/^frame 10 /.test(pinned.caption), `the timeline's frame 10 was left for "${pinned.caption}"`);
+      assert(checks.n > 20 && checks.bad.length === 0, `${checks.n} status changes; ${checks.bad.join('; ')}`);
+      assert(features >= 80, `${features} features in the state at frame ${frameOf(paused.text)}`);
+      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn; the timeline held frame 10`;
+    });
 
     let upload;
     await check('a malformed track file shows its line number inline', async () => {
@@ -2026,7 +2047,7 @@ async function main() {
       const y4m = path.join(ROOT, 'out', 'fake-webcam-s3.y4m');
       await writeFile(y4m, Buffer.concat(parts));
       const cam = await chromium.launch({
-        executablePath: '/usr/bin/chromium',
+        executablePath: CHROMIUM,
         args: [...CHROMIUM_ARGS, '--use-fake-device-for-media-stream', '--use-fake-ui-for-media-stream', `--use-file-for-fake-video-capture=${y4m}`],
       });
       try {
