@@ -287,8 +287,13 @@ fn pack_columns<const R: usize>(dst: &mut [f64], src: Operand, from: usize, to: 
         let panel = &mut dst[p * R * cap..(p + 1) * R * cap];
         for l in from..to {
             let col = &src.data[l * src.ld + r0..l * src.ld + r0 + rn];
-            for (d, c) in panel[l * R..l * R + rn].iter_mut().zip(col) {
+            let dst = &mut panel[l * R..l * R + rn];
+            if rn == R {
+                // As in `pack`: a fixed-size move, not a call to memcpy (slow in wasm).
+                let (d, c): (&mut [f64; R], &[f64; R]) = (dst.try_into().unwrap(), col.try_into().unwrap());
                 *d = *c;
+            } else {
+                dst.copy_from_slice(col);
             }
         }
     }

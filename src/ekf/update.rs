@@ -71,6 +71,39 @@ pub struct Workspace {
     nu: Vec<f64>,
     /// The packing buffers of the products.
     scratch: Scratch,
+    /// The rows of `H`, flat.
+    h_rows: Vec<HRow>,
+}
+
+/// Row `a` of a measurement's `H`, flat for the inner loops: its 7 camera coefficients, its
+/// feature's (the first `dim` of 6) and the feature's offset in the state.
+#[derive(Clone, Copy, Debug)]
+struct HRow {
+    camera: [f64; 7],
+    feature: [f64; 6],
+    offset: usize,
+    dim: usize,
+}
+
+impl HRow {
+    fn of(m: &Measurement, a: usize) -> HRow {
+        HRow {
+            camera: std::array::from_fn(|k| m.d_camera[(a, k)]),
+            feature: std::array::from_fn(|k| m.d_feature[(a, k)]),
+            offset: m.offset,
+            dim: m.dim(),
+        }
+    }
+
+    /// The row dotted with a state-sized column: the camera's sum, then the feature's, then the two
+    /// added.
+    #[inline(always)]
+    fn dot(&self, col: &[f64]) -> f64 {
+        let camera: f64 = self.camera.iter().zip(&col[..7]).map(|(h, c)| h * c).sum();
+        let feature = &col[self.offset..self.offset + self.dim];
+        let feature: f64 = self.feature.iter().zip(feature).map(|(h, c)| h * c).sum();
+        camera + feature
+    }
 }
 
 /// `P Hᵀ` for the given measurements into `ws.b` (n × 2m), and the 2×2 innovation covariance of
@@ -87,10 +120,11 @@ pub fn innovation_covariances(
         .enumerate()
         .map(|(i, m)| {
             let mut s = Matrix2::identity() * pixel_var;
+            let rows = [HRow::of(m, 0), HRow::of(m, 1)];
             for b in 0..2 {
                 let col = &ws.b[(2 * i + b) * n..(2 * i + b + 1) * n];
-                for a in 0..2 {
-                    s[(a, b)] += h_dot(m, a, col);
+                for (a, row) in rows.iter().enumerate() {
+                    s[(a, b)] += row.dot(col);
                 }
             }
             (s + s.transpose()) * 0.5
@@ -248,17 +282,17 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
     let k = 2 * ms.len();
     ws.s.clear();
     ws.s.resize(k * k, 0.0);
-    for (i, m) in ms.iter().enumerate() {
-        for a in 0..2 {
-            let r = 2 * i + a;
-            for c in 0..=r {
-                let col = &ws.b[c * n..(c + 1) * n];
-                let mut v = h_dot(m, a, col);
-                if c == r {
-                    v += pixel_var;
-                }
-                ws.s[c * k + r] = v;
+    ws.h_rows.clear();
+    ws.h_rows.extend(ms.iter().flat_map(|m| [HRow::of(m, 0), HRow::of(m, 1)]));
+    // The lower triangle, column by column (each column of P Hᵀ read while it is in the cache).
+    for c in 0..k {
+        let col = &ws.b[c * n..(c + 1) * n];
+        for (r, row) in ws.h_rows.iter().enumerate().skip(c) {
+            let mut v = row.dot(col);
+            if c == r {
+                v += pixel_var;
             }
+            ws.s[c * k + r] = v;
         }
     }
     // nalgebra's Cholesky reads the lower triangle only and works in place in the buffer (moved in
@@ -325,13 +359,6 @@ fn solve_lower_transposed_inline(w: &mut [f64], n: usize, l: &[f64], k: usize, s
         }
         j0 = j1;
     }
-}
-
-/// Row `a` of the measurement's `H` dotted with a state-sized column.
-fn h_dot(m: &Measurement, a: usize, col: &[f64]) -> f64 {
-    let camera: f64 = col[..7].iter().enumerate().map(|(k, c)| m.d_camera[(a, k)] * c).sum();
-    let feature: f64 = col[m.offset..m.offset + m.dim()].iter().enumerate().map(|(k, c)| m.d_feature[(a, k)] * c).sum();
-    camera + feature
 }
 
 /// `ws.b ← P Hᵀ`: each column is a combination of the 13 (or 10) columns of `P` where `H` is
