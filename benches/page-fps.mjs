@@ -1,4 +1,4 @@
-// The page's live run in headless Chromium at 1366 × 768: how many filter frames it draws a second
+// The page's live run in headless Chromium (1366 × 768 unless VIEWPORT says otherwise): how many filter frames it draws a second
 // (its fps display, `#fps` data-fps), its frame budget (`#budget`: the filter's and the drawing's
 // ms a frame), the frames played and the features in the state, for the default room and for the
 // room with about 100 features in the state and 60 measured. Not a test (speed is never asserted
@@ -7,7 +7,8 @@
 //   node benches/page-fps.mjs
 //
 // RUNS=n runs every case n times (default 1, the cases interleaved so that the machine's load falls
-// on all alike); SECONDS=s plays each for s seconds (default 5). One line per case and run: the
+// on all alike); SECONDS=s plays each for s seconds (default 5); VIEWPORT=390x844 sets the window
+// (default 1366x768). One line per case and run: the
 // median and range of the page's fps over the samples taken while it played (every 250 ms after
 // the first second), the frames drawn a second from the status line over the same time, the last
 // frame budget, the frames played, and the features in the state (the status line's) over that
@@ -23,7 +24,9 @@ const CASES = [
 ];
 const RUNS = Number(process.env.RUNS ?? 1);
 const SECONDS = Number(process.env.SECONDS ?? 5);
-const VIEWPORT = { width: 1366, height: 768 };
+const [width, height] = (process.env.VIEWPORT ?? '1366x768').split('x').map(Number);
+if (!(width > 0 && height > 0)) throw new Error(`VIEWPORT=${process.env.VIEWPORT}: expected WIDTHxHEIGHT, e.g. 390x844`);
+const VIEWPORT = { width, height };
 const SAMPLE_MS = 250;
 
 const median = (v) => [...v].sort((a, b) => a - b)[v.length >> 1];
