@@ -533,29 +533,26 @@ mod x86 {
         f()
     }
 
-    /// Asks for the cache lines of the `MR × NR` tile at `c` and (with `mirror`) of the `NR × MR`
-    /// tile at `c_mirror`, first and last entry of each column (a column's run may straddle lines).
+    /// Asks for the cache lines of the `mr × nr` tile at `c` and (with `mirror`) of the `nr × mr`
+    /// tile at `c_mirror`: every 8 entries of each column and its last (a column's run may
+    /// straddle lines). P is larger than the L2 cache: the lines come in while the sums run.
+    /// `mr` and `nr` are the callers' constants (inlined, the loops unroll).
     #[inline(always)]
-    unsafe fn prefetch_tile<const MR: usize, const NR: usize>(
-        c: *mut f64,
-        c_mirror: *mut f64,
-        ldc: usize,
-        mirror: bool,
-    ) {
+    unsafe fn prefetch_tile(c: *mut f64, c_mirror: *mut f64, ldc: usize, mirror: bool, mr: usize, nr: usize) {
         // SAFETY: prefetches do not fault; the addresses are inside the tiles (the caller's).
         unsafe {
-            for col in 0..NR {
+            for col in 0..nr {
                 let at = c.add(col * ldc) as *const i8;
-                for off in (0..MR).step_by(8) {
+                for off in (0..mr).step_by(8) {
                     _mm_prefetch::<_MM_HINT_T0>(at.add(8 * off));
                 }
-                _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (MR - 1)));
+                _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (mr - 1)));
             }
             if mirror {
-                for r in 0..MR {
+                for r in 0..mr {
                     let at = c_mirror.add(r * ldc) as *const i8;
                     _mm_prefetch::<_MM_HINT_T0>(at);
-                    _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (NR - 1)));
+                    _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (nr - 1)));
                 }
             }
         }
@@ -633,7 +630,7 @@ mod x86 {
     ) {
         // SAFETY: the caller's sizes.
         unsafe {
-            prefetch_tile::<8, 4>(c, c_mirror, ldc, mirror);
+            prefetch_tile(c, c_mirror, ldc, mirror, 8, 4);
             let mut acc = sums_avx2(k, a, b, bs);
             for col in 0..4 {
                 for h in 0..2 {
@@ -768,21 +765,7 @@ mod x86 {
     ) {
         // SAFETY: the caller's sizes.
         unsafe {
-            // P is larger than the L2 cache: the tile's lines are fetched while the sums run.
-            for col in 0..8 {
-                let at = c.add(col * ldc) as *const i8;
-                for h in 0..H {
-                    _mm_prefetch::<_MM_HINT_T0>(at.add(64 * h));
-                }
-                _mm_prefetch::<_MM_HINT_T0>(at.add(8 * (8 * H - 1)));
-            }
-            if mirror {
-                for r in 0..8 * H {
-                    let at = c_mirror.add(r * ldc) as *const i8;
-                    _mm_prefetch::<_MM_HINT_T0>(at);
-                    _mm_prefetch::<_MM_HINT_T0>(at.add(56));
-                }
-            }
+            prefetch_tile(c, c_mirror, ldc, mirror, 8 * H, 8);
             let mut acc = sums_avx512::<H>(k, a, 8 * H, b, bs);
             for (col, acc_c) in acc.iter_mut().enumerate() {
                 for (h, v) in acc_c.iter_mut().enumerate() {
