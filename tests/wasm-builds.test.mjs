@@ -11,24 +11,11 @@ import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { packageDir, simd, SIMD_PROBE } from '../www/wasm-loader.js';
+import { checker, assert } from './checks.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
-const results = [];
+const { results, check } = checker();
 
-async function check(name, fn) {
-  try {
-    const detail = await fn();
-    results.push(true);
-    console.log(`ok ${name}${detail ? ` (${detail})` : ''}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL ${name}: ${e.message.split('\n')[0]}`);
-  }
-}
-
-function assert(condition, message) {
-  if (!condition) throw new Error(message);
-}
 
 async function load(dir) {
   const mod = await import(pathToFileURL(path.join(ROOT, dir, 'monoslam.js')).href);

@@ -34,6 +34,7 @@ import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js'
 import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
 } from '../../www/experiment.js';
+import { checker, assert } from '../checks.mjs';
 
 const S3 = process.env.MONOSLAM_S3_DIR ?? path.join(ROOT, 'data', 's3');
 const SHOTS = path.join(ROOT, 'out', 'screenshots');
@@ -57,30 +58,9 @@ const GOLDEN_EXPERIMENT = path.join(ROOT, 'tests', 'golden', 'sweep-experiment.j
 const GOLDEN_SUMMARY = path.join(ROOT, 'tests', 'golden', 'sweep-summary.csv');
 const NATIVE = path.join(ROOT, 'target', 'release', 'monoslam');
 
-const results = [];
+const { results, check } = checker();
 let server = null; // the static server's process, killed at the end whatever happens
 const problems = []; // console errors and failed requests, from every page
-
-/** Runs one case: `ok name (detail)` or `FAIL name: why`. */
-async function check(name, fn) {
-  // ONLY=regex runs only the cases whose name matches (while working on them; a case may need an
-  // earlier one's page, so the whole suite is what counts).
-  if (process.env.ONLY && !new RegExp(process.env.ONLY).test(name)) return;
-  const t0 = Date.now();
-  try {
-    const detail = await fn();
-    if (process.env.TIMES) console.log(`  ${((Date.now() - t0) / 1000).toFixed(1)} s`);
-    results.push(true);
-    console.log(`ok ${name}${detail ? ` (${detail})` : ''}`);
-  } catch (e) {
-    results.push(false);
-    console.log(`FAIL ${name}: ${e.message.split('\n')[0]}`);
-  }
-}
-
-function assert(condition, message) {
-  if (!condition) throw new Error(message);
-}
 
 // ---- page helpers -------------------------------------------------------------------------------
 
@@ -546,6 +526,34 @@ const answers = (page, ms = 3000) => Promise.race([
 /** The controls and images with no accessible name, from Chromium's accessibility tree (CDP
  * Accessibility.getFullAXTree): [role, tag#id]; and how many of each role were looked at. The
  * select's own popup (MenuListPopup, a pseudo-element of the engine) is not a control. */
+/** The pixels of the canvas `id` (for the 3-D view's WebGL one, preserveDrawingBuffer), read
+ * through an image of it: the share inked (opaque and not near-white), every 7th pixel's colour,
+ * its data attributes (the 3-D view's webgl, orbit and map points), its box and the page's
+ * scroll width. */
+function canvasPixels(page, id) {
+  return page.evaluate(async (id) => {
+    const c = document.getElementById(id);
+    const img = await createImageBitmap(c);
+    const o = document.createElement('canvas');
+    o.width = c.width;
+    o.height = c.height;
+    const ctx = o.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, o.width, o.height).data;
+    let ink = 0;
+    const sample = [];
+    for (let i = 0; i < d.length; i += 4) {
+      if (d[i + 3] > 0 && (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235)) ink += 1;
+      if ((i / 4) % 7 === 0) sample.push(d[i], d[i + 1], d[i + 2]);
+    }
+    const r = c.getBoundingClientRect();
+    return {
+      webgl: c.dataset.webgl, ink: ink / (d.length / 4), sample, orbit: c.dataset.orbit, points: Number(c.dataset.points),
+      left: r.left, right: r.right, width: r.width, scroll: document.documentElement.scrollWidth,
+    };
+  }, id);
+}
+
 async function unnamedInAxTree(page) {
   const cdp = await page.context().newCDPSession(page);
   try {
@@ -1533,39 +1541,21 @@ async function main() {
       await page.waitForTimeout(200);
       await page.locator('#view-3d').scrollIntoViewIfNeeded();
       await page.waitForTimeout(200); // drawn once in sight
-      // The canvas's pixels (WebGL, preserveDrawingBuffer), read through an image of it.
-      const pixels = (id) => page.evaluate(async (id) => {
-        const c = document.getElementById(id);
-        const img = await createImageBitmap(c);
-        const o = document.createElement('canvas');
-        o.width = c.width;
-        o.height = c.height;
-        const ctx = o.getContext('2d');
-        ctx.drawImage(img, 0, 0);
-        const d = ctx.getImageData(0, 0, o.width, o.height).data;
-        let ink = 0;
-        const sample = [];
-        for (let i = 0; i < d.length; i += 4) {
-          if (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235) ink += 1;
-          if ((i / 4) % 7 === 0) sample.push(d[i], d[i + 1], d[i + 2]);
-        }
-        return { ink, total: d.length / 4, sample, orbit: c.dataset.orbit, points: Number(c.dataset.points), webgl: c.dataset.webgl };
-      }, id);
       const differing = (a, b) => a.sample.reduce((n, v, i) => n + (Math.abs(v - b.sample[i]) > 24 ? 1 : 0), 0);
-      const before = await pixels('view-3d');
-      assert(before.webgl === 'yes' && before.ink > 0.01 * before.total && before.points > 10, `3-D view: WebGL ${before.webgl}, ${before.ink} of ${before.total} pixels inked, ${before.points} map points`);
+      const before = await canvasPixels(page, 'view-3d');
+      assert(before.webgl === 'yes' && before.ink > 0.01 && before.points > 10, `3-D view: WebGL ${before.webgl}, ${(100 * before.ink).toFixed(1)} % of the pixels inked, ${before.points} map points`);
       const box = await page.locator('#view-3d').boundingBox();
       await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
       await page.mouse.down();
       await page.mouse.move(box.x + box.width / 2 + 120, box.y + box.height / 2 + 40, { steps: 6 });
       await page.mouse.up();
-      const dragged = await pixels('view-3d');
+      const dragged = await canvasPixels(page, 'view-3d');
       const changed = differing(before, dragged);
-      assert(dragged.orbit !== before.orbit && changed > 200 && dragged.ink > 0.01 * dragged.total, `after a drag: orbit ${before.orbit} → ${dragged.orbit}, ${changed} sampled pixels changed`);
+      assert(dragged.orbit !== before.orbit && changed > 200 && dragged.ink > 0.01, `after a drag: orbit ${before.orbit} → ${dragged.orbit}, ${changed} sampled pixels changed`);
       await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
       await page.mouse.wheel(0, -300);
       await page.waitForTimeout(100);
-      const zoomed = await pixels('view-3d');
+      const zoomed = await canvasPixels(page, 'view-3d');
       const distance = (o) => Number(o.orbit.split(',')[2]);
       assert(distance(zoomed) < distance(dragged), `the wheel did not zoom in: distance ${distance(dragged)} → ${distance(zoomed)}`);
       await page.screenshot({ path: path.join(SHOTS, 'view3d.png'), fullPage: false, clip: { x: 0, y: Math.max(0, box.y - 60), width: VIEWPORT.width, height: Math.min(VIEWPORT.height, box.height + 120) } });
@@ -1580,8 +1570,8 @@ async function main() {
       });
       const deletedOf = (rows) => Number((rows['features in the state / deleted'] ?? '').split('/')[1]);
       const summaryLatest = await summaryNow();
-      const cameraBefore = await pixels('camera-view');
-      const top = await pixels('top-view');
+      const cameraBefore = await canvasPixels(page, 'camera-view');
+      const top = await canvasPixels(page, 'top-view');
       await page.evaluate(() => {
         const s = document.getElementById('timeline');
         s.value = '100';
@@ -1596,8 +1586,8 @@ async function main() {
         cursors: [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor),
         state: document.getElementById('status').dataset.state,
       }));
-      const cameraAt = await pixels('camera-view');
-      const topAt = await pixels('top-view');
+      const cameraAt = await canvasPixels(page, 'camera-view');
+      const topAt = await canvasPixels(page, 'top-view');
       const summaryAt = await summaryNow();
       await page.screenshot({ path: path.join(SHOTS, 'timeline.png') });
       // The summary box is the run's after frame 100 (the Runner's then), the deleted features
@@ -2440,19 +2430,7 @@ async function main() {
         // 5. The 3-D view drawn (WebGL) once in sight; the timeline back to frame 100.
         await page.locator('#view-3d').scrollIntoViewIfNeeded();
         await page.waitForTimeout(250);
-        const view3d = await page.evaluate(() => {
-          const c = document.getElementById('view-3d');
-          const o = document.createElement('canvas');
-          o.width = c.width;
-          o.height = c.height;
-          const ctx = o.getContext('2d');
-          ctx.drawImage(c, 0, 0);
-          const d = ctx.getImageData(0, 0, o.width, o.height).data;
-          let ink = 0;
-          for (let i = 0; i < d.length; i += 4) if (d[i + 3] > 0 && (d[i] < 235 || d[i + 1] < 235 || d[i + 2] < 235)) ink += 1;
-          const r = c.getBoundingClientRect();
-          return { webgl: c.dataset.webgl, ink: ink / (d.length / 4), points: Number(c.dataset.points), left: r.left, right: r.right, width: r.width, scroll: document.documentElement.scrollWidth };
-        });
+        const { sample: _, ...view3d } = await canvasPixels(page, 'view-3d');
         assert(view3d.webgl === 'yes' && view3d.ink > 0.01 && view3d.points > 10 && inside(view3d), `${at}: the 3-D view ${JSON.stringify(view3d)}`);
         if (screen.width !== 1366) await page.screenshot({ path: path.join(SHOTS, `view3d-${screen.width}.png`) });
         const slider = await boxOf('#timeline');
