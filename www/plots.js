@@ -125,16 +125,28 @@ export class Plots {
    * "suspect" badge by its title when `suspect`. */
   setSummary(rows, suspect = false) {
     if (this.badge) this.badge.hidden = !suspect;
-    const items = [];
+    const items = this.summaryList.children;
+    // The same rows as shown (the case while a run plays): only the texts that changed are set,
+    // so that an unchanged box is not laid out again.
+    if (items.length === 2 * rows.length) {
+      rows.forEach(([label, value, cls], i) => {
+        const [dt, dd] = [items[2 * i], items[2 * i + 1]];
+        if (dt.textContent !== label) dt.textContent = label;
+        if (dd.textContent !== value) dd.textContent = value;
+        if (dt.className !== (cls ?? '')) dt.className = dd.className = cls ?? '';
+      });
+      return;
+    }
+    const fresh = [];
     for (const [label, value, cls] of rows) {
       const dt = document.createElement('dt');
       dt.textContent = label;
       const dd = document.createElement('dd');
       dd.textContent = value;
       if (cls) dt.className = dd.className = cls;
-      items.push(dt, dd);
+      fresh.push(dt, dd);
     }
-    this.summaryList.replaceChildren(...items);
+    this.summaryList.replaceChildren(...fresh);
   }
 
   makePlot(def, first, last, hasTruth) {

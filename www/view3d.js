@@ -34,7 +34,9 @@ export class View3D {
   /** `canvas`: the WebGL canvas. */
   constructor(canvas) {
     this.canvas = canvas;
-    this.gl = canvas.getContext('webgl', { antialias: true, preserveDrawingBuffer: true, premultipliedAlpha: false });
+    // Opaque, and multisampled only with a GPU: drawn in software (SwiftShader, llvmpipe), 4×
+    // multisampling doubled the time of a draw at 964 × 392 (headless Chromium).
+    this.gl = canvas.getContext('webgl', { alpha: false, antialias: !softwareWebgl(), preserveDrawingBuffer: true });
     this.up = [0, 0, 1];
     this.data = null;
     this.orbit = null; // {target, distance, azimuth, elevation}; null: fit at the next draw
@@ -53,6 +55,7 @@ export class View3D {
       return;
     }
     canvas.dataset.webgl = 'yes';
+    canvas.dataset.antialias = String(this.gl.getContextAttributes().antialias);
     const gl = this.gl;
     this.lines = program(gl, LINE_VS, LINE_FS);
     this.points = program(gl, POINT_VS, POINT_FS);
@@ -161,11 +164,16 @@ export class View3D {
     return { target, distance: 1.3 * size, azimuth: -1.1, elevation: 0.55, size, floor };
   }
 
-  render() {
+  /** Draws now if a draw was skipped while out of sight (for the PNG). */
+  flush() {
+    if (this.stale) this.render({ offScreen: true });
+  }
+
+  render({ offScreen = false } = {}) {
     const gl = this.gl;
     const data = this.data;
     if (!gl || !data) return;
-    if (!this.visible) {
+    if (!this.visible && !offScreen) {
       this.stale = true;
       return;
     }
@@ -283,6 +291,17 @@ export class View3D {
     if (sizes) bind(this.buffers.s, 's', sizes, 1);
     gl.drawArrays(mode, 0, positions.length / 3);
   }
+}
+
+/** Whether this browser draws WebGL in software (its renderer, unmasked where it may be, names a
+ * software rasteriser). */
+function softwareWebgl() {
+  const gl = document.createElement('canvas').getContext('webgl');
+  if (!gl) return false;
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const renderer = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return /swiftshader|llvmpipe|softpipe|software/i.test(renderer);
 }
 
 /** Blue (certain) through violet to orange (uncertain) for t in [0, 1]. */

@@ -548,7 +548,7 @@ function canvasPixels(page, id) {
     }
     const r = c.getBoundingClientRect();
     return {
-      webgl: c.dataset.webgl, ink: ink / (d.length / 4), sample, orbit: c.dataset.orbit, points: Number(c.dataset.points),
+      webgl: c.dataset.webgl, antialias: c.dataset.antialias, ink: ink / (d.length / 4), sample, orbit: c.dataset.orbit, points: Number(c.dataset.points),
       left: r.left, right: r.right, width: r.width, scroll: document.documentElement.scrollWidth,
     };
   }, id);
@@ -1544,6 +1544,8 @@ async function main() {
       const differing = (a, b) => a.sample.reduce((n, v, i) => n + (Math.abs(v - b.sample[i]) > 24 ? 1 : 0), 0);
       const before = await canvasPixels(page, 'view-3d');
       assert(before.webgl === 'yes' && before.ink > 0.01 && before.points > 10, `3-D view: WebGL ${before.webgl}, ${(100 * before.ink).toFixed(1)} % of the pixels inked, ${before.points} map points`);
+      // Headless Chromium without a GPU draws WebGL in software (SwiftShader): no multisampling.
+      assert(before.antialias === 'false', `3-D view in software WebGL: antialias ${before.antialias}`);
       const box = await page.locator('#view-3d').boundingBox();
       await page.mouse.move(box.x + box.width / 2, box.y + box.height / 2);
       await page.mouse.down();
@@ -1604,7 +1606,7 @@ async function main() {
       const cursorsAfter = await page.evaluate(() => [...document.querySelectorAll('.plot[data-cursor]')].map((p) => p.dataset.cursor).filter(Boolean));
       await page.close();
       assert(cursorsAfter.length === 0, `cursors left after "latest": ${cursorsAfter}`);
-      return `3-D: ${before.ink} of ${before.total} pixels inked, ${before.points} map points; a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; summary "${summaryAt.rows.frames}", RMS ${summaryAt.rows['reprojection RMS']} (end ${summaryLatest.rows['reprojection RMS']}), deleted ${summaryAt.retired} (end ${summaryLatest.retired}); "latest" back`;
+      return `3-D: ${(100 * before.ink).toFixed(1)} % of the pixels inked, ${before.points} map points, antialias ${before.antialias} (software WebGL); a drag changed ${changed} of ${before.sample.length / 3} sampled pixels (orbit ${before.orbit} → ${dragged.orbit}); the wheel: distance ${distance(dragged).toFixed(2)} → ${distance(zoomed).toFixed(2)}; timeline to 100: "${got.caption.slice(0, 40)}…" (was "${latest.slice(0, 12)}…"), label "${got.label}", cursor on ${got.cursors.length} plots, ${got.state}; summary "${summaryAt.rows.frames}", RMS ${summaryAt.rows['reprojection RMS']} (end ${summaryLatest.rows['reprojection RMS']}), deleted ${summaryAt.retired} (end ${summaryLatest.retired}); "latest" back`;
     });
 
     await check('Suggest settings: off for a scene; on uploaded tracks (the room\'s first 80 frames, its config without "filter") it runs wasm tuneTracks in the Worker with progress, shows one line and applies the Node result to the panel', async () => {

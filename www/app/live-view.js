@@ -189,6 +189,7 @@ export class LiveView {
   /** The canvases of the views, for the PNG: the camera view, then the top and side views, the
    * 3-D view below them; and the plots drawn ([{title, canvas, legend}]). */
   canvases() {
+    this.view3d.flush(); // drawn now if it was skipped out of sight
     return { left: this.elements.camera, right: [this.elements.top, this.elements.side], below: [this.elements.view3d], plots: this.plots.figures() };
   }
 }
