@@ -326,9 +326,12 @@ fn solve_lower_transposed(w: &mut [f64], n: usize, l: &[f64], k: usize, scratch:
     )
 }
 
+/// The columns of a block of the solve: the GEMM subtracts the earlier blocks, [`solve_block`] the
+/// rest.
+const BLOCK: usize = 16;
+
 #[inline(always)]
 fn solve_lower_transposed_inline(w: &mut [f64], n: usize, l: &[f64], k: usize, scratch: &mut Scratch) {
-    const BLOCK: usize = 16;
     let mut j0 = 0;
     while j0 < k {
         let j1 = (j0 + BLOCK).min(k);
@@ -342,22 +345,52 @@ fn solve_lower_transposed_inline(w: &mut [f64], n: usize, l: &[f64], k: usize, s
             let c = &mut rest[..(j1 - j0) * n];
             linalg::sub_abt_growing(c, n, x, l_block, j0, k, j0 == BLOCK, scratch);
         }
+        solve_block(&mut rest[..(j1 - j0) * n], n, l, k, j0, j1);
+        j0 = j1;
+    }
+}
+
+/// Within a block of columns `j0..j1` (`block`: those columns of `W`, the earlier blocks already
+/// subtracted): column `j` becomes `(W_j − Σ_{j0≤i<j} L_ji X_i) / L_jj`, the same sums in the same
+/// order (a multiply, then a subtract) as column-by-column AXPYs. It goes `ROWS` rows at a time,
+/// the panel's columns held in a stack array, so that a column's sum reads the panel in L1 rather
+/// than the block's whole columns (each `n` long) from L2.
+#[inline(always)]
+fn solve_block(block: &mut [f64], n: usize, l: &[f64], k: usize, j0: usize, j1: usize) {
+    const ROWS: usize = 32;
+    let width = j1 - j0;
+    debug_assert!(width <= BLOCK && block.len() == width * n);
+    let mut panel = [[0.0f64; ROWS]; BLOCK];
+    let mut r0 = 0;
+    while r0 < n {
+        let rows = ROWS.min(n - r0);
+        for (c, col) in panel[..width].iter_mut().enumerate() {
+            col[..rows].copy_from_slice(&block[c * n + r0..c * n + r0 + rows]);
+        }
         for j in j0..j1 {
-            let (within, tail) = rest.split_at_mut((j - j0) * n);
-            let wj = &mut tail[..n];
-            for i in j0..j {
+            let (solved, rest) = panel.split_at_mut(j - j0);
+            let xj = &mut rest[0];
+            for (i, xi) in (j0..j).zip(solved.iter()) {
                 let c = l[i * k + j];
                 if c != 0.0 {
-                    let wi = &within[(i - j0) * n..(i - j0 + 1) * n];
-                    for (a, b) in wj.iter_mut().zip(wi) {
-                        *a -= c * b;
+                    if rows == ROWS {
+                        for (a, b) in xj.iter_mut().zip(xi) {
+                            *a -= c * b;
+                        }
+                    } else {
+                        for (a, b) in xj[..rows].iter_mut().zip(&xi[..rows]) {
+                            *a -= c * b;
+                        }
                     }
                 }
             }
             let d = 1.0 / l[j * k + j];
-            wj.iter_mut().for_each(|v| *v *= d);
+            xj.iter_mut().for_each(|v| *v *= d);
         }
-        j0 = j1;
+        for (c, col) in panel[..width].iter().enumerate() {
+            block[c * n + r0..c * n + r0 + rows].copy_from_slice(&col[..rows]);
+        }
+        r0 += rows;
     }
 }
 
