@@ -201,7 +201,7 @@ function startPage(search, cores) {
   function updateStatus() {
     status.update(session.live, session.runId, playback.playing);
     downloads.update(session.live);
-    timeline.update(session.live);
+    timeline.update(session.live, playback.playing);
     tasks.refresh();
   }
 

@@ -929,15 +929,23 @@ async function main() {
     });
     await page?.close();
 
-    await check('the pipelined playback (100 features in the state: the Worker steps the next frame while the page draws one): the status line never names a frame not drawn; paused, the page shows every frame stepped and Step draws exactly the next one; the timeline stays at the frame it was moved to while the last steps come in', async () => {
+    await check('the pipelined playback (100 features in the state: the Worker steps the next frame while the page draws one): the status line never names a frame not drawn, and while playing changes at most every 100 ms; paused, the page shows every frame stepped and Step draws exactly the next one; the timeline stays at the frame it was moved to while the last steps come in', async () => {
       const page = await openPage(browser, `${base}/?filter.max_missed=100000&filter.target_measured=60`);
       // Each time the status line changes: its frame and the one the robot's-eye view drew.
       await page.evaluate(() => {
         const frameOf = (text) => /frame (\d+|—)/.exec(text ?? '')?.[1];
-        window.statusChecks = { n: 0, bad: [] };
+        // gaps: ms between consecutive texts that both say "playing" (set at most every 100 ms).
+        window.statusChecks = { n: 0, bad: [], gaps: [], playingAt: null };
         new MutationObserver(() => {
+          const text = document.getElementById('status').textContent;
+          const now = performance.now();
+          const c = window.statusChecks;
+          if (text.startsWith('playing')) {
+            if (c.playingAt !== null) c.gaps.push(now - c.playingAt);
+            c.playingAt = now;
+          } else c.playingAt = null;
           if (/timeline:/.test(document.getElementById('timeline-label').textContent)) return; // a past frame shown
-          const said = frameOf(document.getElementById('status').textContent);
+          const said = frameOf(text);
           const drawn = frameOf(document.getElementById('camera-view').dataset.caption);
           window.statusChecks.n += 1;
           if (said !== drawn && window.statusChecks.bad.length < 5) window.statusChecks.bad.push(`status frame ${said}, drawn ${drawn}`);
@@ -945,7 +953,8 @@ async function main() {
       });
       const frameOf = (text) => Number(/frame (\d+)/.exec(text)?.[1]);
       const shown = () => page.evaluate(() => ({ ...document.getElementById('status').dataset, text: document.getElementById('status').textContent, caption: document.getElementById('camera-view').dataset.caption, fps: document.getElementById('fps').textContent }));
-      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 40, null, { timeout: 30000 });
+      // Playing: at least 40 frames, and 15 changes of the status line seen (ten a second at most).
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 40 && window.statusChecks.n >= 15, null, { timeout: 30000 });
       await page.click('#play'); // pause
       await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused', null, { timeout: 5000 });
       const paused = await shown();
@@ -981,8 +990,12 @@ async function main() {
       await page.close();
       assert(/^frame 10 /.test(pinned.caption), `the timeline's frame 10 was left for "${pinned.caption}"`);
       assert(checks.n > 20 && checks.bad.length === 0, `${checks.n} status changes; ${checks.bad.join('; ')}`);
+      // While playing, the status text changes at most every LIVE_TEXT_MS = 100 ms (a changed text
+      // lays the page out again), whatever the frame rate.
+      const minGap = Math.min(...checks.gaps);
+      assert(checks.gaps.length >= 10 && minGap >= 90, `${checks.gaps.length} gaps between "playing" texts, the shortest ${minGap.toFixed(1)} ms`);
       assert(features >= 80, `${features} features in the state at frame ${frameOf(paused.text)}`);
-      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn; the timeline held frame 10`;
+      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn, while playing at least ${Math.min(...checks.gaps).toFixed(0)} ms apart; the timeline held frame 10`;
     });
 
     let upload;

@@ -8,6 +8,26 @@ export function setText(el, text) {
   if (el.textContent !== text) el.textContent = text;
 }
 
+/** While a run plays, the texts that would change every frame (the status line, the fps, the
+ * frame budget, the timeline's label) change at most this often (ms); their data attributes, what
+ * the tests and the benches read, every frame. A changed text lays the page out and paints it
+ * again: about 3 ms of each 16.7-ms frame on the page's thread at 1366 × 768 without a GPU (a
+ * Chromium trace), for digits nobody reads at 60 a second. */
+export const LIVE_TEXT_MS = 100;
+const liveTextAt = new WeakMap(); // element → when its text was last set
+
+/** setText; while `playing`, at most once every LIVE_TEXT_MS for `el` (a text skipped is set by
+ * a later call: the callers set theirs again every frame, and at once when not playing). True
+ * if `el` shows `text` now (a caller's data attributes that must agree with it go with it). */
+export function setLiveText(el, text, playing) {
+  if (el.textContent === text) return true;
+  const now = performance.now();
+  if (playing && now - (liveTextAt.get(el) ?? -Infinity) < LIVE_TEXT_MS) return false;
+  el.textContent = text;
+  liveTextAt.set(el, now);
+  return true;
+}
+
 export function hide(el) {
   el.hidden = true;
 }

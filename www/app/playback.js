@@ -14,7 +14,7 @@
 // at the next animation frame, so that the paused page shows every frame the Worker has stepped
 // (its map and report downloads agree with what is shown); the status says "pausing" until then.
 
-import { setText } from './dom.js';
+import { setLiveText, setText } from './dom.js';
 import { Cancelled } from '../worker-client.js';
 
 /** The longest the Worker may spend stepping for one animation frame at speeds above 1 (ms):
@@ -190,7 +190,7 @@ export class Playback {
     if (this.drawLog.length) this.lastDrawMs = mean(this.drawLog.map((e) => e.ms));
     const f = this.lastFilterMs ?? null;
     const d = this.lastDrawMs ?? null;
-    setText(el, `filter ${f === null ? '—' : f.toFixed(1)} ms · drawing ${d === null ? '—' : d.toFixed(1)} ms a frame`);
+    if (!setLiveText(el, `filter ${f === null ? '—' : f.toFixed(1)} ms · drawing ${d === null ? '—' : d.toFixed(1)} ms a frame`, this.playing)) return;
     if (f !== null) el.dataset.filterMs = f.toFixed(3);
     if (d !== null) el.dataset.drawMs = d.toFixed(3);
   }
@@ -212,7 +212,6 @@ export class Playback {
     let frames = 0;
     for (let i = 1; i < log.length; i++) frames += log[i].n;
     const fps = frames / ((log[log.length - 1].t - log[0].t) / 1000);
-    setText(el, `${fps.toFixed(1)} frames/s`);
-    el.dataset.fps = fps.toFixed(2);
+    if (setLiveText(el, `${fps.toFixed(1)} frames/s`, true)) el.dataset.fps = fps.toFixed(2);
   }
 }

@@ -1,7 +1,7 @@
 // The status line under the controls (state, frame, frames done, features in the state; its data
 // attributes are what the tests read) and the Play button's text.
 
-import { setText, showRunError } from './dom.js';
+import { setLiveText, setText, showRunError } from './dom.js';
 
 export class StatusLine {
   /** `el`: the #status element; `play`: the Play/Pause button. */
@@ -31,7 +31,8 @@ export class StatusLine {
     // Paused before the first frame (a change or Reset while paused): say how to go on.
     const hint = state === 'paused' && live.index === 0 ? ' — press Play to run' : '';
     const counted = Number.isFinite(total) || total === '…' ? `${live.index} of ${total} frames` : `${live.index} frames so far`;
-    setText(el, `${state}${hint} · frame ${frame} · ${counted} · ${live.latest?.featuresInState ?? 0} features in the state`);
+    // While playing, the text at most every LIVE_TEXT_MS (the data attributes every frame).
+    setLiveText(el, `${state}${hint} · frame ${frame} · ${counted} · ${live.latest?.featuresInState ?? 0} features in the state`, state === 'playing');
     if (el.title !== el.textContent) el.title = el.textContent; // the whole text, if the row cuts it
     el.dataset.state = state;
     el.dataset.frames = String(live.index);

@@ -5,7 +5,7 @@
 // the plots a line at it and the summary box the run's summary after it. "latest" (or Play, or a
 // step) goes back to following the latest frame.
 
-import { $ } from './dom.js';
+import { $, LIVE_TEXT_MS, setLiveText } from './dom.js';
 
 export class Timeline {
   /** `view`: the LiveView; `run()`: the current LiveRun; `pause()`: pauses the playback;
@@ -17,6 +17,7 @@ export class Timeline {
     this.wanted = null; // the frame asked for while a request is in flight
     this.busy = false;
     this.pinned = null; // the frame the slider was moved to (until "latest", Play or a step)
+    this.movedAt = -Infinity; // when the slider's range and value were last set
   }
 
   wire() {
@@ -61,8 +62,9 @@ export class Timeline {
     }
   }
 
-  /** The slider follows the run: its range the frames stepped, its value the frame shown. */
-  update(live) {
+  /** The slider follows the run: its range the frames stepped, its value the frame shown; its
+   * label, while `playing` and following the latest frame, at most every LIVE_TEXT_MS. */
+  update(live, playing = false) {
     const s = this.slider;
     if (!live?.ready || live.index === 0) {
       s.disabled = true;
@@ -71,16 +73,23 @@ export class Timeline {
     }
     s.disabled = false;
     const last = live.lastRow?.frame ?? live.firstFrame;
-    const min = String(live.firstFrame);
-    const max = String(Math.max(last, live.firstFrame + 1));
-    if (s.min !== min) s.min = min;
-    if (s.max !== max) s.max = max;
     const at = this.view.at?.live === live ? this.view.at : null;
     const shown = at ? at.frame : last;
-    const value = String(this.pinned ?? shown);
-    if (s.value !== value) s.value = value;
+    // Following the latest frame while playing (not at the end), the slider moves as often as
+    // the texts do (LIVE_TEXT_MS): a moved thumb lays the page out again.
+    const following = playing && !live.done && !at && this.pinned === null;
+    const now = performance.now();
+    if (!(following && now - this.movedAt < LIVE_TEXT_MS)) {
+      const min = String(live.firstFrame);
+      const max = String(Math.max(last, live.firstFrame + 1));
+      const value = String(this.pinned ?? shown);
+      if (s.min !== min) s.min = min;
+      if (s.max !== max) s.max = max;
+      if (s.value !== value) s.value = value;
+      this.movedAt = now;
+    }
     const text = at ? `frame ${shown} of ${last} (timeline: "latest" or Play goes back)` : `frame ${shown} (latest)`;
-    if (this.label.textContent !== text) this.label.textContent = text;
+    setLiveText(this.label, text, following); // the frame the timeline was moved to at once
     s.dataset.frame = String(shown);
   }
 }
