@@ -991,11 +991,13 @@ async function main() {
       assert(/^frame 10 /.test(pinned.caption), `the timeline's frame 10 was left for "${pinned.caption}"`);
       assert(checks.n > 20 && checks.bad.length === 0, `${checks.n} status changes; ${checks.bad.join('; ')}`);
       // While playing, the status text changes at most every LIVE_TEXT_MS = 100 ms (a changed text
-      // lays the page out again), whatever the frame rate.
-      const minGap = Math.min(...checks.gaps);
-      assert(checks.gaps.length >= 10 && minGap >= 90, `${checks.gaps.length} gaps between "playing" texts, the shortest ${minGap.toFixed(1)} ms`);
+      // lays the page out again), whatever the frame rate. The observer runs at the end of the
+      // task that set the text, so one gap can look shorter by that task's rest (75 ms seen on a
+      // loaded machine); their mean, the span of the playing over the changes, cannot.
+      const meanGap = checks.gaps.reduce((a, b) => a + b, 0) / checks.gaps.length;
+      assert(checks.gaps.length >= 10 && meanGap >= 90, `${checks.gaps.length} gaps between "playing" texts, ${meanGap.toFixed(1)} ms on average, the shortest ${Math.min(...checks.gaps).toFixed(1)} ms`);
       assert(features >= 80, `${features} features in the state at frame ${frameOf(paused.text)}`);
-      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn, while playing at least ${Math.min(...checks.gaps).toFixed(0)} ms apart; the timeline held frame 10`;
+      return `paused at ${paused.frames} frames (${features} features in the state), 5 Steps to ${at}; ${checks.n} status changes, each naming the frame drawn, while playing ${(checks.gaps.reduce((a, b) => a + b, 0) / checks.gaps.length).toFixed(0)} ms apart on average (the shortest ${Math.min(...checks.gaps).toFixed(0)} ms); the timeline held frame 10`;
     });
 
     let upload;
