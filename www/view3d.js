@@ -253,6 +253,7 @@ export class View3D {
     this.drawArrays(this.points, gl.POINTS, pp, pc, ps, mvp, dpr);
     this.canvas.dataset.points = String(shown);
     this.canvas.dataset.retired = String(retired);
+    this.canvas.dataset.draws = String(Number(this.canvas.dataset.draws ?? 0) + 1); // for the tests
   }
 
   /** Grid lines in the ground plane through the target (its height the target's), 10 cells. */

@@ -1490,6 +1490,25 @@ async function main() {
       return `raw ${rows['position error RMS (raw)']}, aligned ${aligned}, scale ${m.sim3Scale.toFixed(3)} (report: ${x.ate_rmse_sim3.toFixed(4)} m, ${x.sim3_scale.toFixed(3)}); at frame ≥ 60: ${early}; mean NEES ${rows['mean NEES (3 if consistent)']} with its note`;
     });
 
+    await check('the PNG draws the 3-D view first when it was left undrawn out of sight (1366 × 600: it is below the fold)', async () => {
+      const page = await openPage(browser, `${base}/`, { viewport: { width: 1366, height: 600 } });
+      await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 30);
+      await page.click('#play'); // pause
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
+      await page.waitForTimeout(150);
+      const view = () => page.evaluate(() => {
+        const c = document.getElementById('view-3d');
+        return { top: c.getBoundingClientRect().top, draws: Number(c.dataset.draws ?? 0), points: Number(c.dataset.points ?? 0), frame: document.getElementById('status').dataset.frames };
+      });
+      const before = await view();
+      await download(page, 'dl-png');
+      const after = await view();
+      await page.close();
+      assert(before.top > 600, `the 3-D view's top at ${before.top} px is in the 600-px window`);
+      assert(after.draws === before.draws + 1 && after.points > 10, `the PNG: the 3-D view drawn ${before.draws} → ${after.draws} times, ${after.points} map points`);
+      return `out of sight at ${before.top.toFixed(0)} px: drawn ${before.draws} times in ${before.frame} frames, then once for the PNG (${after.points} map points)`;
+    });
+
     await check('export: the PNG has the views, the 3-D view (its canvas\'s pixels) and the plots (plot pixels inked); Start/Stop recording saves a WebM (EBML magic) of the robot\'s-eye and map views', async () => {
       const page = await openPage(browser, `${base}/`);
       await page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 30);
