@@ -373,14 +373,10 @@ fn solve_block(block: &mut [f64], n: usize, l: &[f64], k: usize, j0: usize, j1: 
             for (i, xi) in (j0..j).zip(solved.iter()) {
                 let c = l[i * k + j];
                 if c != 0.0 {
-                    if rows == ROWS {
-                        for (a, b) in xj.iter_mut().zip(xi) {
-                            *a -= c * b;
-                        }
-                    } else {
-                        for (a, b) in xj[..rows].iter_mut().zip(&xi[..rows]) {
-                            *a -= c * b;
-                        }
+                    // All ROWS, a fixed-length loop, also in the last panel of fewer rows: the
+                    // rows past `rows` hold stale values (zeros or the previous panel's), never written back.
+                    for (a, b) in xj.iter_mut().zip(xi) {
+                        *a -= c * b;
                     }
                 }
             }
