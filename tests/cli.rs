@@ -463,7 +463,7 @@ fn sweep_runs_a_damaged_saved_row_again_instead_of_copying_it() {
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     for (row, why) in [
-        (&rows[0], "12 fields, the header has 13".to_string()),
+        (&rows[0], "17 fields, the header has 18".to_string()),
         (&rows[1], "ate_rmse is \"abc\", expected a number or nothing".to_string()),
         (&rows[2], "not UTF-8 text".to_string()),
         (&rows[3], "empty".to_string()),

@@ -49,7 +49,9 @@ export class ParamPanel {
         for (const field of some) {
           const row = field.type === 'bool'
             ? this.boolRow(group, field, params[group][field.key], defaults[group][field.key], field.key === onOff)
-            : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
+            : field.type === 'choice'
+              ? this.choiceRow(group, field, params[group][field.key], defaults[group][field.key])
+              : this.fieldRow(group, field, params[group][field.key], defaults[group][field.key]);
           set.append(row);
           if (!basic && row.classList.contains('changed')) changed = true;
         }
@@ -93,6 +95,37 @@ export class ParamPanel {
     hint.className = 'hint';
     hint.textContent = field.hint;
     row.append(input, label, hint);
+    return row;
+  }
+
+  /** A parameter that is one of a list of words (the filter's `linearization`): a select. */
+  choiceRow(group, field, value, defaultValue) {
+    const row = document.createElement('div');
+    row.className = 'field';
+    row.dataset.group = group;
+    row.dataset.key = field.key;
+    if (value !== defaultValue) row.classList.add('changed');
+    row.title = `${field.hint} (default ${defaultValue})`;
+    const select = document.createElement('select');
+    select.id = `p-${group}-${field.key}`;
+    for (const choice of field.choices) {
+      const option = document.createElement('option');
+      option.value = choice;
+      option.textContent = choice.replaceAll('_', ' ');
+      select.append(option);
+    }
+    select.value = value;
+    select.addEventListener('change', () => this.onChange(group, field.key, select.value));
+    const label = document.createElement('label');
+    label.htmlFor = select.id;
+    label.textContent = field.label;
+    const inputs = document.createElement('span');
+    inputs.className = 'inputs';
+    inputs.append(select);
+    const hint = document.createElement('small');
+    hint.className = 'hint';
+    hint.textContent = field.hint;
+    row.append(label, inputs, document.createElement('span'), hint);
     return row;
   }
 

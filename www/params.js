@@ -30,7 +30,7 @@ let LIBRARY = null;
 /** A field of the wasm schema as the panel takes it (kind → type; null choices undefined;
  * `basic`: shown first, the others under "Advanced"). */
 function panelField(f) {
-  return { key: f.key, label: f.label, unit: f.unit, type: f.kind, hint: f.hint, nullable: f.nullable ?? undefined, suggest: f.suggest ?? undefined, basic: Boolean(f.basic) };
+  return { key: f.key, label: f.label, unit: f.unit, type: f.kind, hint: f.hint, nullable: f.nullable ?? undefined, suggest: f.suggest ?? undefined, choices: f.choices ?? undefined, basic: Boolean(f.basic) };
 }
 
 /**
@@ -60,7 +60,7 @@ export function initParams(wasm) {
 }
 
 // The page's own fields. type: "number" (finite), "int" (non-negative integer), "vec3", "quat" (4
-// numbers), "bool" (a checkbox); nullable: the label of the null choice; suggest: the value a null
+// numbers), "bool" (a checkbox), "choice" (one of `choices`, a list); nullable: the label of the null choice; suggest: the value a null
 // field's box offers when its default is null too; basic: shown first (the filter's come from the
 // schema's `basic` flag), the others under "Advanced". (The schema's kinds are the same words.)
 const CAMERA_FIELDS = [
@@ -166,6 +166,10 @@ export function parseValue(field, text) {
     if (t === 'true' || t === '1') return { value: true };
     if (t === 'false' || t === '0') return { value: false };
     return { error: `${field.key}: expected true or false, found "${t}"` };
+  }
+  if (field.type === 'choice') {
+    if (field.choices.includes(t)) return { value: t };
+    return { error: `${field.key}: expected one of ${field.choices.join(', ')}, found "${t}"` };
   }
   if (field.nullable && t === 'null') return { value: null };
   const numbers = t.split(',').map((s) => (s.trim() === '' ? NaN : Number(s)));

@@ -14,6 +14,11 @@ impl Slam {
     /// check. `reuse`: the workspace holds `P Hᵀ` for exactly these measurements.
     pub(super) fn apply_update(&mut self, frame: u32, ms: &[Measurement], reuse: bool) -> Result<f64, SlamError> {
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
+        // Each update (RANSAC's rescue is a second one in the frame) is blind to the directions at
+        // the mean it linearises at: carry the covariance onto them first.
+        // The workspace's P Hᵀ is then of the P before.
+        let transported = !ms.is_empty() && self.state.constrain_observability();
+        let reuse = reuse && !transported;
         let camera = self.camera;
         let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
             let c = CameraState::from_slice(&x.as_slice()[..CAMERA_DIM]);

@@ -28,6 +28,7 @@ pub mod inverse_depth;
 mod map;
 pub mod measurement;
 pub mod motion;
+pub mod observability;
 mod predict;
 mod report;
 pub mod slam;

@@ -82,6 +82,12 @@ pub struct FrameEstimate {
     pub angular_velocity: [f64; 3],
     /// Covariance of `(r, q)` (7×7, row-major).
     pub pose_covariance: [[f64; 7]; 7],
+    /// The filter's own relative σ of its metric scale: the σ of the straight-line distance from
+    /// the start, `d = |r − r⁰|`, over that distance, `√(uᵀ P_rr u) / d` with `u = (r − r⁰)/d`
+    /// (r⁰ is known exactly: it fixes the world frame, so all of the distance's uncertainty is
+    /// the scale's and the drift's). `None` at the start itself. See [`crate::run`] for the
+    /// truth's side: the estimate's scale `d / d_true` should lie within 2σ of 1.
+    pub scale_std: Option<f64>,
     /// Features in the state after the step.
     pub features_in_state: usize,
     /// Of which still in inverse depth.
@@ -128,6 +134,30 @@ impl FrameEstimate {
     pub fn position_covariance(&self) -> SMatrix<f64, 3, 3> {
         SMatrix::<f64, 3, 3>::from_fn(|i, j| self.pose_covariance[i][j])
     }
+
+    /// The orientation error against `truth` (world_from_camera) as a rotation vector in the world
+    /// frame, `log(q̂ ⊗ q*)`, and the 6×6 covariance of `(r, that error)` from `pose_covariance`
+    /// through the error's Jacobian w.r.t. `q̂`, `2 ∂vec(q̂ ⊗ q*)/∂q̂` (exact as the error → 0).
+    pub fn orientation_error(&self, truth: Quat) -> (Vector3<f64>, SMatrix<f64, 6, 6>) {
+        let error = (Quat::from_array(self.rotation) * truth.conjugate()).to_rotation_vector();
+        let d = crate::geometry::quaternion::d_product_d_left(truth.conjugate());
+        let mut j = SMatrix::<f64, 6, 7>::zeros();
+        j.fixed_view_mut::<3, 3>(0, 0).fill_with_identity();
+        j.fixed_view_mut::<3, 4>(3, 3).copy_from(&(d.fixed_view::<3, 4>(1, 0) * 2.0));
+        let p = SMatrix::<f64, 7, 7>::from_fn(|i, k| self.pose_covariance[i][k]);
+        (error, j * p * j.transpose())
+    }
+}
+
+/// [`FrameEstimate::scale_std`] of position `r` with covariance `p_rr`, from the start `r0`.
+pub fn scale_std(r: &Vector3<f64>, r0: &Vector3<f64>, p_rr: &SMatrix<f64, 3, 3>) -> Option<f64> {
+    let d = r - r0;
+    let norm = d.norm();
+    if !(norm > 0.0) {
+        return None;
+    }
+    let u = d / norm;
+    Some(u.dot(&(p_rr * u)).max(0.0).sqrt() / norm)
 }
 
 /// What map management ([`super::map`]) did in the frame, for the report.
@@ -208,6 +238,7 @@ impl Slam {
             count(MeasurementStatus::RejectedByRansac),
             count(MeasurementStatus::Unpredictable),
         );
+        let p_rr = self.state.p.fixed_view::<3, 3>(R, R).into_owned();
         FrameEstimate {
             frame,
             position: c.position.into(),
@@ -215,6 +246,7 @@ impl Slam {
             velocity: c.velocity.into(),
             angular_velocity: c.angular_velocity.into(),
             pose_covariance,
+            scale_std: scale_std(&c.position, &self.config.initial_position, &p_rr),
             features_in_state: features.len(),
             inverse_depth_features: features.iter().filter(|f| f.kind == Parametrization::InverseDepth).count(),
             measured: accepted.len(),

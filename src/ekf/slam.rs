@@ -17,7 +17,7 @@
 //!
 //! A new feature is first measured in the frame after the one that initialised it.
 
-use super::config::FilterConfig;
+use super::config::{FilterConfig, Linearization};
 use super::motion::{CameraState, MotionJacobian, V, W};
 use super::predict::Predictions;
 use super::report::MapChanges;
@@ -113,10 +113,14 @@ impl Slam {
             p[(V + i, V + i)] = config.velocity_std.powi(2);
             p[(W + i, W + i)] = config.angular_velocity_std.powi(2);
         }
+        let mut state = State::new(&c, &p);
+        if config.linearization == Linearization::ObservabilityConstrained {
+            state.track_unobservable_directions();
+        }
         Slam {
             camera,
             config,
-            state: State::new(&c, &p),
+            state,
             workspace: Workspace::default(),
             last_frame: None,
             failed_at: None,

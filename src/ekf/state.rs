@@ -6,6 +6,7 @@
 use super::inverse_depth::{InverseDepth, NewFeature, to_xyz_with_jacobian};
 use super::measurement::Parametrization;
 use super::motion::{self, CAMERA_DIM, CameraState, MotionJacobian, Q, R};
+use super::observability;
 use crate::geometry::quaternion::d_normalized;
 use nalgebra::{DMatrix, DVector, Matrix4, SMatrix, Vector3};
 use std::collections::HashMap;
@@ -40,6 +41,9 @@ pub struct State {
     by_id: HashMap<u32, usize>,
     /// `G Q Gᵀ` of the last prediction (zero before the first), for [`State::inflate_process_noise`].
     last_process_noise: MotionJacobian,
+    /// For the observability-constrained filter: the gauge origin and the basis of the
+    /// unobservable directions the covariance carries (see [`super::observability`]).
+    unobservable: Option<(Vector3<f64>, DMatrix<f64>)>,
 }
 
 /// What happens to one feature when the state is restructured.
@@ -59,7 +63,39 @@ impl State {
         let x = DVector::from_column_slice(camera.to_vector().as_slice());
         let mut p = DMatrix::zeros(CAMERA_DIM, CAMERA_DIM);
         p.copy_from(p_cc);
-        State { x, p, features: Vec::new(), by_id: HashMap::new(), last_process_noise: MotionJacobian::zeros() }
+        State {
+            x,
+            p,
+            features: Vec::new(),
+            by_id: HashMap::new(),
+            last_process_noise: MotionJacobian::zeros(),
+            unobservable: None,
+        }
+    }
+
+    /// Tracks the unobservable directions about the gauge origin (the camera's position now) from
+    /// here on, for [`State::constrain_observability`].
+    pub fn track_unobservable_directions(&mut self) {
+        let origin = self.camera().position;
+        self.unobservable = Some((origin, observability::unobservable_directions(self, &origin)));
+    }
+
+    /// The basis of the unobservable directions the covariance carries, if they are tracked.
+    pub fn unobservable_basis(&self) -> Option<&DMatrix<f64>> {
+        self.unobservable.as_ref().map(|(_, b)| b)
+    }
+
+    /// Transports the covariance from the unobservable directions it carries onto those at the
+    /// current mean ([`observability::transport`]); nothing when they are not tracked. Returns
+    /// whether `P` changed.
+    pub fn constrain_observability(&mut self) -> bool {
+        let Some((origin, from)) = self.unobservable.take() else {
+            return false;
+        };
+        let to = observability::unobservable_directions(self, &origin);
+        let changed = observability::transport(&mut self.p, &from, &to);
+        self.unobservable = Some((origin, to));
+        changed
     }
 
     /// Size of the state.
@@ -119,6 +155,9 @@ impl State {
         self.x.rows_mut(0, CAMERA_DIM).copy_from(&next.to_vector());
         let p_cc: MotionJacobian = self.p.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0).into_owned();
         self.last_process_noise = q;
+        if let Some((_, basis)) = &mut self.unobservable {
+            observability::predict_rows(basis, &f);
+        }
         let new_cc = f * p_cc * f.transpose() + q;
         let new_cc = (new_cc + new_cc.transpose()) * 0.5;
         self.p.fixed_view_mut::<CAMERA_DIM, CAMERA_DIM>(0, 0).copy_from(&new_cc);
@@ -154,6 +193,10 @@ impl State {
         a.fixed_view_mut::<4, 4>(0, Q).copy_from(&qq);
         self.p.rows_mut(Q, 4).copy_from(&a);
         self.p.columns_mut(Q, 4).copy_from(&a.transpose());
+        if let Some((_, basis)) = &mut self.unobservable {
+            let rows = j * basis.rows(Q, 4);
+            basis.rows_mut(Q, 4).copy_from(&rows);
+        }
     }
 
     /// Appends new inverse-depth features initialised in `frame`, augmenting `P` with
@@ -168,6 +211,14 @@ impl State {
         self.x = std::mem::replace(&mut self.x, DVector::zeros(0)).resize_vertically(n_new, 0.0);
         self.p.resize_mut(n_new, n_new, 0.0);
         let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, rho_var));
+        if let Some((_, basis)) = &mut self.unobservable {
+            // A new feature moves with the camera along every direction: rows J_c N[(r, q), :].
+            let camera_rows = basis.rows(R, 7).into_owned();
+            basis.resize_vertically_mut(n_new, 0.0);
+            for (k, (_, f)) in new.iter().enumerate() {
+                basis.rows_mut(n + 6 * k, 6).copy_from(&(f.d_camera * &camera_rows));
+            }
+        }
         for (k, (id, f)) in new.iter().enumerate() {
             let off = n + 6 * k;
             self.x.fixed_rows_mut::<6>(off).copy_from(&f.y);
@@ -248,6 +299,18 @@ impl State {
         }
         mirror_upper(&mut p);
         self.p = p;
+        if let Some((_, basis)) = &mut self.unobservable {
+            let mut rows = DMatrix::zeros(n_new, basis.ncols());
+            let mut row = 0;
+            for (src, dim, j) in &blocks {
+                match j {
+                    None => rows.rows_mut(row, *dim).copy_from(&basis.rows(*src, *dim)),
+                    Some(j) => rows.rows_mut(row, 3).copy_from(&(j * basis.rows(*src, 6))),
+                }
+                row += if j.is_some() { 3 } else { *dim };
+            }
+            *basis = rows;
+        }
         self.x = DVector::from_vec(new_x);
         self.by_id = features.iter().enumerate().map(|(i, f)| (f.id, i)).collect();
         self.features = features;

@@ -573,6 +573,11 @@ impl Experiment {
             m.reprojection_rms_settled,
             m.mean_nees,
             m.mean_nis,
+            m.mean_nees_orientation,
+            m.mean_nees_pose,
+            m.scale,
+            m.scale_std,
+            m.scale_in_2sigma,
         ] {
             summary.push(num(v));
         }
@@ -694,7 +699,7 @@ pub fn plan_hash(plan: &[RunSpec]) -> String {
 }
 
 /// The columns of the tidy CSV after the parameters (then `time_ms`).
-pub const SUMMARY_COLUMNS: [&str; 12] = [
+pub const SUMMARY_COLUMNS: [&str; 17] = [
     "seed",
     "ate_rmse",
     "ate_rmse_sim3",
@@ -704,6 +709,11 @@ pub const SUMMARY_COLUMNS: [&str; 12] = [
     "reprojection_rms_settled",
     "mean_nees",
     "mean_nis",
+    "mean_nees_orientation",
+    "mean_nees_pose",
+    "scale",
+    "scale_std",
+    "scale_in_2sigma",
     "trajectory_length",
     "frames",
     "diverged",

@@ -27,6 +27,14 @@ pub fn ate_sim3(estimate: &[Vector3<f64>], truth: &[Vector3<f64>]) -> Option<(f6
 
 /// The normalised estimation error squared `eᵀ P⁻¹ e` (`None` if `P` is not positive definite).
 pub fn nees(error: &Vector3<f64>, covariance: &Matrix3<f64>) -> Option<f64> {
+    nees_n(error, covariance)
+}
+
+/// [`nees`] of any dimension.
+pub fn nees_n<const D: usize>(
+    error: &nalgebra::SVector<f64, D>,
+    covariance: &nalgebra::SMatrix<f64, D, D>,
+) -> Option<f64> {
     let chol = covariance.cholesky()?;
     Some(error.dot(&chol.solve(error)))
 }

@@ -234,6 +234,10 @@ mod tests {
             position_error: None,
             nees: None,
             recoveries: 0,
+            nees_orientation: None,
+            nees_pose: None,
+            scale_std: None,
+            scale: None,
         }
     }
 

@@ -42,6 +42,17 @@ pub struct FrameReport {
     pub position_error: Option<f64>,
     /// NEES of the position, `eᵀ P_rr⁻¹ e` (3 dof).
     pub nees: Option<f64>,
+    /// NEES of the orientation (3 dof), the error `log(q̂ ⊗ q*)` against its covariance
+    /// ([`FrameEstimate::orientation_error`]).
+    pub nees_orientation: Option<f64>,
+    /// NEES of the pose, position and orientation together (6 dof).
+    pub nees_pose: Option<f64>,
+    /// The filter's own relative σ of its scale ([`FrameEstimate::scale_std`]).
+    pub scale_std: Option<f64>,
+    /// The estimate's scale against the truth: the distance from the start, estimated over true,
+    /// `|r̂ − r̂⁰| / |r − r⁰|` (1 when the metric scale is right; `None` without truth, or at
+    /// the start).
+    pub scale: Option<f64>,
 }
 
 /// Summary numbers of a run; those that need the truth are `null` without it.
@@ -67,6 +78,17 @@ pub struct Metrics {
     pub mean_nis: Option<f64>,
     /// Mean over frames of the position NEES (3 for a consistent filter).
     pub mean_nees: Option<f64>,
+    /// Mean over frames of the orientation NEES (3 for a consistent filter).
+    pub mean_nees_orientation: Option<f64>,
+    /// Mean over frames of the pose NEES (6 for a consistent filter).
+    pub mean_nees_pose: Option<f64>,
+    /// The estimate's scale against the truth at the last frame ([`FrameReport::scale`]).
+    pub scale: Option<f64>,
+    /// The filter's own relative σ of that scale at the last frame ([`FrameReport::scale_std`]).
+    pub scale_std: Option<f64>,
+    /// Share of the frames with both where the true scale lies within the filter's 2σ,
+    /// `|scale − 1| ≤ 2 scale_std` (about 0.95 when the filter's scale σ is honest).
+    pub scale_in_2sigma: Option<f64>,
     /// Frames left out of the `_settled` values.
     pub settle_frames: u32,
     /// `reprojection_rms` from frame `first + settle_frames` on.
@@ -124,6 +146,11 @@ impl Report {
             m.reprojection_rms,
             m.mean_nis,
             m.mean_nees,
+            m.mean_nees_orientation,
+            m.mean_nees_pose,
+            m.scale,
+            m.scale_std,
+            m.scale_in_2sigma,
             m.reprojection_rms_settled,
             m.mean_nis_settled,
             m.mean_nees_settled,
@@ -132,7 +159,18 @@ impl Report {
         .all(ok);
         let frames_ok = self.per_frame.iter().all(|f| {
             f.position.iter().chain(&f.rotation).all(|v| v.is_finite())
-                && [f.reprojection_rms, f.nis, f.position_error, f.nees].iter().all(ok)
+                && [
+                    f.reprojection_rms,
+                    f.nis,
+                    f.position_error,
+                    f.nees,
+                    f.nees_orientation,
+                    f.nees_pose,
+                    f.scale_std,
+                    f.scale,
+                ]
+                .iter()
+                .all(ok)
         });
         let t = &self.timing;
         metrics_ok && frames_ok && [t.total_ms, t.step_ms_median, t.step_ms_max].iter().all(|v| v.is_finite())
@@ -177,15 +215,34 @@ impl RunOutput {
     }
 }
 
-/// The report line of a frame's estimate; the error and NEES against the truth when it has one.
-pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameReport {
-    let (position_error, nees) = match truth.and_then(|t| t.poses.get(&e.frame)) {
-        None => (None, None),
-        Some(t) => {
-            let err = Vector3::from(e.position) - t.position;
-            (Some(err.norm()), metrics::nees(&err, &e.position_covariance()))
+/// Where a run started: the filter's initial position and the truth's position at the first
+/// frame (for the scale of [`FrameReport::scale`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Start {
+    pub estimate: Vector3<f64>,
+    pub truth: Vector3<f64>,
+}
+
+/// The report line of a frame's estimate; the errors, NEES and scale against the truth when it
+/// has one.
+pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>, start: Option<&Start>) -> FrameReport {
+    let (mut position_error, mut nees, mut nees_orientation, mut nees_pose, mut scale) = (None, None, None, None, None);
+    if let Some(t) = truth.and_then(|t| t.poses.get(&e.frame)) {
+        let r = Vector3::from(e.position);
+        let err = r - t.position;
+        position_error = Some(err.norm());
+        nees = metrics::nees(&err, &e.position_covariance());
+        let (rot, cov) = e.orientation_error(t.world_from_camera);
+        nees_orientation = metrics::nees(&rot, &cov.fixed_view::<3, 3>(3, 3).into_owned());
+        let mut pose_err = nalgebra::SVector::<f64, 6>::zeros();
+        pose_err.fixed_rows_mut::<3>(0).copy_from(&err);
+        pose_err.fixed_rows_mut::<3>(3).copy_from(&rot);
+        nees_pose = metrics::nees_n(&pose_err, &cov);
+        if let Some(s) = start {
+            let travelled = (t.position - s.truth).norm();
+            scale = (travelled > 0.0).then(|| (r - s.estimate).norm() / travelled);
         }
-    };
+    }
     FrameReport {
         frame: e.frame,
         position: e.position,
@@ -201,6 +258,10 @@ pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>) -> FrameRep
         nis_dof: e.nis_dof,
         position_error,
         nees,
+        nees_orientation,
+        nees_pose,
+        scale_std: e.scale_std,
+        scale,
     }
 }
 
@@ -228,6 +289,7 @@ pub(crate) fn evaluate(
         }
     }
 
+    let last_scale = per_frame.iter().rev().find_map(|f| Some((f.scale?, f.scale_std?)));
     let ate_sim3 = metrics::ate_sim3(&est_pos, &true_pos);
     let alignment = ate_sim3.map(|(_, s)| s);
     let (map_rmse_sim3, map_points) = match (alignment, truth_points) {
@@ -258,6 +320,11 @@ pub(crate) fn evaluate(
         reprojection_rms: all.reprojection_rms(),
         mean_nis: all.mean_nis_per_dof(),
         mean_nees: all.mean_nees(),
+        mean_nees_orientation: ratio(all.nees_orientation),
+        mean_nees_pose: ratio(all.nees_pose),
+        scale: last_scale.map(|f| f.0),
+        scale_std: last_scale.map(|f| f.1),
+        scale_in_2sigma: ratio(all.scale_inside),
         settle_frames: SETTLE_FRAMES,
         reprojection_rms_settled: settled.reprojection_rms(),
         mean_nis_settled: settled.mean_nis_per_dof(),
@@ -285,6 +352,12 @@ pub struct Totals {
     nees: (f64, usize),
     /// `Σ ‖r̂ − r‖²` and its count.
     error_sq: (f64, usize),
+    /// `Σ` orientation NEES and its count.
+    nees_orientation: (f64, usize),
+    /// `Σ` pose NEES and its count.
+    nees_pose: (f64, usize),
+    /// Frames with the true scale within the filter's 2σ, of those with a scale and its σ.
+    scale_inside: (f64, usize),
     /// Observations rejected over the lines.
     pub rejected: usize,
     /// Of which by the gate.
@@ -312,6 +385,16 @@ impl Totals {
         if let Some(e) = f.position_error {
             self.error_sq.0 += e * e;
             self.error_sq.1 += 1;
+        }
+        for (sum, v) in [(&mut self.nees_orientation, f.nees_orientation), (&mut self.nees_pose, f.nees_pose)] {
+            if let Some(v) = v {
+                sum.0 += v;
+                sum.1 += 1;
+            }
+        }
+        if let Some(inside) = f.scale_within(2.0) {
+            self.scale_inside.0 += f64::from(u8::from(inside));
+            self.scale_inside.1 += 1;
         }
         self.rejected += f.rejected;
         self.rejected_by_gate += f.rejected_by_gate;
@@ -349,6 +432,12 @@ fn ratio((sum, n): (f64, usize)) -> Option<f64> {
 }
 
 impl FrameReport {
+    /// Whether the true scale lies within `k` of the filter's own σ of it, `|scale − 1| ≤ k σ`
+    /// (`None` without truth or σ).
+    pub fn scale_within(&self, k: f64) -> Option<bool> {
+        Some((self.scale? - 1.0).abs() <= k * self.scale_std?)
+    }
+
     /// NIS / dof, when there were measurements.
     pub fn nis_per_dof(&self) -> Option<f64> {
         self.nis.filter(|_| self.nis_dof > 0).map(|n| n / self.nis_dof as f64)

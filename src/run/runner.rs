@@ -1,6 +1,6 @@
 //! [`Runner`]: the filter stepped frame by frame, with the truth beside it.
 
-use super::report::{FrameReport, MapPoint, RunOutput, Timing, Totals, evaluate, frame_report};
+use super::report::{FrameReport, MapPoint, RunOutput, Start, Timing, Totals, evaluate, frame_report};
 use super::stats::{Chi2Bands, chi2_band};
 use super::{RunError, RunOptions, Truth, init_from_truth, trajectory_of};
 use crate::ekf::{Config, FrameEstimate, Slam, SlamError};
@@ -34,6 +34,8 @@ pub struct Runner<'a> {
     aligned: Moments,
     /// The last truth position paired and the length of the truth's path through the pairs.
     truth_path: (Option<Vector3<f64>>, f64),
+    /// Where the run started, when the truth has its first frame.
+    start: Option<Start>,
 }
 
 /// One frame stepped.
@@ -176,6 +178,7 @@ impl<'a> Runner<'a> {
             failure: None,
             aligned: Moments::default(),
             truth_path: (None, 0.0),
+            start: None,
         })
     }
 
@@ -206,7 +209,13 @@ impl<'a> Runner<'a> {
                 return Err(e);
             }
         };
-        let report = frame_report(&estimate, self.truth.as_deref());
+        // The truth at the first frame stepped, where the filter stands at its initial position.
+        if self.per_frame.is_empty()
+            && let Some(t) = self.truth.as_deref().and_then(|t| t.poses.get(&frame))
+        {
+            self.start = Some(Start { estimate: self.slam.config().initial_position, truth: t.position });
+        }
+        let report = frame_report(&estimate, self.truth.as_deref(), self.start.as_ref());
         self.totals.push(&report);
         let nis_band = report.nis_per_dof().map(|_| self.bands.per_dof(report.nis_dof));
         let nis_per_dof = report.nis_per_dof();

@@ -160,6 +160,10 @@ mod tests {
             nis_dof: 18,
             position_error: None,
             nees: Some(2.25),
+            nees_orientation: None,
+            nees_pose: None,
+            scale_std: None,
+            scale: None,
         };
         let rows = parse_frames_csv(&frames_csv(std::slice::from_ref(&f))).unwrap();
         let r = rows[0];

@@ -139,6 +139,45 @@ crate::params! {
         ransac: Option<RansacConfig> = Some(RansacConfig::default());
             range Range::ANY, label "1-point RANSAC", unit "", basic true, null "off",
             hint "after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone";
+        /// Where the update's Jacobians are taken, and what the covariance may learn: see
+        /// [`Linearization`]. Default `standard`.
+        linearization: Linearization = Linearization::Standard;
+            range Range::ANY, label "linearization", unit "", basic false,
+            hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them";
+    }
+}
+
+/// How the filter linearises, and so what its covariance claims to know.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Linearization {
+    /// The EKF: each update's Jacobians at the current estimate. Monocular measurements cannot
+    /// see the scale or the heading, but the estimate moves between updates, and so does the
+    /// direction each update is blind to: the covariance gains information that no measurement
+    /// gave (the EKF's known overconfidence in monocular SLAM).
+    Standard,
+    /// The observability-constrained EKF ([`crate::ekf::observability`]): before each update
+    /// the covariance is transported from the unobservable directions it carries onto those at
+    /// the current estimate, so that no update adds information along scale or rotation.
+    ObservabilityConstrained,
+}
+
+impl Linearization {
+    /// Every value, as written.
+    pub const NAMES: &'static [&'static str] = &["standard", "observability_constrained"];
+}
+
+impl super::param::Param for Linearization {
+    type Raw = Linearization;
+    const KIND: &'static str = "choice";
+    fn build(_: &str, raw: Linearization, _: &Range) -> Result<Self, SpecError> {
+        Ok(raw)
+    }
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a unit variant serialises")
+    }
+    fn choices() -> Option<&'static [&'static str]> {
+        Some(Linearization::NAMES)
     }
 }
 
@@ -258,7 +297,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 23);
+        assert_eq!(keys.len(), 24);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");

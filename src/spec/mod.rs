@@ -17,7 +17,7 @@ pub mod scene;
 pub mod tracker;
 
 pub use camera::{CameraSpec, DistortionSpec};
-pub use filter::{FilterConfig, FilterSpec, RansacConfig, RansacSpec, parse_filter_spec};
+pub use filter::{FilterConfig, FilterSpec, Linearization, RansacConfig, RansacSpec, parse_filter_spec};
 pub use scene::SceneSpec;
 pub use tracker::{TrackerConfig, TrackerSpec, parse_tracker_spec};
 

@@ -75,7 +75,7 @@ impl Range {
 pub trait Param: Clone {
     /// Its JSON form.
     type Raw: DeserializeOwned + Clone + PartialEq + std::fmt::Debug;
-    /// The schema's kind: `number`, `int`, `bool`, `vec3`, `quat` or `section`.
+    /// The schema's kind: `number`, `int`, `bool`, `vec3`, `quat`, `choice` or `section`.
     const KIND: &'static str;
     /// Whether `null` is a value of it.
     const NULLABLE: bool = false;
@@ -85,6 +85,10 @@ pub trait Param: Clone {
     fn to_json(&self) -> Value;
     /// The fields of a section.
     fn fields() -> Option<Vec<FieldSchema>> {
+        None
+    }
+    /// The values a `choice` may take, as written.
+    fn choices() -> Option<&'static [&'static str]> {
         None
     }
 }
@@ -173,6 +177,9 @@ impl<T: Param> Param for Option<T> {
     fn fields() -> Option<Vec<FieldSchema>> {
         T::fields()
     }
+    fn choices() -> Option<&'static [&'static str]> {
+        T::choices()
+    }
 }
 
 /// One parameter as the page shows it (camelCase for JS).
@@ -205,6 +212,9 @@ pub struct FieldSchema {
     pub basic: bool,
     /// A section's own fields.
     pub fields: Option<Vec<FieldSchema>>,
+    /// The values of a `choice`, as written.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choices: Option<&'static [&'static str]>,
 }
 
 /// Deserialises a present key (absent keys are `None` through `#[serde(default)]`).
@@ -302,6 +312,7 @@ macro_rules! params {
                         range: $range,
                         basic: $basic,
                         fields: <$ty as $crate::spec::param::Param>::fields(),
+                        choices: <$ty as $crate::spec::param::Param>::choices(),
                     },
                 )*]
             }

@@ -78,6 +78,23 @@ pub fn print(source: &str, out: &RunOutput) {
             first + m.settle_frames,
             opt_why(m.mean_nees_settled, "", 2, "no frame with truth")
         );
+        outln!(
+            "  mean NEES (orient.) {}, pose {} (3 and 6 if consistent)",
+            opt_why(m.mean_nees_orientation, "", 2, "no frame with truth"),
+            opt_why(m.mean_nees_pose, "", 2, "no frame with truth")
+        );
+        let inside = m.scale.zip(m.scale_std).map(|(s, sd)| (s - 1.0).abs() <= 2.0 * sd);
+        outln!(
+            "  scale               {} of the truth's at the end; the filter's own σ {} ({}); truth within 2σ on {} of the frames",
+            opt_why(m.scale, "", 4, "no truth at the first frame"),
+            opt_why(m.scale_std.map(|s| 100.0 * s), " %", 2, "at the start"),
+            match inside {
+                Some(true) => "the truth within its 2σ",
+                Some(false) => "the truth OUTSIDE its 2σ",
+                None => "n/a",
+            },
+            opt_why(m.scale_in_2sigma.map(|s| 100.0 * s), " %", 1, "none")
+        );
     } else {
         outln!("  (no truth given: no trajectory or map errors)");
     }
