@@ -7,8 +7,8 @@
 // `ExperimentResults` by the panel.
 
 /** The experiment files shipped in examples/experiments/ (the page fetches them from its own
- * server, with the files they refer to: `s3-real.json` the s3 tracks in data/s3/, `robustness.json` the
- * scenes in examples/scenes/motions/). */
+ * server, with the files they refer to: `s3-real.json` the s3 tracks in data/s3/, `robustness.json` and
+ * `consistency.json` the scenes in examples/scenes/motions/). */
 export const SHIPPED = [
   { file: 'noise-levels.json', title: 'accuracy against the pixel noise (10 levels × 20 seeds)' },
   { file: 'focal-length.json', title: 'accuracy against the focal length (5 × 10)' },
@@ -18,6 +18,7 @@ export const SHIPPED = [
   { file: 'fig6-reprojection.json', title: 'thesis Fig. 6: reprojection error, 4 noise levels (4 × 10)' },
   { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (1 run)' },
   { file: 'robustness.json', title: 'the default filter on recorded EuRoC camera paths (3 × 2 × 2)' },
+  { file: 'consistency.json', title: 'does the covariance tell the truth? two linearisations on EuRoC paths (3 × 2 × 2 × 4)' },
 ];
 
 /** The parameters the panel can sweep: a dotted path (several, joined by commas, take the same

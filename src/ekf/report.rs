@@ -270,3 +270,70 @@ impl Slam {
 fn rows3(m: &SMatrix<f64, 3, 3>) -> [[f64; 3]; 3] {
     [[m[(0, 0)], m[(0, 1)], m[(0, 2)]], [m[(1, 0)], m[(1, 1)], m[(1, 2)]], [m[(2, 0)], m[(2, 1)], m[(2, 2)]]]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scale_sigma_is_the_distance_sigma_over_the_distance() {
+        let p = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(0.04, 9.0, 9.0));
+        let s = scale_std(&Vector3::new(3.0, 2.0, 0.0), &Vector3::new(1.0, 2.0, 0.0), &p).unwrap();
+        // Along x, 2 m from the start with σ 0.2 m: 10 %; the other axes do not enter.
+        assert!((s - 0.1).abs() < 1e-15, "{s}");
+        assert_eq!(scale_std(&Vector3::x(), &Vector3::x(), &p), None);
+    }
+
+    #[test]
+    fn the_orientation_error_and_its_covariance_are_those_of_the_rotation_vector() {
+        // An estimate turned 0.01 rad about z from the truth, with σ 0.02 rad about z only: as a
+        // quaternion, σ 0.01 on q_z (q ≈ (1, δθ/2)).
+        let truth = Quat::from_rotation_vector(&Vector3::new(0.3, -0.2, 0.5));
+        let estimate = Quat::from_rotation_vector(&Vector3::new(0.0, 0.0, 0.01)) * truth;
+        let mut pose_covariance = [[0.0; 7]; 7];
+        let d = crate::geometry::quaternion::d_product_d_left(truth);
+        // The covariance of q̂ = q(δθ) ⊗ truth for δθ_z with σ 0.02: column 3 of ∂(l ⊗ truth)/∂l, × 0.01.
+        let dq = d.column(3) * 0.01;
+        for i in 0..4 {
+            for j in 0..4 {
+                pose_covariance[3 + i][3 + j] = dq[i] * dq[j];
+            }
+        }
+        for (i, row) in pose_covariance.iter_mut().enumerate().take(3) {
+            row[i] = 1.0;
+        }
+        let e = FrameEstimate { rotation: estimate.to_array(), pose_covariance, ..estimate_at_origin() };
+        let (err, cov) = e.orientation_error(truth);
+        assert!((err - Vector3::new(0.0, 0.0, 0.01)).norm() < 1e-12, "{err}");
+        assert!((cov[(5, 5)] - 0.02f64.powi(2)).abs() < 1e-3 * 0.02f64.powi(2), "{}", cov[(5, 5)]);
+        assert!(cov[(3, 3)].abs() < 1e-18 && cov[(0, 0)] == 1.0);
+    }
+
+    fn estimate_at_origin() -> FrameEstimate {
+        FrameEstimate {
+            frame: 0,
+            position: [0.0; 3],
+            rotation: [1.0, 0.0, 0.0, 0.0],
+            velocity: [0.0; 3],
+            angular_velocity: [0.0; 3],
+            pose_covariance: [[0.0; 7]; 7],
+            scale_std: None,
+            features_in_state: 0,
+            inverse_depth_features: 0,
+            measured: 0,
+            rejected: 0,
+            rejected_by_gate: 0,
+            rejected_by_ransac: 0,
+            unpredictable: 0,
+            initialised: 0,
+            converted: 0,
+            deleted: 0,
+            recoveries: 0,
+            nis: None,
+            nis_dof: 0,
+            reprojection_rms: None,
+            measurements: Vec::new(),
+            map: Vec::new(),
+        }
+    }
+}

@@ -288,33 +288,35 @@ impl State {
             }
             col += if j.is_some() { 3 } else { *dim };
         }
-        let mut p = DMatrix::zeros(n_new, n_new);
-        let mut row = 0;
-        for (src, dim, j) in &blocks {
-            match j {
-                None => p.rows_mut(row, *dim).copy_from(&a.rows(*src, *dim)),
-                Some(j) => p.rows_mut(row, 3).copy_from(&(j * a.rows(*src, 6))),
-            }
-            row += if j.is_some() { 3 } else { *dim };
-        }
+        let mut p = restructured_rows(&a, &blocks, n_new);
         mirror_upper(&mut p);
         self.p = p;
         if let Some((_, basis)) = &mut self.unobservable {
-            let mut rows = DMatrix::zeros(n_new, basis.ncols());
-            let mut row = 0;
-            for (src, dim, j) in &blocks {
-                match j {
-                    None => rows.rows_mut(row, *dim).copy_from(&basis.rows(*src, *dim)),
-                    Some(j) => rows.rows_mut(row, 3).copy_from(&(j * basis.rows(*src, 6))),
-                }
-                row += if j.is_some() { 3 } else { *dim };
-            }
-            *basis = rows;
+            *basis = restructured_rows(basis, &blocks, n_new);
         }
         self.x = DVector::from_vec(new_x);
         self.by_id = features.iter().enumerate().map(|(i, f)| (f.id, i)).collect();
         self.features = features;
     }
+}
+
+/// `J src`, `J` the restructuring of [`State::restructure`] given as its output blocks (source
+/// offset, source dim, optional 3×6 conversion Jacobian): `n_new` rows of `src`'s width.
+fn restructured_rows(
+    src: &DMatrix<f64>,
+    blocks: &[(usize, usize, Option<SMatrix<f64, 3, 6>>)],
+    n_new: usize,
+) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(n_new, src.ncols());
+    let mut row = 0;
+    for (from, dim, j) in blocks {
+        match j {
+            None => out.rows_mut(row, *dim).copy_from(&src.rows(*from, *dim)),
+            Some(j) => out.rows_mut(row, 3).copy_from(&(j * src.rows(*from, 6))),
+        }
+        row += if j.is_some() { 3 } else { *dim };
+    }
+    out
 }
 
 /// Copies the upper triangle onto the lower one, tile by tile for cache locality.
