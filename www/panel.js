@@ -4,6 +4,9 @@
 
 import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
 
+/** Short names of the schema's choices, where the word as written is too long for the column. */
+const CHOICE_LABELS = { observability_constrained: 'OC-EKF', standard: 'standard EKF' };
+
 /** The names of a vector's components, by type (a quaternion is [w, x, y, z], as the schema's
  * unit says). */
 const COMPONENTS = { vec3: ['x', 'y', 'z'], quat: ['w', 'x', 'y', 'z'] };
@@ -98,7 +101,8 @@ export class ParamPanel {
     return row;
   }
 
-  /** A parameter that is one of a list of words (the filter's `linearization`): a select. */
+  /** A parameter that is one of a list of words (the filter's `linearization`): a select, its
+   * options named short enough for the panel's column (the value is the word as written). */
   choiceRow(group, field, value, defaultValue) {
     const row = document.createElement('div');
     row.className = 'field';
@@ -111,7 +115,7 @@ export class ParamPanel {
     for (const choice of field.choices) {
       const option = document.createElement('option');
       option.value = choice;
-      option.textContent = choice.replaceAll('_', ' ');
+      option.textContent = CHOICE_LABELS[choice] ?? choice.replaceAll('_', ' ');
       select.append(option);
     }
     select.value = value;
