@@ -17,9 +17,19 @@ const EUROC_CAMERA: &str =
 /// Sim(3) ATE as % of the path length, and whether the run was trusted, of the default filter
 /// (the scene has no "filter" section) over `scene` with noise seed `seed`.
 fn run_defaults(scene: &Value, seed: u64, from_truth: bool) -> (f64, bool) {
+    let m = run_with(scene, seed, from_truth, None);
+    (m.0, m.1)
+}
+
+/// [`run_defaults`] with the filter's `linearization` set, and the run's mean position NEES and
+/// share of frames with the true scale within the filter's 2σ.
+fn run_with(scene: &Value, seed: u64, from_truth: bool, linearization: Option<&str>) -> (f64, bool, f64, f64) {
     let mut scene = scene.clone();
     scene["noise"] = json!({"pixel_std": 1.0, "seed": seed});
     scene.as_object_mut().unwrap().remove("filter");
+    if let Some(l) = linearization {
+        scene["filter"] = json!({"linearization": l});
+    }
     let text = scene.to_string();
     let sim = simulate(&Scene::from_json(&text).unwrap());
     let config = Config::from_json(&text).unwrap();
@@ -28,7 +38,12 @@ fn run_defaults(scene: &Value, seed: u64, from_truth: bool) -> (f64, bool) {
     let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
     let m = &out.report.metrics;
     assert!(out.failure.is_none(), "{:?}", out.failure);
-    (100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap(), out.report.health.trusted)
+    (
+        100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap(),
+        out.report.health.trusted,
+        m.mean_nees.unwrap_or(f64::NAN),
+        m.scale_in_2sigma.unwrap_or(f64::NAN),
+    )
 }
 
 fn motion(name: &str) -> Value {
@@ -81,4 +96,30 @@ fn the_default_filter_holds_on_recorded_motion() {
 #[test]
 fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
     check(&[("room", example("room")), ("corridor", example("corridor"))]);
+}
+
+/// The observability-constrained filter's covariance tells the truth about the scale on recorded
+/// motion (issue 21; README, "Honest uncertainty"): started from the truth, on the three EuRoC
+/// paths with noise seeds 1 and 2, the true scale lies within its 2σ on at least 90 % of every
+/// run's frames (the standard EKF: 0–57 %), the median over runs of the mean position NEES is at
+/// most 20 (measured 8.2; the standard EKF's 747), and every run stays under 1 % Sim(3) ATE.
+#[test]
+fn the_observability_constrained_filter_is_honest_about_its_scale() {
+    let mut nees = Vec::new();
+    let mut table = Vec::new();
+    for name in ["MH01", "V101", "V102"] {
+        let scene = motion(name);
+        for seed in [1, 2] {
+            let (ate, _, n, inside) = run_with(&scene, seed, true, Some("observability_constrained"));
+            table.push(format!(
+                "{name} seed {seed}: ATE {ate:.3} %, NEES {n:.1}, scale within 2σ on {:.0} %",
+                100.0 * inside
+            ));
+            assert!(ate < 1.0 && inside >= 0.9, "{}", table.join("\n"));
+            nees.push(n);
+        }
+    }
+    nees.sort_by(f64::total_cmp);
+    let median = (nees[2] + nees[3]) / 2.0;
+    assert!(median <= 20.0, "median NEES {median:.1}\n{}", table.join("\n"));
 }

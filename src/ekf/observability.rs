@@ -57,16 +57,14 @@ pub fn unobservable_directions(state: &State, c: &Vector3<f64>) -> DMatrix<f64> 
     let x = state.x.as_slice();
     let mut basis = DMatrix::zeros(n, DIRECTIONS);
     let point = |o: usize| Vector3::new(x[o], x[o + 1], x[o + 2]);
-    // Writes the scale and rotation columns of a 3-vector block at `o` holding the point `p`.
-    let put_point = |basis: &mut DMatrix<f64>, o: usize, p: &Vector3<f64>, scales: bool| {
-        let d = p;
-        if scales {
-            basis.fixed_view_mut::<3, 1>(o, 0).copy_from(d);
-        }
+    // Writes the scale and rotation columns of a 3-vector block at `o` holding `d` (a point
+    // less the gauge origin, or the velocity): both scale and turn.
+    let put_point = |basis: &mut DMatrix<f64>, o: usize, d: &Vector3<f64>| {
+        basis.fixed_view_mut::<3, 1>(o, 0).copy_from(d);
         basis.fixed_view_mut::<3, 3>(o, 1).copy_from(&(-skew(d)));
     };
-    put_point(&mut basis, R, &(point(R) - c), true);
-    put_point(&mut basis, V, &point(V), true);
+    put_point(&mut basis, R, &(point(R) - c));
+    put_point(&mut basis, V, &point(V));
     let (w, qv) = (x[Q], Vector3::new(x[Q + 1], x[Q + 2], x[Q + 3]));
     for i in 0..3 {
         basis[(Q, 1 + i)] = -0.5 * qv[i];
@@ -75,7 +73,7 @@ pub fn unobservable_directions(state: &State, c: &Vector3<f64>) -> DMatrix<f64> 
     basis.fixed_view_mut::<3, 3>(Q + 1, 1).copy_from(&lower);
     for f in state.features() {
         let o = f.offset;
-        put_point(&mut basis, o, &(point(o) - c), true);
+        put_point(&mut basis, o, &(point(o) - c));
         if f.kind == Parametrization::InverseDepth {
             let (theta, phi) = (x[o + 3], x[o + 4]);
             let m = super::inverse_depth::direction(theta, phi);
