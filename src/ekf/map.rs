@@ -10,8 +10,10 @@
 //!   spread over a [`GRID`]×[`GRID`] division of the image first, until `target_measured` are
 //!   measured, within `max_features`.
 
+use super::config::Linearization;
 use super::inverse_depth::{InverseDepth, initialise, linearity_index};
 use super::measurement::Parametrization;
+use super::motion::R;
 use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::state::Fate;
@@ -42,6 +44,8 @@ impl Slam {
     /// Deletes and converts features; returns how many of each.
     pub(super) fn delete_and_convert(&mut self, frame: u32) -> (usize, usize) {
         let r = self.state.camera().position;
+        let scale_free = self.config.linearization == Linearization::ObservabilityConstrained;
+        let travelled = self.travelled_direction();
         let mut fates = Vec::with_capacity(self.state.features().len());
         for (i, f) in self.state.features().iter().enumerate() {
             let unreliable = f.times_predicted > self.config.delete_after
@@ -50,7 +54,17 @@ impl Slam {
                 Fate::Delete
             } else if f.kind == Parametrization::InverseDepth {
                 let y = InverseDepth::from_column_slice(self.state.feature_mean(i));
-                let rho_std = self.state.p[(f.offset + 5, f.offset + 5)].sqrt();
+                let rho = f.offset + 5;
+                let mut rho_var = self.state.p[(rho, rho)];
+                if let (true, Some((u, d_var))) = (scale_free, travelled) {
+                    // An honest covariance holds the scale's uncertainty in every depth; along the
+                    // scale the measurements are exactly invariant, in XYZ as in inverse depth, so
+                    // the linearity that matters is the depth's given the scale: given the
+                    // distance travelled from the start, d = uᵀ(r − r⁰).
+                    let cov: f64 = (0..3).map(|j| u[j] * self.state.p[(R + j, rho)]).sum();
+                    rho_var -= cov * cov / d_var;
+                }
+                let rho_std = rho_var.max(0.0).sqrt();
                 if linearity_index(&y, rho_std, &r) < self.config.linearity_threshold {
                     Fate::Convert
                 } else {
@@ -71,6 +85,20 @@ impl Slam {
         }
         self.state.restructure(&fates);
         (deleted, converted)
+    }
+
+    /// The direction `u` of the camera from its start and the variance of the distance along it,
+    /// `uᵀ P_rr u` (`None` at the start or with no variance).
+    fn travelled_direction(&self) -> Option<(nalgebra::Vector3<f64>, f64)> {
+        let d = self.state.camera().position - self.config.initial_position;
+        let n = d.norm();
+        if !(n > 0.0) {
+            return None;
+        }
+        let u = d / n;
+        let p_rr = self.state.p.fixed_view::<3, 3>(R, R);
+        let var = u.dot(&(p_rr * u));
+        (var > 0.0).then_some((u, var))
     }
 
     /// The observations of unknown ids (`new_ids`, indices into `observations`) that may start a

@@ -173,7 +173,9 @@ impl State {
     /// `P' = F P Fᵀ + G Q Gᵀ`, that is `P_cc += (variance_factor − 1) G Q Gᵀ` (the mean and the
     /// other blocks do not depend on `Q`).
     pub fn inflate_process_noise(&mut self, variance_factor: f64) {
-        let extra = self.last_process_noise * (variance_factor - 1.0);
+        // Symmetrised as in the prediction: G Q Gᵀ is not bit-symmetric, and P must stay so.
+        let q = self.last_process_noise;
+        let extra = (q + q.transpose()) * (0.5 * (variance_factor - 1.0));
         let mut cc = self.p.fixed_view_mut::<CAMERA_DIM, CAMERA_DIM>(0, 0);
         cc += extra;
     }
