@@ -102,7 +102,7 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 /// motion (issue 21; README, "Honest uncertainty"): started from the truth, on the three EuRoC
 /// paths with noise seeds 1 and 2, the true scale lies within its 2σ on at least 90 % of every
 /// run's frames (the standard EKF: 0–57 %), the median over runs of the mean position NEES is at
-/// most 20 (measured 8.2; the standard EKF's 747), and every run stays under 1 % Sim(3) ATE.
+/// most 20 (measured 5.9; the standard EKF's 747), and every run stays under 1 % Sim(3) ATE.
 #[test]
 fn the_observability_constrained_filter_is_honest_about_its_scale() {
     let mut nees = Vec::new();
