@@ -41,6 +41,7 @@ use super::inverse_depth::direction_derivatives;
 use super::measurement::Parametrization;
 use super::motion::{CAMERA_DIM, Q, R, V};
 use super::state::State;
+use crate::linalg::{Operand, Scratch, Shape, sub_abt};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Columns of the basis: the scale, then the rotations about x, y and z.
@@ -112,11 +113,19 @@ pub fn transport(p: &mut DMatrix<f64>, from: &DMatrix<f64>, to: &DMatrix<f64>) -
     let w = &from * gram_inv; // n × k, T = I + u wᵀ
     let a = &*p * &w; // P w
     let b = w.transpose() * &a; // wᵀ P w
-    // T P Tᵀ = P + u aᵀ + a uᵀ + u b uᵀ = P + u (a + u b/2)ᵀ + (a + u b/2) uᵀ (b symmetric).
-    let half = &a + &u * (&b * 0.5);
-    p.gemm(1.0, &u, &half.transpose(), 1.0);
-    p.gemm(1.0, &half, &u.transpose(), 1.0);
-    super::state::mirror_upper(p);
+    // T P Tᵀ = P + u aᵀ + a uᵀ + u b uᵀ = P + u hᵀ + h uᵀ with h = a + u b/2 (b symmetric): one
+    // symmetric rank-2k pass of the update's kernel, P − [−u, −h] [h, u]ᵀ on the upper triangle.
+    let h = &a + &u * (&b * 0.5);
+    let (n, k) = (p.nrows(), u.ncols());
+    let mut left = DMatrix::zeros(n, 2 * k);
+    let mut right = DMatrix::zeros(n, 2 * k);
+    left.columns_mut(0, k).copy_from(&(-&u));
+    left.columns_mut(k, k).copy_from(&(-&h));
+    right.columns_mut(0, k).copy_from(&h);
+    right.columns_mut(k, k).copy_from(&u);
+    let left = Operand { data: left.as_slice(), ld: n, rows: n };
+    let right = Operand { data: right.as_slice(), ld: n, rows: n };
+    sub_abt(p.as_mut_slice(), n, left, right, 2 * k, Shape::UpperMirrored, &mut Scratch::default());
     true
 }
 
