@@ -7,7 +7,7 @@ export const PRESETS = [
   {
     id: 'noise-free', title: 'Noise-free (Fig. 3)',
     query: 'source=room&noise.pixel_std=0',
-    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error, the drift of the unobservable scale, and a mean NEES far below the 3 of a consistent filter (0.06 over 20 seeds) — P is more cautious than the error needs.',
+    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error, the drift of the unobservable scale (10 cm at the end of the 4.8 m path), and the mean NEES is 0.4 against the 3 of a consistent filter — P is more cautious than the error needs.',
   },
   {
     id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
