@@ -20,12 +20,17 @@ impl Slam {
         let transported = !ms.is_empty() && self.state.constrain_observability();
         let reuse = reuse && !transported;
         let camera = self.camera;
+        let firsts: Vec<_> =
+            ms.iter().map(|m| self.state.index_of(m.feature_id).and_then(|i| self.first_estimate(i))).collect();
         let mut relinearize = |x: &nalgebra::DVector<f64>| -> Option<Vec<Measurement>> {
             let c = CameraState::from_slice(&x.as_slice()[..CAMERA_DIM]);
             ms.iter()
-                .map(|m| {
+                .zip(&firsts)
+                .map(|(m, first)| {
                     let y = &x.as_slice()[m.offset..m.offset + m.dim()];
-                    let p = measurement::predict(&camera, m.kind, y, &c.position, c.rotation).ok()?;
+                    let first = first.as_ref().map(|(y, c)| (&y[..m.dim()], &c.position, c.rotation));
+                    let p =
+                        measurement::predict_linearized_at(&camera, m.kind, y, &c.position, c.rotation, first).ok()?;
                     Some(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..*m })
                 })
                 .collect()

@@ -186,7 +186,10 @@ impl Slam {
         for &i in gated.iter().filter(|i| !best.contains(i)) {
             let m = candidates[i];
             let f = self.state.index_of(m.feature_id).expect("gated features are in the state");
-            match measurement::predict(&self.camera, m.kind, self.state.feature_mean(f), &c.position, c.rotation) {
+            let first = self.first_estimate(f);
+            let first = first.as_ref().map(|(y, c)| (&y[..m.dim()], &c.position, c.rotation));
+            let y = self.state.feature_mean(f);
+            match measurement::predict_linearized_at(&self.camera, m.kind, y, &c.position, c.rotation, first) {
                 Ok(p) => {
                     again.push(Measurement { h: p.pixel, d_camera: p.d_camera, d_feature: p.d_feature, ..m });
                     rescued_from.push(i);

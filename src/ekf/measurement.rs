@@ -99,6 +99,24 @@ pub fn predict(
     Ok(Predicted { pixel, d_camera, d_feature: j * d_y })
 }
 
+/// [`predict`]'s pixel at `(y, r, q)`, with the Jacobians taken at `first` (a feature mean of the
+/// same parametrisation, a camera position and orientation) when given: first-estimates
+/// Jacobians. Fails when either point cannot be projected.
+pub fn predict_linearized_at(
+    camera: &Camera,
+    kind: Parametrization,
+    y: &[f64],
+    r: &Vector3<f64>,
+    q: Quat,
+    first: Option<(&[f64], &Vector3<f64>, Quat)>,
+) -> Result<Predicted, ProjectionReject> {
+    let now = predict(camera, kind, y, r, q)?;
+    match first {
+        None => Ok(now),
+        Some((y0, r0, q0)) => Ok(Predicted { pixel: now.pixel, ..predict(camera, kind, y0, r0, q0)? }),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -153,6 +171,24 @@ mod tests {
         let mut far = y;
         far[5] = 1e-6;
         check(Parametrization::InverseDepth, far.as_slice());
+    }
+
+    #[test]
+    fn first_estimates_jacobians_are_those_at_the_first_estimate_with_the_pixel_of_now() {
+        let cam = camera();
+        let (r, q) = pose();
+        let now = from_xyz(&r, &Vector3::new(4.0, 0.3, 1.2)).as_slice().to_vec();
+        let first = from_xyz(&(r * 0.5), &Vector3::new(6.0, 0.5, 0.9)).as_slice().to_vec();
+        let (r0, q0) = (r * 0.5, Quat::from_rotation_vector(&Vector3::new(0.01, 0.02, 0.0)) * q);
+        let at_now = predict(&cam, Parametrization::InverseDepth, &now, &r, q).unwrap();
+        let at_first = predict(&cam, Parametrization::InverseDepth, &first, &r0, q0).unwrap();
+        let none = predict_linearized_at(&cam, Parametrization::InverseDepth, &now, &r, q, None).unwrap();
+        assert_eq!(none, at_now);
+        let fej =
+            predict_linearized_at(&cam, Parametrization::InverseDepth, &now, &r, q, Some((&first, &r0, q0))).unwrap();
+        assert_eq!(fej.pixel, at_now.pixel);
+        assert_eq!((fej.d_camera, fej.d_feature), (at_first.d_camera, at_first.d_feature));
+        assert!((fej.d_camera - at_now.d_camera).norm() > 1e-3, "the two points differ");
     }
 
     #[test]

@@ -5,10 +5,12 @@
 //!
 //! [`State::predict`]: super::state::State::predict
 
-use super::measurement;
+use super::measurement::{self, Parametrization};
+use super::motion::CameraState;
 use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::update::Measurement;
+use crate::spec::filter::Linearization;
 use crate::tracks::Observation;
 use nalgebra::Vector2;
 
@@ -26,6 +28,16 @@ pub(super) struct Predictions {
 }
 
 impl Slam {
+    /// Where feature `i`'s measurement Jacobians are taken with first-estimates Jacobians: for an
+    /// XYZ feature, its first estimate (its mean when converted) and the camera's prediction for
+    /// the frame; `None` (at the current estimate) for an inverse-depth feature, whose first `ρ` is
+    /// only the prior `ρ₀`, and with the other linearisations.
+    pub(super) fn first_estimate(&self, i: usize) -> Option<([f64; 6], CameraState)> {
+        let f = &self.state.features()[i];
+        (self.config.linearization == Linearization::FirstEstimates && f.kind == Parametrization::Xyz)
+            .then(|| (self.state.features()[i].first_estimate, self.state.predicted_camera()))
+    }
+
     /// The EKF prediction to `frame` (none for the first frame), which becomes the last frame.
     pub(super) fn predict_camera(&mut self, frame: u32) {
         let cfg = &self.config;
@@ -57,12 +69,14 @@ impl Slam {
                 None => new_ids.push(k),
                 Some(i) => {
                     let f = self.state.features()[i];
-                    match measurement::predict(
+                    let first = self.first_estimate(i);
+                    match measurement::predict_linearized_at(
                         &self.camera,
                         f.kind,
                         self.state.feature_mean(i),
                         &c.position,
                         c.rotation,
+                        first.as_ref().map(|(y, c)| (&y[..f.kind.dim()], &c.position, c.rotation)),
                     ) {
                         Err(_) => info.status = MeasurementStatus::Unpredictable,
                         Ok(pred) => {

@@ -114,8 +114,10 @@ impl Slam {
             p[(W + i, W + i)] = config.angular_velocity_std.powi(2);
         }
         let mut state = State::new(&c, &p);
-        if config.linearization == Linearization::ObservabilityConstrained {
-            state.track_unobservable_directions();
+        match config.linearization {
+            Linearization::ObservabilityConstrained => state.track_unobservable_directions(),
+            Linearization::FirstEstimates => state.use_first_estimates(),
+            Linearization::Standard => {}
         }
         Slam {
             camera,

@@ -28,6 +28,10 @@ pub struct Feature {
     pub times_measured: u32,
     /// In how many frames it was observed and predicted (whether the update then used it or not).
     pub times_predicted: u32,
+    /// Its first estimate (the mean when initialised, or when converted to XYZ; first
+    /// [`Parametrization::dim`] entries), where first-estimates Jacobians are taken
+    /// ([`crate::spec::filter::Linearization::FirstEstimates`]).
+    pub first_estimate: [f64; 6],
 }
 
 /// The mean, covariance and feature list.
@@ -44,6 +48,12 @@ pub struct State {
     /// For the observability-constrained filter: the gauge origin and the basis of the
     /// unobservable directions the covariance carries (see [`super::observability`]).
     unobservable: Option<(Vector3<f64>, DMatrix<f64>)>,
+    /// For first-estimates Jacobians: the camera as the last prediction gave it (the first
+    /// estimate of the current pose), `None` before the first prediction and otherwise.
+    first_camera: Option<CameraState>,
+    /// Whether the motion model's Jacobian is taken at the previous prediction
+    /// ([`State::use_first_estimates`]).
+    first_estimates: bool,
 }
 
 /// What happens to one feature when the state is restructured.
@@ -70,7 +80,21 @@ impl State {
             by_id: HashMap::new(),
             last_process_noise: MotionJacobian::zeros(),
             unobservable: None,
+            first_camera: None,
+            first_estimates: false,
         }
+    }
+
+    /// From here on the prediction's Jacobian `F` (and `G`) are taken at the previous prediction
+    /// rather than at the updated mean (first-estimates Jacobians).
+    pub fn use_first_estimates(&mut self) {
+        self.first_estimates = true;
+    }
+
+    /// The camera as the last prediction gave it, before the frame's updates (the current camera
+    /// before the first prediction).
+    pub fn predicted_camera(&self) -> CameraState {
+        self.first_camera.unwrap_or_else(|| self.camera())
     }
 
     /// Tracks the unobservable directions about the gauge origin (the camera's position now) from
@@ -150,7 +174,11 @@ impl State {
     /// The EKF prediction over `dt` seconds: the camera moves (see [`motion`]); only the camera rows
     /// and columns of `P` change, `P_cc ← F P_cc Fᵀ + G Q Gᵀ`, `P_cy ← F P_cy`.
     pub fn predict(&mut self, dt: f64, linear_accel_std: f64, angular_accel_std: f64) {
-        let (next, f, g) = motion::predict(&self.camera(), dt);
+        let (next, mut f, mut g) = motion::predict(&self.camera(), dt);
+        if let (true, Some(first)) = (self.first_estimates, &self.first_camera) {
+            (_, f, g) = motion::predict(first, dt);
+        }
+        self.first_camera = Some(next);
         let q = motion::process_noise(&g, linear_accel_std, angular_accel_std, dt);
         self.x.rows_mut(0, CAMERA_DIM).copy_from(&next.to_vector());
         let p_cc: MotionJacobian = self.p.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0).into_owned();
@@ -243,6 +271,7 @@ impl State {
                 last_measured: frame,
                 times_measured: 0,
                 times_predicted: 0,
+                first_estimate: f.y.into(),
             });
         }
     }
@@ -274,7 +303,9 @@ impl State {
                     let (p, j) = to_xyz_with_jacobian(&InverseDepth::from_column_slice(y));
                     blocks.push((f.offset, 6, Some(j)));
                     new_x.extend_from_slice(p.as_slice());
-                    features.push(Feature { offset, kind: Parametrization::Xyz, ..*f });
+                    let mut first_estimate = [0.0; 6];
+                    first_estimate[..3].copy_from_slice(p.as_slice());
+                    features.push(Feature { offset, kind: Parametrization::Xyz, first_estimate, ..*f });
                 }
             }
         }
@@ -446,6 +477,33 @@ mod tests {
         assert!((s.camera().rotation.norm() - 1.0).abs() < 1e-15);
         assert_symmetric(&s.p);
         assert!((s.p.fixed_view::<4, 4>(Q, Q) - expected_qq).norm() < 1e-15);
+    }
+
+    #[test]
+    fn first_estimates_take_the_motion_jacobian_at_the_previous_prediction() {
+        let (dt, sa) = (1.0 / 30.0, 2.0);
+        let mut s = state_with_features();
+        s.use_first_estimates();
+        s.predict(dt, sa, sa);
+        let predicted = s.camera();
+        assert_eq!(s.predicted_camera(), predicted);
+        // An update moves the mean; the next F and G are still those at the prediction.
+        let mut moved = predicted;
+        moved.angular_velocity += Vector3::new(0.3, -0.2, 0.1);
+        moved.rotation = Quat::from_rotation_vector(&Vector3::new(0.05, 0.0, 0.0)) * moved.rotation;
+        s.x.rows_mut(0, CAMERA_DIM).copy_from(&moved.to_vector());
+        let before = s.p.clone();
+        s.predict(dt, sa, sa);
+        let (next, _, _) = motion::predict(&moved, dt);
+        let (_, f, g) = motion::predict(&predicted, dt);
+        assert_eq!(s.camera(), next, "the mean moves from the updated estimate");
+        let p_cc: MotionJacobian = before.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0).into_owned();
+        let want = f * p_cc * f.transpose() + motion::process_noise(&g, sa, sa, dt);
+        let got = s.p.fixed_view::<CAMERA_DIM, CAMERA_DIM>(0, 0);
+        assert!((got - (want + want.transpose()) * 0.5).norm() < 1e-15, "P_cc with F, G at the prediction");
+        let (_, f_now, _) = motion::predict(&moved, dt);
+        assert!((f_now - f).norm() > 1e-3, "the two linearisation points differ");
+        assert_eq!(s.predicted_camera(), next);
     }
 
     #[test]

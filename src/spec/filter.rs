@@ -143,7 +143,7 @@ crate::params! {
         /// [`Linearization`]. Default `standard` (README "Honest uncertainty" says why, though `observability_constrained` wins the consistency study).
         linearization: Linearization = Linearization::Standard;
             range Range::ANY, label "linearization", unit "", basic false,
-            hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them";
+            hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them; first_estimates: the Jacobians at each feature's first estimate (FEJ)";
     }
 }
 
@@ -160,11 +160,18 @@ pub enum Linearization {
     /// the covariance is transported from the unobservable directions it carries onto those at
     /// the current estimate, so that no update adds information along scale or rotation.
     ObservabilityConstrained,
+    /// First-estimates Jacobians (FEJ; Huang, Mourikis & Roumeliotis, IJRR 2010): the motion
+    /// model's Jacobian at the previous prediction, and each XYZ feature's measurement Jacobian
+    /// at its first estimate (its mean when converted) and the camera's prediction for the frame;
+    /// the predicted pixels at the current estimate. An inverse-depth feature's Jacobians stay
+    /// at its current estimate: its first `ρ` is only the prior `ρ₀`, and Jacobians frozen there
+    /// are so wrong that the NEES rises twelvefold (README "Honest uncertainty").
+    FirstEstimates,
 }
 
 impl Linearization {
     /// Every value, as written.
-    pub const NAMES: &'static [&'static str] = &["standard", "observability_constrained"];
+    pub const NAMES: &'static [&'static str] = &["standard", "observability_constrained", "first_estimates"];
 }
 
 impl super::param::Param for Linearization {
