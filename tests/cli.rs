@@ -311,7 +311,7 @@ fn sweep_writes_a_tidy_csv_and_plots_and_resumes() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 7);
     assert!(lines[0].starts_with("noise.pixel_std,seed,ate_rmse,ate_rmse_sim3,"), "{}", lines[0]);
-    assert!(lines[0].ends_with(",diverged,time_ms"));
+    assert!(lines[0].ends_with(",diverged,trusted,time_ms"), "{}", lines[0]);
     assert!(lines[1].starts_with("0.5,0,") && lines[4].starts_with("2,0,"), "{csv}");
     for f in [
         "position_error.svg",
@@ -463,7 +463,7 @@ fn sweep_runs_a_damaged_saved_row_again_instead_of_copying_it() {
     assert!(o.status.success(), "{}", stderr(&o));
     let err = stderr(&o);
     for (row, why) in [
-        (&rows[0], "17 fields, the header has 18".to_string()),
+        (&rows[0], "18 fields, the header has 19".to_string()),
         (&rows[1], "ate_rmse is \"abc\", expected a number or nothing".to_string()),
         (&rows[2], "not UTF-8 text".to_string()),
         (&rows[3], "empty".to_string()),

@@ -584,6 +584,7 @@ impl Experiment {
         summary.push(m.trajectory_length.map_or(String::new(), |l| num(Some(l))));
         summary.push(out.report.per_frame.len().to_string());
         summary.push((out.failure.is_some()).to_string());
+        summary.push(out.report.health.trusted.to_string());
         let map = out
             .every_feature()
             .into_iter()
@@ -699,7 +700,7 @@ pub fn plan_hash(plan: &[RunSpec]) -> String {
 }
 
 /// The columns of the tidy CSV after the parameters (then `time_ms`).
-pub const SUMMARY_COLUMNS: [&str; 17] = [
+pub const SUMMARY_COLUMNS: [&str; 18] = [
     "seed",
     "ate_rmse",
     "ate_rmse_sim3",
@@ -717,6 +718,7 @@ pub const SUMMARY_COLUMNS: [&str; 17] = [
     "trajectory_length",
     "frames",
     "diverged",
+    "trusted",
 ];
 
 fn value_field(v: &Value) -> String {

@@ -8,6 +8,16 @@ use serde::Serialize;
 /// A settled mean NIS/dof above this says the filter is over-confident (1 if consistent; the
 /// 95 % band of one frame's NIS/dof with 60 dof reaches 1.4, a mean over frames far less).
 pub const NIS_PER_DOF_HIGH: f64 = 3.0;
+/// The window of the windowed innovation test ([`worst_window`]), frames: 1.5 s at 20 fps.
+pub const NIS_WINDOW_FRAMES: usize = 30;
+/// The windowed test's one-sided normal quantile: a window fails when its NIS/dof exceeds
+/// `1 + z √(2 / dof)`, the χ² bound at p ≈ 10⁻⁴ (z = 3.72), so that a consistent filter's
+/// ~20 independent windows in a 600-frame run fail together with probability ~0.2 %.
+pub const NIS_WINDOW_Z: f64 = 3.72;
+/// …and the window rejected at least this share of its observations of mapped features: the
+/// predictions missed. (The NIS counts only the accepted measurements, which the gate and RANSAC
+/// have already cut to those that fit; a window's rejections are the rest of the evidence.)
+pub const WINDOW_REJECTED_SHARE: f64 = 1.0 / 3.0;
 /// A run that rejected more than this share of its predicted observations is suspect.
 pub const REJECTED_SHARE_HIGH: f64 = 0.3;
 /// Recoveries in more than this share of the frames are worth a warning.
@@ -131,6 +141,20 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             ),
         });
     }
+    if let Some(w) = worst_window(per_frame) {
+        warnings.push(Warning {
+            kind: WarningKind::Inconsistent,
+            frames: w.frames,
+            message: format!(
+                "{}: the innovations are larger than the filter's covariance allows (NIS/dof {:.2} over {} dof, above the χ² bound {:.2}) and {:.0} % of the observations were rejected: the filter lost track of its pose or map there, so its estimate and its σ are not to be trusted",
+                span(w.frames[0], w.frames[1]),
+                w.nis_per_dof,
+                w.dof,
+                w.bound,
+                100.0 * w.rejected_share
+            ),
+        });
+    }
     if let Some(nis) = settled_nis.filter(|n| *n > NIS_PER_DOF_HIGH) {
         warnings.push(Warning {
             kind: WarningKind::Inconsistent,
@@ -204,6 +228,53 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
     Health { blind_frames: blind.len(), rejected_share, recovery_frames, trusted, warnings }
 }
 
+/// A window of [`NIS_WINDOW_FRAMES`] report lines that fails the windowed innovation test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FailedWindow {
+    /// Its first and last frames.
+    pub frames: [u32; 2],
+    /// Its NIS over its degrees of freedom (the accepted measurements'), 1 if consistent.
+    pub nis_per_dof: f64,
+    /// Those degrees of freedom.
+    pub dof: usize,
+    /// The bound it exceeds, `1 + z √(2 / dof)`.
+    pub bound: f64,
+    /// The share of its observations of mapped features that were rejected.
+    pub rejected_share: f64,
+}
+
+/// The window of [`NIS_WINDOW_FRAMES`] consecutive report lines (sliding by one) whose NIS/dof
+/// exceeds its χ² bound ([`NIS_WINDOW_Z`]) by the most among those that also rejected at least
+/// [`WINDOW_REJECTED_SHARE`] of their observations; `None` when none does. A window says what
+/// one mean over the run cannot: a filter that lost itself for a while and found a consistent
+/// state again passes a run-wide test. The test is as good as the covariance: with the
+/// standard EKF, overconfident along the scale, a lost filter's innovations still look
+/// consistent (README, "Honest uncertainty").
+pub fn worst_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
+    let w = NIS_WINDOW_FRAMES;
+    if per_frame.len() < w {
+        return None;
+    }
+    let mut worst: Option<(f64, FailedWindow)> = None;
+    for lines in per_frame.windows(w) {
+        let dof: usize = lines.iter().map(|f| if f.nis.is_some() { f.nis_dof } else { 0 }).sum();
+        let (measured, rejected) = lines.iter().fold((0, 0), |(m, r), f| (m + f.measured, r + f.rejected));
+        if dof == 0 || measured + rejected == 0 {
+            continue;
+        }
+        let nis: f64 = lines.iter().filter_map(|f| f.nis).sum();
+        let nis_per_dof = nis / dof as f64;
+        let bound = 1.0 + NIS_WINDOW_Z * (2.0 / dof as f64).sqrt();
+        let rejected_share = rejected as f64 / (measured + rejected) as f64;
+        let excess = nis_per_dof / bound;
+        if excess > 1.0 && rejected_share >= WINDOW_REJECTED_SHARE && worst.is_none_or(|(e, _)| excess > e) {
+            let frames = [lines[0].frame, lines[w - 1].frame];
+            worst = Some((excess, FailedWindow { frames, nis_per_dof, dof, bound, rejected_share }));
+        }
+    }
+    worst.map(|(_, f)| f)
+}
+
 /// The frame stepped after `frame` in the run.
 fn next_frame(per_frame: &[FrameReport], frame: u32) -> Option<u32> {
     let i = per_frame.partition_point(|f| f.frame <= frame);
@@ -275,6 +346,47 @@ mod tests {
         assert_eq!(kinds, vec![WarningKind::Inconsistent, WarningKind::Failed]);
         let noisy: Vec<FrameReport> = (0..30).map(|f| line(f, 10, 10)).collect();
         assert_eq!(assess(&noisy, None, None).warnings[0].kind, WarningKind::Rejections);
+    }
+
+    #[test]
+    fn a_window_of_large_innovations_and_rejections_fails_the_run() {
+        // 20 measured a frame (40 dof), NIS/dof 1: consistent.
+        let consistent = |f| FrameReport { nis: Some(40.0), ..line(f, 20, 2) };
+        let mut run: Vec<FrameReport> = (0..100).map(consistent).collect();
+        assert!(worst_window(&run).is_none());
+        assert!(assess(&run, Some(1.0), None).trusted);
+        // Frames 40–69: NIS/dof 1.2 (bound over 30 · 40 dof: 1 + 3.72 √(2/1200) = 1.152) with a
+        // third rejected.
+        for f in &mut run[40..70] {
+            f.nis = Some(48.0);
+            f.rejected = 10;
+        }
+        let w = worst_window(&run).expect("the window fails");
+        assert_eq!(w.frames, [40, 69]);
+        assert_eq!(w.dof, 1200);
+        assert!(
+            (w.nis_per_dof - 1.2).abs() < 1e-12 && (w.bound - (1.0 + 3.72 * (2.0f64 / 1200.0).sqrt())).abs() < 1e-12
+        );
+        assert!((w.rejected_share - 1.0 / 3.0).abs() < 1e-12);
+        let h = assess(&run, Some(1.05), None);
+        assert!(!h.trusted);
+        assert_eq!((h.warnings[0].kind, h.warnings[0].frames), (WarningKind::Inconsistent, [40, 69]));
+        assert!(
+            h.warnings[0].message.starts_with("frames 40–69: the innovations are larger"),
+            "{}",
+            h.warnings[0].message
+        );
+        // The same innovations with few rejections, or the rejections with consistent
+        // innovations, pass: each alone is what a healthy run shows now and then.
+        for f in &mut run[40..70] {
+            f.rejected = 5;
+        }
+        assert!(worst_window(&run).is_none());
+        for f in &mut run[40..70] {
+            f.rejected = 10;
+            f.nis = Some(44.0);
+        }
+        assert!(worst_window(&run).is_none(), "1.1 is inside the bound");
     }
 
     #[test]

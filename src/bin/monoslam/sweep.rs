@@ -77,7 +77,7 @@ pub fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, V
                 (*value == seed, format!("{seed:?}, the run's seed"))
             }
             "frames" => (value.parse::<u64>().is_ok(), "a count".to_string()),
-            "diverged" => (value == "true" || value == "false", "true or false".to_string()),
+            "diverged" | "trusted" => (value == "true" || value == "false", "true or false".to_string()),
             "time_ms" => (number(), "a number".to_string()),
             _ => (value.is_empty() || number(), "a number or nothing".to_string()),
         };
