@@ -5,8 +5,8 @@ use crate::ekf::Config;
 use crate::ekf::config::{FilterSpec, parse_filter_spec};
 use crate::formats::points::{IdPoint, parse_points};
 use crate::formats::tum::parse_tum;
-use crate::run::{Runner, Truth};
-use serde::Deserialize;
+use crate::run::{FrameReport, Runner, Truth};
+use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
 
 /// Options of `runSlam`, `runSlamTracks`, the `Slam` and `Runner` constructors (camelCase keys).
@@ -58,6 +58,34 @@ pub fn runner_from(config_json: &str, options: &RunJsOptions) -> Result<Runner<'
         options.first_frame.or_else(|| truth.as_ref().and_then(|t| t.poses.keys().next().copied())).unwrap_or(0);
     Runner::with(&config, truth.map(Cow::Owned), points.map(Cow::Owned), options.init_from_truth, first)
         .map_err(|e| e.to_string())
+}
+
+/// The metric scale of a run so far, as the report defines it ([`FrameReport::scale`],
+/// [`FrameReport::scale_std`], the metrics' `scale_in_2sigma`), for the page (camelCase keys).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct ScaleSoFar {
+    /// The estimate's scale against the truth at the last frame that has it and its σ.
+    pub scale: Option<f64>,
+    /// The filter's own relative σ of that scale.
+    pub scale_std: Option<f64>,
+    /// Share of the frames with both where the true scale lies within the filter's 2σ.
+    pub in_2sigma: Option<f64>,
+}
+
+/// [`ScaleSoFar`] of the report lines `per_frame`: the last frame's scale and σ, and the share
+/// within 2σ (the report's `scale`, `scale_std` and `scale_in_2sigma`).
+pub fn scale_so_far(per_frame: &[FrameReport]) -> ScaleSoFar {
+    let last = per_frame.iter().rev().find_map(|f| Some((f.scale?, f.scale_std?)));
+    let (inside, n) = per_frame
+        .iter()
+        .filter_map(|f| f.scale_within(2.0))
+        .fold((0usize, 0usize), |(k, n), inside| (k + usize::from(inside), n + 1));
+    ScaleSoFar {
+        scale: last.map(|l| l.0),
+        scale_std: last.map(|l| l.1),
+        in_2sigma: (n > 0).then(|| inside as f64 / n as f64),
+    }
 }
 
 /// A scene file (JSON text) around the TUM trajectory `tum` (errors name `name`), seen by the
@@ -135,5 +163,26 @@ mod tests {
         let step = runner.step(frame.frame, frame.observations).unwrap();
         assert_eq!(step.row.position_error, Some(0.0), "started from the truth");
         assert_eq!(runner.summary().frames, 1);
+    }
+
+    #[test]
+    fn the_scale_so_far_is_the_reports() {
+        let scene = crate::scene::Scene::from_json(SCENE).unwrap();
+        let sim = crate::scene::simulate(&scene);
+        let o = RunJsOptions {
+            truth_tum: Some(crate::formats::tum::write_tum(&sim.stamped_truth())),
+            init_from_truth: true,
+            ..RunJsOptions::default()
+        };
+        let mut runner = runner_from(SCENE, &o).unwrap();
+        assert_eq!(scale_so_far(runner.per_frame()), ScaleSoFar::default());
+        for frame in sim.tracks.frames().take(60) {
+            runner.step(frame.frame, frame.observations).unwrap();
+        }
+        let s = scale_so_far(runner.per_frame());
+        let m =
+            runner.finish(crate::run::Timing { total_ms: 0.0, step_ms_median: 0.0, step_ms_max: 0.0 }).report.metrics;
+        assert_eq!((s.scale, s.scale_std, s.in_2sigma), (m.scale, m.scale_std, m.scale_in_2sigma));
+        assert!(s.scale.is_some() && s.in_2sigma.is_some());
     }
 }

@@ -173,6 +173,22 @@ impl RunnerJs {
         to_js(&self.inner.health())
     }
 
+    /// The estimate's metric scale against the truth at the last frame stepped (the report
+    /// line's `scale`: the distance from the start, estimated over true), or undefined (no truth,
+    /// at the start).
+    #[wasm_bindgen(getter, js_name = lastScale)]
+    pub fn last_scale(&self) -> Option<f64> {
+        self.inner.per_frame().last().and_then(|f| f.scale)
+    }
+
+    /// The scale so far, as the report's metrics give it: `{scale, scaleStd, in2sigma}` (the
+    /// last frame's scale and the filter's σ of it, the share of frames with the truth within
+    /// 2σ; null without truth). O(frames): call it now and then.
+    #[wasm_bindgen(js_name = scaleSoFar)]
+    pub fn scale_so_far(&self) -> Result<JsValue, JsError> {
+        to_js(&super::core::scale_so_far(self.inner.per_frame()))
+    }
+
     /// Frames stepped.
     #[wasm_bindgen(getter)]
     pub fn frames(&self) -> usize {

@@ -17,7 +17,7 @@
 //! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
 //! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
-//! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
+//! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.lastScale`, `.scaleSoFar()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
 //! | `filterSchema()`, `spread(values)`, `chi2Band(dof)` | the filter's fields; sweep statistics; χ² bands |
 //! | `new Tracker(configJson, width, height)`, `.track(gray)`, `.trackRgba(rgba)`, `.tracksText()`, `.stats()`, `.frames` | the feature tracker on camera frames ([`crate::tracker`]); `trackerSchema()` its fields |
 //! | `new StepBench(sceneJson, features, measured)`, `.prepare()`, `.run()`, `StepBench.kernels()` | the case of `cargo bench --bench step`, for `benches/wasm-step.mjs` |
