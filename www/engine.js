@@ -17,6 +17,22 @@ class RunnerRun {
     return this.runner.health();
   }
 
+  /** The metric scale so far, as the report's metrics give it: {scale, scaleStd, in2sigma}
+   * (the last frame's scale against the truth and the filter's σ of it, the share of frames
+   * with the truth within 2σ; null without truth). O(frames), as the health. */
+  scaleSoFar() {
+    return this.runner.scaleSoFar();
+  }
+
+  /** A step's row with the frame's scale beside it (the report line's `scale` and `scale_std`,
+   * which the Runner's row does not carry): `scale` (estimate over truth) and `scaleStd` (the
+   * filter's relative σ of it), null where not defined. */
+  withScale(step) {
+    step.row.scale = this.runner.lastScale ?? null;
+    step.row.scaleStd = step.estimate.scaleStd ?? null;
+    return step;
+  }
+
   /** The estimated trajectory so far: the text of `monoslam run --trajectory`. */
   trajectoryTum() {
     return this.runner.trajectoryTum();
@@ -69,7 +85,7 @@ export class Run extends RunnerRun {
     try {
       const s = this.runner.stepTracks(this.set, this.index);
       this.index += 1;
-      return s;
+      return this.withScale(s);
     } catch (err) {
       this.error = err.message;
       return null;
@@ -145,7 +161,7 @@ export class CameraRun extends RunnerRun {
     const t1 = performance.now();
     let step = null;
     try {
-      step = this.runner.step(frame, observations);
+      step = this.withScale(this.runner.step(frame, observations));
       this.index += 1;
       this.lastFrame = frame;
     } catch (err) {

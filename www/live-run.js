@@ -1,6 +1,7 @@
 // The page's side of one filter run: what the Worker has sent of it so far (the series, the last
 // full estimate, the Runner's summary and health, the deleted features and the frames with
-// recoveries for drawing) and the truth to draw against it. No DOM.
+// recoveries for drawing) and the truth to draw against it; with "compare with" (compare.js), the
+// second run over the same tracks, a LiveRun of its own stepped and applied with this one. No DOM.
 
 import { Series, MAX_POINTS } from './series.js';
 
@@ -10,11 +11,16 @@ export const MAX_DELETED_SHOWN = 20_000;
 export const MAX_RECOVERIES_SHOWN = 5_000;
 
 export class LiveRun {
-  /** `client`: the WorkerClient that runs it; `input`: inputs.js `runInput`. */
-  constructor(id, client, input) {
+  /** `client`: the WorkerClient that runs it; `input`: inputs.js `runInput`; `compareInput`:
+   * the second run's (the same tracks, other filter parameters), or null; `labels`: the two
+   * runs' names, or null. */
+  constructor(id, client, input, { compareInput = null, labels = null } = {}) {
     this.id = id;
     this.client = client;
     this.input = input;
+    this.compare = compareInput ? new LiveRun(id, client, compareInput) : null;
+    this.labels = labels;
+    this.scale = null; // the metric scale so far (the Runner's scaleSoFar), as last sent with the health
     this.series = null; // set by begin()
     this.total = 0;
     this.index = 0; // frames stepped
@@ -60,14 +66,16 @@ export class LiveRun {
     const drawn = (started.truthPoses ?? []).filter((_, i) => i % stride === 0);
     this.truthPath = drawn.map((p) => p.position);
     this.truthPathFrames = drawn.map((p) => p.frame);
+    if (this.compare) this.compare.begin(started.compare);
   }
 
   get ready() {
     return this.series !== null && this.failure === null;
   }
 
+  /** Stepped to the end (or to an error), with the second run if there is one. */
   get done() {
-    return this.ready && (this.index >= this.total || this.error !== null);
+    return this.ready && (this.index >= this.total || this.error !== null) && (!this.compare || this.compare.done);
   }
 
   get hasTruth() {
@@ -88,6 +96,8 @@ export class LiveRun {
     this.index = reply.index;
     if (reply.total !== undefined) this.total = reply.total ?? Infinity;
     this.error = reply.error;
+    if (reply.scale) this.scale = reply.scale;
+    if (this.compare && reply.compare) this.compare.apply(reply.compare);
   }
 
   fail(message) {

@@ -12,7 +12,9 @@
 // - app/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
 // - app/guide.js and presets.js: the first visit's overlay, the help, the presets.
 // The state of the live run is set from a query string in one place, `applyQuery` (the URL at
-// the start, a preset's link); every change writes it back into the URL (`updateUrl`).
+// the start, a preset's link); every change writes it back into the URL (`updateUrl`). Its
+// `compare` pair (compare.js) adds a second run over the same tracks with other filter
+// parameters, played with the first; the bar above the views names both and stops it.
 // Tracks, simulation and filter live in Workers, never on this thread; the numbers the page
 // shows (rows, summary, files) are the wasm Runner's. While the Experiments tab is shown the live
 // run is neither stepped nor drawn; it goes on where it was when its tab comes back.
@@ -20,6 +22,7 @@
 import { init, wasm } from './wasm-loader.js';
 import { fromQuery, initParams } from './params.js';
 import { presetOf } from './presets.js';
+import { parseCompare, RUN_COLOURS } from './compare.js';
 import { ParamPanel } from './panel.js';
 import { ProgressBox, memoryText } from './progress.js';
 import { ExperimentPanel } from './experiment-panel.js';
@@ -50,7 +53,7 @@ async function main() {
 function startPage(search, cores) {
   const tasks = new Tasks(new ProgressBox($('progress'), () => tasks.cancel()), filteringTask);
   const workers = new Workers(tasks);
-  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), view3d: $('view-3d'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
+  const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), view3d: $('view-3d'), view3dLegend: $('view-3d-legend'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
   const status = new StatusLine($('status'), $('play'));
   const panel = new ParamPanel($('params'), { onChange: (group, key, value) => session.setParam(group, key, value), onError: showParamError });
   const session = new Session({
@@ -65,6 +68,7 @@ function startPage(search, cores) {
       updateUrl();
       updateStatus();
       uploads.updateSuggest();
+      showCompare();
     },
     onStarted: (live) => {
       view.resetRun();
@@ -164,19 +168,21 @@ function startPage(search, cores) {
     const up = q.extra.view ?? 'auto';
     if (view.setViewUp(up)) $('view-up').value = up;
     const notes = [...q.errors];
+    const compare = parseCompare(q.extra.compare);
+    notes.push(...compare.errors);
     if (q.source === 'camera') {
       notes.unshift(`This link was made from the Camera source (${q.extra.files ?? 'frames'}); choose the images, the video or the webcam again (Camera, in the side panel). Meanwhile: the room.`);
-      chooseSource('room');
+      chooseSource('room', { compare: null });
     } else if (q.source === 'scene-file' || q.source === 'upload') {
       uploads.expect(q);
       const files = linkFiles(q);
       const them = Object.values(files).filter(Boolean).length === 1 ? 'it' : 'them';
       notes.unshift(`This link was made from ${describeLinkFiles(files)}; upload ${them} again (Upload, in the side panel) and the link's parameters will be applied. Meanwhile: the room.`);
-      chooseSource('room');
+      chooseSource('room', { compare: null });
     } else {
       const key = knownSource(q.source) ? q.source : 'room';
       if (q.source && q.source !== key) notes.push(`no scene called "${q.source}"; showing the room`);
-      chooseSource(key, { overrides: q.overrides, initFromTruth: q.initFromTruth });
+      chooseSource(key, { overrides: q.overrides, initFromTruth: q.initFromTruth, compare: compare.overrides });
     }
     if (initial) {
       notes.push(...experiments.applyQuery(q.extra.exp, q.experiment));
@@ -185,6 +191,25 @@ function startPage(search, cores) {
     }
     if (notes.length) showNotice(notes.join(' · '));
     else hide($('notice'));
+  }
+
+  /** The bar above the views while two runs are compared: their names in their colours (the
+   * plots' and the views'), and Stop comparing. Hidden otherwise. */
+  function showCompare() {
+    const bar = $('compare-bar');
+    const labels = session.comparable ? session.compareLabels : null;
+    bar.hidden = !labels;
+    bar.dataset.labels = labels ? labels.join('|') : '';
+    if (!labels) return;
+    const names = labels.map((label, i) => {
+      const b = document.createElement('strong');
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch line';
+      swatch.style.background = RUN_COLOURS[i];
+      b.append(swatch, document.createTextNode(label));
+      return b;
+    });
+    $('compare-what').replaceChildren('Side by side on the same tracks: ', names[0], ' and ', names[1], ', played together; the plots and the views draw both.');
   }
 
   /** The progress box when no task runs: the filtering of uploaded tracks. */
@@ -300,6 +325,7 @@ function startPage(search, cores) {
       playback.play();
     });
     $('defaults').addEventListener('click', () => session.resetParams());
+    $('compare-stop').addEventListener('click', () => session.setCompare(null));
     $('params').addEventListener('submit', (ev) => ev.preventDefault());
     // The views and the plots follow their boxes' sizes, whatever changed them (the window, the
     // layout, a scroll bar): redrawn, the plots refitted; a box of no size is not drawn on.

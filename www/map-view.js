@@ -3,6 +3,7 @@
 
 import { prepare, MIN_DRAW_PX, marker, strokeEllipse, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
 import { dot, ellipseFromCovariance, projectCovariance, rotate } from './geometry.js';
+import { RUN_COLOURS } from './compare.js';
 
 export const COLORS = {
   grid: '#e6e9ed',
@@ -17,6 +18,7 @@ export const COLORS = {
   inverseDepth: '#e07b00',
   inverseDepthEllipse: 'rgba(224, 123, 0, 0.45)',
   retired: 'rgba(31, 95, 214, 0.28)',
+  comparePath: RUN_COLOURS[1],
 };
 
 /** View planes by the world's up axis: `right` and `up` are the screen axes in world coordinates
@@ -43,6 +45,14 @@ const LEGEND = [
   { shape: 'ellipse', color: COLORS.xyz, label: '2σ' },
   { shape: 'dot', color: COLORS.retired, label: 'deleted' },
 ];
+
+/** The legend of `data`: with a second run (`data.compare`), the two estimates by their labels. */
+function legendOf(data) {
+  if (!data.compare) return LEGEND;
+  const items = LEGEND.map((item) => (item.label === 'estimate' ? { ...item, label: data.compare.labels[0] } : item));
+  items.splice(2, 0, { shape: 'line', color: COLORS.comparePath, label: data.compare.labels[1] });
+  return items;
+}
 
 const TITLE_HEIGHT = 20;
 /** A canvas smaller than this (CSS px) is not drawn on. */
@@ -85,12 +95,13 @@ export class MapView {
   /**
    * Draws `data`: {truthPath: [[x,y,z]] (whole run), truthIndex (how much of it is past),
    * estimatePath, truthPoints: [[id,x,y,z]], map (current map points), retired, camera
-   * (intrinsics), estimatePose, truthPose ({position, rotation}) }.
+   * (intrinsics), estimatePose, truthPose ({position, rotation}), compare (a second run: {path,
+   * pose, labels: both runs' names}, or null) }.
    */
   draw(data) {
     const { ctx, width, height, drawable } = prepare(this.canvas);
     if (!drawable || width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
-    this.header = TITLE_HEIGHT + (this.withLegend ? legendLineCount(ctx, LEGEND, width - 16) * LEGEND_LINE + 2 : 0);
+    this.header = TITLE_HEIGHT + (this.withLegend ? legendLineCount(ctx, legendOf(data), width - 16) * LEGEND_LINE + 2 : 0);
     if (height - this.header - 2 * MARGIN < MIN_SIZE / 2) return;
     const target = this.targetBounds(data);
     if (!this.bounds || differs(this.bounds, target, REFIT)) this.bounds = target;
@@ -108,7 +119,7 @@ export class MapView {
     const view = { ctx, s, cx, cy, toCanvas, width, height };
 
     if (!(s > 0 && Number.isFinite(s))) return; // bounds of no size: nothing to fit
-    const key = [width, height, this.header, this.canvas.width, this.canvas.height, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length].join();
+    const key = [width, height, this.header, this.canvas.width, this.canvas.height, x0, x1, y0, y1, data.truthPath?.length, data.truthPoints?.length, data.compare?.labels.join('|')].join();
     if (this.background?.key !== key) this.background = { key, canvas: this.drawBackground(view, data) };
     if (this.background.canvas.width < MIN_DRAW_PX || this.background.canvas.height < MIN_DRAW_PX) return;
     ctx.setTransform(1, 0, 0, 1, 0, 0);
@@ -122,8 +133,10 @@ export class MapView {
     ctx.clip();
     drawDots(view, (data.retired ?? []).map((p) => p.position).filter(Boolean), 1.6, COLORS.retired);
     if (data.truthPath) drawPath(view, data.truthPath.slice(0, data.truthIndex + 1), COLORS.truthPath, 1.6);
+    if (data.compare) drawPath(view, data.compare.path, COLORS.comparePath, 1.6);
     drawPath(view, data.estimatePath, COLORS.estimatePath, 1.6);
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
+    if (data.compare?.pose) drawCamera(view, data.compare.pose, data.camera, COLORS.comparePath, this.cameraSize());
     if (data.truthPose) drawCamera(view, data.truthPose, data.camera, COLORS.truthPath, this.cameraSize());
     if (data.estimatePose) drawCamera(view, data.estimatePose, data.camera, COLORS.estimatePath, this.cameraSize());
     ctx.restore();
@@ -154,7 +167,7 @@ export class MapView {
     ctx.fillStyle = COLORS.text;
     const label = `${this.title} (${this.plane.names[0]} →, ${this.plane.names[1]} ↑${step ? `; grid ${formatTick(step)}` : ''})`;
     ctx.fillText(label, 4, TITLE_HEIGHT / 2);
-    if (this.withLegend) legend(ctx, LEGEND, 8, TITLE_HEIGHT + LEGEND_LINE / 2, COLORS.text, view.width - 16);
+    if (this.withLegend) legend(ctx, legendOf(data), 8, TITLE_HEIGHT + LEGEND_LINE / 2, COLORS.text, view.width - 16);
     return canvas;
   }
 
@@ -235,7 +248,7 @@ export class MapView {
         const points = (data.truthPoints ?? []).map(([, x, y, z]) => this.project([x, y, z]));
         this.truthBox = nearBox(path, points);
       }
-      box = union(this.truthBox, boxOf((data.estimatePath ?? []).map((p) => this.project(p))));
+      box = union(this.truthBox, boxOf([...(data.estimatePath ?? []), ...(data.compare?.path ?? [])].map((p) => this.project(p))));
     } else {
       const mapped = [...(data.map ?? []), ...(data.retired ?? [])].filter((p) => p.position);
       const xyz = mapped.filter((p) => p.kind === 'xyz');

@@ -3,9 +3,8 @@
 // interprets them.
 
 import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
-
-/** Short names of the schema's choices, where the word as written is too long for the column. */
-const CHOICE_LABELS = { observability_constrained: 'OC-EKF', standard: 'standard EKF' };
+// Short names of the schema's choices, where the word as written is too long for the column.
+import { CHOICE_LABELS } from './compare.js';
 
 /** The names of a vector's components, by type (a quaternion is [w, x, y, z], as the schema's
  * unit says). */

@@ -1,9 +1,12 @@
 // The plots over frames (uPlot): position error, reprojection RMS, NIS/dof with its 95 % band,
-// position NEES with its 95 % band, and the feature counts. Behind the lines, the frames the
-// run's health warns about are shaded, and the frames with recoveries ticked at the foot of
-// each plot (what to mark is given: setMarks; nothing is judged here).
+// position NEES with its 95 % band, the metric scale with the filter's 2σ of it, and the feature
+// counts. Behind the lines, the frames the run's health warns about are shaded, and the frames
+// with recoveries ticked at the foot of each plot (what to mark is given: setMarks; nothing is
+// judged here). Comparing two runs (compare.js), each run's lines are drawn in its colour and
+// named by its label in the legends, and a table sets their numbers side by side.
 
 import uPlot from './vendor/uplot/uPlot.esm.js';
+import { RUN_COLOURS } from './compare.js';
 
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
@@ -17,41 +20,62 @@ export const RECOVERY_FILL = 'rgba(224, 123, 0, 0.95)';
 const MIN_MARK_PX = 3;
 const TICK_PX = [1.5, 6];
 
-/** The plots: `series` name columns of series.js's `Series`; `band` names the [high, low]
- * series (uPlot indices, x being 0) between which the 95 % band is filled. */
+/** The truth's scale, 1, on the scale plot. */
+const TRUTH_STROKE = '#d62728';
+
+/** The plots: `series` name columns of series.js's `Series` (`constant`: a horizontal line at
+ * that value instead); `band` names the [high, low] series keys between which the 95 % band is
+ * filled. Comparing two runs, a series marked `perRun` is drawn once per run in the run's colour
+ * (labelled by the run, or `runLabel(run)`), its bands (`bandFill`) per run too; the others once,
+ * from the first run (`firstRun`: named so in the legend, as the NIS band, whose dof is the first
+ * run's); `compare: 'first'` plots only the first run (the caption says so). `legend: false`: not
+ * in the legend (a band's edges). */
 const PLOTS = [
   {
     id: 'plot-error', title: 'Position error (m)', truthOnly: true,
     hint: '|r̂ − r|: the estimated camera position minus the true one, in the world frame, unaligned (as the CLI\'s position_error)',
-    series: [{ key: 'positionError', label: 'error', stroke: '#d62728' }],
+    series: [{ key: 'positionError', label: 'error', stroke: '#d62728', perRun: true }],
   },
   {
     id: 'plot-reprojection', title: 'Reprojection RMS (px)',
     hint: 'RMS over the u and v coordinates of the measured features of z − h(x) after the update',
-    series: [{ key: 'reprojectionRms', label: 'RMS', stroke: '#1f5fd6' }],
+    series: [{ key: 'reprojectionRms', label: 'RMS', stroke: '#1f5fd6', perRun: true }],
   },
   {
     id: 'plot-nis', title: 'NIS / dof, with its 95 % band',
     hint: 'νᵀS⁻¹ν of the update divided by its n = 2 × measured degrees of freedom; the band is [χ²₀.₀₂₅(n)/n, χ²₀.₉₇₅(n)/n], frame by frame',
     series: [
-      { key: 'nisPerDof', label: 'NIS/dof', stroke: '#6a3dc2' },
-      { key: 'nisLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
-      { key: 'nisHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
+      { key: 'nisPerDof', label: 'NIS/dof', stroke: '#6a3dc2', perRun: true },
+      { key: 'nisLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1, firstRun: true },
+      { key: 'nisHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1, firstRun: true },
     ],
-    band: [3, 2],
+    band: ['nisHigh', 'nisLow'],
   },
   {
     id: 'plot-nees', title: 'Position NEES (log), with its 95 % band', truthOnly: true, log: true,
     hint: 'eᵀ P_rr⁻¹ e with e = estimated − true position and P_rr the position block of the covariance; band [χ²₀.₀₂₅(3), χ²₀.₉₇₅(3)] = [0.22, 9.35]',
     series: [
-      { key: 'nees', label: 'NEES', stroke: '#d62728' },
+      { key: 'nees', label: 'NEES', stroke: '#d62728', perRun: true },
       { key: 'neesLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
       { key: 'neesHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
     ],
-    band: [3, 2],
+    band: ['neesHigh', 'neesLow'],
   },
   {
-    id: 'plot-features', title: 'Features',
+    id: 'plot-scale', title: 'Metric scale (estimate ÷ truth), with the filter\'s 2σ', truthOnly: true,
+    hint: 'the distance from the start, estimated over true (the report\'s scale; 1: the true scale), and the band the filter claims for it, ±2σ with σ its own scale_std (the σ of that distance over the distance, from P); the truth lies inside the 2σ when the band covers the line at 1',
+    series: [
+      { key: 'scale', label: 'scale', stroke: '#1f5fd6', perRun: true, runLabel: (run) => `${run} ± 2σ`, bandFill: 'rgba(31, 95, 214, 0.14)' },
+      { key: 'scaleLow', label: '−2σ', stroke: 'rgba(31, 95, 214, 0.5)', width: 1, perRun: true, legend: false },
+      { key: 'scaleHigh', label: '+2σ', stroke: 'rgba(31, 95, 214, 0.5)', width: 1, perRun: true, legend: false },
+      { key: 'one', label: 'truth (1)', stroke: TRUTH_STROKE, dash: [5, 3], width: 1, constant: 1 },
+    ],
+    band: ['scaleHigh', 'scaleLow'],
+    // 0 to 2 at most: near the start the distance is small and its relative σ huge.
+    yRange: (min, max) => [Math.max(0, Math.min(min ?? 1, 0.8)), Math.min(Math.max(max ?? 1, 1.2), 2)],
+  },
+  {
+    id: 'plot-features', title: 'Features', compare: 'first',
     hint: 'in the state (of which in inverse depth), measured in the update, rejected (by the gate, RANSAC or unpredictable), of which by RANSAC',
     series: [
       { key: 'featuresInState', label: 'in state', stroke: '#1f5fd6' },
@@ -98,16 +122,19 @@ export class Plots {
   }
 
   /** New, empty plots for a run over frames [first, last]; the truth-only ones show a note when
-   * there is no truth. */
-  reset(first, last, hasTruth) {
+   * there is no truth. `labels`: the two runs' names when comparing (null: one run). */
+  reset(first, last, hasTruth, labels = null) {
     for (const p of this.plots) p.uplot?.destroy();
     this.container.replaceChildren();
-    this.plots = PLOTS.map((def) => this.makePlot(def, first, last, hasTruth));
+    this.labels = labels;
+    this.plots = PLOTS.map((def) => this.makePlot(def, first, last, hasTruth, labels));
+    this.compareBox = null;
+    if (labels) this.container.append(this.makeCompareBox(labels));
     this.summary = document.createElement('figure');
     this.summary.className = 'plot summary';
     this.summary.id = 'summary';
     const caption = document.createElement('figcaption');
-    caption.textContent = 'This run so far';
+    caption.textContent = labels ? `This run so far: ${labels[0]}` : 'This run so far';
     // The badge of a run its health flags (not trusted): the numbers under it are suspect.
     this.badge = document.createElement('span');
     this.badge.className = 'suspect-badge';
@@ -149,13 +176,87 @@ export class Plots {
     this.summaryList.replaceChildren(...fresh);
   }
 
-  makePlot(def, first, last, hasTruth) {
+  /** The table of the two runs side by side (the runs' summaries, their health and scale):
+   * `#compare-summary`, a row per quantity (data-key), a column per run. */
+  makeCompareBox(labels) {
+    const box = document.createElement('figure');
+    box.className = 'plot summary compare-summary';
+    box.id = 'compare-summary';
+    const caption = document.createElement('figcaption');
+    caption.textContent = 'The two runs side by side';
+    const table = document.createElement('table');
+    const head = table.createTHead().insertRow();
+    head.append(document.createElement('th'));
+    labels.forEach((label, i) => {
+      const th = document.createElement('th');
+      th.scope = 'col';
+      th.dataset.run = String(i);
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch';
+      swatch.style.background = RUN_COLOURS[i];
+      th.append(swatch, document.createTextNode(label));
+      head.append(th);
+    });
+    this.compareBody = table.createTBody();
+    box.append(caption, table);
+    this.compareBox = box;
+    return box;
+  }
+
+  /** The side-by-side table's rows: [{key, label, values: [text, text]}]. */
+  setCompare(rows) {
+    if (!this.compareBody) return;
+    const body = this.compareBody;
+    if (body.rows.length !== rows.length) {
+      body.replaceChildren();
+      for (const r of rows) {
+        const tr = body.insertRow();
+        tr.dataset.key = r.key;
+        const th = document.createElement('th');
+        th.scope = 'row';
+        tr.append(th, document.createElement('td'), document.createElement('td'));
+      }
+    }
+    rows.forEach((r, i) => {
+      const tr = body.rows[i];
+      if (tr.dataset.key !== r.key) tr.dataset.key = r.key;
+      const cells = tr.children;
+      if (cells[0].textContent !== r.label) cells[0].textContent = r.label;
+      r.values.forEach((v, k) => {
+        if (cells[k + 1].textContent !== v) cells[k + 1].textContent = v;
+      });
+    });
+  }
+
+  /** The uPlot series of a plot, one run or two: [{key, run, label, stroke, …}]. */
+  entries(def, labels) {
+    const out = [];
+    const runs = labels ? [0, 1] : [0];
+    const single = def.series.filter((s) => s.perRun && s.legend !== false).length === 1;
+    for (const s of def.series) {
+      if (!labels || !s.perRun || def.compare === 'first') {
+        const label = labels && s.firstRun ? `${s.label} (${labels[0]})` : s.label;
+        out.push({ ...s, run: 0, label });
+        continue;
+      }
+      for (const run of runs) {
+        const name = labels[run];
+        const label = s.runLabel ? s.runLabel(name) : single ? name : `${s.label}, ${name}`;
+        const colour = RUN_COLOURS[run];
+        const stroke = s.legend === false ? fade(colour, 0.5) : colour;
+        out.push({ ...s, run, label, stroke, bandFill: s.bandFill ? fade(colour, 0.14) : undefined });
+      }
+    }
+    return out;
+  }
+
+  makePlot(def, first, last, hasTruth, labels = null) {
     const box = document.createElement('figure');
     box.className = 'plot';
     box.id = def.id;
     if (def.hint) box.title = def.hint;
     const caption = document.createElement('figcaption');
-    caption.textContent = def.title;
+    caption.textContent = labels && def.compare === 'first' ? `${def.title}: ${labels[0]}` : def.title;
     box.append(caption);
     this.container.append(box);
     box.dataset.points = '0';
@@ -164,14 +265,26 @@ export class Plots {
       note.className = 'no-truth';
       note.textContent = 'no truth for these data';
       box.append(note);
-      return { def, box, uplot: null };
+      return { def, box, uplot: null, entries: [] };
+    }
+    const entries = this.entries(def, labels);
+    // The bands: [high, low] by key, per run (index in uPlot's series, x being 0).
+    const bands = [];
+    if (def.band) {
+      for (const run of labels ? [0, 1] : [0]) {
+        const hi = entries.findIndex((e) => e.key === def.band[0] && e.run === run);
+        const lo = entries.findIndex((e) => e.key === def.band[1] && e.run === run);
+        if (hi < 0 || lo < 0) continue;
+        const main = entries.find((e) => e.run === run && e.bandFill);
+        bands.push({ series: [hi + 1, lo + 1], fill: main?.bandFill ?? BAND_FILL });
+      }
     }
     const opts = {
       width: plotWidth(box),
       height: HEIGHT,
       scales: {
         x: { time: false, auto: false, range: [first, Math.max(last, first + 1)] },
-        y: def.log ? { distr: 3, log: 10 } : { auto: true },
+        y: def.log ? { distr: 3, log: 10 } : def.yRange ? { range: (u, min, max) => def.yRange(min, max) } : { auto: true },
       },
       axes: [
         { size: 28, font: '11px system-ui, sans-serif', label: undefined, values: frameLabels },
@@ -181,15 +294,22 @@ export class Plots {
       cursor: { drag: { x: false, y: false } },
       series: [
         { label: 'frame' },
-        ...def.series.map((s) => ({ label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, points: { show: false } })),
+        ...entries.map((s) => ({ label: s.label, stroke: s.stroke, width: s.width ?? 1.5, dash: s.dash, points: { show: false } })),
       ],
-      bands: def.band ? [{ series: def.band, fill: BAND_FILL }] : [],
+      bands,
       hooks: { drawClear: [(u) => this.drawMarks(u, box)] },
     };
-    const empty = [[], ...def.series.map(() => [])];
+    const empty = [[], ...entries.map(() => [])];
     const uplot = new uPlot(opts, empty, box);
+    // The legend without the series it leaves out (a band's edges).
+    const items = uplot.root.querySelectorAll('.u-legend .u-series');
+    const skip = items.length - entries.length; // the x series' item, when uPlot shows one
+    entries.forEach((e, i) => {
+      if (e.legend === false && items[skip + i]) items[skip + i].style.display = 'none';
+    });
+    box.dataset.series = entries.filter((e) => e.legend !== false).map((e) => e.label).join('|');
     nameCanvas(uplot, `plot: ${def.title}, over frames`, def.hint);
-    return { def, box, uplot };
+    return { def, box, uplot, entries };
   }
 
   /** Fits each plot to its box's width (the boxes changed size: the layout changed, a scroll
@@ -202,13 +322,24 @@ export class Plots {
     }
   }
 
-  /** Redraws every plot from the run's series. */
-  update(series) {
+  /** Redraws every plot from the run's series (and the second run's, `compare`, when
+   * comparing: its columns are of the same frames, the runs being stepped together; the longer
+   * run's frames are the x axis, the other's columns padded with nulls). */
+  update(series, compare = null) {
+    const runs = compare ? [series, compare] : [series];
+    const frames = runs.reduce((a, r) => (r.frame.length > a.length ? r.frame : a), series.frame);
+    const column = (run, key) => {
+      const c = runs[run][key];
+      return c.length === frames.length ? c : frames.map((_, i) => c[i] ?? null);
+    };
     for (const p of this.plots) {
       if (!p.uplot) continue;
-      const ys = p.def.series.map((s) => series[s.key]);
-      p.uplot.setData([series.frame, ...ys]);
-      p.box.dataset.points = String(ys[0].filter((v) => v !== null).length);
+      const ys = p.entries.map((e) => (e.constant !== undefined ? frames.map(() => e.constant) : column(e.run, e.key)));
+      p.uplot.setData([frames, ...ys]);
+      const count = (ys0) => String(ys0.filter((v) => v !== null).length);
+      p.box.dataset.points = count(ys[0]);
+      // Comparing: the points of each run's first series (data-points-by-run "n0,n1").
+      if (compare) p.box.dataset.pointsByRun = [0, 1].map((run) => { const i = p.entries.findIndex((e) => e.run === run && e.perRun); return i < 0 ? '' : count(ys[i]); }).join(',');
     }
   }
 
@@ -262,9 +393,15 @@ export class Plots {
     return this.plots.filter((p) => p.uplot).map((p) => ({
       title: p.def.title,
       canvas: p.uplot.ctx.canvas,
-      legend: p.def.series.map((s) => [s.label, s.stroke]),
+      legend: p.entries.filter((s) => s.legend !== false).map((s) => [s.label, s.stroke]),
     }));
   }
+}
+
+/** `#rrggbb` as rgba() with opacity `alpha`. */
+function fade(hex, alpha) {
+  const n = parseInt(hex.slice(1), 16);
+  return `rgba(${n >> 16}, ${(n >> 8) & 255}, ${n & 255}, ${alpha})`;
 }
 
 const COMPACT = new Intl.NumberFormat('en', { notation: 'compact', maximumFractionDigits: 1 });

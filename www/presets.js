@@ -45,6 +45,11 @@ export const PRESETS = [
     teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.07 %); set both to 1 and the predictions miss — blind stretches, recoveries, NOT TRUSTED.',
   },
   {
+    id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
+    query: 'source=V102&compare=filter.linearization:observability_constrained',
+    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 372 (2 % of frames inside the χ² band) and it states its scale 0.863 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 4.24 (88 % inside), scale 0.944 ± 34 %, the truth inside its 2σ on 100 % of frames.',
+  },
+  {
     id: 's3', title: 'Real tracks (s3 robot)',
     query: 'source=s3&filter.pixel_std=1.5',
     teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; R = 1.5 px as in examples/filters/s3.json): the estimated path is a straight line and the reprojection RMS about 0.6 px.',

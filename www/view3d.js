@@ -5,6 +5,7 @@
 // Runner's estimate, the truth): no metric, nothing judged.
 
 import { rotate } from './geometry.js';
+import { RUN_COLOURS } from './compare.js';
 
 const COLOURS = {
   grid: [0.86, 0.88, 0.9, 1],
@@ -12,6 +13,7 @@ const COLOURS = {
   truthPath: [0.84, 0.15, 0.16, 1],
   truthFuture: [0.84, 0.15, 0.16, 0.25],
   estimatePath: [0.12, 0.37, 0.84, 1],
+  comparePath: [...RUN_COLOURS[1].match(/[0-9a-f]{2}/gi).map((h) => parseInt(h, 16) / 255), 1],
   truthPoint: [0.72, 0.75, 0.78, 1],
   retired: [0.12, 0.37, 0.84, 0.3],
 };
@@ -75,7 +77,7 @@ export class View3D {
   }
 
   /** Draws `data` (MapView's: truthPath, truthIndex, estimatePath, truthPoints, map, retired,
-   * camera, estimatePose, truthPose). */
+   * camera, estimatePose, truthPose, compare: the second run's {path, pose} or null). */
   draw(data) {
     this.data = data;
     this.render();
@@ -148,7 +150,7 @@ export class View3D {
 
   /** Target and distance that show the paths and the map. */
   fit(data) {
-    const pts = [...(data.truthPath ?? []), ...(data.estimatePath ?? []), ...(data.map ?? []).map((p) => p.position).filter(Boolean)];
+    const pts = [...(data.truthPath ?? []), ...(data.estimatePath ?? []), ...(data.compare?.path ?? []), ...(data.map ?? []).map((p) => p.position).filter(Boolean)];
     if (!pts.length) return null;
     const lo = [Infinity, Infinity, Infinity];
     const hi = [-Infinity, -Infinity, -Infinity];
@@ -218,7 +220,9 @@ export class View3D {
       path(data.truthPath.slice(0, data.truthIndex + 1), COLOURS.truthPath);
     }
     path(data.estimatePath ?? [], COLOURS.estimatePath);
+    if (data.compare) path(data.compare.path ?? [], COLOURS.comparePath);
     const depth = 0.05 * o.size;
+    if (data.compare?.pose) frustum(data.compare.pose, data.camera, depth, COLOURS.comparePath, seg);
     if (data.truthPose) frustum(data.truthPose, data.camera, depth, COLOURS.truthPath, seg);
     if (data.estimatePose) frustum(data.estimatePose, data.camera, depth, COLOURS.estimatePath, seg);
     this.drawArrays(this.lines, gl.LINES, lp, lc, null, mvp, dpr);
@@ -252,6 +256,8 @@ export class View3D {
     }
     this.drawArrays(this.points, gl.POINTS, pp, pc, ps, mvp, dpr);
     this.canvas.dataset.points = String(shown);
+    // The paths drawn (for the tests): their vertex counts, the estimate's then the second run's.
+    this.canvas.dataset.paths = [data.estimatePath?.length ?? 0, ...(data.compare ? [data.compare.path?.length ?? 0] : [])].join(',');
     this.canvas.dataset.retired = String(retired);
     this.canvas.dataset.draws = String(Number(this.canvas.dataset.draws ?? 0) + 1); // for the tests
   }

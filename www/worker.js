@@ -7,12 +7,12 @@
 // |---|---|
 // | `parse {file, name}` | `progress {phase: 'reading', done, total, lines}` per chunk, then `{stats, lines, seconds}` |
 // | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
-// | `start {runId, input}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints}` |
+// | `start {runId, input, compareInput?}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints, compare?}`; `compareInput`: a second run over the same tracks (the page's "compare with", app/session.js), stepped with the first, frame for frame; `compare` its own `start` reply |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
-// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs}` (`filterMs`: the time per frame stepped): the Runner's rows and summary; `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs}` (`filterMs`: the time per frame stepped): the Runner's rows (with `scale`, the Runner's `lastScale`, and `scaleStd`, the estimate's) and summary; with a second run, `compare`: its own reply for the same frames (it is stepped to the first one's frame); `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
 // | `cameraStart {runId, input, width, height}` | `{total: null, firstFrame, …}`: a run on camera frames of that size (the Camera source), which come one at a time |
 // | `cameraFrame {runId, rgba, last?}` | a `step` reply for that one frame (tracked by the wasm Tracker, then filtered), with `tracks`, `trackerMs`, `filterMs`; `total` null until the source ends (`last`, or `cameraEnd {runId}`) |
-// | `frameAt {runId, frame}` | `{frame, estimate, row, summary}`: the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
+// | `frameAt {runId, frame}` | `{frame, estimate, row, summary, compare?}` (`compare`: the second run's at the same frame): the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
@@ -39,7 +39,7 @@ const HEALTH_MS = 100;
 
 let exports = null; // the wasm instance's exports (for its memory)
 let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
-let run = null; // {id, run: Run, healthAt: when its health was last sent, kept: Kept}
+let run = null; // {id, run: Run, healthAt: when its health was last sent, kept: Kept, compare: the same for the second run, or null}
 
 /** At most this many frames' estimates are kept for the timeline (beyond it every other one is
  * dropped and only every stride-th frame kept from then on, as series.js thins its columns). */
@@ -87,7 +87,9 @@ class Kept {
  * the features they deleted (id, kind, position and the frame that deleted them: what the views
  * draw), the frames with recoveries; each frame kept for the timeline. */
 class Steps {
-  constructor() {
+  /** `slot`: the run (`run`, or `run.compare`) whose steps these are. */
+  constructor(slot = run) {
+    this.slot = slot;
     this.rows = [];
     this.deleted = [];
     this.recoveries = [];
@@ -99,7 +101,7 @@ class Steps {
     for (const d of s.retired) if (d.position) this.deleted.push({ id: d.id, kind: d.kind, position: d.position, frame: s.estimate.frame });
     if (s.estimate.recoveries > 0) this.recoveries.push(s.estimate.frame);
     this.latest = s.estimate;
-    run.kept.push(s.estimate, s.row, () => r.summary());
+    this.slot.kept.push(s.estimate, s.row, () => r.summary());
   }
 
   /** The reply, with the run's summary after these steps and its health when due (`health`:
@@ -107,9 +109,10 @@ class Steps {
   reply(r, health) {
     const reply = { rows: this.rows, latest: this.latest, deleted: this.deleted, recoveries: this.recoveries, summary: r.summary(), index: r.index, total: Number.isFinite(r.total) ? r.total : null, done: r.done, error: r.error };
     const now = performance.now();
-    if (health || r.done || now - run.healthAt >= HEALTH_MS) {
+    if (health || r.done || now - this.slot.healthAt >= HEALTH_MS) {
       reply.health = r.health();
-      run.healthAt = now;
+      reply.scale = r.scaleSoFar();
+      this.slot.healthAt = now;
     }
     return reply;
   }
@@ -193,21 +196,28 @@ const HANDLERS = {
     return { stats: set.stats() };
   },
 
-  /** A new filter run over the tracks (the previous one is dropped). */
-  async start({ runId, input }) {
+  /** A new filter run over the tracks (the previous one is dropped), and a second one over the
+   * same tracks when `compareInput` is given. */
+  async start({ runId, input, compareInput }) {
     if (!data) throw new Error('no tracks are loaded');
-    run?.run.free();
-    run = null;
-    const runInput = { ...input, truthTum: input.truthTum === undefined ? data.truthTum ?? null : input.truthTum, truthPoints: data.truthPoints ?? null };
-    const r = new Run(wasm, data.set, runInput);
-    run = { id: runId, run: r, healthAt: -Infinity, kept: new Kept() };
-    return {
-      total: r.total,
-      firstFrame: r.firstFrame,
-      lastFrame: r.lastFrame,
-      truthPoses: r.truthPoses,
-      truthPoints: r.truthPoints,
-    };
+    dropRun();
+    const make = (i) => new Run(wasm, data.set, { ...i, truthTum: i.truthTum === undefined ? data.truthTum ?? null : i.truthTum, truthPoints: data.truthPoints ?? null });
+    const slot = (r) => ({ id: runId, run: r, healthAt: -Infinity, kept: new Kept(), compare: null });
+    const started = (r) => ({ total: r.total, firstFrame: r.firstFrame, lastFrame: r.lastFrame, truthPoses: r.truthPoses, truthPoints: r.truthPoints });
+    const r = make(input);
+    run = slot(r);
+    const reply = started(r);
+    if (compareInput) {
+      let c;
+      try {
+        c = make(compareInput);
+      } catch (e) {
+        throw new Error(`the run to compare with: ${e.message}`);
+      }
+      run.compare = slot(c);
+      reply.compare = started(c);
+    }
+    return reply;
   },
 
   /** Steps up to `count` frames, for at most about `budgetMs`: their rows, the full estimate of
@@ -227,8 +237,24 @@ const HANDLERS = {
       if (performance.now() - t0 > budgetMs) break;
     }
     const reply = steps.reply(r, health);
+    // The second run: stepped to the same frame as the first, so that the page draws both at the
+    // same frames; after the first one failed, on alone (as many frames as asked for, or for the
+    // time budget).
+    const c = run.compare;
+    if (c) {
+      const more = new Steps(c);
+      const target = r.error === null ? r.index : Infinity;
+      while (!c.run.done && c.run.index < target && more.rows.length < Math.max(count, steps.rows.length)) {
+        if (target === Infinity && performance.now() - t0 > budgetMs) break;
+        const s = c.run.step();
+        if (!s) break;
+        more.add(s, c.run);
+      }
+      reply.compare = more.reply(c.run, health);
+      reply.done = r.done && c.run.done;
+    }
     // The filter's time per frame (ms): the Runner's steps and what they sent back, as the page's
-    // frame budget shows it.
+    // frame budget shows it (both runs', with a second one).
     if (steps.rows.length) reply.filterMs = (performance.now() - t0) / steps.rows.length;
     return reply;
   },
@@ -272,7 +298,7 @@ const HANDLERS = {
     if (!run || run.id !== runId) return { stale: true };
     const item = run.kept.at(frame);
     if (!item) throw new Error('no frame has been stepped yet');
-    return item;
+    return run.compare ? { ...item, compare: run.compare.kept.at(frame) } : item;
   },
 
   /** A scene around an uploaded camera path (TUM), as `monoslam scene --trajectory` makes it:
@@ -380,10 +406,16 @@ function firstPoses(tum, n) {
   return tum.slice(0, at);
 }
 
-/** Drops the run and the tracks. */
-function clear() {
+/** Drops the run (and the second one). */
+function dropRun() {
   run?.run.free();
+  run?.compare?.run.free();
   run = null;
+}
+
+/** Drops the runs and the tracks. */
+function clear() {
+  dropRun();
   data?.set?.free();
   data = null;
 }

@@ -2,7 +2,9 @@
 // the summary box and the run's health (its warnings above the plots, the frames they name
 // shaded on the plots, the frames with recoveries ticked). It draws what a LiveRun holds (rows,
 // estimate, summary and health all from the wasm Runner, through the Worker); it computes no
-// metric and judges nothing.
+// metric and judges nothing. Comparing two runs (compare.js), the second one's path and camera
+// are drawn beside the first's in the views, its lines beside the first's on the plots, and the
+// numbers of both side by side in a table.
 
 import { drawCameraView } from '../camera-view.js';
 import { MapView, VIEW_PRESETS } from '../map-view.js';
@@ -11,6 +13,8 @@ import { lastIndexAtMost } from '../live-run.js';
 import { isScene } from '../inputs.js';
 import { clearCanvas } from './dom.js';
 import { View3D } from '../view3d.js';
+import { RUN_COLOURS } from '../compare.js';
+import { COLORS } from '../map-view.js';
 
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;
@@ -27,8 +31,8 @@ const NO_FRAMES = {
 };
 
 export class LiveView {
-  /** `elements`: {camera, top, side, view3d (canvases), plots (the plots' container),
-   * viewSummary, health (the warnings' box above the plots)}. */
+  /** `elements`: {camera, top, side, view3d (canvases), view3dLegend (the 3-D view's legend),
+   * plots (the plots' container), viewSummary, health (the warnings' box above the plots)}. */
   constructor(elements) {
     this.elements = elements;
     this.view3d = new View3D(elements.view3d);
@@ -74,9 +78,32 @@ export class LiveView {
     return '-y';
   }
 
-  /** New, empty plots for `live` (also when their width may have changed). */
+  /** New, empty plots for `live` (also when their width may have changed), and the 3-D view's
+   * legend for its run or runs. */
   resetPlots(live) {
-    this.plots.reset(live.firstFrame, live.lastFrame, live.hasTruth);
+    const labels = live.compare?.ready ? live.labels : null;
+    this.plots.reset(live.firstFrame, live.lastFrame, live.hasTruth, labels);
+    this.setLegend3d(labels, live.hasTruth);
+  }
+
+  /** The 3-D view's legend: the true path, the estimate (or the two runs' by their labels). */
+  setLegend3d(labels, hasTruth) {
+    const box = this.elements.view3dLegend;
+    if (!box) return;
+    const items = [];
+    if (hasTruth) items.push(['true path', COLORS.truthPath]);
+    if (labels) labels.forEach((label, i) => items.push([`${label}${i === 0 ? ' (its map)' : ''}`, RUN_COLOURS[i]]));
+    else items.push(['estimate', COLORS.estimatePath]);
+    box.replaceChildren(...items.map(([label, colour]) => {
+      const item = document.createElement('span');
+      item.className = 'legend-item';
+      const swatch = document.createElement('span');
+      swatch.className = 'swatch line';
+      swatch.style.background = colour;
+      item.append(swatch, document.createTextNode(label));
+      return item;
+    }));
+    box.dataset.labels = items.map(([label]) => label).join('|');
   }
 
   /** A new run: the 3-D view fits it afresh, the timeline follows its latest frame. */
@@ -119,7 +146,11 @@ export class LiveView {
     // What the caption says, for the tests and for assistive technology.
     if (this.elements.camera.dataset.caption !== caption[1]) this.elements.camera.dataset.caption = caption[1];
     const truthPose = e ? live.truthPoseAt(e.frame) : null;
-    const path = at ? live.series.path.slice(0, lastIndexAtMost(live.series.frame, at.frame) + 1) : live.series.path;
+    const upTo = (run) => (at ? run.series.path.slice(0, lastIndexAtMost(run.series.frame, at.frame) + 1) : run.series.path);
+    const path = upTo(live);
+    // The second run, at the same frame (the timeline's, or its latest).
+    const c = live.compare?.ready ? live.compare : null;
+    const ce = c ? (at ? at.compare?.estimate : c.latest) : null;
     const data = {
       truthPath: live.truthPath.length ? live.truthPath : null,
       truthIndex: e ? lastIndexAtMost(live.truthPathFrames, e.frame) : -1,
@@ -130,6 +161,7 @@ export class LiveView {
       camera: live.input.camera,
       estimatePose: e ? { position: e.position, rotation: e.rotation } : null,
       truthPose: truthPose ? { position: truthPose.position, rotation: truthPose.rotation } : null,
+      compare: c ? { path: upTo(c), pose: ce ? { position: ce.position, rotation: ce.rotation } : null, labels: live.labels } : null,
     };
     this.topView.draw(data);
     this.sideView.draw(data);
@@ -142,11 +174,18 @@ export class LiveView {
         ticks: live.recoveries,
         cursor: at ? at.frame : null,
       });
-      this.plots.update(live.series);
+      this.plots.update(live.series, c?.series ?? null);
       // At a timeline's frame: the summary after it; the health (computed over the whole run so
       // far) is the latest one's, and said so.
       const summary = at ? at.summary : live.summary;
       this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null), live.health?.trusted === false);
+      if (c) {
+        const both = [
+          { summary: at ? at.summary : live.summary, health: live.health, scale: live.scale },
+          { summary: at ? at.compare?.summary : c.summary, health: c.health, scale: c.scale },
+        ];
+        this.plots.setCompare(compareRows(both, live.hasTruth));
+      }
       this.showHealth(live.health);
       this.plottedAt = performance.now();
     }
@@ -221,6 +260,32 @@ function summaryRows(m, total, withTruth, health, atFrame = null) {
   if (health) {
     rows.push(['frames with no measurement (shaded)', String(health.blind_frames)]);
     rows.push(['frames with recoveries (ticks at the foot)', String(health.recovery_frames)]);
+  }
+  return rows;
+}
+
+/** The side-by-side table's rows for the two runs' {summary, health, scale} (the Runner's
+ * summary, health and scaleSoFar; each null until sent): [{key, label, values}]. */
+function compareRows(runs, withTruth) {
+  const f = (v, digits) => (v === null || v === undefined ? '—' : v.toFixed(digits));
+  const sig = (v) => (v === null || v === undefined ? '—' : String(Number(v.toPrecision(3))));
+  const pct = (v) => (v === null || v === undefined ? '—' : `${Math.round(100 * v)} %`);
+  const row = (key, label, value) => ({ key, label, values: runs.map((r) => value(r.summary ?? NO_FRAMES, r)) });
+  const rows = [
+    row('health', 'health', (m, r) => (r.health ? (r.health.trusted ? 'trusted' : 'NOT TRUSTED') : '—')),
+    row('frames', 'frames', (m) => String(m.frames)),
+    row('reprojection', 'reprojection RMS', (m) => `${f(m.reprojectionRms, 3)} px`),
+    row('nis', 'mean NIS / dof (1 if consistent)', (m) => f(m.meanNisPerDof, 3)),
+  ];
+  if (withTruth) {
+    rows.push(
+      row('nees', 'mean NEES (3 if consistent)', (m) => sig(m.meanNees)),
+      row('nees-band', 'NEES inside its 95 % band', (m) => pct(m.neesInBand)),
+      row('scale', 'scale at the latest frame ± the filter\'s σ', (m, r) => (r.scale?.scale == null ? '—' : `${r.scale.scale.toFixed(3)} ± ${(100 * r.scale.scaleStd).toPrecision(2)} %`)),
+      row('scale-2sigma', 'frames with the truth inside its scale 2σ', (m, r) => pct(r.scale?.in2sigma)),
+      row('ate-sim3', 'Sim(3) ATE (the shape), of the path', (m) => (m.ateSim3OfPath === null ? '—' : `${(100 * m.ateSim3OfPath).toFixed(2)} %`)),
+      row('ate-raw', 'position error RMS (raw)', (m) => `${f(m.ateRaw, 3)} m`),
+    );
   }
   return rows;
 }

@@ -1,11 +1,14 @@
 // The live run's data: the source (an example scene, an uploaded scene, uploaded tracks, the
 // Camera source's frames), its
-// defaults, the current parameters, and the current run (a LiveRun) — with the only methods that
-// change them. A change of source or parameter re-runs from frame 0 in the source's Worker.
+// defaults, the current parameters, the comparison (compare.js: the filter parameters of a second
+// run over the same tracks, or none) and the current run (a LiveRun, with the second run in it) —
+// with the only methods that change them. A change of source, parameter or comparison re-runs
+// from frame 0 in the source's Worker (both runs in the same one, over the same tracks).
 
 import { runInput, isScene, hasTruth } from '../inputs.js';
 import { defaultsFor, applyOverrides, applyFilterFields, toQuery, clone } from '../params.js';
 import { LiveRun } from '../live-run.js';
+import { formatCompare, runLabels } from '../compare.js';
 import { Cancelled } from '../worker-client.js';
 
 /** A run that takes longer than this to start (ms; a big simulation, a busy Worker) shows in
@@ -31,6 +34,7 @@ export class Session {
     this.defaults = null; // the source's defaults
     this.params = null; // the current parameters
     this.live = null; // the current LiveRun
+    this.compare = null; // [{group, key, value}]: the second run's parameters (compare.js), or null
     this.runId = 0;
     this.sourceChanges = 0; // how many times the source was set (a fetch under way gives way to a newer one)
   }
@@ -50,7 +54,8 @@ export class Session {
    * Makes `source` current: its defaults, with `overrides` ([{group, key, value}]) and
    * `initFromTruth` applied, or the current parameters kept (`keepParams`); then re-runs.
    */
-  setSource(source, { overrides = [], initFromTruth, keepParams = false } = {}) {
+  setSource(source, { overrides = [], initFromTruth, keepParams = false, compare } = {}) {
+    if (compare !== undefined) this.compare = compare?.length ? compare : null;
     const truth = hasTruth(source);
     const defaults = defaultsFor(source.file, { isScene: isScene(source), hasTruth: truth });
     if (source.initFromTruth && truth) defaults.initFromTruth = true; // a bundled track set's own default
@@ -75,6 +80,23 @@ export class Session {
     this.restart();
   }
 
+  /** Compares with a second run (`overrides`, [{group, key, value}] of filter parameters), or
+   * stops comparing (null). */
+  setCompare(overrides) {
+    this.compare = overrides?.length ? overrides : null;
+    this.restart();
+  }
+
+  /** The two runs' labels (["standard EKF", "OC-EKF"]), or null when not comparing. */
+  get compareLabels() {
+    return this.compare ? runLabels(this.params, this.compare) : null;
+  }
+
+  /** Whether the current source can be compared (the Camera source's frames come once). */
+  get comparable() {
+    return this.source?.kind !== 'camera';
+  }
+
   /** Back to the source's defaults. */
   resetParams() {
     this.params = clone(this.defaults);
@@ -97,13 +119,17 @@ export class Session {
   /** The query string of the source and the parameters that differ from its defaults, with
    * `extra` pairs. */
   query(extra) {
-    return toQuery(this.sourceKey, this.params, this.defaults, extra);
+    return toQuery(this.sourceKey, this.params, this.defaults, { ...extra, compare: formatCompare(this.compare) });
   }
 
   /** Re-runs from frame 0 with the current source and parameters. */
   restart() {
     this.runId += 1;
-    const live = new LiveRun(this.runId, this.workers.clientFor(this.source), runInput(this.source, this.params));
+    const compare = this.compare && this.comparable ? this.compare : null;
+    const live = new LiveRun(this.runId, this.workers.clientFor(this.source), runInput(this.source, this.params), {
+      compareInput: compare ? runInput(this.source, applyOverrides(this.params, compare)) : null,
+      labels: compare ? runLabels(this.params, compare) : null,
+    });
     this.live = live;
     this.onRestart();
     this.start(live);
@@ -122,12 +148,19 @@ export class Session {
     try {
       if (!client || client.dead) throw new Error(`the tracks are gone${client?.dead ? ` (${client.dead.message})` : ''}; upload them again`);
       const { sceneJson, camera, ...input } = live.input;
+      // The second run: the same tracks (simulated once, above), its own filter parameters.
+      let compareInput;
+      if (live.compare) {
+        compareInput = { ...live.compare.input };
+        delete compareInput.sceneJson;
+        delete compareInput.camera;
+      }
       if (sceneJson) await client.request('simulate', { sceneJson, name: sourceName });
       if (live !== this.live) return;
       // The Camera source's frames come from the page (app/camera.js), tracked in the Worker.
       const started = this.source.kind === 'camera'
         ? await client.request('cameraStart', { runId: live.id, input, ...this.source.size })
-        : await client.request('start', { runId: live.id, input });
+        : await client.request('start', { runId: live.id, input, compareInput });
       if (live !== this.live) return;
       live.begin(started);
       this.onStarted(live);
