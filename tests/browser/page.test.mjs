@@ -30,6 +30,7 @@ import { Series } from '../../www/series.js';
 import { runInput } from '../../www/inputs.js';
 import { defaultsFor, applyFilterFields, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
 import { PRESETS } from '../../www/presets.js';
+import { parseCompare, formatCompare, runLabels } from '../../www/compare.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, csvFields, runLabel, ExperimentResults, METRICS,
@@ -617,6 +618,20 @@ async function main() {
     const gate = filter.find((f) => f.key === 'gate_chi2');
     assert(gate.nullable === 'no gate' && gate.type === 'number', `gate_chi2 ${JSON.stringify(gate)}`);
     return `${filter.length} filter fields and ${ransac.length - 1} RANSAC fields from the schema; defaults as parseConfig's`;
+  });
+
+  await check('compare.js reads and writes the query\'s compare pair: filter and RANSAC parameters only (the tracks stay the same), labels by the values', () => {
+    const ok = parseCompare('filter.linearization:observability_constrained;ransac.enabled:true');
+    assert(ok.errors.length === 0 && JSON.stringify(ok.overrides) === JSON.stringify([{ group: 'filter', key: 'linearization', value: 'observability_constrained' }, { group: 'ransac', key: 'enabled', value: true }]), JSON.stringify(ok));
+    assert(formatCompare(ok.overrides) === 'filter.linearization:observability_constrained;ransac.enabled:true' && formatCompare([]) === undefined, formatCompare(ok.overrides));
+    const bad = parseCompare('noise.seed:3;filter.nope:1;filter.linearization:sideways;filter.pixel_std');
+    assert(bad.overrides.length === 0 && bad.errors.length === 4 && bad.errors[0].includes('changes the tracks'), JSON.stringify(bad.errors));
+    const params = { filter: { ...FILTER_DEFAULTS, linearization: 'standard' } };
+    const labels = runLabels(params, parseCompare('filter.linearization:observability_constrained').overrides);
+    const same = runLabels(params, parseCompare('filter.linearization:standard').overrides);
+    const numeric = runLabels(params, parseCompare('filter.pixel_std:2').overrides);
+    assert(labels.join('|') === 'standard EKF|OC-EKF' && same[1] === 'standard EKF (again)' && numeric.join('|') === `pixel_std ${FILTER_DEFAULTS.pixel_std}|pixel_std 2`, `${labels} / ${same} / ${numeric}`);
+    return `${labels.join(' vs ')}; ${bad.errors.length} bad items reported`;
   });
 
   // What the Worker does, in Node: simulate into a TrackSet, run, rows into the series.
@@ -1908,6 +1923,84 @@ async function main() {
       assert(points.length === 720 && line.rms < 0.03 * line.extent && line.max < 0.06 * line.extent, `the path: ${points.length} poses, ${JSON.stringify(line)}`);
       assert(problems.length === before, problems.slice(before).join('; '));
       return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
+    });
+
+    await check('the compare preset (standard EKF vs OC-EKF): both runs on the same tracks play to the end together; the NEES and scale plots overlay both, labelled, with their bands; the 3-D view draws both paths with a legend; the numbers its sentence quotes are the page\'s; the second run is the OC-EKF\'s own run; Stop comparing goes back to one', async () => {
+      const before = problems.length;
+      const preset = PRESETS.find((p) => p.id === 'ekf-vs-oc');
+      assert(preset && new URLSearchParams(preset.query).get('compare') === 'filter.linearization:observability_constrained', `the preset: ${JSON.stringify(preset)}`);
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      const t0 = Date.now();
+      await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done' && document.querySelector('#compare-summary tr[data-key=frames]'), null, { timeout: 90000 });
+      await page.waitForTimeout(300); // the last draw
+      const seconds = (Date.now() - t0) / 1000;
+      const got = await page.evaluate(() => {
+        const plot = (id) => { const b = document.getElementById(id); return { series: b.dataset.series, byRun: b.dataset.pointsByRun, legend: [...b.querySelectorAll('.u-legend .u-series')].filter((e) => getComputedStyle(e).display !== 'none').map((e) => e.textContent.trim()) }; };
+        return {
+          url: location.search, bar: document.getElementById('compare-bar').hidden ? null : document.getElementById('compare-bar').dataset.labels,
+          nees: plot('plot-nees'), scale: plot('plot-scale'), error: plot('plot-error'),
+          paths: document.getElementById('view-3d').dataset.paths, legend3d: document.getElementById('view-3d-legend').dataset.labels,
+          table: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, [...tr.querySelectorAll('td')].map((td) => td.textContent)])),
+          heads: [...document.querySelectorAll('#compare-summary thead th[data-run]')].map((th) => th.textContent),
+          frames: document.getElementById('status').dataset.frames,
+        };
+      });
+      const view3d = await canvasPixels(page, 'view-3d');
+      await page.screenshot({ path: path.join(SHOTS, 'preset-compare.png'), fullPage: true });
+      const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+      assert(pairs(got.url) === pairs(preset.query), `URL ${got.url}`);
+      assert(got.bar === 'standard EKF|OC-EKF' && got.heads.join('|') === 'standard EKF|OC-EKF', `the bar ${got.bar}, the table's columns ${got.heads}`);
+      // Both runs to the end, frame for frame.
+      const t = got.table;
+      assert(got.frames === '600' && t.frames?.join() === '600,600', `frames: status ${got.frames}, table ${t.frames}`);
+      // The plots: two series, named by the runs, with the χ² band (NEES) and each run's 2σ (scale).
+      assert(got.nees.series === 'standard EKF|OC-EKF|2.5 %|97.5 %' && got.nees.legend.join('|') === got.nees.series, `the NEES plot's series ${got.nees.series}, legend ${got.nees.legend}`);
+      assert(got.scale.series === 'standard EKF ± 2σ|OC-EKF ± 2σ|truth (1)' && got.scale.legend.join('|') === got.scale.series, `the scale plot's series ${got.scale.series}, legend ${got.scale.legend}`);
+      assert(got.error.series === 'standard EKF|OC-EKF', `the error plot's series ${got.error.series}`);
+      const [n0, n1] = got.nees.byRun.split(',').map(Number);
+      const [s0, s1] = got.scale.byRun.split(',').map(Number);
+      assert(n0 >= 590 && n1 === n0 && s0 >= 590 && s1 === s0, `points by run: NEES ${got.nees.byRun}, scale ${got.scale.byRun}`);
+      // The 3-D view: both paths drawn whole, named in its legend; the second run's orange on it.
+      const orange = [];
+      for (let i = 0; i < view3d.sample.length; i += 3) {
+        const [r, g, b] = view3d.sample.slice(i, i + 3);
+        if (Math.abs(r - 224) < 30 && Math.abs(g - 123) < 30 && b < 60) orange.push(i);
+      }
+      assert(got.paths === '600,600' && got.legend3d === 'true path|standard EKF (its map)|OC-EKF' && orange.length > 0, `3-D paths ${got.paths}, legend ${got.legend3d}, ${orange.length} orange samples`);
+      // The sentence quotes the table's numbers.
+      const [ate0, ate1] = t['ate-sim3'].map((v) => v.replace(' %', ''));
+      const [nees0, nees1] = t.nees;
+      const [band0, band1] = t['nees-band'];
+      const [[sc0, sd0], [sc1, sd1]] = t.scale.map((v) => v.match(/^([\d.]+) ± ([\d.]+) %$/).slice(1));
+      const [in0, in1] = t['scale-2sigma'];
+      const quoted = [
+        `Sim(3) ATE ${ate0} % and ${ate1} %`, `mean NEES is ${nees0} (${band0} of frames inside the χ² band)`, `scale ${sc0} to ±${sd0} %`, `2σ on ${in0} of frames`,
+        `mean NEES ${nees1} (${band1} inside)`, `scale ${sc1} ± ${sd1} %`, `2σ on ${in1} of frames.`,
+      ];
+      const missing = quoted.filter((q) => !preset.teaches.includes(q));
+      assert(missing.length === 0, `the sentence does not say ${missing.join(' | ')} (the page shows ${JSON.stringify(t)})`);
+      // What the sentence teaches holds: the standard EKF far above the band and its scale's 2σ
+      // missing the truth; the OC-EKF near 3 and its 2σ covering it.
+      assert(Number(nees0) > 100 && Number(nees1) < 9.35 && parseFloat(in0) < 10 && parseFloat(in1) >= 95, `NEES ${nees0} / ${nees1}, truth in 2σ ${in0} / ${in1}`);
+      // The second run is the OC-EKF's run on the same tracks: a page with that filter alone
+      // shows the same numbers.
+      const alone = await openPage(browser, `${base}/?source=V102&filter.linearization=observability_constrained`);
+      await alone.selectOption('#speed', 'max');
+      await alone.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 90000 });
+      await alone.waitForTimeout(300);
+      const one = await summaryOf(alone);
+      await alone.close();
+      assert(Number(one['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees1).toPrecision(3) && one['… after the best Sim(3) alignment (the shape)'].includes(`${ate1} %`), `the OC-EKF alone: NEES ${one['mean NEES (3 if consistent)']}, Sim(3) ${one['… after the best Sim(3) alignment (the shape)']}; in the comparison ${nees1}, ${ate1} %`);
+      // Stop comparing: one run again, the URL without compare.
+      await page.click('#compare-stop');
+      await page.waitForFunction(() => document.getElementById('compare-bar').hidden && !document.getElementById('compare-summary') && document.getElementById('plot-nees').dataset.series === 'NEES|2.5 %|97.5 %');
+      const after = await page.evaluate(() => ({ url: location.search, note: document.getElementById('preset-note').dataset.preset, legend3d: document.getElementById('view-3d-legend').dataset.labels }));
+      await page.close();
+      assert(!new URLSearchParams(after.url).has('compare') && new URLSearchParams(after.url).get('source') === 'V102' && after.note === 'fast-motion' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return `600 + 600 frames in ${seconds.toFixed(1)} s at max speed; mean NEES ${nees0} vs ${nees1} (inside the band ${band0} vs ${band1}), scale ${t.scale.join(' vs ')}, truth in its 2σ ${in0} vs ${in1}, Sim(3) ${ate0} % vs ${ate1} %; the OC-EKF alone gives ${one['mean NEES (3 if consistent)']}; 3-D paths ${got.paths}`;
     });
 
     await check('uploads guide: the panel is open; after a track file alone it says a config is needed and offers the bundled cameras; one click applies one and the tracks run; a link made from it names the files to upload again', async () => {

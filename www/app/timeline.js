@@ -52,7 +52,7 @@ export class Timeline {
         this.wanted = null;
         const reply = await live.client.request('frameAt', { runId: live.id, frame });
         if (reply.stale || live !== this.run() || this.pinned === null) return;
-        this.view.at = { live, frame: reply.frame, estimate: reply.estimate, row: reply.row, summary: reply.summary };
+        this.view.at = { live, frame: reply.frame, estimate: reply.estimate, row: reply.row, summary: reply.summary, compare: reply.compare ?? null };
         this.render();
       }
     } catch {
