@@ -37,8 +37,10 @@ async function main() {
       await page.locator('#plots').screenshot({ path: path.join(SHOTS, `compare-${width}-plots.png`) });
       // The parts one by one (a phone's full page is too long to look at whole).
       for (const [name, selector] of [['top', 'main'], ['nees', '#plot-nees'], ['scale', '#plot-scale'], ['table', '#compare-summary']]) {
-        if (name === 'top') await page.screenshot({ path: path.join(SHOTS, `compare-${width}-top.png`) });
-        else await page.locator(selector).screenshot({ path: path.join(SHOTS, `compare-${width}-${name}.png`) });
+        if (name === 'top') {
+          await page.evaluate(() => window.scrollTo(0, 0));
+          await page.screenshot({ path: path.join(SHOTS, `compare-${width}-top.png`) });
+        } else await page.locator(selector).screenshot({ path: path.join(SHOTS, `compare-${width}-${name}.png`) });
       }
       await page.close();
     }
