@@ -7,7 +7,7 @@ export const PRESETS = [
   {
     id: 'noise-free', title: 'Noise-free (Fig. 3)',
     query: 'source=room&noise.pixel_std=0',
-    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error, the drift of the unobservable scale (10 cm at the end of the 4.8 m path), and the mean NEES is 0.4 against the 3 of a consistent filter — P is more cautious than the error needs.',
+    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error, the drift of the unobservable scale, and a mean NEES far below the 3 of a consistent filter (0.06 over 20 seeds) — P is more cautious than the error needs.',
   },
   {
     id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
@@ -46,7 +46,7 @@ export const PRESETS = [
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
-    query: 'source=V102&compare=filter.linearization:observability_constrained',
+    query: 'source=V102&filter.linearization=standard&compare=filter.linearization:observability_constrained',
     teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 372 (2 % of frames inside the χ² band) and it states its scale 0.863 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 4.24 (88 % inside), scale 0.944 ± 34 %, the truth inside its 2σ on 100 % of frames.',
   },
   {

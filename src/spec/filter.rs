@@ -140,8 +140,9 @@ crate::params! {
             range Range::ANY, label "1-point RANSAC", unit "", basic true, null "off",
             hint "after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone";
         /// Where the update's Jacobians are taken, and what the covariance may learn: see
-        /// [`Linearization`]. Default `standard` (README "Honest uncertainty" says why, though `observability_constrained` wins the consistency study).
-        linearization: Linearization = Linearization::Standard;
+        /// [`Linearization`]. Default `observability_constrained`, the consistency study's winner
+        /// (README, "Honest uncertainty").
+        linearization: Linearization = Linearization::ObservabilityConstrained;
             range Range::ANY, label "linearization", unit "", basic false,
             hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them; first_estimates: the Jacobians at each feature's first estimate (FEJ)";
     }
