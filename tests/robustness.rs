@@ -47,7 +47,12 @@ fn run_with(scene: &Value, seed: u64, from_truth: bool, linearization: Option<&s
 }
 
 fn motion(name: &str) -> Value {
-    let path = format!("{}/tests/data/motions/{name}-200-800.tum", env!("CARGO_MANIFEST_DIR"));
+    stretch(&format!("{name}-200-800"))
+}
+
+/// Points around the poses of `tests/data/motions/{file}.tum`, seeded 1 (as `monoslam scene`).
+fn stretch(file: &str) -> Value {
+    let path = format!("{}/tests/data/motions/{file}.tum", env!("CARGO_MANIFEST_DIR"));
     let poses = parse_tum(&std::fs::read_to_string(path).unwrap()).unwrap();
     let camera_json: Value = serde_json::from_str(EUROC_CAMERA).unwrap();
     let spec: monoslam::spec::CameraSpec = serde_json::from_value(camera_json.clone()).unwrap();
@@ -96,6 +101,34 @@ fn the_default_filter_holds_on_recorded_motion() {
 #[test]
 fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
     check(&[("room", example("room")), ("corridor", example("corridor"))]);
+}
+
+/// The verdict catches a failure that the run-wide checks miss (issue 21, point 4): on a held-out
+/// stretch of V1_01 (poses 1350–1949, not among the study's), noise seed 2, from the truth, the
+/// default filter loses itself in frames 43–72 (half the observations rejected, the accepted
+/// innovations 2.3 times what its covariance allows) and ends at 3 % Sim(3) ATE, with 7 % of
+/// the observations rejected over the run and a mean NIS/dof under 1 — the windowed innovation
+/// test reports it not trusted, naming those frames. The runs of `check` above, all under 1 %,
+/// are trusted: no false alarm there.
+#[test]
+fn the_verdict_reports_a_run_that_lost_itself() {
+    let mut scene = stretch("V101-1350-1950");
+    scene["noise"] = json!({"pixel_std": 1.0, "seed": 2});
+    let text = scene.to_string();
+    let sim = simulate(&Scene::from_json(&text).unwrap());
+    let config = Config::from_json(&text).unwrap();
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: true };
+    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let (m, h) = (&out.report.metrics, &out.report.health);
+    let ate = 100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap();
+    assert!(ate >= 1.0, "a failure to catch: Sim(3) ATE {ate:.2} %");
+    assert!(h.rejected_share.unwrap() < monoslam::run::health::REJECTED_SHARE_HIGH, "{h:?}");
+    assert!(m.mean_nis_settled.unwrap() < monoslam::run::health::NIS_PER_DOF_HIGH, "{m:?}");
+    assert!(!h.trusted, "ATE {ate:.2} % reported trusted: {h:?}");
+    let w = h.warnings.iter().find(|w| w.kind == monoslam::run::health::WarningKind::Inconsistent).expect("{h:?}");
+    assert!(w.message.contains("the innovations are larger than the filter's covariance allows"), "{}", w.message);
+    assert!(w.frames[0] < 100, "the loss is early in the run: {:?}", w.frames);
 }
 
 /// The observability-constrained filter's covariance tells the truth about the scale on recorded

@@ -18,7 +18,7 @@ export const SHIPPED = [
   { file: 'fig6-reprojection.json', title: 'thesis Fig. 6: reprojection error, 4 noise levels (4 × 10)' },
   { file: 's3-real.json', title: 'thesis Fig. 4 and 5 on the real s3 tracks (1 run)' },
   { file: 'robustness.json', title: 'the default filter on recorded EuRoC camera paths (3 × 2 × 2)' },
-  { file: 'consistency.json', title: 'does the covariance tell the truth? two linearisations on EuRoC paths (3 × 2 × 2 × 4)' },
+  { file: 'consistency.json', title: 'does the covariance tell the truth? three linearisations on EuRoC paths (3 × 2 × 3 × 20)' },
 ];
 
 /** The parameters the panel can sweep: a dotted path (several, joined by commas, take the same

@@ -220,7 +220,7 @@ pub fn cmd_merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
         }
     };
     put_in_place(&tmp, out, replacing)?;
-    print_summary(&e, &plan, &rows);
+    print_summary(&e, &plan, &rows, out);
     let dir = out.display();
     let plots: Vec<String> = written.iter().map(|p| format!("{dir}/plots/{p}")).collect();
     outln!(

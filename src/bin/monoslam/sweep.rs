@@ -347,7 +347,7 @@ pub fn cmd_sweep(path: &Path, out: &Path, jobs: Option<usize>, shard: Option<Sha
         }
     }
     write_atomic(&out.join("summary.csv"), &summary)?;
-    print_summary(&e, &plan, &rows);
+    print_summary(&e, &plan, &rows, out);
     if let Some(s) = shard {
         outln!(
             "wrote {0}/summary.csv (the {1} rows of shard {s}), {0}/runs/, {0}/{SHARD_MANIFEST}; \
@@ -389,15 +389,18 @@ fn point_label(e: &Experiment, point: usize) -> String {
     if parts.is_empty() { e.name.clone() } else { parts.join(", ") }
 }
 
-pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>]) {
+pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String>>], out: &Path) {
     outln!("{} — {}", e.name, e.description);
     outln!(
-        "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
+        "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>14} {:>12} {:>9} {:>9}",
         "point",
         "runs",
         "Sim(3) ATE/len",
         "reproj. RMS",
         "mean NEES",
+        "ANEES in band",
+        "scale in 2σ",
+        "untrusted",
         "diverged"
     );
     for point in 0..e.points.len() {
@@ -410,18 +413,39 @@ pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String
         let ate = mean(&|r| Some(100.0 * column(e, r, "ate_rmse_sim3")? / column(e, r, "trajectory_length")?));
         let reproj = mean(&|r| column(e, r, "reprojection_rms_settled"));
         let nees = mean(&|r| column(e, r, "mean_nees"));
+        let in_2sigma = mean(&|r| column(e, r, "scale_in_2sigma").map(|s| 100.0 * s));
+        let anees = anees_in_band(&point_frames(out, plan, rows, point)).map(|s| 100.0 * s);
+        let untrusted = rs.iter().filter(|r| field(e, r, "trusted") == Some("false")).count();
         let diverged = rs.iter().filter(|r| field(e, r, "diverged") == Some("true")).count();
         let show = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3}{unit}"));
+        let pct = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.0} %"));
         outln!(
-            "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>9}",
+            "  {:<44} {:>5} {:>16} {:>14} {:>10} {:>14} {:>12} {:>9} {:>9}",
             point_label(e, point),
             rs.len(),
             show(ate, " %"),
             show(reproj, " px"),
             show(nees, ""),
+            pct(anees),
+            pct(in_2sigma),
+            untrusted,
             diverged
         );
     }
+}
+
+/// The share of frames where the position NEES averaged over the runs (the ANEES) lies inside
+/// the 95 % band of such an average for a consistent filter, `[χ²₀.₀₂₅(3S), χ²₀.₉₇₅(3S)] / S` for
+/// `S` runs; `None` without NEES (no truth).
+pub fn anees_in_band(runs: &[Vec<FrameRow>]) -> Option<f64> {
+    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+    let b = band(&refs, &|f| f.nees);
+    if b.frames.is_empty() {
+        return None;
+    }
+    let s = runs.len() as f64;
+    let (low, high) = (chi2_quantile(0.025, 3.0 * s) / s, chi2_quantile(0.975, 3.0 * s) / s);
+    Some(b.mean.iter().filter(|m| (low..=high).contains(*m)).count() as f64 / b.mean.len() as f64)
 }
 
 /// The per-frame rows of every finished run of a point.
