@@ -107,7 +107,7 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 /// stretch of V1_01 (poses 1350–1949, not among the study's), noise seed 2, from the truth, the
 /// default filter loses itself in frames 43–72 (half the observations rejected, the accepted
 /// innovations 2.3 times what its covariance allows) and ends at 3 % Sim(3) ATE, with 7 % of
-/// the observations rejected over the run and a mean NIS/dof under 1 — the windowed innovation
+/// the observations rejected over the run and a mean NIS/dof of 1.01 — the windowed innovation
 /// test reports it not trusted, naming those frames. The runs of `check` above, all under 1 %,
 /// are trusted: no false alarm there.
 #[test]
