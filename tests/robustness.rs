@@ -25,17 +25,11 @@ fn run_defaults(scene: &Value, seed: u64, from_truth: bool) -> (f64, bool) {
 /// share of frames with the true scale within the filter's 2σ.
 fn run_with(scene: &Value, seed: u64, from_truth: bool, linearization: Option<&str>) -> (f64, bool, f64, f64) {
     let mut scene = scene.clone();
-    scene["noise"] = json!({"pixel_std": 1.0, "seed": seed});
     scene.as_object_mut().unwrap().remove("filter");
     if let Some(l) = linearization {
         scene["filter"] = json!({"linearization": l});
     }
-    let text = scene.to_string();
-    let sim = simulate(&Scene::from_json(&text).unwrap());
-    let config = Config::from_json(&text).unwrap();
-    let truth = Truth::from_frames(&sim.truth);
-    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: from_truth };
-    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run_scene(&scene, seed, from_truth);
     let m = &out.report.metrics;
     assert!(out.failure.is_none(), "{:?}", out.failure);
     (
@@ -44,6 +38,18 @@ fn run_with(scene: &Value, seed: u64, from_truth: bool, linearization: Option<&s
         m.mean_nees.unwrap_or(f64::NAN),
         m.scale_in_2sigma.unwrap_or(f64::NAN),
     )
+}
+
+/// The scene simulated with σ = 1 px noise seeded `seed`, filtered with its config.
+fn run_scene(scene: &Value, seed: u64, from_truth: bool) -> run::RunOutput {
+    let mut scene = scene.clone();
+    scene["noise"] = json!({"pixel_std": 1.0, "seed": seed});
+    let text = scene.to_string();
+    let sim = simulate(&Scene::from_json(&text).unwrap());
+    let config = Config::from_json(&text).unwrap();
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: from_truth };
+    run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap()
 }
 
 fn motion(name: &str) -> Value {
@@ -112,14 +118,7 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 /// are trusted: no false alarm there.
 #[test]
 fn the_verdict_reports_a_run_that_lost_itself() {
-    let mut scene = stretch("V101-1350-1950");
-    scene["noise"] = json!({"pixel_std": 1.0, "seed": 2});
-    let text = scene.to_string();
-    let sim = simulate(&Scene::from_json(&text).unwrap());
-    let config = Config::from_json(&text).unwrap();
-    let truth = Truth::from_frames(&sim.truth);
-    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: true };
-    let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let out = run_scene(&stretch("V101-1350-1950"), 2, true);
     let (m, h) = (&out.report.metrics, &out.report.health);
     let ate = 100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap();
     assert!(ate >= 1.0, "a failure to catch: Sim(3) ATE {ate:.2} %");

@@ -149,8 +149,8 @@ mod tests {
         assert_eq!(e, "initFromTruth needs truthTum");
     }
 
-    #[test]
-    fn a_runner_from_the_options_steps_the_scene() {
+    /// The scene simulated, and a runner over it started from its truth.
+    fn runner_from_the_truth() -> (crate::scene::Simulation, crate::run::Runner<'static>) {
         let scene = crate::scene::Scene::from_json(SCENE).unwrap();
         let sim = crate::scene::simulate(&scene);
         let o = RunJsOptions {
@@ -158,7 +158,13 @@ mod tests {
             init_from_truth: true,
             ..RunJsOptions::default()
         };
-        let mut runner = runner_from(SCENE, &o).unwrap();
+        let runner = runner_from(SCENE, &o).unwrap();
+        (sim, runner)
+    }
+
+    #[test]
+    fn a_runner_from_the_options_steps_the_scene() {
+        let (sim, mut runner) = runner_from_the_truth();
         let frame = sim.tracks.frames().next().unwrap();
         let step = runner.step(frame.frame, frame.observations).unwrap();
         assert_eq!(step.row.position_error, Some(0.0), "started from the truth");
@@ -167,14 +173,7 @@ mod tests {
 
     #[test]
     fn the_scale_so_far_is_the_reports() {
-        let scene = crate::scene::Scene::from_json(SCENE).unwrap();
-        let sim = crate::scene::simulate(&scene);
-        let o = RunJsOptions {
-            truth_tum: Some(crate::formats::tum::write_tum(&sim.stamped_truth())),
-            init_from_truth: true,
-            ..RunJsOptions::default()
-        };
-        let mut runner = runner_from(SCENE, &o).unwrap();
+        let (sim, mut runner) = runner_from_the_truth();
         assert_eq!(scale_so_far(runner.per_frame()), ScaleSoFar::default());
         for frame in sim.tracks.frames().take(60) {
             runner.step(frame.frame, frame.observations).unwrap();
