@@ -1895,6 +1895,75 @@ async function main() {
       return `${lines.join('; ')}; the outliers-ransac link reproduces it`;
     });
 
+    await check('each preset\'s sentence quotes the numbers its run gives, played to the end (the summary table), and what it teaches holds', async () => {
+      const before = problems.length;
+      const page = await openPage(browser, `${base}/`);
+      await page.selectOption('#speed', 'max');
+      // Runs `start` (a click or a navigation) to its last frame; the summary table's rows.
+      const toEnd = async (start) => {
+        const run = (await status(page)).run;
+        await start();
+        await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done' && d.frames === d.total; }, run, { timeout: 120000 });
+        await page.waitForTimeout(300); // the last summary
+        return summaryOf(page);
+      };
+      const rows = {};
+      for (const preset of PRESETS) {
+        if (['s3', 'ekf-vs-oc'].includes(preset.id)) continue; // their own checks, below
+        rows[preset.id] = await toEnd(() => page.click(`#preset-list a[data-preset="${preset.id}"]`));
+      }
+      // The runs the sentences compare with: the sample tracks with their own focal length, and
+      // the fast flight with σ_a = σ_α = 1 ("set both to 1").
+      const other = {};
+      for (const [id, query] of [['sample', 'source=sample'], ['slow', 'source=V102&filter.linear_accel_std=1&filter.angular_accel_std=1']]) {
+        await page.goto(`${base}/?${query}`);
+        await page.selectOption('#speed', 'max');
+        await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.state === 'done' && d.frames === d.total; }, null, { timeout: 120000 });
+        await page.waitForTimeout(300);
+        other[id] = await summaryOf(page);
+      }
+      await page.close();
+      const num = (r, key) => parseFloat(r[key]);
+      const rms2 = (r) => num(r, 'reprojection RMS').toFixed(2);
+      const nis2 = (r) => num(r, 'mean NIS / dof (1 if consistent)').toFixed(2);
+      const nees = (r) => r['mean NEES (3 if consistent)'];
+      const sim3 = (r) => r['… after the best Sim(3) alignment (the shape)'].match(/· ([\d.]+ %) of/)[1];
+      const scale = (r) => r['… the alignment\'s scale (truth m per estimate unit)'];
+      const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
+      const r = rows;
+      const quotes = {
+        'noise-free': [`Sim(3) ATE ${sim3(r['noise-free'])}`, `scale drifts by ${(100 * Math.abs(1 - Number(scale(r['noise-free'])))).toFixed(1)} %`, `mean NEES of ${nees(r['noise-free'])},`],
+        'sigma-1': [`reprojection RMS ${rms2(r['sigma-1'])} px`, `NIS/dof ${nis2(r['sigma-1'])}`, `mean NEES ${nees(r['sigma-1'])}, inside the band on ${r['sigma-1']['NEES inside its 95 % band']} of frames`,
+          `Sim(3) ATE ${sim3(r['sigma-1'])} of its length against ${sim3(r['noise-free'])} noise-free`, `Sim(3) scale ${scale(r['sigma-1'])}`],
+        fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`],
+        'wrong-focal': [`reprojection RMS ${rms2(r['wrong-focal'])} px against ${rms2(other.sample)}`, `NEES in the thousands (${thousands(nees(r['wrong-focal']))})`],
+        'outliers-gate': [`${thousands(r['outliers-gate']['rejected observations'])} in all`],
+        'outliers-ransac': [],
+        'no-gate': [`reprojection RMS ${Math.round(num(r['no-gate'], 'reprojection RMS'))} px`],
+        'fast-motion': [`Sim(3) ATE ${sim3(r['fast-motion'])}`, `recoveries in ${other.slow['frames with recoveries (ticks at the foot)']} frames`],
+      };
+      const missing = [];
+      for (const [id, qs] of Object.entries(quotes)) {
+        const teaches = PRESETS.find((p) => p.id === id).teaches;
+        for (const q of qs) if (!teaches.includes(q)) missing.push(`${id}: "${q}"`);
+      }
+      assert(Object.keys(quotes).length === PRESETS.length - 2, `quotes for ${Object.keys(quotes)}`);
+      assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
+      // The lessons: noise-free far below the band, σ = 1 consistent; the wrong focal length
+      // trusted but in the thousands; the gate and RANSAC each keep the outliers out and hold the
+      // path, without either the run is lost; the fast flight holds and, with σ = 1, is not trusted.
+      const health = (row) => row.health;
+      assert(Number(nees(r['noise-free'])) < 0.22 && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
+      assert(health(r['wrong-focal']) === 'trusted' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
+      const [gate, ransac] = [r['outliers-gate'], r['outliers-ransac']].map((row) => row['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number));
+      assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
+      assert(health(r['outliers-ransac']) === 'trusted' && ransac[0] === 0 && ransac[1] > 0 && parseFloat(sim3(r['outliers-ransac'])) < 0.5, `RANSAC alone: ${health(r['outliers-ransac'])}, ${ransac}, Sim(3) ${sim3(r['outliers-ransac'])}`);
+      assert(health(r['no-gate']) === 'NOT TRUSTED' && num(r['no-gate'], 'reprojection RMS') > 100, `no gate: ${health(r['no-gate'])}, RMS ${r['no-gate']['reprojection RMS']}`);
+      assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 1 ${JSON.stringify(other.slow)}`);
+      assert(problems.length === before, problems.slice(before).join('; '));
+      return Object.entries(quotes).map(([id, qs]) => `${id}: ${qs.length ? qs.join(', ') : health(r[id])}`).join('; ');
+    });
+
     await check('the s3 preset: the real tracks fetched from the page\'s server (no upload) run to the end in one click — a straight path, reprojection RMS about a pixel', async () => {
       const before = problems.length;
       const page = await openPage(browser, `${base}/`);
@@ -1920,12 +1989,14 @@ async function main() {
       assert(got.source === 's3' && new URLSearchParams(got.url).get('source') === 's3' && got.pixel === '1.5', `source ${got.source}, URL ${got.url}, pixel_std ${got.pixel}`);
       assert(got.tracks.includes('bundled: data/s3/tracks.txt') && got.tracks.includes('720 frames') && got.config.includes('bundled: data/s3/camera.json'), `the upload slots: ${got.tracks} | ${got.config}`);
       assert(rms > 0.3 && rms < 1.5, `reprojection RMS ${rms} px`);
+      const teaches = PRESETS.find((p) => p.id === 's3').teaches;
+      assert(teaches.includes(`reprojection RMS about ${rms.toFixed(1)} px`), `the sentence does not say "about ${rms.toFixed(1)} px": ${teaches}`);
       assert(points.length === 720 && line.rms < 0.03 * line.extent && line.max < 0.06 * line.extent, `the path: ${points.length} poses, ${JSON.stringify(line)}`);
       assert(problems.length === before, problems.slice(before).join('; '));
       return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
     });
 
-    await check('the compare preset (standard EKF vs OC-EKF): both runs on the same tracks play to the end together; the NEES and scale plots overlay both, labelled, with their bands; the 3-D view draws both paths with a legend; the numbers its sentence quotes are the page\'s; the second run is the OC-EKF\'s own run; Stop comparing goes back to one', async () => {
+    await check('the compare preset (standard EKF vs OC-EKF): both runs on the same tracks play to the end together; the NEES and scale plots overlay both, labelled, with their bands; the 3-D view draws both paths with a legend; the numbers its sentence quotes are the page\'s; the second run is the OC-EKF\'s own run; Stop comparing goes back to one, the standard EKF the preset pins', async () => {
       const before = problems.length;
       const preset = PRESETS.find((p) => p.id === 'ekf-vs-oc');
       assert(preset && new URLSearchParams(preset.query).get('compare') === 'filter.linearization:observability_constrained', `the preset: ${JSON.stringify(preset)}`);
@@ -1997,8 +2068,15 @@ async function main() {
       await page.click('#compare-stop');
       await page.waitForFunction(() => document.getElementById('compare-bar').hidden && !document.getElementById('compare-summary') && document.getElementById('plot-nees').dataset.series === 'NEES|2.5 %|97.5 %');
       const after = await page.evaluate(() => ({ url: location.search, note: document.getElementById('preset-note').dataset.preset, legend3d: document.getElementById('view-3d-legend').dataset.labels }));
+      // The first run alone: the standard EKF the preset pins (no preset is that run alone, so no
+      // preset is named), its NEES the first column's.
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 90000 });
+      await page.waitForTimeout(300);
+      const first = await summaryOf(page);
       await page.close();
-      assert(!new URLSearchParams(after.url).has('compare') && new URLSearchParams(after.url).get('source') === 'V102' && after.note === 'fast-motion' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+      const q = new URLSearchParams(after.url);
+      assert(!q.has('compare') && q.get('source') === 'V102' && q.get('filter.linearization') === 'standard' && after.note === '' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+      assert(Number(first['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees0).toPrecision(3), `after Stop comparing the run's NEES is ${first['mean NEES (3 if consistent)']}, the standard EKF's in the comparison ${nees0}`);
       assert(problems.length === before, problems.slice(before).join('; '));
       return `600 + 600 frames in ${seconds.toFixed(1)} s at max speed; mean NEES ${nees0} vs ${nees1} (inside the band ${band0} vs ${band1}), scale ${t.scale.join(' vs ')}, truth in its 2σ ${in0} vs ${in1}, Sim(3) ${ate0} % vs ${ate1} %; the OC-EKF alone gives ${one['mean NEES (3 if consistent)']}; 3-D paths ${got.paths}`;
     });
