@@ -2417,7 +2417,7 @@ async function main() {
       assert(lines[0] === 'noise.pixel_std,seed,ate_rmse,ate_rmse_sim3,sim3_scale,map_rmse_sim3,reprojection_rms,reprojection_rms_settled,mean_nees,mean_nis,mean_nees_orientation,mean_nees_pose,scale,scale_std,scale_in_2sigma,trajectory_length,frames,diverged,trusted,time_ms', `header ${lines[0]}`);
       const order = lines.slice(1, 13).map((l) => l.split(',').slice(0, 2).join('/')).join(' ');
       assert(order === '0.5/0 0.5/1 0.5/2 1/0 1/1 1/2 1.5/0 1.5/1 1.5/2 2/0 2/1 2/2', `rows in the order ${order}`);
-      assert(lines.slice(1, 13).every((l) => l.split(',').length === 19 && l.split(',')[16] === '300'), 'a row without 19 fields or 300 frames');
+      assert(lines.slice(1, 13).every((l) => l.split(',').length === 20 && l.split(',')[16] === '300'), 'a row without the header\'s 20 fields or 300 frames');
       // The same file natively, when the CLI is built.
       const file = path.join(ROOT, 'out', 'experiment-built.json');
       await writeFile(file, json);
