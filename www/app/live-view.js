@@ -252,7 +252,7 @@ function summaryRows(m, total, withTruth, health, atFrame = null) {
     rows.push(['… after the best Sim(3) alignment (the shape)', `${f(m.ateSim3, 4)} m · ${share} of the ${f(m.trajectoryLength, 2)} m path`, 'ate-sim3']);
     rows.push(['… the alignment\'s scale (truth m per estimate unit)', f(m.sim3Scale, 3), 'sim3-scale']);
     rows.push(['mean NEES (3 if consistent)', f(m.meanNees, 2), 'nees']);
-    rows.push(['', 'a single camera cannot observe the scale: the default filter (observability-constrained) says so in its covariance and its NEES stays near the band; with linearization "standard" it climbs as the scale drifts, even when the shape (the aligned error) is right', 'nees-note']);
+    rows.push(['', 'a single camera cannot observe the scale: the default filter (observability-constrained) says so in its covariance, so the scale\'s drift alone does not take its NEES out of the band (a wrong camera or motion model still can); with linearization "standard" it climbs as the scale drifts, even when the shape (the aligned error) is right', 'nees-note']);
     rows.push(['NEES inside its 95 % band', pct(m.neesInBand)]);
   }
   rows.push(['rejected observations', String(m.rejected)]);
