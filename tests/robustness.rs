@@ -125,7 +125,7 @@ fn the_verdict_reports_a_run_that_lost_itself() {
     assert!(h.rejected_share.unwrap() < monoslam::run::health::REJECTED_SHARE_HIGH, "{h:?}");
     assert!(m.mean_nis_settled.unwrap() < monoslam::run::health::NIS_PER_DOF_HIGH, "{m:?}");
     assert!(!h.trusted, "ATE {ate:.2} % reported trusted: {h:?}");
-    let w = h.warnings.iter().find(|w| w.kind == monoslam::run::health::WarningKind::Inconsistent).expect("{h:?}");
+    let w = h.warnings.iter().find(|w| w.kind == monoslam::run::health::WarningKind::Lost).expect("{h:?}");
     assert!(w.message.contains("the innovations are larger than the filter's covariance allows"), "{}", w.message);
     assert!(w.frames[0] < 100, "the loss is early in the run: {:?}", w.frames);
 }

@@ -49,8 +49,11 @@ pub enum WarningKind {
     Blind,
     /// Many observations rejected.
     Rejections,
-    /// Innovations larger than the filter expects.
+    /// Innovations larger than the filter expects, over the run.
     Inconsistent,
+    /// A window of frames whose innovations exceed the covariance's χ² bound while many
+    /// observations were rejected ([`worst_window`]): the filter lost its pose or map there.
+    Lost,
     /// The process noise was inflated often.
     Recoveries,
     /// The filter failed numerically.
@@ -143,7 +146,7 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
     }
     if let Some(w) = worst_window(per_frame) {
         warnings.push(Warning {
-            kind: WarningKind::Inconsistent,
+            kind: WarningKind::Lost,
             frames: w.frames,
             message: format!(
                 "{}: the innovations are larger than the filter's covariance allows (NIS/dof {:.2} over {} dof, above the χ² bound {:.2}) and {:.0} % of the observations were rejected: the filter lost track of its pose or map there, so its estimate and its σ are not to be trusted",
@@ -370,7 +373,7 @@ mod tests {
         assert!((w.rejected_share - 1.0 / 3.0).abs() < 1e-12);
         let h = assess(&run, Some(1.05), None);
         assert!(!h.trusted);
-        assert_eq!((h.warnings[0].kind, h.warnings[0].frames), (WarningKind::Inconsistent, [40, 69]));
+        assert_eq!((h.warnings[0].kind, h.warnings[0].frames), (WarningKind::Lost, [40, 69]));
         assert!(
             h.warnings[0].message.starts_with("frames 40–69: the innovations are larger"),
             "{}",

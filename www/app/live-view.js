@@ -19,10 +19,9 @@ import { COLORS } from '../map-view.js';
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;
 
-/** The kinds of warning shaded on the plots: blind stretches and a failure, which name their
- * frames. (An inconsistent 30-frame window names its frames too, in its message, but is not
- * shaded: the run-wide inconsistent warning has the same kind.) */
-const SHADED_KINDS = new Set(['blind', 'failed']);
+/** The kinds of warning shaded on the plots, which name their frames: blind stretches, a window
+ * where the filter lost itself (the windowed innovation test), a failure. */
+const SHADED_KINDS = new Set(['blind', 'lost', 'failed']);
 
 /** The summary before the first frame. */
 const NO_FRAMES = {
