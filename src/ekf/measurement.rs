@@ -12,7 +12,7 @@
 use super::inverse_depth::{InverseDepth, direction, direction_derivatives};
 use crate::geometry::quaternion::d_rotate_inverse_d_q;
 use crate::geometry::{Camera, ProjectionReject, Quat};
-use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
+use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix, Vector2, Vector3, Vector4};
 
 /// A feature's parametrisation in the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
@@ -117,6 +117,41 @@ pub fn predict_linearized_at(
     }
 }
 
+/// The covariance, pixels², of the second-order term of an inverse-depth feature's pixel, from
+/// the covariance `w` of `(ρ, a − r)` (4×4; `a` its anchor, `r` the camera).
+///
+/// `h^C = R^CW (ρ (a − r) + m(θ, φ))` is bilinear in `ρ` and `e = a − r`: to second order it
+/// holds `R^CW δe δρ`, whose covariance for Gaussian `(δρ, δe)` is `σ²_ρ Σ_e + c cᵀ` (Isserlis;
+/// `c = cov(δρ, δe)`), carried to pixels by the projection's Jacobian. The EKF drops it; while a
+/// depth is unknown (σ_ρ ~ ρ) and the camera's offset from the anchor uncertain by centimetres it
+/// is pixels, and the update then takes the parallax for rotation with a confidence it does not
+/// have. Along the scale's tangent `n = (−ρ, a − r)` the pixel does not change at all (to every
+/// order: the tangent of the curve `(ρ/λ, λ e)`), so that part of `w`, `n nᵀ / (nᵀ w⁻¹ n)`, is
+/// taken out first: otherwise an honest scale uncertainty would count as noise. Zero when the
+/// point cannot be projected or `w` is singular without that part removed.
+pub fn second_order_noise(camera: &Camera, y: &[f64], r: &Vector3<f64>, q: Quat, w: &Matrix4<f64>) -> Matrix2<f64> {
+    let f = InverseDepth::from_column_slice(&y[..6]);
+    let r_cw = q.to_rotation_matrix().transpose();
+    let e = Vector3::new(f[0], f[1], f[2]) - r;
+    let h = r_cw * (e * f[5] + direction(f[3], f[4]));
+    let Ok((_, j)) = camera.project_with_jacobian(&h) else {
+        return Matrix2::zeros();
+    };
+    let n = Vector4::new(-f[5], e.x, e.y, e.z);
+    let mut w = *w;
+    if let Some(inv) = w.try_inverse() {
+        let along = (n.transpose() * inv * n)[0];
+        if along > 0.0 {
+            w -= n * n.transpose() / along;
+        }
+    }
+    let c = Vector3::new(w[(1, 0)], w[(2, 0)], w[(3, 0)]);
+    let bilinear = w.fixed_view::<3, 3>(1, 1) * w[(0, 0)].max(0.0) + c * c.transpose();
+    let a = j * r_cw;
+    let out = a * bilinear * a.transpose();
+    (out + out.transpose()) * 0.5
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,6 +224,60 @@ mod tests {
         assert_eq!(fej.pixel, at_now.pixel);
         assert_eq!((fej.d_camera, fej.d_feature), (at_first.d_camera, at_first.d_feature));
         assert!((fej.d_camera - at_now.d_camera).norm() > 1e-3, "the two points differ");
+    }
+
+    /// A covariance of `(ρ, a − r)` for the second-order tests: σ_ρ 0.2, the offset's σ 3 cm,
+    /// correlated.
+    fn offset_covariance() -> Matrix4<f64> {
+        let l =
+            Matrix4::new(0.2, 0.0, 0.0, 0.0, 0.004, 0.03, 0.0, 0.0, -0.002, 0.005, 0.02, 0.0, 0.001, 0.0, 0.004, 0.025);
+        l * l.transpose()
+    }
+
+    #[test]
+    fn second_order_noise_ignores_variance_along_the_scale() {
+        let cam = camera();
+        let (r, q) = pose();
+        let y = from_xyz(&(r + Vector3::new(0.05, 0.02, -0.03)), &Vector3::new(4.0, 0.3, 1.2));
+        let w = offset_covariance();
+        let base = second_order_noise(&cam, y.as_slice(), &r, q, &w);
+        assert!(base.norm() > 0.1, "pixels² while the depth is unknown: {base}");
+        let n = Vector4::new(-y[5], y[0] - r.x, y[1] - r.y, y[2] - r.z);
+        // k is the relative variance of the scale (1: σ 100 %); at 1000 the 4×4 inverse loses digits.
+        for k in [0.01, 1.0, 10.0] {
+            let more = second_order_noise(&cam, y.as_slice(), &r, q, &(w + n * n.transpose() * k));
+            assert!((more - base).norm() < 1e-6 * base.norm(), "k = {k}: {more} against {base}");
+        }
+        assert_eq!(second_order_noise(&cam, y.as_slice(), &r, q, &Matrix4::zeros()), Matrix2::zeros());
+    }
+
+    #[test]
+    fn second_order_noise_is_the_covariance_of_the_bilinear_term() {
+        // Sample (δρ, δe) from the covariance less its scale part and project R^CW δe δρ.
+        let cam = camera();
+        let (r, q) = pose();
+        let y = from_xyz(&(r + Vector3::new(0.05, 0.02, -0.03)), &Vector3::new(4.0, 0.3, 1.2));
+        let n = Vector4::new(-y[5], y[0] - r.x, y[1] - r.y, y[2] - r.z);
+        let w = offset_covariance();
+        let reduced = w - n * n.transpose() / (n.transpose() * w.try_inverse().unwrap() * n)[0];
+        let eig = nalgebra::SymmetricEigen::new(reduced);
+        let root = eig.eigenvectors * Matrix4::from_diagonal(&eig.eigenvalues.map(|v| v.max(0.0).sqrt()));
+        let r_cw = q.to_rotation_matrix().transpose();
+        let h = r_cw * ((Vector3::new(y[0], y[1], y[2]) - r) * y[5] + crate::ekf::inverse_depth::direction(y[3], y[4]));
+        let (_, j) = cam.project_with_jacobian(&h).unwrap();
+        let mut rng = crate::rng::Rng::new(7);
+        let count = 200_000;
+        let (mut mean, mut second) = (Vector2::zeros(), Matrix2::zeros());
+        for _ in 0..count {
+            let s = root * Vector4::from_fn(|_, _| rng.standard_normal());
+            let px = j * r_cw * (Vector3::new(s[1], s[2], s[3]) * s[0]);
+            mean += px;
+            second += px * px.transpose();
+        }
+        let mean = mean / count as f64;
+        let sampled = second / count as f64 - mean * mean.transpose();
+        let analytic = second_order_noise(&cam, y.as_slice(), &r, q, &w);
+        assert!((sampled - analytic).norm() < 0.02 * analytic.norm(), "{sampled} against {analytic}");
     }
 
     #[test]

@@ -7,12 +7,13 @@
 
 use super::measurement::{self, Parametrization};
 use super::motion::CameraState;
+use super::motion::R;
 use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::update::Measurement;
 use crate::spec::filter::Linearization;
 use crate::tracks::Observation;
-use nalgebra::Vector2;
+use nalgebra::{Matrix2, Matrix4, Vector2};
 
 /// The observations of a frame after the prediction.
 pub(super) struct Predictions {
@@ -36,6 +37,27 @@ impl Slam {
         let f = &self.state.features()[i];
         (self.config.linearization == Linearization::FirstEstimates && f.kind == Parametrization::Xyz)
             .then(|| (self.state.features()[i].first_estimate, self.state.predicted_camera()))
+    }
+
+    /// The second-order noise of inverse-depth feature `i`'s pixel from camera `c`
+    /// ([`measurement::second_order_noise`]) when `second_order_noise` is on, else zero.
+    pub(super) fn second_order_noise(&self, i: usize, c: &CameraState) -> Matrix2<f64> {
+        let f = &self.state.features()[i];
+        if !self.config.second_order_noise || f.kind != Parametrization::InverseDepth {
+            return Matrix2::zeros();
+        }
+        let (o, p) = (f.offset, &self.state.p);
+        // (ρ, anchor − r): its covariance from the blocks of P.
+        let mut w = Matrix4::zeros();
+        w[(0, 0)] = p[(o + 5, o + 5)];
+        for k in 0..3 {
+            let c = p[(o + 5, o + k)] - p[(o + 5, R + k)];
+            (w[(0, 1 + k)], w[(1 + k, 0)]) = (c, c);
+            for l in 0..3 {
+                w[(1 + k, 1 + l)] = p[(o + k, o + l)] - p[(o + k, R + l)] - p[(R + k, o + l)] + p[(R + k, R + l)];
+            }
+        }
+        measurement::second_order_noise(&self.camera, self.state.feature_mean(i), &c.position, c.rotation, &w)
     }
 
     /// The EKF prediction to `frame` (none for the first frame), which becomes the last frame.
@@ -90,6 +112,7 @@ impl Slam {
                                 h: pred.pixel,
                                 d_camera: pred.d_camera,
                                 d_feature: pred.d_feature,
+                                extra_noise: self.second_order_noise(i, &c),
                             });
                         }
                     }

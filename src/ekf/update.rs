@@ -38,6 +38,8 @@ pub struct Measurement {
     pub d_camera: SMatrix<f64, 2, 7>,
     /// `∂h/∂y` (first [`Measurement::dim`] columns).
     pub d_feature: SMatrix<f64, 2, 6>,
+    /// Measurement noise beyond the pixel noise, pixels² (the second-order term of `h`).
+    pub extra_noise: Matrix2<f64>,
 }
 
 impl Measurement {
@@ -119,7 +121,7 @@ pub fn innovation_covariances(
     ms.iter()
         .enumerate()
         .map(|(i, m)| {
-            let mut s = Matrix2::identity() * pixel_var;
+            let mut s = Matrix2::identity() * pixel_var + m.extra_noise;
             let rows = [HRow::of(m, 0), HRow::of(m, 1)];
             for b in 0..2 {
                 let col = &ws.b[(2 * i + b) * n..(2 * i + b + 1) * n];
@@ -291,6 +293,9 @@ fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspa
             let mut v = row.dot(col);
             if c == r {
                 v += pixel_var;
+            }
+            if c / 2 == r / 2 {
+                v += ms[c / 2].extra_noise[(r % 2, c % 2)];
             }
             ws.s[c * k + r] = v;
         }
@@ -470,6 +475,7 @@ mod tests {
             h: Vector2::new(0.1, -0.2),
             d_camera: SMatrix::from_fn(|i, j| ((i + 2 * j) as f64 + seed).cos()),
             d_feature: SMatrix::from_fn(|i, j| ((3 * i + j) as f64 * seed).sin()),
+            extra_noise: Matrix2::zeros(),
         }
     }
 
@@ -591,6 +597,7 @@ mod tests {
                         h: pr.pixel,
                         d_camera: pr.d_camera,
                         d_feature: pr.d_feature,
+                        extra_noise: Matrix2::zeros(),
                     }
                 })
                 .collect()

@@ -133,6 +133,14 @@ crate::params! {
         update_iterations: usize = 1;
             range Range::between(1.0, 50.0), label "update iterations", unit "", basic false,
             hint "1: EKF; more: iterated EKF";
+        /// Add to each inverse-depth measurement's noise the covariance of its second-order term
+        /// (see `crate::ekf::measurement::second_order_noise`): `h^C` is bilinear in `ρ` and the
+        /// anchor's offset from the camera, and while the depth is unknown that term is pixels,
+        /// not the linearisation's nothing. Default off (README, "Honest uncertainty": it brings
+        /// the study's position NEES to its band and costs the verdict its power).
+        second_order_noise: bool = false;
+            range Range::ANY, label "second-order noise", unit "", basic false,
+            hint "add to each inverse-depth measurement's noise the covariance of its bilinear ρ·(anchor − camera) term, less its part along the unobservable scale";
         /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; on by
         /// default (with the larger process noise the gate is a search region, and RANSAC keeps
         /// a real tracker's mismatches out). `null` turns it off; an object sets its fields.
