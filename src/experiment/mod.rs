@@ -43,10 +43,11 @@ use crate::ekf::Config;
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::json::{SpecError, parse_json};
+use crate::metrics::chi2::chi2_quantile;
 use crate::run::{self, RunOptions, Truth};
 use crate::scene::{Scene, simulate};
 use crate::tracks::parse_tracks;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 /// The built-in scenes, by name.
@@ -800,6 +801,52 @@ pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> B
     crate::run::stats::band(runs, |f| f.frame, value)
 }
 
+/// The 95 % band of the position NEES (3 dof) averaged over `runs` runs of a consistent filter:
+/// `[χ²₀.₀₂₅(3S), χ²₀.₉₇₅(3S)] / S` for `S = runs` (the sweep's NEES plot and [`anees_in_band`]).
+pub fn anees_band(runs: usize) -> (f64, f64) {
+    let s = runs as f64;
+    (chi2_quantile(0.025, 3.0 * s) / s, chi2_quantile(0.975, 3.0 * s) / s)
+}
+
+/// [`anees_in_band`]: the band of the average NEES over `runs` runs and how many of the
+/// `frames` (those where every run has a NEES) have their average inside it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AneesInBand {
+    /// Runs averaged (`S`).
+    pub runs: usize,
+    /// The band's lower end, [`anees_band`]`(S).0`.
+    pub low: f64,
+    /// Its upper end.
+    pub high: f64,
+    /// Frames where every run has a NEES.
+    pub frames: usize,
+    /// Of them, frames whose average lies inside the band (its ends included).
+    pub inside: usize,
+    /// `inside / frames`.
+    pub share: f64,
+}
+
+/// The share of frames where the position NEES averaged over the runs (the ANEES) lies inside
+/// the 95 % band of such an average for a consistent filter, [`anees_band`]; `None` without
+/// NEES (no truth) or without runs. The sweep's "ANEES in band" and the page's per-frame plot.
+pub fn anees_in_band<R: AsRef<[FrameRow]>>(runs: &[R]) -> Option<AneesInBand> {
+    let refs: Vec<&[FrameRow]> = runs.iter().map(AsRef::as_ref).collect();
+    let b = band(&refs, &|f| f.nees);
+    if b.frames.is_empty() {
+        return None;
+    }
+    let (low, high) = anees_band(runs.len());
+    let inside = b.mean.iter().filter(|m| (low..=high).contains(*m)).count();
+    Some(AneesInBand {
+        runs: runs.len(),
+        low,
+        high,
+        frames: b.mean.len(),
+        inside,
+        share: inside as f64 / b.mean.len() as f64,
+    })
+}
+
 /// The experiment in `text`, with serde's errors in the words of the file's format: serde names
 /// the Rust type and its data model's kinds ("sequence", "map"), and reads a JSON array as the
 /// fields in order ("[0]: invalid type …, expected a string"); whoever wrote the file knows JSON's.
@@ -1021,6 +1068,29 @@ mod tests {
         for i in 0..b.frames.len() {
             assert!(b.low[i] <= b.mean[i] && b.mean[i] <= b.high[i]);
         }
+    }
+
+    #[test]
+    fn the_anees_band_and_the_share_of_frames_inside_it() {
+        // S = 2: [χ²₀.₀₂₅(6), χ²₀.₉₇₅(6)] / 2 = [1.237 344 / 2, 14.449 375 / 2] (standard tables).
+        let (low, high) = anees_band(2);
+        assert!((low - 1.237_344 / 2.0).abs() < 1e-5 && (high - 14.449_375 / 2.0).abs() < 1e-5, "{low} {high}");
+        assert_eq!(anees_band(20), crate::metrics::chi2::mean_band_95(3.0, 20));
+        let row = |frame, nees| FrameRow { frame, nees, ..FrameRow::default() };
+        // Frame 0: mean 3 (inside); 1: 15 (above); 2: a run without NEES (left out); 3: 0.1 (below);
+        // 4: exactly the upper end (inside).
+        let a = vec![row(0, Some(3.0)), row(1, Some(10.0)), row(2, None), row(3, Some(0.1)), row(4, Some(high))];
+        let b = vec![row(0, Some(3.0)), row(1, Some(20.0)), row(2, Some(3.0)), row(3, Some(0.1)), row(4, Some(high))];
+        let got = anees_in_band(&[a.clone(), b]).unwrap();
+        assert_eq!((got.runs, got.frames, got.inside, got.low, got.high), (2, 4, 2, low, high));
+        assert_eq!(got.share, 0.5);
+        // One run: the band of a single NEES, [0.216, 9.348].
+        let one = anees_in_band(&[&a[..]]).unwrap();
+        assert!((one.low - 0.215_795).abs() < 1e-5 && (one.high - 9.348_404).abs() < 1e-5, "{one:?}");
+        assert_eq!((one.frames, one.inside), (4, 2), "3 and 7.22 inside; 10 and 0.1 outside");
+        let none: [Vec<FrameRow>; 0] = [];
+        assert_eq!(anees_in_band(&none), None);
+        assert_eq!(anees_in_band(&[vec![row(0, None)]]), None);
     }
 
     #[test]

@@ -12,8 +12,8 @@ use crate::cli::{Failure, bad_input, read_text};
 use anyhow::Context;
 use monoslam::experiment::plot::{self, Plane, Series};
 use monoslam::experiment::{
-    Experiment, FrameRow, RunSpec, SUMMARY_COLUMNS, Shard, Source, ate_percent, band, fnv1a, mean_and_quantiles, num,
-    parse_frames_csv, plan_hash,
+    Experiment, FrameRow, RunSpec, SUMMARY_COLUMNS, Shard, Source, anees_band, anees_in_band, ate_percent, band, fnv1a,
+    mean_and_quantiles, num, parse_frames_csv, plan_hash,
 };
 use monoslam::formats::points::{parse_points, write_points};
 use monoslam::formats::tum::{parse_tum, write_tum};
@@ -414,7 +414,7 @@ pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String
         let reproj = mean(&|r| column(e, r, "reprojection_rms_settled"));
         let nees = mean(&|r| column(e, r, "mean_nees"));
         let in_2sigma = mean(&|r| column(e, r, "scale_in_2sigma").map(|s| 100.0 * s));
-        let anees = anees_in_band(&point_frames(out, plan, rows, point)).map(|s| 100.0 * s);
+        let anees = anees_in_band(&point_frames(out, plan, rows, point)).map(|a| 100.0 * a.share);
         let untrusted = rs.iter().filter(|r| field(e, r, "trusted") == Some("false")).count();
         let diverged = rs.iter().filter(|r| field(e, r, "diverged") == Some("true")).count();
         let show = |v: Option<f64>, unit: &str| v.map_or("—".to_string(), |x| format!("{x:.3}{unit}"));
@@ -432,20 +432,6 @@ pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String
             diverged
         );
     }
-}
-
-/// The share of frames where the position NEES averaged over the runs (the ANEES) lies inside
-/// the 95 % band of such an average for a consistent filter, `[χ²₀.₀₂₅(3S), χ²₀.₉₇₅(3S)] / S` for
-/// `S` runs; `None` without NEES (no truth).
-pub fn anees_in_band(runs: &[Vec<FrameRow>]) -> Option<f64> {
-    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
-    let b = band(&refs, &|f| f.nees);
-    if b.frames.is_empty() {
-        return None;
-    }
-    let s = runs.len() as f64;
-    let (low, high) = (chi2_quantile(0.025, 3.0 * s) / s, chi2_quantile(0.975, 3.0 * s) / s);
-    Some(b.mean.iter().filter(|m| (low..=high).contains(*m)).count() as f64 / b.mean.len() as f64)
 }
 
 /// The per-frame rows of every finished run of a point.
@@ -502,10 +488,7 @@ pub fn write_plots(
     )?;
     let nees = series(&|f| f.nees);
     if !nees.is_empty() {
-        let band = (
-            chi2_quantile(0.025, 3.0 * seeds as f64) / seeds as f64,
-            chi2_quantile(0.975, 3.0 * seeds as f64) / seeds as f64,
-        );
+        let band = anees_band(seeds);
         let label = format!("95 % band of a {seeds}-seed mean");
         save(
             "nees.svg",
