@@ -159,6 +159,21 @@ pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue
     to_js(&B { frames: b.frames, mean: b.mean, low: b.low, high: b.high })
 }
 
+/// The 95 % band of the position NEES averaged over the runs (the ANEES) and the share of frames
+/// inside it, from the runs' per-frame CSVs (`experiment::anees_in_band`, the sweep's "ANEES in
+/// band"): `{runs, low, high, frames, inside, share}`, `null` when no frame has a NEES of every
+/// run (no truth) or there are no runs.
+#[wasm_bindgen(js_name = experimentAneesInBand)]
+pub fn experiment_anees_in_band(frames_csvs: Vec<String>) -> Result<JsValue, JsError> {
+    use crate::experiment::{FrameRow, anees_in_band, parse_frames_csv};
+    let runs: Vec<Vec<FrameRow>> = frames_csvs
+        .iter()
+        .map(|t| parse_frames_csv(t))
+        .collect::<Result<_, _>>()
+        .map_err(|e| JsError::new(&format!("per-frame CSV: {e}")))?;
+    to_js(&anees_in_band(&runs))
+}
+
 /// The mean and the 5 % and 95 % quantiles of some values (`{mean, low, high, n}`), as the
 /// sweep's summary computes them; `null` for none. Non-finite values are left out.
 #[wasm_bindgen]

@@ -14,6 +14,7 @@
 //! | `new Experiment(json, files)`, `.run(i)`, `.header()` | an experiment's runs one by one (for Workers): the same CSV lines as `monoslam sweep`; `files`: `{path: text}` of its `{"file"}` references |
 //! | `experimentFiles(json)` | the paths an experiment refers to (to fetch or ask for first) |
 //! | `experimentBand(framesCsvs, column)` | mean and 5–95 % band over runs of a per-frame column |
+//! | `experimentAneesInBand(framesCsvs)` | the 95 % band of the average NEES over the runs and the share of frames inside it (the sweep's "ANEES in band") |
 //! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
 //! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
 //! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
@@ -41,7 +42,7 @@ use crate::formats::tum::write_tum;
 use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
-pub use experiment::{ExperimentJs, ate_percent, experiment_band, experiment_files, spread};
+pub use experiment::{ExperimentJs, ate_percent, experiment_anees_in_band, experiment_band, experiment_files, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
 pub use tracker::{TrackerJs, tracker_schema};
