@@ -67,7 +67,7 @@ export class ExperimentPanel {
     this.drawTimer = null;
     this.framesDrawnAt = 0;
     this.figure = new SweepFigure($('exp-figure-area'), $('exp-table'), $('exp-figure'));
-    this.frames = new FrameFigure($('exp-frames-area'), $('exp-frames'), wasm);
+    this.frames = new FrameFigure($('exp-frames-area'), $('exp-frames'), wasm, $('exp-frames-anees'));
     this.wire();
     this.showBuild();
   }

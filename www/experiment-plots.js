@@ -205,7 +205,7 @@ export class SweepFigure {
       rows.push(el('dt', m.key === this.metric.key ? 'chosen' : '', m.label), el('dd', '', s.count ? `${fmt(s.mean)}${band}` : '—'));
     }
     const s0 = results.stats(this.metric)[0];
-    rows.push(el('dt', '', 'runs finished'), el('dd', '', `${s0.runs} of ${this.meta.seeds}${s0.diverged ? `, ${s0.diverged} diverged` : ''}`));
+    rows.push(el('dt', '', 'runs finished'), el('dd', '', `${s0.runs} of ${this.meta.seeds}${s0.diverged ? `, ${s0.diverged} diverged` : ''}${s0.untrusted ? `, ${s0.untrusted} not trusted` : ''}`));
     this.summary.replaceChildren(...rows);
   }
 
@@ -253,7 +253,8 @@ export class SweepFigure {
     this.heat.replaceChildren(table);
   }
 
-  /** The points: their values, runs finished, mean, 5 % and 95 % of the metric, diverged. */
+  /** The points: their values, runs finished, mean, 5 % and 95 % of the metric, diverged, not
+   * trusted (the run's own verdict, `trusted` false). */
   updateTable(stats) {
     if (this.kind === 'summary') return;
     const meta = this.meta;
@@ -261,13 +262,13 @@ export class SweepFigure {
     table.append(el('caption', '', `${this.metric.label} at each point: the mean and the 5–95 % range over the seeds finished`));
     const head = el('tr');
     const params = meta.points ? meta.parameters : ['point'];
-    head.append(...params.map((p) => el('th', 'param', p)), el('th', '', 'runs'), el('th', '', 'mean'), el('th', '', '5 %'), el('th', '', '95 %'), el('th', '', 'diverged'));
+    head.append(...params.map((p) => el('th', 'param', p)), el('th', '', 'runs'), el('th', '', 'mean'), el('th', '', '5 %'), el('th', '', '95 %'), el('th', '', 'diverged'), el('th', '', 'untrusted'));
     table.append(head);
     stats.forEach((s, p) => {
       const tr = el('tr');
       if (s.runs === 0) tr.className = 'waiting';
       const values = meta.points ? meta.points[p].map(valueText) : [String(p)];
-      tr.append(...values.map((v) => el('td', 'param', v)), el('td', '', `${s.runs}/${meta.seeds}`), el('td', '', fmt(s.mean)), el('td', '', fmt(s.low)), el('td', '', fmt(s.high)), el('td', '', String(s.diverged)));
+      tr.append(...values.map((v) => el('td', 'param', v)), el('td', '', `${s.runs}/${meta.seeds}`), el('td', '', fmt(s.mean)), el('td', '', fmt(s.low)), el('td', '', fmt(s.high)), el('td', '', String(s.diverged)), el('td', '', String(s.untrusted)));
       table.append(tr);
     });
     this.tableBox.replaceChildren(table);
@@ -289,16 +290,41 @@ function heatColor(f) {
   return `rgb(${c[0]}, ${c[1]}, ${c[2]})`;
 }
 
+/** The grey of the χ² band of the average NEES (as the live NEES plot's band). */
+const CHI2_STROKE = 'rgba(90, 90, 90, 0.9)';
+const CHI2_FILL = 'rgba(120, 120, 120, 0.16)';
+
 /**
  * Over frames: the mean of a per-frame column over the seeds of each point (up to
- * MAX_FRAME_LINES points), and the 5–95 % band of the chosen point, from `experimentBand`.
+ * MAX_FRAME_LINES points), and the 5–95 % band of the chosen point, from `experimentBand`. For
+ * the position NEES also the 95 % χ² band of the chosen point's average over its S runs and the
+ * share of frames inside it (`experimentAneesInBand`, the sweep's "ANEES in band"), said in
+ * `caption` (and in the figure's data-anees-* attributes, for tests).
  */
 export class FrameFigure {
-  constructor(area, figure, wasm) {
+  constructor(area, figure, wasm, caption) {
     this.area = area;
     this.figure = figure;
     this.wasm = wasm;
+    this.caption = caption;
     this.uplot = null;
+  }
+
+  /** The ANEES line under the plot and the figure's data attributes (none: cleared). */
+  showAnees(a) {
+    const d = this.figure.dataset;
+    if (!a) {
+      for (const k of ['aneesRuns', 'aneesLow', 'aneesHigh', 'aneesFrames', 'aneesInside', 'aneesShare']) delete d[k];
+      if (this.caption) this.caption.textContent = '';
+      return;
+    }
+    Object.assign(d, { aneesRuns: String(a.runs), aneesLow: String(a.low), aneesHigh: String(a.high), aneesFrames: String(a.frames), aneesInside: String(a.inside), aneesShare: String(a.share) });
+    if (this.caption) {
+      const pct = `${(100 * a.share).toFixed(0)} %`;
+      this.caption.textContent = `ANEES in band: the position NEES averaged over the ${plural(a.runs, 'run')} of this point lies inside the grey 95 % band of such a mean, `
+        + `[χ²₀.₀₂₅(${3 * a.runs}), χ²₀.₉₇₅(${3 * a.runs})] / ${a.runs} = [${fmt(a.low)}, ${fmt(a.high)}], on ${pct} of the frames (${a.inside} of ${a.frames}); `
+        + 'about 95 % for a consistent filter (monoslam sweep\'s table gives the same share).';
+    }
   }
 
   /** Draws `column` (an entry of FRAME_COLUMNS) for `point` (its index) from the results;
@@ -311,19 +337,28 @@ export class FrameFigure {
     const chosen = results.frames[point] ?? [];
     const others = meta.pointCount <= MAX_FRAME_LINES ? [...Array(meta.pointCount).keys()].filter((p) => p !== point && results.frames[p].length > 0) : [];
     this.figure.dataset.runs = String(chosen.length);
+    this.showAnees(null);
     if (chosen.length === 0) {
       this.area.append(el('p', 'no-truth', results.done ? 'no run of this point has finished yet' : 'waiting for the first runs…'));
       return;
     }
     const band = (csvs) => this.wasm.experimentBand(csvs, column.key);
     const b = band(chosen);
+    // The position NEES: the χ² band of the chosen point's average over its runs.
+    const anees = column.key === 'nees' ? this.wasm.experimentAneesInBand(chosen) : null;
     const tables = [[b.frames, b.mean, b.low, b.high]];
+    if (anees) tables.push([b.frames, b.frames.map(() => anees.low), b.frames.map(() => anees.high)]);
     for (const p of others) {
       const o = band(results.frames[p]);
       tables.push([o.frames, o.mean]);
     }
     const logOk = (a) => (column.log ? a.map((v) => (v > 0 ? v : null)) : a);
     const data = uPlot.join(tables).map((a, i) => (i === 0 ? a : logOk(a)));
+    this.showAnees(anees);
+    const chi2Series = anees ? [
+      { label: `95 % band of a ${anees.runs}-run mean`, stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
+      { label: '95 % band, upper end', stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
+    ] : [];
     const color = PALETTE[point % PALETTE.length];
     const width = Math.max(this.area.clientWidth - 4, 200);
     const opts = {
@@ -341,12 +376,20 @@ export class FrameFigure {
         { label: `${labels[point]} (${plural(chosen.length, 'run')})`, stroke: color, width: 2, spanGaps: true, points: { show: false } },
         { label: '5 %', stroke: color, width: 1, dash: [4, 3], alpha: 0.7, spanGaps: true, points: { show: false } },
         { label: '95 %', stroke: color, width: 1, dash: [4, 3], alpha: 0.7, spanGaps: true, points: { show: false } },
+        ...chi2Series,
         ...others.map((p) => ({ label: labels[p], stroke: PALETTE[p % PALETTE.length], width: 1, alpha: 0.75, spanGaps: true, points: { show: false } })),
       ],
-      bands: [{ series: [3, 2], fill: hexAlpha(color, 0.15) }],
+      bands: [{ series: [3, 2], fill: hexAlpha(color, 0.15) }, ...(anees ? [{ series: [5, 4], fill: CHI2_FILL }] : [])],
     };
     this.uplot = new uPlot(opts, data, this.area);
-    nameCanvas(this.uplot, `plot: ${column.label ?? column.key} per frame, ${labels[point]}`, 'the mean over the seeds of each point, frame by frame; the chosen point with its 5–95 % band');
+    if (anees) {
+      // One legend entry for the χ² band: its upper edge is left out.
+      const items = this.uplot.root.querySelectorAll('.u-legend .u-series');
+      const item = items[items.length - (opts.series.length - 1) + 4];
+      if (item) item.style.display = 'none';
+    }
+    const chi2Text = anees ? `; grey: the 95 % χ² band of a ${anees.runs}-run mean NEES, ${fmt(anees.low)} to ${fmt(anees.high)}, the chosen point's mean inside it on ${(100 * anees.share).toFixed(0)} % of the frames` : '';
+    nameCanvas(this.uplot, `plot: ${column.label ?? column.key} per frame, ${labels[point]}`, `the mean over the seeds of each point, frame by frame; the chosen point with its 5–95 % band${chi2Text}`);
   }
 
   destroy() {

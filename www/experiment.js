@@ -169,7 +169,12 @@ export const METRICS = [
   { key: 'ate_rmse', label: 'raw ATE, unaligned (m)', short: 'raw ATE (m)' },
   { key: 'reprojection_rms_settled', label: 'reprojection RMS from frame 30 (px)', short: 'reprojection RMS, settled (px)' },
   { key: 'mean_nees', label: 'mean NEES of the position (3 if consistent)', short: 'mean NEES', log: true },
+  { key: 'mean_nees_orientation', label: 'mean NEES of the orientation (3 if consistent)', short: 'mean orientation NEES', log: true },
+  { key: 'mean_nees_pose', label: 'mean NEES of the pose, 6 dof (6 if consistent)', short: 'mean pose NEES', log: true },
   { key: 'mean_nis', label: 'mean NIS / dof (1 if consistent)', short: 'mean NIS / dof' },
+  { key: 'scale_in_2sigma_pct', label: 'truth within the scale\'s 2σ, % of frames (about 95 if honest)', short: 'scale in 2σ (%)', value: (r) => (r.scale_in_2sigma === null || r.scale_in_2sigma === undefined ? null : 100 * r.scale_in_2sigma) },
+  { key: 'scale_std', label: 'the filter\'s σ of the metric scale, relative, last frame', short: 'scale σ (relative)', log: true },
+  { key: 'scale', label: 'metric scale, estimated over true, last frame (1: the true scale)', short: 'scale' },
   { key: 'sim3_scale', label: 'Sim(3) scale (1: the true scale)', short: 'Sim(3) scale' },
   { key: 'map_rmse_sim3', label: 'map RMSE after Sim(3) (m)', short: 'map RMSE (m)' },
 ];
@@ -251,20 +256,23 @@ export class ExperimentResults {
   }
 
   /** For each point, of `metric` (an entry of METRICS): {runs (finished), count (of them with a
-   * value), mean, low, high (5 % and 95 %; null without values), diverged, bySeed (the value of
-   * each seed, null where not finished or missing)}. */
+   * value), mean, low, high (5 % and 95 %; null without values), diverged, untrusted (runs whose
+   * `trusted` is false: the verdict's own warning), bySeed (the value of each seed, null where
+   * not finished or missing)}. */
   stats(metric) {
     const seeds = this.meta.seeds;
     return Array.from({ length: this.meta.pointCount }, (_, p) => {
       const values = [];
       let n = 0;
       let diverged = 0;
+      let untrusted = 0;
       const bySeed = new Array(seeds).fill(null);
       for (let s = 0; s < seeds; s++) {
         const v = this.values[p * seeds + s];
         if (!v) continue;
         n += 1;
         if (v.diverged === true) diverged += 1;
+        if (v.trusted === false) untrusted += 1;
         const x = metric.value(v, this.lib);
         if (x !== null && Number.isFinite(x)) {
           values.push(x);
@@ -272,7 +280,7 @@ export class ExperimentResults {
         }
       }
       const m = this.lib.spread(values);
-      return { runs: n, count: values.length, diverged, bySeed, mean: m?.mean ?? null, low: m?.low ?? null, high: m?.high ?? null };
+      return { runs: n, count: values.length, diverged, untrusted, bySeed, mean: m?.mean ?? null, low: m?.low ?? null, high: m?.high ?? null };
     });
   }
 }
