@@ -841,6 +841,74 @@ async function main() {
     return `builder values and JSON; ${files.length} shipped files listed, ${labels} run labels of ${readable} of them from the wasm Experiment's points and seeds; the wasm spread equal to the wasm band; the golden CSV from 6 runs done out of order`;
   });
 
+  await check('experiments (DOM-free, in Node): the χ² band of an S-run average NEES and the share of frames inside it (experimentAneesInBand) are the sweep\'s; the new metrics and the untrusted count', async () => {
+    const header = 'frame,position_error,reprojection_rms,nis,nis_dof,nees,features_in_state,measured,rejected';
+    const csvOf = (nees) => `${header}\n${nees.map((v, k) => `${k},0.1,1,1,2,${v ?? ''},1,1,0`).join('\n')}\n`;
+    // The band for S runs is [χ²₀.₀₂₅(3S), χ²₀.₉₇₅(3S)] / S (quantiles from the standard tables).
+    const tables = { 1: [0.215795, 9.348404], 3: [2.700389, 19.022768], 20: [40.481749, 83.297675] };
+    const shown = [];
+    for (const [S, [q0, q1]] of Object.entries(tables).map(([k, v]) => [Number(k), v])) {
+      const a = wasm.experimentAneesInBand(Array.from({ length: S }, () => csvOf([3, 3])));
+      assert(Math.abs(a.low - q0 / S) < 1e-5 && Math.abs(a.high - q1 / S) < 1e-5, `S = ${S}: band ${a.low} … ${a.high}, the tables give ${q0 / S} … ${q1 / S}`);
+      assert(a.low === wasm.chi2Quantile(0.025, 3 * S) / S && a.high === wasm.chi2Quantile(0.975, 3 * S) / S, `S = ${S}: not chi2Quantile's`);
+      assert(a.runs === S && a.frames === 2 && a.inside === 2 && a.share === 1, `S = ${S}: ${JSON.stringify(a)}`);
+      shown.push(`S = ${S}: [${a.low.toFixed(3)}, ${a.high.toFixed(3)}]`);
+    }
+    // Two runs: means 3 (inside), 15 (above), a frame one run lacks (left out), 0.1 (below), 7 (inside).
+    const two = wasm.experimentAneesInBand([csvOf([3, 10, null, 0.1, 7]), csvOf([3, 20, 3, 0.1, 7])]);
+    assert(two.frames === 4 && two.inside === 2 && two.share === 0.5, `two runs: ${JSON.stringify(two)}`);
+    assert(wasm.experimentAneesInBand([csvOf([null, null])]) === null && wasm.experimentAneesInBand([]) === null, 'no NEES (or no runs) is not null');
+    // The golden experiment: the new metrics read the CSV's columns; untrusted counts trusted = false.
+    const golden = await readFile(GOLDEN_EXPERIMENT, 'utf8');
+    const g = new wasm.Experiment(golden);
+    const meta = { header: g.header(), parameters: g.parameters(), runCount: g.runCount, pointCount: g.pointCount, seeds: g.runCount / g.pointCount };
+    const results = new ExperimentResults(meta, wasm);
+    const runs = [];
+    for (let i = 0; i < g.runCount; i++) {
+      const r = g.run(i);
+      runs.push(r);
+      results.add({ index: i, ...r });
+    }
+    g.free();
+    const metric = (key) => METRICS.find((m) => m.key === key);
+    for (const key of ['mean_nees_orientation', 'mean_nees_pose', 'scale_in_2sigma_pct', 'scale_std']) assert(metric(key), `no metric ${key}`);
+    const v = results.values[0];
+    assert(metric('scale_in_2sigma_pct').value(v) === 100 * v.scale_in_2sigma && metric('mean_nees_orientation').value(v) === v.mean_nees_orientation && metric('scale_std').value(v) === v.scale_std, `the new metrics of ${JSON.stringify(v)}`);
+    const stats = results.stats(metric('mean_nees_orientation'));
+    for (let p = 0; p < meta.pointCount; p++) {
+      const want = results.values.filter((x, i) => Math.floor(i / meta.seeds) === p && x.trusted === false).length;
+      assert(stats[p].untrusted === want, `point ${p}: ${stats[p].untrusted} untrusted, the CSV has ${want}`);
+    }
+    // Fake a verdict: a run whose trusted is false is counted.
+    const faked = new ExperimentResults(meta, wasm);
+    runs.forEach((r, i) => faked.add({ index: i, ...r, row: i === 1 ? r.row.replace(/,(true|false),([^,]*)$/, ',false,$2') : r.row }));
+    assert(faked.stats(METRICS[0])[0].untrusted === stats[0].untrusted + (results.values[1].trusted === false ? 0 : 1), 'a run made untrusted is not counted');
+    // The CLI's "ANEES in band" on the same rows (its per-frame files), when it is built.
+    let native = 'no target/release/monoslam: the CLI not compared';
+    if (existsSync(NATIVE)) {
+      const dir = path.join(ROOT, 'out', 'sweep-anees-native');
+      rmSync(dir, { recursive: true, force: true });
+      const r = spawnSync(NATIVE, ['sweep', GOLDEN_EXPERIMENT, '--out', dir], { encoding: 'utf8', timeout: 60000 });
+      assert(r.status === 0, `monoslam sweep: ${r.stderr}`);
+      const lines = r.stdout.split('\n').filter((l) => /^ {2}noise\.pixel_std = /.test(l));
+      assert(lines.length === meta.pointCount, `the table: ${r.stdout}`);
+      const got = [];
+      for (let p = 0; p < meta.pointCount; p++) {
+        const ids = runs.filter((x) => x.point === p).map((x) => x.id);
+        const csvs = await Promise.all(ids.map((id) => readFile(path.join(dir, 'runs', `${id}.frames.csv`), 'utf8')));
+        const a = wasm.experimentAneesInBand(csvs);
+        const page = wasm.experimentAneesInBand(runs.filter((x) => x.point === p).map((x) => x.framesCsv));
+        // … ANEES in band, scale in 2σ, untrusted, diverged: the last four columns.
+        const cli = lines[p].match(/(\d+) %\s+(?:\d+ %|—)\s+\d+\s+\d+\s*$/);
+        assert(cli && Number(cli[1]) === Math.round(100 * a.share), `point ${p}: the CLI says "${lines[p].trim()}", the wasm ${100 * a.share} %`);
+        assert(JSON.stringify(page) === JSON.stringify(a), `point ${p}: the wasm runs' ANEES ${JSON.stringify(page)}, the CLI's files' ${JSON.stringify(a)}`);
+        got.push(`${(100 * a.share).toFixed(0)} % of ${a.frames}`);
+      }
+      native = `the CLI's "ANEES in band" equal to the wasm's on its per-frame files and on the wasm's runs (${got.join(', ')})`;
+    }
+    return `${shown.join('; ')}: the χ² tables and chi2Quantile; 2 runs: 2 of 4 frames inside; the new metrics and the untrusted count; ${native}`;
+  });
+
   const started = await startServer();
   server = started.child;
   const base = started.base;
@@ -2351,6 +2419,52 @@ async function main() {
       }
       return `6 runs in ${seconds.toFixed(1)} s on ${st.workers} workers; the CSV equals tests/golden/sweep-summary.csv line by line without time_ms`
         + (native === null ? '; no target/release/monoslam, so no fresh native sweep to compare with' : ', and equals a fresh `monoslam sweep` (target/release/monoslam, into out/sweep-native)');
+    });
+
+    await check('Experiments: the per-frame position NEES of the golden sweep draws the χ² band of a 3-run mean, says the share of frames inside it as experimentAneesInBand gives it on the same runs, and the table counts the untrusted runs', async () => {
+      assert(lab, 'no page');
+      const golden = await readFile(GOLDEN_EXPERIMENT, 'utf8');
+      const g = new wasm.Experiment(golden);
+      const runs = Array.from({ length: g.runCount }, (_, i) => g.run(i));
+      const trustedAt = csvFields(g.header()).indexOf('trusted');
+      g.free();
+      const shown = [];
+      for (const point of [1, 0]) {
+        await lab.selectOption('#exp-frame-column', 'nees');
+        await lab.selectOption('#exp-frame-point', String(point));
+        await lab.waitForFunction(() => document.getElementById('exp-frames').dataset.aneesRuns !== undefined, null, { timeout: 5000 });
+        const got = await lab.evaluate(() => {
+          const legend = [...document.querySelectorAll('#exp-frames-area .u-legend .u-series')].map((e) => ({ text: e.textContent.trim(), shown: e.style.display !== 'none' }));
+          return { ...document.getElementById('exp-frames').dataset, caption: document.getElementById('exp-frames-anees').textContent, legend };
+        });
+        const want = wasm.experimentAneesInBand(runs.filter((r) => r.point === point).map((r) => r.framesCsv));
+        assert(want && want.runs === 3 && want.frames > 0, `the wasm on point ${point}: ${JSON.stringify(want)}`);
+        for (const k of ['runs', 'low', 'high', 'frames', 'inside', 'share']) {
+          const key = `anees${k[0].toUpperCase()}${k.slice(1)}`;
+          assert(Number(got[key]) === want[k], `point ${point}: ${k} ${got[key]} in the page, ${want[k]} from experimentAneesInBand on the same runs`);
+        }
+        // S = 3: [χ²₀.₀₂₅(9), χ²₀.₉₇₅(9)] / 3 = [2.700389, 19.022768] / 3.
+        assert(Math.abs(want.low - 2.700389 / 3) < 1e-5 && Math.abs(want.high - 19.022768 / 3) < 1e-5, `the band ${want.low} … ${want.high}`);
+        const pct = `${(100 * want.share).toFixed(0)} %`;
+        assert(got.caption.includes(`on ${pct} of the frames (${want.inside} of ${want.frames})`) && got.caption.includes('3 runs') && got.caption.includes('[0.9, 6.34]'), `the caption: ${got.caption}`);
+        const band = got.legend.filter((e) => e.text.includes('95 % band'));
+        assert(band.length === 2 && band[0].shown && band[0].text.includes('95 % band of a 3-run mean') && !band[1].shown, `the legend: ${JSON.stringify(got.legend)}`);
+        shown.push(`point ${point}: ${pct} of ${want.frames} frames (${want.inside}) inside [${want.low.toFixed(3)}, ${want.high.toFixed(3)}]`);
+      }
+      await lab.locator('#exp-frames').screenshot({ path: path.join(SHOTS, 'experiments-nees-band.png') });
+      // Another column: no band, no line, no attributes.
+      await lab.selectOption('#exp-frame-column', 'position_error');
+      const other = await lab.evaluate(() => ({ runs: document.getElementById('exp-frames').dataset.aneesRuns, caption: document.getElementById('exp-frames-anees').textContent, legend: document.querySelector('#exp-frames-area .u-legend')?.textContent ?? '' }));
+      assert(other.runs === undefined && other.caption === '' && !other.legend.includes('95 % band'), `the position error: ${JSON.stringify(other)}`);
+      // The table: an untrusted column with the CSV's count of trusted = false.
+      const table = await lab.evaluate(() => [...document.querySelectorAll('#exp-table table.exp-points tr')].map((tr) => [...tr.children].map((c) => c.textContent)));
+      const col = table[0].indexOf('untrusted');
+      assert(col === table[0].length - 1 && table[0][col - 1] === 'diverged', `the table's header: ${table[0].join(' | ')}`);
+      for (const point of [0, 1]) {
+        const want = runs.filter((r) => r.point === point && csvFields(r.row)[trustedAt] === 'false').length;
+        assert(table[1 + point][col] === String(want), `point ${point}: ${table[1 + point][col]} untrusted in the table, ${want} in the rows`);
+      }
+      return `${shown.join('; ')}; the table's untrusted: ${table.slice(1).map((r) => r[col]).join(', ')}`;
     });
 
     let builtUrl;
