@@ -46,6 +46,7 @@ fn measurements(slam: &Slam, frame: u32, tracks: &Tracks) -> (monoslam::ekf::sta
                 h: p.pixel,
                 d_camera: p.d_camera,
                 d_feature: p.d_feature,
+                extra_noise: nalgebra::Matrix2::zeros(),
             })
         })
         .collect();

@@ -207,6 +207,7 @@ fn localisation_against_known_points_is_consistent() {
                         h: pr.pixel,
                         d_camera: pr.d_camera,
                         d_feature: pr.d_feature,
+                        extra_noise: nalgebra::Matrix2::zeros(),
                     })
                 })
                 .collect();
