@@ -313,7 +313,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 24);
+        assert_eq!(keys.len(), 25);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");
