@@ -96,7 +96,8 @@ pub fn unobservable_directions(state: &State, c: &Vector3<f64>) -> DMatrix<f64> 
 /// `P ← T P Tᵀ` with `T = I + (to − from)(fromᵀ from)⁻¹ fromᵀ`, which maps `from` onto `to`.
 /// Columns of `from` too short to carry a direction (below `1e-9` of the longest, or all zero,
 /// as the scale of a camera at rest at the origin before any feature) are left out: the
-/// covariance is then not transported along them. Returns whether anything was done.
+/// covariance is then not transported along them. Nothing is done when `to` equals `from` (the
+/// mean has not moved since the last transport). Returns whether anything was done.
 pub fn transport(p: &mut DMatrix<f64>, from: &DMatrix<f64>, to: &DMatrix<f64>) -> bool {
     let norms: Vec<f64> = from.column_iter().map(|c| c.norm()).collect();
     let longest = norms.iter().cloned().fold(0.0, f64::max);
@@ -110,6 +111,9 @@ pub fn transport(p: &mut DMatrix<f64>, from: &DMatrix<f64>, to: &DMatrix<f64>) -
         return false;
     };
     let u = &to - &from; // n × k
+    if u.iter().all(|v| *v == 0.0) {
+        return false;
+    }
     let w = &from * gram_inv; // n × k, T = I + u wᵀ
     let a = &*p * &w; // P w
     let b = w.transpose() * &a; // wᵀ P w
@@ -241,6 +245,8 @@ mod tests {
         let from = DMatrix::from_fn(n, 2, |i, j| ((i + 2 * j) % 5) as f64 - 1.5);
         let to = &from + DMatrix::from_fn(n, 2, |i, j| 0.1 * ((i * j) % 3) as f64);
         let mut p = p0.clone();
+        assert!(!transport(&mut p, &from, &from), "directions that did not move change nothing");
+        assert_eq!(p, p0);
         assert!(transport(&mut p, &from, &to));
         let before = from.transpose() * p0.clone().try_inverse().unwrap() * &from;
         let after = to.transpose() * p.clone().try_inverse().unwrap() * &to;

@@ -61,6 +61,12 @@ impl Slam {
     }
 
     /// The EKF prediction to `frame` (none for the first frame), which becomes the last frame.
+    /// With the observability-constrained filter the covariance is then carried onto the
+    /// unobservable directions at the predicted mean ([`State::constrain_observability`]): the
+    /// last update moved the mean but not the directions, and the gate, 1-point RANSAC and the
+    /// second-order noise must see the covariance the update will use, for which `H N* = 0`.
+    ///
+    /// [`State::constrain_observability`]: super::state::State::constrain_observability
     pub(super) fn predict_camera(&mut self, frame: u32) {
         let cfg = &self.config;
         if let Some(previous) = self.last_frame {
@@ -68,6 +74,7 @@ impl Slam {
             self.state.predict(dt, cfg.linear_accel_std, cfg.angular_accel_std);
         }
         self.last_frame = Some(frame);
+        self.state.constrain_observability();
     }
 
     /// Predicts every observed feature of the state from the predicted camera; a feature behind

@@ -1,8 +1,10 @@
 //! The streaming filter: one call per frame, in frame order.
 //!
 //! Each [`Slam::step`] does, for frame `k` with its observations:
-//! 1. prediction over `Δt = (k − k_prev) / fps` (none for the first frame), and of the pixel of
-//!    every observed feature already in the state (`predict.rs`);
+//! 1. prediction over `Δt = (k − k_prev) / fps` (none for the first frame), with the
+//!    observability-constrained filter the covariance then carried onto the unobservable
+//!    directions at the predicted mean, and of the pixel of every observed feature already in the
+//!    state (`predict.rs`);
 //! 2. data association: each of those measurements gated on its own innovation (χ², 2 dof), then
 //!    one EKF update with all that pass, or 1-point RANSAC's choice among them
 //!    (`associate.rs`); the update itself, the normalisation of `q` and the finiteness check
@@ -221,5 +223,76 @@ impl Slam {
         // 4. The report.
         let changes = MapChanges { initialised, converted, deleted, recoveries };
         Ok(self.estimate(frame, infos, &accepted, nis, reprojection_rms, changes))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ekf::measurement;
+    use crate::ekf::motion::CAMERA_DIM;
+    use crate::ekf::observability::unobservable_directions;
+    use crate::geometry::{Pose, Quat};
+    use nalgebra::{DMatrix, Matrix2, Vector3};
+
+    /// Exact pixels of 40 points 2–6 m ahead of a camera moving sideways at 0.6 m/s and turning
+    /// slowly, at 30 fps.
+    fn observations(camera: &Camera, frame: u32) -> Vec<Observation> {
+        let t = f64::from(frame) / 30.0;
+        let pose = Pose {
+            position: Vector3::new(0.6 * t, 0.05 * t, 0.0),
+            world_from_camera: Quat::from_rotation_vector(&Vector3::new(0.0, 0.2 * t, 0.05 * t)),
+        };
+        (0..40u32)
+            .filter_map(|i| {
+                let a = f64::from(i);
+                let p =
+                    Vector3::new((a * 0.37).sin() * 1.5, (a * 0.71).cos() * 1.0, 2.0 + (a * 0.53).sin().abs() * 4.0);
+                let px = camera.project_world(&pose, &p).ok()?;
+                Some(Observation { frame, feature: i, u: px.x, v: px.y })
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_gate_sees_the_covariance_on_the_directions_at_the_predicted_mean() {
+        // Observability-constrained: each update moves the mean but not the carried directions.
+        // After the next prediction the covariance must already be on the directions at the
+        // predicted mean, and the gate's Sᵢ = Hᵢ P Hᵢᵀ + σ² I of that covariance, for which the
+        // unobservable directions give no pixel variance.
+        let camera = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let config =
+            FilterConfig { fps: 30.0, linearization: Linearization::ObservabilityConstrained, ..Default::default() };
+        let mut slam = Slam::new(camera, config.clone());
+        for k in 0..20 {
+            slam.step(k, &observations(&camera, k)).unwrap();
+        }
+        let mut predicted = slam.clone();
+        predicted.predict_camera(20);
+        let origin = config.initial_position;
+        let at_mean = unobservable_directions(&predicted.state, &origin);
+        let carried = predicted.state.unobservable_basis().unwrap();
+        assert!((carried - &at_mean).amax() < 1e-12, "carried directions off by {}", (carried - &at_mean).amax());
+
+        let step = slam.step(20, &observations(&camera, 20)).unwrap();
+        let (state, c) = (&predicted.state, predicted.state.camera());
+        let mut checked = 0;
+        for info in step.measurements.iter().filter(|m| m.innovation_covariance.is_some()) {
+            let i = state.index_of(info.feature).unwrap();
+            let f = state.features()[i];
+            let pred = measurement::predict(&camera, f.kind, state.feature_mean(i), &c.position, c.rotation).unwrap();
+            let mut h = DMatrix::zeros(2, state.dim());
+            h.view_mut((0, 0), (2, 7)).copy_from(&pred.d_camera);
+            h.view_mut((0, f.offset), (2, f.kind.dim())).copy_from(&pred.d_feature.columns(0, f.kind.dim()));
+            assert!(h.columns(7, CAMERA_DIM - 7).amax() == 0.0);
+            let s = &h * &state.p * h.transpose() + DMatrix::identity(2, 2) * config.pixel_std.powi(2);
+            let reported = Matrix2::from(info.innovation_covariance.unwrap()).transpose();
+            let off = (Matrix2::from_fn(|a, b| s[(a, b)]) - reported).amax();
+            assert!(off < 1e-9 * s.amax(), "feature {}: S off by {off} of {}", info.feature, s.amax());
+            // No pixel variance along the unobservable directions: H N* = 0.
+            assert!((&h * &at_mean).amax() < 1e-6 * h.amax(), "feature {}", info.feature);
+            checked += 1;
+        }
+        assert!(checked > 10, "{checked} measurements checked");
     }
 }
