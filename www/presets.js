@@ -42,12 +42,12 @@ export const PRESETS = [
   {
     id: 'fast-motion', title: 'Fast motion (EuRoC)',
     query: 'source=V102',
-    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.08 %); set both to 1 and the predictions miss — blind frames, recoveries in 150 frames, NOT TRUSTED.',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.08 %); set both to 1 and the predictions miss — blind frames, recoveries in 154 frames, NOT TRUSTED.',
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
     query: 'source=V102&filter.linearization=standard&compare=filter.linearization:observability_constrained',
-    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 372 (2 % of frames inside the χ² band) and it states its scale 0.863 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 4.24 (88 % inside), scale 0.944 ± 34 %, the truth inside its 2σ on 100 % of frames.',
+    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 372 (2 % of frames inside the χ² band) and it states its scale 0.863 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 5 (88 % inside), scale 0.907 ± 34 %, the truth inside its 2σ on 100 % of frames.',
   },
   {
     id: 's3', title: 'Real tracks (s3 robot)',
