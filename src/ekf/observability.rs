@@ -99,6 +99,9 @@ pub fn unobservable_directions(state: &State, c: &Vector3<f64>) -> DMatrix<f64> 
 /// covariance is then not transported along them. Nothing is done when `to` equals `from` (the
 /// mean has not moved since the last transport). Returns whether anything was done.
 pub fn transport(p: &mut DMatrix<f64>, from: &DMatrix<f64>, to: &DMatrix<f64>) -> bool {
+    if from == to {
+        return false;
+    }
     let norms: Vec<f64> = from.column_iter().map(|c| c.norm()).collect();
     let longest = norms.iter().cloned().fold(0.0, f64::max);
     let keep: Vec<usize> = (0..from.ncols()).filter(|&j| norms[j] > 1e-9 * longest && norms[j] > 0.0).collect();
@@ -111,9 +114,6 @@ pub fn transport(p: &mut DMatrix<f64>, from: &DMatrix<f64>, to: &DMatrix<f64>) -
         return false;
     };
     let u = &to - &from; // n × k
-    if u.iter().all(|v| *v == 0.0) {
-        return false;
-    }
     let w = &from * gram_inv; // n × k, T = I + u wᵀ
     let a = &*p * &w; // P w
     let b = w.transpose() * &a; // wᵀ P w
