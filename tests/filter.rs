@@ -83,6 +83,40 @@ fn features_at_infinity_neither_break_the_update_nor_drag_the_camera() {
     }
 }
 
+#[test]
+fn no_inverse_depth_is_left_negative_after_an_update() {
+    // Points a million metres away: their ρ̂ scatter about 0 under the pixel noise. With
+    // `nonnegative_inverse_depth` (the default) no step leaves one below 0; without, some do.
+    let mut scene: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
+    let stars: Vec<serde_json::Value> = (0..40)
+        .map(|i| {
+            let az = (i as f64 / 40.0) * std::f64::consts::FRAC_PI_2;
+            serde_json::json!([1e6 * az.cos(), 1e6 * az.sin(), 1e5 * ((i % 5) as f64 - 2.0) * 0.06])
+        })
+        .collect();
+    scene["points"] = stars.into();
+    let text = scene.to_string();
+    let sim = simulate(&Scene::from_json(&text).unwrap());
+    let lowest = |on: bool| {
+        let mut config = Config::from_json(&text).unwrap();
+        config.filter.nonnegative_inverse_depth = on;
+        let mut slam = Slam::new(config.camera, config.filter);
+        let mut lowest = f64::INFINITY;
+        for f in sim.tracks.frames().take(200) {
+            slam.step(f.frame, f.observations).unwrap();
+            let s = slam.state();
+            for (i, feature) in s.features().iter().enumerate() {
+                if feature.kind == Parametrization::InverseDepth {
+                    lowest = lowest.min(s.feature_mean(i)[5]);
+                }
+            }
+        }
+        lowest
+    };
+    assert!(lowest(true) >= 0.0, "a ρ of {} after an update", lowest(true));
+    assert!(lowest(false) < 0.0, "without the projection no ρ went negative: the test shows nothing");
+}
+
 /// `examples/scenes/room-loop.json`: 1,000 frames once round the room.
 fn long_scene() -> String {
     example("room-loop")

@@ -111,9 +111,9 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 
 /// The verdict catches a failure that the run-wide checks miss (issue 21, point 4): on a held-out
 /// stretch of V1_01 (poses 1350–1949, not among the study's), noise seed 2, from the truth, the
-/// default filter loses itself in frames 43–72 (half the observations rejected, the accepted
-/// innovations 2.3 times what its covariance allows) and ends at 3 % Sim(3) ATE, with 7 % of
-/// the observations rejected over the run and a mean NIS/dof of 1.01 — the windowed innovation
+/// default filter loses itself in frames 47–76 (41 % of the observations rejected, the accepted
+/// innovations 1.6 times what its covariance allows) and ends at 7.8 % Sim(3) ATE, with 11 % of
+/// the observations rejected over the run and a mean NIS/dof of 1.06 — the windowed innovation
 /// test reports it not trusted, naming those frames. The runs of `check` above, all under 1 %,
 /// are trusted: no false alarm there.
 #[test]
@@ -133,8 +133,9 @@ fn the_verdict_reports_a_run_that_lost_itself() {
 /// The observability-constrained filter's covariance tells the truth about the scale on recorded
 /// motion (issue 21; README, "Honest uncertainty"): started from the truth, on the three EuRoC
 /// paths with noise seeds 1 and 2, the true scale lies within its 2σ on at least 90 % of every
-/// run's frames (the standard EKF: 0–57 %), the median over runs of the mean position NEES is at
-/// most 20 (measured 5.9; the standard EKF's 747), and every run stays under 1 % Sim(3) ATE.
+/// run's frames (the standard EKF: 0–3 %), the median over runs of the mean position NEES is at
+/// most 9, issue 21's target (measured 7.7; the standard EKF's 572), and every run stays under 1 %
+/// Sim(3) ATE.
 #[test]
 fn the_observability_constrained_filter_is_honest_about_its_scale() {
     let mut nees = Vec::new();
@@ -153,5 +154,5 @@ fn the_observability_constrained_filter_is_honest_about_its_scale() {
     }
     nees.sort_by(f64::total_cmp);
     let median = (nees[2] + nees[3]) / 2.0;
-    assert!(median <= 20.0, "median NEES {median:.1}\n{}", table.join("\n"));
+    assert!(median <= 9.0, "median NEES {median:.1}\n{}", table.join("\n"));
 }

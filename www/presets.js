@@ -12,7 +12,7 @@ export const PRESETS = [
   {
     id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
     query: 'source=room',
-    teaches: 'The same room with σ = 1 px (its defaults): the filter fits the noise as it expects (reprojection RMS 0.94 px, NIS/dof 0.98) and its error is as large as its P says (mean NEES 2.31, inside the band on 87 % of frames); the noise costs the path\'s shape little (Sim(3) ATE 0.12 % of its length against 0.02 % noise-free), and the scale holds (Sim(3) scale 1.004), so the raw error stays small too (1.5 cm at the end).',
+    teaches: 'The same room with σ = 1 px (its defaults): the filter fits the noise as it expects (reprojection RMS 0.94 px, NIS/dof 0.98) and its error is as large as its P says (mean NEES 2.33, inside the band on 92 % of frames); the noise costs the path\'s shape little (Sim(3) ATE 0.12 % of its length against 0.02 % noise-free), and the scale holds (Sim(3) scale 1.010), so the raw error stays small too (1.5 cm at the end).',
   },
   {
     id: 'fig6', title: 'Q and P at 0.007 (Fig. 6)',
@@ -22,12 +22,12 @@ export const PRESETS = [
   {
     id: 'wrong-focal', title: 'Wrong focal length',
     query: 'source=sample&camera.fx=400&camera.fy=400',
-    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.11 px against 0.92, and the run is trusted) but the path is wrong — position error 71 cm at the end against 7 cm, NEES in the thousands (7,259): a wrong camera is an error in the model, which no linearization makes honest.',
+    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.09 px against 0.93, and the run is trusted) but the path is wrong — position error 71 cm at the end against 7 cm, NEES in the thousands (5,601): a wrong camera is an error in the model, which no linearization makes honest.',
   },
   {
     id: 'outliers-gate', title: '10 % outliers, gate',
     query: 'source=room&corruption.outlier_fraction=0.1',
-    teaches: 'One observation in ten replaced by a random pixel, the χ² gate alone (the room\'s 13.8, RANSAC off): mismatches land far from their predictions, so the gate rejects them (red crosses, 1,158 in all) and the path holds.',
+    teaches: 'One observation in ten replaced by a random pixel, the χ² gate alone (the room\'s 13.8, RANSAC off): mismatches land far from their predictions, so the gate rejects them (red crosses, 1,165 in all) and the path holds.',
   },
   {
     id: 'outliers-ransac', title: '10 % outliers, RANSAC',
@@ -37,17 +37,17 @@ export const PRESETS = [
   {
     id: 'no-gate', title: '10 % outliers, no gate',
     query: 'source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null',
-    teaches: 'The same mismatches with neither the gate nor RANSAC: they go into the update, the filter loses the room within a few frames (reprojection RMS 180 px) and the run is NOT TRUSTED.',
+    teaches: 'The same mismatches with neither the gate nor RANSAC: they go into the update, the filter loses the room within a few frames (reprojection RMS 231 px) and the run is NOT TRUSTED.',
   },
   {
     id: 'fast-motion', title: 'Fast motion (EuRoC)',
     query: 'source=V102',
-    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.08 %); set both to 1 and the predictions miss — blind frames, recoveries in 154 frames, NOT TRUSTED.',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.08 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 289 frames, NOT TRUSTED.',
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
     query: 'source=V102&filter.linearization=standard&compare=filter.linearization:observability_constrained',
-    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 372 (2 % of frames inside the χ² band) and it states its scale 0.863 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 5 (88 % inside), scale 0.907 ± 34 %, the truth inside its 2σ on 100 % of frames.',
+    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.08 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 311 (1 % of frames inside the χ² band) and it states its scale 0.887 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 9.12 (60 % inside), scale 0.880 ± 34 %, the truth inside its 2σ on 100 % of frames.',
   },
   {
     id: 's3', title: 'Real tracks (s3 robot)',

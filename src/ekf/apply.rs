@@ -1,8 +1,11 @@
 //! The application of an update: one EKF or iterated-EKF update ([`super::update`]) with the
 //! chosen measurements, re-linearised at each iterate; the normalisation of `q` (with its Jacobian
-//! on `P`, [`State::normalize_quaternion`]); and the check that the state stayed finite.
+//! on `P`, [`State::normalize_quaternion`]); with `nonnegative_inverse_depth`, the projection of
+//! the mean onto `ρ ≥ 0` ([`State::project_inverse_depths`]); and the check that the state stayed
+//! finite.
 //!
 //! [`State::normalize_quaternion`]: super::state::State::normalize_quaternion
+//! [`State::project_inverse_depths`]: super::state::State::project_inverse_depths
 
 use super::measurement;
 use super::motion::{CAMERA_DIM, CameraState};
@@ -49,6 +52,9 @@ impl Slam {
         })?;
         if !ms.is_empty() {
             self.state.normalize_quaternion();
+            if self.config.nonnegative_inverse_depth {
+                self.state.project_inverse_depths();
+            }
         }
         if !self.state_is_finite() {
             return Err(SlamError::NonFinite { frame });

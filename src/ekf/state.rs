@@ -229,6 +229,22 @@ impl State {
         }
     }
 
+    /// Sets every negative inverse depth `ρ` of the mean to 0, the covariance unchanged: the
+    /// projection of the mean onto `ρ ≥ 0` one coordinate at a time (estimate projection with
+    /// the identity weight, which moves no other entry; Simon, IET CTA 2010). The truth lies in
+    /// that convex set, so the projected mean is never farther from it. Returns how many were set.
+    pub fn project_inverse_depths(&mut self) -> usize {
+        let mut count = 0;
+        for f in self.features.iter().filter(|f| f.kind == Parametrization::InverseDepth) {
+            let rho = &mut self.x[f.offset + 5];
+            if *rho < 0.0 {
+                *rho = 0.0;
+                count += 1;
+            }
+        }
+        count
+    }
+
     /// Appends new inverse-depth features initialised in `frame`, augmenting `P` with
     /// `P_yy = J_c P_cc J_cᵀ + J_z diag(σ_px², σ_px², σ_ρ²) J_zᵀ` and `P_y· = J_c P_c·`
     /// (Civera et al. 2008, eq. 10).
@@ -383,6 +399,22 @@ mod tests {
             velocity: Vector3::new(0.3, 0.0, 0.0),
             angular_velocity: Vector3::new(0.0, 0.1, 0.0),
         }
+    }
+
+    #[test]
+    fn negative_inverse_depths_are_set_to_zero_and_nothing_else_moves() {
+        let mut s = state_with_features();
+        s.restructure(&[Fate::Keep, Fate::Convert, Fate::Keep]);
+        let (a, b, xyz) = (s.features()[0].offset + 5, s.features()[2].offset + 5, s.features()[1].offset);
+        s.x[a] = -0.2;
+        s.x[b] = 0.4;
+        s.x[xyz + 2] = -3.0; // an XYZ point may lie at a negative coordinate
+        let (x, p) = (s.x.clone(), s.p.clone());
+        assert_eq!(s.project_inverse_depths(), 1);
+        assert_eq!(s.x[a], 0.0);
+        assert!((0..x.len()).filter(|&i| i != a).all(|i| s.x[i] == x[i]), "only the negative ρ moves");
+        assert_eq!(s.p, p, "the covariance is unchanged");
+        assert_eq!(s.project_inverse_depths(), 0);
     }
 
     fn state_with_features() -> State {

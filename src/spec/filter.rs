@@ -141,6 +141,17 @@ crate::params! {
         second_order_noise: bool = false;
             range Range::ANY, label "second-order noise", unit "", basic false,
             hint "add to each inverse-depth measurement's noise the covariance of its bilinear ρ·(anchor − camera) term, less its part along the unobservable scale";
+        /// After each update, set every negative inverse depth `ρ` to 0 (see
+        /// `crate::ekf::state::State::project_inverse_depths`): no point lies beyond infinity.
+        /// The mean is projected onto `ρ ≥ 0` one coordinate at a time, the covariance unchanged
+        /// (estimate projection with the identity weight; Simon, "Kalman filtering with state
+        /// constraints", IET CTA 2010). One frame's parallax under pixel noise scatters young
+        /// features' `ρ̂` past zero, and the next updates' Jacobians, taken there, credit the
+        /// camera's translation with information it does not have. Default on (README, "Honest
+        /// uncertainty").
+        nonnegative_inverse_depth: bool = true;
+            range Range::ANY, label "non-negative inverse depth", unit "", basic false,
+            hint "after each update, set every negative inverse depth ρ to 0 (no point lies beyond infinity): the Jacobians are then not taken at impossible depths";
         /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010) after the gate; on by
         /// default (with the larger process noise the gate is a search region, and RANSAC keeps
         /// a real tracker's mismatches out). `null` turns it off; an object sets its fields.
@@ -313,7 +324,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 25);
+        assert_eq!(keys.len(), 26);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");

@@ -1981,9 +1981,9 @@ async function main() {
         rows[preset.id] = await toEnd(() => page.click(`#preset-list a[data-preset="${preset.id}"]`));
       }
       // The runs the sentences compare with: the sample tracks with their own focal length, and
-      // the fast flight with σ_a = σ_α = 1 ("set both to 1").
+      // the fast flight with σ_a = σ_α = 0.5 ("set both to 0.5").
       const other = {};
-      for (const [id, query] of [['sample', 'source=sample'], ['slow', 'source=V102&filter.linear_accel_std=1&filter.angular_accel_std=1']]) {
+      for (const [id, query] of [['sample', 'source=sample'], ['slow', 'source=V102&filter.linear_accel_std=0.5&filter.angular_accel_std=0.5']]) {
         await page.goto(`${base}/?${query}`);
         await page.selectOption('#speed', 'max');
         await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.state === 'done' && d.frames === d.total; }, null, { timeout: 120000 });
@@ -2019,7 +2019,7 @@ async function main() {
       assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
       // The lessons: noise-free far below the band, σ = 1 consistent; the wrong focal length
       // trusted but in the thousands; the gate and RANSAC each keep the outliers out and hold the
-      // path, without either the run is lost; the fast flight holds and, with σ = 1, is not trusted.
+      // path, without either the run is lost; the fast flight holds and, with σ = 0.5, is not trusted.
       const health = (row) => row.health;
       assert(Number(nees(r['noise-free'])) < 0.22 && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
       assert(health(r['wrong-focal']) === 'trusted' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
@@ -2027,7 +2027,7 @@ async function main() {
       assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
       assert(health(r['outliers-ransac']) === 'trusted' && ransac[0] === 0 && ransac[1] > 0 && parseFloat(sim3(r['outliers-ransac'])) < 0.5, `RANSAC alone: ${health(r['outliers-ransac'])}, ${ransac}, Sim(3) ${sim3(r['outliers-ransac'])}`);
       assert(health(r['no-gate']) === 'NOT TRUSTED' && num(r['no-gate'], 'reprojection RMS') > 100, `no gate: ${health(r['no-gate'])}, RMS ${r['no-gate']['reprojection RMS']}`);
-      assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 1 ${JSON.stringify(other.slow)}`);
+      assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 0.5 ${JSON.stringify(other.slow)}`);
       assert(problems.length === before, problems.slice(before).join('; '));
       return Object.entries(quotes).map(([id, qs]) => `${id}: ${qs.length ? qs.join(', ') : health(r[id])}`).join('; ');
     });
