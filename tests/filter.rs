@@ -117,6 +117,33 @@ fn no_inverse_depth_is_left_negative_after_an_update() {
     assert!(lowest(false) < 0.0, "without the projection no ρ went negative: the test shows nothing");
 }
 
+#[test]
+fn the_joint_test_skips_ransac_on_clean_tracks_but_not_on_mismatches() {
+    // The room with 1-point RANSAC and no gate, so that RANSAC alone faces the mismatches.
+    let run = |outliers: bool, joint_test: Option<f64>| {
+        let mut scene: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
+        scene["filter"]["ransac"] = serde_json::json!({ "joint_test": joint_test });
+        scene["filter"]["gate_chi2"] = serde_json::Value::Null;
+        if outliers {
+            scene["outliers"] = serde_json::json!({"fraction": 0.1, "seed": 3});
+        }
+        let (_, out) = run_scene(&scene.to_string());
+        assert!(out.failure.is_none(), "{:?}", out.failure);
+        let m = &out.report.metrics;
+        (m.rejected_by_ransac, 100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap())
+    };
+    // Clean tracks: RANSAC's threshold drops good measurements that the joint test keeps.
+    let (always, _) = run(false, None);
+    let (tested, ate) = run(false, Some(0.99));
+    assert!(always > 0 && tested < always / 4, "RANSAC rejected {always} always, {tested} after the joint test");
+    assert!(ate < 1.0, "clean, joint test: Sim(3) ATE {ate:.2} %");
+    // One observation in ten a mismatch: the joint test fails, RANSAC runs and keeps them out.
+    let (rejected, ate) = run(true, Some(0.99));
+    let (rejected_always, _) = run(true, None);
+    assert!(rejected > rejected_always / 2, "mismatches: RANSAC rejected {rejected} (always: {rejected_always})");
+    assert!(ate < 1.0, "mismatches, joint test: Sim(3) ATE {ate:.2} %");
+}
+
 /// `examples/scenes/room-loop.json`: 1,000 frames once round the room.
 fn long_scene() -> String {
     example("room-loop")

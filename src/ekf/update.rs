@@ -134,6 +134,36 @@ pub fn innovation_covariances(
         .collect()
 }
 
+/// The joint NIS `νᵀ S⁻¹ ν` of the measurements `subset` (indices into `ms`, whose `P Hᵀ` the
+/// last [`innovation_covariances`] call left in `ws`), with `S` their joint innovation covariance;
+/// `None` when `S` is not positive definite.
+pub fn joint_nis(ws: &Workspace, n: usize, ms: &[Measurement], subset: &[usize], pixel_var: f64) -> Option<f64> {
+    let k = 2 * subset.len();
+    let rows: Vec<HRow> = subset.iter().flat_map(|&i| [HRow::of(&ms[i], 0), HRow::of(&ms[i], 1)]).collect();
+    let mut s = DMatrix::zeros(k, k);
+    let mut nu = DVector::zeros(k);
+    for (c, &j) in subset.iter().enumerate() {
+        let v = ms[j].innovation();
+        nu[2 * c] = v.x;
+        nu[2 * c + 1] = v.y;
+        for b in 0..2 {
+            let col = &ws.b[(2 * j + b) * n..(2 * j + b + 1) * n];
+            for (r, row) in rows.iter().enumerate() {
+                s[(r, 2 * c + b)] = row.dot(col);
+            }
+        }
+        for a in 0..2 {
+            for b in 0..2 {
+                s[(2 * c + a, 2 * c + b)] += ms[j].extra_noise[(a, b)] + if a == b { pixel_var } else { 0.0 };
+            }
+        }
+    }
+    let s = (&s + s.transpose()) * 0.5;
+    let l = Cholesky::new(s)?;
+    let w = l.l().solve_lower_triangular(&nu)?;
+    Some(w.norm_squared())
+}
+
 /// Keeps in `ws` the `P Hᵀ` columns of the measurements `kept` (ascending indices into those of
 /// the last [`innovation_covariances`] call), in that order, so that an update with that subset
 /// reuses them (`pht_ready`) instead of computing them again: each column depends only on its own
@@ -540,6 +570,42 @@ mod tests {
         update(&mut a, &ms, 0.5, &mut ws, true).unwrap();
         update(&mut b, &ms, 0.5, &mut Workspace::default(), false).unwrap();
         assert_eq!(a.x, b.x);
+    }
+
+    #[test]
+    fn the_joint_nis_of_a_subset_is_the_dense_one() {
+        let s0 = state(6);
+        let ms: Vec<Measurement> = (0..6)
+            .map(|i| {
+                let kind = if i % 2 == 1 { Parametrization::Xyz } else { Parametrization::InverseDepth };
+                let mut m = measurement(i, 13 + 6 * i as usize, kind, 0.7 + i as f64);
+                m.extra_noise = Matrix2::new(0.2, 0.05, 0.05, 0.1) * f64::from(i);
+                m
+            })
+            .collect();
+        let mut ws = Workspace::default();
+        innovation_covariances(&s0, &ms, 0.5, &mut ws);
+        let subset = [1, 2, 4];
+        let picked: Vec<Measurement> = subset.iter().map(|&i| ms[i]).collect();
+        let var = 0.5;
+        // The dense NIS with each measurement's extra noise on its block.
+        let n = s0.dim();
+        let k = 2 * picked.len();
+        let mut h = DMatrix::zeros(k, n);
+        let mut nu = DVector::zeros(k);
+        let mut r = DMatrix::identity(k, k) * var;
+        for (i, m) in picked.iter().enumerate() {
+            h.view_mut((2 * i, 0), (2, 7)).copy_from(&m.d_camera);
+            h.view_mut((2 * i, m.offset), (2, m.dim())).copy_from(&m.d_feature.columns(0, m.dim()));
+            nu.rows_mut(2 * i, 2).copy_from(&m.innovation());
+            let block = r.view((2 * i, 2 * i), (2, 2)) + m.extra_noise;
+            r.view_mut((2 * i, 2 * i), (2, 2)).copy_from(&block);
+        }
+        let s_mat = &h * &s0.p * h.transpose() + r;
+        let expected = (nu.transpose() * s_mat.try_inverse().unwrap() * &nu)[0];
+        let got = joint_nis(&ws, n, &ms, &subset, var).unwrap();
+        assert!((got - expected).abs() < 1e-9 * expected, "joint NIS {got} vs {expected}");
+        assert_eq!(joint_nis(&ws, n, &ms, &subset, -1e6), None, "an indefinite S");
     }
 
     #[test]

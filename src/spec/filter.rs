@@ -232,6 +232,17 @@ crate::params! {
         seed: u64 = 0;
             range Range::ANY, label "RANSAC seed", unit "", basic false,
             hint "of the hypothesis draws, mixed with the frame number";
+        /// Before the hypotheses, test the gated measurements jointly: when their joint NIS
+        /// `νᵀ S⁻¹ ν` (2m dof, `S` their joint innovation covariance) is below its χ² quantile at
+        /// this probability, they agree with the prediction as a whole and update at once, without
+        /// RANSAC (`None`, the default: RANSAC in every frame). RANSAC's second update takes only
+        /// the high-innovation measurements that agree with the state after the first, so it
+        /// drops exactly those that say the prediction was wrong; on tracks without mismatches
+        /// the test keeps them (README, "Honest uncertainty"), but a real tracker's mild
+        /// mismatches pass it when `pixel_std` is generous.
+        joint_test: Option<f64> = None;
+            range Range::OPEN_UNIT, label "joint test", unit "", basic false, null "RANSAC in every frame", suggest 0.99,
+            hint "skip RANSAC in a frame whose gated measurements pass a joint χ² test at this probability (0 < p < 1), and update with them all";
     }
 }
 

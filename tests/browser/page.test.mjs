@@ -606,7 +606,7 @@ async function main() {
     const ransac = GROUPS.find((g) => g.group === 'ransac').fields;
     const plain = schema.filter((f) => f.kind !== 'section');
     assert(JSON.stringify(filter.map((f) => f.key)) === JSON.stringify(plain.map((f) => f.key)), `filter fields ${filter.map((f) => f.key)}`);
-    assert(ransac[0].key === 'enabled' && ransac.slice(1).map((f) => f.key).join() === 'threshold,probability,max_hypotheses,seed', `RANSAC fields ${ransac.map((f) => f.key)}`);
+    assert(ransac[0].key === 'enabled' && ransac.slice(1).map((f) => f.key).join() === 'threshold,probability,max_hypotheses,seed,joint_test', `RANSAC fields ${ransac.map((f) => f.key)}`);
     // The defaults are the ones the library fills in for a config without a filter section.
     const parsed = wasm.parseConfig(JSON.stringify({ camera: PLAIN_CAMERA }), 'plain.json');
     assert(parsed.pixelStd === FILTER_DEFAULTS.pixel_std && parsed.gateChi2 === FILTER_DEFAULTS.gate_chi2 && parsed.fps === FILTER_DEFAULTS.fps, `parseConfig ${JSON.stringify(parsed)}, defaults ${JSON.stringify(FILTER_DEFAULTS)}`);
