@@ -2,8 +2,8 @@
 //!
 //! The room and the corridor with 0, 10, 30 and 50 % of the observations replaced by uniform
 //! pixels (`"outliers"` in the scene), filtered from the truth with no rejection, the χ² gate
-//! (5.9915), the gate followed by 1-point RANSAC (all three over the scene's tuned `"filter"`
-//! section), and the default filter (the scene's section removed). For each: the mean Sim(3) ATE over the seeds
+//! (5.9915), the gate followed by 1-point RANSAC in every frame (`"joint_test": null`; all three
+//! over the scene's tuned `"filter"` section), and the default filter (the scene's section removed). For each: the mean Sim(3) ATE over the seeds
 //! (as a percentage of the trajectory length), the share of the outliers (of features in the state)
 //! that the update used, the share of the inliers it rejected, and the median time per step.
 
@@ -80,7 +80,7 @@ fn main() {
     let methods = [
         ("no rejection", r#"{"gate_chi2": null}"#),
         ("χ² gate", r#"{"gate_chi2": 5.9915}"#),
-        ("1-point RANSAC", r#"{"gate_chi2": 5.9915, "ransac": {}}"#),
+        ("1-point RANSAC", r#"{"gate_chi2": 5.9915, "ransac": {"joint_test": null}}"#),
         ("defaults", DEFAULTS),
     ];
     println!("{seeds} seeds per line (noise seeds 0..{seeds}, outlier seeds 1000..)\n");

@@ -38,11 +38,31 @@ pub enum Isa {
     Simd128,
 }
 
+/// The family in use, chosen once: [`Isa::choose`]'s, or else the fastest this machine runs.
+static IN_USE: OnceLock<Isa> = OnceLock::new();
+
 impl Isa {
-    /// The fastest family this machine (or this wasm build) runs, detected once.
+    /// The family the products use: the one [`Isa::choose`] set, or else the fastest this machine
+    /// (or this wasm build) runs, detected once.
     pub fn detected() -> Isa {
-        static DETECTED: OnceLock<Isa> = OnceLock::new();
-        *DETECTED.get_or_init(|| *Isa::available().last().expect("the scalar kernel is always there"))
+        *IN_USE.get_or_init(|| *Isa::available().last().expect("the scalar kernel is always there"))
+    }
+
+    /// Makes `isa` the family of every product from now on, for the whole process: the scalar
+    /// one gives, natively, the bits the wasm build gives (no fused multiply-add, the same
+    /// order of sums), so that a native run reproduces the page's exactly. Refused when `isa`
+    /// does not run here, or when the products have already used another family.
+    pub fn choose(isa: Isa) -> Result<(), String> {
+        if !Isa::available().contains(&isa) {
+            return Err(format!("the {} kernels do not run on this machine", isa.name()));
+        }
+        let in_use = *IN_USE.get_or_init(|| isa);
+        if in_use == isa { Ok(()) } else { Err(format!("the {} kernels are already in use", in_use.name())) }
+    }
+
+    /// The family named `name` ([`Isa::name`]'s names).
+    pub fn from_name(name: &str) -> Option<Isa> {
+        [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Simd128].into_iter().find(|i| i.name() == name)
     }
 
     /// Every family this machine runs, slowest first (the scalar one first).
@@ -967,6 +987,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_family_is_named_as_printed_and_one_that_does_not_run_here_is_refused() {
+        for isa in [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Simd128] {
+            assert_eq!(Isa::from_name(isa.name()), Some(isa));
+        }
+        assert_eq!(Isa::from_name("sse9"), None);
+        // Refused before anything is set, so that the other tests keep the detected family.
+        let missing = [Isa::Avx2, Isa::Avx512, Isa::Simd128].into_iter().find(|i| !Isa::available().contains(i));
+        if let Some(isa) = missing {
+            assert!(Isa::choose(isa).unwrap_err().contains("do not run on this machine"));
+        }
+        assert_eq!(Isa::choose(Isa::detected()), Ok(()), "the family in use can be chosen again");
     }
 
     #[test]

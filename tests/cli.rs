@@ -207,6 +207,35 @@ fn map_all_lists_every_feature_once() {
 }
 
 #[test]
+fn kernel_chooses_the_update_kernels_and_refuses_a_wrong_name() {
+    // `--kernel scalar` (before or after the subcommand) runs; the scalar and the detected
+    // kernels sum in the same order, so the two trajectories agree to rounding, not beyond.
+    let dir = scratch("kernel");
+    let (t, _, _) = simulated_room(&dir);
+    let trajectory = |args: &[&str], name: &str| {
+        let out = dir.join(name);
+        let mut all = args.to_vec();
+        all.extend(["run", s(&t), "--config"]);
+        let config = example("room");
+        all.push(&config);
+        all.extend(["--trajectory", s(&out)]);
+        let o = monoslam(&all);
+        assert!(o.status.success(), "{}", stderr(&o));
+        monoslam::formats::tum::parse_tum(&std::fs::read_to_string(&out).unwrap()).unwrap()
+    };
+    let fast = trajectory(&[], "fast.tum");
+    let scalar = trajectory(&["--kernel", "scalar"], "scalar.tum");
+    assert_eq!(fast.len(), scalar.len());
+    for (a, b) in fast.iter().zip(&scalar) {
+        let d = (a.pose.position - b.pose.position).norm();
+        assert!(d <= 1e-9 * a.pose.position.norm().max(1.0), "frame at {}: {d} m apart", a.timestamp);
+    }
+    let o = monoslam(&["run", s(&t), "--config", &example("room"), "--kernel", "sse9"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--kernel: expected scalar, avx2+fma or avx512f, found \"sse9\""), "{}", stderr(&o));
+}
+
+#[test]
 fn run_without_truth_reports_nulls() {
     let dir = scratch("run-no-truth");
     let (t, _, _) = simulated_room(&dir);

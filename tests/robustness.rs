@@ -111,9 +111,9 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 
 /// The verdict catches a failure that the run-wide checks miss (issue 21, point 4): on a held-out
 /// stretch of V1_01 (poses 1350–1949, not among the study's), noise seed 2, from the truth, the
-/// default filter loses itself in frames 47–76 (41 % of the observations rejected, the accepted
-/// innovations 1.6 times what its covariance allows) and ends at 7.8 % Sim(3) ATE, with 11 % of
-/// the observations rejected over the run and a mean NIS/dof of 1.06 — the windowed innovation
+/// default filter loses itself in frames 47–76 (44 % of the observations rejected, the accepted
+/// innovations' NIS/dof 1.43 against a bound of 1.13) and ends at 6.5 % Sim(3) ATE, with 8.2 % of
+/// the observations rejected over the run and a mean NIS/dof of 1.10 — the windowed innovation
 /// test reports it not trusted, naming those frames. The runs of `check` above, all under 1 %,
 /// are trusted: no false alarm there.
 #[test]
@@ -134,8 +134,8 @@ fn the_verdict_reports_a_run_that_lost_itself() {
 /// motion (issue 21; README, "Honest uncertainty"): started from the truth, on the three EuRoC
 /// paths with noise seeds 1 and 2, the true scale lies within its 2σ on at least 90 % of every
 /// run's frames (the standard EKF: 0–3 %), the median over runs of the mean position NEES is at
-/// most 9, issue 21's target (measured 7.7; the standard EKF's 572), and every run stays under 1 %
-/// Sim(3) ATE.
+/// most 9 and no run's above 50, issue 21's targets (measured 4.5, at most 20.2; the standard EKF's
+/// median 572), and every run stays under 1 % Sim(3) ATE.
 #[test]
 fn the_observability_constrained_filter_is_honest_about_its_scale() {
     let mut nees = Vec::new();
@@ -155,4 +155,5 @@ fn the_observability_constrained_filter_is_honest_about_its_scale() {
     nees.sort_by(f64::total_cmp);
     let median = (nees[2] + nees[3]) / 2.0;
     assert!(median <= 9.0, "median NEES {median:.1}\n{}", table.join("\n"));
+    assert!(nees[5] <= 50.0, "a run's mean NEES is {:.1}\n{}", nees[5], table.join("\n"));
 }

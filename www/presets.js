@@ -42,17 +42,17 @@ export const PRESETS = [
   {
     id: 'fast-motion', title: 'Fast motion (EuRoC)',
     query: 'source=V102',
-    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.08 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 289 frames, NOT TRUSTED.',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.06 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 288 frames, NOT TRUSTED.',
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
     query: 'source=V102&filter.linearization=standard&compare=filter.linearization:observability_constrained',
-    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.08 % and 0.08 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 311 (1 % of frames inside the χ² band) and it states its scale 0.887 to ±1.0 %, the truth inside its 2σ on 3 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 9.12 (60 % inside), scale 0.880 ± 34 %, the truth inside its 2σ on 100 % of frames.',
+    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.06 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 611 (1 % of frames inside the χ² band) and it states its scale 0.835 to ±1.1 %, the truth inside its 2σ on 2 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 5.68 (85 % inside), scale 1.133 ± 35 %, the truth inside its 2σ on 100 % of frames.',
   },
   {
     id: 's3', title: 'Real tracks (s3 robot)',
-    query: 'source=s3&filter.pixel_std=1.5',
-    teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; R = 1.5 px as in examples/filters/s3.json): the estimated path is a straight line and the reprojection RMS about 0.6 px.',
+    query: 'source=s3',
+    teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; the defaults, as in examples/filters/s3.json: R = 1 px and the 95 % gate): the estimated path is a straight line and the reprojection RMS about 0.5 px.',
   },
 ];
 

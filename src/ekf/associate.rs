@@ -14,7 +14,7 @@ use super::motion::{CAMERA_DIM, CameraState};
 use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::{Slam, SlamError};
 use super::update::{self, Measurement};
-use crate::metrics::chi2::{CHI2_95_2DOF, chi2_quantile};
+use crate::metrics::chi2::CHI2_95_2DOF;
 use crate::rng::Rng;
 use nalgebra::Matrix2;
 
@@ -115,13 +115,14 @@ impl Slam {
         })
     }
 
-    /// Whether RANSAC's `joint_test` is set and the gated measurements pass it: their joint NIS
-    /// (from the gate's `P Hᵀ` in the workspace) below its χ² quantile at that probability.
+    /// Whether RANSAC's `joint_test` is set and the gated measurements pass it at that
+    /// probability ([`update::joint_test`] from the gate's `P Hᵀ` in the workspace;
+    /// [`update::JointTest::passes`]).
     fn jointly_compatible(&self, candidates: &[Measurement], gated: &[usize], ransac: &RansacConfig) -> bool {
         let Some(p) = ransac.joint_test else { return false };
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
-        update::joint_nis(&self.workspace, self.state.dim(), candidates, gated, pixel_var)
-            .is_some_and(|nis| nis <= chi2_quantile(p, (2 * gated.len()) as f64))
+        update::joint_test(&self.workspace, self.state.dim(), candidates, gated, pixel_var)
+            .is_some_and(|t| t.passes(p, gated.len()))
     }
 
     /// 1-point RANSAC (Civera, Grasa, Davison & Montiel, JFR 2010, Alg. 1) over the gated

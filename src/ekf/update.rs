@@ -134,10 +134,35 @@ pub fn innovation_covariances(
         .collect()
 }
 
-/// The joint NIS `νᵀ S⁻¹ ν` of the measurements `subset` (indices into `ms`, whose `P Hᵀ` the
-/// last [`innovation_covariances`] call left in `ws`), with `S` their joint innovation covariance;
+/// The joint test of the measurements `subset` (indices into `ms`, whose `P Hᵀ` the last
+/// [`innovation_covariances`] call left in `ws`), with `S` their joint innovation covariance;
 /// `None` when `S` is not positive definite.
-pub fn joint_nis(ws: &Workspace, n: usize, ms: &[Measurement], subset: &[usize], pixel_var: f64) -> Option<f64> {
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointTest {
+    /// The joint NIS `νᵀ S⁻¹ ν` (χ² with `2 m` dof when the filter is consistent).
+    pub nis: f64,
+    /// The largest leave-one-out statistic `tᵢ = gᵢᵀ [(S⁻¹)ᵢᵢ]⁻¹ gᵢ` over the measurements, with
+    /// `g = S⁻¹ ν` and `gᵢ`, `(S⁻¹)ᵢᵢ` measurement `i`'s 2 rows and 2×2 block: the NIS of
+    /// measurement `i` against the prediction updated with all the others (Baarda's w-test in
+    /// two dimensions; χ² with 2 dof for each good measurement). One mismatch among many barely
+    /// moves the joint NIS, but stands out here once the others have pinned the state.
+    pub max_leave_one_out: f64,
+}
+
+impl JointTest {
+    /// Whether the `m` measurements pass at probability `p`: the joint NIS below the χ² quantile
+    /// at `p` with `2m` dof, and every leave-one-out NIS below the 2-dof quantile at
+    /// `1 − (1 − p)/m` (Bonferroni over the `m` measurements), so that a consistent frame fails
+    /// either part with probability ≲ 2(1 − p).
+    pub fn passes(&self, p: f64, m: usize) -> bool {
+        // The 2-dof χ² quantile in closed form: −2 ln(1 − q).
+        let each = -2.0 * libm::log((1.0 - p) / m as f64);
+        self.nis <= crate::metrics::chi2::chi2_quantile(p, 2.0 * m as f64) && self.max_leave_one_out <= each
+    }
+}
+
+/// [`JointTest`] of `subset`: `S` built from the `P Hᵀ` columns in `ws`, `O(m² n + m³)`.
+pub fn joint_test(ws: &Workspace, n: usize, ms: &[Measurement], subset: &[usize], pixel_var: f64) -> Option<JointTest> {
     let k = 2 * subset.len();
     let rows: Vec<HRow> = subset.iter().flat_map(|&i| [HRow::of(&ms[i], 0), HRow::of(&ms[i], 1)]).collect();
     let mut s = DMatrix::zeros(k, k);
@@ -160,8 +185,16 @@ pub fn joint_nis(ws: &Workspace, n: usize, ms: &[Measurement], subset: &[usize],
     }
     let s = (&s + s.transpose()) * 0.5;
     let l = Cholesky::new(s)?;
-    let w = l.l().solve_lower_triangular(&nu)?;
-    Some(w.norm_squared())
+    let g = l.solve(&nu);
+    let s_inv = l.inverse();
+    let mut max_leave_one_out: f64 = 0.0;
+    for c in 0..subset.len() {
+        let block = s_inv.fixed_view::<2, 2>(2 * c, 2 * c).into_owned();
+        let gi = g.fixed_rows::<2>(2 * c).into_owned();
+        let t = block.try_inverse().map(|b| gi.dot(&(b * gi)))?;
+        max_leave_one_out = max_leave_one_out.max(t);
+    }
+    Some(JointTest { nis: nu.dot(&g), max_leave_one_out })
 }
 
 /// Keeps in `ws` the `P Hᵀ` columns of the measurements `kept` (ascending indices into those of
@@ -573,7 +606,7 @@ mod tests {
     }
 
     #[test]
-    fn the_joint_nis_of_a_subset_is_the_dense_one() {
+    fn the_joint_test_of_a_subset_is_the_dense_one() {
         let s0 = state(6);
         let ms: Vec<Measurement> = (0..6)
             .map(|i| {
@@ -601,11 +634,60 @@ mod tests {
             let block = r.view((2 * i, 2 * i), (2, 2)) + m.extra_noise;
             r.view_mut((2 * i, 2 * i), (2, 2)).copy_from(&block);
         }
-        let s_mat = &h * &s0.p * h.transpose() + r;
-        let expected = (nu.transpose() * s_mat.try_inverse().unwrap() * &nu)[0];
-        let got = joint_nis(&ws, n, &ms, &subset, var).unwrap();
-        assert!((got - expected).abs() < 1e-9 * expected, "joint NIS {got} vs {expected}");
-        assert_eq!(joint_nis(&ws, n, &ms, &subset, -1e6), None, "an indefinite S");
+        let s_mat = &h * &s0.p * h.transpose() + &r;
+        let expected = (nu.transpose() * s_mat.clone().try_inverse().unwrap() * &nu)[0];
+        let got = joint_test(&ws, n, &ms, &subset, var).unwrap();
+        assert!((got.nis - expected).abs() < 1e-9 * expected, "joint NIS {} vs {expected}", got.nis);
+        // Leave-one-out, the long way: update the state with all the others (dense EKF), then
+        // the NIS of the one left out against that state.
+        let loo = (0..picked.len())
+            .map(|i| {
+                let others: Vec<usize> = (0..k).filter(|&r| r / 2 != i).collect();
+                let mine = [2 * i, 2 * i + 1];
+                let h_o = h.select_rows(&others);
+                let s_o = &h_o * &s0.p * h_o.transpose() + r.select_rows(&others).select_columns(&others);
+                let gain = &s0.p * h_o.transpose() * s_o.try_inverse().unwrap();
+                let p_o = &s0.p - &gain * &h_o * &s0.p;
+                let dx = &gain * nu.select_rows(&others);
+                let h_i = h.select_rows(&mine);
+                let nu_i = nu.select_rows(&mine) - &h_i * dx;
+                let s_i = &h_i * &p_o * h_i.transpose() + r.select_rows(&mine).select_columns(&mine);
+                (nu_i.transpose() * s_i.try_inverse().unwrap() * &nu_i)[0]
+            })
+            .fold(0.0, f64::max);
+        assert!(loo > 0.1, "the test must see something: {loo}");
+        assert!((got.max_leave_one_out - loo).abs() < 1e-9 * loo, "leave-one-out {} vs {loo}", got.max_leave_one_out);
+        assert_eq!(joint_test(&ws, n, &ms, &subset, -1e6), None, "an indefinite S");
+    }
+
+    #[test]
+    fn one_mismatch_among_many_fails_the_leave_one_out_part_not_the_joint_nis() {
+        let s0 = state(20);
+        let mut ms: Vec<Measurement> = (0..20)
+            .map(|i| measurement(i, 13 + 6 * i as usize, Parametrization::InverseDepth, 0.3 + i as f64))
+            .collect();
+        for m in &mut ms {
+            m.z = m.h; // every innovation zero…
+        }
+        let mut ws = Workspace::default();
+        let all: Vec<usize> = (0..20).collect();
+        innovation_covariances(&s0, &ms, 0.5, &mut ws);
+        let clean = joint_test(&ws, s0.dim(), &ms, &all, 0.5).unwrap();
+        assert_eq!((clean.nis, clean.max_leave_one_out), (0.0, 0.0));
+        assert!(clean.passes(0.99, 20));
+        // …but one, shifted until its NIS is 30: with the others at zero its leave-one-out NIS is
+        // the joint NIS, under the 40-dof quantile (63.7) and over the Bonferroni bound (15.2).
+        let one = {
+            let mut shifted = ms.clone();
+            shifted[7].z += Vector2::new(1.0, 0.5);
+            let t = joint_test(&ws, s0.dim(), &shifted, &all, 0.5).unwrap();
+            let k = (30.0 / t.nis).sqrt();
+            shifted[7].z = ms[7].h + Vector2::new(1.0, 0.5) * k;
+            joint_test(&ws, s0.dim(), &shifted, &all, 0.5).unwrap()
+        };
+        assert!((one.nis - 30.0).abs() < 1e-9 && (one.max_leave_one_out - 30.0).abs() < 1e-9, "{one:?}");
+        assert!(one.nis <= crate::metrics::chi2::chi2_quantile(0.99, 40.0), "the joint NIS alone lets it in");
+        assert!(!one.passes(0.99, 20), "the leave-one-out part does not");
     }
 
     #[test]

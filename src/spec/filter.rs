@@ -232,17 +232,20 @@ crate::params! {
         seed: u64 = 0;
             range Range::ANY, label "RANSAC seed", unit "", basic false,
             hint "of the hypothesis draws, mixed with the frame number";
-        /// Before the hypotheses, test the gated measurements jointly: when their joint NIS
-        /// `νᵀ S⁻¹ ν` (2m dof, `S` their joint innovation covariance) is below its χ² quantile at
-        /// this probability, they agree with the prediction as a whole and update at once, without
-        /// RANSAC (`None`, the default: RANSAC in every frame). RANSAC's second update takes only
-        /// the high-innovation measurements that agree with the state after the first, so it
-        /// drops exactly those that say the prediction was wrong; on tracks without mismatches
-        /// the test keeps them (README, "Honest uncertainty"), but a real tracker's mild
-        /// mismatches pass it when `pixel_std` is generous.
-        joint_test: Option<f64> = None;
+        /// Before the hypotheses, test the gated measurements jointly at this probability `p`
+        /// (default 0.99; `None`: RANSAC in every frame): when their joint NIS `νᵀ S⁻¹ ν` (2m dof,
+        /// `S` their joint innovation covariance) is below its χ² quantile at `p` and each one's
+        /// leave-one-out NIS (against the prediction updated with all the others) below the 2-dof
+        /// quantile at `1 − (1 − p)/m`, they agree with the prediction and update at once,
+        /// without RANSAC (see `crate::ekf::update::JointTest`). RANSAC's second update takes
+        /// only the high-innovation measurements that agree with the state after the first, so
+        /// it drops exactly those that say the prediction was wrong: on tracks without
+        /// mismatches that made the filter overconfident (README, "Honest uncertainty"). The test
+        /// is as good as `pixel_std`: set generously to cover a tracker's slow drift (1.5 px for
+        /// s3's 0.5 px of jitter), it lets the drift in.
+        joint_test: Option<f64> = Some(0.99);
             range Range::OPEN_UNIT, label "joint test", unit "", basic false, null "RANSAC in every frame", suggest 0.99,
-            hint "skip RANSAC in a frame whose gated measurements pass a joint χ² test at this probability (0 < p < 1), and update with them all";
+            hint "skip RANSAC in a frame whose gated measurements pass a joint χ² test and a leave-one-out test at this probability (0 < p < 1), and update with them all";
     }
 }
 

@@ -161,13 +161,15 @@ function numbersDifference(a, b, rel = 1e-9) {
 }
 
 /** `monoslam run` with the native build (into a fresh DIR): its trajectory and map-all files,
- * or null when the binary has not been built. */
+ * or null when the binary has not been built. With the scalar kernels (`--kernel scalar`): no
+ * fused multiply-add, as in wasm (over s3's 720 frames the positions then part by 9·10⁻¹⁰
+ * relative at most, against 1.2·10⁻⁹ with the x86 kernels' fused ones). */
 async function nativeRun(args, dir) {
   if (!existsSync(NATIVE)) return null;
   rmSync(dir, { recursive: true, force: true });
   await mkdir(dir, { recursive: true });
   const [tum, map] = [path.join(dir, 'estimate.tum'), path.join(dir, 'map.txt')];
-  const r = spawnSync(NATIVE, ['run', ...args, '--trajectory', tum, '--map-all', map], { encoding: 'utf8', timeout: 60000 });
+  const r = spawnSync(NATIVE, ['run', '--kernel', 'scalar', ...args, '--trajectory', tum, '--map-all', map], { encoding: 'utf8', timeout: 60000 });
   if (r.status !== 0) throw new Error(`monoslam run failed (${r.status}): ${(r.stderr || r.stdout).trim().split('\n').at(-1)}`);
   return { tum: await readFile(tum, 'utf8'), map: await readFile(map, 'utf8') };
 }
@@ -1114,9 +1116,15 @@ async function main() {
       await upload.screenshot({ path: path.join(SHOTS, 's3.png') });
       assert(s.state === 'done' && !error, `state ${s.state}: ${error}`);
       assert(s.frames === '720', `${s.frames} frames`);
-      assert(await upload.inputValue('#p-filter-pixel_std') === '1.5', 'pixel_std is not 1.5');
+      const s3Filter = JSON.parse(await readFile(path.join(ROOT, 'examples', 'filters', 's3.json'), 'utf8'));
+      const applied = await upload.evaluate(() => document.getElementById('upload-filter-msg').textContent);
+      assert(applied.includes(`applied ${Object.keys(s3Filter).join(', ')}`), `the filter upload says: ${applied}`);
+      assert(Number(await upload.inputValue('#p-filter-pixel_std')) === s3Filter.pixel_std, `pixel_std is not s3.json's ${s3Filter.pixel_std}`);
       const url = new URL(upload.url()).searchParams;
-      assert(url.get('source') === 'upload' && url.get('filter.pixel_std') === '1.5', `URL ${upload.url()}`);
+      // The URL holds each of the file's fields that differs from the default (and none that does not).
+      const fileDefaults = defaultsFor(JSON.parse(await readFile(path.join(S3, 'camera.json'), 'utf8')), { isScene: false, hasTruth: false }).filter;
+      const inUrl = Object.entries(s3Filter).filter(([k]) => k !== 'ransac').map(([k, v]) => [k, url.get(`filter.${k}`), v === fileDefaults[k] ? null : String(v)]);
+      assert(url.get('source') === 'upload' && inUrl.every(([, got, want]) => got === want), `URL ${upload.url()}: ${JSON.stringify(inUrl)}`);
       const noTruth = await upload.evaluate(() => ['plot-error', 'plot-nees'].every((id) => document.querySelector(`#${id} .no-truth`)));
       assert(noTruth, 'truth plots without truth');
       // The page's live run is the CLI's: its last estimate is the report's last frame.
@@ -2054,7 +2062,9 @@ async function main() {
       await page.screenshot({ path: path.join(SHOTS, 'preset-s3.png') });
       await page.close();
       assert(s.state === 'done' && s.frames === '720', `state ${s.state}, ${s.frames} frames`);
-      assert(got.source === 's3' && new URLSearchParams(got.url).get('source') === 's3' && got.pixel === '1.5', `source ${got.source}, URL ${got.url}, pixel_std ${got.pixel}`);
+      // The preset's filter is examples/filters/s3.json's, as its sentence says.
+      const s3Filter = JSON.parse(await readFile(path.join(ROOT, 'examples', 'filters', 's3.json'), 'utf8'));
+      assert(got.source === 's3' && new URLSearchParams(got.url).get('source') === 's3' && Number(got.pixel) === s3Filter.pixel_std, `source ${got.source}, URL ${got.url}, pixel_std ${got.pixel} (s3.json: ${s3Filter.pixel_std})`);
       assert(got.tracks.includes('bundled: data/s3/tracks.txt') && got.tracks.includes('720 frames') && got.config.includes('bundled: data/s3/camera.json'), `the upload slots: ${got.tracks} | ${got.config}`);
       assert(rms > 0.3 && rms < 1.5, `reprojection RMS ${rms} px`);
       const teaches = PRESETS.find((p) => p.id === 's3').teaches;

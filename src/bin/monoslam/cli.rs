@@ -28,6 +28,10 @@ use std::time::Instant;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The matrix kernels of the filter's update: `scalar` (no fused multiply-add: the same bits
+    /// as the page's wasm build), `avx2+fma` or `avx512f` (default: the fastest this machine runs).
+    #[arg(long, global = true, value_name = "KERNELS")]
+    kernel: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -248,6 +252,15 @@ impl From<anyhow::Error> for Failure {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(name) = &cli.kernel {
+        let chosen = monoslam::linalg::Isa::from_name(name)
+            .ok_or_else(|| format!("--kernel: expected scalar, avx2+fma or avx512f, found {name:?}"))
+            .and_then(monoslam::linalg::Isa::choose);
+        if let Err(message) = chosen {
+            errln!("monoslam: {message}");
+            return ExitCode::from(2);
+        }
+    }
     let result = match cli.command {
         Command::Simulate { scene, tracks, truth, truth_points } => {
             cmd_simulate(&scene, &tracks, truth.as_deref(), truth_points.as_deref())
