@@ -49,9 +49,10 @@ impl Isa {
     }
 
     /// Makes `isa` the family of every product from now on, for the whole process: the scalar
-    /// one gives, natively, the bits the wasm build gives (no fused multiply-add, the same
-    /// order of sums), so that a native run reproduces the page's exactly. Refused when `isa`
-    /// does not run here, or when the products have already used another family.
+    /// one has no fused multiply-add and sums in the same order, as the wasm build's kernels, so
+    /// that a native run compares with the page's like for like (the rest of the arithmetic may
+    /// still part them in the last bits). Refused when `isa` does not run here, or when the
+    /// products have already used another family.
     pub fn choose(isa: Isa) -> Result<(), String> {
         if !Isa::available().contains(&isa) {
             return Err(format!("the {} kernels do not run on this machine", isa.name()));
