@@ -291,6 +291,43 @@ fn localisation_against_known_points_is_consistent() {
     assert!(inside > 0.8, "only {:.0} % of frames inside the band", inside * 100.0);
 }
 
+/// The full SLAM with the default (observability-constrained) filter is consistent on the example
+/// scenes (issue 21; README, "Results on the example scenes"): started from the truth, over 20
+/// noise seeds, the position NEES averaged over the seeds frame by frame lies in its 95 % band on
+/// more than 80 % of the frames from 30 on, and its mean over those frames in the band (measured:
+/// room 3.08 and 90 %, corridor 3.23 and 86 %; the standard EKF's 15.2 and 0 %, 5.3 and 9 %).
+#[test]
+fn the_default_filter_is_consistent_on_the_example_scenes() {
+    let seeds = 20u64;
+    let (lo, hi) = mean_band_95(3.0, seeds as usize);
+    for name in ["room", "corridor"] {
+        let text = example(name);
+        let config = Config::from_json(&text).unwrap();
+        let mut per_frame: Vec<f64> = Vec::new();
+        for seed in 0..seeds {
+            let mut scene = Scene::from_json(&text).unwrap();
+            scene.noise_seed = seed;
+            let sim = simulate(&scene);
+            let truth = Truth::from_frames(&sim.truth);
+            let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+            let out = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+            assert!(out.failure.is_none(), "{name} seed {seed}: {:?}", out.failure);
+            let nees: Vec<f64> = out.report.per_frame.iter().skip(30).map(|f| f.nees.unwrap()).collect();
+            per_frame.resize(nees.len(), 0.0);
+            for (sum, n) in per_frame.iter_mut().zip(&nees) {
+                *sum += n / seeds as f64;
+            }
+        }
+        let mean = per_frame.iter().sum::<f64>() / per_frame.len() as f64;
+        let inside = per_frame.iter().filter(|v| (lo..=hi).contains(*v)).count() as f64 / per_frame.len() as f64;
+        let what = format!(
+            "{name}: 20-seed NEES, frames 30+: mean {mean:.2} (band [{lo:.2}, {hi:.2}]), {:.0} % of frames inside",
+            100.0 * inside
+        );
+        assert!((lo..=hi).contains(&mean) && inside > 0.8, "{what}");
+    }
+}
+
 #[test]
 fn bad_input_to_step_is_an_error_not_a_panic() {
     let text = example("room");
