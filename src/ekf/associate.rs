@@ -98,7 +98,8 @@ impl Slam {
         (gated, blocks): (&[usize], &[Matrix2<f64>]),
         infos: &mut [MeasurementInfo],
     ) -> Result<(Vec<Measurement>, f64), SlamError> {
-        Ok(match self.config.ransac {
+        let ransac = self.config.ransac;
+        Ok(match ransac {
             Some(ransac) if gated.len() >= 2 && !self.jointly_compatible(candidates, gated, &ransac) => {
                 let (accepted, nis, rejected) = self.ransac_update(frame, candidates, gated, blocks, &ransac)?;
                 for i in rejected {
@@ -118,10 +119,10 @@ impl Slam {
     /// Whether RANSAC's `joint_test` is set and the gated measurements pass it at that
     /// probability ([`update::joint_test`] from the gate's `P Hᵀ` in the workspace;
     /// [`update::JointTest::passes`]).
-    fn jointly_compatible(&self, candidates: &[Measurement], gated: &[usize], ransac: &RansacConfig) -> bool {
+    fn jointly_compatible(&mut self, candidates: &[Measurement], gated: &[usize], ransac: &RansacConfig) -> bool {
         let Some(p) = ransac.joint_test else { return false };
         let pixel_var = self.config.pixel_std * self.config.pixel_std;
-        update::joint_test(&self.workspace, self.state.dim(), candidates, gated, pixel_var)
+        update::joint_test(&mut self.workspace, self.state.dim(), candidates, gated, pixel_var)
             .is_some_and(|t| t.passes(p, gated.len()))
     }
 

@@ -134,9 +134,7 @@ pub fn innovation_covariances(
         .collect()
 }
 
-/// The joint test of the measurements `subset` (indices into `ms`, whose `P Hᵀ` the last
-/// [`innovation_covariances`] call left in `ws`), with `S` their joint innovation covariance;
-/// `None` when `S` is not positive definite.
+/// What the gated measurements of a frame say together ([`joint_test`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointTest {
     /// The joint NIS `νᵀ S⁻¹ ν` (χ² with `2 m` dof when the filter is consistent).
@@ -161,40 +159,37 @@ impl JointTest {
     }
 }
 
-/// [`JointTest`] of `subset`: `S` built from the `P Hᵀ` columns in `ws`, `O(m² n + m³)`.
-pub fn joint_test(ws: &Workspace, n: usize, ms: &[Measurement], subset: &[usize], pixel_var: f64) -> Option<JointTest> {
-    let k = 2 * subset.len();
-    let rows: Vec<HRow> = subset.iter().flat_map(|&i| [HRow::of(&ms[i], 0), HRow::of(&ms[i], 1)]).collect();
-    let mut s = DMatrix::zeros(k, k);
-    let mut nu = DVector::zeros(k);
-    for (c, &j) in subset.iter().enumerate() {
-        let v = ms[j].innovation();
-        nu[2 * c] = v.x;
-        nu[2 * c + 1] = v.y;
-        for b in 0..2 {
-            let col = &ws.b[(2 * j + b) * n..(2 * j + b + 1) * n];
-            for (r, row) in rows.iter().enumerate() {
-                s[(r, 2 * c + b)] = row.dot(col);
-            }
+/// [`JointTest`] of the measurements `subset` (indices into `ms`, whose `P Hᵀ` the last
+/// [`innovation_covariances`] call left in `ws`), with `S` their joint innovation covariance
+/// (built as the update builds it, in `ws`'s buffers), `O(m² n + m³)`; `None` when `S` is not
+/// positive definite.
+pub fn joint_test(
+    ws: &mut Workspace,
+    n: usize,
+    ms: &[Measurement],
+    subset: &[usize],
+    pixel_var: f64,
+) -> Option<JointTest> {
+    let m = subset.len();
+    innovation_lower(ws, n, ms, m, |i| subset[i], pixel_var);
+    let nu = DVector::from_iterator(2 * m, subset.iter().flat_map(|&j| <[f64; 2]>::from(ms[j].innovation())));
+    // Cholesky reads the lower triangle only; the buffer goes back to the workspace.
+    let l = Cholesky::new(DMatrix::from_vec(2 * m, 2 * m, std::mem::take(&mut ws.s)));
+    let test = l.as_ref().and_then(|l| {
+        let g = l.solve(&nu);
+        let s_inv = l.inverse();
+        let mut max_leave_one_out: f64 = 0.0;
+        for c in 0..m {
+            let block = s_inv.fixed_view::<2, 2>(2 * c, 2 * c).into_owned();
+            let gi = g.fixed_rows::<2>(2 * c).into_owned();
+            max_leave_one_out = max_leave_one_out.max(block.try_inverse().map(|b| gi.dot(&(b * gi)))?);
         }
-        for a in 0..2 {
-            for b in 0..2 {
-                s[(2 * c + a, 2 * c + b)] += ms[j].extra_noise[(a, b)] + if a == b { pixel_var } else { 0.0 };
-            }
-        }
+        Some(JointTest { nis: nu.dot(&g), max_leave_one_out })
+    });
+    if let Some(l) = l {
+        ws.s = l.unpack_dirty().data.into();
     }
-    let s = (&s + s.transpose()) * 0.5;
-    let l = Cholesky::new(s)?;
-    let g = l.solve(&nu);
-    let s_inv = l.inverse();
-    let mut max_leave_one_out: f64 = 0.0;
-    for c in 0..subset.len() {
-        let block = s_inv.fixed_view::<2, 2>(2 * c, 2 * c).into_owned();
-        let gi = g.fixed_rows::<2>(2 * c).into_owned();
-        let t = block.try_inverse().map(|b| gi.dot(&(b * gi)))?;
-        max_leave_one_out = max_leave_one_out.max(t);
-    }
-    Some(JointTest { nis: nu.dot(&g), max_leave_one_out })
+    test
 }
 
 /// Keeps in `ws` the `P Hᵀ` columns of the measurements `kept` (ascending indices into those of
@@ -341,28 +336,44 @@ pub fn iterated_update(
     Ok(nis)
 }
 
-/// With `ws.b = P Hᵀ`: builds `S = H P Hᵀ + σ² I`, factorises it into `L` (in `ws.s`) and turns
-/// `ws.b` into `W = P Hᵀ L⁻ᵀ`.
-fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspace) -> Result<(), UpdateError> {
-    let k = 2 * ms.len();
+/// The lower triangle of `S = H P Hᵀ + σ² I + extra noise` (column-major k × k, k = 2m, into
+/// `ws.s`) of the `m` measurements `ms[which(0)], …, ms[which(m − 1)]`, from their `P Hᵀ` columns
+/// in `ws.b` (measurement `j`'s at columns `2j` and `2j + 1`), column by column so that each column
+/// of `P Hᵀ` is read while it is in the cache.
+fn innovation_lower(
+    ws: &mut Workspace,
+    n: usize,
+    ms: &[Measurement],
+    m: usize,
+    which: impl Fn(usize) -> usize,
+    pixel_var: f64,
+) {
+    let k = 2 * m;
     ws.s.clear();
     ws.s.resize(k * k, 0.0);
     ws.h_rows.clear();
-    ws.h_rows.extend(ms.iter().flat_map(|m| [HRow::of(m, 0), HRow::of(m, 1)]));
-    // The lower triangle, column by column (each column of P Hᵀ read while it is in the cache).
+    ws.h_rows.extend((0..m).flat_map(|i| [HRow::of(&ms[which(i)], 0), HRow::of(&ms[which(i)], 1)]));
     for c in 0..k {
-        let col = &ws.b[c * n..(c + 1) * n];
+        let j = which(c / 2);
+        let col = &ws.b[(2 * j + c % 2) * n..(2 * j + c % 2 + 1) * n];
         for (r, row) in ws.h_rows.iter().enumerate().skip(c) {
             let mut v = row.dot(col);
             if c == r {
                 v += pixel_var;
             }
             if c / 2 == r / 2 {
-                v += ms[c / 2].extra_noise[(r % 2, c % 2)];
+                v += ms[j].extra_noise[(r % 2, c % 2)];
             }
             ws.s[c * k + r] = v;
         }
     }
+}
+
+/// With `ws.b = P Hᵀ`: builds `S = H P Hᵀ + σ² I`, factorises it into `L` (in `ws.s`) and turns
+/// `ws.b` into `W = P Hᵀ L⁻ᵀ`.
+fn factorise_gain(n: usize, ms: &[Measurement], pixel_var: f64, ws: &mut Workspace) -> Result<(), UpdateError> {
+    let k = 2 * ms.len();
+    innovation_lower(ws, n, ms, ms.len(), |i| i, pixel_var);
     // nalgebra's Cholesky reads the lower triangle only and works in place in the buffer (moved in
     // and out, no allocation); it rejects a zero, negative or NaN pivot, and an infinite one is
     // rejected here. Its right-looking column AXPYs subtract the same products in the same order
@@ -636,7 +647,7 @@ mod tests {
         }
         let s_mat = &h * &s0.p * h.transpose() + &r;
         let expected = (nu.transpose() * s_mat.clone().try_inverse().unwrap() * &nu)[0];
-        let got = joint_test(&ws, n, &ms, &subset, var).unwrap();
+        let got = joint_test(&mut ws, n, &ms, &subset, var).unwrap();
         assert!((got.nis - expected).abs() < 1e-9 * expected, "joint NIS {} vs {expected}", got.nis);
         // Leave-one-out, the long way: update the state with all the others (dense EKF), then
         // the NIS of the one left out against that state.
@@ -657,7 +668,7 @@ mod tests {
             .fold(0.0, f64::max);
         assert!(loo > 0.1, "the test must see something: {loo}");
         assert!((got.max_leave_one_out - loo).abs() < 1e-9 * loo, "leave-one-out {} vs {loo}", got.max_leave_one_out);
-        assert_eq!(joint_test(&ws, n, &ms, &subset, -1e6), None, "an indefinite S");
+        assert_eq!(joint_test(&mut ws, n, &ms, &subset, -1e6), None, "an indefinite S");
     }
 
     #[test]
@@ -672,7 +683,7 @@ mod tests {
         let mut ws = Workspace::default();
         let all: Vec<usize> = (0..20).collect();
         innovation_covariances(&s0, &ms, 0.5, &mut ws);
-        let clean = joint_test(&ws, s0.dim(), &ms, &all, 0.5).unwrap();
+        let clean = joint_test(&mut ws, s0.dim(), &ms, &all, 0.5).unwrap();
         assert_eq!((clean.nis, clean.max_leave_one_out), (0.0, 0.0));
         assert!(clean.passes(0.99, 20));
         // …but one, shifted until its NIS is 30: with the others at zero its leave-one-out NIS is
@@ -680,10 +691,10 @@ mod tests {
         let one = {
             let mut shifted = ms.clone();
             shifted[7].z += Vector2::new(1.0, 0.5);
-            let t = joint_test(&ws, s0.dim(), &shifted, &all, 0.5).unwrap();
+            let t = joint_test(&mut ws, s0.dim(), &shifted, &all, 0.5).unwrap();
             let k = (30.0 / t.nis).sqrt();
             shifted[7].z = ms[7].h + Vector2::new(1.0, 0.5) * k;
-            joint_test(&ws, s0.dim(), &shifted, &all, 0.5).unwrap()
+            joint_test(&mut ws, s0.dim(), &shifted, &all, 0.5).unwrap()
         };
         assert!((one.nis - 30.0).abs() < 1e-9 && (one.max_leave_one_out - 30.0).abs() < 1e-9, "{one:?}");
         assert!(one.nis <= crate::metrics::chi2::chi2_quantile(0.99, 40.0), "the joint NIS alone lets it in");
