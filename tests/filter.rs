@@ -243,7 +243,7 @@ fn localisation_against_known_points_is_consistent() {
                 (p.id, NewFeature { y, d_camera: SMatrix::zeros(), d_measurement: SMatrix::zeros() })
             })
             .collect();
-        s.add_features(&known, 0.0, 0.0, 0);
+        s.add_features(&known, 0.0, &monoslam::ekf::state::DepthPrior::Independent { variance: 0.0 }, 0);
         s.restructure(&vec![Fate::Convert; known.len()]);
         let mut ws = Workspace::default();
         for frame in 1..300u32 {
@@ -295,7 +295,8 @@ fn localisation_against_known_points_is_consistent() {
 /// scenes (issue 21; README, "Results on the example scenes"): started from the truth, over 20
 /// noise seeds, the position NEES averaged over the seeds frame by frame lies in its 95 % band on
 /// more than 80 % of the frames from 30 on, and its mean over those frames in the band (measured:
-/// room 3.08 and 90 %, corridor 3.23 and 86 %; the standard EKF's 15.2 and 0 %, 5.3 and 9 %).
+/// room 2.85 and 99 %, corridor 2.78 and 94 %; with the fixed depth prior 3.08 and 90 %, 3.23 and
+/// 86 %; the standard EKF's 15.2 and 0 %, 5.3 and 9 %).
 #[test]
 fn the_default_filter_is_consistent_on_the_example_scenes() {
     let seeds = 20u64;

@@ -109,16 +109,53 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
     check(&[("room", example("room")), ("corridor", example("corridor"))]);
 }
 
+/// 600 poses at 20 Hz of `scripts/paths`' helix from time `start_s`: once round a 1.2 m circle
+/// every 20 s, climbing 5 cm/s, looking outward and ahead — a constant turn in which every
+/// feature leaves the view within a few seconds — with points around it seeded 1.
+fn helix(start_s: f64) -> Value {
+    use monoslam::formats::tum::StampedPose;
+    use monoslam::geometry::{Pose, Quat, look_at};
+    use nalgebra::Vector3;
+    let poses: Vec<StampedPose> = (0..600)
+        .map(|i| {
+            let t = start_s + i as f64 / 20.0;
+            let a = 2.0 * std::f64::consts::PI * t / 20.0;
+            let z = 1.0 + 0.05 * t;
+            let position = Vector3::new(1.2 * a.cos(), 1.2 * a.sin(), z);
+            let target = Vector3::new(3.0 * (a + 0.6).cos(), 3.0 * (a + 0.6).sin(), z);
+            let r = look_at(&position, &target, &Vector3::z()).unwrap();
+            StampedPose { timestamp: t, pose: Pose { position, world_from_camera: Quat::from_rotation_matrix(&r) } }
+        })
+        .collect();
+    let camera_json: Value = serde_json::from_str(EUROC_CAMERA).unwrap();
+    let spec: monoslam::spec::CameraSpec = serde_json::from_value(camera_json.clone()).unwrap();
+    let camera = spec.build("camera").unwrap();
+    let options = TrajectoryScene { seed: 1, ..TrajectoryScene::default() };
+    scene_from_trajectory(&poses, &camera, &camera_json, &options).unwrap().0
+}
+
+/// Where features come and go fast the map's scale holds (issue 21): on the helix, the default
+/// filter's new features take their inverse depth relative to the map's, and every run — seeds 1
+/// and 2, from the truth and from rest, two stretches — stays under 1 % Sim(3) ATE and is trusted
+/// (measured 0.30–0.61 %, median 0.38 %). With each feature's own fixed `ρ₀ ± σ_ρ`
+/// (`relative_inverse_depth: null`) those priors pull the scale from where it started to where
+/// they agree within seconds: 0.41–8.97 %, three runs over 1 %.
+#[test]
+fn the_scale_holds_on_a_turning_camera() {
+    check(&[("helix from 17.5 s", helix(17.5)), ("helix from 30 s", helix(30.0))]);
+}
+
 /// The verdict catches a failure that the run-wide checks miss (issue 21, point 4): on a held-out
-/// stretch of V1_01 (poses 1350–1949, not among the study's), noise seed 2, from the truth, the
-/// default filter loses itself in frames 47–76 (44 % of the observations rejected, the accepted
-/// innovations' NIS/dof 1.43 against a bound of 1.13) and ends at 6.5 % Sim(3) ATE, with 8.2 % of
-/// the observations rejected over the run and a mean NIS/dof of 1.10 — the windowed innovation
+/// stretch of MH_01 (poses 1100–1699, not among the study's), noise seed 1, from rest, the
+/// default filter loses itself in frames 38–67 (33 % of the observations rejected, the accepted
+/// innovations' NIS/dof 1.97 against a bound of 1.10) and ends at 2.9 % Sim(3) ATE, with 7.8 % of
+/// the observations rejected over the run and a mean NIS/dof of 1.25 — the windowed innovation
 /// test reports it not trusted, naming those frames. The runs of `check` above, all under 1 %,
-/// are trusted: no false alarm there.
+/// are trusted: no false alarm there. (The V1_01 stretch 1350–1949 that this test used before
+/// no longer fails: 0.19 % since new features' depths are relative to the map's.)
 #[test]
 fn the_verdict_reports_a_run_that_lost_itself() {
-    let out = run_scene(&stretch("V101-1350-1950"), 2, true);
+    let out = run_scene(&stretch("MH01-1100-1700"), 1, false);
     let (m, h) = (&out.report.metrics, &out.report.health);
     let ate = 100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap();
     assert!(ate >= 1.0, "a failure to catch: Sim(3) ATE {ate:.2} %");

@@ -16,7 +16,7 @@ use super::measurement::Parametrization;
 use super::motion::R;
 use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
-use super::state::Fate;
+use super::state::{DepthPrior, Fate};
 use super::update::Measurement;
 use crate::spec::filter::MAX_STATE_FEATURES;
 use crate::tracks::Observation;
@@ -157,6 +157,7 @@ impl Slam {
             list.sort_by_key(|&k| std::cmp::Reverse(observations[k].feature));
         }
         let c = self.state.camera();
+        let (rho0, prior) = self.depth_prior(accepted);
         let mut chosen = Vec::with_capacity(count);
         while chosen.len() < count {
             let best = (0..GRID * GRID).filter(|&i| !per_cell[i].is_empty()).min_by_key(|&i| (occupancy[i], i));
@@ -164,19 +165,30 @@ impl Slam {
             let k = per_cell[i].pop().expect("the cell has candidates");
             occupancy[i] += 1;
             let o = &observations[k];
-            let f = initialise(
-                &self.camera,
-                &c.position,
-                c.rotation,
-                &Vector2::new(o.u, o.v),
-                self.config.initial_inverse_depth,
-            );
+            let f = initialise(&self.camera, &c.position, c.rotation, &Vector2::new(o.u, o.v), rho0);
             chosen.push((o.feature, f));
             infos[k].status = MeasurementStatus::Initialised;
         }
         chosen.sort_by_key(|(id, _)| *id);
-        self.state.add_features(&chosen, self.config.pixel_std.powi(2), self.config.inverse_depth_std.powi(2), frame);
+        self.state.add_features(&chosen, self.config.pixel_std.powi(2), &prior, frame);
         chosen.len()
+    }
+
+    /// The mean and prior of new features' inverse depth (`filter.relative_inverse_depth`): with
+    /// a ratio, relative to the mean inverse distance of the features measured in this frame,
+    /// or, when none is (the first frame; a frame where every track was lost), one shared depth
+    /// `ρ₀ ± σ_ρ` of the scene with each feature's spread `ratio · ρ₀` about it; without, the
+    /// independent `ρ₀ ± σ_ρ` of each (Civera et al. 2008).
+    fn depth_prior(&self, accepted: &[Measurement]) -> (f64, DepthPrior) {
+        let (rho0, std) = (self.config.initial_inverse_depth, self.config.inverse_depth_std);
+        let Some(ratio) = self.config.relative_inverse_depth else {
+            return (rho0, DepthPrior::Independent { variance: std * std });
+        };
+        let measured: Vec<usize> = accepted.iter().filter_map(|m| self.state.index_of(m.feature_id)).collect();
+        match self.state.mean_inverse_distance(&measured) {
+            Some((mean, gradient)) => (mean, DepthPrior::Relative { variance: (ratio * mean).powi(2), gradient }),
+            None => (rho0, DepthPrior::Shared { variance: (ratio * rho0).powi(2), shared_variance: std * std }),
+        }
     }
 
     /// Keeps this frame's observations for the next frame's `init_max_displacement`.

@@ -172,7 +172,7 @@ mod tests {
                 .zip([(100.0, 200.0), (400.0, 350.0)])
                 .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3)))
                 .collect();
-            s.add_features(&new, 1.0, 0.25, 0);
+            s.add_features(&new, 1.0, &crate::ekf::state::DepthPrior::Independent { variance: 0.25 }, 0);
         };
         add(&mut s, [1, 2]);
         for _ in 0..5 {
@@ -234,6 +234,59 @@ mod tests {
         assert!((now - &at_mean).amax() < 1e-12);
         assert!(((&s.p - s.p.transpose()).amax()) == 0.0, "P stays exactly symmetric");
         assert!((&s.p - p0).amax() > 0.0, "the new features' ρ moved the basis");
+    }
+
+    #[test]
+    fn with_depth_priors_relative_to_the_map_the_carried_basis_is_the_basis_at_the_mean() {
+        // The first features share one scene depth (ρ rows −ρ₀), later ones take the map's mean
+        // inverse distance (ρ rows gᵀN): through the prediction, the augmentation, the
+        // conversion and the deletion the carried basis stays the one at the mean, scale
+        // included, so the transport has nothing to move before the first update.
+        use crate::ekf::state::DepthPrior;
+        let cam = camera();
+        let c0 = CameraState {
+            position: Vector3::new(0.3, -0.2, 0.1),
+            rotation: Quat::from_rotation_vector(&Vector3::new(0.1, -0.3, 0.05)),
+            velocity: Vector3::new(0.5, 0.1, -0.2),
+            angular_velocity: Vector3::new(0.05, 0.2, -0.1),
+        };
+        let mut s = State::new(&c0, &(MotionJacobian::identity() * 1e-3));
+        s.track_unobservable_directions();
+        let pixels = [(100.0, 200.0), (400.0, 350.0), (250.0, 100.0)];
+        let add = |s: &mut State, ids: [u32; 3], prior: Option<DepthPrior>| {
+            let c = s.camera();
+            let (rho, prior) = match prior {
+                Some(p) => (0.3, p),
+                None => {
+                    let (mean, gradient) = s.mean_inverse_distance(&[0, 1]).unwrap();
+                    (mean, DepthPrior::Relative { variance: 0.25 * mean * mean, gradient })
+                }
+            };
+            let new: Vec<_> = ids
+                .iter()
+                .zip(pixels)
+                .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), rho)))
+                .collect();
+            s.add_features(&new, 1.0, &prior, 0);
+        };
+        add(&mut s, [1, 2, 3], Some(DepthPrior::Shared { variance: 0.0225, shared_variance: 0.25 }));
+        for _ in 0..5 {
+            s.predict(1.0 / 30.0, 1.0, 1.0);
+        }
+        let origin = Vector3::new(0.3, -0.2, 0.1);
+        let off = (s.unobservable_basis().unwrap() - unobservable_directions(&s, &origin)).amax();
+        assert!(off < 1e-9, "the shared prior's basis is off by {off}");
+        let rho = s.features()[1].offset + 5;
+        s.x[rho] = 0.5; // the map learnt a depth
+        s.constrain_observability();
+        add(&mut s, [4, 5, 6], None);
+        s.restructure(&[Fate::Keep, Fate::Convert, Fate::Delete, Fate::Keep, Fate::Keep, Fate::Keep]);
+        let carried = s.unobservable_basis().unwrap().clone();
+        let at_mean = unobservable_directions(&s, &origin);
+        assert!((&carried - &at_mean).amax() < 1e-9, "carried basis off by {}", (&carried - &at_mean).amax());
+        let p0 = s.p.clone();
+        s.constrain_observability();
+        assert!((&s.p - p0).amax() < 1e-9 * s.p.amax(), "the transport moved P");
     }
 
     #[test]

@@ -34,6 +34,59 @@ pub struct Feature {
     pub first_estimate: [f64; 6],
 }
 
+/// The prior of the inverse depth `ρ` of new features (`filter.relative_inverse_depth`): its
+/// mean is each feature's `y[5]`; what is uncertain about it, and how it moves with the scale of
+/// the world (the carried basis of [`super::observability`]), depends on its kind.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DepthPrior {
+    /// `ρ₀ ± σ` independently for each feature (Civera et al. 2008). Each is a statement about
+    /// metric depth: many of them pin the scale to where they agree, whatever the truth. The
+    /// carried basis leaves them out of the scale (its `ρ` rows 0).
+    Independent {
+        /// σ², (1/m)².
+        variance: f64,
+    },
+    /// `ρᵢ = λ + eᵢ` for the features added together: one unknown depth `λ ± σ_λ` of the scene
+    /// they share, and each its own spread `eᵢ ± σ_e` about it. The batch then carries the
+    /// information of one depth prior, not of as many as there are features; it scales with the
+    /// world (`ρ` rows `−ρ`), so what it says of the scale is kept (not discarded by the
+    /// transport).
+    Shared {
+        /// σ_e², (1/m)².
+        variance: f64,
+        /// σ_λ², (1/m)².
+        shared_variance: f64,
+    },
+    /// `ρ = ι̅(x) + e`: a function of the state (the mean inverse distance of the measured
+    /// features, [`State::mean_inverse_distance`]) plus an independent part. The new feature's
+    /// depth is then relative to the map's, correlated with it: it tells nothing of the scale,
+    /// and its `ρ` row of the carried basis is `gᵀN`.
+    Relative {
+        /// σ_e², (1/m)².
+        variance: f64,
+        /// `∂ι̅/∂x` as `(index into x, value)` pairs, summed when repeated.
+        gradient: Vec<(usize, f64)>,
+    },
+}
+
+impl DepthPrior {
+    /// The variance of each feature's own part.
+    fn variance(&self) -> f64 {
+        match self {
+            DepthPrior::Independent { variance }
+            | DepthPrior::Shared { variance, .. }
+            | DepthPrior::Relative { variance, .. } => *variance,
+        }
+    }
+
+    fn gradient(&self) -> &[(usize, f64)] {
+        match self {
+            DepthPrior::Relative { gradient, .. } => gradient,
+            _ => &[],
+        }
+    }
+}
+
 /// The mean, covariance and feature list.
 #[derive(Clone, Debug)]
 pub struct State {
@@ -248,7 +301,7 @@ impl State {
     /// Appends new inverse-depth features initialised in `frame`, augmenting `P` with
     /// `P_yy = J_c P_cc J_cᵀ + J_z diag(σ_px², σ_px², σ_ρ²) J_zᵀ` and `P_y· = J_c P_c·`
     /// (Civera et al. 2008, eq. 10).
-    pub fn add_features(&mut self, new: &[(u32, NewFeature)], pixel_var: f64, rho_var: f64, frame: u32) {
+    pub fn add_features(&mut self, new: &[(u32, NewFeature)], pixel_var: f64, prior: &DepthPrior, frame: u32) {
         if new.is_empty() {
             return;
         }
@@ -256,26 +309,63 @@ impl State {
         let n_new = n + 6 * new.len();
         self.x = std::mem::replace(&mut self.x, DVector::zeros(0)).resize_vertically(n_new, 0.0);
         self.p.resize_mut(n_new, n_new, 0.0);
-        let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, rho_var));
+        let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, prior.variance()));
+        let gradient = prior.gradient();
         if let Some((_, basis)) = &mut self.unobservable {
-            // A new feature moves with the camera along every direction: rows J_c N[(r, q), :].
+            // A new feature moves with the camera along every direction: rows J_c N[(r, q), :];
+            // its ρ as its prior says.
             let camera_rows = basis.rows(R, 7).into_owned();
+            let mut rho_row = nalgebra::RowDVector::zeros(basis.ncols());
+            for &(i, g) in gradient {
+                rho_row += basis.row(i) * g;
+            }
             basis.resize_vertically_mut(n_new, 0.0);
             for (k, (_, f)) in new.iter().enumerate() {
                 basis.rows_mut(n + 6 * k, 6).copy_from(&(f.d_camera * &camera_rows));
+                let mut row = basis.row_mut(n + 6 * k + 5);
+                row += &rho_row;
+                if let DepthPrior::Shared { .. } = prior {
+                    row[0] = -f.y[5];
+                }
             }
+        }
+        // gᵀ P over the state before this call, the same for every feature of it.
+        let mut g_p = nalgebra::RowDVector::zeros(n);
+        for &(i, g) in gradient {
+            g_p += self.p.view((i, 0), (1, n)) * g;
         }
         for (k, (id, f)) in new.iter().enumerate() {
             let off = n + 6 * k;
             self.x.fixed_rows_mut::<6>(off).copy_from(&f.y);
             // Cross-covariance with everything already in the state (including features added
-            // before it in this call): J_c P[(r,q), :].
-            let rows = f.d_camera * self.p.view((R, 0), (7, off));
+            // before it in this call): J P[·, :], J = J_c on (r, q) and gᵀ in ρ's row.
+            let mut rows = f.d_camera * self.p.view((R, 0), (7, off));
+            if !gradient.is_empty() {
+                let mut rho = rows.row_mut(5);
+                let mut before = rho.columns_mut(0, n);
+                before += &g_p;
+                for c in n..off {
+                    rho[c] += gradient.iter().map(|&(i, g)| g * self.p[(i, c)]).sum::<f64>();
+                }
+            }
+            if let DepthPrior::Shared { shared_variance, .. } = prior {
+                for j in 0..k {
+                    rows[(5, n + 6 * j + 5)] += shared_variance;
+                }
+            }
             self.p.view_mut((off, 0), (6, off)).copy_from(&rows);
             self.p.view_mut((0, off), (off, 6)).copy_from(&rows.transpose());
-            let p_cc = self.p.fixed_view::<7, 7>(R, R);
-            let block =
-                f.d_camera * p_cc * f.d_camera.transpose() + f.d_measurement * noise * f.d_measurement.transpose();
+            // J P Jᵀ = (J P) Jᵀ: the rows' camera columns times J_cᵀ, and their reference columns
+            // times g into ρ's column.
+            let mut block = rows.fixed_view::<6, 7>(0, R) * f.d_camera.transpose();
+            for &(i, g) in gradient {
+                let mut col = block.column_mut(5);
+                col += rows.fixed_view::<6, 1>(0, i) * g;
+            }
+            let mut block = block + f.d_measurement * noise * f.d_measurement.transpose();
+            if let DepthPrior::Shared { shared_variance, .. } = prior {
+                block[(5, 5)] += shared_variance;
+            }
             let block = (block + block.transpose()) * 0.5;
             self.p.fixed_view_mut::<6, 6>(off, off).copy_from(&block);
             self.by_id.insert(*id, self.features.len());
@@ -290,6 +380,61 @@ impl State {
                 first_estimate: f.y.into(),
             });
         }
+    }
+
+    /// The mean inverse distance `ι̅ = (1/K) Σ 1/‖p_k − r‖` of features `indices` (into
+    /// [`State::features`]) from the camera's position `r`, and its gradient with respect to the
+    /// state (sparse: `(index into x, ∂ι̅/∂x)`, repeated indices to be summed). `None` for no
+    /// features or a zero mean. For an inverse-depth feature `1/‖p − r‖ = ρ / ‖ρ(a − r) + m‖`,
+    /// finite at `ρ = 0`.
+    pub fn mean_inverse_distance(&self, indices: &[usize]) -> Option<(f64, Vec<(usize, f64)>)> {
+        if indices.is_empty() {
+            return None;
+        }
+        let x = self.x.as_slice();
+        let r = Vector3::new(x[R], x[R + 1], x[R + 2]);
+        let k = indices.len() as f64;
+        let (mut sum, mut gradient) = (0.0, Vec::with_capacity(indices.len() * 7 + 3));
+        let mut d_r = Vector3::zeros();
+        for &i in indices {
+            let f = &self.features[i];
+            let o = f.offset;
+            let a = Vector3::new(x[o], x[o + 1], x[o + 2]);
+            match f.kind {
+                Parametrization::Xyz => {
+                    let d = a - r;
+                    let n = d.norm();
+                    sum += 1.0 / n;
+                    let g = -d / (n * n * n);
+                    for j in 0..3 {
+                        gradient.push((o + j, g[j] / k));
+                    }
+                    d_r -= g;
+                }
+                Parametrization::InverseDepth => {
+                    let (theta, phi, rho) = (x[o + 3], x[o + 4], x[o + 5]);
+                    let m = super::inverse_depth::direction(theta, phi);
+                    let (dm_dtheta, dm_dphi) = super::inverse_depth::direction_derivatives(theta, phi);
+                    let w = (a - r) * rho + m;
+                    let n = w.norm();
+                    sum += rho / n;
+                    // ι = ρ/‖w‖: ∂ι/∂w = −ρ w/‖w‖³.
+                    let d_w = -w * (rho / (n * n * n));
+                    for j in 0..3 {
+                        gradient.push((o + j, d_w[j] * rho / k));
+                    }
+                    d_r -= d_w * rho;
+                    gradient.push((o + 3, d_w.dot(&dm_dtheta) / k));
+                    gradient.push((o + 4, d_w.dot(&dm_dphi) / k));
+                    gradient.push((o + 5, (1.0 / n + d_w.dot(&(a - r))) / k));
+                }
+            }
+        }
+        for j in 0..3 {
+            gradient.push((R + j, d_r[j] / k));
+        }
+        let mean = sum / k;
+        (mean > 0.0 && mean.is_finite()).then_some((mean, gradient))
     }
 
     /// Deletes and converts features in one pass: `x ← g(x)`, `P ← J P Jᵀ` with `J` the identity
@@ -428,7 +573,7 @@ mod tests {
             .iter()
             .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3)))
             .collect();
-        s.add_features(&new, 1.0, 0.25, 0);
+        s.add_features(&new, 1.0, &crate::ekf::state::DepthPrior::Independent { variance: 0.25 }, 0);
         s.predict(1.0 / 30.0, 1.0, 1.0);
         s
     }
@@ -459,8 +604,107 @@ mod tests {
         let noise = f.d_measurement * r * f.d_measurement.transpose();
         let mut block = expected.view_mut((13, 13), (6, 6));
         block += noise;
-        dense.add_features(&[(10, f)], 1.0, 0.25, 0);
+        dense.add_features(&[(10, f)], 1.0, &DepthPrior::Independent { variance: 0.25 }, 0);
         assert!((dense.p - expected).norm() < 1e-15);
+    }
+
+    /// The dense gradient of [`State::mean_inverse_distance`] (repeated indices summed).
+    fn dense_gradient(s: &State, indices: &[usize]) -> DVector<f64> {
+        let mut g = DVector::zeros(s.dim());
+        for (i, v) in s.mean_inverse_distance(indices).unwrap().1 {
+            g[i] += v;
+        }
+        g
+    }
+
+    #[test]
+    fn the_mean_inverse_distance_and_its_gradient_agree_with_finite_differences() {
+        let mut s = state_with_features();
+        s.restructure(&[Fate::Keep, Fate::Convert, Fate::Keep]);
+        let indices = [0, 1, 2];
+        let (mean, _) = s.mean_inverse_distance(&indices).unwrap();
+        let expected: f64 = (0..3).map(|i| 1.0 / (s.feature_xyz(i).0 - s.camera().position).norm()).sum::<f64>() / 3.0;
+        assert!((mean - expected).abs() < 1e-12, "{mean} against {expected}");
+        let g = dense_gradient(&s, &indices);
+        let h = 1e-6;
+        for i in 0..s.dim() {
+            let mut plus = s.clone();
+            plus.x[i] += h;
+            let mut minus = s.clone();
+            minus.x[i] -= h;
+            let fd = (plus.mean_inverse_distance(&indices).unwrap().0
+                - minus.mean_inverse_distance(&indices).unwrap().0)
+                / (2.0 * h);
+            assert!((fd - g[i]).abs() < 1e-7, "entry {i}: {} analytic, {fd} by differences", g[i]);
+        }
+        assert!(g.rows(0, 3).norm() > 0.0 && g[s.features()[0].offset + 5] > 0.0);
+        // ρ = 0 is a point at infinity: no reference for a depth.
+        let rho = s.features()[0].offset + 5;
+        s.x[rho] = 0.0;
+        assert_eq!(s.mean_inverse_distance(&[0]), None, "a zero mean is no reference");
+        assert_eq!(s.mean_inverse_distance(&[]), None);
+    }
+
+    #[test]
+    fn a_shared_depth_prior_correlates_the_features_added_together() {
+        // ρᵢ = λ + eᵢ: the dense formula of the independent prior plus σ_λ² on every pair of ρ.
+        let s = state_with_features();
+        let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let c = s.camera();
+        let new: Vec<(u32, NewFeature)> = [(20, (200.0, 300.0)), (21, (500.0, 100.0))]
+            .iter()
+            .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.1)))
+            .collect();
+        let (variance, shared) = (0.0025, 0.25);
+        let mut independent = s.clone();
+        independent.add_features(&new, 1.0, &DepthPrior::Independent { variance }, 0);
+        let mut t = s.clone();
+        t.add_features(&new, 1.0, &DepthPrior::Shared { variance, shared_variance: shared }, 0);
+        let n = s.dim();
+        let mut expected = independent.p.clone();
+        for a in [n + 5, n + 11] {
+            for b in [n + 5, n + 11] {
+                expected[(a, b)] += shared;
+            }
+        }
+        assert_symmetric(&t.p);
+        assert!((&t.p - &expected).amax() < 1e-15, "{}", (&t.p - &expected).amax());
+    }
+
+    #[test]
+    fn a_relative_depth_prior_augments_like_the_dense_formula() {
+        // ρ_new = ι̅(x) + e for two features added together: P' = J P Jᵀ + J_z R J_zᵀ with ρ's
+        // rows of J the gradient gᵀ (so the two are correlated through ι̅).
+        let s = state_with_features();
+        let (mean, gradient) = s.mean_inverse_distance(&[0, 2]).unwrap();
+        let g = dense_gradient(&s, &[0, 2]);
+        let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let c = s.camera();
+        let new: Vec<(u32, NewFeature)> = [(20, (200.0, 300.0)), (21, (500.0, 100.0))]
+            .iter()
+            .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), mean)))
+            .collect();
+        let n = s.dim();
+        let mut j = DMatrix::zeros(n + 12, n);
+        j.view_mut((0, 0), (n, n)).fill_with_identity();
+        let variance = 0.04;
+        let r = nalgebra::Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, variance));
+        for (k, (_, f)) in new.iter().enumerate() {
+            j.view_mut((n + 6 * k, R), (6, 7)).copy_from(&f.d_camera);
+            j.row_mut(n + 6 * k + 5).copy_from(&g.transpose());
+        }
+        let mut expected = &j * &s.p * j.transpose();
+        for (k, (_, f)) in new.iter().enumerate() {
+            let mut block = expected.view_mut((n + 6 * k, n + 6 * k), (6, 6));
+            block += f.d_measurement * r * f.d_measurement.transpose();
+        }
+        let mut t = s.clone();
+        t.add_features(&new, 1.0, &DepthPrior::Relative { variance, gradient }, 0);
+        assert_symmetric(&t.p);
+        let off = (&t.p - &expected).amax();
+        assert!(off < 1e-15 * expected.amax().max(1.0), "off by {off}");
+        assert!(t.p[(n + 5, n + 11)] > 0.0, "the two depths are correlated through the map's");
+        assert_eq!((t.x[n + 5], t.x[n + 11]), (mean, mean));
     }
 
     #[test]

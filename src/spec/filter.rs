@@ -71,6 +71,19 @@ crate::params! {
         inverse_depth_std: f64 = 0.5;
             range Range::POSITIVE, label "σ_ρ", unit "1/m", basic true,
             hint "uncertainty of ρ₀";
+        /// A new feature's inverse depth relative to the map's: its `ρ₀` is the mean inverse
+        /// distance `ι̅` of the features measured in the frame (from the camera), with σ this
+        /// fraction of it, and as a function of their estimates, so correlated with them (see
+        /// `crate::ekf::state::DepthPrior`). When nothing is measured (the first frame, or every
+        /// track lost) the features share one unknown depth `ρ₀ ± σ_ρ` of the scene, each with
+        /// this spread about it. Default 0.5. `None`: each feature's own `ρ₀ ± σ_ρ` (Civera et
+        /// al. 2008) — a statement about metric depth that, repeated for every new feature,
+        /// pulls the map's scale to where those priors agree: where features come and go fast
+        /// (a turning camera) the scale then runs from where it started to there within seconds
+        /// (README, "Honest uncertainty").
+        relative_inverse_depth: Option<f64> = Some(0.5);
+            range Range::POSITIVE, label "relative ρ₀", unit "of ι̅", basic false, null "fixed ρ₀", suggest 0.5,
+            hint "a new feature's ρ₀ is the mean inverse distance of the measured features, with σ this fraction of it (the map's scale, not a fixed depth); null: ρ₀ and σ_ρ";
         /// A feature is converted to XYZ when its linearity index falls below this. Default 0.1.
         linearity_threshold: f64 = 0.1;
             range Range::NON_NEGATIVE, label "linearity threshold", unit "", basic false,
@@ -338,7 +351,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 26);
+        assert_eq!(keys.len(), 27);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");
