@@ -339,7 +339,15 @@ impl State {
             self.x.fixed_rows_mut::<6>(off).copy_from(&f.y);
             // Cross-covariance with everything already in the state (including features added
             // before it in this call): J P[·, :], J = J_c on (r, q) and gᵀ in ρ's row.
-            let mut rows = f.d_camera * self.p.view((R, 0), (7, off));
+            // (By hand: nalgebra hands a product this size to matrixmultiply, whose x86 kernels fuse
+            // multiply-adds where wasm cannot, and the native and page runs then part.)
+            let mut rows = DMatrix::zeros(6, off);
+            for c in 0..off {
+                let column = self.p.fixed_view::<7, 1>(R, c);
+                for i in 0..6 {
+                    rows[(i, c)] = (0..7).fold(0.0, |sum, k| sum + f.d_camera[(i, k)] * column[k]);
+                }
+            }
             if !gradient.is_empty() {
                 let mut rho = rows.row_mut(5);
                 let mut before = rho.columns_mut(0, n);

@@ -162,8 +162,8 @@ function numbersDifference(a, b, rel = 1e-9) {
 
 /** `monoslam run` with the native build (into a fresh DIR): its trajectory and map-all files,
  * or null when the binary has not been built. With the scalar kernels (`--kernel scalar`): no
- * fused multiply-add, as in wasm (over s3's 720 frames the positions then part by 9·10⁻¹⁰
- * relative at most, against 1.2·10⁻⁹ with the x86 kernels' fused ones). */
+ * fused multiply-add, as in wasm, so the same bits (with the x86 kernels' fused ones, s3's 720
+ * frames part by 10⁻⁸). */
 async function nativeRun(args, dir) {
   if (!existsSync(NATIVE)) return null;
   rmSync(dir, { recursive: true, force: true });
@@ -1148,13 +1148,13 @@ async function main() {
       assert(mine.frames === 720 && estimate === mine.tum && map === mine.map, `the downloads are not the engine's files (${mine.frames} frames)`);
       const native = await nativeRun([path.join(S3, 'tracks.txt'), '--config', path.join(S3, 'camera.json'), '--filter', filterPath], path.join(ROOT, 'out', 'run-s3-native'));
       if (native !== null) {
-        const d = numbersDifference(estimate, native.tum) ?? numbersDifference(map, native.map);
+        const d = numbersDifference(estimate, native.tum, 0) ?? numbersDifference(map, native.map, 0);
         assert(d === null, `the downloads against monoslam run's files: ${d}`);
       }
       const png = await download(upload, 'dl-png');
       assert(png.bytes.subarray(0, 4).equals(Buffer.from([0x89, 0x50, 0x4e, 0x47])), 'PNG signature');
       await writeFile(path.join(SHOTS, 's3-views.png'), png.bytes);
-      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's; estimate and map files equal the engine's${native === null ? ' (no target/release/monoslam to compare with)' : ', and monoslam run\'s to 1e-9 (same lines, ids and format)'}`;
+      return `720 frames in ${seconds.toFixed(1)} s at 16×; last position equals the CLI report's; estimate and map files equal the engine's${native === null ? ' (no target/release/monoslam to compare with)' : ', and monoslam run\'s exactly (same lines, ids, format and numbers)'}`;
     });
 
     await check('binary, non-finite, too big and hostile uploads and bad configs are reported with their line or key, as text', async () => {
