@@ -7,27 +7,27 @@ export const PRESETS = [
   {
     id: 'noise-free', title: 'Noise-free (Fig. 3)',
     query: 'source=room&noise.pixel_std=0',
-    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error (7 mm at the end of the 4.8 m path, Sim(3) ATE 0.02 %; the unobservable scale drifts by 0.2 %), and a mean NEES of 0.06, far below the 3 of a consistent filter — P is more cautious than the error needs.',
+    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error (5 cm at the end of the 4.8 m path, Sim(3) ATE 0.03 %; the unobservable scale drifts by 1.3 %, and that is nearly all of the 5 cm), and a mean NEES of 0.83, under a third of the 3 of a consistent filter (inside its band on 99 % of frames, at its low side) — P is more cautious than the error needs.',
   },
   {
     id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
     query: 'source=room',
-    teaches: 'The same room with σ = 1 px (its defaults): the filter fits the noise as it expects (reprojection RMS 0.94 px, NIS/dof 0.98) and its error is as large as its P says (mean NEES 2.33, inside the band on 92 % of frames); the noise costs the path\'s shape little (Sim(3) ATE 0.12 % of its length against 0.02 % noise-free), and the scale holds (Sim(3) scale 1.010), so the raw error stays small too (1.5 cm at the end).',
+    teaches: 'The same room with σ = 1 px (its defaults): the filter fits the noise as it expects (reprojection RMS 0.94 px, NIS/dof 0.98) and its error is within what its P says (mean NEES 1.87, inside the band on 97 % of frames); the noise costs the path\'s shape little (Sim(3) ATE 0.12 % of its length against 0.03 % noise-free), but the scale drifts further (Sim(3) scale 1.034), and that is most of the raw error (13 cm at the end).',
   },
   {
     id: 'fig6', title: 'Q and P at 0.007 (Fig. 6)',
     query: 'source=room&noise.pixel_std=2&filter.pixel_std=2&filter.linear_accel_std=6.3&filter.angular_accel_std=6.3&filter.velocity_std=0.21&filter.angular_velocity_std=0.21',
-    teaches: 'Thesis Fig. 6: Civera\'s 0.007 per frame (σ_a = σ_α = 6.3, σ_v = σ_ω = 0.21 at 30 fps) with σ = R = 2 px — the reprojection RMS settles just under the noise (1.85 px, 93 %) within a few frames and stays there.',
+    teaches: 'Thesis Fig. 6: Civera\'s 0.007 per frame (σ_a = σ_α = 6.3, σ_v = σ_ω = 0.21 at 30 fps) with σ = R = 2 px — the reprojection RMS settles just under the noise (1.86 px, 93 %) within a few frames and stays there.',
   },
   {
     id: 'wrong-focal', title: 'Wrong focal length',
     query: 'source=sample&camera.fx=400&camera.fy=400',
-    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.09 px against 0.93, and the run is trusted) but the path is wrong — position error 71 cm at the end against 7 cm, NEES in the thousands (5,601): a wrong camera is an error in the model, which no linearization makes honest.',
+    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.07 px against 0.93, and the run is trusted) but the path is wrong — position error 69 cm at the end against 6 cm, NEES in the thousands (2,762): a wrong camera is an error in the model, which no linearization makes honest.',
   },
   {
     id: 'outliers-gate', title: '10 % outliers, gate',
     query: 'source=room&corruption.outlier_fraction=0.1',
-    teaches: 'One observation in ten replaced by a random pixel, the χ² gate alone (the room\'s 13.8, RANSAC off): mismatches land far from their predictions, so the gate rejects them (red crosses, 1,165 in all) and the path holds.',
+    teaches: 'One observation in ten replaced by a random pixel, the χ² gate alone (the room\'s 13.8, RANSAC off): mismatches land far from their predictions, so the gate rejects them (red crosses, 1,168 in all) and the path holds.',
   },
   {
     id: 'outliers-ransac', title: '10 % outliers, RANSAC',
@@ -37,22 +37,22 @@ export const PRESETS = [
   {
     id: 'no-gate', title: '10 % outliers, no gate',
     query: 'source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null',
-    teaches: 'The same mismatches with neither the gate nor RANSAC: they go into the update, the filter loses the room within a few frames (reprojection RMS 231 px) and the run is NOT TRUSTED.',
+    teaches: 'The same mismatches with neither the gate nor RANSAC: they go into the update, the filter loses the room within a few frames (reprojection RMS 135 px) and the run is NOT TRUSTED.',
   },
   {
     id: 'fast-motion', title: 'Fast motion (EuRoC)',
     query: 'source=V102',
-    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.06 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 288 frames, NOT TRUSTED.',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.05 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 316 frames, NOT TRUSTED.',
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
     query: 'source=V102&filter.linearization=standard&compare=filter.linearization:observability_constrained',
-    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.07 % and 0.06 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 611 (1 % of frames inside the χ² band) and it states its scale 0.835 to ±1.1 %, the truth inside its 2σ on 2 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 5.68 (85 % inside), scale 1.133 ± 35 %, the truth inside its 2σ on 100 % of frames.',
+    teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.09 % and 0.05 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 662 (0 % of frames inside the χ² band) and it states its scale 0.769 to ±1.2 %, the truth inside its 2σ on 0 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 1.99 (94 % inside), scale 0.930 ± 36 %, the truth inside its 2σ on 100 % of frames.',
   },
   {
     id: 's3', title: 'Real tracks (s3 robot)',
     query: 'source=s3',
-    teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; the defaults, as in examples/filters/s3.json: R = 1 px and the 95 % gate): the estimated path is a straight line and the reprojection RMS about 0.5 px.',
+    teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; the defaults, as in examples/filters/s3.json: R = 1 px and the 95 % gate): the estimated path is a straight line and the reprojection RMS about 0.6 px.',
   },
 ];
 

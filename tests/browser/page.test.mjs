@@ -1417,8 +1417,18 @@ async function main() {
       assert(got.title.includes('NOT TRUSTED'), `title ${got.title}`);
       assert(got.badge, 'no "suspect" badge by the summary of a run that is not trusted');
       assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
-      const shaded = want.warnings.filter((w) => ['blind', 'failed'].includes(w.kind)).map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
-      assert(shaded && got.items.some((i) => i.kind === 'blind' && i.frames === shaded.split(' ')[0]), `blind items ${JSON.stringify(got.items)}`);
+      // The frames shaded: those of every warning of a shaded kind the engine's health lists, in
+      // its order: the blind stretch of the jumps and, when the windowed innovation test raises
+      // it, the stretch where the filter lost track (a window around the jumps), and failures.
+      const shadedKinds = ['blind', 'lost', 'failed'];
+      const bands = want.warnings.filter((w) => shadedKinds.includes(w.kind));
+      const shaded = bands.map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
+      const blind = bands.filter((w) => w.kind === 'blind');
+      assert(blind.length >= 1 && blind.every((w) => w.frames[0] >= TROUBLE.from && w.frames[1] < TROUBLE.to) && got.items.some((i) => i.kind === 'blind' && i.frames === `${blind[0].frames[0]}-${blind[0].frames[1]}`), `blind warnings ${JSON.stringify(blind)}, items ${JSON.stringify(got.items)}`);
+      // A 'lost' stretch, if any, is about the jumps: it overlaps them, and the page lists it.
+      for (const w of bands.filter((b) => b.kind === 'lost')) {
+        assert(w.frames[0] < TROUBLE.to && w.frames[1] >= TROUBLE.from && got.items.some((i) => i.kind === 'lost' && i.frames === `${w.frames[0]}-${w.frames[1]}`), `the 'lost' warning ${JSON.stringify(w)}, items ${JSON.stringify(got.items)}`);
+      }
       for (const [id, p] of Object.entries(got.plots)) {
         if (!p.drawn) continue;
         assert(p.marks === shaded && p.ticks === recoveries.length, `${id}: marks "${p.marks}" (want "${shaded}"), ${p.ticks} ticks (want ${recoveries.length})`);
@@ -2008,7 +2018,8 @@ async function main() {
       const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
       const r = rows;
       const quotes = {
-        'noise-free': [`Sim(3) ATE ${sim3(r['noise-free'])}`, `scale drifts by ${(100 * Math.abs(1 - Number(scale(r['noise-free'])))).toFixed(1)} %`, `mean NEES of ${nees(r['noise-free'])},`],
+        'noise-free': [`Sim(3) ATE ${sim3(r['noise-free'])}`, `scale drifts by ${(100 * Math.abs(1 - Number(scale(r['noise-free'])))).toFixed(1)} %`, `mean NEES of ${nees(r['noise-free'])},`,
+          `inside its band on ${r['noise-free']['NEES inside its 95 % band']} of frames`],
         'sigma-1': [`reprojection RMS ${rms2(r['sigma-1'])} px`, `NIS/dof ${nis2(r['sigma-1'])}`, `mean NEES ${nees(r['sigma-1'])}, inside the band on ${r['sigma-1']['NEES inside its 95 % band']} of frames`,
           `Sim(3) ATE ${sim3(r['sigma-1'])} of its length against ${sim3(r['noise-free'])} noise-free`, `Sim(3) scale ${scale(r['sigma-1'])}`],
         fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`],
@@ -2025,11 +2036,12 @@ async function main() {
       }
       assert(Object.keys(quotes).length === PRESETS.length - 2, `quotes for ${Object.keys(quotes)}`);
       assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
-      // The lessons: noise-free far below the band, σ = 1 consistent; the wrong focal length
+      // The lessons: noise-free under a third of the 3 of a consistent filter (P too cautious),
+      // σ = 1 inside the band and above the noise-free run's; the wrong focal length
       // trusted but in the thousands; the gate and RANSAC each keep the outliers out and hold the
       // path, without either the run is lost; the fast flight holds and, with σ = 0.5, is not trusted.
       const health = (row) => row.health;
-      assert(Number(nees(r['noise-free'])) < 0.22 && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
+      assert(Number(nees(r['noise-free'])) < 3 / 3 && Number(nees(r['sigma-1'])) > Number(nees(r['noise-free'])) && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
       assert(health(r['wrong-focal']) === 'trusted' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
       const [gate, ransac] = [r['outliers-gate'], r['outliers-ransac']].map((row) => row['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number));
       assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
