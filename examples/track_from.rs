@@ -1,4 +1,4 @@
-//! Follows another tracker's start points with monoslam's tracker, for the README's comparison
+//! Follows another tracker's start points with monoslam's tracker, for the comparison in docs/tracker.md
 //! (`scripts/track-compare.py --seeded`): every track of REFERENCE is started at its first
 //! position in its first frame and followed as long as the tracker keeps it; written with the
 //! reference's ids.

@@ -1,6 +1,6 @@
 // Times the wasm Tracker in Node on grey 640x480 frames, as benches/track.rs does natively: a
 // fresh tracker per pass over the frames, 20 passes after 3 of warm-up; prints the median and the
-// best per frame. For the README's tracker table (a measurement, not a test):
+// best per frame. For the tracker table of docs/tracker.md (a measurement, not a test):
 //
 //   wasm-pack build --release --target nodejs --out-dir /tmp/pkg-node --no-pack   # wasm-opt on PATH
 //   python3 scripts/track-compare.py data/s3/frames tests/golden/s3-track-frames0-11.txt \

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Compares monoslam's tracks with OpenCV's on the same frames, and times OpenCV there.
 
-For measurement only (the README's tracker table): it needs python3 with numpy and OpenCV
+For measurement only (the tracker table of docs/tracker.md): it needs python3 with numpy and OpenCV
 (`pip install opencv-python-headless`), which neither the tests nor scripts/test use.
 
     python3 scripts/track-compare.py FRAMES_DIR OURS.txt [--reference TRACKS.txt] [--frames N]

@@ -1,6 +1,6 @@
-//! monoslam: monocular EKF SLAM with inverse-depth features (Civera, Davison & Montiel, "Inverse
-//! Depth Parametrization for Monocular SLAM", IEEE T-RO 2008), with the scene and robot simulator
-//! that feeds it.
+#![doc = include_str!("../README.md")]
+//!
+//! ## Modules
 //!
 //! | module | what it is for |
 //! |---|---|

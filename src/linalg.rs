@@ -84,7 +84,7 @@ impl Isa {
         v
     }
 
-    /// Its name as the README and the benches print it.
+    /// Its name as docs/benchmarks.md and the benches print it.
     pub fn name(self) -> &'static str {
         match self {
             Isa::Scalar => "scalar",

@@ -209,7 +209,7 @@ fn the_real_s3_tracks_give_a_straight_path_and_a_map_in_front() {
 #[test]
 fn localisation_against_known_points_is_consistent() {
     // With the map known exactly, the EKF is a well-posed localiser: the position NEES averaged
-    // over seeds must lie in its χ² band. (Monocular SLAM is another matter: see the README.)
+    // over seeds must lie in its χ² band. (Monocular SLAM is another matter: see docs/consistency.md.)
     let text = example("room");
     let mut scene = Scene::from_json(&text).unwrap();
     let config = Config::from_json(&text).unwrap().filter;
@@ -292,7 +292,7 @@ fn localisation_against_known_points_is_consistent() {
 }
 
 /// The full SLAM with the default (observability-constrained) filter is consistent on the example
-/// scenes (issue 21; README, "Results on the example scenes"): started from the truth, over 20
+/// scenes (issue 21; docs/filter.md, "Results on the example scenes"): started from the truth, over 20
 /// noise seeds, the position NEES averaged over the seeds frame by frame lies in its 95 % band on
 /// more than 80 % of the frames from 30 on, and its mean over those frames in the band (measured:
 /// room 2.85 and 99 %, corridor 2.78 and 94 %; with the fixed depth prior 3.08 and 90 %, 3.23 and

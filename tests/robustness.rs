@@ -168,7 +168,7 @@ fn the_verdict_reports_a_run_that_lost_itself() {
 }
 
 /// The observability-constrained filter's covariance tells the truth about the scale on recorded
-/// motion (issue 21; README, "Honest uncertainty"): started from the truth, on the three EuRoC
+/// motion (issue 21; docs/consistency.md): started from the truth, on the three EuRoC
 /// paths with noise seeds 1 and 2, the true scale lies within its 2σ on at least 90 % of every
 /// run's frames (the standard EKF: 0–3 %), the median over runs of the mean position NEES is at
 /// most 9 and no run's above 50, issue 21's targets (measured 4.5, at most 20.2; the standard EKF's

@@ -26,7 +26,7 @@ pub const RECOVERY_SHARE_HIGH: f64 = 0.05;
 pub const MAX_LISTED_STRETCHES: usize = 5;
 /// A step estimated above this many floating-point operations ([`estimated_step_flops`]) is
 /// slow: 2·10⁸ is 30–45 ms of the filter in the page's wasm (SIMD128: 4.5–6 GFLOP/s counted so
-/// over a whole step) and 15–20 ms natively (10–14 GFLOP/s; README, "Speed"), a frame or more at
+/// over a whole step) and 15–20 ms natively (10–14 GFLOP/s; docs/benchmarks.md), a frame or more at
 /// 30 fps. The default `max_features` (100) with 50 measured is 3.8·10⁷; 200 features with 60
 /// measured 1.8·10⁸.
 pub const STEP_FLOP_BUDGET: f64 = 2e8;
@@ -252,7 +252,7 @@ pub struct FailedWindow {
 /// one mean over the run cannot: a filter that lost itself for a while and found a consistent
 /// state again passes a run-wide test. The test is as good as the covariance: with the
 /// standard EKF, overconfident along the scale, a lost filter's innovations still look
-/// consistent (README, "Honest uncertainty").
+/// consistent (docs/consistency.md).
 pub fn worst_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
     let w = NIS_WINDOW_FRAMES;
     if per_frame.len() < w {

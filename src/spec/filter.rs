@@ -40,7 +40,7 @@ crate::params! {
             hint "camera frame; from the first two truth poses when starting from the truth";
         /// Standard deviation of each component of v⁰, m/s. Default 0.25: starting from rest
         /// with a looser prior let the scale run away on scenes whose camera was already moving
-        /// (the README's robustness study: 0.1–0.3 hold everywhere, 0.4 and more do not).
+        /// (the robustness study of docs/robustness.md: 0.1–0.3 hold everywhere, 0.4 and more do not).
         velocity_std: f64 = 0.25;
             range Range::NON_NEGATIVE, label "σ of v⁰", unit "m/s", basic false,
             hint "initial uncertainty of each component of v⁰";
@@ -50,7 +50,7 @@ crate::params! {
             hint "initial uncertainty of each component of ω⁰";
         /// Process noise: standard deviation σ_a of the linear acceleration, m/s². Default 8,
         /// sized for real hand-held and flying cameras (2 gated out every measurement at their
-        /// jerks; 6 to 12 hold on the recorded motions of the README's robustness study).
+        /// jerks; 6 to 12 hold on the recorded motions of the robustness study of docs/robustness.md).
         linear_accel_std: f64 = 8.0;
             range Range::NON_NEGATIVE, label "σ_a (process noise)", unit "m/s²", basic true,
             hint "linear acceleration impulses of the constant-velocity model";
@@ -80,7 +80,7 @@ crate::params! {
         /// al. 2008) — a statement about metric depth that, repeated for every new feature,
         /// pulls the map's scale to where those priors agree: where features come and go fast
         /// (a turning camera) the scale then runs from where it started to there within seconds
-        /// (README, "Honest uncertainty").
+        /// (docs/consistency.md).
         relative_inverse_depth: Option<f64> = Some(0.5);
             range Range::POSITIVE, label "relative ρ₀", unit "of ι̅", basic false, null "fixed ρ₀", suggest 0.5,
             hint "a new feature's ρ₀ is the mean inverse distance of the measured features, with σ this fraction of it (the map's scale, not a fixed depth); null: ρ₀ and σ_ρ";
@@ -121,7 +121,7 @@ crate::params! {
         /// At most this many features in the state (`None`: no cap but the limit,
         /// [`MAX_STATE_FEATURES`]). Default 100. A step costs about `n² · 2m` operations (state
         /// size `n = 13 + 6 · features`, `m` measured): 100 features with 50 measured about 1 ms
-        /// natively, but with `None` and hundreds of features in view seconds (README, "Speed");
+        /// natively, but with `None` and hundreds of features in view seconds (docs/benchmarks.md);
         /// the run's health says so ([`crate::run::WarningKind::SlowSteps`]).
         max_features: Option<usize> = Some(100);
             range Range::between(1.0, MAX_STATE_FEATURES as f64), label "max features", unit "features", basic true, null "no cap (up to 1000)", suggest 100,
@@ -149,7 +149,7 @@ crate::params! {
         /// Add to each inverse-depth measurement's noise the covariance of its second-order term
         /// (see `crate::ekf::measurement::second_order_noise`): `h^C` is bilinear in `ρ` and the
         /// anchor's offset from the camera, and while the depth is unknown that term is pixels,
-        /// not the linearisation's nothing. Default off (README, "Honest uncertainty": it brings
+        /// not the linearisation's nothing. Default off (docs/consistency.md: it brings
         /// the study's position NEES to its band and costs the verdict its power).
         second_order_noise: bool = false;
             range Range::ANY, label "second-order noise", unit "", basic false,
@@ -160,8 +160,8 @@ crate::params! {
         /// (estimate projection with the identity weight; Simon, "Kalman filtering with state
         /// constraints", IET CTA 2010). One frame's parallax under pixel noise scatters young
         /// features' `ρ̂` past zero, and the next updates' Jacobians, taken there, credit the
-        /// camera's translation with information it does not have. Default on (README, "Honest
-        /// uncertainty").
+        /// camera's translation with information it does not have. Default on
+        /// (docs/consistency.md).
         nonnegative_inverse_depth: bool = true;
             range Range::ANY, label "non-negative inverse depth", unit "", basic false,
             hint "after each update, set every negative inverse depth ρ to 0 (no point lies beyond infinity): the Jacobians are then not taken at impossible depths";
@@ -173,7 +173,7 @@ crate::params! {
             hint "after the gate, keep the largest set of measurements that agree with the update from a single one (Civera, Grasa, Davison & Montiel, JFR 2010); off: the gate alone";
         /// Where the update's Jacobians are taken, and what the covariance may learn: see
         /// [`Linearization`]. Default `observability_constrained`, the consistency study's winner
-        /// (README, "Honest uncertainty").
+        /// (docs/consistency.md).
         linearization: Linearization = Linearization::ObservabilityConstrained;
             range Range::ANY, label "linearization", unit "", basic false,
             hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them; first_estimates: the Jacobians at each feature's first estimate (FEJ)";
@@ -198,7 +198,7 @@ pub enum Linearization {
     /// at its first estimate (its mean when converted) and the camera's prediction for the frame;
     /// the predicted pixels at the current estimate. An inverse-depth feature's Jacobians stay
     /// at its current estimate: its first `ρ` is only the prior `ρ₀`, and Jacobians frozen there
-    /// are so wrong that the NEES rises twelvefold (README "Honest uncertainty").
+    /// are so wrong that the NEES rises twelvefold (docs/consistency.md).
     FirstEstimates,
 }
 
@@ -253,7 +253,7 @@ crate::params! {
         /// without RANSAC (see `crate::ekf::update::JointTest`). RANSAC's second update takes
         /// only the high-innovation measurements that agree with the state after the first, so
         /// it drops exactly those that say the prediction was wrong: on tracks without
-        /// mismatches that made the filter overconfident (README, "Honest uncertainty"). The test
+        /// mismatches that made the filter overconfident (docs/consistency.md). The test
         /// is as good as `pixel_std`: set generously to cover a tracker's slow drift (1.5 px for
         /// s3's 0.5 px of jitter), it lets the drift in.
         joint_test: Option<f64> = Some(0.99);
@@ -282,7 +282,7 @@ pub const MAX_STATE_FEATURES: usize = 1000;
 /// measurement's residual after a correct hypothesis is about `N(0, σ² I₂)`, so `|r| < 2σ` keeps
 /// `1 − e⁻² = 86 %` of the good ones as low-innovation inliers (the χ² rescue takes the rest);
 /// Civera's code uses 1σ (39 %), which rejected most good measurements of real motion, and 2.45σ
-/// (the gate's 95 %) let the real s3 tracks' mismatches bend the path (README, robustness).
+/// (the gate's 95 %) let the real s3 tracks' mismatches bend the path (docs/robustness.md).
 pub const RANSAC_THRESHOLD_SIGMAS: f64 = 2.0;
 
 /// The `"ransac"` object is a section of the filter's schema.

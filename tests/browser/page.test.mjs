@@ -1170,7 +1170,7 @@ async function main() {
         ['upload-config', 'ransac-typo.json', JSON.stringify({ camera: PLAIN_CAMERA, filter: { ransac: { treshold: 2 } } }), ['filter.ransac.treshold']],
         ['upload-filter', 'filter-typo.json', '{"pixel_sd": 2}', ['pixel_sd']],
         ['upload-scene', 'binary.json', '{"camera"\0}', ['binary.json:1', 'NUL']],
-        // The budgets (README, Hostile and broken input): refused before anything is allocated.
+        // The budgets (docs/robustness.md, "Hostile and broken input"): refused before anything is allocated.
         ['upload-scene', 'ten-million.json', JSON.stringify({
           camera: PLAIN_CAMERA, random_points: { count: 10_000_000, min: [-5, -5, -5], max: [5, 5, 5], seed: 1 },
           trajectory: { keyframes: [{ frame: 0, position: [0, 0, 0], look_at: [1, 0, 0] }, { frame: 99, position: [1, 0, 0], look_at: [2, 0, 0] }] },
@@ -1856,7 +1856,7 @@ async function main() {
       return `first visit: overlay open, nothing stored; "Got it": closed, monoslam.guide-seen = 1; after a reload: not shown; Help opens the help, Escape closes it; "Open the help": overlay closed and remembered, help open`;
     });
 
-    await check('the help has a paragraph for every view and plot, and the glossary every term with its formula (as src/ekf and the README write them); it fits at 1366 and 390 px', async () => {
+    await check('the help has a paragraph for every view and plot, and the glossary every term with its formula (as src/ekf and docs/filter.md write them); it fits at 1366 and 390 px', async () => {
       const page = await openPage(browser, `${base}/`);
       await page.waitForFunction(() => document.querySelectorAll('#plots .plot').length >= 6);
       await page.click('#help-button');
@@ -1875,9 +1875,9 @@ async function main() {
       // Every term, with its formula as the sources write it.
       const source = await readFile(path.join(ROOT, 'src', 'ekf', 'inverse_depth.rs'), 'utf8');
       assert(source.includes('m(θ, φ) = (cos φ sin θ, −sin φ, cos φ cos θ)') && source.includes('L = 4 σ_d |cos α| / ‖p − r^W‖') && source.includes('σ_d = σ_ρ / ρ²'), 'inverse_depth.rs no longer writes m(θ, φ) or L as the help does');
-      const readme = await readFile(path.join(ROOT, 'README.md'), 'utf8');
-      const filterSection = readme.slice(readme.indexOf('## The filter'), readme.indexOf('### Results on the example scenes'));
-      assert(filterSection.includes('m = (cos φ sin θ, −sin φ, cos φ cos θ)') && filterSection.includes('4 σ_d |cos α| / d'), 'the README\'s "The filter" no longer writes m or the linearity index as the help does');
+      const book = await readFile(path.join(ROOT, 'docs', 'filter.md'), 'utf8');
+      const filterSection = book.slice(book.indexOf('# The filter'), book.indexOf('## Results on the example scenes'));
+      assert(filterSection.includes('m = (cos φ sin θ, −sin φ, cos φ cos θ)') && filterSection.includes('4 σ_d |cos α| / d'), 'docs/filter.md no longer writes m or the linearity index as the help does');
       const want = {
         'term-nis': ['NIS = νᵀ S⁻¹ ν', 'S = H P Hᵀ + R', '2m degrees of freedom'],
         'term-nees': ['NEES = eᵀ P_rr⁻¹ e', '3 dof', '[0.22, 9.35]'],
