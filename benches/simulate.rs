@@ -7,7 +7,7 @@ use monoslam::tracks::write_tracks;
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/room.json")).unwrap();
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/builtin/room.json")).unwrap();
     let scene = Scene::from_json(&text).unwrap();
     assert_eq!((scene.poses.len(), scene.points.len()), (300, 1000));
     let mut group = c.benchmark_group("simulate_room_300x1000");

@@ -88,9 +88,7 @@ fn main() {
         "| scene | outliers | method | Sim(3) ATE / length, mean (max) | outliers used | inliers rejected | step (median) |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for name in ["room", "corridor"] {
-        let text =
-            std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    for (name, text) in monoslam::scene::BUILTIN_SCENES {
         for fraction in [0.0, 0.1, 0.3, 0.5] {
             for (label, filter) in methods {
                 let mut cell = Cell {
@@ -103,7 +101,7 @@ fn main() {
                     failed: 0,
                 };
                 for seed in 0..seeds {
-                    run(&text, filter, fraction, seed, &mut cell);
+                    run(text, filter, fraction, seed, &mut cell);
                 }
                 cell.step_ms.sort_by(f64::total_cmp);
                 let n = cell.ate_pct.len().max(1) as f64;

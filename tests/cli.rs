@@ -11,8 +11,9 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The path of a built-in scene's file (`data/builtin/`).
 fn example(name: &str) -> String {
-    format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))
+    format!("{}/data/builtin/{name}.json", env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]

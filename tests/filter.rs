@@ -14,8 +14,11 @@ use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::{Observation, parse_tracks};
 use nalgebra::{DMatrix, SMatrix, Vector2, Vector3};
 
+/// A built-in scene (`data/builtin/`) or one of `examples/scenes/`.
 fn example(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    monoslam::scene::builtin_scene(name).map(str::to_string).unwrap_or_else(|| {
+        std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    })
 }
 
 /// Simulates a scene file and runs the filter on it from the truth, with the file as config.

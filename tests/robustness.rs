@@ -67,9 +67,9 @@ fn stretch(file: &str) -> Value {
     scene_from_trajectory(&poses, &camera, &camera_json, &options).unwrap().0
 }
 
+/// A built-in scene (`data/builtin/`).
 fn example(name: &str) -> Value {
-    let path = format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"));
-    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+    serde_json::from_str(monoslam::scene::builtin_scene(name).expect("a built-in scene")).unwrap()
 }
 
 fn check(scenes: &[(&str, Value)]) {

@@ -6,8 +6,9 @@ use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::write_tracks;
 use nalgebra::Vector3;
 
+/// A built-in scene (`data/builtin/`).
 fn example(name: &str) -> String {
-    std::fs::read_to_string(format!("{}/examples/scenes/{name}.json", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    monoslam::scene::builtin_scene(name).expect("a built-in scene").to_string()
 }
 
 /// A scene with `pixel_std` noise and many visible points: a camera sweeping past a wall.

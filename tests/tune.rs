@@ -10,7 +10,7 @@ fn text(b: &[u8]) -> String {
 }
 
 fn room() -> String {
-    format!("{}/examples/scenes/room.json", env!("CARGO_MANIFEST_DIR"))
+    format!("{}/data/builtin/room.json", env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]

@@ -10,8 +10,8 @@ mod common;
 
 use js_sys::Reflect;
 use monoslam::wasm::{
-    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, chi2_band, example_scene, experiment_band,
-    experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam,
+    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, builtin_scenes, chi2_band, example_scene,
+    experiment_band, experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam,
     scene_from_trajectory_js, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
@@ -67,6 +67,20 @@ fn errors_are_js_errors_with_the_cli_text() {
     assert_eq!(message(simulate(&bad_scene).unwrap_err()), "scene: camera.fx: must be a positive number, found -5");
     assert!(message(run_slam("0 1 0 1\n0 1 1 1\n", "{}", None, JsValue::UNDEFINED).unwrap_err()).contains("config: "));
     assert!(message(example_scene("attic").unwrap_err()).contains("attic"));
+    assert_eq!(
+        message(example_scene("attic").unwrap_err()),
+        "no example scene called `attic` (there are `room` and `corridor`)"
+    );
+}
+
+#[wasm_bindgen_test]
+fn the_builtin_scenes_are_listed_and_each_simulates() {
+    let names = builtin_scenes();
+    assert_eq!(names, ["room", "corridor"]);
+    for name in names {
+        let scene = example_scene(&name).unwrap();
+        assert!(simulate(&scene).is_ok(), "{name}");
+    }
 }
 
 #[wasm_bindgen_test]

@@ -6,7 +6,7 @@
 // address as `exp=…` and `exp.*` pairs (main.js writes them).
 
 import {
-  SHIPPED, SWEEP_PARAMETERS, SCENES, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
+  SHIPPED, SWEEP_PARAMETERS, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
   builderDefaults, buildExperiment, ExperimentResults, runLabel, valueText, duration, plural,
 } from './experiment.js';
 import { ExperimentRunner } from './experiment-runner.js';
@@ -41,6 +41,8 @@ export class ExperimentPanel {
   constructor({ wasm, cores, onChange }) {
     this.cores = Math.max(1, cores | 0);
     this.wasm = wasm; // the sweep's statistics (spread, atePercent)
+    this.scenes = wasm.builtinScenes(); // the scenes the builder offers
+    $('exp-scene').replaceChildren(...this.scenes.map((name) => new Option(name, name)));
     this.onChange = onChange;
     this.mode = 'build';
     this.build = builderDefaults();
@@ -280,7 +282,7 @@ export class ExperimentPanel {
     let files = {};
     try {
       if (this.mode === 'build') {
-        const built = buildExperiment(this.build);
+        const built = buildExperiment(this.build, this.scenes);
         this.showBuild();
         text = built.text;
         name = `${built.spec.name}.json`;
@@ -658,7 +660,7 @@ export class ExperimentPanel {
     $('exp-metric').value = this.metricKey;
     let mode = 'build';
     if (exp === undefined || exp === 'build') {
-      const scene = SCENES.includes(fields.scene) ? fields.scene : 'room';
+      const scene = this.scenes.includes(fields.scene) ? fields.scene : this.scenes[0];
       if (fields.scene !== undefined && scene !== fields.scene) errors.push(`no scene "${fields.scene}" for experiments`);
       const known = SWEEP_PARAMETERS.some((p) => p.path === fields.param);
       if (fields.param !== undefined && !known) errors.push(`no sweep parameter "${fields.param}" in the list`);

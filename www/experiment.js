@@ -36,7 +36,6 @@ export const SWEEP_PARAMETERS = [
   { path: 'outliers.fraction', label: 'outliers: fraction of mismatches', unit: 'fraction', from: 0, to: 0.5, values: 6, spacing: 'linear', min: 0, max: 1 },
 ];
 
-export const SCENES = ['room', 'corridor'];
 
 /** Limits of the builder (the experiment format allows more; the page is slower than the CLI). */
 export const MAX_VALUES = 50;
@@ -70,15 +69,16 @@ export function rangeValues({ from, to, values: count, spacing }, parameter) {
 }
 
 /**
- * The experiment of the builder's settings {scene, param, from, to, values, spacing, seeds}:
- * {spec (the object), text (the JSON as a file would hold it)}. Throws an Error naming what is
+ * The experiment of the builder's settings {scene, param, from, to, values, spacing, seeds}, its
+ * scene one of `scenes` (the wasm's `builtinScenes()`): {spec (the object), text (the JSON as a
+ * file would hold it)}. Throws an Error naming what is
  * wrong; the ranges of the values themselves (a negative σ, a zero focal length) are the wasm
  * parser's to check, which names the key and the run.
  */
-export function buildExperiment(settings) {
+export function buildExperiment(settings, scenes) {
   const parameter = SWEEP_PARAMETERS.find((p) => p.path === settings.param);
   if (!parameter) throw new Error(`no parameter ${settings.param} in the list`);
-  if (!SCENES.includes(settings.scene)) throw new Error(`no built-in scene ${settings.scene} (there are ${SCENES.join(' and ')})`);
+  if (!scenes.includes(settings.scene)) throw new Error(`no built-in scene ${settings.scene} (there are ${scenes.join(' and ')})`);
   const { seeds } = settings;
   if (!Number.isInteger(seeds) || seeds < 1 || seeds > MAX_SEEDS) throw new Error(`seeds: must be an integer from 1 to ${MAX_SEEDS}`);
   const values = rangeValues(settings, parameter);

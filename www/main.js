@@ -51,6 +51,7 @@ async function main() {
 
 /** Makes the page's parts, wires them, and starts the run the query `search` asks for. */
 function startPage(search, cores) {
+  const builtin = wasm.builtinScenes(); // the built-in scenes, by name (exampleScene gives each)
   const tasks = new Tasks(new ProgressBox($('progress'), () => tasks.cancel()), filteringTask);
   const workers = new Workers(tasks);
   const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), view3d: $('view-3d'), view3dLegend: $('view-3d-legend'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });
@@ -128,7 +129,7 @@ function startPage(search, cores) {
 
   /** Whether `key` names a source the page has without an upload (the source menu's). */
   function knownSource(key) {
-    return key === 'room' || key === 'corridor' || Boolean(SCENES[key] || TRACK_SETS[key]);
+    return builtin.includes(key) || Boolean(SCENES[key] || TRACK_SETS[key]);
   }
 
   /**
@@ -139,7 +140,7 @@ function startPage(search, cores) {
    */
   async function chooseSource(key, options = {}) {
     const seq = ++sourceSeq;
-    if (key === 'room' || key === 'corridor') {
+    if (builtin.includes(key)) {
       session.setSource(exampleSource(wasm, key), options);
       return;
     }

@@ -139,7 +139,7 @@ mod tests {
 
     #[test]
     fn a_scene_file_serves_as_a_config() {
-        let scene = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes/room.json")).unwrap();
+        let scene = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/data/builtin/room.json")).unwrap();
         let c = Config::from_json(&scene).unwrap();
         assert_eq!(c.camera.fx, 500.0);
         assert_eq!(c.filter.fps, 30.0);

@@ -50,14 +50,7 @@ use crate::tracks::parse_tracks;
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
-/// The built-in scenes, by name.
-pub fn builtin_scene(name: &str) -> Option<&'static str> {
-    match name {
-        "room" => Some(include_str!("../../examples/scenes/room.json")),
-        "corridor" => Some(include_str!("../../examples/scenes/corridor.json")),
-        _ => None,
-    }
-}
+pub use crate::scene::builtin_scene;
 
 /// An experiment file as written.
 #[derive(Clone, Debug, Deserialize)]
@@ -214,7 +207,13 @@ impl Experiment {
             match v {
                 Value::String(name) => {
                     let text = builtin_scene(name).ok_or_else(|| {
-                        SpecError::new(key, format!("no built-in scene `{name}` (there are `room` and `corridor`)"))
+                        SpecError::new(
+                            key,
+                            format!(
+                                "no built-in scene `{name}` (there are {})",
+                                crate::scene::builtin::builtin_names_text()
+                            ),
+                        )
                     })?;
                     Ok(serde_json::from_str(text).expect("built-in scenes are JSON"))
                 }

@@ -5,7 +5,7 @@ use crate::scene::{Scene, simulate};
 
 /// The room scene without its `"filter"` section (so the filter's defaults), pixel noise σ.
 fn room(pixel_std: f64) -> (Tracks, Config) {
-    let mut scene: serde_json::Value = serde_json::from_str(include_str!("../../examples/scenes/room.json")).unwrap();
+    let mut scene: serde_json::Value = serde_json::from_str(crate::scene::builtin_scene("room").unwrap()).unwrap();
     scene.as_object_mut().unwrap().remove("filter");
     scene["noise"]["pixel_std"] = pixel_std.into();
     let text = scene.to_string();

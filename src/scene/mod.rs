@@ -32,12 +32,14 @@
 //!   features observed there less than `max_distance` pixels apart (default 20), and exchanges
 //!   their ids from that frame on (a tracker jumping from one track to its neighbour).
 
+pub mod builtin;
 pub mod from_trajectory;
 pub mod noise;
 pub mod simulate;
 pub use crate::spec::scene as spec;
 
 pub use crate::spec::{CameraSpec, DEFAULT_FPS, DistortionSpec, SceneSpec};
+pub use builtin::{BUILTIN_SCENES, builtin_names, builtin_scene};
 pub use from_trajectory::{TrajectoryScene, TrajectorySceneError, TrajectorySceneInfo, scene_from_trajectory};
 pub use simulate::{Simulation, simulate};
 

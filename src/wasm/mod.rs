@@ -71,11 +71,18 @@ fn to_js<T: Serialize>(value: &T) -> Result<JsValue, JsError> {
 /// The text of a built-in example scene: `"room"` or `"corridor"`.
 #[wasm_bindgen(js_name = exampleScene)]
 pub fn example_scene(name: &str) -> Result<String, JsError> {
-    match name {
-        "room" => Ok(include_str!("../../examples/scenes/room.json").to_string()),
-        "corridor" => Ok(include_str!("../../examples/scenes/corridor.json").to_string()),
-        other => Err(JsError::new(&format!("no example scene called `{other}` (there are `room` and `corridor`)"))),
-    }
+    crate::scene::builtin_scene(name).map(str::to_string).ok_or_else(|| {
+        JsError::new(&format!(
+            "no example scene called `{name}` (there are {})",
+            crate::scene::builtin::builtin_names_text()
+        ))
+    })
+}
+
+/// The built-in scenes' names, in the order the page offers them (`exampleScene` gives each text).
+#[wasm_bindgen(js_name = builtinScenes)]
+pub fn builtin_scenes() -> Vec<String> {
+    crate::scene::builtin_names().map(str::to_string).collect()
 }
 
 /// The `p`-quantile of the χ² distribution with `dof` degrees of freedom.

@@ -765,7 +765,7 @@ async function main() {
   });
 
   await check('experiments (DOM-free, in Node): the builder, the points, the CSV and the band statistics agree with the wasm', async () => {
-    const built = buildExperiment({ scene: 'room', param: 'noise.pixel_std', from: 0.5, to: 2, values: 4, spacing: 'linear', seeds: 3 });
+    const built = buildExperiment({ scene: 'room', param: 'noise.pixel_std', from: 0.5, to: 2, values: 4, spacing: 'linear', seeds: 3 }, wasm.builtinScenes());
     assert(JSON.stringify(built.spec.grid) === '{"noise.pixel_std":[0.5,1,1.5,2]}' && built.spec.seeds === 3, `built: ${JSON.stringify(built.spec)}`);
     assert(JSON.stringify(JSON.parse(built.text)) === JSON.stringify(built.spec), 'the JSON text is not the experiment');
     const log = rangeValues({ from: 0.25, to: 4, values: 5, spacing: 'log' });

@@ -498,20 +498,22 @@ fn run_and_write_with(
     }
 }
 
-/// The room example scene, built into the binary.
-const DEMO_SCENE: &str = include_str!("../../../examples/scenes/room.json");
+/// The built-in room scene (`data/builtin/room.json`).
+fn demo_scene() -> &'static str {
+    monoslam::scene::builtin_scene("room").expect("the room is built in")
+}
 
 fn cmd_demo(dir: &Path) -> Result<(), Failure> {
-    let scene = Scene::from_json(DEMO_SCENE).expect("the built-in scene is valid");
+    let scene = Scene::from_json(demo_scene()).expect("the built-in scene is valid");
     let sim = simulate(&scene);
-    let config = Config::from_json(DEMO_SCENE).expect("the built-in scene is a valid config");
+    let config = Config::from_json(demo_scene()).expect("the built-in scene is a valid config");
     let truth = Truth::from_frames(&sim.truth);
     let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
     let out = run_pipeline("the demo scene", &sim.tracks, &config, options)?;
     std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
     // The inputs and the outputs together: all or nothing.
     let mut outputs = Outputs::default();
-    outputs.add(Some(&dir.join("scene.json")), DEMO_SCENE.to_string());
+    outputs.add(Some(&dir.join("scene.json")), demo_scene().to_string());
     outputs.add(Some(&dir.join("tracks.txt")), write_tracks(&sim.tracks));
     outputs.add(Some(&dir.join("truth.tum")), write_tum(&sim.stamped_truth()));
     outputs.add(Some(&dir.join("truth-points.txt")), write_points(&sim.points));
@@ -523,7 +525,7 @@ fn cmd_demo(dir: &Path) -> Result<(), Failure> {
     };
     add_run_outputs(&mut outputs, &out, &paths);
     outputs.commit()?;
-    summary::print("the room scene (examples/scenes/room.json), σ = 1 px, initialised from the truth", &out);
+    summary::print("the room scene (data/builtin/room.json), σ = 1 px, initialised from the truth", &out);
     outln!(
         "wrote {}/: scene.json tracks.txt truth.tum truth-points.txt estimate.tum map.txt map-all.txt report.json",
         dir.display()
