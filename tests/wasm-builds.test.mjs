@@ -2,7 +2,7 @@
 // validated (Node 20 has it), pkg/ runs the simd128 kernels and pkg-scalar/ the scalar ones, and
 // both give the same reports, to the bit but for the timing section, on the golden run's scene
 // and on the room example (the page's default run): wasm has no fused
-// multiply-add and the two kernels sum in the same order (src/linalg.rs).
+// multiply-add and the two kernels sum in the same order (src/linalg/).
 //
 // Run from the repository root after scripts/build-pkg:  node tests/wasm-builds.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed.
