@@ -6,8 +6,6 @@ use super::report::{FrameReport, MapPoint, Report};
 use crate::formats::points::{IdPoint, write_points};
 use std::fmt::Write;
 
-pub use crate::formats::tum::write_tum as trajectory_tum;
-
 /// The `id x y z` file of map points; points at infinity (inverse depth ≤ 0, no position) are
 /// left out and counted in a closing comment.
 pub fn map_text(points: &[&MapPoint]) -> String {

@@ -198,7 +198,7 @@ impl RunnerJs {
     /// The estimated trajectory so far as a TUM file (`monoslam run --trajectory`).
     #[wasm_bindgen(js_name = trajectoryTum)]
     pub fn trajectory_tum(&self) -> String {
-        run::writers::trajectory_tum(&self.inner.trajectory())
+        crate::formats::tum::write_tum(&self.inner.trajectory())
     }
 
     /// Every feature estimated so far as an `id x y z` file (`monoslam run --map-all`).

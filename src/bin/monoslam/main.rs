@@ -8,11 +8,17 @@
 #[macro_use]
 mod console;
 #[cfg(not(target_arch = "wasm32"))]
+mod args;
+#[cfg(not(target_arch = "wasm32"))]
 mod cli;
+#[cfg(not(target_arch = "wasm32"))]
+mod io;
 #[cfg(not(target_arch = "wasm32"))]
 mod merge;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;
+#[cfg(not(target_arch = "wasm32"))]
+mod run_cmd;
 #[cfg(not(target_arch = "wasm32"))]
 mod scene_cmd;
 #[cfg(not(target_arch = "wasm32"))]

@@ -9,7 +9,7 @@
 //! beside `--out` (`.NAME.tmp-PID`) and renamed into place at the end, so an error leaves `--out`
 //! as it was. `--out` must be new, empty, or an earlier merge of the same experiment (replaced).
 
-use crate::cli::{Failure, bad_input, read_text};
+use crate::io::{Failure, bad_input, read_text};
 use crate::sweep::{
     RUN_FILES, SHARD_MANIFEST, ShardManifest, print_summary, read_row, read_shard_manifest, run_file, write_atomic,
     write_plots,
@@ -206,8 +206,7 @@ pub fn cmd_merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
 
     // The merged folder, built beside --out and renamed into place.
     let replacing = check_out(out, &first.manifest)?;
-    let name = out.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "merged".to_string());
-    let tmp = out.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = crate::output::beside(out, "tmp");
     let parent = tmp.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     std::fs::create_dir_all(parent).with_context(|| format!("{}: cannot create", parent.display()))?;
     let _ = std::fs::remove_dir_all(&tmp);

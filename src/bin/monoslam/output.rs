@@ -14,7 +14,7 @@
 //! No temporary stays behind, on success or failure; a backup stays only when it could not be
 //! put back, and the message then says where it is.
 
-use crate::cli::{Failure, bad_input};
+use crate::io::{Failure, bad_input};
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -203,8 +203,9 @@ impl Prepared {
     }
 }
 
-/// `.NAME.KIND-PID` beside `path`.
-fn beside(path: &Path, kind: &str) -> PathBuf {
+/// `.NAME.KIND-PID` beside `path`: the temporary (`"tmp"`) or backup every writer of the CLI
+/// makes there (this file's outputs, `sweep`'s rewritten files, `sweep merge`'s folder).
+pub fn beside(path: &Path, kind: &str) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     path.with_file_name(format!(".{name}.{kind}-{}", std::process::id()))
 }
@@ -223,6 +224,13 @@ fn resolved(path: &Path) -> Option<PathBuf> {
 /// Whether two output paths name one file (the same path, or the same file however written).
 fn same_file(a: &Path, b: &Path) -> bool {
     a == b || matches!((resolved(a), resolved(b)), (Some(x), Some(y)) if x == y)
+}
+
+/// Writes `outputs` all-or-nothing and returns the paths written.
+pub fn commit(outputs: Outputs) -> Result<Vec<String>, Failure> {
+    let written: Vec<String> = outputs.paths().iter().map(|p| p.display().to_string()).collect();
+    outputs.commit()?;
+    Ok(written)
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! `monoslam scene --trajectory PATH.tum`: a scene file around a recorded camera path.
 
-use crate::cli::{Failure, bad_input, read_text};
+use crate::io::{Failure, bad_input, read_text};
 use crate::output::Outputs;
 use anyhow::Context;
 use monoslam::formats::tum::parse_tum;

@@ -8,7 +8,7 @@
 //! (in plan order), `DIR/shard.json` says which experiment and shard the folder holds, and no plots
 //! are drawn: `monoslam sweep merge` (`merge.rs`) joins the shards and draws them.
 
-use crate::cli::{Failure, bad_input, read_text};
+use crate::io::{Failure, bad_input, read_text};
 use anyhow::Context;
 use monoslam::experiment::plot::{self, Plane, Series};
 use monoslam::experiment::{
@@ -27,11 +27,7 @@ use std::time::Instant;
 
 /// Writes `text` to `path` through a temporary beside it (removed again on failure).
 pub fn write_atomic(path: &Path, text: &str) -> anyhow::Result<()> {
-    let tmp = path.with_file_name(format!(
-        ".{}.tmp-{}",
-        path.file_name().unwrap_or_default().to_string_lossy(),
-        std::process::id()
-    ));
+    let tmp = crate::output::beside(path, "tmp");
     let result = std::fs::write(&tmp, text)
         .with_context(|| format!("{}: cannot write", path.display()))
         .and_then(|()| std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot replace", path.display())));

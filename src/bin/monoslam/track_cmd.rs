@@ -1,8 +1,9 @@
 //! `monoslam track`: frames (PNG or JPEG) to a track file, with the library's tracker; `--run`
 //! goes on to the filter, as `monoslam run` does.
 
-use crate::cli::{Failure, RunOutputs, bad_input, read_config};
+use crate::io::{Failure, bad_input, read_config};
 use crate::output::Outputs;
+use crate::run_cmd::RunOutputs;
 use monoslam::ekf::Config;
 use monoslam::spec::TrackerConfig;
 use monoslam::tracker::{self, Tracker};
@@ -134,13 +135,13 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
     outputs.add(Some(args.out), write_tracks(&tracks));
     print_summary(&frames, &tracker, &tracks, decode_s, track_s);
     if !args.run {
-        let written = crate::cli::commit(outputs)?;
+        let written = crate::output::commit(outputs)?;
         outln!("wrote {}", written.join(", "));
         return Ok(());
     }
     let config = config.expect("clap requires --config with --run");
     let source = args.out.display().to_string();
-    crate::cli::run_and_write(&source, &tracks, &config, outputs, &args.run_outputs)
+    crate::run_cmd::run_and_write(&source, &tracks, &config, outputs, &args.run_outputs)
 }
 
 fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_s: f64, track_s: f64) {

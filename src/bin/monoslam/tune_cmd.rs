@@ -1,7 +1,7 @@
 //! `monoslam tune TRACKS --config C`: the process and measurement noise suggested for a track
 //! file without ground truth (`monoslam::run::tune`).
 
-use crate::cli::{Failure, bad_input, read_config, read_tracks};
+use crate::io::{Failure, bad_input, read_config, read_tracks};
 use crate::output::Outputs;
 use monoslam::run::SETTLE_FRAMES;
 use monoslam::run::tune::{Candidate, TuneOptions, Tuning, tune};
