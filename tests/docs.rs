@@ -119,3 +119,55 @@ fn every_link_of_the_readme_and_the_book_leads_somewhere() {
     }
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
 }
+
+/// The names the wasm bindings export under a JS name (`js_name = …` on a function, class or
+/// method; not the JS functions they import), and the functions exported under their Rust name.
+fn exported_js_names() -> Vec<String> {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/wasm");
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let text = std::fs::read_to_string(entry.unwrap().path()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        let mut in_extern = false;
+        for (i, line) in lines.iter().enumerate() {
+            let t = line.trim();
+            if t.starts_with("extern \"C\"") {
+                in_extern = true;
+            } else if in_extern && t == "}" {
+                in_extern = false;
+            }
+            if in_extern || t.starts_with("//") {
+                continue;
+            }
+            if let Some(rest) = t.split("js_name = ").nth(1) {
+                let name: String = rest.trim_start_matches('"').chars().take_while(|c| c.is_alphanumeric()).collect();
+                names.push(name);
+            } else if t == "#[wasm_bindgen]"
+                && let Some(f) = lines.get(i + 1).and_then(|l| l.trim().strip_prefix("pub fn "))
+            {
+                names.push(f.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect());
+            }
+        }
+    }
+    names.sort();
+    names.dedup();
+    names
+}
+
+#[test]
+fn the_js_api_page_names_every_binding() {
+    let page = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/js-api.md")).unwrap();
+    let names = exported_js_names();
+    assert!(names.len() >= 40, "found only {names:?}");
+    let missing: Vec<&String> = names
+        .iter()
+        .filter(|n| {
+            !page.contains(&format!("{n}("))
+                && !page.contains(&format!(".{n}`"))
+                && !page.contains(&format!(".{n},"))
+                && !page.contains(&format!("`{n}`"))
+                && !page.contains(&format!(".{n} "))
+        })
+        .collect();
+    assert!(missing.is_empty(), "docs/js-api.md does not name {missing:?}");
+}

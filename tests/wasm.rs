@@ -10,9 +10,9 @@ mod common;
 
 use js_sys::Reflect;
 use monoslam::wasm::{
-    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, builtin_scenes, chi2_band, example_scene,
-    experiment_band, experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js, run_slam,
-    scene_from_trajectory_js, simulate, spread,
+    ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, builtin_scenes, check_frame_size, chi2_band,
+    example_scene, experiment_band, experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js,
+    run_slam, scene_from_trajectory_js, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -71,6 +71,17 @@ fn errors_are_js_errors_with_the_cli_text() {
         message(example_scene("attic").unwrap_err()),
         "no example scene called `attic` (there are `room` and `corridor`)"
     );
+}
+
+#[wasm_bindgen_test]
+fn frame_sizes_are_judged_by_the_library_with_its_words() {
+    assert!(check_frame_size(640, 480).is_ok() && check_frame_size(8192, 6000).is_ok());
+    assert_eq!(
+        message(check_frame_size(100_000, 10).unwrap_err()),
+        "a 100000×10 image: at most 8192 pixels wide and tall"
+    );
+    assert_eq!(message(check_frame_size(8192, 8192).unwrap_err()), "a 8192×8192 image: at most 50 megapixels");
+    assert!(message(check_frame_size(0, 480).unwrap_err()).contains("at least one pixel"));
 }
 
 #[wasm_bindgen_test]

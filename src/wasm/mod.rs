@@ -3,25 +3,8 @@
 //! Every function takes and returns the project's text formats or plain JS objects, and throws a
 //! JS `Error` whose message is the CLI's (`tracks.txt:17: expected 4 fields …`).
 //!
-//! | JS | what it does |
-//! |---|---|
-//! | `simulate(sceneJson)` | `{tracks, truthTum, truthPoints}`: the texts `monoslam simulate` writes |
-//! | `runSlam(tracksText, configJson, truthTum?, options?)` | the report of `monoslam run --report` |
-//! | `new Slam(configJson, options?)`, `.step(frame, observations)` | the streaming filter |
-//! | `parseTracks(text, name)`, `parseTruth(tum, fps, name)`, `parsePoints(text, name)`, `parseConfig(json, name)` | parsers with located errors |
-//! | `exampleScene(name)` | the text of a built-in scene (`"room"`, `"corridor"`) |
-//! | `chi2Quantile(p, dof)` | a χ² quantile, for consistency bands |
-//! | `new Experiment(json, files)`, `.run(i)`, `.header()` | an experiment's runs one by one (for Workers): the same CSV lines as `monoslam sweep`; `files`: `{path: text}` of its `{"file"}` references |
-//! | `experimentFiles(json)` | the paths an experiment refers to (to fetch or ask for first) |
-//! | `experimentBand(framesCsvs, column)` | mean and 5–95 % band over runs of a per-frame column |
-//! | `experimentAneesInBand(framesCsvs)` | the 95 % band of the average NEES over the runs and the share of frames inside it (the sweep's "ANEES in band") |
-//! | `new TrackParser(name)`, `.feed(chunk)`, `.finish()` → `TrackSet` | a track file read in pieces (big files, in a Worker); the tracks stay in wasm memory |
-//! | `slam.stepTracks(set, index)` | steps the `index`-th frame of a `TrackSet` without copying it through JS |
-//! | `runSlamTracks(set, configJson, truthTum?, options?, onProgress?)` | `runSlam`'s report over a `TrackSet` |
-//! | `new Runner(configJson, options?)`, `.step`, `.stepTracks`, `.summary()`, `.lastScale`, `.scaleSoFar()`, `.trajectoryTum()`, `.mapText()` | the engine the page runs ([`crate::run::Runner`]) |
-//! | `filterSchema()`, `spread(values)`, `chi2Band(dof)` | the filter's fields; sweep statistics; χ² bands |
-//! | `new Tracker(configJson, width, height)`, `.track(gray)`, `.trackRgba(rgba)`, `.tracksText()`, `.stats()`, `.frames` | the feature tracker on camera frames ([`crate::tracker`]); `trackerSchema()` its fields |
-//! | `new StepBench(sceneJson, features, measured)`, `.prepare()`, `.run()`, `StepBench.kernels()` | the case of `cargo bench --bench step`, for `benches/wasm-step.mjs` |
+//! Every binding is listed once, with its arguments and what it returns, in `docs/js-api.md`
+//! (`tests/docs.rs` checks that the page names each one exported here).
 //!
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
@@ -45,7 +28,7 @@ use crate::tracks::{parse_tracks, write_tracks};
 pub use experiment::{ExperimentJs, ate_percent, experiment_anees_in_band, experiment_band, experiment_files, spread};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
-pub use tracker::{TrackerJs, tracker_schema};
+pub use tracker::{TrackerJs, check_frame_size, tracker_schema};
 pub use tracks::{TrackParser, TrackSet};
 use wasm_bindgen::prelude::*;
 

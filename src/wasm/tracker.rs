@@ -148,3 +148,11 @@ mod tests {
         assert!(tracker_from(None, 0, 48).is_err());
     }
 }
+
+/// Whether the tracker takes `width × height` frames (at most [`crate::tracker::MAX_SIDE`] a
+/// side and [`crate::tracker::MAX_PIXELS`] in all): nothing, or a JS `Error` saying why, as
+/// `monoslam track` words it. The page checks a source's frames with it before it tracks them.
+#[wasm_bindgen(js_name = checkFrameSize)]
+pub fn check_frame_size(width: u32, height: u32) -> Result<(), JsError> {
+    crate::tracker::check_size(width, height).map_err(|e| JsError::new(&e.to_string()))
+}

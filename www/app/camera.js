@@ -7,6 +7,7 @@
 // and the filter's times are shown.
 
 import { $, setText, showRunError, enableSource } from './dom.js';
+import { wasm } from '../wasm-loader.js';
 
 /** The horizontal field of view assumed for an uncalibrated camera (degrees). */
 export const DEFAULT_FOV_DEG = 60;
@@ -15,8 +16,6 @@ export const DEFAULT_FOV_DEG = 60;
 export const MAX_GUESSED_WIDTH = 640;
 /** The frames of the s3 drive that come with the page (data/s3/frames/00000.jpg …). */
 export const S3_FRAMES = 12;
-/** The largest frame taken (px a side), as `monoslam track` refuses larger ones. */
-export const MAX_FRAME_SIDE = 8192;
 
 /** The pinhole intrinsics of a `width` × `height` camera with a horizontal field of view of
  * `fovDeg` degrees: f = (width / 2) / tan(fov / 2), the centre in the middle, no distortion. */
@@ -26,10 +25,11 @@ export function intrinsicsFromFov(width, height, fovDeg) {
 }
 
 /** The frames' size: a camera.json's own (the frames must have its aspect ratio; they are
- * scaled to it), else the frames' scaled to at most MAX_GUESSED_WIDTH wide. Throws a message. */
+ * scaled to it), else the frames' scaled to at most MAX_GUESSED_WIDTH wide. Throws a message,
+ * the library's (`checkFrameSize`) for frames the tracker does not take. */
 export function frameSize(width, height, camera) {
   if (!(width > 0 && height > 0)) throw new Error(`the frames have no size (${width}×${height})`);
-  if (width > MAX_FRAME_SIDE || height > MAX_FRAME_SIDE) throw new Error(`the frames are ${width}×${height} px, larger than ${MAX_FRAME_SIDE} px a side`);
+  wasm.checkFrameSize(width, height);
   if (camera) {
     if (Math.abs(width / height - camera.width / camera.height) > 0.01) {
       throw new Error(`the frames are ${width}×${height} px, but the camera file is for ${camera.width}×${camera.height} (another aspect ratio)`);
