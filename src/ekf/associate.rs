@@ -9,9 +9,9 @@
 //! The updates themselves are [`Slam::apply_update`]'s ([`super::apply`]).
 
 use super::config::RansacConfig;
+use super::frame::{MeasurementInfo, MeasurementStatus};
 use super::measurement;
 use super::motion::{CAMERA_DIM, CameraState};
-use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::{Slam, SlamError};
 use super::update::{self, Measurement};
 use crate::metrics::chi2::CHI2_95_2DOF;

@@ -11,10 +11,10 @@
 //!   measured, within `max_features`.
 
 use super::config::Linearization;
+use super::frame::{MeasurementInfo, MeasurementStatus};
 use super::inverse_depth::{InverseDepth, initialise, linearity_index};
 use super::measurement::Parametrization;
 use super::motion::R;
-use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::state::{DepthPrior, Fate};
 use super::update::Measurement;

@@ -19,11 +19,13 @@
 //! | `associate.rs` | step 2: the per-measurement χ² gate and 1-point RANSAC with its rescue |
 //! | `apply.rs` | step 2: an (iterated) EKF update, the normalisation of `q`, the finiteness check |
 //! | `map.rs` | step 3: the features' tallies, deletion, conversion to XYZ, new features spread over the image |
-//! | `report.rs` | step 4: [`FrameEstimate`], [`MeasurementInfo`], [`MeasurementStatus`], [`MapPoint`] |
+//! | `report.rs` | step 4: the estimate and the map in XYZ, built from the state |
+//! | [`frame`] | what a step gives, as data: [`FrameEstimate`], [`MeasurementInfo`], [`MeasurementStatus`], [`MapPoint`] |
 
 mod apply;
 mod associate;
 pub mod config;
+pub mod frame;
 pub mod inverse_depth;
 mod map;
 pub mod measurement;

@@ -5,28 +5,15 @@
 //!
 //! [`State::predict`]: super::state::State::predict
 
+use super::frame::{MeasurementInfo, MeasurementStatus, Predictions};
 use super::measurement::{self, Parametrization};
 use super::motion::CameraState;
 use super::motion::R;
-use super::report::{MeasurementInfo, MeasurementStatus};
 use super::slam::Slam;
 use super::update::Measurement;
 use crate::spec::filter::Linearization;
 use crate::tracks::Observation;
 use nalgebra::{Matrix2, Matrix4, Vector2};
-
-/// The observations of a frame after the prediction.
-pub(super) struct Predictions {
-    /// Every observation, in the order given, with its prediction (status `Ignored` for the new
-    /// ones until map management decides).
-    pub infos: Vec<MeasurementInfo>,
-    /// The observations of features in the state that could be predicted.
-    pub candidates: Vec<Measurement>,
-    /// For each candidate, its index in `infos` (and in the observations).
-    pub candidate_info: Vec<usize>,
-    /// Indices (into the observations) of the ids not in the state.
-    pub new_ids: Vec<usize>,
-}
 
 impl Slam {
     /// Where feature `i`'s measurement Jacobians are taken with first-estimates Jacobians: for an

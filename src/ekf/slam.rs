@@ -20,10 +20,10 @@
 //! A new feature is first measured in the frame after the one that initialised it.
 
 use super::config::{FilterConfig, Linearization};
+use super::frame::MapChanges;
+use super::frame::Predictions;
+pub use super::frame::{FrameEstimate, MapPoint, MeasurementInfo, MeasurementStatus};
 use super::motion::{CameraState, MotionJacobian, V, W};
-use super::predict::Predictions;
-use super::report::MapChanges;
-pub use super::report::{FrameEstimate, MapPoint, MeasurementInfo, MeasurementStatus};
 use super::state::State;
 use super::update::Workspace;
 use crate::geometry::Camera;

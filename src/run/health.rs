@@ -2,7 +2,7 @@
 //! of observations rejected, the consistency of the innovations, the recoveries taken, a
 //! numerical failure — each a [`Warning`] that names its frames and says what to do.
 
-use super::report::FrameReport;
+use super::frame::FrameReport;
 use serde::Serialize;
 
 /// A settled mean NIS/dof above this says the filter is over-confident (1 if consistent; the

@@ -8,6 +8,7 @@
 //! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
 
 pub mod bench;
+pub mod frame;
 pub mod health;
 pub mod report;
 pub mod runner;
@@ -15,8 +16,9 @@ pub mod stats;
 pub mod tune;
 pub mod writers;
 
+pub use frame::FrameReport;
 pub use health::{Health, Warning, WarningKind};
-pub use report::{FrameReport, Metrics, Report, RunOutput, Timing, Totals, every_feature};
+pub use report::{Metrics, Report, RunOutput, Timing, Totals, every_feature};
 pub use runner::{LiveRow, LiveSummary, Runner, Step};
 
 use crate::ekf::Config;

@@ -1,6 +1,7 @@
 //! [`Runner`]: the filter stepped frame by frame, with the truth beside it.
 
-use super::report::{FrameReport, MapPoint, RunOutput, Start, Timing, Totals, evaluate, frame_report};
+use super::frame::{FrameReport, Start, frame_report};
+use super::report::{MapPoint, RunOutput, Timing, Totals, evaluate};
 use super::stats::{Chi2Bands, chi2_band};
 use super::{RunError, RunOptions, Truth, init_from_truth, trajectory_of};
 use crate::ekf::{Config, FrameEstimate, Slam, SlamError};

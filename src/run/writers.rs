@@ -2,7 +2,8 @@
 //! page: the trajectory (TUM), the map (`id x y z`), the report (JSON) and the per-frame CSV
 //! (with its reader, for the sweep's plots).
 
-use super::report::{FrameReport, MapPoint, Report};
+use super::frame::FrameReport;
+use super::report::{MapPoint, Report};
 use crate::formats::points::{IdPoint, write_points};
 use std::fmt::Write;
 
