@@ -1,9 +1,43 @@
 //! The scalar micro-kernel: the reference every SIMD kernel matches, and the kernel wherever no
-//! SIMD one applies (see the module above for the tile and the order of the sums).
+//! SIMD one applies (see the module above for the tile and the order of the sums), with the
+//! write of its tile into `C`.
 
-use super::write_tile;
+/// The write of a whole tile from the kernel's `out`: `C −= out` column by column (fixed trip
+/// counts, so that it vectorises), `out` becoming the new values, then with `mirror` the
+/// transposed tile.
+///
+/// # Safety
+/// `out` holds `MR·NR` entries; `c` and (with `mirror`) `c_mirror` point at `MR × NR` and
+/// `NR × MR` tiles of stride `ldc` that do not overlap.
+#[inline(always)]
+unsafe fn write_tile<const MR: usize, const NR: usize>(
+    out: *mut f64,
+    c: *mut f64,
+    c_mirror: *mut f64,
+    ldc: usize,
+    mirror: bool,
+) {
+    // SAFETY: the caller's sizes.
+    unsafe {
+        for col in 0..NR {
+            for r in 0..MR {
+                let at = c.add(col * ldc + r);
+                let v = *at - *out.add(col * MR + r);
+                *at = v;
+                *out.add(col * MR + r) = v;
+            }
+        }
+        if mirror {
+            for r in 0..MR {
+                for col in 0..NR {
+                    *c_mirror.add(r * ldc + col) = *out.add(col * MR + r);
+                }
+            }
+        }
+    }
+}
 
-/// [`kernel_scalar`] with [`write_tile`](super::write_tile).
+/// [`kernel_scalar`] with [`write_tile`].
 ///
 /// # Safety
 /// As both.

@@ -1,0 +1,201 @@
+use super::*;
+
+#[test]
+fn noise_and_corruption_are_read_without_the_rest() {
+    let spec: SceneSpec = json::parse_json(
+        r#"{"camera": {"width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0},
+            "random_points": {"count": 9000000, "min": [0, 0, 0], "max": [1, 1, 1]},
+            "trajectory": {"poses": []}, "noise": {"pixel_std": 0.5, "seed": 4}, "track_swaps": {"count": 2}}"#,
+    )
+    .unwrap();
+    let (sigma, seed, c) = noise_and_corruption(&spec).unwrap();
+    assert_eq!((sigma, seed, c.swaps, c.swap_max_distance, c.outlier_fraction), (0.5, 4, 2, 20.0, 0.0));
+}
+
+#[test]
+fn the_swap_count_is_bounded() {
+    let spec: SceneSpec = json::parse_json(
+        r#"{"camera": {"width": 1, "height": 1, "fx": 1, "fy": 1, "cx": 0, "cy": 0},
+            "trajectory": {"poses": []}, "track_swaps": {"count": 100000}}"#,
+    )
+    .unwrap();
+    assert_eq!(noise_and_corruption(&spec).unwrap_err().key, "track_swaps.count");
+}
+
+const BASE: &str = r#"{
+    "camera": {"width": 640, "height": 480, "fx": 500, "fy": 500, "cx": 320, "cy": 240},
+    "points": [[5, 0, 1]],
+    "trajectory": {"frames": 3, "keyframes": [
+        {"frame": 0, "position": [0, 0, 1], "look_at": [5, 0, 1]},
+        {"frame": 2, "position": [1, 0, 1], "look_at": [5, 0, 1]}]}
+}"#;
+
+fn with(pointer: &str, value: serde_json::Value) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+    let (parent, last) = pointer.rsplit_once('/').unwrap();
+    match v.pointer_mut(parent).unwrap() {
+        serde_json::Value::Array(a) => a[last.parse::<usize>().unwrap()] = value,
+        serde_json::Value::Object(o) => {
+            o.insert(last.to_string(), value);
+        }
+        _ => panic!("{pointer} is not inside an object or array"),
+    }
+    v.to_string()
+}
+
+fn error(text: &str) -> SpecError {
+    Scene::from_json(text).expect_err("the scene is invalid")
+}
+
+#[test]
+fn the_base_scene_is_valid_and_interpolates() {
+    let s = Scene::from_json(BASE).unwrap();
+    assert_eq!(s.poses.len(), 3);
+    assert!((s.poses[1].position - Vector3::new(0.5, 0.0, 1.0)).norm() < 1e-15);
+    assert_eq!(s.fps, 30.0);
+    assert_eq!(s.pixel_std, 0.0);
+}
+
+#[test]
+fn errors_name_the_key() {
+    let cases: Vec<(String, &str, &str)> = vec![
+        (with("/camera/fx", "500".into()), "camera.fx", "invalid type"),
+        (with("/camera/fx", (-1.0).into()), "camera.fx", "positive"),
+        (with("/camera/width", 0.into()), "camera.width", "at least 1"),
+        (
+            with("/camera/distortion", serde_json::json!({"model": "fisheye"})),
+            "camera.distortion.model",
+            "unknown variant",
+        ),
+        (
+            with(
+                "/camera/distortion",
+                serde_json::json!({"model": "civera", "k1": 1, "k2": 0, "dx": 0.01, "dy": 0.01, "k3": 0}),
+            ),
+            "camera.distortion",
+            "unknown field `k3`",
+        ),
+        (
+            with(
+                "/camera/distortion",
+                serde_json::json!({"model": "civera", "k1": -1.0, "k2": 0, "dx": 0.01, "dy": 0.01}),
+            ),
+            "camera.distortion",
+            "folds over",
+        ),
+        (with("/trajectory/keyframes/1/frame", 5.into()), "trajectory.keyframes[1].frame", "frames − 1 = 2"),
+        (with("/trajectory/keyframes/0/frame", 1.into()), "trajectory.keyframes[0].frame", "frame 0"),
+        (with("/trajectory/keyframes/1/look_at", serde_json::json!([1, 0, 1])), "trajectory.keyframes[1]", "coincides"),
+        (with("/trajectory/keyframes/0/look_at", serde_json::json!([0, 0, 7])), "trajectory.keyframes[0]", "parallel"),
+        (
+            with("/trajectory/keyframes/0/position", serde_json::json!([0, 0])),
+            "trajectory.keyframes[0].position",
+            "invalid length",
+        ),
+        (with("/trajectory/up", serde_json::json!([0, 0, 0])), "trajectory.up", "zero vector"),
+        (with("/points", serde_json::json!([])), "points", "no points"),
+        (with("/noise", serde_json::json!({"pixel_std": -1})), "noise.pixel_std", "≥ 0"),
+        (with("/noise", serde_json::json!({"sigma": 1})), "noise.sigma", "unknown field `sigma`"),
+        (
+            with("/random_points", serde_json::json!({"count": 3, "min": [0, 0, 1], "max": [1, 1, 0]})),
+            "random_points.min",
+            "greater than max[2]",
+        ),
+        (
+            with("/trajectory/poses", serde_json::json!([{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}])),
+            "trajectory",
+            "not both",
+        ),
+        (BASE.replace("\"fy\": 500,", ""), "camera", "missing field `fy`"),
+        (BASE.replace("\"points\"", "\"pionts\""), "pionts", "unknown field `pionts`"),
+        (BASE.replace("500,", "1e999,"), "camera.fx", "out of range"),
+        (BASE.replace("500,", "NaN,"), "camera.fx", "expected value"),
+    ];
+    for (text, key, needle) in cases {
+        let e = error(&text);
+        assert_eq!(e.key, key, "{e}");
+        assert!(e.to_string().contains(needle), "`{e}` does not mention `{needle}`");
+    }
+}
+
+#[test]
+fn a_degenerate_look_at_between_keyframes_names_the_frame() {
+    // The targets cross the camera's path: at frame 1 target = position.
+    let text = with(
+        "/trajectory/keyframes",
+        serde_json::json!([
+            {"frame": 0, "position": [0, 0, 1], "look_at": [1, 0, 1]},
+            {"frame": 2, "position": [1, 0, 1], "look_at": [0, 0, 1]}]),
+    );
+    let e = error(&text);
+    assert_eq!(e.key, "trajectory.keyframes");
+    assert!(e.message.contains("at frame 1 (between keyframes 0 and 1)"), "{e}");
+}
+
+#[test]
+fn smooth_interpolation_passes_the_keyframes_with_continuous_velocity() {
+    let text = with(
+        "/trajectory",
+        serde_json::json!({"frames": 21, "interpolation": "smooth", "keyframes": [
+            {"frame": 0, "position": [0, 0, 1], "look_at": [5, 0, 1]},
+            {"frame": 10, "position": [1, 1, 1], "look_at": [5, 2, 1]},
+            {"frame": 20, "position": [2, 0, 1], "look_at": [5, 0, 1]}]}),
+    );
+    let s = Scene::from_json(&text).unwrap();
+    assert!((s.poses[10].position - Vector3::new(1.0, 1.0, 1.0)).norm() < 1e-12);
+    assert!((s.poses[20].position - Vector3::new(2.0, 0.0, 1.0)).norm() < 1e-12);
+    // The change of velocity across the middle keyframe is second order (the curve's
+    // acceleration), where linear interpolation has a first-order kink.
+    let turn = |p: &[Pose]| ((p[11].position - p[10].position) - (p[10].position - p[9].position)).norm();
+    let linear = Scene::from_json(&text.replace("smooth", "linear")).unwrap();
+    assert!((turn(&linear.poses) - 0.2).abs() < 1e-12);
+    assert!(turn(&s.poses) < 0.25 * turn(&linear.poses), "{}", turn(&s.poses));
+    let bad = with("/trajectory", serde_json::json!({"interpolation": "cubic", "keyframes": []}));
+    assert_eq!(error(&bad).key, "trajectory.interpolation");
+}
+
+#[test]
+fn explicit_poses_are_normalised_and_counted() {
+    let text = with(
+        "/trajectory",
+        serde_json::json!({"poses": [
+            {"position": [0, 0, 0], "rotation": [0.60001, 0, 0.8, 0]},
+            {"position": [0, 0, 1], "rotation": [1, 0, 0, 0]}]}),
+    );
+    let s = Scene::from_json(&text).unwrap();
+    assert_eq!(s.poses.len(), 2);
+    assert!((s.poses[0].world_from_camera.norm() - 1.0).abs() < 1e-15);
+    let bad = with("/trajectory", serde_json::json!({"poses": [{"position": [0, 0, 0], "rotation": [2, 0, 0, 0]}]}));
+    assert_eq!(error(&bad).key, "trajectory.poses[0].rotation");
+    let count = with(
+        "/trajectory",
+        serde_json::json!({"frames": 3, "poses": [{"position": [0, 0, 0], "rotation": [1, 0, 0, 0]}]}),
+    );
+    assert_eq!(error(&count).key, "trajectory.poses");
+}
+
+#[test]
+fn corruption_fields_are_checked() {
+    let e = error(&with("/outliers", serde_json::json!({"fraction": 1.5})));
+    assert_eq!(e.key, "outliers.fraction");
+    let e = error(&with("/track_swaps", serde_json::json!({"count": 2, "max_distance": -1})));
+    assert_eq!(e.key, "track_swaps.max_distance");
+    let s = Scene::from_json(&with("/dropout", serde_json::json!({"fraction": 0.25, "seed": 4}))).unwrap();
+    assert_eq!((s.corruption.dropout_fraction, s.corruption.dropout_seed), (0.25, 4));
+}
+
+#[test]
+fn random_points_accept_one_box_or_several_and_are_seeded() {
+    let one = with("/random_points", serde_json::json!({"count": 4, "min": [0, 0, 0], "max": [1, 2, 0], "seed": 3}));
+    let s = Scene::from_json(&one).unwrap();
+    assert_eq!(s.points.len(), 5);
+    assert!(s.points[1..].iter().all(|p| p.z == 0.0 && p.x >= 0.0 && p.x < 1.0 && p.y < 2.0));
+    assert_eq!(Scene::from_json(&one).unwrap().points, s.points, "same seed, same points");
+    let many = with(
+        "/random_points",
+        serde_json::json!([{"count": 2, "min": [0, 0, 0], "max": [1, 1, 1]}, {"count": 3, "min": [5, 5, 5], "max": [6, 6, 6], "extra": 1}]),
+    );
+    let e = error(&many);
+    assert_eq!(e.key, "random_points[1].extra");
+    assert!(e.message.contains("unknown field `extra`"), "{e}");
+}
