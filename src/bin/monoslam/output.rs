@@ -238,11 +238,28 @@ mod tests {
     use super::*;
 
     /// A fresh, empty folder.
-    fn scratch(name: &str) -> PathBuf {
+    /// A fresh directory under the system's temporary one, removed again when the test ends
+    /// (passed or failed).
+    struct Scratch(PathBuf);
+
+    impl std::ops::Deref for Scratch {
+        type Target = Path;
+        fn deref(&self) -> &Path {
+            &self.0
+        }
+    }
+
+    impl Drop for Scratch {
+        fn drop(&mut self) {
+            let _ = fs::remove_dir_all(&self.0);
+        }
+    }
+
+    fn scratch(name: &str) -> Scratch {
         let dir = std::env::temp_dir().join(format!("monoslam-output-{name}-{}", std::process::id()));
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).unwrap();
-        dir
+        Scratch(dir)
     }
 
     /// The names in `dir` that start with a dot (temporaries and backups).
