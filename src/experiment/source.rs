@@ -48,197 +48,22 @@ impl Experiment {
         progress: &mut dyn FnMut(usize, usize),
     ) -> Result<Experiment, SpecError> {
         let spec = parse_spec(text)?;
-        let mut file_text = |key: &str, v: &Value| -> Result<String, SpecError> {
-            match v.get("file").and_then(Value::as_str) {
-                Some(path) if v.as_object().is_some_and(|o| o.len() == 1) => {
-                    load(path).map_err(|e| SpecError::new(format!("{key}.file"), e))
-                }
-                _ => Err(SpecError::new(key, "expected {\"file\": \"path\"}")),
-            }
-        };
-        let json_of = |key: &str, text: &str| -> Result<Value, SpecError> {
-            serde_json::from_str(text).map_err(|e| SpecError::new(key, format!("the file is not JSON: {e}")))
-        };
-        type FileText<'a> = dyn FnMut(&str, &Value) -> Result<String, SpecError> + 'a;
-        let scene_of = |file_text: &mut FileText, key: &str, v: &Value| -> Result<Value, SpecError> {
-            match v {
-                Value::String(name) => {
-                    let text = builtin_scene(name).ok_or_else(|| {
-                        SpecError::new(
-                            key,
-                            format!(
-                                "no built-in scene `{name}` (there are {})",
-                                crate::scene::builtin::builtin_names_text()
-                            ),
-                        )
-                    })?;
-                    Ok(serde_json::from_str(text).expect("built-in scenes are JSON"))
-                }
-                Value::Object(o) if o.contains_key("file") && o.len() == 1 => {
-                    json_of(&format!("{key}.file"), &file_text(key, v)?)
-                }
-                Value::Object(_) => Ok(v.clone()),
-                _ => Err(SpecError::new(key, "expected a name, a scene object or {\"file\": …}")),
-            }
-        };
-        let grid_scenes = spec.grid.as_ref().and_then(|g| g.get(SCENE_PARAMETER)).and_then(Value::as_array).cloned();
-        let source = match (&spec.scene, &spec.tracks) {
-            (Some(_), Some(_)) => return Err(SpecError::new("scene", "give either `scene` or `tracks`, not both")),
-            (None, None) => match grid_scenes.as_ref().and_then(|s| s.first()) {
-                Some(first) => Source::Scene(scene_of(&mut file_text, "grid.scene[0]", first)?),
-                None => return Err(SpecError::new("scene", "missing `scene` (or `tracks` with `config`)")),
-            },
-            (Some(v), None) => Source::Scene(scene_of(&mut file_text, "scene", v)?),
-            (None, Some(t)) => {
-                let tracks = file_text("tracks", t)?;
-                let config_ref =
-                    spec.config.as_ref().ok_or_else(|| SpecError::new("config", "`tracks` needs `config`"))?;
-                let mut config = json_of("config.file", &file_text("config", config_ref)?)?;
-                if let Some(f) = &spec.filter {
-                    let overrides = json_of("filter.file", &file_text("filter", f)?)?;
-                    let section =
-                        config.as_object_mut().ok_or_else(|| SpecError::new("config.file", "is not an object"))?;
-                    let filter = section.entry("filter").or_insert_with(|| Value::Object(Map::new()));
-                    let (Some(filter), Some(over)) = (filter.as_object_mut(), overrides.as_object()) else {
-                        return Err(SpecError::new("filter.file", "is not an object"));
-                    };
-                    for (k, v) in over {
-                        filter.insert(k.clone(), v.clone());
-                    }
-                }
-                Source::Tracks { tracks, config }
-            }
-        };
-        if spec.tracks.is_none() && (spec.config.is_some() || spec.filter.is_some()) {
-            return Err(SpecError::new("config", "`config` and `filter` files go with `tracks`; a scene has its own"));
-        }
+        let mut files = Files { load };
+        let source = source_of(&spec, &mut files)?;
         let (parameters, points) = match (&spec.grid, &spec.list) {
             (Some(_), Some(_)) => return Err(SpecError::new("grid", "give either `grid` or `list`, not both")),
-            (Some(grid), None) => {
-                let parameters: Vec<String> = grid.keys().cloned().collect();
-                let product = grid.values().fold(1usize, |n, v| n.saturating_mul(v.as_array().map_or(1, Vec::len)));
-                if product > MAX_RUNS {
-                    return Err(SpecError::new(
-                        "grid",
-                        format!("its {product} points are more than the limit of {MAX_RUNS} runs"),
-                    ));
-                }
-                // Each value of a parameter with n values is copied into product / n points.
-                let bytes =
-                    grid.values().filter_map(Value::as_array).filter(|a| !a.is_empty()).fold(0usize, |sum, a| {
-                        let one: usize = a.iter().map(|v| v.to_string().len() + 16).sum();
-                        sum.saturating_add((product / a.len()).saturating_mul(one))
-                    });
-                if bytes > MAX_POINT_BYTES {
-                    return Err(SpecError::new(
-                        "grid",
-                        format!(
-                            "its {product} points would hold {bytes} bytes of parameter values, more than the limit of \
-                             {MAX_POINT_BYTES} (each point holds a copy of its values): put large values in `set` or in \
-                             the scene"
-                        ),
-                    ));
-                }
-                let mut points: Vec<Vec<Value>> = vec![Vec::new()];
-                for (k, values) in grid {
-                    let values = values
-                        .as_array()
-                        .filter(|a| !a.is_empty())
-                        .ok_or_else(|| SpecError::new(format!("grid.{k}"), "expected a non-empty list of values"))?;
-                    points = points
-                        .into_iter()
-                        .flat_map(|p| values.iter().map(move |v| p.iter().cloned().chain([v.clone()]).collect()))
-                        .collect();
-                }
-                (parameters, points)
-            }
-            (None, Some(list)) => {
-                let mut parameters: Vec<String> = Vec::new();
-                let mut seen = std::collections::HashSet::new();
-                for p in list {
-                    for k in p.keys() {
-                        if seen.insert(k.as_str()) {
-                            parameters.push(k.clone());
-                        }
-                    }
-                }
-                let points = list
-                    .iter()
-                    .enumerate()
-                    .map(|(i, p)| {
-                        parameters
-                            .iter()
-                            .map(|k| {
-                                p.get(k).cloned().ok_or_else(|| {
-                                    SpecError::new(
-                                        format!("list[{i}]"),
-                                        format!("every point sets the same parameters; `{k}` is missing"),
-                                    )
-                                })
-                            })
-                            .collect::<Result<Vec<Value>, SpecError>>()
-                    })
-                    .collect::<Result<Vec<_>, _>>()?;
-                (parameters, points)
-            }
+            (Some(grid), None) => grid_points(grid)?,
+            (None, Some(list)) => list_points(list)?,
             (None, None) => (Vec::new(), vec![Vec::new()]),
         };
         let is_scene = matches!(source, Source::Scene(_));
-        let mut point_scenes: Vec<Option<usize>> = vec![None; points.len()];
-        let mut scenes: Vec<Value> = Vec::new();
-        if let Some(k) = parameters.iter().position(|p| p == SCENE_PARAMETER) {
-            if !is_scene {
-                return Err(SpecError::new("grid.scene", "a `scene` parameter needs scenes, not `tracks`"));
-            }
-            // The parameter's values (as JSON text) and their index in `scenes`.
-            let mut named: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
-            for (i, point) in points.iter().enumerate() {
-                let v = &point[k];
-                let index = match named.get(&v.to_string()) {
-                    Some(&j) => j,
-                    None => {
-                        scenes.push(scene_of(&mut file_text, &format!("scene (point {i})"), v)?);
-                        named.insert(v.to_string(), scenes.len() - 1);
-                        scenes.len() - 1
-                    }
-                };
-                point_scenes[i] = Some(index);
-            }
-        }
+        let (point_scenes, scenes) = point_scenes(&parameters, &points, is_scene, &mut files)?;
         if let Some(k) = parameters.iter().position(|p| p == INIT_PARAMETER)
             && let Some(i) = points.iter().position(|p| !p[k].is_boolean())
         {
             return Err(SpecError::new(format!("{INIT_PARAMETER} (point {i})"), "expected true or false"));
         }
-        let seeds: Vec<Option<u64>> = if !is_scene {
-            vec![None]
-        } else {
-            match &spec.seeds {
-                None => vec![Some(0)],
-                Some(Value::Number(n)) => {
-                    let n = n
-                        .as_u64()
-                        .filter(|n| (1..=10_000).contains(n))
-                        .ok_or_else(|| SpecError::new("seeds", "expected a count from 1 to 10000"))?;
-                    (0..n).map(Some).collect()
-                }
-                Some(Value::Array(a)) if a.is_empty() => {
-                    return Err(SpecError::new("seeds", "expected at least one seed, found an empty list"));
-                }
-                Some(Value::Array(a)) if a.len() > MAX_RUNS => {
-                    return Err(SpecError::new("seeds", format!("more than the limit of {MAX_RUNS} runs")));
-                }
-                Some(Value::Array(a)) => a
-                    .iter()
-                    .map(|v| {
-                        v.as_u64().filter(|&s| s <= MAX_SEED).map(Some).ok_or_else(|| {
-                            SpecError::new("seeds", format!("expected non-negative integers up to 2^53 = {MAX_SEED}"))
-                        })
-                    })
-                    .collect::<Result<_, _>>()?,
-                Some(_) => return Err(SpecError::new("seeds", "expected a count or a list of seeds")),
-            }
-        };
+        let seeds = if is_scene { seeds_of(spec.seeds.as_ref())? } else { vec![None] };
         // An experiment without runs is a mistake, not a sweep that succeeds at nothing.
         if points.is_empty() {
             return Err(SpecError::new("list", "expected at least one point, found an empty list"));
@@ -270,8 +95,13 @@ impl Experiment {
             experiment.check(point, experiment.seeds[0])?;
             progress(point + 1, total);
         }
-        // Two runs that are the same run (a seed or a point given twice) would write one file.
-        let runs = experiment.plan()?;
+        experiment.check_runs_distinct()?;
+        Ok(experiment)
+    }
+
+    /// Two runs that are the same run (a seed or a point given twice) would write one file.
+    fn check_runs_distinct(&self) -> Result<(), SpecError> {
+        let runs = self.plan()?;
         let mut first_of: std::collections::HashMap<&str, &RunSpec> = std::collections::HashMap::new();
         for run in &runs {
             if let Some(first) = first_of.insert(&run.id, run) {
@@ -282,12 +112,224 @@ impl Experiment {
                         "runs {} and {} are the same run ({}): give each seed and each point once",
                         first.index,
                         run.index,
-                        experiment.label(run)
+                        self.label(run)
                     ),
                 ));
             }
         }
-        Ok(experiment)
+        Ok(())
+    }
+}
+
+/// The experiment's `{"file": path}` references, read through the caller's `load`.
+struct Files<'a> {
+    load: &'a mut dyn FnMut(&str) -> Result<String, String>,
+}
+
+impl Files<'_> {
+    /// The text of the file `v` (`{"file": path}`) refers to; `key` names it in errors.
+    fn text(&mut self, key: &str, v: &Value) -> Result<String, SpecError> {
+        match v.get("file").and_then(Value::as_str) {
+            Some(path) if v.as_object().is_some_and(|o| o.len() == 1) => {
+                (self.load)(path).map_err(|e| SpecError::new(format!("{key}.file"), e))
+            }
+            _ => Err(SpecError::new(key, "expected {\"file\": \"path\"}")),
+        }
+    }
+
+    /// The JSON of the file `v` refers to; its errors under `error_key`.
+    fn json(&mut self, key: &str, error_key: &str, v: &Value) -> Result<Value, SpecError> {
+        json_of(error_key, &self.text(key, v)?)
+    }
+
+    /// A scene given by the name of a built-in, as an object, or as `{"file": …}`.
+    fn scene(&mut self, key: &str, v: &Value) -> Result<Value, SpecError> {
+        match v {
+            Value::String(name) => {
+                let text = builtin_scene(name).ok_or_else(|| {
+                    SpecError::new(
+                        key,
+                        format!(
+                            "no built-in scene `{name}` (there are {})",
+                            crate::scene::builtin::builtin_names_text()
+                        ),
+                    )
+                })?;
+                Ok(serde_json::from_str(text).expect("built-in scenes are JSON"))
+            }
+            Value::Object(o) if o.contains_key("file") && o.len() == 1 => self.json(key, &format!("{key}.file"), v),
+            Value::Object(_) => Ok(v.clone()),
+            _ => Err(SpecError::new(key, "expected a name, a scene object or {\"file\": …}")),
+        }
+    }
+}
+
+fn json_of(key: &str, text: &str) -> Result<Value, SpecError> {
+    serde_json::from_str(text).map_err(|e| SpecError::new(key, format!("the file is not JSON: {e}")))
+}
+
+/// What the runs filter: a scene (the spec's, or the grid's first) or tracks with their config,
+/// the spec's `filter` file laid over the config's section field by field.
+fn source_of(spec: &ExperimentSpec, files: &mut Files) -> Result<Source, SpecError> {
+    let grid_scenes = spec.grid.as_ref().and_then(|g| g.get(SCENE_PARAMETER)).and_then(Value::as_array);
+    let source = match (&spec.scene, &spec.tracks) {
+        (Some(_), Some(_)) => return Err(SpecError::new("scene", "give either `scene` or `tracks`, not both")),
+        (None, None) => match grid_scenes.and_then(|s| s.first()) {
+            Some(first) => Source::Scene(files.scene("grid.scene[0]", first)?),
+            None => return Err(SpecError::new("scene", "missing `scene` (or `tracks` with `config`)")),
+        },
+        (Some(v), None) => Source::Scene(files.scene("scene", v)?),
+        (None, Some(t)) => {
+            let tracks = files.text("tracks", t)?;
+            let config_ref = spec.config.as_ref().ok_or_else(|| SpecError::new("config", "`tracks` needs `config`"))?;
+            let mut config = files.json("config", "config.file", config_ref)?;
+            if let Some(f) = &spec.filter {
+                let overrides = files.json("filter", "filter.file", f)?;
+                let section =
+                    config.as_object_mut().ok_or_else(|| SpecError::new("config.file", "is not an object"))?;
+                let filter = section.entry("filter").or_insert_with(|| Value::Object(Map::new()));
+                let (Some(filter), Some(over)) = (filter.as_object_mut(), overrides.as_object()) else {
+                    return Err(SpecError::new("filter.file", "is not an object"));
+                };
+                for (k, v) in over {
+                    filter.insert(k.clone(), v.clone());
+                }
+            }
+            Source::Tracks { tracks, config }
+        }
+    };
+    if spec.tracks.is_none() && (spec.config.is_some() || spec.filter.is_some()) {
+        return Err(SpecError::new("config", "`config` and `filter` files go with `tracks`; a scene has its own"));
+    }
+    Ok(source)
+}
+
+/// The grid's parameters and its points, the product of their values (the last varying
+/// fastest), within the limits of runs and of the bytes the copies of the values take.
+fn grid_points(grid: &Map<String, Value>) -> Result<(Vec<String>, Vec<Vec<Value>>), SpecError> {
+    let parameters: Vec<String> = grid.keys().cloned().collect();
+    let product = grid.values().fold(1usize, |n, v| n.saturating_mul(v.as_array().map_or(1, Vec::len)));
+    if product > MAX_RUNS {
+        return Err(SpecError::new("grid", format!("its {product} points are more than the limit of {MAX_RUNS} runs")));
+    }
+    // Each value of a parameter with n values is copied into product / n points.
+    let bytes = grid.values().filter_map(Value::as_array).filter(|a| !a.is_empty()).fold(0usize, |sum, a| {
+        let one: usize = a.iter().map(|v| v.to_string().len() + 16).sum();
+        sum.saturating_add((product / a.len()).saturating_mul(one))
+    });
+    if bytes > MAX_POINT_BYTES {
+        return Err(SpecError::new(
+            "grid",
+            format!(
+                "its {product} points would hold {bytes} bytes of parameter values, more than the limit of \
+                 {MAX_POINT_BYTES} (each point holds a copy of its values): put large values in `set` or in \
+                 the scene"
+            ),
+        ));
+    }
+    let mut points: Vec<Vec<Value>> = vec![Vec::new()];
+    for (k, values) in grid {
+        let values = values
+            .as_array()
+            .filter(|a| !a.is_empty())
+            .ok_or_else(|| SpecError::new(format!("grid.{k}"), "expected a non-empty list of values"))?;
+        points = points
+            .into_iter()
+            .flat_map(|p| values.iter().map(move |v| p.iter().cloned().chain([v.clone()]).collect()))
+            .collect();
+    }
+    Ok((parameters, points))
+}
+
+/// The list's parameters (in the order first written) and its points, each of which sets them all.
+fn list_points(list: &[Map<String, Value>]) -> Result<(Vec<String>, Vec<Vec<Value>>), SpecError> {
+    let mut parameters: Vec<String> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
+    for p in list {
+        for k in p.keys() {
+            if seen.insert(k.as_str()) {
+                parameters.push(k.clone());
+            }
+        }
+    }
+    let points = list
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            parameters
+                .iter()
+                .map(|k| {
+                    p.get(k).cloned().ok_or_else(|| {
+                        SpecError::new(
+                            format!("list[{i}]"),
+                            format!("every point sets the same parameters; `{k}` is missing"),
+                        )
+                    })
+                })
+                .collect::<Result<Vec<Value>, SpecError>>()
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((parameters, points))
+}
+
+/// With a `scene` parameter: each point's index into the distinct scenes, each read once.
+fn point_scenes(
+    parameters: &[String],
+    points: &[Vec<Value>],
+    is_scene: bool,
+    files: &mut Files,
+) -> Result<(Vec<Option<usize>>, Vec<Value>), SpecError> {
+    let mut point_scenes: Vec<Option<usize>> = vec![None; points.len()];
+    let mut scenes: Vec<Value> = Vec::new();
+    let Some(k) = parameters.iter().position(|p| p == SCENE_PARAMETER) else {
+        return Ok((point_scenes, scenes));
+    };
+    if !is_scene {
+        return Err(SpecError::new("grid.scene", "a `scene` parameter needs scenes, not `tracks`"));
+    }
+    // The parameter's values (as JSON text) and their index in `scenes`.
+    let mut named: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    for (i, point) in points.iter().enumerate() {
+        let v = &point[k];
+        let index = match named.get(&v.to_string()) {
+            Some(&j) => j,
+            None => {
+                scenes.push(files.scene(&format!("scene (point {i})"), v)?);
+                named.insert(v.to_string(), scenes.len() - 1);
+                scenes.len() - 1
+            }
+        };
+        point_scenes[i] = Some(index);
+    }
+    Ok((point_scenes, scenes))
+}
+
+/// A scene experiment's noise seeds: a count `n` (0..n), a list, or seed 0 alone.
+fn seeds_of(seeds: Option<&Value>) -> Result<Vec<Option<u64>>, SpecError> {
+    match seeds {
+        None => Ok(vec![Some(0)]),
+        Some(Value::Number(n)) => {
+            let n = n
+                .as_u64()
+                .filter(|n| (1..=10_000).contains(n))
+                .ok_or_else(|| SpecError::new("seeds", "expected a count from 1 to 10000"))?;
+            Ok((0..n).map(Some).collect())
+        }
+        Some(Value::Array(a)) if a.is_empty() => {
+            Err(SpecError::new("seeds", "expected at least one seed, found an empty list"))
+        }
+        Some(Value::Array(a)) if a.len() > MAX_RUNS => {
+            Err(SpecError::new("seeds", format!("more than the limit of {MAX_RUNS} runs")))
+        }
+        Some(Value::Array(a)) => a
+            .iter()
+            .map(|v| {
+                v.as_u64().filter(|&s| s <= MAX_SEED).map(Some).ok_or_else(|| {
+                    SpecError::new("seeds", format!("expected non-negative integers up to 2^53 = {MAX_SEED}"))
+                })
+            })
+            .collect(),
+        Some(_) => Err(SpecError::new("seeds", "expected a count or a list of seeds")),
     }
 }
 
