@@ -11,8 +11,8 @@ mod common;
 use js_sys::Reflect;
 use monoslam::wasm::{
     ExperimentJs, RunnerJs, Slam, TrackParser, TrackSet, TrackerJs, builtin_scenes, check_frame_size, chi2_band,
-    example_scene, experiment_band, experiment_files, filter_schema, parse_config_js, parse_tracks_js, parse_truth_js,
-    run_slam, scene_from_trajectory_js, simulate, spread,
+    csv_fields, example_scene, experiment_band, experiment_files, filter_schema, parse_config_js, parse_tracks_js,
+    parse_truth_js, run_slam, scene_from_trajectory_js, scene_noise, scene_schema, simulate, spread,
 };
 use wasm_bindgen::{JsCast, JsValue};
 use wasm_bindgen_test::wasm_bindgen_test;
@@ -86,10 +86,13 @@ fn frame_sizes_are_judged_by_the_library_with_its_words() {
 
 #[wasm_bindgen_test]
 fn the_builtin_scenes_are_listed_and_each_simulates() {
-    let names = builtin_scenes();
+    let list = to_json(&builtin_scenes().unwrap());
+    let names: Vec<&str> = list.as_array().unwrap().iter().map(|s| s["name"].as_str().unwrap()).collect();
     assert_eq!(names, ["room", "corridor"]);
-    for name in names {
-        let scene = example_scene(&name).unwrap();
+    for entry in list.as_array().unwrap() {
+        let name = entry["name"].as_str().unwrap();
+        assert!(!entry["description"].as_str().unwrap().is_empty(), "{name}: a description");
+        let scene = example_scene(name).unwrap();
         assert!(simulate(&scene).is_ok(), "{name}");
     }
 }
@@ -313,6 +316,43 @@ fn spread_chi2_band_and_the_filter_schema() {
     assert!(ransac["fields"].as_array().unwrap().iter().any(|f| f["key"] == "threshold"));
     let gate = fields.iter().find(|f| f["key"] == "gate_chi2").unwrap();
     assert_eq!(gate["nullable"], "no gate");
+}
+
+#[wasm_bindgen_test]
+fn the_scene_schema_names_the_keys_scene_noise_gives() {
+    let schema = to_json(&scene_schema().unwrap());
+    let keys = |group: &str| -> Vec<String> {
+        schema[group].as_array().unwrap().iter().map(|f| f["key"].as_str().unwrap().to_string()).collect()
+    };
+    assert_eq!(keys("camera"), ["width", "height", "fx", "fy", "cx", "cy"]);
+    let fx = &schema["camera"][2];
+    assert_eq!(
+        (fx["kind"].as_str(), fx["min"].as_f64(), fx["minExclusive"].as_bool()),
+        (Some("number"), Some(0.0), Some(true))
+    );
+    let values = to_json(&scene_noise(common::RUN_SCENE, "the scene").unwrap());
+    for group in ["noise", "corruption"] {
+        let got: Vec<String> = values[group].as_object().unwrap().keys().cloned().collect();
+        let mut want = keys(group);
+        want.sort();
+        let mut got = got;
+        got.sort();
+        assert_eq!(got, want, "{group}: sceneNoise gives the schema's keys");
+    }
+    assert_eq!(schema["corruption"][5]["default"].as_f64(), Some(20.0), "the swap distance's default");
+}
+
+#[wasm_bindgen_test]
+fn csv_fields_reads_the_rows_the_experiment_writes() {
+    let json = format!(r#"{{"scene": {}, "grid": {{"noise.pixel_std": [0.5]}}}}"#, common::RUN_SCENE);
+    let e = ExperimentJs::new(&json, JsValue::NULL).unwrap();
+    let header = csv_fields(&e.header()).unwrap();
+    let row = text(&e.run(0).unwrap(), "row");
+    let fields = csv_fields(&row).unwrap();
+    assert_eq!(fields.len(), header.len(), "{header:?} / {fields:?}");
+    assert_eq!((header[0].as_str(), fields[0].as_str()), ("noise.pixel_std", "0.5"));
+    assert_eq!(csv_fields(r#""a,b","say ""hi""",,x"#).unwrap(), ["a,b", r#"say "hi""#, "", "x"]);
+    assert!(message(csv_fields(r#""open,1"#).unwrap_err()).contains("quote"), "a malformed line is an error");
 }
 
 #[wasm_bindgen_test]

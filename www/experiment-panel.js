@@ -7,7 +7,7 @@
 
 import {
   SHIPPED, SWEEP_PARAMETERS, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
-  builderDefaults, buildExperiment, ExperimentResults, runLabel, valueText, duration, plural,
+  builderDefaults, buildExperiment, ExperimentResults, duration, plural,
 } from './experiment.js';
 import { ExperimentRunner } from './experiment-runner.js';
 import { SweepFigure, FrameFigure } from './experiment-plots.js';
@@ -41,8 +41,8 @@ export class ExperimentPanel {
   constructor({ wasm, cores, onChange }) {
     this.cores = Math.max(1, cores | 0);
     this.wasm = wasm; // the sweep's statistics (spread, atePercent)
-    this.scenes = wasm.builtinScenes(); // the scenes the builder offers
-    $('exp-scene').replaceChildren(...this.scenes.map((name) => new Option(name, name)));
+    this.scenes = wasm.builtinScenes().map((s) => s.name); // the scenes the builder offers
+    $('exp-scene').replaceChildren(...wasm.builtinScenes().map((s) => Object.assign(new Option(s.name, s.name), { title: s.description })));
     this.onChange = onChange;
     this.mode = 'build';
     this.build = builderDefaults();
@@ -537,7 +537,7 @@ export class ExperimentPanel {
         this.draw();
       },
       onFailure: (index, label, message) => {
-        results.fail(index, label ?? runLabel(c.meta, index), message);
+        results.fail(index, label ?? `run ${index}`, message);
         session.finished += 1;
         this.renderFailures();
         this.showProgress();
@@ -694,5 +694,5 @@ export class ExperimentPanel {
 function pointLabels(meta) {
   if (!meta.points) return Array.from({ length: meta.pointCount }, (_, i) => `point ${i}`);
   if (meta.parameters.length === 0) return ['the only point'];
-  return meta.points.map((p) => meta.parameters.map((k, i) => `${k}=${valueText(p[i])}`).join(', '));
+  return meta.pointTexts.map((t) => meta.parameters.map((k, i) => `${k}=${t[i]}`).join(', '));
 }

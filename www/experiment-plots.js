@@ -5,7 +5,7 @@
 // experiment.js's `ExperimentResults` as runs come in. Text is only ever set as text.
 
 import uPlot from './vendor/uplot/uPlot.esm.js';
-import { METRICS, valueText, plural } from './experiment.js';
+import { METRICS, plural } from './experiment.js';
 import { nameCanvas } from './plots.js';
 
 const ACCENT = '#1f5fd6';
@@ -43,7 +43,7 @@ export function xLayout(meta) {
   const values = meta.points?.map((p) => p[0]);
   const numeric = values && values.every((v) => typeof v === 'number' && Number.isFinite(v)) && new Set(values).size === values.length;
   if (!numeric) {
-    const labels = values ? values.map(valueText) : meta.points === null ? Array.from({ length: meta.pointCount }, (_, i) => `point ${i}`) : [];
+    const labels = values ? meta.pointTexts.map((t) => t[0]) : meta.points === null ? Array.from({ length: meta.pointCount }, (_, i) => `point ${i}`) : [];
     return { numeric: false, log: false, xs: labels.map((_, i) => i), order: labels.map((_, i) => i), labels };
   }
   const order = values.map((_, i) => i).sort((a, b) => values[a] - values[b]);
@@ -213,9 +213,10 @@ export class SweepFigure {
    * of the metric, coloured from light (low) to dark (high). */
   updateHeat(stats) {
     const meta = this.meta;
-    const rowValues = [...new Map(meta.points.map((p) => [valueText(p[0]), p[0]])).keys()];
-    const colValues = [...new Map(meta.points.map((p) => [valueText(p[1]), p[1]])).keys()];
-    const cell = new Map(meta.points.map((p, i) => [`${valueText(p[0])}|${valueText(p[1])}`, stats[i]]));
+    const texts = meta.pointTexts;
+    const rowValues = [...new Set(texts.map((t) => t[0]))];
+    const colValues = [...new Set(texts.map((t) => t[1]))];
+    const cell = new Map(texts.map((t, i) => [`${t[0]}|${t[1]}`, stats[i]]));
     const means = stats.map((s) => s.mean).filter((v) => v !== null);
     const log = this.metric.log && means.every((v) => v > 0);
     const t = (v) => (log ? Math.log(v) : v);
@@ -267,7 +268,7 @@ export class SweepFigure {
     stats.forEach((s, p) => {
       const tr = el('tr');
       if (s.runs === 0) tr.className = 'waiting';
-      const values = meta.points ? meta.points[p].map(valueText) : [String(p)];
+      const values = meta.points ? meta.pointTexts[p] : [String(p)];
       tr.append(...values.map((v) => el('td', 'param', v)), el('td', '', `${s.runs}/${meta.seeds}`), el('td', '', fmt(s.mean)), el('td', '', fmt(s.low)), el('td', '', fmt(s.high)), el('td', '', String(s.diverged)), el('td', '', String(s.untrusted)));
       table.append(tr);
     });

@@ -12,7 +12,7 @@ export class ExperimentRunner {
    * `indices`: the runs to do, handed out in this order;
    * `workers`: how many Workers; `onResult(reply, slot)` for each run done (worker.js
    * `experimentRun`'s reply; `slot`: which Worker, 0…workers−1), `onFailure(index, label|null,
-   * message)` for each run that failed, `onEnd(state, message?)` once: 'done', 'cancelled', or
+   * message)` for each run that failed (null: a label could not be had), `onEnd(state, message?)` once: 'done', 'cancelled', or
    * 'failed' (the experiment could not be loaded in a Worker).
    */
   constructor(json, indices, { files = null, workers, onResult, onFailure, onEnd, makeClient = () => new WorkerClient() }) {
@@ -91,14 +91,20 @@ export class ExperimentRunner {
         else this.callbacks.onResult(reply, k);
       } catch (e) {
         if (this.state !== 'running' || e instanceof Cancelled) return;
-        // The Worker trapped on this run: it is reported, and a fresh Worker takes the rest
-        // (at most as many replacements as runs, so that a broken build cannot loop).
+        // The Worker trapped on this run: it is reported (labelled by the fresh Worker, which
+        // has the experiment too), and a fresh Worker takes the rest (at most as many
+        // replacements as runs, so that a broken build cannot loop).
         this.finished += 1;
-        this.callbacks.onFailure(index, null, e.message);
         if (client.dead) {
-          if (++this.replacements > this.total) return;
+          if (++this.replacements > this.total) {
+            this.callbacks.onFailure(index, null, e.message);
+            return;
+          }
           client = await this.load(k);
         }
+        const label = client ? await client.request('experimentLabel', { index }).then((r) => r.label, () => null) : null;
+        if (this.state !== 'running') return;
+        this.callbacks.onFailure(index, label, e.message);
       }
     }
   }

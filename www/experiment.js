@@ -70,7 +70,7 @@ export function rangeValues({ from, to, values: count, spacing }, parameter) {
 
 /**
  * The experiment of the builder's settings {scene, param, from, to, values, spacing, seeds}, its
- * scene one of `scenes` (the wasm's `builtinScenes()`): {spec (the object), text (the JSON as a
+ * scene one of `scenes` (the names of the wasm's `builtinScenes()`): {spec (the object), text (the JSON as a
  * file would hold it)}. Throws an Error naming what is
  * wrong; the ranges of the values themselves (a negative σ, a zero focal length) are the wasm
  * parser's to check, which names the key and the run.
@@ -104,61 +104,6 @@ function inline(v) {
   if (Array.isArray(v)) return `[${v.map(inline).join(', ')}]`;
   if (v && typeof v === 'object') return `{${Object.entries(v).map(([k, x]) => `${JSON.stringify(k)}: ${inline(x)}`).join(', ')}}`;
   return JSON.stringify(v);
-}
-
-/** `param=value, …, seed=s` of run `index`, as the wasm `label` writes it (for a run whose
- * Worker failed before it could say). */
-export function runLabel(meta, index) {
-  const p = Math.floor(index / meta.seeds);
-  const s = index - p * meta.seeds;
-  const parts = meta.points ? meta.parameters.map((k, i) => `${k}=${valueText(meta.points[p][i])}`) : [`point ${p}`];
-  const seed = meta.seedList ? meta.seedList[s] : s;
-  if (seed !== null) parts.push(`seed=${seed}`);
-  return parts.length ? parts.join(', ') : 'the only run';
-}
-
-/** A JSON value as a short text ("0.25", "[1,2]", "\"a\""); a `{"file": path}` as its path (as the
- * wasm's run labels write it). */
-export function valueText(v) {
-  if (typeof v === 'number') return String(v);
-  const keys = v && typeof v === 'object' && !Array.isArray(v) ? Object.keys(v) : [];
-  if (keys.length === 1 && keys[0] === 'file' && typeof v.file === 'string') return v.file;
-  return JSON.stringify(v);
-}
-
-/** The fields of one CSV line (quoted fields as the Rust writer makes them: `"a,b"`, `""`). */
-export function csvFields(line) {
-  const out = [];
-  let i = 0;
-  for (;;) {
-    if (line[i] === '"') {
-      let field = '';
-      i += 1;
-      for (;;) {
-        const q = line.indexOf('"', i);
-        if (q < 0) throw new Error(`unterminated quote in ${line}`);
-        field += line.slice(i, q);
-        if (line[q + 1] === '"') {
-          field += '"';
-          i = q + 2;
-        } else {
-          i = q + 1;
-          break;
-        }
-      }
-      out.push(field);
-    } else {
-      const c = line.indexOf(',', i);
-      out.push(line.slice(i, c < 0 ? line.length : c));
-      i = c < 0 ? line.length : c;
-    }
-    if (i >= line.length) return out;
-    i += 1; // the comma
-    if (i === line.length) {
-      out.push('');
-      return out;
-    }
-  }
 }
 
 /** The metrics the panel plots against the swept parameter, from a run's summary row (an
@@ -197,12 +142,12 @@ export const FRAME_COLUMNS = [
  */
 export class ExperimentResults {
   /** `meta`: the Worker's `experiment` reply ({header, parameters, runCount, pointCount, seeds});
-   * `lib`: the wasm module, whose `spread(values)` ({mean, low, high, n} of the finite values,
+   * `lib`: the wasm module, whose `csvFields(line)` (the CSV's fields, as the CLI reads them), `spread(values)` ({mean, low, high, n} of the finite values,
    * the sweep's own statistics; null for none) and `atePercent` the results use. */
   constructor(meta, lib, { maxFramesPerPoint = Math.min(100, Math.max(3, Math.floor(3000 / meta.pointCount))) } = {}) {
     this.meta = meta;
     this.lib = lib;
-    this.columns = csvFields(meta.header);
+    this.columns = lib.csvFields(meta.header);
     this.rows = new Array(meta.runCount).fill(null); // CSV lines by run index
     this.values = new Array(meta.runCount).fill(null); // {column: number|null} by run index
     this.points = new Array(meta.runCount).fill(-1); // point of each finished run
@@ -216,7 +161,7 @@ export class ExperimentResults {
   /** A run's result: {index, point, row, framesCsv, diverged} (worker.js `experimentRun`). */
   add(r) {
     if (this.rows[r.index] !== null) return;
-    const fields = csvFields(r.row);
+    const fields = this.lib.csvFields(r.row);
     if (fields.length !== this.columns.length) throw new Error(`run ${r.index}: ${fields.length} fields for ${this.columns.length} columns`);
     const v = {};
     this.columns.forEach((c, i) => {

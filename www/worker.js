@@ -15,8 +15,9 @@
 // | `frameAt {runId, frame}` | `{frame, estimate, row, summary, compare?}` (`compare`: the second run's at the same frame): the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
-// | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, seedList, header}`: the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
+// | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, pointTexts, seedList, header}` (`pointTexts`: each point's values as the run labels write them): the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
 // | `experimentRun {index}` | `{index, point, row, framesCsv, diverged, ms}`: run `index` of that experiment (`row` is its line of the tidy CSV); a run that throws replies `{index, label, error}` |
+// | `experimentLabel {index}` | `{label}`: run `index`'s `param=value, …, seed=s` (the wasm's), for a run whose Worker trapped before it could say |
 //
 // The Experiments panel (experiment-runner.js) gives each of its Workers (one per core) the
 // experiment once, then one run index at a time; any Worker can run any index, in any order.
@@ -364,6 +365,12 @@ const HANDLERS = {
     };
   },
 
+  /** The label of run `index` of the experiment (the wasm's `label`). */
+  async experimentLabel({ index }) {
+    if (!experiment) throw new Error('no experiment is loaded');
+    return { label: experiment.label(index) };
+  },
+
   /** One run of the experiment. Its failure is a result, not a failed request (a trap is). */
   async experimentRun({ index }) {
     if (!experiment) throw new Error('no experiment is loaded');
@@ -386,7 +393,7 @@ const HANDLERS = {
 
 /** The points and seeds of an experiment, as the wasm `Experiment` made them. */
 function pointsAndSeeds(e) {
-  return { points: e.points(), seedList: e.seeds() };
+  return { points: e.points(), pointTexts: e.pointTexts(), seedList: e.seeds() };
 }
 
 /** A TUM text cut to its first `n` poses (comment lines kept): the frames the page has shown

@@ -59,7 +59,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
 pub use crate::scene::builtin_scene;
-pub use csv::{SUMMARY_COLUMNS, value_text};
+pub use csv::{SUMMARY_COLUMNS, split_csv_line, value_text};
 use csv::{csv_field, value_field};
 pub use shard::{MAX_SHARDS, Shard, fnv1a, plan_hash};
 pub use source::file_references;

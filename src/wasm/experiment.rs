@@ -68,6 +68,18 @@ impl ExperimentJs {
         to_js(&self.inner.points)
     }
 
+    /// The sweep's points as text, in run order: for each, its values of [`Self::parameters`]
+    /// as the run labels and the CLI's tables write them (a number as written, a `{"file": path}`
+    /// as its path, else the JSON), for the page's labels.
+    #[wasm_bindgen(js_name = pointTexts)]
+    pub fn point_texts(&self) -> Vec<js_sys::Array> {
+        self.inner
+            .points
+            .iter()
+            .map(|p| p.iter().map(|v| JsValue::from(crate::experiment::value_text(v))).collect())
+            .collect()
+    }
+
     /// The seeds every point is run with, in run order (`null` for real tracks: no seed).
     pub fn seeds(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.seeds)
@@ -124,6 +136,14 @@ impl ExperimentJs {
 #[wasm_bindgen(js_name = experimentFiles)]
 pub fn experiment_files(json: &str) -> Result<Vec<String>, JsError> {
     crate::experiment::file_references(json).map_err(|e| JsError::new(&format!("experiment: {e}")))
+}
+
+/// The fields of one line of an experiment's tidy CSV (the header or a run's row), as the CLI
+/// reads its runs' rows back (`"…"` quotes a field, `""` a quote inside it); a malformed line is
+/// an error that says what is wrong.
+#[wasm_bindgen(js_name = csvFields)]
+pub fn csv_fields(line: &str) -> Result<Vec<String>, JsError> {
+    crate::experiment::split_csv_line(line).map_err(|e| JsError::new(&format!("a CSV line: {e}")))
 }
 
 /// Mean and 5–95 % band over runs of a per-frame column (`position_error`, `reprojection_rms`,

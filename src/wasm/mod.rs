@@ -25,7 +25,9 @@ use crate::formats::tum::write_tum;
 use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
-pub use experiment::{ExperimentJs, ate_percent, experiment_anees_in_band, experiment_band, experiment_files, spread};
+pub use experiment::{
+    ExperimentJs, ate_percent, csv_fields, experiment_anees_in_band, experiment_band, experiment_files, spread,
+};
 pub use filter::{RunnerJs, Slam};
 use serde::{Deserialize, Serialize};
 pub use tracker::{TrackerJs, check_frame_size, tracker_schema};
@@ -62,10 +64,18 @@ pub fn example_scene(name: &str) -> Result<String, JsError> {
     })
 }
 
-/// The built-in scenes' names, in the order the page offers them (`exampleScene` gives each text).
+/// The built-in scenes, in the order the page offers them: `[{name, description}]`
+/// (`exampleScene(name)` gives each text).
 #[wasm_bindgen(js_name = builtinScenes)]
-pub fn builtin_scenes() -> Vec<String> {
-    crate::scene::builtin_names().map(str::to_string).collect()
+pub fn builtin_scenes() -> Result<JsValue, JsError> {
+    #[derive(Serialize)]
+    struct Entry {
+        name: &'static str,
+        description: &'static str,
+    }
+    let list: Vec<Entry> =
+        crate::scene::BUILTIN_SCENES.iter().map(|s| Entry { name: s.name, description: s.description }).collect();
+    to_js(&list)
 }
 
 /// The `p`-quantile of the χ² distribution with `dof` degrees of freedom.
@@ -297,23 +307,24 @@ pub fn effective_filter(json: &str, name: &str) -> Result<JsValue, JsError> {
 }
 
 /// The simulated noise and corruption of a scene file as the simulator reads them (its points are
-/// not built, so this is cheap for any scene), every value
-/// given (its defaults where the file is silent): `{noise: {pixel_std, seed}, corruption:
-/// {outlier_fraction, outlier_seed, dropout_fraction, dropout_seed, swap_count, swap_max_distance,
-/// swap_seed}}` (the keys of the page's parameter groups). Errors name `name` and the key.
+/// not built, so this is cheap for any scene), every value given (its defaults where the file is
+/// silent): `{noise: {pixel_std, seed}, corruption: {outlier_fraction, outlier_seed,
+/// dropout_fraction, dropout_seed, swap_count, swap_max_distance, swap_seed}}`, the keys of
+/// [`scene_schema`]'s groups. Errors name `name` and the key.
 #[wasm_bindgen(js_name = sceneNoise)]
 pub fn scene_noise(json: &str, name: &str) -> Result<JsValue, JsError> {
     let located = |e: crate::json::SpecError| JsError::new(&format!("{name}: {e}"));
     let spec: crate::spec::SceneSpec = crate::json::parse_json(json).map_err(located)?;
-    let (pixel_std, seed, c) = crate::scene::noise_and_corruption(&spec).map_err(located)?;
-    to_js(&serde_json::json!({
-        "noise": {"pixel_std": pixel_std, "seed": seed},
-        "corruption": {
-            "outlier_fraction": c.outlier_fraction, "outlier_seed": c.outlier_seed,
-            "dropout_fraction": c.dropout_fraction, "dropout_seed": c.dropout_seed,
-            "swap_count": c.swaps, "swap_max_distance": c.swap_max_distance, "swap_seed": c.swap_seed,
-        },
-    }))
+    to_js(&crate::scene::noise_and_corruption_groups(&spec).map_err(located)?)
+}
+
+/// The scene's camera, simulated noise and simulated corruption as parameter groups: `{camera,
+/// noise, corruption}`, each a list of `{key, label, unit, hint, kind, default, min, max,
+/// minExclusive, maxExclusive, basic}` as [`filter_schema`]'s (one definition in
+/// [`crate::spec::scene_fields`]; the page's Camera and Simulated panels are built from it).
+#[wasm_bindgen(js_name = sceneSchema)]
+pub fn scene_schema() -> Result<JsValue, JsError> {
+    to_js(&crate::spec::scene_fields::scene_schema())
 }
 
 /// A scene file around a recorded camera path (`monoslam scene --trajectory`): `tum` the TUM

@@ -43,7 +43,7 @@ pub fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, V
     if line.contains(['\n', '\r']) {
         return Err("more than one line".to_string());
     }
-    let fields = split_csv(line)?;
+    let fields = monoslam::experiment::split_csv_line(line)?;
     let expected = e.parameters.len() + SUMMARY_COLUMNS.len() + 1;
     if fields.len() != expected {
         return Err(format!("{} fields, the header has {expected}", fields.len()));
@@ -67,40 +67,6 @@ pub fn read_row(e: &Experiment, run: &RunSpec, path: &Path) -> Result<(String, V
         }
     }
     Ok((line.to_string(), fields))
-}
-
-/// The fields of a CSV line (`"…"` quotes a field, `""` a quote inside it).
-fn split_csv(line: &str) -> Result<Vec<String>, String> {
-    let mut fields = Vec::new();
-    let mut chars = line.chars().peekable();
-    loop {
-        let mut field = String::new();
-        if chars.peek() == Some(&'"') {
-            chars.next();
-            loop {
-                match chars.next() {
-                    Some('"') if chars.peek() == Some(&'"') => {
-                        chars.next();
-                        field.push('"');
-                    }
-                    Some('"') => break,
-                    Some(c) => field.push(c),
-                    None => return Err("a quote is not closed".to_string()),
-                }
-            }
-            if !matches!(chars.peek(), None | Some(',')) {
-                return Err("a quoted field goes on after its closing quote".to_string());
-            }
-        } else {
-            while let Some(c) = chars.next_if(|c| *c != ',') {
-                field.push(c);
-            }
-        }
-        fields.push(field);
-        if chars.next().is_none() {
-            return Ok(fields);
-        }
-    }
 }
 
 pub fn run_file(dir: &Path, run: &RunSpec, suffix: &str) -> PathBuf {
@@ -168,18 +134,4 @@ pub fn read_shard_manifest(dir: &Path) -> Result<Option<(ShardManifest, Shard)>,
         serde_json::from_str(&text).map_err(|err| format!("{}: not a shard manifest: {err}", path.display()))?;
     let shard = Shard::parse(&m.shard).map_err(|err| format!("{}: shard: {err}", path.display()))?;
     Ok(Some((m, shard)))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::split_csv;
-
-    #[test]
-    fn csv_fields_may_be_quoted() {
-        assert_eq!(split_csv("a,,b").unwrap(), ["a", "", "b"]);
-        assert_eq!(split_csv(r#""x,y",1,"say ""hi""""#).unwrap(), ["x,y", "1", r#"say "hi""#]);
-        assert_eq!(split_csv("").unwrap(), [""]);
-        assert!(split_csv(r#""open,1"#).is_err());
-        assert!(split_csv(r#""a"b,1"#).is_err());
-    }
 }
