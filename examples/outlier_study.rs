@@ -88,7 +88,7 @@ fn main() {
         "| scene | outliers | method | Sim(3) ATE / length, mean (max) | outliers used | inliers rejected | step (median) |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for (name, text) in monoslam::scene::BUILTIN_SCENES {
+    for monoslam::scene::builtin::BuiltinScene { name, text, .. } in monoslam::scene::BUILTIN_SCENES {
         for fraction in [0.0, 0.1, 0.3, 0.5] {
             for (label, filter) in methods {
                 let mut cell = Cell {

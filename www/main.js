@@ -51,7 +51,10 @@ async function main() {
 
 /** Makes the page's parts, wires them, and starts the run the query `search` asks for. */
 function startPage(search, cores) {
-  const builtin = wasm.builtinScenes(); // the built-in scenes, by name (exampleScene gives each)
+  const scenes = wasm.builtinScenes(); // the built-in scenes, [{name, description}] (exampleScene gives each)
+  const builtin = scenes.map((s) => s.name);
+  // They head the source menu, before the bundled paths and track sets.
+  $('source').prepend(...scenes.map((s) => Object.assign(new Option(s.name, s.name), { title: s.description })));
   const tasks = new Tasks(new ProgressBox($('progress'), () => tasks.cancel()), filteringTask);
   const workers = new Workers(tasks);
   const view = new LiveView({ camera: $('camera-view'), top: $('top-view'), side: $('side-view'), view3d: $('view-3d'), view3dLegend: $('view-3d-legend'), plots: $('plots'), viewSummary: $('view-summary'), health: $('health') });

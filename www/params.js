@@ -7,10 +7,10 @@
 // `noise` and `corruption` exist for simulated scenes only (null otherwise). The defaults of a
 // source are its file's values merged over the library's defaults.
 //
-// The filter's and RANSAC's fields (labels, units, hints, kinds, defaults) are the library's:
-// `initParams(wasm)` builds them (from `wasm.filterSchema()`), before anything else here is used (the page,
-// Node tests). The camera, noise and corruption fields are the page's own: they describe the
-// scene file's values, which have no library defaults but the swap distance (20 px, below).
+// Every field (label, unit, hint, kind, default) is the library's: `initParams(wasm)` builds the
+// filter's and RANSAC's from `wasm.filterSchema()` and the camera's, the simulated noise's and
+// the simulated corruption's from `wasm.sceneSchema()`, before anything else here is used (the
+// page, Node tests).
 
 /** The defaults of the config's "filter" section but "ransac" (`FilterConfig::default`, from
  * the schema). */
@@ -37,7 +37,8 @@ function panelField(f) {
  * Builds the filter's and RANSAC's fields and defaults from `schema`, the wasm `filterSchema()`
  * (one descriptor per key of the "filter" section, in display order; the "ransac" object a
  * section with its own fields). The RANSAC group gets an on/off switch, `enabled`, for the
- * section's null (off) or object (on).
+ * section's null (off) or object (on). The camera, noise and corruption groups come from the
+ * wasm `sceneSchema()` alike.
  */
 export function initParams(wasm) {
   const schema = wasm.filterSchema();
@@ -51,41 +52,19 @@ export function initParams(wasm) {
   RANSAC_FIELDS = [{ key: 'enabled', label: ransac.label, unit: '', type: 'bool', hint: ransac.hint, basic: Boolean(ransac.basic) }, ...ransac.fields.map(panelField)];
   const on = ransac.default !== null;
   RANSAC_DEFAULTS = Object.freeze({ enabled: on, ...Object.fromEntries(ransac.fields.map((f) => [f.key, f.default])), ...(on ? ransac.default : {}) });
+  const scene = wasm.sceneSchema();
   GROUPS.splice(0, GROUPS.length,
-    { group: 'camera', title: 'Camera', fields: CAMERA_FIELDS },
-    { group: 'noise', title: 'Simulated noise', fields: NOISE_FIELDS },
-    { group: 'corruption', title: 'Simulated corruption', fields: CORRUPTION_FIELDS },
+    { group: 'camera', title: 'Camera', fields: scene.camera.map(panelField) },
+    { group: 'noise', title: 'Simulated noise', fields: scene.noise.map(panelField) },
+    { group: 'corruption', title: 'Simulated corruption', fields: scene.corruption.map(panelField) },
     { group: 'filter', title: 'Filter', fields: FILTER_FIELDS },
     { group: 'ransac', title: '1-point RANSAC', fields: RANSAC_FIELDS, switch: 'enabled' });
 }
 
-// The page's own fields. type: "number" (finite), "int" (non-negative integer), "vec3", "quat" (4
-// numbers), "bool" (a checkbox), "choice" (one of `choices`, a list); nullable: the label of the null choice; suggest: the value a null
-// field's box offers when its default is null too; basic: shown first (the filter's come from the
-// schema's `basic` flag), the others under "Advanced". (The schema's kinds are the same words.)
-const CAMERA_FIELDS = [
-  { key: 'width', label: 'width', unit: 'px', type: 'int', hint: 'image width; points are seen when 0 ≤ u < width' },
-  { key: 'height', label: 'height', unit: 'px', type: 'int', hint: 'image height; points are seen when 0 ≤ v < height' },
-  { key: 'fx', label: 'fx', unit: 'px', type: 'number', hint: 'focal length in pixels, horizontal' },
-  { key: 'fy', label: 'fy', unit: 'px', type: 'number', hint: 'focal length in pixels, vertical' },
-  { key: 'cx', label: 'cx', unit: 'px', type: 'number', hint: 'principal point, u' },
-  { key: 'cy', label: 'cy', unit: 'px', type: 'number', hint: 'principal point, v' },
-];
-
-const NOISE_FIELDS = [
-  { key: 'pixel_std', label: 'pixel noise σ', unit: 'px', type: 'number', hint: 'simulated N(0, σ²) noise added to u and v', basic: true },
-  { key: 'seed', label: 'noise seed', unit: '', type: 'int', hint: 'the same seed gives the same track file' },
-];
-
-const CORRUPTION_FIELDS = [
-  { key: 'outlier_fraction', label: 'outliers', unit: 'fraction', type: 'number', hint: 'each observation is replaced, with this probability, by a pixel uniform over the image (a mismatch); 0: none', basic: true },
-  { key: 'outlier_seed', label: 'outlier seed', unit: '', type: 'int', hint: 'of the outliers (each corruption has its own seed)' },
-  { key: 'dropout_fraction', label: 'dropout', unit: 'fraction', type: 'number', hint: 'each observation is removed with this probability; 0: none' },
-  { key: 'dropout_seed', label: 'dropout seed', unit: '', type: 'int', hint: 'of the dropout' },
-  { key: 'swap_count', label: 'track swaps', unit: 'swaps', type: 'int', hint: 'this many times, a random frame and a pair of features seen there closer than the max distance exchange their ids from that frame on (a tracker jumping to its neighbour); 0: none' },
-  { key: 'swap_max_distance', label: 'swap max distance', unit: 'px', type: 'number', hint: 'the largest pixel distance of a swapped pair' },
-  { key: 'swap_seed', label: 'swap seed', unit: '', type: 'int', hint: 'of the swaps' },
-];
+// A field as the panel takes it: type "number" (finite), "int" (non-negative integer), "vec3",
+// "quat" (4 numbers), "bool" (a checkbox), "choice" (one of `choices`, a list); nullable: the
+// label of the null choice; suggest: the value a null field's box offers when its default is null
+// too; basic: shown first, the others under "Advanced" (the schema's kinds are the same words).
 
 /** The groups of the parameter panel, in order (filled by `initParams`). A group whose value is
  * null in a parameter set (noise and corruption for uploaded tracks) is not shown. */

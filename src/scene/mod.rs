@@ -49,8 +49,7 @@ use nalgebra::Vector3;
 
 /// At most this many points (explicit and random) in a scene.
 pub const MAX_POINTS: usize = 10_000_000;
-/// At most this many track swaps in a scene (each searches a frame for a nearby pair).
-pub const MAX_SWAPS: u32 = 10_000;
+pub use crate::spec::scene_fields::{DEFAULT_SWAP_DISTANCE, MAX_PIXEL_STD, MAX_SWAPS};
 /// At most this many frames in a scene.
 pub const MAX_FRAMES: u32 = 10_000_000;
 /// At most this many point-frames (points × frames) in a scene: the simulator projects every
@@ -62,9 +61,6 @@ pub use crate::geometry::MAX_COORDINATE;
 /// At most this many swap-point-frames (swaps × points × frames): each swap relabels the
 /// observations after its frame (about a second of work at the limit).
 pub const MAX_SWAP_WORK: u64 = 2_000_000_000;
-/// The pixel noise σ is at most this many pixels (far beyond any image; larger values overflow
-/// the pixels written).
-pub const MAX_PIXEL_STD: f64 = 1e4;
 
 /// A validated scene, ready to simulate.
 #[derive(Clone, Debug, PartialEq)]
@@ -102,6 +98,52 @@ pub struct Corruption {
     pub swap_max_distance: f64,
     /// Seed of the swaps.
     pub swap_seed: u64,
+}
+
+impl Corruption {
+    /// The value of the corruption group's field `key` ([`crate::spec::scene_fields::corruption_fields`]).
+    pub fn value_of(&self, key: &str) -> Option<serde_json::Value> {
+        Some(match key {
+            "outlier_fraction" => self.outlier_fraction.into(),
+            "outlier_seed" => self.outlier_seed.into(),
+            "dropout_fraction" => self.dropout_fraction.into(),
+            "dropout_seed" => self.dropout_seed.into(),
+            "swap_count" => self.swaps.into(),
+            "swap_max_distance" => self.swap_max_distance.into(),
+            "swap_seed" => self.swap_seed.into(),
+            _ => return None,
+        })
+    }
+}
+
+/// A scene file's simulated noise and corruption as the page's groups, every field given (its
+/// default where the file is silent), validated without building its points or trajectory:
+/// `{"noise": {pixel_std, seed}, "corruption": {outlier_fraction, …}}`, the keys of
+/// [`crate::spec::scene_fields`].
+pub fn noise_and_corruption_groups(spec: &SceneSpec) -> Result<serde_json::Value, SpecError> {
+    use crate::spec::scene_fields::{corruption_fields, noise_fields};
+    let (pixel_std, seed, c) = noise_and_corruption(spec)?;
+    let noise: serde_json::Map<String, serde_json::Value> = noise_fields()
+        .iter()
+        .map(|f| {
+            let v = match f.schema.key {
+                "pixel_std" => pixel_std.into(),
+                "seed" => seed.into(),
+                other => unreachable!("a noise field without a value: {other}"),
+            };
+            (f.schema.key.to_string(), v)
+        })
+        .collect();
+    let corruption: serde_json::Map<String, serde_json::Value> = corruption_fields()
+        .iter()
+        .map(|f| {
+            let v = c
+                .value_of(f.schema.key)
+                .unwrap_or_else(|| unreachable!("a corruption field without a value: {}", f.schema.key));
+            (f.schema.key.to_string(), v)
+        })
+        .collect();
+    Ok(serde_json::json!({"noise": noise, "corruption": corruption}))
 }
 
 impl Scene {
@@ -150,11 +192,13 @@ fn build_corruption(spec: &SceneSpec) -> Result<Corruption, SpecError> {
     let (outlier_fraction, outlier_seed) = fraction("outliers", &spec.outliers)?;
     let (dropout_fraction, dropout_seed) = fraction("dropout", &spec.dropout)?;
     let (swaps, swap_max_distance, swap_seed) = match &spec.track_swaps {
-        None => (0, 20.0, 0),
+        None => (0, DEFAULT_SWAP_DISTANCE, 0),
         Some(t) if t.count > MAX_SWAPS => {
             return Err(SpecError::new("track_swaps.count", format!("must be at most {MAX_SWAPS}, found {}", t.count)));
         }
-        Some(t) => (t.count, positive("track_swaps.max_distance", t.max_distance.unwrap_or(20.0))?, t.seed),
+        Some(t) => {
+            (t.count, positive("track_swaps.max_distance", t.max_distance.unwrap_or(DEFAULT_SWAP_DISTANCE))?, t.seed)
+        }
     };
     Ok(Corruption {
         outlier_fraction,

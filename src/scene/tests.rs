@@ -199,3 +199,83 @@ fn random_points_accept_one_box_or_several_and_are_seeded() {
     assert_eq!(e.key, "random_points[1].extra");
     assert!(e.message.contains("unknown field `extra`"), "{e}");
 }
+
+/// The scene with `path` (`"outliers.fraction"`) set to `value`, its parent object made when
+/// absent (a `track_swaps` needs its `count`).
+fn with_field(path: &str, value: serde_json::Value) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(BASE).unwrap();
+    let (parent, key) = path.split_once('.').unwrap();
+    let object = v.as_object_mut().unwrap().entry(parent).or_insert_with(|| match parent {
+        "noise" => serde_json::json!({"pixel_std": 0.5}),
+        "outliers" | "dropout" => serde_json::json!({"fraction": 0.1}),
+        "track_swaps" => serde_json::json!({"count": 1}),
+        other => panic!("no such group {other}"),
+    });
+    object.as_object_mut().unwrap().insert(key.to_string(), value);
+    v.to_string()
+}
+
+#[test]
+fn the_page_groups_ranges_are_the_validations_and_their_defaults_the_simulators() {
+    use crate::spec::scene_fields::{camera_fields, corruption_fields, noise_fields};
+    let fields: Vec<_> = camera_fields().into_iter().chain(noise_fields()).chain(corruption_fields()).collect();
+    for f in &fields {
+        let (r, kind) = (f.schema.range, f.schema.kind);
+        let at = |x: f64| {
+            let v = if kind == "int" { serde_json::json!(x as u64) } else { serde_json::json!(x) };
+            Scene::from_json(&with_field(f.path, v))
+        };
+        // Inside: the bound itself (or a little inside an exclusive one), and the default.
+        let inside = match (r.min, r.max) {
+            (Some(m), _) if r.min_exclusive => m + 0.5,
+            (Some(m), _) => m,
+            (None, Some(m)) => m,
+            (None, None) => 1.0,
+        };
+        at(inside).unwrap_or_else(|e| panic!("{}: {inside} is inside its range, yet {e}", f.path));
+        if let Some(m) = r.max {
+            at(m).unwrap_or_else(|e| panic!("{}: its max {m}, yet {e}", f.path));
+            let e = at(m + 1.0).expect_err(&format!("{}: above its max {m}", f.path));
+            assert_eq!(e.key, f.path, "{e}");
+        }
+        if let Some(m) = r.min.filter(|m| *m > 0.0 || r.min_exclusive) {
+            let outside = if r.min_exclusive { m } else { m - 1.0 };
+            let e = at(outside).expect_err(&format!("{}: {outside} is below its range", f.path));
+            assert_eq!(e.key, f.path, "{e}");
+        }
+        // Unbounded sides are unbounded in the validation too.
+        if r.min.is_none() {
+            at(-1e3).unwrap_or_else(|e| panic!("{}: no lower bound, yet {e}", f.path));
+        }
+        if r.max.is_none() {
+            at(1e3).unwrap_or_else(|e| panic!("{}: no upper bound, yet {e}", f.path));
+        }
+        if kind == "number" && r.min.is_some() {
+            let e = at(-1.0).expect_err(&format!("{}: -1", f.path));
+            assert_eq!(e.key, f.path, "{e}");
+        }
+    }
+    // The defaults are the simulator's when the file is silent, for every key of the groups.
+    let spec: SceneSpec = json::parse_json(BASE).unwrap();
+    let groups = noise_and_corruption_groups(&spec).unwrap();
+    for (group, list) in [("noise", noise_fields()), ("corruption", corruption_fields())] {
+        let values = groups[group].as_object().unwrap();
+        let keys: Vec<&str> = list.iter().map(|f| f.schema.key).collect();
+        assert_eq!(
+            values.keys().map(String::as_str).collect::<Vec<_>>(),
+            keys,
+            "{group}: the values' keys are the fields'"
+        );
+        for f in &list {
+            assert_eq!(values[f.schema.key], f.schema.default, "{}: default", f.path);
+        }
+    }
+    // And a file's values come back under their group's keys.
+    let text = with_field("track_swaps.max_distance", serde_json::json!(7.5));
+    let spec: SceneSpec = json::parse_json(&text).unwrap();
+    let groups = noise_and_corruption_groups(&spec).unwrap();
+    assert_eq!(
+        (groups["corruption"]["swap_count"].as_u64(), groups["corruption"]["swap_max_distance"].as_f64()),
+        (Some(1), Some(7.5))
+    );
+}

@@ -6,6 +6,7 @@
 //! |---|---|
 //! | [`camera`] | `"camera"`: intrinsics and distortion |
 //! | [`scene`] | a scene file: points, trajectory, noise, corruption |
+//! | [`scene_fields`] | the scene's camera, noise and corruption as the page's parameter groups |
 //! | [`filter`] | `"filter"`: every parameter of the filter, its default, unit and range |
 //! | [`tracker`] | `"tracker"`: the feature tracker's parameters |
 //! | [`param`] | the `params!` declaration behind it: one definition per parameter, and the schema |
@@ -14,6 +15,7 @@ pub mod camera;
 pub mod filter;
 pub mod param;
 pub mod scene;
+pub mod scene_fields;
 pub mod tracker;
 
 pub use camera::{CameraSpec, DistortionSpec};

@@ -114,7 +114,7 @@ pub fn scene_from_trajectory(
 mod tests {
     use super::*;
 
-    const SCENE: &str = crate::scene::BUILTIN_SCENES[0].1; // the room
+    const SCENE: &str = crate::scene::BUILTIN_SCENES[0].text; // the room
 
     fn options(json: &str) -> RunJsOptions {
         serde_json::from_str(json).unwrap()
