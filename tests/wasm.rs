@@ -1,4 +1,5 @@
-//! The wasm bindings in headless Node (`wasm-pack test --node`): the simulator's bytes and the
+//! The wasm bindings in headless Node (`wasm-pack test --node --features wasm-tests`; the host does
+//! not build this file): the simulator's bytes and the
 //! filter's report agree with the native build, errors arrive as JS `Error`s with the CLI's text,
 //! the streaming `Slam` class round-trips, the page's `Runner` gives the golden report's numbers
 //! and files and its health (the report's), `sceneFromTrajectory` makes a scene that simulates

@@ -325,5 +325,4 @@ fn judge(stage: u8, accel: f64, pixel: f64, report: &super::Report, first: u32, 
 }
 
 #[cfg(test)]
-#[path = "tune_tests.rs"]
 mod tests;
