@@ -85,15 +85,8 @@ fn anchors(text: &str) -> Vec<String> {
 #[test]
 fn every_link_of_the_readme_and_the_book_leads_somewhere() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let mut files = vec![root.join("README.md")];
-    let mut book: Vec<_> = std::fs::read_dir(root.join("docs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "md"))
-        .collect();
-    book.sort();
-    assert!(book.len() >= 10, "docs/ holds the book: {book:?}");
-    files.extend(book);
+    let files = book_files();
+    assert!(files.len() >= 11, "docs/ holds the book: {files:?}");
     let mut broken = Vec::new();
     for file in &files {
         let text = std::fs::read_to_string(file).unwrap();
@@ -118,6 +111,49 @@ fn every_link_of_the_readme_and_the_book_leads_somewhere() {
         }
     }
     assert!(broken.is_empty(), "broken links:\n{}", broken.join("\n"));
+}
+
+/// The README and the book's Markdown files.
+fn book_files() -> Vec<std::path::PathBuf> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    files.sort();
+    files.insert(0, root.join("README.md"));
+    files
+}
+
+#[test]
+fn every_file_of_the_repository_the_book_names_is_there() {
+    // A code span that is a path into one of the repository's own folders, `src/run/health.rs`
+    // or `tests/browser/` (a file moved or renamed must take its mentions with it). Spans with a
+    // placeholder (`DIR/…`, `*`, `<…>`) or a command are left out.
+    const FOLDERS: [&str; 9] =
+        ["src/", "www/", "tests/", "scripts/", "examples/", "data/", "benches/", "docs/", ".ci/"];
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut missing = Vec::new();
+    let mut checked = 0;
+    for file in book_files() {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for span in text.split('`').skip(1).step_by(2) {
+            let path = span.trim_end_matches([',', '.', ':']);
+            let is_path = FOLDERS.iter().any(|f| path.starts_with(f))
+                && path.chars().all(|c| c.is_ascii_alphanumeric() || "/._-".contains(c))
+                && !path.contains("..");
+            if !is_path {
+                continue;
+            }
+            checked += 1;
+            if !root.join(path).exists() {
+                missing.push(format!("{}: `{span}`", file.strip_prefix(root).unwrap().display()));
+            }
+        }
+    }
+    assert!(checked >= 50, "only {checked} paths found: the test reads the spans wrong");
+    assert!(missing.is_empty(), "the book names files that are not there:\n{}", missing.join("\n"));
 }
 
 /// The names the wasm bindings export under a JS name (`js_name = …` on a function, class or
