@@ -1,4 +1,4 @@
-// What the browser suite (page.test.mjs) and the page benchmark (benches/page-fps.mjs) share: the
+// What the browser suites (*.test.mjs) and the page benchmark (benches/page-fps.mjs) share: the
 // static server over the repository root and Debian's Chromium, headless.
 
 import { spawn } from 'node:child_process';

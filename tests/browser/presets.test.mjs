@@ -1,0 +1,275 @@
+// The page's presets in headless Chromium, each case on its own page: each runs from one click (a
+// link: the page's URL becomes its query) and plays; each one's sentence quotes the numbers its
+// run gives, played to the end, and what it teaches holds; the s3 preset fetches the real tracks
+// (no upload) and runs them to a straight path; the compare preset (standard EKF vs OC-EKF) plays
+// both runs together, overlays their plots and paths, quotes the page's numbers, and Stop
+// comparing goes back to one. Screenshots go to out/screenshots/.
+//
+// Run from the repository root after scripts/build-pkg:  node tests/browser/presets.test.mjs
+// The last line is "N passed, M failed"; the exit status is 1 if any case failed. ONLY=regex runs
+// only the cases whose name matches.
+
+import { readFile } from 'node:fs/promises';
+import path from 'node:path';
+import { PRESETS } from '../../www/presets.js';
+import { ROOT, SHOTS, assert, problems, openPage, status, summaryOf, download, dataLines } from './lib.mjs';
+import { canvasPixels } from './layout.mjs';
+import { suite } from './suite.mjs';
+
+/** How far a path is from a straight line: the RMS and the largest distance of its points from
+ * their principal axis, and its extent along it (metrics' `straightness`, in JS). */
+function straightness(points) {
+  const n = points.length;
+  const mean = [0, 1, 2].map((k) => points.reduce((s, p) => s + p[k], 0) / n);
+  const c = [[0, 0, 0], [0, 0, 0], [0, 0, 0]];
+  for (const p of points) for (let i = 0; i < 3; i++) for (let j = 0; j < 3; j++) c[i][j] += (p[i] - mean[i]) * (p[j] - mean[j]);
+  // The principal axis by power iteration on the scatter matrix.
+  let axis = [1, 1, 1];
+  for (let it = 0; it < 200; it++) {
+    const next = [0, 1, 2].map((i) => c[i][0] * axis[0] + c[i][1] * axis[1] + c[i][2] * axis[2]);
+    const norm = Math.hypot(...next);
+    axis = next.map((v) => v / norm);
+  }
+  let sum = 0;
+  let max = 0;
+  let lo = Infinity;
+  let hi = -Infinity;
+  for (const p of points) {
+    const d = [0, 1, 2].map((k) => p[k] - mean[k]);
+    const along = d[0] * axis[0] + d[1] * axis[1] + d[2] * axis[2];
+    const off = Math.hypot(d[0] - along * axis[0], d[1] - along * axis[1], d[2] - along * axis[2]);
+    sum += off * off;
+    max = Math.max(max, off);
+    lo = Math.min(lo, along);
+    hi = Math.max(hi, along);
+  }
+  return { rms: Math.sqrt(sum / n), max, extent: hi - lo };
+}
+
+suite(async ({ check, browser, base }) => {
+  await check('each preset runs from one click (a link: the page\'s URL becomes its query), plays frames, with no console error', async () => {
+    const before = problems.length;
+    const page = await openPage(browser, `${base}/`);
+    const shown = await page.evaluate(() => [...document.querySelectorAll('#preset-list a.preset')].map((a) => ({ id: a.dataset.preset, href: a.getAttribute('href'), title: a.title })));
+    assert(shown.length === PRESETS.length && shown.every((a, i) => a.id === PRESETS[i].id && a.href === `?${PRESETS[i].query}` && a.title === PRESETS[i].teaches), `the strip: ${JSON.stringify(shown.map((a) => a.id))}`);
+    const lines = [];
+    for (const preset of PRESETS) {
+      if (preset.id === 's3') continue; // below, to the end
+      const run = (await status(page)).run;
+      const t0 = Date.now();
+      await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && Number(d.frames) >= Math.min(30, Number(d.total)) && ['playing', 'done'].includes(d.state); }, run, { timeout: 30000 });
+      const seconds = (Date.now() - t0) / 1000;
+      const got = await page.evaluate(() => ({
+        url: location.search, note: document.getElementById('preset-note').dataset.preset, current: document.querySelector('#preset-list a[aria-current=true]')?.dataset.preset,
+        error: document.getElementById('run-error').hidden ? null : document.getElementById('run-error').textContent, notice: document.getElementById('notice').hidden ? null : document.getElementById('notice').textContent,
+        source: document.getElementById('source').value,
+      }));
+      const s = await status(page);
+      const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+      assert(pairs(got.url) === pairs(preset.query) && got.note === preset.id && got.current === preset.id, `${preset.id}: URL ${got.url}, note ${got.note}, marked ${got.current}`);
+      assert(!got.error && !got.notice && got.source === new URLSearchParams(preset.query).get('source'), `${preset.id}: error ${got.error}, notice ${got.notice}, source ${got.source}`);
+      assert(problems.length === before, `${preset.id}: ${problems.slice(before).join('; ')}`);
+      const rms = (await summaryOf(page))['reprojection RMS'];
+      lines.push(`${preset.id} ${s.frames}/${s.total} frames in ${seconds.toFixed(1)} s, RMS ${rms}`);
+    }
+    await page.screenshot({ path: path.join(SHOTS, 'preset.png') });
+    // A preset's link opened as a page gives the same state.
+    const linked = await openPage(browser, `${base}/?${PRESETS.find((p) => p.id === 'outliers-ransac').query}`);
+    const l = await linked.evaluate(() => ({ note: document.getElementById('preset-note').dataset.preset, ransac: document.getElementById('p-ransac-enabled').checked, gate: document.getElementById('p-filter-gate_chi2-null').checked }));
+    await linked.close();
+    await page.close();
+    assert(l.note === 'outliers-ransac' && l.ransac && l.gate, `the outliers-ransac link opened: ${JSON.stringify(l)}`);
+    return `${lines.join('; ')}; the outliers-ransac link reproduces it`;
+  });
+
+  await check('each preset\'s sentence quotes the numbers its run gives, played to the end (the summary table), and what it teaches holds', async () => {
+    const before = problems.length;
+    const page = await openPage(browser, `${base}/`);
+    await page.selectOption('#speed', 'max');
+    // Runs `start` (a click or a navigation) to its last frame; the summary table's rows.
+    const toEnd = async (start) => {
+      const run = (await status(page)).run;
+      await start();
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done' && d.frames === d.total; }, run, { timeout: 120000 });
+      await page.waitForTimeout(300); // the last summary
+      return summaryOf(page);
+    };
+    const rows = {};
+    for (const preset of PRESETS) {
+      if (['s3', 'ekf-vs-oc'].includes(preset.id)) continue; // their own checks, below
+      rows[preset.id] = await toEnd(() => page.click(`#preset-list a[data-preset="${preset.id}"]`));
+    }
+    // The runs the sentences compare with: the sample tracks with their own focal length, and
+    // the fast flight with σ_a = σ_α = 0.5 ("set both to 0.5").
+    const other = {};
+    for (const [id, query] of [['sample', 'source=sample'], ['slow', 'source=V102&filter.linear_accel_std=0.5&filter.angular_accel_std=0.5']]) {
+      await page.goto(`${base}/?${query}`);
+      await page.selectOption('#speed', 'max');
+      await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.state === 'done' && d.frames === d.total; }, null, { timeout: 120000 });
+      await page.waitForTimeout(300);
+      other[id] = await summaryOf(page);
+    }
+    await page.close();
+    const num = (r, key) => parseFloat(r[key]);
+    const rms2 = (r) => num(r, 'reprojection RMS').toFixed(2);
+    const nis2 = (r) => num(r, 'mean NIS / dof (1 if consistent)').toFixed(2);
+    const nees = (r) => r['mean NEES (3 if consistent)'];
+    const sim3 = (r) => r['… after the best Sim(3) alignment (the shape)'].match(/· ([\d.]+ %) of/)[1];
+    const scale = (r) => r['… the alignment\'s scale (truth m per estimate unit)'];
+    const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
+    const r = rows;
+    const quotes = {
+      'noise-free': [`Sim(3) ATE ${sim3(r['noise-free'])}`, `scale drifts by ${(100 * Math.abs(1 - Number(scale(r['noise-free'])))).toFixed(1)} %`, `mean NEES of ${nees(r['noise-free'])},`,
+        `inside its band on ${r['noise-free']['NEES inside its 95 % band']} of frames`],
+      'sigma-1': [`reprojection RMS ${rms2(r['sigma-1'])} px`, `NIS/dof ${nis2(r['sigma-1'])}`, `mean NEES ${nees(r['sigma-1'])}, inside the band on ${r['sigma-1']['NEES inside its 95 % band']} of frames`,
+        `Sim(3) ATE ${sim3(r['sigma-1'])} of its length against ${sim3(r['noise-free'])} noise-free`, `Sim(3) scale ${scale(r['sigma-1'])}`],
+      fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`],
+      'wrong-focal': [`reprojection RMS ${rms2(r['wrong-focal'])} px against ${rms2(other.sample)}`, `NEES in the thousands (${thousands(nees(r['wrong-focal']))})`],
+      'outliers-gate': [`${thousands(r['outliers-gate']['rejected observations'])} in all`],
+      'outliers-ransac': [],
+      'no-gate': [`reprojection RMS ${Math.round(num(r['no-gate'], 'reprojection RMS'))} px`],
+      'fast-motion': [`Sim(3) ATE ${sim3(r['fast-motion'])}`, `recoveries in ${other.slow['frames with recoveries (ticks at the foot)']} frames`],
+    };
+    const missing = [];
+    for (const [id, qs] of Object.entries(quotes)) {
+      const teaches = PRESETS.find((p) => p.id === id).teaches;
+      for (const q of qs) if (!teaches.includes(q)) missing.push(`${id}: "${q}"`);
+    }
+    assert(Object.keys(quotes).length === PRESETS.length - 2, `quotes for ${Object.keys(quotes)}`);
+    assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
+    // The lessons: noise-free under a third of the 3 of a consistent filter (P too cautious),
+    // σ = 1 inside the band and above the noise-free run's; the wrong focal length
+    // trusted but in the thousands; the gate and RANSAC each keep the outliers out and hold the
+    // path, without either the run is lost; the fast flight holds and, with σ = 0.5, is not trusted.
+    const health = (row) => row.health;
+    assert(Number(nees(r['noise-free'])) < 3 / 3 && Number(nees(r['sigma-1'])) > Number(nees(r['noise-free'])) && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
+    assert(health(r['wrong-focal']) === 'trusted' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
+    const [gate, ransac] = [r['outliers-gate'], r['outliers-ransac']].map((row) => row['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number));
+    assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
+    assert(health(r['outliers-ransac']) === 'trusted' && ransac[0] === 0 && ransac[1] > 0 && parseFloat(sim3(r['outliers-ransac'])) < 0.5, `RANSAC alone: ${health(r['outliers-ransac'])}, ${ransac}, Sim(3) ${sim3(r['outliers-ransac'])}`);
+    assert(health(r['no-gate']) === 'NOT TRUSTED' && num(r['no-gate'], 'reprojection RMS') > 100, `no gate: ${health(r['no-gate'])}, RMS ${r['no-gate']['reprojection RMS']}`);
+    assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 0.5 ${JSON.stringify(other.slow)}`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return Object.entries(quotes).map(([id, qs]) => `${id}: ${qs.length ? qs.join(', ') : health(r[id])}`).join('; ');
+  });
+
+  await check('the s3 preset: the real tracks fetched from the page\'s server (no upload) run to the end in one click — a straight path, reprojection RMS about a pixel', async () => {
+    const before = problems.length;
+    const page = await openPage(browser, `${base}/`);
+    await page.selectOption('#speed', 'max');
+    const t0 = Date.now();
+    await page.click('#preset-list a[data-preset="s3"]');
+    await page.waitForFunction(() => { const d = document.getElementById('status').dataset; return d.total === '720' && ['done', 'error'].includes(d.state); }, null, { timeout: 90000 });
+    await page.waitForTimeout(200);
+    const seconds = (Date.now() - t0) / 1000;
+    const s = await status(page);
+    const rows = await summaryOf(page);
+    const rms = parseFloat(rows['reprojection RMS']);
+    const got = await page.evaluate(() => ({
+      url: location.search, source: document.getElementById('source').value, pixel: document.getElementById('p-filter-pixel_std').value,
+      tracks: document.getElementById('upload-tracks-msg').textContent, config: document.getElementById('upload-config-msg').textContent,
+    }));
+    const tum = (await download(page, 'dl-trajectory')).bytes.toString();
+    const points = dataLines(tum).map((l) => l.split(' ').slice(1, 4).map(Number));
+    const line = straightness(points);
+    await page.screenshot({ path: path.join(SHOTS, 'preset-s3.png') });
+    await page.close();
+    assert(s.state === 'done' && s.frames === '720', `state ${s.state}, ${s.frames} frames`);
+    // The preset's filter is examples/filters/s3.json's, as its sentence says.
+    const s3Filter = JSON.parse(await readFile(path.join(ROOT, 'examples', 'filters', 's3.json'), 'utf8'));
+    assert(got.source === 's3' && new URLSearchParams(got.url).get('source') === 's3' && Number(got.pixel) === s3Filter.pixel_std, `source ${got.source}, URL ${got.url}, pixel_std ${got.pixel} (s3.json: ${s3Filter.pixel_std})`);
+    assert(got.tracks.includes('bundled: data/s3/tracks.txt') && got.tracks.includes('720 frames') && got.config.includes('bundled: data/s3/camera.json'), `the upload slots: ${got.tracks} | ${got.config}`);
+    assert(rms > 0.3 && rms < 1.5, `reprojection RMS ${rms} px`);
+    const teaches = PRESETS.find((p) => p.id === 's3').teaches;
+    assert(teaches.includes(`reprojection RMS about ${rms.toFixed(1)} px`), `the sentence does not say "about ${rms.toFixed(1)} px": ${teaches}`);
+    assert(points.length === 720 && line.rms < 0.03 * line.extent && line.max < 0.06 * line.extent, `the path: ${points.length} poses, ${JSON.stringify(line)}`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
+  });
+
+  await check('the compare preset (standard EKF vs OC-EKF): both runs on the same tracks play to the end together; the NEES and scale plots overlay both, labelled, with their bands; the 3-D view draws both paths with a legend; the numbers its sentence quotes are the page\'s; the second run is the OC-EKF\'s own run; Stop comparing goes back to one, the standard EKF the preset pins', async () => {
+    const before = problems.length;
+    const preset = PRESETS.find((p) => p.id === 'ekf-vs-oc');
+    assert(preset && new URLSearchParams(preset.query).get('compare') === 'filter.linearization:observability_constrained', `the preset: ${JSON.stringify(preset)}`);
+    const page = await openPage(browser, `${base}/`);
+    await page.selectOption('#speed', 'max');
+    const t0 = Date.now();
+    await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+    await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done' && document.querySelector('#compare-summary tr[data-key=frames]'), null, { timeout: 90000 });
+    await page.waitForTimeout(300); // the last draw
+    const seconds = (Date.now() - t0) / 1000;
+    const got = await page.evaluate(() => {
+      const plot = (id) => { const b = document.getElementById(id); return { series: b.dataset.series, byRun: b.dataset.pointsByRun, legend: [...b.querySelectorAll('.u-legend .u-series')].filter((e) => getComputedStyle(e).display !== 'none').map((e) => e.textContent.trim()) }; };
+      return {
+        url: location.search, bar: document.getElementById('compare-bar').hidden ? null : document.getElementById('compare-bar').dataset.labels,
+        nees: plot('plot-nees'), scale: plot('plot-scale'), error: plot('plot-error'),
+        paths: document.getElementById('view-3d').dataset.paths, legend3d: document.getElementById('view-3d-legend').dataset.labels,
+        table: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, [...tr.querySelectorAll('td')].map((td) => td.textContent)])),
+        heads: [...document.querySelectorAll('#compare-summary thead th[data-run]')].map((th) => th.textContent),
+        frames: document.getElementById('status').dataset.frames,
+      };
+    });
+    const view3d = await canvasPixels(page, 'view-3d');
+    await page.screenshot({ path: path.join(SHOTS, 'preset-compare.png'), fullPage: true });
+    const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+    assert(pairs(got.url) === pairs(preset.query), `URL ${got.url}`);
+    assert(got.bar === 'standard EKF|OC-EKF' && got.heads.join('|') === 'standard EKF|OC-EKF', `the bar ${got.bar}, the table's columns ${got.heads}`);
+    // Both runs to the end, frame for frame.
+    const t = got.table;
+    assert(got.frames === '600' && t.frames?.join() === '600,600', `frames: status ${got.frames}, table ${t.frames}`);
+    // The plots: two series, named by the runs, with the χ² band (NEES) and each run's 2σ (scale).
+    assert(got.nees.series === 'standard EKF|OC-EKF|2.5 %|97.5 %' && got.nees.legend.join('|') === got.nees.series, `the NEES plot's series ${got.nees.series}, legend ${got.nees.legend}`);
+    assert(got.scale.series === 'standard EKF ± 2σ|OC-EKF ± 2σ|truth (1)' && got.scale.legend.join('|') === got.scale.series, `the scale plot's series ${got.scale.series}, legend ${got.scale.legend}`);
+    assert(got.error.series === 'standard EKF|OC-EKF', `the error plot's series ${got.error.series}`);
+    const [n0, n1] = got.nees.byRun.split(',').map(Number);
+    const [s0, s1] = got.scale.byRun.split(',').map(Number);
+    assert(n0 >= 590 && n1 === n0 && s0 >= 590 && s1 === s0, `points by run: NEES ${got.nees.byRun}, scale ${got.scale.byRun}`);
+    // The 3-D view: both paths drawn whole, named in its legend; the second run's orange on it.
+    const orange = [];
+    for (let i = 0; i < view3d.sample.length; i += 3) {
+      const [r, g, b] = view3d.sample.slice(i, i + 3);
+      if (Math.abs(r - 224) < 30 && Math.abs(g - 123) < 30 && b < 60) orange.push(i);
+    }
+    assert(got.paths === '600,600' && got.legend3d === 'true path|standard EKF (its map)|OC-EKF' && orange.length > 0, `3-D paths ${got.paths}, legend ${got.legend3d}, ${orange.length} orange samples`);
+    // The sentence quotes the table's numbers.
+    const [ate0, ate1] = t['ate-sim3'].map((v) => v.replace(' %', ''));
+    const [nees0, nees1] = t.nees;
+    const [band0, band1] = t['nees-band'];
+    const [[sc0, sd0], [sc1, sd1]] = t.scale.map((v) => v.match(/^([\d.]+) ± ([\d.]+) %$/).slice(1));
+    const [in0, in1] = t['scale-2sigma'];
+    const quoted = [
+      `Sim(3) ATE ${ate0} % and ${ate1} %`, `mean NEES is ${nees0} (${band0} of frames inside the χ² band)`, `scale ${sc0} to ±${sd0} %`, `2σ on ${in0} of frames`,
+      `mean NEES ${nees1} (${band1} inside)`, `scale ${sc1} ± ${sd1} %`, `2σ on ${in1} of frames.`,
+    ];
+    const missing = quoted.filter((q) => !preset.teaches.includes(q));
+    assert(missing.length === 0, `the sentence does not say ${missing.join(' | ')} (the page shows ${JSON.stringify(t)})`);
+    // What the sentence teaches holds: the standard EKF far above the band and its scale's 2σ
+    // missing the truth; the OC-EKF near 3 and its 2σ covering it.
+    assert(Number(nees0) > 100 && Number(nees1) < 9.35 && parseFloat(in0) < 10 && parseFloat(in1) >= 95, `NEES ${nees0} / ${nees1}, truth in 2σ ${in0} / ${in1}`);
+    // The second run is the OC-EKF's run on the same tracks: a page with that filter alone
+    // shows the same numbers.
+    const alone = await openPage(browser, `${base}/?source=V102&filter.linearization=observability_constrained`);
+    await alone.selectOption('#speed', 'max');
+    await alone.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 90000 });
+    await alone.waitForTimeout(300);
+    const one = await summaryOf(alone);
+    await alone.close();
+    assert(Number(one['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees1).toPrecision(3) && one['… after the best Sim(3) alignment (the shape)'].includes(`${ate1} %`), `the OC-EKF alone: NEES ${one['mean NEES (3 if consistent)']}, Sim(3) ${one['… after the best Sim(3) alignment (the shape)']}; in the comparison ${nees1}, ${ate1} %`);
+    // Stop comparing: one run again, the URL without compare.
+    await page.click('#compare-stop');
+    await page.waitForFunction(() => document.getElementById('compare-bar').hidden && !document.getElementById('compare-summary') && document.getElementById('plot-nees').dataset.series === 'NEES|2.5 %|97.5 %');
+    const after = await page.evaluate(() => ({ url: location.search, note: document.getElementById('preset-note').dataset.preset, legend3d: document.getElementById('view-3d-legend').dataset.labels }));
+    // The first run alone: the standard EKF the preset pins (no preset is that run alone, so no
+    // preset is named), its NEES the first column's.
+    await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 90000 });
+    await page.waitForTimeout(300);
+    const first = await summaryOf(page);
+    await page.close();
+    const q = new URLSearchParams(after.url);
+    assert(!q.has('compare') && q.get('source') === 'V102' && q.get('filter.linearization') === 'standard' && after.note === '' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+    assert(Number(first['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees0).toPrecision(3), `after Stop comparing the run's NEES is ${first['mean NEES (3 if consistent)']}, the standard EKF's in the comparison ${nees0}`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return `600 + 600 frames in ${seconds.toFixed(1)} s at max speed; mean NEES ${nees0} vs ${nees1} (inside the band ${band0} vs ${band1}), scale ${t.scale.join(' vs ')}, truth in its 2σ ${in0} vs ${in1}, Sim(3) ${ate0} % vs ${ate1} %; the OC-EKF alone gives ${one['mean NEES (3 if consistent)']}; 3-D paths ${got.paths}`;
+  });
+});
