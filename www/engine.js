@@ -24,15 +24,6 @@ class RunnerRun {
     return this.runner.scaleSoFar();
   }
 
-  /** A step's row with the frame's scale beside it (the report line's `scale` and `scale_std`,
-   * which the Runner's row does not carry): `scale` (estimate over truth) and `scaleStd` (the
-   * filter's relative σ of it), null where not defined. */
-  withScale(step) {
-    step.row.scale = this.runner.lastScale ?? null;
-    step.row.scaleStd = step.estimate.scaleStd ?? null;
-    return step;
-  }
-
   /** The estimated trajectory so far: the text of `monoslam run --trajectory`. */
   trajectoryTum() {
     return this.runner.trajectoryTum();
@@ -85,7 +76,7 @@ export class Run extends RunnerRun {
     try {
       const s = this.runner.stepTracks(this.set, this.index);
       this.index += 1;
-      return this.withScale(s);
+      return s;
     } catch (err) {
       this.error = err.message;
       return null;
@@ -161,7 +152,7 @@ export class CameraRun extends RunnerRun {
     const t1 = performance.now();
     let step = null;
     try {
-      step = this.withScale(this.runner.step(frame, observations));
+      step = this.runner.step(frame, observations);
       this.index += 1;
       this.lastFrame = frame;
     } catch (err) {

@@ -46,15 +46,13 @@ export class Series {
     this.rejected.push(r.rejected);
     this.rejectedByRansac.push(r.rejectedByRansac);
     this.path.push(r.position);
-    // The scale against the truth and the filter's own 2σ of it around the estimate (the
-    // worker's row: engine.js `withScale`): the truth's 1 lies inside [low, high] exactly when
-    // the report counts the frame as within 2σ (|scale − 1| ≤ 2 scale_std).
-    const scale = r.scale ?? null;
-    const std = r.scaleStd ?? null;
-    this.scale.push(scale);
-    this.scaleStd.push(std);
-    this.scaleLow.push(scale !== null && std !== null ? scale - 2 * std : null);
-    this.scaleHigh.push(scale !== null && std !== null ? scale + 2 * std : null);
+    // The scale against the truth and the band the filter's own 2σ allows (the Runner's row,
+    // run::scale_band): the truth's 1 lies inside [low, high] exactly when the report counts
+    // the frame as within 2σ.
+    this.scale.push(r.scale ?? null);
+    this.scaleStd.push(r.scaleStd ?? null);
+    this.scaleLow.push(r.scaleLow ?? null);
+    this.scaleHigh.push(r.scaleHigh ?? null);
   }
 
   /** Keeps every other point of every column and doubles the stride. */

@@ -102,15 +102,67 @@ pub(crate) fn frame_report(e: &FrameEstimate, truth: Option<&Truth>, start: Opti
     }
 }
 
+/// The band of scales the filter allows, `scale · (1 ± k · scale_std)`: the true distance from
+/// the start lies within `k` of the filter's σ of its estimated one, `|d̂ − d| ≤ k σ_d`, exactly
+/// when 1 is inside (`scale = d̂ / d` and `scale_std = σ_d / d̂`, the σ being the estimate's,
+/// relative to the estimate). A scale collapsed to 0.1 with σ 100 % is outside (the truth is
+/// ten estimated distances away); one grown to 10 with σ 100 % is inside.
+pub fn scale_band(scale: f64, scale_std: f64, k: f64) -> (f64, f64) {
+    (scale * (1.0 - k * scale_std), scale * (1.0 + k * scale_std))
+}
+
 impl FrameReport {
-    /// Whether the true scale lies within `k` of the filter's own σ of it, `|scale − 1| ≤ k σ`
-    /// (`None` without truth or σ).
+    /// Whether the true distance from the start lies within `k` of the filter's own σ of its
+    /// estimated one ([`scale_band`] holds 1; `None` without truth or σ).
     pub fn scale_within(&self, k: f64) -> Option<bool> {
-        Some((self.scale? - 1.0).abs() <= k * self.scale_std?)
+        let (low, high) = scale_band(self.scale?, self.scale_std?, k);
+        Some(low <= 1.0 && 1.0 <= high)
     }
 
     /// NIS / dof, when there were measurements.
     pub fn nis_per_dof(&self) -> Option<f64> {
         self.nis.filter(|_| self.nis_dof > 0).map(|n| n / self.nis_dof as f64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_scale(scale: f64, scale_std: f64) -> FrameReport {
+        FrameReport {
+            frame: 1,
+            position: [0.0; 3],
+            rotation: [1.0, 0.0, 0.0, 0.0],
+            features_in_state: 0,
+            measured: 0,
+            rejected: 0,
+            rejected_by_gate: 0,
+            rejected_by_ransac: 0,
+            recoveries: 0,
+            reprojection_rms: None,
+            nis: None,
+            nis_dof: 0,
+            position_error: None,
+            nees: None,
+            nees_orientation: None,
+            nees_pose: None,
+            scale_std: Some(scale_std),
+            scale: Some(scale),
+        }
+    }
+
+    #[test]
+    fn the_truth_is_within_the_estimates_sigma_of_its_own_distance() {
+        // The estimate went 1 m where the truth went 10 m, σ 100 % of 1 m: 9 m off is 9 σ.
+        assert_eq!(with_scale(0.1, 1.0).scale_within(2.0), Some(false));
+        // The estimate went 10 m for the truth's 1 m, σ 100 % of 10 m: 9 m off is 0.9 σ.
+        assert_eq!(with_scale(10.0, 1.0).scale_within(2.0), Some(true));
+        // 1.2 m for 1 m with σ 0.1 m (10 % of 1.2 m ≈ 0.12 m): 0.2 m is 1.7 σ, inside; at 5 % outside.
+        assert_eq!(with_scale(1.2, 0.1).scale_within(2.0), Some(true));
+        assert_eq!(with_scale(1.2, 0.05).scale_within(2.0), Some(false));
+        let mut none = with_scale(1.0, 0.1);
+        none.scale = None;
+        assert_eq!(none.scale_within(2.0), None);
     }
 }

@@ -16,7 +16,7 @@ pub mod stats;
 pub mod tune;
 pub mod writers;
 
-pub use frame::FrameReport;
+pub use frame::{FrameReport, scale_band};
 pub use health::{Health, Warning, WarningKind};
 pub use report::{Metrics, Report, RunOutput, Timing, Totals, every_feature};
 pub use runner::{LiveRow, LiveSummary, Runner, Step};

@@ -43,8 +43,9 @@ pub struct Metrics {
     pub scale: Option<f64>,
     /// The filter's own relative σ of that scale at the last frame ([`FrameReport::scale_std`]).
     pub scale_std: Option<f64>,
-    /// Share of the frames with both where the true scale lies within the filter's 2σ,
-    /// `|scale − 1| ≤ 2 scale_std` (about 0.95 when the filter's scale σ is honest).
+    /// Share of the frames with both where the true distance from the start lies within the
+    /// filter's 2σ of its estimate ([`FrameReport::scale_within`]: `|scale − 1| ≤ 2 scale_std ·
+    /// scale`; about 0.95 when the filter's scale σ is honest).
     pub scale_in_2sigma: Option<f64>,
     /// Frames left out of the `_settled` values.
     pub settle_frames: u32,

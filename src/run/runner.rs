@@ -93,6 +93,15 @@ pub struct LiveRow {
     pub unpredictable: usize,
     /// Features deleted.
     pub deleted: usize,
+    /// The estimate's scale against the truth ([`FrameReport::scale`]).
+    pub scale: Option<f64>,
+    /// The filter's own relative σ of it ([`FrameReport::scale_std`]).
+    pub scale_std: Option<f64>,
+    /// The scales the filter allows, [`super::scale_band`] at 2σ: 1 inside exactly when the
+    /// report counts the frame as within 2σ.
+    pub scale_low: Option<f64>,
+    /// See `scale_low`.
+    pub scale_high: Option<f64>,
 }
 
 /// The run so far in numbers (camelCase for JS), as the report defines them.
@@ -228,6 +237,7 @@ impl<'a> Runner<'a> {
         }
         self.unpredictable += estimate.unpredictable;
         self.deleted += estimate.deleted;
+        let band = report.scale.zip(report.scale_std).map(|(s, sd)| super::scale_band(s, sd, 2.0));
         let row = LiveRow {
             frame,
             position: report.position,
@@ -248,6 +258,10 @@ impl<'a> Runner<'a> {
             rejected_by_ransac: estimate.rejected_by_ransac,
             unpredictable: estimate.unpredictable,
             deleted: estimate.deleted,
+            scale: report.scale,
+            scale_std: report.scale_std,
+            scale_low: band.map(|b| b.0),
+            scale_high: band.map(|b| b.1),
         };
         if let Some(t) = self.truth.as_deref().and_then(|t| t.poses.get(&frame)) {
             self.aligned.push(&Vector3::from(report.position), &t.position);

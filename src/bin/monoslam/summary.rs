@@ -83,7 +83,10 @@ pub fn print(source: &str, out: &RunOutput) {
             opt_why(m.mean_nees_orientation, "", 2, "no frame with truth"),
             opt_why(m.mean_nees_pose, "", 2, "no frame with truth")
         );
-        let inside = m.scale.zip(m.scale_std).map(|(s, sd)| (s - 1.0).abs() <= 2.0 * sd);
+        let inside = m.scale.zip(m.scale_std).map(|(s, sd)| {
+            let (low, high) = monoslam::run::scale_band(s, sd, 2.0);
+            low <= 1.0 && 1.0 <= high
+        });
         outln!(
             "  scale               {} of the truth's at the end; the filter's own σ {} ({}); truth within 2σ on {} of the frames",
             opt_why(m.scale, "", 4, "no truth at the first frame"),
