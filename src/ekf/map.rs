@@ -25,6 +25,15 @@ use nalgebra::Vector2;
 /// The image is divided into this many cells per side to spread new features.
 const GRID: usize = 4;
 
+/// Features initialised together with one shared depth of the scene ([`DepthPrior::Shared`]:
+/// the first frame, or a frame where every track was lost): the frame, and the variance of each
+/// one's own spread about that depth given so far ([`Slam::widen_shared_spreads`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct SharedBatch {
+    pub frame: u32,
+    pub spread_variance: f64,
+}
+
 impl Slam {
     /// Counts the frame for every predicted feature (`candidates`) and, as measured, for those of
     /// the update (`accepted`).
@@ -171,7 +180,46 @@ impl Slam {
         }
         chosen.sort_by_key(|(id, _)| *id);
         self.state.add_features(&chosen, self.config.pixel_std.powi(2), &prior, frame);
+        if let DepthPrior::Shared { variance, .. } = prior {
+            self.shared_batches.push(SharedBatch { frame, spread_variance: variance });
+        }
         chosen.len()
+    }
+
+    /// With `shared_spread_follows_depth`: each feature of a shared-depth batch ([`SharedBatch`]) has its own spread about the scene's
+    /// depth, `relative_inverse_depth` times that depth; at its initialisation the depth was only
+    /// the prior `ρ₀`, where the EKF linearised `ρᵢ = λ (1 + εᵢ)` (so each got `ratio · ρ₀`).
+    /// Once the batch's mean `ρ̂` is larger (the scene nearer than `ρ₀` says), each one's
+    /// variance gains `ratio² (ρ̂² − given)`: the spread follows the estimated depth, as a new
+    /// feature's relative prior does (`ratio · ι̅`). It is only ever widened — variance added,
+    /// no information — and a batch whose features are all converted or deleted is done with.
+    pub(super) fn widen_shared_spreads(&mut self) {
+        let Some(ratio) = self.config.relative_inverse_depth.filter(|_| self.config.shared_spread_follows_depth) else {
+            return;
+        };
+        let mut batches = std::mem::take(&mut self.shared_batches);
+        batches.retain_mut(|batch| {
+            let rho: Vec<usize> = self
+                .state
+                .features()
+                .iter()
+                .filter(|f| f.first_frame == batch.frame && f.kind == Parametrization::InverseDepth)
+                .map(|f| f.offset + 5)
+                .collect();
+            if rho.is_empty() {
+                return false;
+            }
+            let mean = rho.iter().map(|&i| self.state.x[i]).sum::<f64>() / rho.len() as f64;
+            let target = (ratio * mean).powi(2);
+            if target > batch.spread_variance {
+                for &i in &rho {
+                    self.state.p[(i, i)] += target - batch.spread_variance;
+                }
+                batch.spread_variance = target;
+            }
+            true
+        });
+        self.shared_batches = batches;
     }
 
     /// The mean and prior of new features' inverse depth (`filter.relative_inverse_depth`): with

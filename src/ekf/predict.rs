@@ -59,6 +59,8 @@ impl Slam {
         if let Some(previous) = self.last_frame {
             let dt = f64::from(frame - previous) / cfg.fps;
             self.state.predict(dt, cfg.linear_accel_std, cfg.angular_accel_std);
+            // The shared-depth batches' own spreads follow the scene's estimated depth (map.rs).
+            self.widen_shared_spreads();
         }
         self.last_frame = Some(frame);
         self.state.constrain_observability();

@@ -98,6 +98,8 @@ pub struct Slam {
     pub(super) retired: Vec<MapPoint>,
     /// The observations of the last frame stepped, by feature id (for `init_max_displacement`).
     pub(super) previous: std::collections::HashMap<u32, (f64, f64)>,
+    /// The batches of features initialised with one shared depth, whose spreads follow it.
+    pub(super) shared_batches: Vec<super::map::SharedBatch>,
 }
 
 impl Slam {
@@ -128,6 +130,7 @@ impl Slam {
             workspace: Workspace::default(),
             last_frame: None,
             failed_at: None,
+            shared_batches: Vec::new(),
             retired: Vec::new(),
             previous: std::collections::HashMap::new(),
         }
@@ -294,5 +297,53 @@ mod tests {
             checked += 1;
         }
         assert!(checked > 10, "{checked} measurements checked");
+    }
+
+    #[test]
+    fn the_first_frames_spreads_follow_the_scenes_estimated_depth_and_only_widen() {
+        let camera = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
+        let config = FilterConfig { fps: 30.0, shared_spread_follows_depth: true, ..Default::default() };
+        let (ratio, rho0) = (config.relative_inverse_depth.unwrap(), config.initial_inverse_depth);
+        let mut slam = Slam::new(camera, config);
+        slam.step(0, &observations(&camera, 0)).unwrap();
+        assert_eq!(slam.shared_batches.len(), 1, "the first frame's features are one shared-depth batch");
+        assert!((slam.shared_batches[0].spread_variance - (ratio * rho0).powi(2)).abs() < 1e-15);
+        let rho: Vec<usize> = slam.state.features().iter().map(|f| f.offset + 5).collect();
+        assert!(rho.len() > 10);
+        // The scene turns out nearer: the batch's mean ρ̂ is 0.5 m⁻¹.
+        for &i in &rho {
+            slam.state.x[i] = 0.5;
+        }
+        let before = slam.state.p.clone();
+        slam.widen_shared_spreads();
+        let added = (ratio * 0.5).powi(2) - (ratio * rho0).powi(2);
+        let mut expected = before.clone();
+        for &i in &rho {
+            expected[(i, i)] += added;
+        }
+        assert!((&slam.state.p - &expected).amax() < 1e-15, "only each ρ's own variance grows, by ratio²(ρ̂² − ρ₀²)");
+        // Nearer still widens by the difference; farther again narrows nothing.
+        for &i in &rho {
+            slam.state.x[i] = 0.2;
+        }
+        let wide = slam.state.p.clone();
+        slam.widen_shared_spreads();
+        assert_eq!(slam.state.p, wide, "a spread is never narrowed");
+        // Off, nothing widens.
+        let mut off = slam.clone();
+        off.config.shared_spread_follows_depth = false;
+        for &i in &rho {
+            off.state.x[i] = 0.9;
+        }
+        let kept = off.state.p.clone();
+        off.widen_shared_spreads();
+        assert_eq!(off.state.p, kept, "off: the spreads stay ratio · ρ₀");
+        // A batch with no inverse-depth feature left (here all converted to XYZ) is done with.
+        slam.state.restructure(&vec![crate::ekf::state::Fate::Convert; rho.len()]);
+        slam.widen_shared_spreads();
+        assert!(slam.shared_batches.is_empty());
+        // Later batches come only from frames with nothing measured: the next frame has none.
+        slam.step(1, &observations(&camera, 1)).unwrap();
+        assert!(slam.shared_batches.len() <= 1);
     }
 }

@@ -84,6 +84,18 @@ crate::params! {
         relative_inverse_depth: Option<f64> = Some(0.5);
             range Range::POSITIVE, label "relative ρ₀", unit "of ι̅", basic false, null "fixed ρ₀", suggest 0.5,
             hint "a new feature's ρ₀ is the mean inverse distance of the measured features, with σ this fraction of it (the map's scale, not a fixed depth); null: ρ₀ and σ_ρ";
+        /// With `relative_inverse_depth`: the features that share one depth (the first frame's)
+        /// were each given the spread `ratio · ρ₀` about it, the EKF linearising `ρᵢ = λ (1 +
+        /// εᵢ)` at the prior `ρ₀`; with this on, once their mean `ρ̂` is larger (the scene nearer
+        /// than `ρ₀`) each one's variance gains `ratio² (ρ̂² − given)`, so the spread follows the
+        /// estimated depth (widened only: variance added, no information). Default off: on the
+        /// held-out runs it prevents scale collapses (more runs under 1 %, every failure flagged),
+        /// but it leaves the built-in room under-confident (its 20-seed NEES 2.19 with 69 % of
+        /// frames in the band, against 2.85 and 99 %) and the inverse depth of points at infinity
+        /// seen beside near ones less pinned (docs/consistency.md).
+        shared_spread_follows_depth: bool = false;
+            range Range::ANY, label "shared spread follows depth", unit "", basic false,
+            hint "the first frame's features' own spread about their shared depth grows with its estimate (ratio × ρ̂ instead of ratio × ρ₀); widened only";
         /// A feature is converted to XYZ when its linearity index falls below this. Default 0.1.
         linearity_threshold: f64 = 0.1;
             range Range::NON_NEGATIVE, label "linearity threshold", unit "", basic false,
@@ -351,7 +363,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 27);
+        assert_eq!(keys.len(), 28);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");
