@@ -235,11 +235,12 @@ suite(async ({ check, browser, base }) => {
 
   await check('Experiments: Cancel stops a second run (noise-levels.json, 200 runs) and its workers; the partial CSV and Resume are offered; the live run plays on', async () => {
     const lab = await openLab(browser, `${base}/`);
-    const workersBefore = lab.workers().length;
     await lab.check('#exp-mode-file');
     await lab.selectOption('#exp-file', 'noise-levels.json');
     const ready = await experimentReady(lab);
     assert(ready.state === 'ready' && ready.runs === '200', `noise-levels.json: ${JSON.stringify(ready)}`);
+    // Before the run: the live run's Worker and the panel's checker (made by the first check).
+    const workersBefore = lab.workers().length;
     await lab.click('#exp-run');
     await lab.waitForFunction(() => Number(document.getElementById('exp-progress').dataset.done) >= 3, null, { timeout: 30000 });
     assert(lab.workers().length >= workersBefore + 2, `${lab.workers().length} workers while running`);
