@@ -188,8 +188,10 @@ export class Playback {
     // A part with nothing in the last second (the run ended, paused) keeps its last figure.
     if (filter.length) this.lastFilterMs = mean(filter.map((e) => e.filterMs));
     if (this.drawLog.length) this.lastDrawMs = mean(this.drawLog.map((e) => e.ms));
-    const f = this.lastFilterMs ?? null;
-    const d = this.lastDrawMs ?? null;
+    // Rounded once, to the data attributes' 3 decimals, so that the text is their rounding
+    // (2.6504 shown from 2.650 as "2.7" would not be 2.650's "2.6").
+    const f = this.lastFilterMs == null ? null : Number(this.lastFilterMs.toFixed(3));
+    const d = this.lastDrawMs == null ? null : Number(this.lastDrawMs.toFixed(3));
     if (!setLiveText(el, `filter ${f === null ? '—' : f.toFixed(1)} ms · drawing ${d === null ? '—' : d.toFixed(1)} ms a frame`, this.playing)) return;
     if (f !== null) el.dataset.filterMs = f.toFixed(3);
     if (d !== null) el.dataset.drawMs = d.toFixed(3);
