@@ -126,12 +126,12 @@ impl FrameReport {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn with_scale(scale: f64, scale_std: f64) -> FrameReport {
+impl FrameReport {
+    /// A line of frame `frame` at the origin with nothing measured and no truth, for tests to
+    /// set what they need (`FrameReport { measured: 9, ..FrameReport::blank(7) }`).
+    pub(crate) fn blank(frame: u32) -> FrameReport {
         FrameReport {
-            frame: 1,
+            frame,
             position: [0.0; 3],
             rotation: [1.0, 0.0, 0.0, 0.0],
             features_in_state: 0,
@@ -147,9 +147,18 @@ mod tests {
             nees: None,
             nees_orientation: None,
             nees_pose: None,
-            scale_std: Some(scale_std),
-            scale: Some(scale),
+            scale_std: None,
+            scale: None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_scale(scale: f64, scale_std: f64) -> FrameReport {
+        FrameReport { scale_std: Some(scale_std), scale: Some(scale), ..FrameReport::blank(1) }
     }
 
     #[test]

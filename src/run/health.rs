@@ -294,24 +294,12 @@ mod tests {
 
     fn line(frame: u32, measured: usize, rejected: usize) -> FrameReport {
         FrameReport {
-            frame,
-            position: [0.0; 3],
-            rotation: [1.0, 0.0, 0.0, 0.0],
             features_in_state: 10,
             measured,
             rejected,
             rejected_by_gate: rejected,
-            rejected_by_ransac: 0,
-            reprojection_rms: None,
-            nis: None,
             nis_dof: 2 * measured,
-            position_error: None,
-            nees: None,
-            recoveries: 0,
-            nees_orientation: None,
-            nees_pose: None,
-            scale_std: None,
-            scale: None,
+            ..FrameReport::blank(frame)
         }
     }
 

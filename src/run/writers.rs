@@ -145,24 +145,16 @@ mod tests {
     #[test]
     fn the_frames_csv_round_trips() {
         let f = FrameReport {
-            frame: 7,
-            position: [0.0; 3],
-            rotation: [1.0, 0.0, 0.0, 0.0],
             features_in_state: 12,
             measured: 9,
             rejected: 2,
             rejected_by_gate: 1,
             rejected_by_ransac: 1,
-            recoveries: 0,
             reprojection_rms: Some(0.8125),
             nis: Some(17.5),
             nis_dof: 18,
-            position_error: None,
             nees: Some(2.25),
-            nees_orientation: None,
-            nees_pose: None,
-            scale_std: None,
-            scale: None,
+            ..FrameReport::blank(7)
         };
         let rows = parse_frames_csv(&frames_csv(std::slice::from_ref(&f))).unwrap();
         let r = rows[0];
