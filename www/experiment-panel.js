@@ -10,30 +10,18 @@ import {
   builderDefaults, buildExperiment, ExperimentResults, duration, plural,
 } from './experiment.js';
 import { ExperimentRunner } from './experiment-runner.js';
+import { ExperimentFiles } from './experiment-files.js';
+import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from './experiment-query.js';
 import { SweepFigure, FrameFigure } from './experiment-plots.js';
 import { WorkerClient, Cancelled } from './worker-client.js';
 import { save, readText } from './files.js';
-
-/** The text at `url`; an error says `what` could not be fetched, and why. */
-async function fetchText(url, what) {
-  let response;
-  try {
-    response = await fetch(url);
-  } catch (e) {
-    throw new Error(`${what} could not be fetched from this page's server (${e.message})`);
-  }
-  if (!response.ok) throw new Error(`${what} could not be fetched from this page's server (HTTP ${response.status})`);
-  return response.text();
-}
-
-const $ = (id) => document.getElementById(id);
+import { $ } from './app/dom.js';
 
 /** While runs come in, the figure is redrawn at most this often (ms), the per-frame one less
  * often (it re-reads every per-frame CSV), and the progress text at least this often. */
 const DRAW_INTERVAL_MS = 150;
 const FRAMES_INTERVAL_MS = 1000;
 const PROGRESS_INTERVAL_MS = 250;
-const DEFAULT_METRIC = METRICS[0].key;
 
 export class ExperimentPanel {
   /** `wasm`: the page's initialised module (for the sweep's statistics: `spread`, `atePercent`); `cores`: Workers to run on;
@@ -48,7 +36,7 @@ export class ExperimentPanel {
     this.build = builderDefaults();
     this.file = SHIPPED[0].file;
     this.upload = null; // {name, text}
-    this.uploadFiles = new Map(); // file name → text: the uploaded files an experiment refers to
+    this.files = new ExperimentFiles(wasm); // the shipped experiments and the files experiments refer to
     this.saved = null; // {name, text}: the experiment last saved with Save JSON
     this.metricKey = DEFAULT_METRIC;
     this.frameColumn = FRAME_COLUMNS[0].key;
@@ -61,8 +49,6 @@ export class ExperimentPanel {
     this.checkSeq = 0; // of the refresh whose experiment is shown; older checks' replies are dropped
     this.runWhenChecked = false; // Run was clicked while the shown text was being checked
     this.checker = null; // the Worker that checks experiments
-    this.shipped = new Map(); // file → text, once fetched
-    this.referenced = new Map(); // URL → text of a file a shipped experiment refers to, once fetched
     this.visible = false;
     this.started = false; // shown once (the first check waits for it)
     this.stale = true; // the figures must be rebuilt (made while hidden, or resized)
@@ -207,58 +193,15 @@ export class ExperimentPanel {
     const errors = [];
     for (const f of files) {
       try {
-        this.uploadFiles.set(f.name, await readText(f, f.name));
+        this.files.uploads.set(f.name, await readText(f, f.name));
       } catch (e) {
         errors.push(e.message);
       }
     }
-    const names = [...this.uploadFiles.keys()];
+    const names = [...this.files.uploads.keys()];
     msg.textContent = errors.length ? errors.join('; ') : `${plural(names.length, 'file')} given: ${names.join(', ')}`;
     msg.className = errors.length ? 'msg error' : 'msg ok';
     this.refresh();
-  }
-
-  /**
-   * `{path: text}` of the files `text` refers to (`{"file": path}`, wasm `experimentFiles`): for
-   * a shipped experiment fetched beside it from this page's server, for an upload taken from the
-   * files uploaded with it (matched by file name). Throws, naming what is missing; an experiment
-   * that is not JSON gives `{}` (the check then says what is wrong with it).
-   */
-  async filesFor(text, name) {
-    let refs;
-    try {
-      refs = this.wasm.experimentFiles(text);
-    } catch {
-      return {};
-    }
-    const files = {};
-    if (this.mode === 'file') {
-      const base = new URL(`../examples/experiments/${encodeURIComponent(name)}`, import.meta.url);
-      for (const ref of refs) {
-        const url = new URL(ref, base).href;
-        if (!this.referenced.has(url)) this.referenced.set(url, await fetchText(url, `${name} refers to ${ref}, which`));
-        files[ref] = this.referenced.get(url);
-      }
-      return files;
-    }
-    const missing = [];
-    for (const ref of refs) {
-      const text = this.uploadFiles.get(ref.split(/[\\/]/).pop());
-      if (text === undefined) missing.push(ref);
-      else files[ref] = text;
-    }
-    if (missing.length) {
-      throw new Error(`${name} refers to ${plural(missing.length, 'file')} not given yet: ${missing.join(', ')} — add ${missing.length > 1 ? 'them' : 'it'} under "files it refers to" (matched by file name)`);
-    }
-    return files;
-  }
-
-  async fetchShipped(file) {
-    if (!this.shipped.has(file)) {
-      const url = new URL(`../examples/experiments/${encodeURIComponent(file)}`, import.meta.url);
-      this.shipped.set(file, await fetchText(url, file));
-    }
-    return this.shipped.get(file);
   }
 
   /** The Worker that checks experiments (made again if it is gone). */
@@ -288,11 +231,11 @@ export class ExperimentPanel {
         name = `${built.spec.name}.json`;
       } else if (this.mode === 'file') {
         name = this.file;
-        if (!this.shipped.has(name)) {
+        if (!this.files.isFetched(name)) {
           this.checkSeq = seq;
           this.setCurrent({ text: null, name, meta: null, error: null, checking: true });
         }
-        text = await this.fetchShipped(this.file);
+        text = await this.files.shipped(this.file);
       } else {
         if (!this.upload) {
           this.checkSeq = seq;
@@ -303,7 +246,7 @@ export class ExperimentPanel {
         if (this.upload.error) throw new Error(this.upload.error);
         text = this.upload.text;
       }
-      if (this.mode !== 'build') files = await this.filesFor(text, name);
+      if (this.mode !== 'build') files = await this.files.filesFor(text, name, this.mode === 'file');
     } catch (e) {
       if (seq === this.seq) {
         this.checkSeq = seq;
@@ -631,62 +574,27 @@ export class ExperimentPanel {
 
   // ---- the address --------------------------------------------------------------------------
 
-  /** The panel's pairs for the address: `exp` (build, a shipped file's name, or upload) and,
-   * for a built sweep, every setting; `exp.metric` when not the default. */
+  /** The panel's pairs for the address (experiment-query.js). */
   query() {
-    const q = {};
-    if (this.mode === 'build') {
-      q.exp = 'build';
-      const b = this.build;
-      Object.assign(q, { 'exp.scene': b.scene, 'exp.param': b.param, 'exp.from': b.from, 'exp.to': b.to, 'exp.values': b.values, 'exp.spacing': b.spacing, 'exp.seeds': b.seeds });
-    } else if (this.mode === 'file') {
-      q.exp = this.file;
-    } else {
-      q.exp = 'upload';
-      if (this.upload) q['exp.upload'] = this.upload.name;
-    }
-    if (this.metricKey !== DEFAULT_METRIC) q['exp.metric'] = this.metricKey;
-    return q;
+    return experimentQuery(this);
   }
 
   /** Applies an address's pairs (`exp`, and params.js `fromQuery`'s `experiment`); returns the
    * problems found, as texts, for the page's notice. */
   applyQuery(exp, fields) {
-    const errors = [];
-    if (fields.metric !== undefined) {
-      if (METRICS.some((m) => m.key === fields.metric)) this.metricKey = fields.metric;
-      else errors.push(`no metric "${fields.metric}" in the Experiments panel`);
-    }
+    const read = readExperimentQuery(exp, fields, this.scenes);
+    if (read.metricKey !== undefined) this.metricKey = read.metricKey;
     $('exp-metric').value = this.metricKey;
-    let mode = 'build';
-    if (exp === undefined || exp === 'build') {
-      const scene = this.scenes.includes(fields.scene) ? fields.scene : this.scenes[0];
-      if (fields.scene !== undefined && scene !== fields.scene) errors.push(`no scene "${fields.scene}" for experiments`);
-      const known = SWEEP_PARAMETERS.some((p) => p.path === fields.param);
-      if (fields.param !== undefined && !known) errors.push(`no sweep parameter "${fields.param}" in the list`);
-      const b = builderDefaults(known ? fields.param : undefined, scene);
-      for (const key of ['from', 'to', 'values', 'seeds']) {
-        if (fields[key] === undefined) continue;
-        const v = Number(fields[key]);
-        if (fields[key].trim() !== '' && Number.isFinite(v)) b[key] = v;
-        else errors.push(`exp.${key}: not a number: "${fields[key]}"`);
-      }
-      if (fields.spacing === 'linear' || fields.spacing === 'log') b.spacing = fields.spacing;
-      else if (fields.spacing !== undefined) errors.push(`exp.spacing: "${fields.spacing}" is neither linear nor log`);
-      this.build = b;
+    if (read.build) {
+      this.build = read.build;
       this.showBuild();
-    } else if (exp === 'upload') {
-      mode = 'upload';
-      errors.push(`This link was made from an uploaded experiment${fields.upload ? ` (${fields.upload})` : ''}: upload it again in the Experiments panel`);
-    } else if (SHIPPED.some((s) => s.file === exp)) {
-      mode = 'file';
-      this.file = exp;
-      $('exp-file').value = exp;
-    } else {
-      errors.push(`no shipped experiment "${exp}"`);
     }
-    this.setMode(mode);
-    return errors;
+    if (read.file) {
+      this.file = read.file;
+      $('exp-file').value = read.file;
+    }
+    this.setMode(read.mode);
+    return read.errors;
   }
 }
 

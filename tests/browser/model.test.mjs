@@ -2,8 +2,9 @@
 // 2-σ ellipse, the covariance projection), the parameter panel's fields and defaults (the wasm
 // filterSchema), the compare pair of the query, the engine its Worker runs (the CLI report's
 // rows, summary, trajectory and map; runSlamTracks; the thinned series; the health of a run in
-// trouble), a bool field through the query, and the Experiments panel's builder, run labels, CSV,
-// bands and metrics (the golden sweep's CSV; the χ² band of an S-run average NEES, the CLI's).
+// trouble), a bool field through the query, the scene groups of the panel (wasm sceneSchema), and the
+// Experiments panel's builder, run labels, CSV, bands, metrics (the golden sweep's CSV; the χ² band of
+// an S-run average NEES, the CLI's) and address.
 //
 // Run from the repository root after scripts/build-pkg:  node tests/browser/model.test.mjs
 // The last line is "N passed, M failed"; the exit status is 1 if any case failed. ONLY=regex runs
@@ -26,6 +27,7 @@ import {
 import { ROOT, PLAIN_CAMERA, GOLDEN_EXPERIMENT, GOLDEN_SUMMARY, NATIVE, assert, dataLines, room } from './lib.mjs';
 import { TROUBLE, troubleTracks, troubleInput } from './files.mjs';
 import { csvDifference } from './sweeps.mjs';
+import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from '../../www/experiment-query.js';
 import { suite } from './suite.mjs';
 
 /** The fields of a tidy CSV line: the wasm's csvFields, which the page reads them with. */
@@ -362,5 +364,48 @@ suite(async ({ check }) => {
       native = `the CLI's "ANEES in band" equal to the wasm's on its per-frame files and on the wasm's runs (${got.join(', ')})`;
     }
     return `${shown.join('; ')}: the χ² tables and chi2Quantile; 2 runs: 2 of 4 frames inside; the new metrics and the untrusted count; ${native}`;
+  });
+
+  await check('the panel\'s camera, noise and corruption groups are the library\'s (wasm sceneSchema), and a scene\'s values fill them (sceneNoise)', () => {
+    const schema = wasm.sceneSchema();
+    const details = [];
+    for (const group of ['camera', 'noise', 'corruption']) {
+      const fields = GROUPS.find((g) => g.group === group).fields;
+      const keys = fields.map((f) => f.key);
+      assert(JSON.stringify(keys) === JSON.stringify(schema[group].map((f) => f.key)), `${group}: the panel's ${keys}, the schema's ${schema[group].map((f) => f.key)}`);
+      for (const [i, f] of fields.entries()) {
+        const w = schema[group][i];
+        assert(f.label === w.label && f.unit === w.unit && f.hint === w.hint && f.type === w.kind && f.basic === Boolean(w.basic), `${group}.${f.key}: ${JSON.stringify(f)} against ${JSON.stringify(w)}`);
+      }
+      details.push(`${group}: ${keys.length}`);
+    }
+    const defaults = defaultsFor(JSON.parse(roomText), { isScene: true, hasTruth: true });
+    for (const group of ['noise', 'corruption']) {
+      const keys = Object.keys(defaults[group]).sort();
+      const want = schema[group].map((f) => f.key).sort();
+      assert(JSON.stringify(keys) === JSON.stringify(want), `${group}: the room's values have ${keys}, the schema ${want}`);
+    }
+    assert(defaults.corruption.swap_max_distance === schema.corruption.find((f) => f.key === 'swap_max_distance').default, 'the swap distance\'s default');
+    return details.join(', ');
+  });
+
+  await check('the Experiments panel\'s address (experiment-query.js): a built sweep and a shipped file round-trip; unknown values are named', () => {
+    const scenes = wasm.builtinScenes().map((s) => s.name);
+    const strip = (q) => Object.fromEntries(Object.entries(q).filter(([k]) => k.startsWith('exp.')).map(([k, v]) => [k.slice(4), String(v)]));
+    const build = { scene: 'corridor', param: 'noise.pixel_std', from: 0.5, to: 2, values: 4, spacing: 'log', seeds: 3 };
+    const q = experimentQuery({ mode: 'build', build, metricKey: 'mean_nees' });
+    const read = readExperimentQuery(q.exp, strip(q), scenes);
+    assert(read.mode === 'build' && read.errors.length === 0 && read.metricKey === 'mean_nees', JSON.stringify(read));
+    for (const k of Object.keys(build)) assert(read.build[k] === build[k], `${k}: ${read.build[k]} for ${build[k]}`);
+    const file = experimentQuery({ mode: 'file', file: SHIPPED[0].file, metricKey: DEFAULT_METRIC });
+    assert(!('exp.metric' in file), 'the default metric is left out');
+    const back = readExperimentQuery(file.exp, {}, scenes);
+    assert(back.mode === 'file' && back.file === SHIPPED[0].file && back.errors.length === 0, JSON.stringify(back));
+    const bad = readExperimentQuery('build', { scene: 'kitchen', param: 'nope', from: 'x', spacing: 'cubic', metric: 'speed' }, scenes);
+    const said = bad.errors.join(' | ');
+    for (const w of ['no scene "kitchen"', 'no sweep parameter "nope"', 'exp.from: not a number', 'exp.spacing: "cubic"', 'no metric "speed"']) assert(said.includes(w), `${w}: ${said}`);
+    assert(readExperimentQuery('nothing.json', {}, scenes).errors[0] === 'no shipped experiment "nothing.json"', 'an unknown shipped file');
+    assert(readExperimentQuery('upload', { upload: 'mine.json' }, scenes).mode === 'upload', 'an upload');
+    return `${Object.keys(q).length} pairs of a built sweep read back; ${bad.errors.length} errors named`;
   });
 }, { browser: false });

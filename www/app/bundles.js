@@ -44,21 +44,22 @@ export const SAMPLES = [
 /** The file name of a path. */
 export const baseName = (path) => path.slice(path.lastIndexOf('/') + 1);
 
-/** Fetches a file of the page's own server: a Response, or an Error that says what to do. */
-export async function fetchFile(path) {
+/** Fetches a file of the page's own server (`path` or URL): a Response, or an Error that says
+ * what to do; `what` names it there (the path by default). */
+export async function fetchFile(path, what = path) {
   let response;
   try {
     response = await fetch(path);
   } catch (e) {
-    throw new Error(`${path} could not be fetched from this page's server (${e.message}); the page must be served from the repository root`);
+    throw new Error(`${what} could not be fetched from this page's server (${e.message}); the page must be served from the repository root`);
   }
-  if (!response.ok) throw new Error(`${path} could not be fetched from this page's server (HTTP ${response.status}); the page must be served from the repository root`);
+  if (!response.ok) throw new Error(`${what} could not be fetched from this page's server (HTTP ${response.status}); the page must be served from the repository root`);
   return response;
 }
 
-/** The text of a bundled file. */
-export async function fetchText(path) {
-  return (await fetchFile(path)).text();
+/** The text of a file of the page's own server (see fetchFile). */
+export async function fetchText(path, what = path) {
+  return (await fetchFile(path, what)).text();
 }
 
 /** A bundled file as a File (for the Worker, which reads track files in pieces). */
