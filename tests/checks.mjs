@@ -1,10 +1,11 @@
-// The harness of the Node test scripts (tests/wasm-builds.test.mjs, tests/browser/page.test.mjs):
+// The harness of the Node test scripts (tests/wasm-builds.test.mjs, tests/browser/*.test.mjs through
+// tests/browser/suite.mjs):
 // each case prints `ok name (detail)` or `FAIL name: why` and leaves true or false in `results`,
 // which the script sums into its last line, "N passed, M failed".
 
 /** `{results, check}`: `check(name, fn)` runs `fn` (its return value, if any, is the detail).
- * ONLY=regex runs only the cases whose name matches (while working on them; a case may need an
- * earlier one's state, so the whole suite is what counts); TIMES=1 prints each case's seconds. */
+ * ONLY=regex runs only the cases whose name matches (each case of the browser suites sets up its own
+ * pages, so any one runs alone); TIMES=1 prints each case's seconds. */
 export function checker() {
   const results = [];
   async function check(name, fn) {
