@@ -1,20 +1,12 @@
-//! The command-line contract: outputs, exit statuses, messages, atomic writes.
+//! The command-line contract: outputs, exit statuses, messages, atomic writes — of `simulate`,
+//! `tracks info`, `run` and `demo`, and of outputs in general (`tests/cli_sweep.rs` and
+//! `tests/cli_track.rs` hold `sweep`'s and `track`'s).
 #![cfg(not(target_arch = "wasm32"))]
 
 mod common;
 
-use common::cli::{monoslam, s, scratch};
-use std::path::{Path, PathBuf};
-use std::process::Output;
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// The path of a built-in scene's file (`data/builtin/`).
-fn example(name: &str) -> String {
-    format!("{}/data/builtin/{name}.json", env!("CARGO_MANIFEST_DIR"))
-}
+use common::cli::{example, monoslam, s, scratch, simulated_room, stderr};
+use std::path::Path;
 
 #[test]
 fn simulate_writes_tracks_truth_and_points() {
@@ -119,14 +111,6 @@ fn bad_arguments_exit_2_without_panicking() {
     assert_eq!(o.status.code(), Some(2));
     let o = monoslam(&["frobnicate"]);
     assert_eq!(o.status.code(), Some(2));
-}
-
-/// Simulates the room into `dir` and returns (tracks, truth, points) paths.
-fn simulated_room(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
-    let (t, tum, pts) = (dir.join("t.txt"), dir.join("truth.tum"), dir.join("pts.txt"));
-    let o = monoslam(&["simulate", &example("room"), "--tracks", s(&t), "--truth", s(&tum), "--truth-points", s(&pts)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    (t, tum, pts)
 }
 
 #[test]
@@ -319,89 +303,6 @@ fn demo_simulates_filters_and_writes_everything() {
     }
 }
 
-/// A small experiment: 2 noise levels × 3 seeds on a 40-frame room.
-const SMALL_EXPERIMENT: &str = r#"{
-  "name": "small", "description": "two noise levels", "scene": "room", "seeds": 3,
-  "set": {"trajectory.frames": 40, "trajectory.keyframes": [
-      {"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]},
-      {"frame": 39, "position": [-1.5, -0.6, 1.25], "look_at": [1.0, 0.4, 0.8]}]},
-  "grid": {"noise.pixel_std": [0.5, 2]}
-}"#;
-
-#[test]
-fn sweep_writes_a_tidy_csv_and_plots_and_resumes() {
-    let dir = scratch("sweep");
-    let exp = dir.join("small.json");
-    std::fs::write(&exp, SMALL_EXPERIMENT).unwrap();
-    let out = dir.join("out");
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&out), "--jobs", "2"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert!(stderr(&o).contains("6 runs (2 points × 3 seeds); 0 already in"), "{}", stderr(&o));
-    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines.len(), 7);
-    assert!(lines[0].starts_with("noise.pixel_std,seed,ate_rmse,ate_rmse_sim3,"), "{}", lines[0]);
-    assert!(lines[0].ends_with(",diverged,trusted,time_ms"), "{}", lines[0]);
-    assert!(lines[1].starts_with("0.5,0,") && lines[4].starts_with("2,0,"), "{csv}");
-    for f in [
-        "position_error.svg",
-        "reprojection.svg",
-        "nees.svg",
-        "nis.svg",
-        "ate_vs_parameter.svg",
-        "trajectory_top_0.svg",
-    ] {
-        let svg = std::fs::read_to_string(out.join("plots").join(f)).unwrap_or_else(|_| panic!("{f} missing"));
-        assert!(svg.starts_with("<svg"), "{f}");
-    }
-    // Again: nothing to run, the same numbers (all but the time).
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
-    assert!(o.status.success());
-    assert!(stderr(&o).contains("6 already in") && stderr(&o).contains("0 to run"), "{}", stderr(&o));
-    assert_eq!(std::fs::read_to_string(out.join("summary.csv")).unwrap(), csv);
-    // A changed point runs anew; the others are kept.
-    std::fs::write(&exp, SMALL_EXPERIMENT.replace("[0.5, 2]", "[0.5, 3]")).unwrap();
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
-    assert!(stderr(&o).contains("3 already in") && stderr(&o).contains("3 to run"), "{}", stderr(&o));
-}
-
-#[test]
-fn sweep_refuses_bad_experiments_naming_the_key() {
-    let dir = scratch("sweep-bad");
-    let cases = [
-        (
-            r#"{"scene": "room", "grid": {"camera.fx": [500, -1]}}"#,
-            "camera.fx: must be a positive number, found -1 (in run camera.fx=-1",
-        ),
-        (r#"{"scene": "room", "seeds": "many"}"#, "seeds: expected a count or a list of seeds"),
-        (r#"{"scene": {"file": "nowhere.json"}}"#, "scene.file: "),
-    ];
-    for (i, (text, needle)) in cases.iter().enumerate() {
-        let exp = dir.join(format!("e{i}.json"));
-        std::fs::write(&exp, text).unwrap();
-        let o = monoslam(&["sweep", s(&exp), "--out", s(&dir.join("out"))]);
-        assert_eq!(o.status.code(), Some(2), "{text}");
-        assert!(stderr(&o).contains(needle), "`{}` lacks `{needle}`", stderr(&o));
-    }
-}
-
-#[test]
-fn the_shipped_experiments_are_valid() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/experiments");
-    let mut n = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        let text = std::fs::read_to_string(&path).unwrap();
-        let base = path.parent().unwrap().to_path_buf();
-        let mut load = |p: &str| std::fs::read_to_string(base.join(p)).map_err(|e| e.to_string());
-        let e = monoslam::experiment::Experiment::from_json(&text, &mut load)
-            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        assert!(!e.description.is_empty(), "{} has no description", path.display());
-        n += 1;
-    }
-    assert!(n >= 7);
-}
-
 #[test]
 fn two_outputs_on_one_path_are_refused_and_nothing_is_written() {
     let dir = scratch("same-path");
@@ -452,92 +353,6 @@ fn a_directory_as_an_output_is_refused_before_anything_is_written() {
     assert!(hidden_files(&dir).is_empty(), "temporaries or backups left: {:?}", hidden_files(&dir));
 }
 
-/// An experiment of `seeds` runs on a 20-frame room, quick to run.
-fn tiny_experiment(seeds: usize) -> String {
-    format!(
-        r#"{{"name": "tiny", "description": "a few frames", "scene": "room", "seeds": {seeds},
-  "set": {{"trajectory.frames": 20, "trajectory.keyframes": [
-      {{"frame": 0, "position": [-2, -1, 1.2], "look_at": [0.8, 0, 0.75]}},
-      {{"frame": 19, "position": [-1.8, -0.8, 1.2], "look_at": [0.9, 0.2, 0.8]}}]}}}}"#
-    )
-}
-
-#[test]
-fn sweep_runs_a_damaged_saved_row_again_instead_of_copying_it() {
-    let dir = scratch("sweep-damaged");
-    let exp = dir.join("tiny.json");
-    std::fs::write(&exp, tiny_experiment(5)).unwrap();
-    let out = dir.join("out");
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&out), "--jobs", "2"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let csv = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 6);
-    let mut rows: Vec<PathBuf> = std::fs::read_dir(out.join("runs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "row"))
-        .collect();
-    rows.sort();
-    assert_eq!(rows.len(), 5);
-    let row = std::fs::read_to_string(&rows[0]).unwrap();
-    let fields: Vec<&str> = row.trim_end().split(',').collect();
-    // Too few fields, a word for a number, bytes that are not UTF-8, nothing.
-    std::fs::write(&rows[0], fields[..fields.len() - 1].join(",") + "\n").unwrap();
-    let mut word =
-        std::fs::read_to_string(&rows[1]).unwrap().trim_end().split(',').map(str::to_string).collect::<Vec<_>>();
-    word[1] = "abc".to_string();
-    std::fs::write(&rows[1], word.join(",") + "\n").unwrap();
-    std::fs::write(&rows[2], b"0,\xff\xfe\n").unwrap();
-    std::fs::write(&rows[3], "").unwrap();
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let err = stderr(&o);
-    for (row, why) in [
-        (&rows[0], "18 fields, the header has 19".to_string()),
-        (&rows[1], "ate_rmse is \"abc\", expected a number or nothing".to_string()),
-        (&rows[2], "not UTF-8 text".to_string()),
-        (&rows[3], "empty".to_string()),
-    ] {
-        let needle = format!("its saved row is damaged ({}: {why}); running it again", row.display());
-        assert!(err.contains(&needle), "`{err}` lacks `{needle}`");
-    }
-    assert_eq!(err.matches("monoslam: run seed=").count(), 4, "{err}");
-    assert!(err.contains("1 already in") && err.contains("4 to run"), "{err}");
-    let again = std::fs::read_to_string(out.join("summary.csv")).unwrap();
-    assert_eq!(common::without_time(&again), common::without_time(&csv), "the rows are the runs' again");
-}
-
-#[test]
-fn sweep_refuses_an_experiment_without_runs() {
-    let dir = scratch("sweep-no-runs");
-    let tiny = tiny_experiment(1);
-    let cases = [
-        (tiny.replace(r#""seeds": 1"#, r#""seeds": []"#), "seeds: expected at least one seed"),
-        (tiny.replace(r#""seeds": 1"#, r#""list": []"#), "list: expected at least one point"),
-    ];
-    for (i, (text, needle)) in cases.iter().enumerate() {
-        let exp = dir.join(format!("e{i}.json"));
-        std::fs::write(&exp, text).unwrap();
-        let out = dir.join("out");
-        let o = monoslam(&["sweep", s(&exp), "--out", s(&out)]);
-        assert_eq!(o.status.code(), Some(2), "{text}: {}", stderr(&o));
-        assert_eq!(stderr(&o).trim(), format!("monoslam: {}: {needle}, found an empty list", exp.display()));
-        assert!(!out.exists(), "nothing is written");
-    }
-}
-
-#[test]
-fn sweep_caps_the_worker_threads() {
-    let dir = scratch("sweep-jobs");
-    let exp = dir.join("tiny.json");
-    std::fs::write(&exp, tiny_experiment(1)).unwrap();
-    let o = monoslam(&["sweep", s(&exp), "--out", s(&dir.join("out")), "--jobs", "100000"]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let cores = std::thread::available_parallelism().unwrap().get();
-    let needle = format!("--jobs 100000 is more than 4 × the {cores} cores: using {} threads", 4 * cores);
-    assert!(stderr(&o).contains(&needle), "`{}` lacks `{needle}`", stderr(&o));
-}
-
 #[test]
 fn an_endless_config_is_refused_not_read_until_memory_runs_out() {
     if !Path::new("/dev/zero").exists() {
@@ -586,118 +401,4 @@ fn a_closed_or_full_stdout_is_not_a_panic() {
         assert_eq!(out.status.code(), Some(1), "{err}");
         assert!(err.contains("cannot write to stdout") && !err.contains("panicked"), "{err}");
     }
-}
-
-/// data/s3/frames: frames 0–11 of the real drive.
-fn s3_frames() -> String {
-    format!("{}/data/s3/frames", env!("CARGO_MANIFEST_DIR"))
-}
-
-#[test]
-fn track_writes_the_golden_tracks_from_a_folder_or_from_files() {
-    let dir = scratch("track-golden");
-    let out = dir.join("t.txt");
-    let o = monoslam(&["track", &s3_frames(), "--out", s(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8(o.stdout).unwrap();
-    assert!(stdout.contains("12 frames of 640×480") && stdout.contains("track length"), "{stdout}");
-    assert!(std::fs::read_to_string(&out).unwrap() == common::S3_TRACK_GOLDEN, "not the golden tracks");
-    // The same frames listed one by one, in order.
-    let files: Vec<String> = (0..12).map(|k| format!("{}/{k:05}.jpg", s3_frames())).collect();
-    let out2 = dir.join("t2.txt");
-    let mut args = vec!["track"];
-    args.extend(files.iter().map(String::as_str));
-    args.extend(["--out", s(&out2)]);
-    let o = monoslam(&args);
-    assert!(o.status.success(), "{}", stderr(&o));
-    assert_eq!(std::fs::read_to_string(&out2).unwrap(), common::S3_TRACK_GOLDEN);
-}
-
-#[test]
-fn track_run_goes_on_to_the_filter() {
-    let dir = scratch("track-run");
-    let (out, report) = (dir.join("t.txt"), dir.join("report.json"));
-    let camera = format!("{}/data/s3/camera.json", env!("CARGO_MANIFEST_DIR"));
-    let o = monoslam(&["track", &s3_frames(), "--config", &camera, "--out", s(&out), "--run", "--report", s(&report)]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let stdout = String::from_utf8(o.stdout).unwrap();
-    assert!(stdout.contains("reprojection RMS") && stdout.contains("health"), "{stdout}");
-    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    assert_eq!(r["metrics"]["frames"], 12);
-    assert!(r["metrics"]["reprojection_rms"].as_f64().unwrap() < 1.5, "{}", r["metrics"]);
-    // --run needs the camera.
-    let o = monoslam(&["track", &s3_frames(), "--out", s(&dir.join("x.txt")), "--run"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-}
-
-/// A PNG's bytes with its header's width and height replaced (and the header's CRC redone), so
-/// that any size can be claimed without the pixels.
-fn png_claiming(width: u32, height: u32) -> Vec<u8> {
-    let mut bytes = Vec::new();
-    image::GrayImage::new(4, 4).write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png).unwrap();
-    // Signature (8), length (4), "IHDR" (4), then width and height; the CRC covers "IHDR" + 13 bytes.
-    bytes[16..20].copy_from_slice(&width.to_be_bytes());
-    bytes[20..24].copy_from_slice(&height.to_be_bytes());
-    let crc = crc32(&bytes[12..29]);
-    bytes[29..33].copy_from_slice(&crc.to_be_bytes());
-    bytes
-}
-
-fn crc32(data: &[u8]) -> u32 {
-    let mut c = !0u32;
-    for &b in data {
-        c ^= u32::from(b);
-        for _ in 0..8 {
-            c = if c & 1 == 1 { 0xEDB8_8320 ^ (c >> 1) } else { c >> 1 };
-        }
-    }
-    !c
-}
-
-#[test]
-fn track_refuses_bad_frames_with_status_2_and_writes_nothing() {
-    let dir = scratch("track-hostile");
-    let out = dir.join("t.txt");
-    let write_png = |name: &str, w: u32, h: u32| {
-        let p = dir.join(name);
-        image::GrayImage::from_fn(w, h, |x, y| image::Luma([((x * 7 + y * 13) % 256) as u8])).save(&p).unwrap();
-        p
-    };
-    let empty = dir.join("empty");
-    std::fs::create_dir_all(&empty).unwrap();
-    let notes = empty.join("notes.txt");
-    std::fs::write(&notes, "not a frame").unwrap();
-    let text_as_jpeg = dir.join("text.jpg");
-    std::fs::write(&text_as_jpeg, "this is not a JPEG").unwrap();
-    let (a, b) = (write_png("a.png", 32, 24), write_png("b.png", 24, 32));
-    let huge = dir.join("huge.png");
-    std::fs::write(&huge, png_claiming(100_000, 100_000)).unwrap();
-    let zero = dir.join("zero.png");
-    std::fs::write(&zero, png_claiming(0, 0)).unwrap();
-    let camera = format!("{}/data/s3/camera.json", env!("CARGO_MANIFEST_DIR"));
-    let missing = dir.join("no-such-folder");
-    let cases: Vec<(Vec<&str>, &str)> = vec![
-        (vec![s(&missing)], "no-such-folder: cannot read"),
-        (vec![s(&empty)], "no PNG or JPEG files"),
-        (vec![s(&text_as_jpeg)], "text.jpg: cannot read as PNG or JPEG"),
-        (vec![s(&notes)], "notes.txt: cannot read as PNG or JPEG"),
-        (vec![s(&a), s(&b)], "b.png: a 24×32 image, but the first frame"),
-        (vec![s(&a), s(&huge)], "huge.png: a 100000×100000 image: at most 8192 pixels wide and tall"),
-        (vec![s(&zero)], "zero.png: cannot read as PNG or JPEG"),
-        (vec![s(&a), s(&empty)], "a folder among files"),
-        (vec![s(&a), "--config", &camera], "a 32×24 image, but the camera"),
-    ];
-    for (args, expected) in cases {
-        let mut all = vec!["track"];
-        all.extend(&args);
-        all.extend(["--out", s(&out)]);
-        let o = monoslam(&all);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
-        assert!(stderr(&o).contains(expected), "{args:?}: {}", stderr(&o));
-        assert!(!out.exists(), "{args:?}: an output was written");
-    }
-    // Good small frames pass: the same size, any content.
-    let c = write_png("c.png", 32, 24);
-    let o = monoslam(&["track", s(&a), s(&c), "--out", s(&out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
 }
