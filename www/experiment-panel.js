@@ -7,20 +7,19 @@
 
 import {
   SHIPPED, SWEEP_PARAMETERS, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
-  builderDefaults, buildExperiment, ExperimentResults, duration, plural,
+  builderDefaults, buildExperiment, ExperimentResults, plural,
 } from './experiment.js';
 import { ExperimentRunner } from './experiment-runner.js';
 import { ExperimentFiles } from './experiment-files.js';
 import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from './experiment-query.js';
-import { SweepFigure, FrameFigure } from './experiment-plots.js';
+import { ExperimentView } from './experiment-view.js';
+import { renderCli, renderSummary, renderFailures, renderProgress } from './experiment-status.js';
 import { WorkerClient, Cancelled } from './worker-client.js';
 import { save, readText } from './files.js';
 import { $ } from './app/dom.js';
 
-/** While runs come in, the figure is redrawn at most this often (ms), the per-frame one less
- * often (it re-reads every per-frame CSV), and the progress text at least this often. */
-const DRAW_INTERVAL_MS = 150;
-const FRAMES_INTERVAL_MS = 1000;
+/** While runs come in, the progress text is redrawn at least this often (ms; the figures'
+ * pace is experiment-view.js's). */
 const PROGRESS_INTERVAL_MS = 250;
 
 export class ExperimentPanel {
@@ -49,13 +48,11 @@ export class ExperimentPanel {
     this.checkSeq = 0; // of the refresh whose experiment is shown; older checks' replies are dropped
     this.runWhenChecked = false; // Run was clicked while the shown text was being checked
     this.checker = null; // the Worker that checks experiments
-    this.visible = false;
     this.started = false; // shown once (the first check waits for it)
-    this.stale = true; // the figures must be rebuilt (made while hidden, or resized)
-    this.drawTimer = null;
-    this.framesDrawnAt = 0;
-    this.figure = new SweepFigure($('exp-figure-area'), $('exp-table'), $('exp-figure'));
-    this.frames = new FrameFigure($('exp-frames-area'), $('exp-frames'), wasm, $('exp-frames-anees'));
+    this.view = new ExperimentView(wasm, () => ({
+      meta: this.current?.meta, error: this.current?.error, results: this.results, metric: this.metric,
+      running: Boolean(this.runner), frameColumn: this.frameColumn, framePoint: this.framePoint, pointLabels: this.pointLabels,
+    }));
     this.wire();
     this.showBuild();
   }
@@ -98,17 +95,17 @@ export class ExperimentPanel {
     });
     $('exp-metric').addEventListener('change', () => {
       this.metricKey = $('exp-metric').value;
-      this.stale = true;
+      this.view.invalidate();
       this.draw(true);
       this.onChange();
     });
     $('exp-frame-column').addEventListener('change', () => {
       this.frameColumn = $('exp-frame-column').value;
-      this.drawFrames();
+      this.view.drawFrames();
     });
     $('exp-frame-point').addEventListener('change', () => {
       this.framePoint = Number($('exp-frame-point').value);
-      this.drawFrames();
+      this.view.drawFrames();
     });
     $('exp-dl-csv').addEventListener('click', () => this.downloadCsv(false));
     $('exp-dl-partial').addEventListener('click', () => this.downloadCsv(true));
@@ -290,55 +287,11 @@ export class ExperimentPanel {
   /** The command line beside Save JSON: "saved as …" only once this very text was saved (a
    * shipped file is on disk already); before, what saving it gives. Its data-saved says which. */
   showCli() {
-    const current = this.current;
-    const meta = current?.meta;
-    const cli = $('exp-cli');
-    cli.replaceChildren();
-    const code = document.createElement('code');
-    const saved = Boolean(this.saved && this.saved.name === current?.name && this.saved.text === current?.text);
-    cli.dataset.saved = String(saved);
-    if (meta && this.mode === 'file') {
-      code.textContent = `monoslam sweep examples/experiments/${current.name} --out out/${meta.name}`;
-      cli.append('the command line runs it the same: ', code);
-    } else if (meta) {
-      code.textContent = `monoslam sweep ${current.name} --out out/${meta.name}`;
-      cli.append(saved ? `saved as ${current.name}; it runs the same from the command line: ` : 'with Save JSON, it runs the same from the command line: ', code);
-    } else if (current?.error && this.mode === 'file' && current.text) {
-      code.textContent = `monoslam sweep examples/experiments/${current.name} --out out/${current.name.replace(/\.json$/, '')}`;
-      cli.append('the command line reads its files: ', code);
-    }
+    renderCli(this);
   }
 
   showSummary() {
-    const box = $('exp-summary');
-    const c = this.current;
-    const parts = [];
-    box.classList.toggle('stale', Boolean(c.checking));
-    box.dataset.state = c.meta ? 'ready' : c.checking ? 'checking' : c.error ? 'error' : 'none';
-    // While a new text is checked (a few ms), the last summary stays, dimmed, so that nothing
-    // below it (the Run button) moves under the pointer.
-    if (c.checking && box.childNodes.length > 0) return;
-    if (c.meta) {
-      const m = c.meta;
-      const name = document.createElement('span');
-      name.className = 'name';
-      name.textContent = m.name;
-      parts.push(name, document.createTextNode(m.description ? ` — ${m.description}` : ''), document.createElement('br'));
-      const runs = document.createElement('span');
-      runs.className = 'runs';
-      const params = m.parameters.length ? m.parameters.join(' × ') : 'no parameter';
-      runs.textContent = `${plural(m.pointCount, 'point')} (${params}) × ${plural(m.seeds, 'seed')} = ${plural(m.runCount, 'run')}; `
-        + `${plural(Math.min(this.cores, m.runCount), 'worker')} (${plural(this.cores, 'core')})`;
-      parts.push(runs);
-      box.dataset.runs = String(m.runCount);
-    } else {
-      const t = document.createElement('span');
-      t.className = 'muted';
-      t.textContent = c.checking ? 'checking the experiment…' : c.hint ?? '';
-      parts.push(t);
-      box.dataset.runs = '0';
-    }
-    box.replaceChildren(...parts);
+    renderSummary(this.current, this.cores);
   }
 
   // ---- results and figures ------------------------------------------------------------------
@@ -356,7 +309,7 @@ export class ExperimentPanel {
     $('exp-frames').hidden = !meta;
     this.renderFailures();
     this.showProgress();
-    this.stale = true;
+    this.view.invalidate();
     this.draw(true);
     this.updateButtons();
   }
@@ -366,7 +319,7 @@ export class ExperimentPanel {
   }
 
   show() {
-    this.visible = true;
+    this.view.visible = true;
     if (!this.started) {
       this.started = true;
       this.refresh();
@@ -375,84 +328,21 @@ export class ExperimentPanel {
   }
 
   hide() {
-    this.visible = false;
+    this.view.visible = false;
   }
 
   resize() {
-    this.stale = true;
-    if (this.visible) this.draw(true);
+    this.view.invalidate();
+    if (this.view.visible) this.draw(true);
   }
 
-  /** Redraws the figure (rebuilt when stale) now, or soon (at most every DRAW_INTERVAL_MS). */
+  /** Redraws the figures now, or soon. */
   draw(now = false) {
-    if (!now) {
-      this.drawTimer ??= setTimeout(() => {
-        this.drawTimer = null;
-        this.draw(true);
-      }, DRAW_INTERVAL_MS);
-      return;
-    }
-    if (!this.visible) return;
-    const meta = this.current?.meta;
-    const title = $('exp-figure-title');
-    const note = $('exp-figure-note');
-    if (!meta) {
-      this.figure.destroy();
-      this.frames.destroy();
-      $('exp-figure').dataset.kind = 'none';
-      $('exp-figure').dataset.points = '0';
-      $('exp-figure').dataset.runs = '0';
-      const p = document.createElement('p');
-      p.className = 'no-truth';
-      p.textContent = this.current?.error ? 'this experiment cannot run here (see the message on the left)' : 'choose an experiment';
-      $('exp-figure-area').replaceChildren(p);
-      $('exp-table').replaceChildren();
-      title.textContent = 'Against the swept parameter';
-      note.textContent = '';
-      this.stale = true;
-      return;
-    }
-    const wasStale = this.stale;
-    if (this.stale) {
-      this.figure.reset(meta, this.metric);
-      this.stale = false;
-    }
-    this.figure.update(this.results);
-    const n = meta.parameters.length;
-    title.textContent = n === 0 ? `${meta.name}: ${meta.seeds === 1 ? 'its run' : `over its ${meta.seeds} seeds`}`
-      : n === 1 ? `${this.metric.short} against ${meta.parameters[0]}`
-        : n === 2 ? `${this.metric.short} over ${meta.parameters[0]} and ${meta.parameters[1]}` : `${this.metric.short} at each point`;
-    note.textContent = n === 1
-      ? `Each dot is a run; the line is the mean over the seeds finished so far (${this.results.done} of ${meta.runCount} runs), the band their 5–95 % range.`
-      : n === 0 ? '' : `The mean over the seeds finished so far (${this.results.done} of ${meta.runCount} runs).`;
-    if (wasStale || !this.runner || performance.now() - this.framesDrawnAt >= FRAMES_INTERVAL_MS) this.drawFrames();
-  }
-
-  drawFrames() {
-    if (!this.visible || !this.results) return;
-    this.framesDrawnAt = performance.now();
-    const column = FRAME_COLUMNS.find((c) => c.key === this.frameColumn) ?? FRAME_COLUMNS[0];
-    $('exp-frame-point').value = String(this.framePoint);
-    try {
-      this.frames.draw(this.results, column, this.framePoint, this.pointLabels);
-    } catch (e) {
-      const p = document.createElement('p');
-      p.className = 'error';
-      p.textContent = `the per-frame band: ${e.message}`;
-      $('exp-frames-area').replaceChildren(p);
-    }
+    this.view.draw(now);
   }
 
   renderFailures() {
-    const box = $('exp-failures');
-    const failures = this.results ? [...this.results.failures.entries()].sort((a, b) => a[0] - b[0]) : [];
-    box.hidden = failures.length === 0;
-    box.dataset.count = String(failures.length);
-    box.replaceChildren(...failures.slice(0, 100).map(([index, f]) => {
-      const p = document.createElement('p');
-      p.textContent = `run ${index} (${f.label}) failed: ${f.message}`;
-      return p;
-    }), ...(failures.length > 100 ? [Object.assign(document.createElement('p'), { textContent: `… and ${failures.length - 100} more` })] : []));
+    renderFailures(this.results);
   }
 
   // ---- running ------------------------------------------------------------------------------
@@ -507,47 +397,7 @@ export class ExperimentPanel {
   /** The progress box: runs done of the total, elapsed, the time left; data attributes for
    * tests (state, done, total, workers, slots, failed). */
   showProgress() {
-    const box = $('exp-progress');
-    const s = this.session;
-    const r = this.results;
-    if (!s || !r) {
-      box.hidden = true;
-      box.dataset.state = 'idle';
-      return;
-    }
-    box.hidden = false;
-    const total = r.meta.runCount;
-    const failed = r.failures.size;
-    const now = s.endedAt ?? performance.now();
-    const elapsed = (now - s.startedAt) / 1000;
-    const d = box.dataset;
-    d.state = s.state;
-    d.done = String(r.done);
-    d.total = String(total);
-    d.workers = String(this.runner ? this.runner.alive : s.workers);
-    d.slots = String(s.slots.size);
-    d.failed = String(failed);
-    const bar = $('exp-progress-bar');
-    bar.max = total;
-    bar.value = r.done;
-    const fails = failed ? ` · ${failed} failed` : '';
-    const w = plural(s.workers, 'worker');
-    let text;
-    if (s.state === 'running') {
-      const left = s.finished > 0 ? `about ${duration((elapsed / s.finished) * (s.todo - s.finished))} left` : 'estimating the time left…';
-      text = `running: ${r.done} of ${total} runs${fails} · ${w} · ${duration(elapsed)} elapsed · ${left}`;
-    } else if (s.state === 'done') {
-      const perRun = s.finished ? ` (${duration(elapsed / s.finished * s.workers)} per run and worker)` : '';
-      text = r.complete
-        ? `done: ${plural(total, 'run')} in ${duration(elapsed)} on ${w}${perRun}`
-        : `finished with ${r.done} of ${total} runs${fails}: the CSV of the runs that finished is offered as partial; Run retries the rest`;
-    } else if (s.state === 'cancelled') {
-      text = `cancelled after ${duration(elapsed)}: ${r.done} of ${total} runs finished${fails}; Resume runs the ${total - r.done} left`;
-    } else {
-      text = `stopped: ${s.message}`;
-    }
-    $('exp-progress-label').textContent = text;
-    $('exp-cancel').hidden = s.state !== 'running';
+    renderProgress(this.session, this.results, this.runner?.alive);
   }
 
   updateButtons() {
