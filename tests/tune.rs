@@ -3,24 +3,20 @@
 
 mod common;
 
-use common::cli::{monoslam, s, scratch};
+use common::cli::{example, monoslam, s, scratch};
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
-}
-
-fn room() -> String {
-    format!("{}/data/builtin/room.json", env!("CARGO_MANIFEST_DIR"))
 }
 
 #[test]
 fn tune_prints_the_candidates_and_writes_a_filter_that_run_accepts() {
     let dir = scratch("tune");
     let tracks = dir.join("t.txt");
-    let o = monoslam(&["simulate", &room(), "--tracks", s(&tracks)]);
+    let o = monoslam(&["simulate", &example("room"), "--tracks", s(&tracks)]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let out = dir.join("suggested.json");
-    let o = monoslam(&["tune", s(&tracks), "--config", &room(), "--out", s(&out), "--max-frames", "40"]);
+    let o = monoslam(&["tune", s(&tracks), "--config", &example("room"), "--out", s(&out), "--max-frames", "40"]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     let stdout = text(&o.stdout);
     for needle in ["runs of up to 40 frames", "NIS/dof", "← chosen", "suggested: σ_a = σ_α = ", "wrote "] {
@@ -36,7 +32,7 @@ fn tune_prints_the_candidates_and_writes_a_filter_that_run_accepts() {
     assert_eq!(f["linear_accel_std"], f["angular_accel_std"]);
     // The room's own fields are kept: its gate, RANSAC off.
     assert_eq!((f["gate_chi2"].as_f64(), f["ransac"].is_null()), (Some(13.8155), true));
-    let o = monoslam(&["run", s(&tracks), "--config", &room(), "--filter", s(&out)]);
+    let o = monoslam(&["run", s(&tracks), "--config", &example("room"), "--filter", s(&out)]);
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
 
@@ -47,7 +43,7 @@ fn tune_refuses_bad_inputs_with_exit_2() {
     std::fs::write(&bad, "0 1 0 5\n0 1 1\n").unwrap();
     std::fs::write(&empty, "# nothing\n").unwrap();
     let missing = dir.join("missing.json");
-    let room = room();
+    let room = example("room");
     let cases = [
         (vec!["tune", s(&bad), "--config", &room], format!("{}:2: expected 4 fields", bad.display())),
         (vec!["tune", s(&empty), "--config", &room], format!("{}: the tracks have no observations", empty.display())),
