@@ -197,29 +197,31 @@ impl Slam {
         let Some(ratio) = self.config.relative_inverse_depth.filter(|_| self.config.shared_spread_follows_depth) else {
             return;
         };
-        let mut batches = std::mem::take(&mut self.shared_batches);
-        batches.retain_mut(|batch| {
-            let rho: Vec<usize> = self
-                .state
+        let state = &mut self.state;
+        let in_batch =
+            |f: &super::state::Feature, frame: u32| f.first_frame == frame && f.kind == Parametrization::InverseDepth;
+        // Every frame: two passes over the features instead of a list of the batch's entries.
+        self.shared_batches.retain_mut(|batch| {
+            let (sum, count) = state
                 .features()
                 .iter()
-                .filter(|f| f.first_frame == batch.frame && f.kind == Parametrization::InverseDepth)
-                .map(|f| f.offset + 5)
-                .collect();
-            if rho.is_empty() {
+                .filter(|f| in_batch(f, batch.frame))
+                .fold((0.0, 0usize), |(s, n), f| (s + state.x[f.offset + 5], n + 1));
+            if count == 0 {
                 return false;
             }
-            let mean = rho.iter().map(|&i| self.state.x[i]).sum::<f64>() / rho.len() as f64;
-            let target = (ratio * mean).powi(2);
+            let target = (ratio * sum / count as f64).powi(2);
             if target > batch.spread_variance {
-                for &i in &rho {
-                    self.state.p[(i, i)] += target - batch.spread_variance;
+                for i in 0..state.features().len() {
+                    let f = state.features()[i];
+                    if in_batch(&f, batch.frame) {
+                        state.p[(f.offset + 5, f.offset + 5)] += target - batch.spread_variance;
+                    }
                 }
                 batch.spread_variance = target;
             }
             true
         });
-        self.shared_batches = batches;
     }
 
     /// The mean and prior of new features' inverse depth (`filter.relative_inverse_depth`): with

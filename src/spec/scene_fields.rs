@@ -63,6 +63,11 @@ fn field(
     }
 }
 
+/// A probability per observation, 0 (none) when absent.
+fn fraction(key: &'static str, path: &'static str, label: &'static str, basic: bool, hint: &'static str) -> SceneField {
+    field(key, path, "number", Value::from(0.0), Range::UNIT, label, "fraction", basic, hint)
+}
+
 /// A seed: any non-negative integer, 0 when absent.
 fn seed(key: &'static str, path: &'static str, label: &'static str, hint: &'static str) -> SceneField {
     field(key, path, "int", Value::from(0), Range::NON_NEGATIVE, label, "", false, hint)
@@ -143,26 +148,18 @@ pub fn noise_fields() -> Vec<SceneField> {
 /// The simulated corruption (`"outliers"`, `"dropout"`, `"track_swaps"`); none when absent.
 pub fn corruption_fields() -> Vec<SceneField> {
     vec![
-        field(
+        fraction(
             "outlier_fraction",
             "outliers.fraction",
-            "number",
-            Value::from(0.0),
-            Range::UNIT,
             "outliers",
-            "fraction",
             true,
             "each observation is replaced, with this probability, by a pixel uniform over the image (a mismatch); 0: none",
         ),
         seed("outlier_seed", "outliers.seed", "outlier seed", "of the outliers (each corruption has its own seed)"),
-        field(
+        fraction(
             "dropout_fraction",
             "dropout.fraction",
-            "number",
-            Value::from(0.0),
-            Range::UNIT,
             "dropout",
-            "fraction",
             false,
             "each observation is removed with this probability; 0: none",
         ),
