@@ -11,7 +11,7 @@ import { RUN_COLOURS } from './compare.js';
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
 /** The shading of the frames a warning names, by its kind (the page's legend uses the same). */
-export const MARK_FILL = { blind: 'rgba(214, 39, 40, 0.16)', lost: 'rgba(148, 103, 189, 0.22)', failed: 'rgba(214, 39, 40, 0.4)' };
+export const MARK_FILL = { blind: 'rgba(214, 39, 40, 0.16)', lost: 'rgba(148, 103, 189, 0.22)', overconfident: 'rgba(188, 189, 34, 0.25)', failed: 'rgba(214, 39, 40, 0.4)' };
 /** The timeline's frame on the plots. */
 const CURSOR_FILL = 'rgba(29, 35, 41, 0.55)';
 /** The ticks of the frames with recoveries. */

@@ -22,7 +22,7 @@ export const PRESETS = [
   {
     id: 'wrong-focal', title: 'Wrong focal length',
     query: 'source=sample&camera.fx=400&camera.fy=400',
-    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.07 px against 0.93, and the run is trusted) but the path is wrong — position error 69 cm at the end against 6 cm, NEES in the thousands (2,762): a wrong camera is an error in the model, which no linearization makes honest.',
+    teaches: 'The sample tracks (made with f = 500 px) filtered with f = 400 px: the images hardly complain (reprojection RMS 1.07 px against 0.93) but the path is wrong — position error 69 cm at the end against 6 cm, NEES in the thousands (2,762). Only in the last 30 frames do the innovations grow far enough past what P allows (NIS/dof 1.49, 15 standard deviations) for the health to say NOT TRUSTED: a wrong camera is an error in the model, which no linearization makes honest.',
   },
   {
     id: 'outliers-gate', title: '10 % outliers, gate',

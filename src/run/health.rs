@@ -18,6 +18,11 @@ pub const NIS_WINDOW_Z: f64 = 3.72;
 /// predictions missed. (The NIS counts only the accepted measurements, which the gate and RANSAC
 /// have already cut to those that fit; a window's rejections are the rest of the evidence.)
 pub const WINDOW_REJECTED_SHARE: f64 = 1.0 / 3.0;
+/// The overconfidence test's z ([`overconfident_window`]): a window fails it when its NIS/dof
+/// exceeds `1 + z √(2 / dof)`, whatever it rejected — ten standard deviations of a consistent
+/// filter's window NIS above its mean, which no consistent filter reaches (p < 10⁻¹⁵ for the
+/// hundreds of dof of a window; the χ² tail is heavier than the normal's, but not by that much).
+pub const NIS_OVERCONFIDENT_Z: f64 = 10.0;
 /// A run that rejected more than this share of its predicted observations is suspect.
 pub const REJECTED_SHARE_HIGH: f64 = 0.3;
 /// Recoveries in more than this share of the frames are worth a warning.
@@ -54,6 +59,10 @@ pub enum WarningKind {
     /// A window of frames whose innovations exceed the covariance's χ² bound while many
     /// observations were rejected ([`worst_window`]): the filter lost its pose or map there.
     Lost,
+    /// A window of frames whose innovations exceed the covariance by far ([`overconfident_window`]),
+    /// with or without rejections: the covariance was too small there, and the estimate may have
+    /// drifted (its scale, most often) where its σ says it cannot.
+    Overconfident,
     /// The process noise was inflated often.
     Recoveries,
     /// The filter failed numerically.
@@ -144,7 +153,8 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
             ),
         });
     }
-    if let Some(w) = worst_window(per_frame) {
+    let lost = worst_window(per_frame);
+    if let Some(w) = lost {
         warnings.push(Warning {
             kind: WarningKind::Lost,
             frames: w.frames,
@@ -154,6 +164,23 @@ pub fn assess(per_frame: &[FrameReport], settled_nis: Option<f64>, failure: Opti
                 w.nis_per_dof,
                 w.dof,
                 w.bound,
+                100.0 * w.rejected_share
+            ),
+        });
+    }
+    // A lost window that overlaps it says more (its rejections too), so only one is said.
+    let overlaps = |w: &FailedWindow| lost.is_some_and(|l| w.frames[0] <= l.frames[1] && l.frames[0] <= w.frames[1]);
+    if let Some(w) = overconfident_window(per_frame).filter(|w| !overlaps(w)) {
+        warnings.push(Warning {
+            kind: WarningKind::Overconfident,
+            frames: w.frames,
+            message: format!(
+                "{}: the innovations are far larger than the filter's covariance allows (NIS/dof {:.2} over {} dof, above {:.2}: {:.0} standard deviations of a consistent filter's, {:.0} % of the observations rejected): its σ was too small there, so the estimate may have drifted — its scale most often — where its σ says it cannot",
+                span(w.frames[0], w.frames[1]),
+                w.nis_per_dof,
+                w.dof,
+                w.bound,
+                (w.nis_per_dof - 1.0) / (2.0 / w.dof as f64).sqrt(),
                 100.0 * w.rejected_share
             ),
         });
@@ -254,6 +281,22 @@ pub struct FailedWindow {
 /// standard EKF, overconfident along the scale, a lost filter's innovations still look
 /// consistent (docs/consistency.md).
 pub fn worst_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
+    most_over(per_frame, NIS_WINDOW_Z, WINDOW_REJECTED_SHARE)
+}
+
+/// The window of [`NIS_WINDOW_FRAMES`] report lines whose NIS/dof exceeds `1 + z √(2 / dof)`
+/// with [`NIS_OVERCONFIDENT_Z`] by the most, whatever it rejected; `None` when none does. Where
+/// the innovations fit (few rejections) but are that much larger than their covariance, the
+/// state's σ is too small: on the consistency study's held-out runs such windows come in the
+/// first seconds, and the runs that end at or over 1 % Sim(3) ATE without a lost window had
+/// one (docs/consistency.md).
+pub fn overconfident_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
+    most_over(per_frame, NIS_OVERCONFIDENT_Z, 0.0)
+}
+
+/// The window whose NIS/dof exceeds `1 + z √(2 / dof)` by the most (as a ratio) among those that
+/// rejected at least `min_rejected` of their observations.
+fn most_over(per_frame: &[FrameReport], z: f64, min_rejected: f64) -> Option<FailedWindow> {
     let w = NIS_WINDOW_FRAMES;
     if per_frame.len() < w {
         return None;
@@ -267,10 +310,10 @@ pub fn worst_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
         }
         let nis: f64 = lines.iter().filter_map(|f| f.nis).sum();
         let nis_per_dof = nis / dof as f64;
-        let bound = 1.0 + NIS_WINDOW_Z * (2.0 / dof as f64).sqrt();
+        let bound = 1.0 + z * (2.0 / dof as f64).sqrt();
         let rejected_share = rejected as f64 / (measured + rejected) as f64;
         let excess = nis_per_dof / bound;
-        if excess > 1.0 && rejected_share >= WINDOW_REJECTED_SHARE && worst.is_none_or(|(e, _)| excess > e) {
+        if excess > 1.0 && rejected_share >= min_rejected && worst.is_none_or(|(e, _)| excess > e) {
             let frames = [lines[0].frame, lines[w - 1].frame];
             worst = Some((excess, FailedWindow { frames, nis_per_dof, dof, bound, rejected_share }));
         }
@@ -378,6 +421,44 @@ mod tests {
             f.nis = Some(44.0);
         }
         assert!(worst_window(&run).is_none(), "1.1 is inside the bound");
+    }
+
+    #[test]
+    fn a_window_of_far_too_large_innovations_fails_the_run_without_rejections() {
+        let consistent = |f| FrameReport { nis: Some(40.0), ..line(f, 20, 0) };
+        let mut run: Vec<FrameReport> = (0..100).map(consistent).collect();
+        // Frames 10–39: NIS/dof 1.35 over 1200 dof, 8.6 standard deviations (√(2/1200) = 0.041)
+        // above 1: past the lost test's bound, but nothing rejected, and under ten.
+        for f in &mut run[10..40] {
+            f.nis = Some(54.0);
+        }
+        assert!(overconfident_window(&run).is_none() && worst_window(&run).is_none());
+        assert!(assess(&run, Some(1.05), None).trusted);
+        // NIS/dof 1.5: 12.2 standard deviations.
+        for f in &mut run[10..40] {
+            f.nis = Some(60.0);
+        }
+        let w = overconfident_window(&run).expect("the window fails");
+        assert_eq!((w.frames, w.dof), ([10, 39], 1200));
+        assert!((w.bound - (1.0 + 10.0 * (2.0f64 / 1200.0).sqrt())).abs() < 1e-12 && w.rejected_share == 0.0);
+        let h = assess(&run, Some(1.05), None);
+        assert!(!h.trusted);
+        assert_eq!(
+            (h.warnings.len(), h.warnings[0].kind, h.warnings[0].frames),
+            (1, WarningKind::Overconfident, [10, 39])
+        );
+        assert!(
+            h.warnings[0].message.starts_with("frames 10–39: the innovations are far larger than the filter's covariance allows (NIS/dof 1.50 over 1200 dof, above 1.41: 12 standard deviations"),
+            "{}",
+            h.warnings[0].message
+        );
+        // With a third rejected the window is lost, which says it all: one warning, not two.
+        for f in &mut run[10..40] {
+            f.rejected = 10;
+        }
+        let h = assess(&run, Some(1.05), None);
+        let kinds: Vec<(WarningKind, [u32; 2])> = h.warnings.iter().map(|w| (w.kind, w.frames)).collect();
+        assert_eq!(kinds, vec![(WarningKind::Lost, [10, 39])]);
     }
 
     #[test]

@@ -87,13 +87,15 @@ suite(async ({ check, browser, base }) => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/`);
     await page.selectOption('#speed', 'max');
-    // Runs `start` (a click or a navigation) to its last frame; the summary table's rows.
+    // Runs `start` (a click or a navigation) to its last frame; the summary table's rows, and
+    // the health box's warnings under `warnings`.
     const toEnd = async (start) => {
       const run = (await status(page)).run;
       await start();
       await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done' && d.frames === d.total; }, run, { timeout: 120000 });
       await page.waitForTimeout(300); // the last summary
-      return summaryOf(page);
+      const warnings = await page.evaluate(() => [...document.querySelectorAll('#health li')].map((li) => li.textContent));
+      return { ...(await summaryOf(page)), warnings };
     };
     const rows = {};
     for (const preset of PRESETS) {
@@ -125,7 +127,8 @@ suite(async ({ check, browser, base }) => {
       'sigma-1': [`reprojection RMS ${rms2(r['sigma-1'])} px`, `NIS/dof ${nis2(r['sigma-1'])}`, `mean NEES ${nees(r['sigma-1'])}, inside the band on ${r['sigma-1']['NEES inside its 95 % band']} of frames`,
         `Sim(3) ATE ${sim3(r['sigma-1'])} of its length against ${sim3(r['noise-free'])} noise-free`, `Sim(3) scale ${scale(r['sigma-1'])}`],
       fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`],
-      'wrong-focal': [`reprojection RMS ${rms2(r['wrong-focal'])} px against ${rms2(other.sample)}`, `NEES in the thousands (${thousands(nees(r['wrong-focal']))})`],
+      'wrong-focal': [`reprojection RMS ${rms2(r['wrong-focal'])} px against ${rms2(other.sample)}`, `NEES in the thousands (${thousands(nees(r['wrong-focal']))})`,
+        ...(r['wrong-focal'].warnings.join(' ').match(/NIS\/dof [\d.]+|\d+ standard deviations/g) ?? ['(no overconfidence warning)'])],
       'outliers-gate': [`${thousands(r['outliers-gate']['rejected observations'])} in all`],
       'outliers-ransac': [],
       'no-gate': [`reprojection RMS ${Math.round(num(r['no-gate'], 'reprojection RMS'))} px`],
@@ -139,12 +142,12 @@ suite(async ({ check, browser, base }) => {
     assert(Object.keys(quotes).length === PRESETS.length - 2, `quotes for ${Object.keys(quotes)}`);
     assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
     // The lessons: noise-free under a third of the 3 of a consistent filter (P too cautious),
-    // σ = 1 inside the band and above the noise-free run's; the wrong focal length
-    // trusted but in the thousands; the gate and RANSAC each keep the outliers out and hold the
+    // σ = 1 inside the band and above the noise-free run's; the wrong focal length in the
+    // thousands, and not trusted (its late windows fail the overconfidence test); the gate and RANSAC each keep the outliers out and hold the
     // path, without either the run is lost; the fast flight holds and, with σ = 0.5, is not trusted.
     const health = (row) => row.health;
     assert(Number(nees(r['noise-free'])) < 3 / 3 && Number(nees(r['sigma-1'])) > Number(nees(r['noise-free'])) && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
-    assert(health(r['wrong-focal']) === 'trusted' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
+    assert(health(r['wrong-focal']) === 'NOT TRUSTED' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
     const [gate, ransac] = [r['outliers-gate'], r['outliers-ransac']].map((row) => row['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number));
     assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
     assert(health(r['outliers-ransac']) === 'trusted' && ransac[0] === 0 && ransac[1] > 0 && parseFloat(sim3(r['outliers-ransac'])) < 0.5, `RANSAC alone: ${health(r['outliers-ransac'])}, ${ransac}, Sim(3) ${sim3(r['outliers-ransac'])}`);

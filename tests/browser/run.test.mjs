@@ -348,9 +348,10 @@ suite(async ({ check, browser, base }) => {
     assert(got.badge, 'no "suspect" badge by the summary of a run that is not trusted');
     assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
     // The frames shaded: those of every warning of a shaded kind the engine's health lists, in
-    // its order: the blind stretch of the jumps and, when the windowed innovation test raises
-    // it, the stretch where the filter lost track (a window around the jumps), and failures.
-    const shadedKinds = ['blind', 'lost', 'failed'];
+    // its order: the blind stretch of the jumps and, when the windowed innovation tests raise
+    // them, the stretch where the filter lost track (a window around the jumps) or was far
+    // overconfident, and failures.
+    const shadedKinds = ['blind', 'lost', 'overconfident', 'failed'];
     const bands = want.warnings.filter((w) => shadedKinds.includes(w.kind));
     const shaded = bands.map((w) => `${w.frames[0]}-${w.frames[1]}`).join(' ');
     const blind = bands.filter((w) => w.kind === 'blind');

@@ -20,8 +20,8 @@ import { COLORS } from '../map-view.js';
 const PLOT_INTERVAL_MS = 100;
 
 /** The kinds of warning shaded on the plots, which name their frames: blind stretches, a window
- * where the filter lost itself (the windowed innovation test), a failure. */
-const SHADED_KINDS = new Set(['blind', 'lost', 'failed']);
+ * where the filter lost itself or was far overconfident (the windowed innovation tests), a failure. */
+const SHADED_KINDS = new Set(['blind', 'lost', 'overconfident', 'failed']);
 
 /** The summary before the first frame. */
 const NO_FRAMES = {
