@@ -111,8 +111,8 @@ fn the_default_filter_holds_on_the_example_scenes_without_their_tuning() {
 
 /// 600 poses at 20 Hz of `scripts/paths`' helix from time `start_s`: once round a 1.2 m circle
 /// every 20 s, climbing 5 cm/s, looking outward and ahead — a constant turn in which every
-/// feature leaves the view within a few seconds — with points around it seeded 1.
-fn helix(start_s: f64) -> Value {
+/// feature leaves the view within a few seconds — with points around it seeded `points_seed`.
+fn helix(start_s: f64, points_seed: u64) -> Value {
     use monoslam::formats::tum::StampedPose;
     use monoslam::geometry::{Pose, Quat, look_at};
     use nalgebra::Vector3;
@@ -130,7 +130,7 @@ fn helix(start_s: f64) -> Value {
     let camera_json: Value = serde_json::from_str(EUROC_CAMERA).unwrap();
     let spec: monoslam::spec::CameraSpec = serde_json::from_value(camera_json.clone()).unwrap();
     let camera = spec.build("camera").unwrap();
-    let options = TrajectoryScene { seed: 1, ..TrajectoryScene::default() };
+    let options = TrajectoryScene { seed: points_seed, ..TrajectoryScene::default() };
     scene_from_trajectory(&poses, &camera, &camera_json, &options).unwrap().0
 }
 
@@ -142,7 +142,7 @@ fn helix(start_s: f64) -> Value {
 /// they agree within seconds: 0.41–8.97 %, three runs over 1 %.
 #[test]
 fn the_scale_holds_on_a_turning_camera() {
-    check(&[("helix from 17.5 s", helix(17.5)), ("helix from 30 s", helix(30.0))]);
+    check(&[("helix from 17.5 s", helix(17.5, 1)), ("helix from 30 s", helix(30.0, 1))]);
 }
 
 /// The verdict catches a failure that the run-wide checks miss (issue 21, point 4): on a held-out
@@ -193,4 +193,26 @@ fn the_observability_constrained_filter_is_honest_about_its_scale() {
     let median = (nees[2] + nees[3]) / 2.0;
     assert!(median <= 9.0, "median NEES {median:.1}\n{}", table.join("\n"));
     assert!(nees[5] <= 50.0, "a run's mean NEES is {:.1}\n{}", nees[5], table.join("\n"));
+}
+
+/// The verdict catches a failure whose innovations fit the gate (issue 21, point 4): the helix
+/// from 30 s with points seeded 5 and noise seed 6 (a stretch of "our own paths" in
+/// docs/consistency.md), started from rest, has its scale fall from 3.3 to 0.67 of the truth's in
+/// the first 120 frames and ends at 8.1 % Sim(3) ATE, with 3.5 % of the observations rejected,
+/// no lost window and a mean NIS/dof of 1.14 from frame 30 — but in frames 20–49 the innovations are 63
+/// standard deviations above what its covariance allows, and the overconfidence test says so.
+#[test]
+fn the_verdict_reports_a_run_that_was_overconfident() {
+    use monoslam::run::health::{self, WarningKind};
+    let out = run_scene(&helix(30.0, 5), 6, false);
+    let (m, h) = (&out.report.metrics, &out.report.health);
+    let ate = 100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap();
+    assert!(ate >= 1.0, "a failure to catch: Sim(3) ATE {ate:.2} %");
+    assert!(h.rejected_share.unwrap() < health::REJECTED_SHARE_HIGH, "{h:?}");
+    assert!(m.mean_nis_settled.unwrap() < health::NIS_PER_DOF_HIGH, "{m:?}");
+    assert!(health::worst_window(&out.report.per_frame).is_none(), "{h:?}");
+    assert!(!h.trusted, "ATE {ate:.2} % reported trusted: {h:?}");
+    let w = h.warnings.iter().find(|w| w.kind == WarningKind::Overconfident).expect("{h:?}");
+    assert!(w.message.contains("far larger than the filter's covariance allows"), "{}", w.message);
+    assert!(w.frames[0] < 60, "the overconfidence is at the start: {:?}", w.frames);
 }
