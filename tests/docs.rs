@@ -128,7 +128,7 @@ fn book_files() -> Vec<std::path::PathBuf> {
 
 #[test]
 fn every_file_of_the_repository_the_book_names_is_there() {
-    // A code span that is a path into one of the repository's own folders, `src/run/health.rs`
+    // A code span that is a path into one of the repository's own folders, `src/run/health/mod.rs`
     // or `tests/browser/` (a file moved or renamed must take its mentions with it). Spans with a
     // placeholder (`DIR/…`, `*`, `<…>`) or a command are left out.
     const FOLDERS: [&str; 9] =
