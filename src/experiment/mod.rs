@@ -52,7 +52,7 @@ use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::json::{SpecError, parse_json};
 use crate::metrics::chi2::chi2_quantile;
-use crate::run::{self, RunOptions, Truth};
+use crate::run::{self, FrameReport, RunOptions, Truth};
 use crate::scene::{Scene, simulate};
 use crate::tracks::parse_tracks;
 use serde::{Deserialize, Serialize};
@@ -362,11 +362,12 @@ pub enum RunFailureCause {
     Run(#[from] run::RunError),
 }
 
+pub use crate::run::frames_csv::{frame_value, frames_csv, parse_frames_csv};
 pub use crate::run::stats::{Band, mean_and_quantiles};
-pub use crate::run::writers::{FrameRow, frames_csv, num, parse_frames_csv};
+pub use crate::run::writers::num;
 
 /// The [`Band`] of `value(frame)` over runs (frames where every run has a value).
-pub fn band(runs: &[&[FrameRow]], value: &dyn Fn(&FrameRow) -> Option<f64>) -> Band {
+pub fn band(runs: &[&[FrameReport]], value: &dyn Fn(&FrameReport) -> Option<f64>) -> Band {
     crate::run::stats::band(runs, |f| f.frame, value)
 }
 
@@ -398,8 +399,8 @@ pub struct AneesInBand {
 /// The share of frames where the position NEES averaged over the runs (the ANEES) lies inside
 /// the 95 % band of such an average for a consistent filter, [`anees_band`]; `None` without
 /// NEES (no truth) or without runs. The sweep's "ANEES in band" and the page's per-frame plot.
-pub fn anees_in_band<R: AsRef<[FrameRow]>>(runs: &[R]) -> Option<AneesInBand> {
-    let refs: Vec<&[FrameRow]> = runs.iter().map(AsRef::as_ref).collect();
+pub fn anees_in_band<R: AsRef<[FrameReport]>>(runs: &[R]) -> Option<AneesInBand> {
+    let refs: Vec<&[FrameReport]> = runs.iter().map(AsRef::as_ref).collect();
     let b = band(&refs, &|f| f.nees);
     if b.frames.is_empty() {
         return None;

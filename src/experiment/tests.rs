@@ -162,13 +162,13 @@ fn the_band_is_mean_and_quantiles_over_runs() {
         {"frame": 19, "position": [-1.8, -0.8, 1.2], "look_at": [0.9, 0.2, 0.8]}]}}"#,
     )
     .unwrap();
-    let runs: Vec<Vec<FrameRow>> = e
+    let runs: Vec<Vec<FrameReport>> = e
         .plan()
         .unwrap()
         .iter()
         .map(|s| parse_frames_csv(&e.run(s, &mut || 0.0).unwrap().frames_csv).unwrap())
         .collect();
-    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+    let refs: Vec<&[FrameReport]> = runs.iter().map(Vec::as_slice).collect();
     let b = band(&refs, &|f| f.reprojection_rms);
     assert!(!b.frames.is_empty());
     for i in 0..b.frames.len() {
@@ -182,7 +182,7 @@ fn the_anees_band_and_the_share_of_frames_inside_it() {
     let (low, high) = anees_band(2);
     assert!((low - 1.237_344 / 2.0).abs() < 1e-5 && (high - 14.449_375 / 2.0).abs() < 1e-5, "{low} {high}");
     assert_eq!(anees_band(20), crate::metrics::chi2::mean_band_95(3.0, 20));
-    let row = |frame, nees| FrameRow { frame, nees, ..FrameRow::default() };
+    let row = |frame, nees| FrameReport { nees, ..FrameReport::blank(frame) };
     // Frame 0: mean 3 (inside); 1: 15 (above); 2: a run without NEES (left out); 3: 0.1 (below);
     // 4: exactly the upper end (inside).
     let a = vec![row(0, Some(3.0)), row(1, Some(10.0)), row(2, None), row(3, Some(0.1)), row(4, Some(high))];
@@ -194,7 +194,7 @@ fn the_anees_band_and_the_share_of_frames_inside_it() {
     let one = anees_in_band(&[&a[..]]).unwrap();
     assert!((one.low - 0.215_795).abs() < 1e-5 && (one.high - 9.348_404).abs() < 1e-5, "{one:?}");
     assert_eq!((one.frames, one.inside), (4, 2), "3 and 7.22 inside; 10 and 0.1 outside");
-    let none: [Vec<FrameRow>; 0] = [];
+    let none: [Vec<FrameReport>; 0] = [];
     assert_eq!(anees_in_band(&none), None);
     assert_eq!(anees_in_band(&[vec![row(0, None)]]), None);
 }

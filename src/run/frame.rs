@@ -125,11 +125,11 @@ impl FrameReport {
     }
 }
 
-#[cfg(test)]
 impl FrameReport {
-    /// A line of frame `frame` at the origin with nothing measured and no truth, for tests to
-    /// set what they need (`FrameReport { measured: 9, ..FrameReport::blank(7) }`).
-    pub(crate) fn blank(frame: u32) -> FrameReport {
+    /// A line of frame `frame` at the origin with nothing measured and no truth, to set what is
+    /// known (`FrameReport { measured: 9, ..FrameReport::blank(7) }`): the per-frame CSV's reader
+    /// and tests.
+    pub fn blank(frame: u32) -> FrameReport {
         FrameReport {
             frame,
             position: [0.0; 3],

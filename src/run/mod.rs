@@ -2,13 +2,14 @@
 //! [`Runner`] steps the filter frame by frame and returns each frame's report line and live row
 //! while it keeps the running totals; [`run`] drives it over a whole track file; [`report`] holds
 //! the report and its metrics against the truth, [`stats`] the statistics (means, quantiles,
-//! χ² bands), [`writers`] the text outputs (TUM, map, report, per-frame CSV), [`tune`] the noises
+//! χ² bands), [`writers`] the text outputs (TUM, map, report), [`frames_csv`] the per-frame CSV, [`tune`] the noises
 //! suggested for a track file without ground truth.
 //!
 //! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
 
 pub mod bench;
 pub mod frame;
+pub mod frames_csv;
 pub mod health;
 pub mod report;
 pub mod runner;

@@ -146,29 +146,24 @@ pub fn csv_fields(line: &str) -> Result<Vec<String>, JsError> {
     crate::experiment::split_csv_line(line).map_err(|e| JsError::new(&format!("a CSV line: {e}")))
 }
 
-/// Mean and 5–95 % band over runs of a per-frame column (`position_error`, `reprojection_rms`,
-/// `nees`, `nis_per_dof`) from their per-frame CSVs: `{frames, mean, low, high}`.
+/// Mean and 5–95 % band over runs of a per-frame column (any of the per-frame CSV's, e.g.
+/// `position_error`, `reprojection_rms`, `nees`, `scale_std`, or `nis_per_dof`) from their
+/// per-frame CSVs: `{frames, mean, low, high}`.
 #[wasm_bindgen(js_name = experimentBand)]
 pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue, JsError> {
-    use crate::experiment::{FrameRow, band, parse_frames_csv};
-    let runs: Vec<Vec<FrameRow>> = frames_csvs
+    use crate::experiment::{band, frame_value, parse_frames_csv};
+    use crate::run::FrameReport;
+    let runs: Vec<Vec<FrameReport>> = frames_csvs
         .iter()
         .map(|t| parse_frames_csv(t))
         .collect::<Result<_, _>>()
         .map_err(|e| JsError::new(&format!("per-frame CSV: {e}")))?;
-    let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
-    let value: &dyn Fn(&FrameRow) -> Option<f64> = match column {
-        "position_error" => &|f| f.position_error,
-        "reprojection_rms" => &|f| f.reprojection_rms,
-        "nees" => &|f| f.nees,
-        "nis_per_dof" => &|f| f.nis_per_dof(),
-        other => {
-            return Err(JsError::new(&format!(
-                "no per-frame column `{other}` (position_error, reprojection_rms, nees, nis_per_dof)"
-            )));
-        }
+    let refs: Vec<&[FrameReport]> = runs.iter().map(Vec::as_slice).collect();
+    let Some(value) = frame_value(column) else {
+        let names: Vec<&str> = crate::run::frames_csv::FRAME_COLUMNS.iter().map(|c| c.name).collect();
+        return Err(JsError::new(&format!("no per-frame column `{column}` ({}, nis_per_dof)", names.join(", "))));
     };
-    let b = band(&refs, value);
+    let b = band(&refs, &|f| value.of(f));
     #[derive(Serialize)]
     struct B {
         frames: Vec<u32>,
@@ -185,8 +180,8 @@ pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue
 /// run (no truth) or there are no runs.
 #[wasm_bindgen(js_name = experimentAneesInBand)]
 pub fn experiment_anees_in_band(frames_csvs: Vec<String>) -> Result<JsValue, JsError> {
-    use crate::experiment::{FrameRow, anees_in_band, parse_frames_csv};
-    let runs: Vec<Vec<FrameRow>> = frames_csvs
+    use crate::experiment::{anees_in_band, parse_frames_csv};
+    let runs: Vec<Vec<crate::run::FrameReport>> = frames_csvs
         .iter()
         .map(|t| parse_frames_csv(t))
         .collect::<Result<_, _>>()

@@ -212,6 +212,6 @@ impl RunnerJs {
     /// The per-frame CSV so far (as `monoslam sweep` writes for each run).
     #[wasm_bindgen(js_name = framesCsv)]
     pub fn frames_csv(&self) -> String {
-        run::writers::frames_csv(self.inner.per_frame())
+        run::frames_csv::frames_csv(self.inner.per_frame())
     }
 }

@@ -4,12 +4,12 @@
 use super::runs::{keeps_paths, run_file, write_atomic};
 use monoslam::experiment::plot::{self, Plane, Series};
 use monoslam::experiment::{
-    Experiment, FrameRow, RunSpec, Source, anees_band, anees_in_band, ate_percent, band, mean_and_quantiles,
-    parse_frames_csv,
+    Experiment, RunSpec, Source, anees_band, anees_in_band, ate_percent, band, mean_and_quantiles, parse_frames_csv,
 };
 use monoslam::formats::points::parse_points;
 use monoslam::formats::tum::parse_tum;
 use monoslam::metrics::chi2::chi2_quantile;
+use monoslam::run::FrameReport;
 use std::path::Path;
 
 /// The field `name` of a row (the parameters, then `SUMMARY_COLUMNS`, then the time).
@@ -80,7 +80,7 @@ pub fn print_summary(e: &Experiment, plan: &[RunSpec], rows: &[Option<Vec<String
 }
 
 /// The per-frame rows of every finished run of a point.
-fn point_frames(out: &Path, plan: &[RunSpec], rows: &[Option<Vec<String>>], point: usize) -> Vec<Vec<FrameRow>> {
+fn point_frames(out: &Path, plan: &[RunSpec], rows: &[Option<Vec<String>>], point: usize) -> Vec<Vec<FrameReport>> {
     plan.iter()
         .zip(rows)
         .filter(|(r, row)| r.point == point && row.is_some())
@@ -102,15 +102,15 @@ pub fn write_plots(
         written.push(p.display().to_string());
         Ok(())
     };
-    let frames: Vec<Vec<Vec<FrameRow>>> = (0..e.points.len()).map(|p| point_frames(out, plan, rows, p)).collect();
+    let frames: Vec<Vec<Vec<FrameReport>>> = (0..e.points.len()).map(|p| point_frames(out, plan, rows, p)).collect();
     let seeds = e.seeds.len();
-    let series = |value: &dyn Fn(&FrameRow) -> Option<f64>| -> Vec<Series> {
+    let series = |value: &dyn Fn(&FrameReport) -> Option<f64>| -> Vec<Series> {
         frames
             .iter()
             .enumerate()
             .filter(|(_, runs)| !runs.is_empty())
             .map(|(p, runs)| {
-                let refs: Vec<&[FrameRow]> = runs.iter().map(Vec::as_slice).collect();
+                let refs: Vec<&[FrameReport]> = runs.iter().map(Vec::as_slice).collect();
                 Series { label: point_label(e, p), band: band(&refs, value) }
             })
             .filter(|s| !s.band.frames.is_empty())
