@@ -3,6 +3,8 @@
 
 use serde_json::Value;
 
+#[cfg(all(unix, not(target_arch = "wasm32")))]
+pub mod caps;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 
