@@ -103,7 +103,7 @@ ensure_shellcheck() {
 
 # Builds the page's two wasm packages (release, wasm-opt from npm's binaryen): pkg/ with SIMD128
 # (.cargo/config.toml's flags) and pkg-scalar/ without, for browsers that lack it (the page picks
-# one at load, www/wasm-loader.js). The scalar build has its own target directory, so that the
+# one at load, www/worker/wasm-loader.js). The scalar build has its own target directory, so that the
 # two flag sets do not rebuild each other's crates.
 build_pkg() {
     step "building pkg/ (SIMD128) with wasm-pack"

@@ -1,4 +1,4 @@
-// The page's two wasm packages in Node: www/wasm-loader.js picks pkg/ (SIMD128) where SIMD is
+// The page's two wasm packages in Node: www/worker/wasm-loader.js picks pkg/ (SIMD128) where SIMD is
 // validated (Node 20 has it), pkg/ runs the simd128 kernels and pkg-scalar/ the scalar ones, and
 // both give the same reports, to the bit but for the timing section, on the golden run's scene
 // and on the room example (the page's default run): wasm has no fused
@@ -10,7 +10,7 @@
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import { packageDir, simd, SIMD_PROBE } from '../www/wasm-loader.js';
+import { packageDir, simd, SIMD_PROBE } from '../www/worker/wasm-loader.js';
 import { checker, assert } from './checks.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');

@@ -12,7 +12,7 @@
 
 import { readFile, readdir, writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
 import { ROOT, SHOTS, S3_FRAMES_DIR, assert, problems, openPage, status, download, dataLines } from './lib.mjs';
 import { CHROMIUM, CHROMIUM_ARGS } from './harness.mjs';
 import { suite } from './suite.mjs';

@@ -12,7 +12,7 @@
 
 import { readFile, writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
 import {
   ROOT, SHOTS, CLICK_LIMIT_MS, GOLDEN_EXPERIMENT, GOLDEN_SUMMARY, assert, openPage, status, download, recordClickLatencies, workersDownTo,
 } from './lib.mjs';

@@ -3,8 +3,8 @@
 
 import { closeSync, existsSync, openSync, renameSync, statSync, writeSync } from 'node:fs';
 import path from 'node:path';
-import { runInput } from '../../www/inputs.js';
-import { defaultsFor } from '../../www/params.js';
+import { runInput } from '../../www/model/inputs.js';
+import { defaultsFor } from '../../www/model/params.js';
 import { ROOT, MB } from './lib.mjs';
 
 /** The frames [from, to) where troubleTracks moves every observation far from its track. */

@@ -13,9 +13,9 @@
 
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { FILTER_DEFAULTS, GROUPS } from '../../www/params.js';
-import { PRESETS } from '../../www/presets.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { FILTER_DEFAULTS, GROUPS } from '../../www/model/params.js';
+import { PRESETS } from '../../www/model/presets.js';
 import { ROOT, SHOTS, assert, problems, openPage, status, summaryOf, download } from './lib.mjs';
 import { SCREENS, TOUCH_PX, layoutOf, canvasPixels, unnamedInAxTree } from './layout.mjs';
 import { openLab, buildSweep, runExperiment } from './sweeps.mjs';

@@ -7,10 +7,10 @@ import { spawnSync } from 'node:child_process';
 import { mkdir, readFile } from 'node:fs/promises';
 import { existsSync, rmSync } from 'node:fs';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { Run } from '../../www/engine.js';
-import { runInput } from '../../www/inputs.js';
-import { defaultsFor } from '../../www/params.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { Run } from '../../www/worker/engine.js';
+import { runInput } from '../../www/model/inputs.js';
+import { defaultsFor } from '../../www/model/params.js';
 import { ROOT } from './harness.mjs';
 
 export { ROOT };

@@ -1,4 +1,5 @@
-// The page's DOM-free parts in Node, against the wasm (no browser, no server): its maths (the
+// The page's DOM-free parts in Node, against the wasm (no browser, no server): every module of
+// www/model/ (it loads here, names no DOM, imports only its folder), its maths (the
 // 2-σ ellipse, the covariance projection), the parameter panel's fields and defaults (the wasm
 // filterSchema), the compare pair of the query, the engine its Worker runs (the CLI report's
 // rows, summary, trajectory and map; runSlamTracks; the thinned series; the health of a run in
@@ -14,20 +15,21 @@ import { spawnSync } from 'node:child_process';
 import { readFile, readdir } from 'node:fs/promises';
 import { existsSync, rmSync } from 'node:fs';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { Run } from '../../www/engine.js';
-import { Series } from '../../www/series.js';
-import { runInput } from '../../www/inputs.js';
-import { defaultsFor, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/params.js';
-import { parseCompare, formatCompare, runLabels } from '../../www/compare.js';
-import { ellipseFromCovariance, projectCovariance } from '../../www/geometry.js';
+import { pathToFileURL } from 'node:url';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { Run } from '../../www/worker/engine.js';
+import { Series } from '../../www/model/series.js';
+import { runInput } from '../../www/model/inputs.js';
+import { defaultsFor, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/model/params.js';
+import { parseCompare, formatCompare, runLabels } from '../../www/model/compare.js';
+import { ellipseFromCovariance, projectCovariance } from '../../www/model/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, ExperimentResults, METRICS,
-} from '../../www/experiment.js';
+} from '../../www/model/experiment.js';
 import { ROOT, PLAIN_CAMERA, GOLDEN_EXPERIMENT, GOLDEN_SUMMARY, NATIVE, assert, dataLines, room } from './lib.mjs';
 import { TROUBLE, troubleTracks, troubleInput } from './files.mjs';
 import { csvDifference } from './sweeps.mjs';
-import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from '../../www/experiment-query.js';
+import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from '../../www/model/experiment-query.js';
 import { suite } from './suite.mjs';
 
 /** The fields of a tidy CSV line: the wasm's csvFields, which the page reads them with. */
@@ -47,6 +49,21 @@ suite(async ({ check }) => {
     const P = [[1, 0.5, 0.2], [0.5, 2, 0.3], [0.2, 0.3, 3]];
     const [a, b, d] = projectCovariance(P, [1, 0, 0], [0, 0, -1]);
     assert(a === 1 && b === -0.2 && d === 3, `projection onto (x, −z): ${[a, b, d]}`);
+  });
+
+  await check('every module of www/model/ loads in Node, names no DOM and imports only from www/model/', async () => {
+    const dir = path.join(ROOT, 'www', 'model');
+    const names = (await readdir(dir)).filter((f) => f.endsWith('.js')).sort();
+    for (const name of names) {
+      const text = await readFile(path.join(dir, name), 'utf8');
+      const dom = text.match(/\b(document|window|HTMLElement|getContext|requestAnimationFrame|localStorage|querySelector)\b/);
+      assert(!dom, `www/model/${name} names the DOM: ${dom?.[0]}`);
+      const outside = [...text.matchAll(/^(?:import|export)\s[^'"`;=]*?\bfrom\s*['"]([^'"]+)['"]/gm)].map((m) => m[1]).filter((s) => !s.startsWith('./'));
+      assert(outside.length === 0, `www/model/${name} imports from outside www/model/: ${outside.join(', ')}`);
+      await import(pathToFileURL(path.join(dir, name)).href);
+    }
+    assert(names.length >= 10, `only ${names.length} modules in www/model/`);
+    return `${names.length} modules: ${names.join(', ')}`;
   });
 
   await check('the parameter panel\'s filter fields and defaults are the library\'s (wasm filterSchema)', () => {

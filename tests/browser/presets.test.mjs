@@ -11,7 +11,7 @@
 
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
-import { PRESETS } from '../../www/presets.js';
+import { PRESETS } from '../../www/model/presets.js';
 import { ROOT, SHOTS, assert, problems, openPage, status, summaryOf, download, dataLines } from './lib.mjs';
 import { canvasPixels } from './layout.mjs';
 import { suite } from './suite.mjs';

@@ -13,10 +13,10 @@
 
 import { writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { Run } from '../../www/engine.js';
-import { runInput } from '../../www/inputs.js';
-import { defaultsFor, applyOverrides } from '../../www/params.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { Run } from '../../www/worker/engine.js';
+import { runInput } from '../../www/model/inputs.js';
+import { defaultsFor, applyOverrides } from '../../www/model/params.js';
 import {
   SHOTS, assert, problems, openPage, status, openUploads, download, dataLines, uploadText, engineFiles, room,
 } from './lib.mjs';

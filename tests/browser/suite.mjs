@@ -8,8 +8,8 @@
 
 import { mkdir, readFile } from 'node:fs/promises';
 import path from 'node:path';
-import { init, wasm, packageDir } from '../../www/wasm-loader.js';
-import { initParams } from '../../www/params.js';
+import { init, wasm, packageDir } from '../../www/worker/wasm-loader.js';
+import { initParams } from '../../www/model/params.js';
 import { ROOT, CHROMIUM, CHROMIUM_ARGS, startServer } from './harness.mjs';
 import { checker, assert } from '../checks.mjs';
 import { SHOTS, problems, closePages } from './lib.mjs';

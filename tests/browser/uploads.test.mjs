@@ -15,9 +15,9 @@
 import { readFile, writeFile } from 'node:fs/promises';
 import { closeSync, openSync, statSync, truncateSync, unlinkSync } from 'node:fs';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { runInput } from '../../www/inputs.js';
-import { defaultsFor, applyFilterFields } from '../../www/params.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { runInput } from '../../www/model/inputs.js';
+import { defaultsFor, applyFilterFields } from '../../www/model/params.js';
 import {
   ROOT, S3, SHOTS, PLAIN_CAMERA, CLICK_LIMIT_MS, MB, assert, problems, openPage, status, openUploads, summaryOf, download, dataLines,
   uploadText, progressOf, recordClickLatencies, clickLatencies, workersDownTo, mainHeap, engineFiles, nativeRun, numbersDifference, room,

@@ -12,8 +12,8 @@
 
 import { writeFile } from 'node:fs/promises';
 import path from 'node:path';
-import { wasm } from '../../www/wasm-loader.js';
-import { Run } from '../../www/engine.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
+import { Run } from '../../www/worker/engine.js';
 import { SHOTS, VIEWPORT, assert, problems, openPage, summaryOf, download, room } from './lib.mjs';
 import { SCREENS, TOUCH_PX, layoutOf, answers, canvasPixels } from './layout.mjs';
 import { suite } from './suite.mjs';

@@ -6,8 +6,8 @@
 // the Worker could not take in time (a video, the webcam) are skipped and counted; the tracker's
 // and the filter's times are shown.
 
-import { $, setText, showRunError, enableSource } from './dom.js';
-import { wasm } from '../wasm-loader.js';
+import { $, setText, showRunError, enableSource } from '../views/dom.js';
+import { wasm } from '../worker/wasm-loader.js';
 
 /** The horizontal field of view assumed for an uncalibrated camera (degrees). */
 export const DEFAULT_FOV_DEG = 60;

@@ -2,9 +2,9 @@
 // are made in the run's Worker (by the wasm: the CLI's files, byte for byte); the PNG of the
 // views and the plots, and the WebM video of the views (app/recorder.js), here.
 
-import { $ } from './dom.js';
-import { save, composeViews } from '../files.js';
-import { Cancelled } from '../worker-client.js';
+import { $ } from '../views/dom.js';
+import { save, composeViews } from '../views/files.js';
+import { Cancelled } from '../worker/worker-client.js';
 import { Recorder } from './recorder.js';
 
 export class Downloads {

@@ -1,11 +1,31 @@
 // The page's guidance: the "what you are seeing" overlay of a first visit (once dismissed it stays
 // so, remembered in localStorage; the Help button is always there), the help panel (the <dialog>
-// in index.html: a paragraph per view and plot, and the glossary; its list of presets is made
-// here), and the presets above the controls, each a link (its query string) that a click applies
-// in place. Text is only ever set as text.
+// in index.html, its text in www/help.html: a paragraph per view and plot, and the glossary; its
+// list of presets is made here), and the presets above the controls, each a link (its query
+// string) that a click applies in place. Text is only ever set as text (the help's markup is the
+// page's own file, never a user's).
 
-import { PRESETS } from '../presets.js';
-import { $ } from './dom.js';
+import { PRESETS } from '../model/presets.js';
+import { fetchText } from '../model/bundles.js';
+import { $ } from '../views/dom.js';
+
+/** The help's text (its dialog is in index.html). */
+const HELP_URL = new URL('../help.html', import.meta.url);
+
+/** Puts the help's text (www/help.html) into its dialog; resolves once it is there (or, if it
+ * could not be fetched, the dialog says why). Never rejects: the page runs without its help. */
+export async function loadHelp() {
+  const body = $('help').querySelector('.help-body');
+  try {
+    const template = document.createElement('template');
+    template.innerHTML = await fetchText(HELP_URL.href, 'www/help.html');
+    body.replaceChildren(template.content);
+  } catch (e) {
+    const p = document.createElement('p');
+    p.textContent = `The help is not here: ${e.message}.`;
+    body.replaceChildren(p);
+  }
+}
 
 /** The localStorage key that says the overlay was dismissed. */
 export const SEEN_KEY = 'monoslam.guide-seen';
@@ -77,7 +97,7 @@ export class Guide {
       list.append(a);
     }
     const dl = $('help-presets');
-    for (const preset of PRESETS) {
+    for (const preset of dl ? PRESETS : []) {
       const dt = document.createElement('dt');
       dt.append(this.presetLink(preset, preset.title));
       const dd = document.createElement('dd');

@@ -6,15 +6,15 @@
 // are drawn beside the first's in the views, its lines beside the first's on the plots, and the
 // numbers of both side by side in a table.
 
-import { drawCameraView } from '../camera-view.js';
-import { MapView, VIEW_PRESETS } from '../map-view.js';
-import { Plots, MARK_FILL } from '../plots.js';
-import { lastIndexAtMost } from '../live-run.js';
-import { isScene } from '../inputs.js';
-import { clearCanvas } from './dom.js';
-import { View3D } from '../view3d.js';
-import { RUN_COLOURS } from '../compare.js';
-import { COLORS } from '../map-view.js';
+import { drawCameraView } from '../views/camera-view.js';
+import { MapView, VIEW_PRESETS } from '../views/map-view.js';
+import { Plots, MARK_FILL } from '../views/plots.js';
+import { lastIndexAtMost } from '../model/live-run.js';
+import { isScene } from '../model/inputs.js';
+import { clearCanvas } from '../views/dom.js';
+import { View3D } from '../views/view3d.js';
+import { RUN_COLOURS } from '../model/compare.js';
+import { COLORS } from '../views/map-view.js';
 
 /** The plots are redrawn at most this often while playing (ms); the views every frame. */
 const PLOT_INTERVAL_MS = 100;

@@ -14,8 +14,8 @@
 // at the next animation frame, so that the paused page shows every frame the Worker has stepped
 // (its map and report downloads agree with what is shown); the status says "pausing" until then.
 
-import { setLiveText, setText } from './dom.js';
-import { Cancelled } from '../worker-client.js';
+import { setLiveText, setText } from '../views/dom.js';
+import { Cancelled } from '../worker/worker-client.js';
 
 /** The longest the Worker may spend stepping for one animation frame at speeds above 1 (ms):
  * beyond it the rest is dropped, never carried over, so that the page does not fall behind. */

@@ -3,7 +3,7 @@
 // into a MediaRecorder as WebM; the file is saved when the recording stops. It draws what the
 // views have drawn: no metric, nothing judged.
 
-import { save } from '../files.js';
+import { save } from '../views/files.js';
 
 /** The video's frame rate (the composing canvas is redrawn each animation frame). */
 const FPS = 30;

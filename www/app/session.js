@@ -5,11 +5,11 @@
 // with the only methods that change them. A change of source, parameter or comparison re-runs
 // from frame 0 in the source's Worker (both runs in the same one, over the same tracks).
 
-import { runInput, isScene, hasTruth } from '../inputs.js';
-import { defaultsFor, applyOverrides, applyFilterFields, toQuery, clone } from '../params.js';
-import { LiveRun } from '../live-run.js';
-import { formatCompare, runLabels } from '../compare.js';
-import { Cancelled } from '../worker-client.js';
+import { runInput, isScene, hasTruth } from '../model/inputs.js';
+import { defaultsFor, applyOverrides, applyFilterFields, toQuery, clone } from '../model/params.js';
+import { LiveRun } from '../model/live-run.js';
+import { formatCompare, runLabels } from '../model/compare.js';
+import { Cancelled } from '../worker/worker-client.js';
 
 /** A run that takes longer than this to start (ms; a big simulation, a busy Worker) shows in
  * the progress box, with Cancel. */

@@ -1,7 +1,7 @@
 // The status line under the controls (state, frame, frames done, features in the state; its data
 // attributes are what the tests read) and the Play button's text.
 
-import { setLiveText, setText, showRunError } from './dom.js';
+import { setLiveText, setText, showRunError } from '../views/dom.js';
 
 export class StatusLine {
   /** `el`: the #status element; `play`: the Play/Pause button. */

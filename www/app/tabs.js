@@ -1,7 +1,7 @@
 // The two tabs: the live run (the views, the plots, the sidebar's parameters) and the Experiments
 // panel. Arrow keys move between them.
 
-import { $ } from './dom.js';
+import { $ } from '../views/dom.js';
 
 const TABS = ['live', 'experiments'];
 

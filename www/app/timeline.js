@@ -5,7 +5,7 @@
 // the plots a line at it and the summary box the run's summary after it. "latest" (or Play, or a
 // step) goes back to following the latest frame.
 
-import { $, LIVE_TEXT_MS, setLiveText } from './dom.js';
+import { $, LIVE_TEXT_MS, setLiveText } from '../views/dom.js';
 
 export class Timeline {
   /** `view`: the LiveView; `run()`: the current LiveRun; `pause()`: pauses the playback;

@@ -3,19 +3,19 @@
 // uploaded scene), a track file (read in chunks in a fresh Worker, where it stays), a config, a
 // truth, a filter file. Each message goes next to its input, as text, and a line above the track
 // inputs says what is still needed (after a track file: a config, with the bundled cameras
-// offered). The bundled track sets (app/bundles.js: the s3 tracks, the sample) are loaded into the
+// offered). The bundled track sets (model/bundles.js: the s3 tracks, the sample) are loaded into the
 // same slots, as if uploaded. A link made from uploaded files waits here (`pending`) for the
 // upload of its kind, whose run then gets the link's parameters; the inputs say which files it
 // was made from. "Suggest settings" runs the wasm's `monoslam tune` over the uploaded tracks in
 // their Worker and applies its suggestion to the panel.
 
-import { $, hide, enableSource, disableSource } from './dom.js';
-import { runInput } from '../inputs.js';
-import { defaultsFor, applyOverrides, FILTER_DEFAULTS } from '../params.js';
-import { Cancelled } from '../worker-client.js';
-import { memoryText } from '../progress.js';
-import { readText, parseJson, checkSize } from '../files.js';
-import { TRACK_SETS, CAMERAS, baseName, fetchText, fetchAsFile } from './bundles.js';
+import { $, hide, enableSource, disableSource } from '../views/dom.js';
+import { runInput } from '../model/inputs.js';
+import { defaultsFor, applyOverrides, FILTER_DEFAULTS } from '../model/params.js';
+import { Cancelled } from '../worker/worker-client.js';
+import { memoryText } from '../views/progress.js';
+import { readText, parseJson, checkSize } from '../views/files.js';
+import { TRACK_SETS, CAMERAS, baseName, fetchText, fetchAsFile } from '../model/bundles.js';
 
 export class Uploads {
   /** `wasm`: this thread's module (it checks small uploads); `session`, `workers`, `playback`;

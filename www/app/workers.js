@@ -5,8 +5,8 @@
 // - `loading` reads a new upload; only when that succeeds does it replace the Worker of its kind,
 //   so that Cancel (terminating it) leaves the previous run as it was.
 
-import { WorkerClient, Cancelled } from '../worker-client.js';
-import { megabytes, memoryText } from '../progress.js';
+import { WorkerClient, Cancelled } from '../worker/worker-client.js';
+import { megabytes, memoryText } from '../views/progress.js';
 
 export class Workers {
   /** `tasks`: the progress box's Tasks (a load shows its progress there, with Cancel). */

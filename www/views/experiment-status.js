@@ -2,8 +2,8 @@
 // the experiment the same, its summary (points × seeds = runs, workers), the progress of a run
 // and the runs that failed. Each renders into its box from the state it is given.
 
-import { plural, duration } from './experiment.js';
-import { $ } from './app/dom.js';
+import { plural, duration } from '../model/experiment.js';
+import { $ } from './dom.js';
 
 /** The command line that runs the current experiment (`current`: the panel's; `saved`: the one
  * last saved with Save JSON; `mode`: build, file or upload). */

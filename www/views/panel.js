@@ -2,9 +2,9 @@
 // in params.js; the basic fields first, the others under "Advanced". Reports changes; never
 // interprets them.
 
-import { GROUPS, INIT_FIELD, formatValue, parseValue } from './params.js';
+import { GROUPS, INIT_FIELD, formatValue, parseValue } from '../model/params.js';
 // Short names of the schema's choices, where the word as written is too long for the column.
-import { CHOICE_LABELS } from './compare.js';
+import { CHOICE_LABELS } from '../model/compare.js';
 
 /** The names of a vector's components, by type (a quaternion is [w, x, y, z], as the schema's
  * unit says). */

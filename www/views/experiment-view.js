@@ -4,9 +4,9 @@
 // most every FRAMES_INTERVAL_MS while runs go on (it re-reads every per-frame CSV) — and rebuilt
 // when stale (made while hidden, resized, another metric).
 
-import { FRAME_COLUMNS } from './experiment.js';
+import { FRAME_COLUMNS } from '../model/experiment.js';
 import { SweepFigure, FrameFigure } from './experiment-plots.js';
-import { $ } from './app/dom.js';
+import { $ } from './dom.js';
 
 const DRAW_INTERVAL_MS = 150;
 const FRAMES_INTERVAL_MS = 1000;

@@ -2,8 +2,8 @@
 // points, the estimated map with its projected 2-σ ellipses, and the current camera.
 
 import { prepare, MIN_DRAW_PX, marker, strokeEllipse, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
-import { dot, ellipseFromCovariance, projectCovariance, rotate } from './geometry.js';
-import { RUN_COLOURS } from './compare.js';
+import { dot, ellipseFromCovariance, projectCovariance, rotate } from '../model/geometry.js';
+import { RUN_COLOURS } from '../model/compare.js';
 
 export const COLORS = {
   grid: '#e6e9ed',

@@ -4,8 +4,8 @@
 // button) to pan, the wheel to zoom, a double click to fit again. It draws what it is given (the
 // Runner's estimate, the truth): no metric, nothing judged.
 
-import { rotate } from './geometry.js';
-import { RUN_COLOURS } from './compare.js';
+import { rotate } from '../model/geometry.js';
+import { RUN_COLOURS } from '../model/compare.js';
 
 const COLOURS = {
   grid: [0.86, 0.88, 0.9, 1],

@@ -1,16 +1,16 @@
 // The page: makes its parts and wires them together. Each part owns its own state and is given
 // what it needs:
 // - app/session.js: the source, its defaults, the parameters and the current run (LiveRun);
-// - app/workers.js: the Workers that simulate, read uploads and run the filter (worker.js);
+// - app/workers.js: the Workers that simulate, read uploads and run the filter (worker/worker.js);
 // - app/playback.js: the animation loop, play/pause/step/speed, the fps display;
 // - app/live-view.js: the camera, top, side and 3-D views, the plots and the summary;
 // - app/timeline.js: the slider back to any frame of the run;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
 // - app/camera.js: the Camera source (image files, a video, the webcam), tracked in a Worker;
-// - app/tabs.js and experiment-panel.js: the Experiments tab (its own Workers, one per core);
-// - app/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
-// - app/guide.js and presets.js: the first visit's overlay, the help, the presets.
+// - app/tabs.js and app/experiment-panel.js: the Experiments tab (its own Workers, one per core);
+// - model/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
+// - app/guide.js and model/presets.js: the first visit's overlay, the help, the presets.
 // The state of the live run is set from a query string in one place, `applyQuery` (the URL at
 // the start, a preset's link); every change writes it back into the URL (`updateUrl`). Its
 // `compare` pair (compare.js) adds a second run over the same tracks with other filter
@@ -19,33 +19,35 @@
 // shows (rows, summary, files) are the wasm Runner's. While the Experiments tab is shown the live
 // run is neither stepped nor drawn; it goes on where it was when its tab comes back.
 
-import { init, wasm } from './wasm-loader.js';
-import { fromQuery, initParams } from './params.js';
-import { presetOf } from './presets.js';
-import { parseCompare, RUN_COLOURS } from './compare.js';
-import { ParamPanel } from './panel.js';
-import { ProgressBox, memoryText } from './progress.js';
+import { init, wasm } from '../worker/wasm-loader.js';
+import { fromQuery, initParams } from '../model/params.js';
+import { presetOf } from '../model/presets.js';
+import { parseCompare, RUN_COLOURS } from '../model/compare.js';
+import { ParamPanel } from '../views/panel.js';
+import { ProgressBox, memoryText } from '../views/progress.js';
 import { ExperimentPanel } from './experiment-panel.js';
-import { $, hide, hideErrors, showRunError, showParamError, showNotice } from './app/dom.js';
-import { Tasks } from './app/tasks.js';
-import { Workers } from './app/workers.js';
-import { Session, exampleSource } from './app/session.js';
-import { Playback } from './app/playback.js';
-import { LiveView } from './app/live-view.js';
-import { StatusLine } from './app/status.js';
-import { Uploads, linkFiles, describeLinkFiles } from './app/uploads.js';
-import { Downloads } from './app/downloads.js';
-import { Tabs } from './app/tabs.js';
-import { SCENES, TRACK_SETS, sceneSource } from './app/bundles.js';
-import { Guide } from './app/guide.js';
-import { Timeline } from './app/timeline.js';
-import { CameraInput } from './app/camera.js';
+import { $, hide, hideErrors, showRunError, showParamError, showNotice } from '../views/dom.js';
+import { Tasks } from './tasks.js';
+import { Workers } from './workers.js';
+import { Session, exampleSource } from './session.js';
+import { Playback } from './playback.js';
+import { LiveView } from './live-view.js';
+import { StatusLine } from './status.js';
+import { Uploads, linkFiles, describeLinkFiles } from './uploads.js';
+import { Downloads } from './downloads.js';
+import { Tabs } from './tabs.js';
+import { SCENES, TRACK_SETS, sceneSource } from '../model/bundles.js';
+import { Guide, loadHelp } from './guide.js';
+import { Timeline } from './timeline.js';
+import { CameraInput } from './camera.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
 async function main() {
+  const helpLoaded = loadHelp(); // www/help.html into the Help dialog, while the wasm loads
   await init(); // this thread's own wasm: the schema, the example scenes, checking small uploads
   initParams(wasm);
+  await helpLoaded; // before the page is wired: guide.wire() lists the presets in the help
   startPage(location.search, navigator.hardwareConcurrency || 1);
 }
 

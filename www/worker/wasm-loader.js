@@ -3,10 +3,10 @@
 // where the engine validates a SIMD module, else pkg-scalar/ (the same code without SIMD; the
 // same numbers to the bit, only slower). Both are built by scripts/build-pkg.
 //
-//   import { init, wasm } from './wasm-loader.js';   // as `import init, * as wasm from '../pkg/monoslam.js'`
+//   import { init, wasm } from './wasm-loader.js';   // as `import init, * as wasm from '../../pkg/monoslam.js'`
 
-import * as withSimd from '../pkg/monoslam.js';
-import * as scalar from '../pkg-scalar/monoslam.js';
+import * as withSimd from '../../pkg/monoslam.js';
+import * as scalar from '../../pkg-scalar/monoslam.js';
 
 /** A minimal module with SIMD128 in it (the bytes of the wasm-feature-detect library's `simd`
  * check): one function of type `[] → [v128]` whose body is `i32.const 0; i8x16.splat;

@@ -8,15 +8,15 @@
 import {
   SHIPPED, SWEEP_PARAMETERS, METRICS, FRAME_COLUMNS, MAX_VALUES, MAX_SEEDS,
   builderDefaults, buildExperiment, ExperimentResults, plural,
-} from './experiment.js';
-import { ExperimentRunner } from './experiment-runner.js';
-import { ExperimentFiles } from './experiment-files.js';
-import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from './experiment-query.js';
-import { ExperimentView } from './experiment-view.js';
-import { renderCli, renderSummary, renderFailures, renderProgress } from './experiment-status.js';
-import { WorkerClient, Cancelled } from './worker-client.js';
-import { save, readText } from './files.js';
-import { $ } from './app/dom.js';
+} from '../model/experiment.js';
+import { ExperimentRunner } from '../worker/experiment-runner.js';
+import { ExperimentFiles } from '../model/experiment-files.js';
+import { DEFAULT_METRIC, experimentQuery, readExperimentQuery } from '../model/experiment-query.js';
+import { ExperimentView } from '../views/experiment-view.js';
+import { renderCli, renderSummary, renderFailures, renderProgress } from '../views/experiment-status.js';
+import { WorkerClient, Cancelled } from '../worker/worker-client.js';
+import { save, readText } from '../views/files.js';
+import { $ } from '../views/dom.js';
 
 /** While runs come in, the progress text is redrawn at least this often (ms; the figures'
  * pace is experiment-view.js's). */

@@ -3,7 +3,7 @@
 // and newly initialised features.
 
 import { prepare, legend, legendLineCount, LEGEND_LINE } from './canvas.js';
-import { ellipseFromCovariance } from './geometry.js';
+import { ellipseFromCovariance } from '../model/geometry.js';
 
 export const COLORS = {
   background: '#15191e',

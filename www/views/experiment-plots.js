@@ -4,8 +4,8 @@
 // per-frame mean and band of the points (from the wasm `experimentBand`). They are redrawn from
 // experiment.js's `ExperimentResults` as runs come in. Text is only ever set as text.
 
-import uPlot from './vendor/uplot/uPlot.esm.js';
-import { METRICS, plural } from './experiment.js';
+import uPlot from '../vendor/uplot/uPlot.esm.js';
+import { METRICS, plural } from '../model/experiment.js';
 import { nameCanvas } from './plots.js';
 
 const ACCENT = '#1f5fd6';

@@ -2,11 +2,11 @@
 // and the files it refers to, fetched from the page's server once each; an uploaded one's, given
 // by name with it. No DOM.
 
-import { fetchText } from './app/bundles.js';
+import { fetchText } from './bundles.js';
 import { plural } from './experiment.js';
 
 /** Where the shipped experiments are, beside the page. */
-const SHIPPED_DIR = new URL('../examples/experiments/', import.meta.url);
+const SHIPPED_DIR = new URL('../../examples/experiments/', import.meta.url);
 
 export class ExperimentFiles {
   /** `wasm`: the page's module (its `experimentFiles(json)`: the paths an experiment refers to). */

@@ -5,8 +5,8 @@
 // judged here). Comparing two runs (compare.js), each run's lines are drawn in its colour and
 // named by its label in the legends, and a table sets their numbers side by side.
 
-import uPlot from './vendor/uplot/uPlot.esm.js';
-import { RUN_COLOURS } from './compare.js';
+import uPlot from '../vendor/uplot/uPlot.esm.js';
+import { RUN_COLOURS } from '../model/compare.js';
 
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
