@@ -374,8 +374,13 @@ pub fn band(runs: &[&[FrameReport]], value: &dyn Fn(&FrameReport) -> Option<f64>
 /// The 95 % band of the position NEES (3 dof) averaged over `runs` runs of a consistent filter:
 /// `[χ²₀.₀₂₅(3S), χ²₀.₉₇₅(3S)] / S` for `S = runs` (the sweep's NEES plot and [`anees_in_band`]).
 pub fn anees_band(runs: usize) -> (f64, f64) {
-    let s = runs as f64;
-    (chi2_quantile(0.025, 3.0 * s) / s, chi2_quantile(0.975, 3.0 * s) / s)
+    anees_band_of(runs, 3)
+}
+
+/// [`anees_band`] of a NEES with `dof` degrees of freedom: `[χ²₀.₀₂₅(dof·S), χ²₀.₉₇₅(dof·S)] / S`.
+pub fn anees_band_of(runs: usize, dof: usize) -> (f64, f64) {
+    let (s, k) = (runs as f64, dof as f64);
+    (chi2_quantile(0.025, k * s) / s, chi2_quantile(0.975, k * s) / s)
 }
 
 /// [`anees_in_band`]: the band of the average NEES over `runs` runs and how many of the
@@ -384,6 +389,8 @@ pub fn anees_band(runs: usize) -> (f64, f64) {
 pub struct AneesInBand {
     /// Runs averaged (`S`).
     pub runs: usize,
+    /// The NEES's degrees of freedom (3 for the position's).
+    pub dof: usize,
     /// The band's lower end, [`anees_band`]`(S).0`.
     pub low: f64,
     /// Its upper end.
@@ -400,15 +407,26 @@ pub struct AneesInBand {
 /// the 95 % band of such an average for a consistent filter, [`anees_band`]; `None` without
 /// NEES (no truth) or without runs. The sweep's "ANEES in band" and the page's per-frame plot.
 pub fn anees_in_band<R: AsRef<[FrameReport]>>(runs: &[R]) -> Option<AneesInBand> {
+    anees_in_band_of(runs, &|f| f.nees, 3)
+}
+
+/// [`anees_in_band`] of any NEES of the report lines, `value`, with `dof` degrees of freedom (the
+/// orientation's 3, the pose's 6: [`crate::run::frames_csv::nees_dof`]).
+pub fn anees_in_band_of<R: AsRef<[FrameReport]>>(
+    runs: &[R],
+    value: &dyn Fn(&FrameReport) -> Option<f64>,
+    dof: usize,
+) -> Option<AneesInBand> {
     let refs: Vec<&[FrameReport]> = runs.iter().map(AsRef::as_ref).collect();
-    let b = band(&refs, &|f| f.nees);
+    let b = band(&refs, value);
     if b.frames.is_empty() {
         return None;
     }
-    let (low, high) = anees_band(runs.len());
+    let (low, high) = anees_band_of(runs.len(), dof);
     let inside = b.mean.iter().filter(|m| (low..=high).contains(*m)).count();
     Some(AneesInBand {
         runs: runs.len(),
+        dof,
         low,
         high,
         frames: b.mean.len(),

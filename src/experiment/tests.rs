@@ -197,6 +197,14 @@ fn the_anees_band_and_the_share_of_frames_inside_it() {
     let none: [Vec<FrameReport>; 0] = [];
     assert_eq!(anees_in_band(&none), None);
     assert_eq!(anees_in_band(&[vec![row(0, None)]]), None);
+    // The pose's NEES (6 dof) of one run: the band [χ²₀.₀₂₅(6), χ²₀.₉₇₅(6)] = [1.237, 14.449]:
+    // 3, 10 and 14.4 inside, 0.1 outside.
+    let pose = |frame, v| FrameReport { nees_pose: Some(v), ..FrameReport::blank(frame) };
+    let runs = [vec![pose(0, 3.0), pose(1, 10.0), pose(2, 0.1), pose(3, 14.4)]];
+    let got = anees_in_band_of(&runs, &|f| f.nees_pose, 6).unwrap();
+    assert_eq!((got.dof, got.frames, got.inside), (6, 4, 3));
+    assert!((got.low - 1.237_344).abs() < 1e-5 && (got.high - 14.449_375).abs() < 1e-5, "{got:?}");
+    assert_eq!(anees_in_band_of(&runs, &|f| f.nees, 3), None, "no position NEES in these lines");
 }
 
 #[test]

@@ -98,6 +98,16 @@ pub fn frame_value(name: &str) -> Option<FrameValue> {
     FRAME_COLUMNS.iter().find(|c| c.name == name).map(|c| FrameValue::Column(*c))
 }
 
+/// The degrees of freedom of a NEES column, χ² with that many when the filter is consistent
+/// (`nees` and `nees_orientation` 3, `nees_pose` 6); `None` for the other columns.
+pub fn nees_dof(name: &str) -> Option<usize> {
+    match name {
+        "nees" | "nees_orientation" => Some(3),
+        "nees_pose" => Some(6),
+        _ => None,
+    }
+}
+
 /// The header line of [`frames_csv`].
 pub fn frames_csv_header() -> String {
     FRAME_COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(",")

@@ -174,19 +174,25 @@ pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue
     to_js(&B { frames: b.frames, mean: b.mean, low: b.low, high: b.high })
 }
 
-/// The 95 % band of the position NEES averaged over the runs (the ANEES) and the share of frames
-/// inside it, from the runs' per-frame CSVs (`experiment::anees_in_band`, the sweep's "ANEES in
-/// band"): `{runs, low, high, frames, inside, share}`, `null` when no frame has a NEES of every
-/// run (no truth) or there are no runs.
+/// The 95 % band of a NEES averaged over the runs (the ANEES) and the share of frames inside it,
+/// from the runs' per-frame CSVs (`experiment::anees_in_band_of`; for the position's, the sweep's
+/// "ANEES in band"): `{runs, dof, low, high, frames, inside, share}`, `null` when no frame has a
+/// NEES of every run (no truth) or there are no runs. `column`: `nees` (the position's, when
+/// left out), `nees_orientation` or `nees_pose`.
 #[wasm_bindgen(js_name = experimentAneesInBand)]
-pub fn experiment_anees_in_band(frames_csvs: Vec<String>) -> Result<JsValue, JsError> {
-    use crate::experiment::{anees_in_band, parse_frames_csv};
+pub fn experiment_anees_in_band(frames_csvs: Vec<String>, column: Option<String>) -> Result<JsValue, JsError> {
+    use crate::experiment::{anees_in_band_of, frame_value, parse_frames_csv};
+    use crate::run::frames_csv::nees_dof;
+    let column = column.as_deref().unwrap_or("nees");
+    let (Some(value), Some(dof)) = (frame_value(column), nees_dof(column)) else {
+        return Err(JsError::new(&format!("`{column}` is not a NEES column (nees, nees_orientation, nees_pose)")));
+    };
     let runs: Vec<Vec<crate::run::FrameReport>> = frames_csvs
         .iter()
         .map(|t| parse_frames_csv(t))
         .collect::<Result<_, _>>()
         .map_err(|e| JsError::new(&format!("per-frame CSV: {e}")))?;
-    to_js(&anees_in_band(&runs))
+    to_js(&anees_in_band_of(&runs, &|f| value.of(f), dof))
 }
 
 /// The mean and the 5 % and 95 % quantiles of some values (`{mean, low, high, n}`), as the

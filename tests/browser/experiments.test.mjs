@@ -55,7 +55,7 @@ suite(async ({ check, browser, base }) => {
       + (native === null ? '; no target/release/monoslam, so no fresh native sweep to compare with' : ', and equals a fresh `monoslam sweep` (target/release/monoslam, into out/sweep-native)');
   });
 
-  await check('Experiments: the per-frame position NEES of the golden sweep draws the χ² band of a 3-run mean, says the share of frames inside it as experimentAneesInBand gives it on the same runs, and the table counts the untrusted runs', async () => {
+  await check('Experiments: the per-frame position NEES of the golden sweep draws the χ² band of a 3-run mean (the pose NEES its 6-dof band), says the share of frames inside it as experimentAneesInBand gives it on the same runs, and the table counts the untrusted runs', async () => {
     // The golden sweep, uploaded and run in the page.
     const lab = await openLab(browser, `${base}/`);
     const ready = await uploadGolden(lab);
@@ -90,6 +90,14 @@ suite(async ({ check, browser, base }) => {
       shown.push(`point ${point}: ${pct} of ${want.frames} frames (${want.inside}) inside [${want.low.toFixed(3)}, ${want.high.toFixed(3)}]`);
     }
     await lab.locator('#exp-frames').screenshot({ path: path.join(SHOTS, 'experiments-nees-band.png') });
+    // The pose's NEES (6 dof): its own band, [χ²₀.₀₂₅(18), χ²₀.₉₇₅(18)] / 3 = [8.230746, 31.526379] / 3.
+    await lab.selectOption('#exp-frame-column', 'nees_pose');
+    await lab.waitForFunction(() => document.getElementById('exp-frames-anees').textContent.includes('pose NEES'), null, { timeout: 5000 });
+    const pose = await lab.evaluate(() => ({ ...document.getElementById('exp-frames').dataset, caption: document.getElementById('exp-frames-anees').textContent }));
+    const wantPose = wasm.experimentAneesInBand(runs.filter((r) => r.point === 0).map((r) => r.framesCsv), 'nees_pose');
+    assert(wantPose.dof === 6 && Math.abs(wantPose.low - 8.230746 / 3) < 1e-5 && Math.abs(wantPose.high - 31.526379 / 3) < 1e-5 && Number(pose.aneesLow) === wantPose.low && Number(pose.aneesShare) === wantPose.share
+      && pose.caption.includes('χ²₀.₀₂₅(18)'), `the pose NEES band: ${JSON.stringify(wantPose)}, the page ${JSON.stringify(pose)}`);
+    shown.push(`pose NEES of point 0: ${(100 * wantPose.share).toFixed(0)} % inside [${wantPose.low.toFixed(3)}, ${wantPose.high.toFixed(3)}]`);
     // Another column: no band, no line, no attributes.
     await lab.selectOption('#exp-frame-column', 'position_error');
     const other = await lab.evaluate(() => ({ runs: document.getElementById('exp-frames').dataset.aneesRuns, caption: document.getElementById('exp-frames-anees').textContent, legend: document.querySelector('#exp-frames-area .u-legend')?.textContent ?? '' }));

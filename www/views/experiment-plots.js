@@ -311,8 +311,9 @@ export class FrameFigure {
     this.uplot = null;
   }
 
-  /** The ANEES line under the plot and the figure's data attributes (none: cleared). */
-  showAnees(a) {
+  /** The ANEES line under the plot and the figure's data attributes (none: cleared); `what`: the
+   * NEES's name. */
+  showAnees(a, what = 'position NEES') {
     const d = this.figure.dataset;
     if (!a) {
       for (const k of ['aneesRuns', 'aneesLow', 'aneesHigh', 'aneesFrames', 'aneesInside', 'aneesShare']) delete d[k];
@@ -322,9 +323,10 @@ export class FrameFigure {
     Object.assign(d, { aneesRuns: String(a.runs), aneesLow: String(a.low), aneesHigh: String(a.high), aneesFrames: String(a.frames), aneesInside: String(a.inside), aneesShare: String(a.share) });
     if (this.caption) {
       const pct = `${(100 * a.share).toFixed(0)} %`;
-      this.caption.textContent = `ANEES in band: the position NEES averaged over the ${plural(a.runs, 'run')} of this point lies inside the grey 95 % band of such a mean, `
-        + `[χ²₀.₀₂₅(${3 * a.runs}), χ²₀.₉₇₅(${3 * a.runs})] / ${a.runs} = [${fmt(a.low)}, ${fmt(a.high)}], on ${pct} of the frames (${a.inside} of ${a.frames}); `
-        + 'about 95 % for a consistent filter (monoslam sweep\'s table gives the same share).';
+      const sweep = what === 'position NEES' ? ' (monoslam sweep\'s table gives the same share)' : '';
+      this.caption.textContent = `ANEES in band: the ${what} averaged over the ${plural(a.runs, 'run')} of this point lies inside the grey 95 % band of such a mean, `
+        + `[χ²₀.₀₂₅(${a.dof * a.runs}), χ²₀.₉₇₅(${a.dof * a.runs})] / ${a.runs} = [${fmt(a.low)}, ${fmt(a.high)}], on ${pct} of the frames (${a.inside} of ${a.frames}); `
+        + `about 95 % for a consistent filter${sweep}.`;
     }
   }
 
@@ -345,8 +347,8 @@ export class FrameFigure {
     }
     const band = (csvs) => this.wasm.experimentBand(csvs, column.key);
     const b = band(chosen);
-    // The position NEES: the χ² band of the chosen point's average over its runs.
-    const anees = column.key === 'nees' ? this.wasm.experimentAneesInBand(chosen) : null;
+    // A NEES: the χ² band of the chosen point's average over its runs.
+    const anees = column.nees ? this.wasm.experimentAneesInBand(chosen, column.key) : null;
     const tables = [[b.frames, b.mean, b.low, b.high]];
     if (anees) tables.push([b.frames, b.frames.map(() => anees.low), b.frames.map(() => anees.high)]);
     for (const p of others) {
@@ -355,7 +357,7 @@ export class FrameFigure {
     }
     const logOk = (a) => (column.log ? a.map((v) => (v > 0 ? v : null)) : a);
     const data = uPlot.join(tables).map((a, i) => (i === 0 ? a : logOk(a)));
-    this.showAnees(anees);
+    this.showAnees(anees, column.what);
     const chi2Series = anees ? [
       { label: `95 % band of a ${anees.runs}-run mean`, stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
       { label: '95 % band, upper end', stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
