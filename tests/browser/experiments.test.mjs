@@ -17,7 +17,7 @@ import {
   ROOT, SHOTS, CLICK_LIMIT_MS, GOLDEN_EXPERIMENT, GOLDEN_SUMMARY, assert, openPage, status, download, recordClickLatencies, workersDownTo,
 } from './lib.mjs';
 import {
-  csvDifference, nativeSweep, experimentState, experimentReady, setNumber, sampleExperiment, toggleLatencies, openLab, uploadGolden, buildSweep,
+  csvDifference, nativeSweep, experimentState, experimentReady, setNumber, sampleExperiment, jsonBoxLatencies, openLab, uploadGolden, buildSweep,
   runExperiment,
 } from './sweeps.mjs';
 import { suite } from './suite.mjs';
@@ -132,7 +132,7 @@ suite(async ({ check, browser, base }) => {
     await lab.click('#exp-run');
     await lab.waitForFunction(() => Number(document.getElementById('exp-figure').dataset.runs) >= 1, null, { timeout: 20000 });
     const workersDuring = lab.workers().length;
-    const clicks = await toggleLatencies(lab, 4);
+    const clicks = await jsonBoxLatencies(lab, 4);
     let shot = false;
     for (;;) {
       const st = await experimentState(lab);

@@ -120,23 +120,27 @@ export async function recordClickLatencies(page) {
 }
 
 /**
- * Clicks the Play/Pause button `n` times (an even number leaves it as it was): the in-page
- * latencies and, from here, the time for page.click plus the button's new text to be seen.
+ * Clicks `selector` `n` times, `pause` ms apart (an even number leaves a toggle as it was): the
+ * in-page latencies (recordClickLatencies) and, from here, the time for page.click plus the
+ * change of the element `id`'s property `prop` (what the user sees toggle) to be seen.
  */
-export async function clickLatencies(page, n) {
+export async function toggleLatencies(page, n, { selector, id, prop, pause }) {
   await page.evaluate(() => window.__clickLatencies.splice(0));
   const outside = [];
   for (let i = 0; i < n; i++) {
-    const before = await page.textContent('#play');
+    const before = await page.evaluate(([i, p]) => document.getElementById(i)[p], [id, prop]);
     const t0 = performance.now();
-    await page.click('#play');
-    await page.waitForFunction((b) => document.getElementById('play').textContent !== b, before);
+    await page.click(selector);
+    await page.waitForFunction(([i, p, b]) => document.getElementById(i)[p] !== b, [id, prop, before]);
     outside.push(performance.now() - t0);
-    await page.waitForTimeout(120);
+    await page.waitForTimeout(pause);
   }
   const inside = await page.evaluate(() => window.__clickLatencies.splice(0));
   return { inside: Math.max(...inside), outside: Math.max(...outside), count: inside.length, all: [inside, outside].map((v) => v.map(Math.round).join('/')) };
 }
+
+/** toggleLatencies of the Play/Pause button: its text changes. */
+export const clickLatencies = (page, n) => toggleLatencies(page, n, { selector: '#play', id: 'play', prop: 'textContent', pause: 120 });
 
 /** Whether the page's Workers come down to `n` within 3 s (Playwright hears of a terminated one
  * a little later). */

@@ -6,7 +6,7 @@ import { spawnSync } from 'node:child_process';
 import { readFile } from 'node:fs/promises';
 import { existsSync, rmSync } from 'node:fs';
 import path from 'node:path';
-import { GOLDEN_EXPERIMENT, NATIVE, openPage } from './lib.mjs';
+import { GOLDEN_EXPERIMENT, NATIVE, openPage, toggleLatencies } from './lib.mjs';
 
 /** The lines of a tidy CSV without their last column (`time_ms`, the only one that differs
  * between runs; it is never quoted). */
@@ -71,22 +71,8 @@ export async function sampleExperiment(page) {
   });
 }
 
-/** Toggles the experiment JSON box `n` times (an even number leaves it as it was): the in-page
- * latencies (recordClickLatencies) and, from here, the time until the toggle is seen. */
-export async function toggleLatencies(page, n) {
-  await page.evaluate(() => window.__clickLatencies.splice(0));
-  const outside = [];
-  for (let i = 0; i < n; i++) {
-    const before = await page.evaluate(() => document.getElementById('exp-json-box').open);
-    const t0 = performance.now();
-    await page.click('#exp-json-box > summary');
-    await page.waitForFunction((b) => document.getElementById('exp-json-box').open !== b, before);
-    outside.push(performance.now() - t0);
-    await page.waitForTimeout(60);
-  }
-  const inside = await page.evaluate(() => window.__clickLatencies.splice(0));
-  return { inside: Math.max(...inside), outside: Math.max(...outside), all: [inside, outside].map((v) => v.map(Math.round).join('/')) };
-}
+/** toggleLatencies (lib.mjs) of the experiment JSON box: it opens or closes. */
+export const jsonBoxLatencies = (page, n) => toggleLatencies(page, n, { selector: '#exp-json-box > summary', id: 'exp-json-box', prop: 'open', pause: 60 });
 
 /** A page (openPage) on its Experiments tab. */
 export async function openLab(browser, url) {
