@@ -23,6 +23,13 @@ pub const WINDOW_REJECTED_SHARE: f64 = 1.0 / 3.0;
 /// filter's window NIS above its mean, which no consistent filter reaches (p < 10⁻¹⁵ for the
 /// hundreds of dof of a window; the χ² tail is heavier than the normal's, but not by that much).
 pub const NIS_OVERCONFIDENT_Z: f64 = 10.0;
+/// …and its NIS/dof is at least this: the innovations' variance 40 % above what the covariance
+/// allows, a σ some 18 % too small. Over a window's thousands of dof a mismatch that mild is
+/// already ten standard deviations — the jerk of a quadrotor taking off under a constant-velocity
+/// model (NIS/dof 1.27–1.32 at the start of the whole EuRoC sequences, whose runs all end under
+/// 0.1 %) — and it does not make the estimate wrong; the failures' windows were at 1.46 and above
+/// (docs/consistency.md).
+pub const NIS_OVERCONFIDENT_RATIO: f64 = 1.4;
 /// A run that rejected more than this share of its predicted observations is suspect.
 pub const REJECTED_SHARE_HIGH: f64 = 0.3;
 /// Recoveries in more than this share of the frames are worth a warning.
@@ -267,7 +274,8 @@ pub struct FailedWindow {
     pub nis_per_dof: f64,
     /// Those degrees of freedom.
     pub dof: usize,
-    /// The bound it exceeds, `1 + z √(2 / dof)`.
+    /// The bound it exceeds, `1 + z √(2 / dof)` (for the overconfidence test, at least
+    /// [`NIS_OVERCONFIDENT_RATIO`]).
     pub bound: f64,
     /// The share of its observations of mapped features that were rejected.
     pub rejected_share: f64,
@@ -281,22 +289,24 @@ pub struct FailedWindow {
 /// standard EKF, overconfident along the scale, a lost filter's innovations still look
 /// consistent (docs/consistency.md).
 pub fn worst_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
-    most_over(per_frame, NIS_WINDOW_Z, WINDOW_REJECTED_SHARE)
+    most_over(per_frame, NIS_WINDOW_Z, 0.0, WINDOW_REJECTED_SHARE)
 }
 
-/// The window of [`NIS_WINDOW_FRAMES`] report lines whose NIS/dof exceeds `1 + z √(2 / dof)`
-/// with [`NIS_OVERCONFIDENT_Z`] by the most, whatever it rejected; `None` when none does. Where
+/// The window of [`NIS_WINDOW_FRAMES`] report lines whose NIS/dof exceeds both `1 + z √(2 / dof)`
+/// with [`NIS_OVERCONFIDENT_Z`] and [`NIS_OVERCONFIDENT_RATIO`] by the most, whatever it
+/// rejected; `None` when none does. Where
 /// the innovations fit (few rejections) but are that much larger than their covariance, the
 /// state's σ is too small: on the consistency study's held-out runs such windows come in the
-/// first seconds, and the runs that end at or over 1 % Sim(3) ATE without a lost window had
-/// one (docs/consistency.md).
+/// first seconds, and five of the six runs that ended at or over 1 % Sim(3) ATE without a lost
+/// window had one (docs/consistency.md).
 pub fn overconfident_window(per_frame: &[FrameReport]) -> Option<FailedWindow> {
-    most_over(per_frame, NIS_OVERCONFIDENT_Z, 0.0)
+    most_over(per_frame, NIS_OVERCONFIDENT_Z, NIS_OVERCONFIDENT_RATIO, 0.0)
 }
 
-/// The window whose NIS/dof exceeds `1 + z √(2 / dof)` by the most (as a ratio) among those that
-/// rejected at least `min_rejected` of their observations.
-fn most_over(per_frame: &[FrameReport], z: f64, min_rejected: f64) -> Option<FailedWindow> {
+/// The window whose NIS/dof exceeds its bound, the larger of `1 + z √(2 / dof)` and `at_least`,
+/// by the most (as a ratio) among those that rejected at least `min_rejected` of their
+/// observations.
+fn most_over(per_frame: &[FrameReport], z: f64, at_least: f64, min_rejected: f64) -> Option<FailedWindow> {
     let w = NIS_WINDOW_FRAMES;
     if per_frame.len() < w {
         return None;
@@ -310,7 +320,7 @@ fn most_over(per_frame: &[FrameReport], z: f64, min_rejected: f64) -> Option<Fai
         }
         let nis: f64 = lines.iter().filter_map(|f| f.nis).sum();
         let nis_per_dof = nis / dof as f64;
-        let bound = 1.0 + z * (2.0 / dof as f64).sqrt();
+        let bound = (1.0 + z * (2.0 / dof as f64).sqrt()).max(at_least);
         let rejected_share = rejected as f64 / (measured + rejected) as f64;
         let excess = nis_per_dof / bound;
         if excess > 1.0 && rejected_share >= min_rejected && worst.is_none_or(|(e, _)| excess > e) {

@@ -115,6 +115,19 @@ fn a_window_of_far_too_large_innovations_fails_the_run_without_rejections() {
     let h = assess(&run, Some(1.05), None);
     let kinds: Vec<(WarningKind, [u32; 2])> = h.warnings.iter().map(|w| (w.kind, w.frames)).collect();
     assert_eq!(kinds, vec![(WarningKind::Lost, [10, 39])]);
+    // With 100 measured a frame (6000 dof a window) ten standard deviations are 1.18, and the
+    // bound is the ratio's: NIS/dof 1.3 (16 standard deviations) passes, 1.45 fails.
+    let mut run: Vec<FrameReport> = (0..100).map(|f| FrameReport { nis: Some(200.0), ..line(f, 100, 0) }).collect();
+    for f in &mut run[50..80] {
+        f.nis = Some(260.0);
+    }
+    assert!(overconfident_window(&run).is_none() && assess(&run, Some(1.05), None).trusted);
+    for f in &mut run[50..80] {
+        f.nis = Some(290.0);
+    }
+    let w = overconfident_window(&run).expect("the window fails");
+    assert_eq!((w.frames, w.dof, w.bound), ([50, 79], 6000, NIS_OVERCONFIDENT_RATIO));
+    assert!(!assess(&run, Some(1.05), None).trusted);
 }
 
 #[test]
