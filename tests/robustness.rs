@@ -216,3 +216,32 @@ fn the_verdict_reports_a_run_that_was_overconfident() {
     assert!(w.message.contains("far larger than the filter's covariance allows"), "{}", w.message);
     assert!(w.frames[0] < 60, "the overconfidence is at the start: {:?}", w.frames);
 }
+
+/// At a take-off the verdict tells a mild mismatch from a failure (issue 21, point 4): on V1_01's
+/// first 600 poses (the quadrotor rests, then climbs away), noise seed 1, the run from rest ends
+/// at 0.16 % and is trusted — its innovations at the take-off (frames 85–114) are 11 standard
+/// deviations above a consistent window's, NIS/dof 1.27, but under the overconfidence test's 1.4
+/// — while the run from the truth loses its scale (0.11 of the truth's) and ends at 1.17 %, its
+/// NIS/dof 1.52 in frames 124–153, and is reported.
+#[test]
+fn the_verdict_tells_a_take_off_from_a_failure() {
+    use monoslam::run::health::{self, WarningKind};
+    let scene = stretch("V101-0-600");
+    let ate = |out: &run::RunOutput| {
+        let m = &out.report.metrics;
+        100.0 * m.ate_rmse_sim3.unwrap() / m.trajectory_length.unwrap()
+    };
+    let rest = run_scene(&scene, 1, false);
+    let h = &rest.report.health;
+    assert!(ate(&rest) < 1.0 && h.trusted, "from rest: {:.2} %, {h:?}", ate(&rest));
+    // The take-off's window: past ten standard deviations, short of the ratio.
+    let z = |nis_per_dof: f64, dof: usize| (nis_per_dof - 1.0) / (2.0 / dof as f64).sqrt();
+    let worst =
+        rest.report.per_frame[85..115].iter().fold((0.0, 0), |(n, d), f| (n + f.nis.unwrap_or(0.0), d + f.nis_dof));
+    let ratio = worst.0 / worst.1 as f64;
+    assert!(z(ratio, worst.1) > health::NIS_OVERCONFIDENT_Z && ratio < health::NIS_OVERCONFIDENT_RATIO, "{ratio}");
+    let truth = run_scene(&scene, 1, true);
+    let h = &truth.report.health;
+    assert!(ate(&truth) >= 1.0 && !h.trusted, "from the truth: {:.2} %, {h:?}", ate(&truth));
+    assert!(h.warnings.iter().any(|w| w.kind == WarningKind::Overconfident), "{h:?}");
+}
