@@ -127,14 +127,14 @@ for (const m of METRICS) m.value ??= (r) => r[m.key];
 // `lib`: the wasm module (or anything with its `spread` and `atePercent`), for derived metrics.
 
 /** The per-frame columns the Experiments tab offers (`experimentBand` takes any column of the
- * per-frame CSV, src/run/frames_csv.rs); `nees`: the NEES's degrees of freedom, for the χ² band
- * of its average over the runs (`experimentAneesInBand`). */
+ * per-frame CSV, src/run/frames_csv.rs); `nees`: the NEES's name, for the χ² band of its average
+ * over the runs (`experimentAneesInBand`, which knows its degrees of freedom). */
 export const FRAME_COLUMNS = [
   { key: 'position_error', label: 'position error (m)' },
   { key: 'reprojection_rms', label: 'reprojection RMS (px)' },
-  { key: 'nees', label: 'position NEES (log)', log: true, nees: 3, what: 'position NEES' },
-  { key: 'nees_orientation', label: 'orientation NEES (log)', log: true, nees: 3, what: 'orientation NEES' },
-  { key: 'nees_pose', label: 'pose NEES, 6 dof (log)', log: true, nees: 6, what: 'pose NEES' },
+  { key: 'nees', label: 'position NEES (log)', log: true, nees: 'position NEES' },
+  { key: 'nees_orientation', label: 'orientation NEES (log)', log: true, nees: 'orientation NEES' },
+  { key: 'nees_pose', label: 'pose NEES, 6 dof (log)', log: true, nees: 'pose NEES' },
   { key: 'nis_per_dof', label: 'NIS / dof' },
   { key: 'scale', label: 'metric scale, estimated over true (1: the true scale)' },
   { key: 'scale_std', label: 'the filter\'s σ of the scale, relative (log)', log: true },

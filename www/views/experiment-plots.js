@@ -311,9 +311,9 @@ export class FrameFigure {
     this.uplot = null;
   }
 
-  /** The ANEES line under the plot and the figure's data attributes (none: cleared); `what`: the
-   * NEES's name. */
-  showAnees(a, what = 'position NEES') {
+  /** The ANEES line under the plot and the figure's data attributes (none: cleared); `column`: the
+   * FRAME_COLUMNS entry of that NEES. */
+  showAnees(a, column) {
     const d = this.figure.dataset;
     if (!a) {
       for (const k of ['aneesRuns', 'aneesLow', 'aneesHigh', 'aneesFrames', 'aneesInside', 'aneesShare']) delete d[k];
@@ -323,8 +323,8 @@ export class FrameFigure {
     Object.assign(d, { aneesRuns: String(a.runs), aneesLow: String(a.low), aneesHigh: String(a.high), aneesFrames: String(a.frames), aneesInside: String(a.inside), aneesShare: String(a.share) });
     if (this.caption) {
       const pct = `${(100 * a.share).toFixed(0)} %`;
-      const sweep = what === 'position NEES' ? ' (monoslam sweep\'s table gives the same share)' : '';
-      this.caption.textContent = `ANEES in band: the ${what} averaged over the ${plural(a.runs, 'run')} of this point lies inside the grey 95 % band of such a mean, `
+      const sweep = column.key === 'nees' ? ' (monoslam sweep\'s table gives the same share)' : '';
+      this.caption.textContent = `ANEES in band: the ${column.nees} averaged over the ${plural(a.runs, 'run')} of this point lies inside the grey 95 % band of such a mean, `
         + `[χ²₀.₀₂₅(${a.dof * a.runs}), χ²₀.₉₇₅(${a.dof * a.runs})] / ${a.runs} = [${fmt(a.low)}, ${fmt(a.high)}], on ${pct} of the frames (${a.inside} of ${a.frames}); `
         + `about 95 % for a consistent filter${sweep}.`;
     }
@@ -357,7 +357,7 @@ export class FrameFigure {
     }
     const logOk = (a) => (column.log ? a.map((v) => (v > 0 ? v : null)) : a);
     const data = uPlot.join(tables).map((a, i) => (i === 0 ? a : logOk(a)));
-    this.showAnees(anees, column.what);
+    this.showAnees(anees, column);
     const chi2Series = anees ? [
       { label: `95 % band of a ${anees.runs}-run mean`, stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
       { label: '95 % band, upper end', stroke: CHI2_STROKE, width: 1.5, spanGaps: true, points: { show: false } },
