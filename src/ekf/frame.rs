@@ -24,7 +24,8 @@ pub enum MeasurementStatus {
     Unpredictable,
     /// Not in the state before this frame: used to initialise a new feature.
     Initialised,
-    /// Not in the state and not initialised (the state is full or enough are measured).
+    /// Not in the state and not initialised (the state is full, enough are measured, or the lens
+    /// model cannot undistort its pixel).
     Ignored,
 }
 

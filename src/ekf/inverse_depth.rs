@@ -82,15 +82,16 @@ pub struct NewFeature {
 }
 
 /// Initialises an inverse-depth feature from the distorted pixel `pixel` seen by a camera at
-/// `position` with orientation `rotation` (world_from_camera), at inverse depth `rho0`.
+/// `position` with orientation `rotation` (world_from_camera), at inverse depth `rho0`; `None`
+/// when the camera cannot undistort the pixel ([`Camera::unproject`]).
 pub fn initialise(
     camera: &Camera,
     position: &Vector3<f64>,
     rotation: Quat,
     pixel: &Vector2<f64>,
     rho0: f64,
-) -> NewFeature {
-    let (h_c, dhc_dpixel) = camera.unproject_with_jacobian(pixel);
+) -> Option<NewFeature> {
+    let (h_c, dhc_dpixel) = camera.unproject_with_jacobian(pixel)?;
     let r_wc = rotation.to_rotation_matrix();
     let h = r_wc * h_c;
     let (theta, phi) = azimuth_elevation(&h);
@@ -117,7 +118,7 @@ pub fn initialise(
     d_measurement.fixed_view_mut::<1, 2>(3, 0).copy_from(&(dtheta_dh * dh_dpixel));
     d_measurement.fixed_view_mut::<1, 2>(4, 0).copy_from(&(dphi_dh * dh_dpixel));
     d_measurement[(5, 2)] = 1.0;
-    NewFeature { y, d_camera, d_measurement }
+    Some(NewFeature { y, d_camera, d_measurement })
 }
 
 /// The linearity index `L = 4 σ_d |cos α| / ‖p − r‖` of Civera et al. (2008, eq. 14 and §VI),
@@ -163,6 +164,25 @@ mod tests {
         }
     }
 
+    /// EuRoC MAV's cam0, radial-tangential.
+    fn euroc_camera() -> Camera {
+        Camera {
+            width: 752,
+            height: 480,
+            fx: 458.654,
+            fy: 457.296,
+            cx: 367.215,
+            cy: 248.375,
+            distortion: Distortion::RadialTangential {
+                k1: -0.28340811,
+                k2: 0.07395907,
+                p1: 0.00019359,
+                p2: 1.76187114e-05,
+                k3: 0.0,
+            },
+        }
+    }
+
     #[test]
     fn direction_is_unit_and_its_derivatives_match() {
         let (t, p) = (0.7, -0.3);
@@ -198,40 +218,51 @@ mod tests {
 
     #[test]
     fn initialisation_points_the_ray_through_the_pixel() {
-        let cam = s3_camera();
-        let position = Vector3::new(0.2, 0.1, -0.3);
-        let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
-        let pixel = Vector2::new(100.0, 350.0);
-        let f = initialise(&cam, &position, rotation, &pixel, 0.25);
-        // The point at depth 1/ρ along the ray projects back onto the pixel.
-        let p = to_xyz(&f.y);
-        let pose = crate::geometry::Pose::new(position, rotation);
-        let back = cam.project(&pose.camera_from_world(&p)).unwrap();
-        assert!((back - pixel).norm() < 1e-9, "{back} vs {pixel}");
-        assert!(((p - position).norm() - 4.0).abs() < 1e-12);
+        for cam in [s3_camera(), euroc_camera()] {
+            let position = Vector3::new(0.2, 0.1, -0.3);
+            let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
+            let pixel = Vector2::new(100.0, 350.0);
+            let f = initialise(&cam, &position, rotation, &pixel, 0.25).unwrap();
+            // The point at depth 1/ρ along the ray projects back onto the pixel.
+            let p = to_xyz(&f.y);
+            let pose = crate::geometry::Pose::new(position, rotation);
+            let back = cam.project(&pose.camera_from_world(&p)).unwrap();
+            assert!((back - pixel).norm() < 1e-9, "{back} vs {pixel}");
+            assert!(((p - position).norm() - 4.0).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn initialisation_refuses_a_pixel_the_lens_cannot_undistort() {
+        // Beyond the peak of r (1 − r²) (normalised radius 0.385) no ray distorts to the pixel.
+        let mut cam = euroc_camera();
+        cam.distortion = Distortion::RadialTangential { k1: -1.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0 };
+        let pixel = Vector2::new(cam.cx + 0.5 * cam.fx, cam.cy);
+        assert_eq!(initialise(&cam, &Vector3::zeros(), Quat::IDENTITY, &pixel, 0.25), None);
     }
 
     #[test]
     fn initialisation_jacobians_match_finite_differences() {
-        let cam = s3_camera();
-        let position = Vector3::new(0.2, 0.1, -0.3);
-        let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
-        let pixel = Vector2::new(100.0, 350.0);
-        let f = initialise(&cam, &position, rotation, &pixel, 0.25);
-        let mut x0 = DVector::zeros(7);
-        x0.rows_mut(0, 3).copy_from(&position);
-        x0.rows_mut(3, 4).copy_from(&rotation.to_vector());
-        let num_c = numeric_jacobian(&x0, |x| {
-            let q = Quat::new(x[3], x[4], x[5], x[6]);
-            let y = initialise(&cam, &Vector3::new(x[0], x[1], x[2]), q, &pixel, 0.25).y;
-            DVector::from_column_slice(y.as_slice())
-        });
-        assert_jacobian(&f.d_camera, &num_c, 1e-6);
-        let num_z = numeric_jacobian(&DVector::from_column_slice(&[pixel.x, pixel.y, 0.25]), |z| {
-            let y = initialise(&cam, &position, rotation, &Vector2::new(z[0], z[1]), z[2]).y;
-            DVector::from_column_slice(y.as_slice())
-        });
-        assert_jacobian(&f.d_measurement, &num_z, 1e-6);
+        for cam in [s3_camera(), euroc_camera()] {
+            let position = Vector3::new(0.2, 0.1, -0.3);
+            let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
+            let pixel = Vector2::new(100.0, 350.0);
+            let f = initialise(&cam, &position, rotation, &pixel, 0.25).unwrap();
+            let mut x0 = DVector::zeros(7);
+            x0.rows_mut(0, 3).copy_from(&position);
+            x0.rows_mut(3, 4).copy_from(&rotation.to_vector());
+            let num_c = numeric_jacobian(&x0, |x| {
+                let q = Quat::new(x[3], x[4], x[5], x[6]);
+                let y = initialise(&cam, &Vector3::new(x[0], x[1], x[2]), q, &pixel, 0.25).unwrap().y;
+                DVector::from_column_slice(y.as_slice())
+            });
+            assert_jacobian(&f.d_camera, &num_c, 1e-6);
+            let num_z = numeric_jacobian(&DVector::from_column_slice(&[pixel.x, pixel.y, 0.25]), |z| {
+                let y = initialise(&cam, &position, rotation, &Vector2::new(z[0], z[1]), z[2]).unwrap().y;
+                DVector::from_column_slice(y.as_slice())
+            });
+            assert_jacobian(&f.d_measurement, &num_z, 1e-6);
+        }
     }
 
     #[test]

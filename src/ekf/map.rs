@@ -172,9 +172,13 @@ impl Slam {
             let best = (0..GRID * GRID).filter(|&i| !per_cell[i].is_empty()).min_by_key(|&i| (occupancy[i], i));
             let Some(i) = best else { break };
             let k = per_cell[i].pop().expect("the cell has candidates");
-            occupancy[i] += 1;
             let o = &observations[k];
-            let f = initialise(&self.camera, &c.position, c.rotation, &Vector2::new(o.u, o.v), rho0);
+            // A pixel the lens model cannot undistort (far outside the image) gives no ray.
+            let Some(f) = initialise(&self.camera, &c.position, c.rotation, &Vector2::new(o.u, o.v), rho0) else {
+                infos[k].status = MeasurementStatus::Ignored;
+                continue;
+            };
+            occupancy[i] += 1;
             chosen.push((o.feature, f));
             infos[k].status = MeasurementStatus::Initialised;
         }

@@ -172,6 +172,25 @@ mod tests {
         }
     }
 
+    /// EuRoC MAV's cam0, radial-tangential.
+    fn euroc_camera() -> Camera {
+        Camera {
+            width: 752,
+            height: 480,
+            fx: 458.654,
+            fy: 457.296,
+            cx: 367.215,
+            cy: 248.375,
+            distortion: Distortion::RadialTangential {
+                k1: -0.28340811,
+                k2: 0.07395907,
+                p1: 0.00019359,
+                p2: 1.76187114e-05,
+                k3: 0.0,
+            },
+        }
+    }
+
     fn pose() -> (Vector3<f64>, Quat) {
         // Looking roughly along world +x from near the origin.
         let r = crate::geometry::look_at(&Vector3::new(0.1, -0.2, 1.0), &Vector3::new(5.0, 0.5, 1.3), &Vector3::z())
@@ -179,21 +198,20 @@ mod tests {
         (Vector3::new(0.1, -0.2, 1.0), Quat::from_rotation_matrix(&r))
     }
 
-    fn check(kind: Parametrization, y: &[f64]) {
-        let cam = camera();
+    fn check(cam: &Camera, kind: Parametrization, y: &[f64]) {
         let (r, q) = pose();
-        let pred = predict(&cam, kind, y, &r, q).unwrap();
+        let pred = predict(cam, kind, y, &r, q).unwrap();
         let mut x0 = DVector::zeros(7);
         x0.rows_mut(0, 3).copy_from(&r);
         x0.rows_mut(3, 4).copy_from(&q.to_vector());
         let num_c = numeric_jacobian(&x0, |x| {
-            let p = predict(&cam, kind, y, &Vector3::new(x[0], x[1], x[2]), Quat::new(x[3], x[4], x[5], x[6])).unwrap();
+            let p = predict(cam, kind, y, &Vector3::new(x[0], x[1], x[2]), Quat::new(x[3], x[4], x[5], x[6])).unwrap();
             DVector::from_column_slice(p.pixel.as_slice())
         });
         assert_jacobian(&pred.d_camera, &num_c, 1e-6);
         let d = kind.dim();
         let num_y = numeric_jacobian(&DVector::from_column_slice(y), |v| {
-            DVector::from_column_slice(predict(&cam, kind, v.as_slice(), &r, q).unwrap().pixel.as_slice())
+            DVector::from_column_slice(predict(cam, kind, v.as_slice(), &r, q).unwrap().pixel.as_slice())
         });
         assert_jacobian(&pred.d_feature.columns(0, d), &num_y, 1e-6);
     }
@@ -201,11 +219,13 @@ mod tests {
     #[test]
     fn inverse_depth_measurement_jacobians_match_finite_differences() {
         let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &Vector3::new(4.0, 1.0, 0.6));
-        check(Parametrization::InverseDepth, y.as_slice());
-        // Nearly at infinity.
-        let mut far = y;
-        far[5] = 1e-6;
-        check(Parametrization::InverseDepth, far.as_slice());
+        for cam in [camera(), euroc_camera()] {
+            check(&cam, Parametrization::InverseDepth, y.as_slice());
+            // Nearly at infinity.
+            let mut far = y;
+            far[5] = 1e-6;
+            check(&cam, Parametrization::InverseDepth, far.as_slice());
+        }
     }
 
     #[test]
@@ -282,20 +302,23 @@ mod tests {
 
     #[test]
     fn xyz_measurement_jacobians_match_finite_differences() {
-        check(Parametrization::Xyz, &[4.0, 1.0, 0.6]);
+        for cam in [camera(), euroc_camera()] {
+            check(&cam, Parametrization::Xyz, &[4.0, 1.0, 0.6]);
+        }
     }
 
     #[test]
     fn both_parametrisations_predict_the_true_pixel() {
-        let cam = camera();
-        let (r, q) = pose();
-        let p = Vector3::new(4.0, 1.0, 0.6);
-        let truth = cam.project(&Pose::new(r, q).camera_from_world(&p)).unwrap();
-        let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &p);
-        assert!((to_xyz(&y) - p).norm() < 1e-12);
-        let a = predict(&cam, Parametrization::InverseDepth, y.as_slice(), &r, q).unwrap().pixel;
-        let b = predict(&cam, Parametrization::Xyz, p.as_slice(), &r, q).unwrap().pixel;
-        assert!((a - truth).norm() < 1e-9 && (b - truth).norm() < 1e-9, "{a} {b} {truth}");
+        for cam in [camera(), euroc_camera()] {
+            let (r, q) = pose();
+            let p = Vector3::new(4.0, 1.0, 0.6);
+            let truth = cam.project(&Pose::new(r, q).camera_from_world(&p)).unwrap();
+            let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &p);
+            assert!((to_xyz(&y) - p).norm() < 1e-12);
+            let a = predict(&cam, Parametrization::InverseDepth, y.as_slice(), &r, q).unwrap().pixel;
+            let b = predict(&cam, Parametrization::Xyz, p.as_slice(), &r, q).unwrap().pixel;
+            assert!((a - truth).norm() < 1e-9 && (b - truth).norm() < 1e-9, "{a} {b} {truth}");
+        }
     }
 
     #[test]

@@ -170,7 +170,7 @@ mod tests {
             let new: Vec<_> = ids
                 .iter()
                 .zip([(100.0, 200.0), (400.0, 350.0)])
-                .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3)))
+                .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3).unwrap()))
                 .collect();
             s.add_features(&new, 1.0, &crate::ekf::state::DepthPrior::Independent { variance: 0.25 }, 0);
         };
@@ -265,7 +265,7 @@ mod tests {
             let new: Vec<_> = ids
                 .iter()
                 .zip(pixels)
-                .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), rho)))
+                .map(|(&id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), rho).unwrap()))
                 .collect();
             s.add_features(&new, 1.0, &prior, 0);
         };

@@ -1,4 +1,4 @@
-//! The pinhole camera `x = K [R|T] X` with optional radial distortion, its projection (which says
+//! The pinhole camera `x = K [R|T] X` with optional lens distortion, its projection (which says
 //! why it rejects a point), back-projection, and their analytic Jacobians.
 //!
 //! `K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]]` in pixels. A point `p` in camera coordinates (x right,
@@ -6,7 +6,7 @@
 //! distorts ([`Distortion`]). Pixel `(0, 0)` is the top-left corner of the top-left pixel; a
 //! pixel is inside the image when `0 ≤ u < width` and `0 ≤ v < height`.
 
-use super::distortion::Distortion;
+use super::distortion::{Distortion, Intrinsics};
 use super::pose::Pose;
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
@@ -70,6 +70,11 @@ impl Camera {
         Vector2::new(self.cx, self.cy)
     }
 
+    /// The focal lengths and principal point, as the distortion models take them.
+    pub fn intrinsics(&self) -> Intrinsics {
+        Intrinsics { f: Vector2::new(self.fx, self.fy), c: self.principal_point() }
+    }
+
     /// Whether a pixel is inside the image, `0 ≤ u < width` and `0 ≤ v < height`.
     pub fn contains(&self, pixel: &Vector2<f64>) -> bool {
         pixel.x >= 0.0 && pixel.x < self.width as f64 && pixel.y >= 0.0 && pixel.y < self.height as f64
@@ -81,7 +86,7 @@ impl Camera {
     /// (as the inverse-depth measurement model uses).
     pub fn project_unbounded(&self, p_camera: &Vector3<f64>) -> Result<Vector2<f64>, ProjectionReject> {
         let ideal = self.project_ideal(p_camera)?;
-        self.distortion.distort(&self.principal_point(), &ideal).ok_or(ProjectionReject::BeyondDistortionRange)
+        self.distortion.distort(&self.intrinsics(), &ideal).ok_or(ProjectionReject::BeyondDistortionRange)
     }
 
     /// The distorted pixel of a point in camera coordinates, rejecting points behind the camera
@@ -117,7 +122,7 @@ impl Camera {
             Matrix2x3::new(self.fx / z, 0.0, -self.fx * x / (z * z), 0.0, self.fy / z, -self.fy * y / (z * z));
         let (pixel, j_distort) = self
             .distortion
-            .distort_with_jacobian(&self.principal_point(), &ideal)
+            .distort_with_jacobian(&self.intrinsics(), &ideal)
             .ok_or(ProjectionReject::BeyondDistortionRange)?;
         Ok((pixel, j_distort * j_ideal))
     }
@@ -130,22 +135,28 @@ impl Camera {
         Ok(Vector2::new(self.cx + self.fx * p_camera.x / p_camera.z, self.cy + self.fy * p_camera.y / p_camera.z))
     }
 
-    /// The undistorted pixel of a distorted (measured) one.
-    pub fn undistort(&self, pixel: &Vector2<f64>) -> Vector2<f64> {
-        self.distortion.undistort(&self.principal_point(), pixel)
+    /// The undistorted pixel of a distorted (measured) one; `None` where the distortion model
+    /// cannot undistort it ([`Distortion::undistort`]: far outside the image).
+    pub fn undistort(&self, pixel: &Vector2<f64>) -> Option<Vector2<f64>> {
+        self.distortion.undistort(&self.intrinsics(), pixel)
     }
 
-    /// The ray through a measured (distorted) pixel, in camera coordinates with `z = 1`.
-    pub fn unproject(&self, pixel: &Vector2<f64>) -> Vector3<f64> {
-        let u = self.undistort(pixel);
-        Vector3::new((u.x - self.cx) / self.fx, (u.y - self.cy) / self.fy, 1.0)
+    /// The ray through a measured (distorted) pixel, in camera coordinates with `z = 1`; `None`
+    /// where [`Camera::undistort`] is.
+    pub fn unproject(&self, pixel: &Vector2<f64>) -> Option<Vector3<f64>> {
+        self.undistort(pixel).map(|u| self.ray(&u))
     }
 
     /// [`Camera::unproject`] and its Jacobian `∂ ray / ∂ pixel` (3×2).
-    pub fn unproject_with_jacobian(&self, pixel: &Vector2<f64>) -> (Vector3<f64>, Matrix3x2<f64>) {
-        let j_undistort: Matrix2<f64> = self.distortion.undistort_jacobian(&self.principal_point(), pixel);
+    pub fn unproject_with_jacobian(&self, pixel: &Vector2<f64>) -> Option<(Vector3<f64>, Matrix3x2<f64>)> {
+        let (u, j_undistort): (_, Matrix2<f64>) = self.distortion.undistort_with_jacobian(&self.intrinsics(), pixel)?;
         let j_ray = Matrix3x2::new(1.0 / self.fx, 0.0, 0.0, 1.0 / self.fy, 0.0, 0.0);
-        (self.unproject(pixel), j_ray * j_undistort)
+        Some((self.ray(&u), j_ray * j_undistort))
+    }
+
+    /// The ray `((u − cx)/fx, (v − cy)/fy, 1)` through an undistorted pixel.
+    fn ray(&self, undistorted: &Vector2<f64>) -> Vector3<f64> {
+        Vector3::new((undistorted.x - self.cx) / self.fx, (undistorted.y - self.cy) / self.fy, 1.0)
     }
 }
 
@@ -164,6 +175,25 @@ mod tests {
             cx: 308.649_343_121_753_36,
             cy: 236.536_005_491_807_3,
             distortion: Distortion::Civera { k1: -7.613e-3, k2: 9.388e-4, dx: 0.00702161875, dy: 0.007027222916667 },
+        }
+    }
+
+    /// EuRoC MAV's cam0, radial-tangential.
+    fn euroc_camera() -> Camera {
+        Camera {
+            width: 752,
+            height: 480,
+            fx: 458.654,
+            fy: 457.296,
+            cx: 367.215,
+            cy: 248.375,
+            distortion: Distortion::RadialTangential {
+                k1: -0.28340811,
+                k2: 0.07395907,
+                p1: 0.00019359,
+                p2: 1.76187114e-05,
+                k3: 0.0,
+            },
         }
     }
 
@@ -205,7 +235,7 @@ mod tests {
 
     #[test]
     fn projection_jacobian_matches_finite_differences() {
-        for cam in [Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0), s3_camera()] {
+        for cam in [Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0), s3_camera(), euroc_camera()] {
             for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-1.0, 0.7, 1.5), Vector3::new(0.0, 0.0, 3.0)] {
                 let (_, j) = cam.project_with_jacobian(&p).unwrap();
                 let num = numeric_jacobian(&DVector::from_column_slice(p.as_slice()), |v| {
@@ -220,22 +250,25 @@ mod tests {
 
     #[test]
     fn unproject_inverts_project() {
-        let cam = s3_camera();
-        for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-0.8, 0.6, 1.5)] {
-            let px = cam.project(&p).unwrap();
-            let ray = cam.unproject(&px);
-            assert!((ray - p / p.z).norm() < 1e-10, "{ray} vs {}", p / p.z);
+        for cam in [s3_camera(), euroc_camera()] {
+            for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-0.8, 0.6, 1.5)] {
+                let px = cam.project(&p).unwrap();
+                let ray = cam.unproject(&px).unwrap();
+                assert!((ray - p / p.z).norm() < 1e-10, "{ray} vs {}", p / p.z);
+            }
         }
     }
 
     #[test]
     fn unproject_jacobian_matches_finite_differences() {
-        let cam = s3_camera();
-        let px = Vector2::new(100.0, 400.0);
-        let (_, j) = cam.unproject_with_jacobian(&px);
-        let num = numeric_jacobian(&DVector::from_column_slice(px.as_slice()), |v| {
-            DVector::from_column_slice(cam.unproject(&Vector2::new(v[0], v[1])).as_slice())
-        });
-        assert_jacobian(&j, &num, 1e-6);
+        for cam in [s3_camera(), euroc_camera()] {
+            let px = Vector2::new(100.0, 400.0);
+            let (ray, j) = cam.unproject_with_jacobian(&px).unwrap();
+            assert_eq!(Some(ray), cam.unproject(&px));
+            let num = numeric_jacobian(&DVector::from_column_slice(px.as_slice()), |v| {
+                DVector::from_column_slice(cam.unproject(&Vector2::new(v[0], v[1])).unwrap().as_slice())
+            });
+            assert_jacobian(&j, &num, 1e-6);
+        }
     }
 }

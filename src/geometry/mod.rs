@@ -10,6 +10,6 @@ pub use camera::{Camera, MIN_DEPTH, ProjectionReject};
 /// Coordinates (points, camera positions, look-at targets) are at most this, in metres, in every
 /// file read: beyond it squares of distances and errors lose their precision and then overflow.
 pub const MAX_COORDINATE: f64 = 1e6;
-pub use distortion::Distortion;
+pub use distortion::{Distortion, Intrinsics};
 pub use pose::{LookAtError, Pose, look_at};
 pub use quaternion::Quat;

@@ -346,23 +346,25 @@ impl Tracker {
 
 /// Drops the tracks whose motion in undistorted pixels differs from the median motion (per
 /// component) by more than `gate` pixels. Each entry is a track and its previous position.
-/// Fewer than 5 tracks give no reliable median: then nothing is dropped.
+/// Fewer than 5 tracks give no reliable median: then nothing is dropped. A track whose pixels the
+/// lens model cannot undistort (never inside the image of a validated camera) is dropped.
 fn gate_undistorted(kept: &mut Vec<(Live, (f32, f32))>, camera: &Camera, gate: f64) {
-    if kept.len() < 5 {
+    let px = |p: (f32, f32)| Vector2::new(f64::from(p.0), f64::from(p.1));
+    let flows: Vec<Option<Vector2<f64>>> =
+        kept.iter().map(|(l, prev)| Some(camera.undistort(&px(l.pos))? - camera.undistort(&px(*prev))?)).collect();
+    let known: Vec<Vector2<f64>> = flows.iter().flatten().copied().collect();
+    if known.len() < 5 {
         return;
     }
-    let px = |p: (f32, f32)| Vector2::new(f64::from(p.0), f64::from(p.1));
-    let flows: Vec<Vector2<f64>> =
-        kept.iter().map(|(l, prev)| camera.undistort(&px(l.pos)) - camera.undistort(&px(*prev))).collect();
     let median = |mut xs: Vec<f64>| {
         xs.sort_by(f64::total_cmp);
         let n = xs.len();
         if n % 2 == 1 { xs[n / 2] } else { 0.5 * (xs[n / 2 - 1] + xs[n / 2]) }
     };
-    let m = Vector2::new(median(flows.iter().map(|f| f.x).collect()), median(flows.iter().map(|f| f.y).collect()));
+    let m = Vector2::new(median(known.iter().map(|f| f.x).collect()), median(known.iter().map(|f| f.y).collect()));
     let mut i = 0;
     kept.retain(|_| {
-        let keep = (flows[i] - m).norm() <= gate;
+        let keep = flows[i].is_some_and(|f| (f - m).norm() <= gate);
         i += 1;
         keep
     });

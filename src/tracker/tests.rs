@@ -144,6 +144,49 @@ fn the_undistorted_gate_drops_a_track_that_moves_against_the_rest() {
 }
 
 #[test]
+fn the_undistorted_gate_sees_through_a_radial_tangential_lens() {
+    // EuRoC's cam0: the same motion in undistorted pixels, (6, 0), is 4–6 px in the image (barrel
+    // distortion shrinks it towards the corners), and one track moves (6, 3) instead.
+    let camera = Camera {
+        width: 752,
+        height: 480,
+        fx: 458.654,
+        fy: 457.296,
+        cx: 367.215,
+        cy: 248.375,
+        distortion: crate::geometry::Distortion::RadialTangential {
+            k1: -0.28340811,
+            k2: 0.07395907,
+            p1: 0.00019359,
+            p2: 1.76187114e-05,
+            k3: 0.0,
+        },
+    };
+    let image = |p: Vector2<f64>| {
+        let d = camera.distortion.distort(&camera.intrinsics(), &p).unwrap();
+        (d.x as f32, d.y as f32)
+    };
+    let starts =
+        [(-150.0, -90.0), (0.0, 0.0), (890.0, 560.0), (40.0, 500.0), (700.0, -60.0), (367.0, 248.0), (200.0, 100.0)];
+    let mut kept: Vec<(Live, (f32, f32))> = starts
+        .iter()
+        .enumerate()
+        .map(|(i, &(u, v))| {
+            let p = Vector2::new(u, v);
+            (Live { id: i as u32, pos: image(p + Vector2::new(6.0, 0.0)) }, image(p))
+        })
+        .collect();
+    let p = Vector2::new(500.0, 300.0);
+    kept.push((Live { id: 7, pos: image(p + Vector2::new(6.0, 3.0)) }, image(p)));
+    let mut without_lens = kept.clone();
+    gate_undistorted(&mut kept, &camera, 1.0);
+    assert_eq!(kept.iter().map(|(l, _)| l.id).collect::<Vec<_>>(), (0..7).collect::<Vec<_>>());
+    // In raw pixels the corners' motion looks wrong too.
+    gate_undistorted(&mut without_lens, &Camera { distortion: crate::geometry::Distortion::None, ..camera }, 1.0);
+    assert!(without_lens.len() < 7, "{} kept", without_lens.len());
+}
+
+#[test]
 fn bad_sizes_and_lengths_are_errors() {
     let c = TrackerConfig::default();
     assert!(matches!(Tracker::new(c.clone(), 0, 10, None), Err(TrackerError::BadSize { .. })));

@@ -37,7 +37,7 @@ fn state_with_features() -> State {
     let c = s.camera();
     let new: Vec<(u32, NewFeature)> = [(10, (100.0, 200.0)), (11, (400.0, 50.0)), (12, (320.0, 400.0))]
         .iter()
-        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3)))
+        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.3).unwrap()))
         .collect();
     s.add_features(&new, 1.0, &crate::ekf::state::DepthPrior::Independent { variance: 0.25 }, 0);
     s.predict(1.0 / 30.0, 1.0, 1.0);
@@ -61,7 +61,7 @@ fn added_features_have_the_augmented_covariance_of_the_dense_formula() {
     let mut dense = State::new(&camera_state(), &p0);
     let cam = Camera::pinhole(640, 480, 500.0, 500.0, 320.0, 240.0);
     let c = dense.camera();
-    let f = initialise(&cam, &c.position, c.rotation, &Vector2::new(100.0, 200.0), 0.3);
+    let f = initialise(&cam, &c.position, c.rotation, &Vector2::new(100.0, 200.0), 0.3).unwrap();
     let mut j = DMatrix::zeros(19, 13);
     j.view_mut((0, 0), (13, 13)).fill_with_identity();
     j.view_mut((13, 0), (6, 7)).copy_from(&f.d_camera);
@@ -118,7 +118,7 @@ fn a_shared_depth_prior_correlates_the_features_added_together() {
     let c = s.camera();
     let new: Vec<(u32, NewFeature)> = [(20, (200.0, 300.0)), (21, (500.0, 100.0))]
         .iter()
-        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.1)))
+        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), 0.1).unwrap()))
         .collect();
     let (variance, shared) = (0.0025, 0.25);
     let mut independent = s.clone();
@@ -147,7 +147,7 @@ fn a_relative_depth_prior_augments_like_the_dense_formula() {
     let c = s.camera();
     let new: Vec<(u32, NewFeature)> = [(20, (200.0, 300.0)), (21, (500.0, 100.0))]
         .iter()
-        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), mean)))
+        .map(|&(id, (u, v))| (id, initialise(&cam, &c.position, c.rotation, &Vector2::new(u, v), mean).unwrap()))
         .collect();
     let n = s.dim();
     let mut j = DMatrix::zeros(n + 12, n);
