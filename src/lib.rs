@@ -4,6 +4,7 @@
 //!
 //! | module | what it is for |
 //! |---|---|
+//! | [`dataset`] | TUM RGB-D and EuRoC folders: frame lists, truths by time, YAML calibrations |
 //! | [`ekf`] | the filter: state, prediction, measurement, update, feature management |
 //! | [`experiment`] | sweeps over parameters × seeds: tidy CSV, per-frame series, SVG plots |
 //! | [`geometry`] | quaternions, poses, look-at, the pinhole camera with distortion, Jacobians |
@@ -24,6 +25,7 @@
 // `!(x > 0.0)` is how this crate rejects NaN together with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod dataset;
 pub mod ekf;
 pub mod experiment;
 pub mod formats;

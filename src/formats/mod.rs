@@ -21,14 +21,14 @@ impl FormatError {
 }
 
 /// The whitespace-separated fields of a line without its `#` comment; `None` for a blank line.
-fn data_fields(line: &str) -> Option<Vec<&str>> {
+pub(crate) fn data_fields(line: &str) -> Option<Vec<&str>> {
     let content = line.split('#').next().unwrap_or("");
     let fields: Vec<&str> = content.split_whitespace().collect();
     (!fields.is_empty()).then_some(fields)
 }
 
 /// A finite number, or a message naming the field.
-fn parse_finite(name: &str, text: &str) -> Result<f64, String> {
+pub(crate) fn parse_finite(name: &str, text: &str) -> Result<f64, String> {
     let shown = crate::json::clip(text, 40);
     let v: f64 = text.parse().map_err(|_| format!("{name}: expected a number, found `{shown}`"))?;
     if v.is_finite() { Ok(v) } else { Err(format!("{name}: `{shown}` is not finite")) }

@@ -166,10 +166,16 @@ pub fn run(
 
 /// The trajectory of report lines, timestamped `frame / fps`.
 pub fn trajectory_of(per_frame: &[FrameReport], fps: f64) -> Vec<StampedPose> {
+    trajectory_at(per_frame, |frame| f64::from(frame) / fps)
+}
+
+/// The trajectory of report lines, each frame timestamped by `timestamp_of(frame)` (seconds): a
+/// dataset's own image times ([`crate::dataset::FrameClock::timestamp_of`]).
+pub fn trajectory_at(per_frame: &[FrameReport], timestamp_of: impl Fn(u32) -> f64) -> Vec<StampedPose> {
     per_frame
         .iter()
         .map(|f| StampedPose {
-            timestamp: f64::from(f.frame) / fps,
+            timestamp: timestamp_of(f.frame),
             pose: Pose::new(f.position.into(), crate::geometry::Quat::from_array(f.rotation)),
         })
         .collect()

@@ -64,21 +64,36 @@ pub enum Command {
         pixel_std: f64,
     },
     /// Track features through frames (a folder of PNG or JPEG files, in name order, or the files
-    /// given): Shi-Tomasi corners followed by pyramidal Lucas-Kanade; writes a track file.
+    /// given; or a TUM RGB-D or EuRoC ASL dataset folder, with its timestamps, calibration and
+    /// truth): Shi-Tomasi corners followed by pyramidal Lucas-Kanade; writes a track file.
     Track {
-        /// A folder (its .png, .jpg and .jpeg files, by name, are frames 0, 1, …) or the frames' files in order.
+        /// A folder (its .png, .jpg and .jpeg files, by name, are frames 0, 1, …), a dataset folder
+        /// (TUM RGB-D: rgb.txt; EuRoC ASL: mav0/cam0/data.csv; frames numbered by their timestamps),
+        /// or the frames' files in order.
         #[arg(required = true, value_name = "IMAGES")]
         images: Vec<PathBuf>,
         /// Output: the tracks, `frame feature dim value` per line (distorted pixels).
         #[arg(long, value_name = "TRACKS.txt")]
         out: PathBuf,
         /// The config: its "tracker" section (default parameters without one) and its camera
-        /// (the images' size, the undistorted gate, and the filter with --run).
+        /// (the images' size, the undistorted gate, and the filter with --run); or a YAML
+        /// calibration (EuRoC sensor.yaml, Kalibr camchain, OpenCV/ROS). Default: a dataset
+        /// folder's own (EuRoC's cam0/sensor.yaml).
         #[arg(long, value_name = "CONFIG.json")]
         config: Option<PathBuf>,
-        /// Then run the filter on the tracks, as `monoslam run` (needs --config).
-        #[arg(long, requires = "config")]
+        /// Output: a dataset folder's truth, the camera's pose at each frame's timestamp (TUM;
+        /// interpolated between poses within 20 ms, else the nearest within 20 ms), for evo.
+        #[arg(long, value_name = "TRUTH.tum")]
+        truth_out: Option<PathBuf>,
+        /// Then run the filter on the tracks, as `monoslam run` (needs the camera: --config or a
+        /// dataset's calibration); a dataset's truth scores it.
+        #[arg(long)]
         run: bool,
+        /// With --run on a dataset with a truth: start from the truth's first pose and velocities
+        /// (without it the filter starts at the truth's first pose, its world frame, with the
+        /// config's velocities).
+        #[arg(long, requires = "run")]
+        init_from_truth: bool,
         /// With --run: filter parameters that replace those of the config, field by field.
         #[arg(long, value_name = "FILTER.json", requires = "run")]
         filter: Option<PathBuf>,

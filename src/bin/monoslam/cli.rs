@@ -51,16 +51,28 @@ pub fn main() -> ExitCode {
                 })
             }
         }
-        Command::Track { images, out, config, run, filter, report, trajectory, map, map_all } => {
-            crate::track_cmd::cmd_track(&crate::track_cmd::TrackArgs {
-                images: &images,
-                out: &out,
-                config: config.as_deref(),
-                filter: filter.as_deref(),
-                run,
-                run_outputs: RunOutputs { report, trajectory, map, map_all },
-            })
-        }
+        Command::Track {
+            images,
+            out,
+            config,
+            truth_out,
+            run,
+            init_from_truth,
+            filter,
+            report,
+            trajectory,
+            map,
+            map_all,
+        } => crate::track_cmd::cmd_track(&crate::track_cmd::TrackArgs {
+            images: &images,
+            out: &out,
+            config: config.as_deref(),
+            filter: filter.as_deref(),
+            run,
+            truth_out: truth_out.as_deref(),
+            init_from_truth,
+            run_outputs: RunOutputs { report, trajectory, map, map_all },
+        }),
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
         Command::Run {
             tracks,

@@ -61,15 +61,20 @@ pub fn read_tracks(path: &Path) -> Result<Tracks, Failure> {
 }
 
 pub fn read_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
+    config_from_text(&path.display().to_string(), &read_text(path)?, filter)
+}
+
+/// A config from its JSON text (named `source` in errors) with the filter file's fields over it.
+pub fn config_from_text(source: &str, json: &str, filter: Option<&Path>) -> Result<Config, Failure> {
     let overrides = match filter {
         None => FilterSpec::default(),
         Some(f) => parse_filter_spec(&read_text(f)?).map_err(|e| bad_input(format!("{}: {e}", f.display())))?,
     };
-    Config::from_json_with(&read_text(path)?, &overrides).map_err(|e| {
+    Config::from_json_with(json, &overrides).map_err(|e| {
         // A bad value may come from either file; name both when there are two.
         let source = match filter {
-            Some(f) if e.key.starts_with("filter.") => format!("{} with {}", path.display(), f.display()),
-            _ => path.display().to_string(),
+            Some(f) if e.key.starts_with("filter.") => format!("{source} with {}", f.display()),
+            _ => source.to_string(),
         };
         bad_input(format!("{source}: {e}"))
     })

@@ -4,6 +4,7 @@
 use crate::io::{Failure, bad_input, read_config, read_points, read_tracks, read_truth};
 use crate::output::Outputs;
 use crate::summary;
+use monoslam::dataset::FrameClock;
 use monoslam::ekf::{Config, MapPoint};
 use monoslam::formats::tum::write_tum;
 use monoslam::run::writers::{map_text, report_json};
@@ -75,30 +76,25 @@ pub fn cmd_run(inputs: &RunInputs, paths: &RunOutputs) -> Result<(), Failure> {
     }
     let options =
         RunOptions { truth: truth.as_ref(), truth_points: points.as_deref(), init_from_truth: inputs.init_from_truth };
-    run_and_write_with(&inputs.tracks.display().to_string(), &tracks, &config, options, Outputs::default(), paths)
+    run_and_write_with(&inputs.tracks.display().to_string(), &tracks, &config, options, None, Outputs::default(), paths)
 }
 
-/// Runs the filter over `tracks` (named `source` in messages) without truth, then writes
-/// `outputs` and the run's outputs together, all or nothing, and prints the summary.
-pub fn run_and_write(
-    source: &str,
-    tracks: &Tracks,
-    config: &Config,
-    outputs: Outputs,
-    paths: &RunOutputs,
-) -> Result<(), Failure> {
-    run_and_write_with(source, tracks, config, RunOptions::default(), outputs, paths)
-}
-
-fn run_and_write_with(
+/// Runs the filter over `tracks` (named `source` in messages), then writes `outputs` and the
+/// run's outputs together, all or nothing, and prints the summary. With a dataset's `clock`, the
+/// estimated trajectory carries its images' timestamps (else `frame / fps`).
+pub fn run_and_write_with(
     source: &str,
     tracks: &Tracks,
     config: &Config,
     options: RunOptions,
+    clock: Option<&FrameClock>,
     mut outputs: Outputs,
     paths: &RunOutputs,
 ) -> Result<(), Failure> {
-    let out = run_pipeline(source, tracks, config, options)?;
+    let mut out = run_pipeline(source, tracks, config, options)?;
+    if let Some(clock) = clock {
+        out.trajectory = run::trajectory_at(&out.report.per_frame, |f| clock.timestamp_of(f));
+    }
     add_run_outputs(&mut outputs, &out, paths);
     let written = crate::output::commit(outputs)?;
     summary::print(source, &out);

@@ -1,10 +1,15 @@
 //! `monoslam track`: frames (PNG or JPEG) to a track file, with the library's tracker; `--run`
-//! goes on to the filter, as `monoslam run` does.
+//! goes on to the filter, as `monoslam run` does. A TUM RGB-D or EuRoC ASL folder
+//! (`crate::dataset_dir`) gives the frames' times, its calibration and its truth.
 
+use crate::dataset_dir::{Dataset, read_calibration, read_dataset};
 use crate::io::{Failure, bad_input, read_config};
 use crate::output::Outputs;
 use crate::run_cmd::RunOutputs;
+use monoslam::dataset::calibration::{Calibration, LensDistortion};
 use monoslam::ekf::Config;
+use monoslam::formats::tum::write_tum;
+use monoslam::run::RunOptions;
 use monoslam::spec::TrackerConfig;
 use monoslam::tracker::{self, Tracker};
 use monoslam::tracks::{Tracks, write_tracks};
@@ -19,6 +24,10 @@ pub struct TrackArgs<'a> {
     pub config: Option<&'a Path>,
     pub filter: Option<&'a Path>,
     pub run: bool,
+    /// Output: a dataset's truth at its frames' timestamps (TUM).
+    pub truth_out: Option<&'a Path>,
+    /// With --run: start from the dataset's truth (pose and velocities).
+    pub init_from_truth: bool,
     pub run_outputs: RunOutputs,
 }
 
@@ -72,9 +81,69 @@ fn decode(path: &Path) -> Result<image::GrayImage, Failure> {
     Ok(image.into_luma8())
 }
 
+/// The camera JSON of a calibration (its distortion in the camera file's terms).
+fn camera_json(c: &Calibration) -> String {
+    let distortion = match c.distortion {
+        LensDistortion::None => r#"{"model": "none"}"#.to_string(),
+        LensDistortion::RadialTangential { k1, k2, p1, p2, k3 } => {
+            let k3 = if k3 == 0.0 { String::new() } else { format!(r#", "k3": {k3:?}"#) };
+            format!(r#"{{"model": "radtan", "k1": {k1:?}, "k2": {k2:?}, "p1": {p1:?}, "p2": {p2:?}{k3}}}"#)
+        }
+    };
+    format!(
+        r#"{{"width": {}, "height": {}, "fx": {:?}, "fy": {:?}, "cx": {:?}, "cy": {:?}, "distortion": {distortion}}}"#,
+        c.width, c.height, c.fx, c.fy, c.cx, c.cy
+    )
+}
+
+/// A config from a YAML calibration: its camera, the default filter and tracker (with `--filter`'s
+/// fields over them).
+fn config_from_calibration(path: &Path, c: &Calibration, filter: Option<&Path>) -> Result<Config, Failure> {
+    let json = format!(r#"{{"camera": {}}}"#, camera_json(c));
+    crate::io::config_from_text(&path.display().to_string(), &json, filter)
+}
+
+/// `--config`: a JSON config (or scene), or a YAML calibration (`.yaml`, `.yml`).
+fn read_any_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if matches!(ext.as_deref(), Some("yaml" | "yml")) {
+        config_from_calibration(path, &read_calibration(path)?, filter)
+    } else {
+        read_config(path, filter)
+    }
+}
+
 pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
-    let config: Option<Config> = args.config.map(|c| read_config(c, args.filter)).transpose()?;
-    let frames = list_frames(args.images)?;
+    let dataset = match args.images {
+        [dir] if dir.is_dir() => read_dataset(dir)?,
+        _ => None,
+    };
+    if args.truth_out.is_some() && dataset.as_ref().is_none_or(|d| d.truth.is_none()) {
+        return Err(bad_input(match &dataset {
+            None => "--truth-out needs a dataset folder with a truth (TUM RGB-D: groundtruth.txt; EuRoC: mav0/state_groundtruth_estimate0/data.csv)".to_string(),
+            Some(d) => format!("--truth-out: the {} folder of {} has no truth", d.layout.name(), d.list.display()),
+        }));
+    }
+    let mut config: Option<Config> = match (args.config, &dataset) {
+        (Some(c), _) => Some(read_any_config(c, args.filter)?),
+        (None, Some(Dataset { calibration: Some((file, c)), .. })) => {
+            Some(config_from_calibration(file, c, args.filter)?)
+        }
+        _ => None,
+    };
+    if args.run && config.is_none() {
+        return Err(bad_input(
+            "--run needs the camera: --config CONFIG.json (or a YAML calibration), or a dataset folder with its own (EuRoC's cam0/sensor.yaml)",
+        ));
+    }
+    if let (Some(d), Some(c)) = (&dataset, &mut config) {
+        // The images' own times set the filter's Δt.
+        c.filter.fps = d.clock.fps;
+    }
+    let frames = match &dataset {
+        Some(d) => d.images.clone(),
+        None => list_frames(args.images)?,
+    };
     if frames.len() > u32::MAX as usize {
         return Err(bad_input("more frames than a track file numbers"));
     }
@@ -130,18 +199,71 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
         err!("\r\x1b[K");
     }
     let (tracker, _) = tracker.expect("at least one frame");
-    let tracks = tracker.tracks();
+    let tracks = match &dataset {
+        Some(d) => d.clock.renumber(&tracker.tracks()).map_err(|e| bad_input(e.to_string()))?,
+        None => tracker.tracks(),
+    };
     let mut outputs = Outputs::default();
     outputs.add(Some(args.out), write_tracks(&tracks));
+    if let Some(d) = &dataset {
+        outputs.add(args.truth_out, write_tum(&d.truth_trajectory()));
+    }
     print_summary(&frames, &tracker, &tracks, decode_s, track_s);
+    if let Some(d) = &dataset {
+        print_dataset(d);
+    }
     if !args.run {
         let written = crate::output::commit(outputs)?;
         outln!("wrote {}", written.join(", "));
         return Ok(());
     }
-    let config = config.expect("clap requires --config with --run");
+    let mut config = config.expect("checked above");
     let source = args.out.display().to_string();
-    crate::run_cmd::run_and_write(&source, &tracks, &config, outputs, &args.run_outputs)
+    let truth = dataset.as_ref().and_then(Dataset::run_truth);
+    if let Some(t) = &truth {
+        // The truth's world is the filter's: its first pose fixes the world frame (the gauge,
+        // known exactly in the filter), so that the raw error and the NEES compare like with
+        // like; the velocities, which carry the scale, stay the config's (--init-from-truth: the
+        // truth's).
+        let first = tracks.frame_range().map_or(0, |(f, _)| f);
+        match t.poses.get(&first) {
+            Some(p) => {
+                config.filter.initial_position = p.position;
+                config.filter.initial_rotation = p.world_from_camera;
+                outln!("  {:<19} the filter starts at the truth's pose of frame {first} (its world frame)", "start");
+            }
+            None => outln!(
+                "  {:<19} the truth has no pose at frame {first}: the filter starts at the config's pose, so only the aligned (SE(3), Sim(3)) errors compare like with like",
+                "start"
+            ),
+        }
+    } else if args.init_from_truth {
+        return Err(bad_input("--init-from-truth needs a dataset folder with a truth"));
+    }
+    let options = RunOptions { truth: truth.as_ref(), init_from_truth: args.init_from_truth, ..RunOptions::default() };
+    let clock = dataset.as_ref().map(|d| &d.clock);
+    crate::run_cmd::run_and_write_with(&source, &tracks, &config, options, clock, outputs, &args.run_outputs)
+}
+
+/// What a dataset folder gave: its layout, frame rate, dropped frames and truth.
+fn print_dataset(d: &Dataset) {
+    let c = &d.clock;
+    let last = c.frames[c.frames.len() - 1];
+    let dropped = last as usize + 1 - c.frames.len();
+    outln!(
+        "  {:<19} {} images listed in {}; {:.3} frames/s from their timestamps (the median interval), frames 0–{last} ({dropped} skipped)",
+        d.layout.name(),
+        c.frames.len(),
+        d.list.display(),
+        c.fps
+    );
+    if let Some((file, _)) = &d.calibration {
+        outln!("  {:<19} {}", "calibration", file.display());
+    }
+    if let Some((file, poses)) = &d.truth {
+        let with = poses.iter().filter(|p| p.is_some()).count();
+        outln!("  {:<19} {with} of {} images have a pose from {} (within 20 ms)", "truth", poses.len(), file.display());
+    }
 }
 
 fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_s: f64, track_s: f64) {
