@@ -1,4 +1,5 @@
 use super::*;
+use crate::geometry::Distortion;
 
 #[test]
 fn noise_and_corruption_are_read_without_the_rest() {
@@ -57,6 +58,25 @@ fn the_base_scene_is_valid_and_interpolates() {
 }
 
 #[test]
+fn a_radial_tangential_camera_is_read_with_k3_zero_when_absent() {
+    let euroc = serde_json::json!({"width": 752, "height": 480, "fx": 458.654, "fy": 457.296, "cx": 367.215,
+        "cy": 248.375, "distortion": {"model": "radtan", "k1": -0.28340811, "k2": 0.07395907, "p1": 0.00019359,
+        "p2": 1.76187114e-05}});
+    let scene = Scene::from_json(&with("/camera", euroc.clone())).unwrap();
+    let expected =
+        Distortion::RadialTangential { k1: -0.28340811, k2: 0.07395907, p1: 0.00019359, p2: 1.76187114e-05, k3: 0.0 };
+    assert_eq!(scene.camera.distortion, expected);
+    assert_eq!((scene.camera.width, scene.camera.fx, scene.camera.cy), (752, 458.654, 248.375));
+    let mut with_k3 = euroc;
+    with_k3["distortion"]["k3"] = serde_json::json!(0.01);
+    let scene = Scene::from_json(&with("/camera", with_k3)).unwrap();
+    assert!(matches!(scene.camera.distortion, Distortion::RadialTangential { k3: 0.01, .. }));
+    // Zero coefficients are a pinhole: accepted.
+    let zero = serde_json::json!({"model": "radtan", "k1": 0, "k2": 0, "p1": 0, "p2": 0});
+    assert!(Scene::from_json(&with("/camera/distortion", zero)).is_ok());
+}
+
+#[test]
 fn errors_name_the_key() {
     let cases: Vec<(String, &str, &str)> = vec![
         (with("/camera/fx", "500".into()), "camera.fx", "invalid type"),
@@ -82,6 +102,31 @@ fn errors_name_the_key() {
             ),
             "camera.distortion",
             "folds over",
+        ),
+        (
+            with(
+                "/camera/distortion",
+                serde_json::json!({"model": "radtan", "k1": -0.28, "k2": 0.07, "p1": 0, "p2": 0, "k4": 0}),
+            ),
+            "camera.distortion",
+            "unknown field `k4`",
+        ),
+        (
+            with("/camera/distortion", serde_json::json!({"model": "radtan", "k1": -0.28, "k2": 0.07, "p1": 0})),
+            "camera.distortion",
+            "missing field `p2`",
+        ),
+        // r (1 − r²) peaks at 0.385 (normalised) and the corners are at 0.8: no undistorted point.
+        (
+            with("/camera/distortion", serde_json::json!({"model": "radtan", "k1": -1, "k2": 0, "p1": 0, "p2": 0})),
+            "camera.distortion",
+            "cannot be inverted at pixel (0.0, 0.0)",
+        ),
+        // Civera-sized coefficients (per mm², the corners at 2.8 mm) given to the normalised model.
+        (
+            with("/camera/distortion", serde_json::json!({"model": "radtan", "k1": -7.6, "k2": 0.9, "p1": 0, "p2": 0})),
+            "camera.distortion",
+            "check k1, k2, k3, p1 and p2",
         ),
         (with("/trajectory/keyframes/1/frame", 5.into()), "trajectory.keyframes[1].frame", "frames − 1 = 2"),
         (with("/trajectory/keyframes/0/frame", 1.into()), "trajectory.keyframes[0].frame", "frame 0"),
