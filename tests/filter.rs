@@ -58,6 +58,40 @@ fn both_example_scenes_meet_the_accuracy_targets() {
 }
 
 #[test]
+fn a_radial_tangential_camera_meets_the_accuracy_target() {
+    // The room through EuRoC MAV's cam0 (752×480, Kalibr's radtan): barrel distortion that moves
+    // the corners by about 90 px. The simulator distorts, the filter undistorts.
+    let euroc = serde_json::json!({"width": 752, "height": 480, "fx": 458.654, "fy": 457.296, "cx": 367.215,
+        "cy": 248.375, "distortion": {"model": "radtan", "k1": -0.28340811, "k2": 0.07395907, "p1": 0.00019359,
+        "p2": 1.76187114e-05}});
+    let mut scene: serde_json::Value = serde_json::from_str(&example("room")).unwrap();
+    scene["camera"] = euroc;
+    let (scene, out) = run_scene(&scene.to_string());
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    let m = &out.report.metrics;
+    let (ate, length) = (m.ate_rmse_sim3.unwrap(), m.trajectory_length.unwrap());
+    assert!(ate < 0.01 * length, "Sim(3) ATE {ate} m over a {length} m trajectory");
+    let reprojection = m.reprojection_rms_settled.unwrap();
+    assert!(
+        (reprojection - scene.pixel_std).abs() <= 0.25 * scene.pixel_std,
+        "reprojection RMS {reprojection} px for σ = {} px",
+        scene.pixel_std
+    );
+    assert!(out.report.health.trusted, "{:?}", out.report.health);
+    // The lens matters: the same tracks read through a pinhole give a path more than ten times
+    // worse (11 % of its length when this was written, against 0.1 %).
+    let sim = simulate(&scene);
+    let mut pinhole = scene.camera;
+    pinhole.distortion = monoslam::geometry::Distortion::None;
+    let config = Config { camera: pinhole, ..Config::from_json(&example("room")).unwrap() };
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: Some(&sim.points), init_from_truth: true };
+    let blind = run::run(&sim.tracks, &config, options, &mut || 0.0, &mut |_, _| {}).unwrap();
+    let blind_ate = blind.report.metrics.ate_rmse_sim3.unwrap_or(f64::INFINITY);
+    assert!(blind_ate > 10.0 * ate, "without the lens model: Sim(3) ATE {blind_ate} m, with it {ate} m");
+}
+
+#[test]
 fn features_at_infinity_neither_break_the_update_nor_drag_the_camera() {
     let base = example("room");
     let mut with_far: serde_json::Value = serde_json::from_str(&base).unwrap();

@@ -1,7 +1,7 @@
 //! The simulator against its definition: visibility, noise statistics, determinism.
 #![cfg(not(target_arch = "wasm32"))]
 
-use monoslam::geometry::{Camera, Pose};
+use monoslam::geometry::{Camera, Distortion, Pose};
 use monoslam::scene::{Scene, simulate};
 use monoslam::tracks::write_tracks;
 use nalgebra::Vector3;
@@ -44,6 +44,41 @@ fn exactly_the_visible_points_are_observed() {
         assert_eq!(got, expected, "frame {frame}");
     }
     assert!(sim.tracks.len() > 100_000, "the wall fills the view: {} observations", sim.tracks.len());
+}
+
+#[test]
+fn a_radial_tangential_lens_observes_its_distorted_projections() {
+    // EuRoC MAV's cam0: its barrel distortion brings points from beyond a pinhole's edges into
+    // the image.
+    let camera = Camera {
+        width: 752,
+        height: 480,
+        fx: 458.654,
+        fy: 457.296,
+        cx: 367.215,
+        cy: 248.375,
+        distortion: Distortion::RadialTangential {
+            k1: -0.28340811,
+            k2: 0.07395907,
+            p1: 0.00019359,
+            p2: 1.76187114e-05,
+            k3: 0.0,
+        },
+    };
+    let pinhole = Camera { distortion: Distortion::None, ..camera };
+    let scene = Scene { camera, ..wall_scene(0.0) };
+    let sim = simulate(&scene);
+    let mut beyond_the_pinhole = 0;
+    for (frame, pose) in sim.truth.iter().enumerate() {
+        for o in sim.tracks.frame(frame as u32) {
+            let p = &scene.points[o.feature as usize];
+            assert_eq!(ideal(&camera, pose, p), Some((o.u, o.v)), "frame {frame}, point {}", o.feature);
+            beyond_the_pinhole += usize::from(ideal(&pinhole, pose, p).is_none());
+        }
+        let visible = scene.points.iter().filter(|p| ideal(&camera, pose, p).is_some()).count();
+        assert_eq!(sim.tracks.frame(frame as u32).len(), visible, "frame {frame}");
+    }
+    assert!(beyond_the_pinhole > 1000, "{beyond_the_pinhole} observations outside the pinhole's image");
 }
 
 #[test]
