@@ -111,13 +111,13 @@ fn check_distortion_invertible(camera: &Camera) -> Result<(), String> {
     }
 }
 
-/// Pixels per edge and per diagonal of the image at which [`check_radtan_invertible`] inverts
-/// the model.
+/// [`check_radtan_invertible`] divides each edge and each diagonal of the image into this many
+/// steps.
 const RADTAN_CHECK_SAMPLES: usize = 128;
 /// The round trip of [`check_radtan_invertible`] must come back within this, pixels.
 const RADTAN_ROUND_TRIP_PX: f64 = 1e-6;
 
-/// `radtan`: along the image's four edges and two diagonals (128 pixels on each, corners and
+/// `radtan`: along the image's four edges and two diagonals (129 pixels on each, corners and
 /// midpoints included), every distorted pixel must undistort — Newton converges, to a point in
 /// the model's range, where the radial profile increases from the centre and the Jacobian's
 /// determinant is positive ([`crate::geometry::distortion`]) — and distort back within 1e-6 px.
