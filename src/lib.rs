@@ -12,6 +12,7 @@
 //! | [`tracker`] | the feature tracker: Shi-Tomasi corners and pyramidal Lucas-Kanade, frames to tracks |
 //! | [`tracks`] | observations `frame feature u v`; the track file parser and writer |
 //! | [`metrics`] | ATE (raw and Sim(3)), map error, NEES, χ² bands |
+//! | [`render`] | the renderer with ground truth: the scene's path as grey images of textured surfaces |
 //! | [`run`] | the engine: a run stepped frame by frame, its report, statistics and writers |
 //! | [`spec`] | the schemas of scene, camera and filter files, with defaults, units and ranges |
 //! | [`linalg`] | the SIMD products of the EKF update (AVX2 / AVX-512 detected at run time, wasm simd128) |
@@ -35,6 +36,7 @@ pub mod geometry;
 pub mod json;
 pub mod linalg;
 pub mod metrics;
+pub mod render;
 pub mod rng;
 pub mod run;
 pub mod scene;

@@ -18,7 +18,7 @@ mod tests;
 
 use crate::formats::tum::StampedPose;
 use crate::formats::{FormatError, data_fields, parse_finite};
-use crate::geometry::{Pose, Quat};
+use crate::geometry::{Pose, Quat, interpolate_pose};
 use crate::tracks::{Observation, Tracks};
 use nalgebra::Vector3;
 
@@ -245,17 +245,9 @@ impl FrameClock {
     }
 }
 
-/// The pose at time `t` on the segment from `a` to `b` (positions linearly, rotations along the
-/// shortest arc).
+/// The pose at time `t` on the segment from `a` to `b`.
 fn interpolate(a: &StampedPose, b: &StampedPose, t: f64) -> Pose {
-    let s = (t - a.timestamp) / (b.timestamp - a.timestamp);
-    let qa = a.pose.world_from_camera;
-    let mut delta = qa.conjugate() * b.pose.world_from_camera;
-    if delta.w < 0.0 {
-        delta = Quat::new(-delta.w, -delta.x, -delta.y, -delta.z);
-    }
-    let q = (qa * Quat::from_rotation_vector(&(delta.to_rotation_vector() * s))).normalized().unwrap_or(qa);
-    Pose::new(a.pose.position + (b.pose.position - a.pose.position) * s, q)
+    interpolate_pose(&a.pose, &b.pose, (t - a.timestamp) / (b.timestamp - a.timestamp))
 }
 
 /// Each time's true pose, from `truth` (strictly increasing timestamps, as

@@ -11,5 +11,5 @@ pub use camera::{Camera, MIN_DEPTH, ProjectionReject};
 /// file read: beyond it squares of distances and errors lose their precision and then overflow.
 pub const MAX_COORDINATE: f64 = 1e6;
 pub use distortion::{Distortion, Intrinsics};
-pub use pose::{LookAtError, Pose, look_at};
+pub use pose::{LookAtError, Pose, interpolate_pose, look_at};
 pub use quaternion::Quat;

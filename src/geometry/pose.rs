@@ -33,6 +33,18 @@ impl Pose {
     }
 }
 
+/// The pose a fraction `s` of the way from `a` to `b`: the position linearly, the rotation along
+/// the shortest arc (`s` = 0 gives `a`, 1 gives `b`).
+pub fn interpolate_pose(a: &Pose, b: &Pose, s: f64) -> Pose {
+    let qa = a.world_from_camera;
+    let mut delta = qa.conjugate() * b.world_from_camera;
+    if delta.w < 0.0 {
+        delta = Quat::new(-delta.w, -delta.x, -delta.y, -delta.z);
+    }
+    let q = (qa * Quat::from_rotation_vector(&(delta.to_rotation_vector() * s))).normalized().unwrap_or(qa);
+    Pose::new(a.position + (b.position - a.position) * s, q)
+}
+
 /// Why a look-at frame cannot be built.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 pub enum LookAtError {

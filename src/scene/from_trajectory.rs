@@ -7,7 +7,8 @@
 //! the box but at least [`CLUTTER_CLEARANCE`] from every camera position. Unless a count is
 //! given, the number of points is chosen so that the camera sees about [`TARGET_VISIBLE`] of them
 //! in the median frame: a first draw of [`FIRST_DRAW`] points is projected into every frame, and
-//! the count is scaled by `TARGET_VISIBLE / median visible`.
+//! the count is scaled by `TARGET_VISIBLE / median visible`. Its `"render"` section draws the walls
+//! and a few clutter boxes for `monoslam render`.
 
 use crate::formats::tum::StampedPose;
 use crate::geometry::{Camera, Pose};
@@ -215,8 +216,41 @@ pub fn scene_from_trajectory(
             })).collect::<Vec<_>>(),
         },
         "noise": {"pixel_std": options.pixel_std, "seed": options.seed},
+        "render": render_section(options.seed, &lo, &hi, &path),
     });
     Ok((scene, info))
+}
+
+/// Clutter boxes drawn for `monoslam render`, besides the room's walls.
+pub const CLUTTER_BOXES: usize = 8;
+
+/// The scene's `"render"` section (see [`crate::render`]): the box of the walls, textured, and
+/// [`CLUTTER_BOXES`] boxes of 0.3–0.9 m inside it, each at least [`CLUTTER_CLEARANCE`] from every
+/// camera position (a bounded number of draws: a path that fills its box gets fewer). From its
+/// own stream of `seed`, so that the points are those of a scene made without it.
+fn render_section(seed: u64, lo: &Vector3<f64>, hi: &Vector3<f64>, path: &[Vector3<f64>]) -> Value {
+    let mut rng = Rng::new(seed ^ 0x7e4d_e7b0_c5e5_u64);
+    let size = hi - lo;
+    let thinned: Vec<&Vector3<f64>> = path.iter().step_by((path.len() / 500).max(1)).collect();
+    let mut surfaces = vec![json!({"box": {"min": [lo.x, lo.y, lo.z], "max": [hi.x, hi.y, hi.z]},
+                                   "texture": {"seed": seed, "cell": 0.5}})];
+    for tries in 0..100 * CLUTTER_BOXES {
+        if surfaces.len() > CLUTTER_BOXES || tries == 100 * CLUTTER_BOXES {
+            break;
+        }
+        let half = Vector3::from_fn(|_, _| 0.15 + 0.3 * rng.uniform());
+        let centre = Vector3::from_fn(|i, _| lo[i] + half[i] + (size[i] - 2.0 * half[i]).max(0.0) * rng.uniform());
+        // Clear of the path: the distance from each camera position to the box.
+        let clear =
+            thinned.iter().all(|c| (c.sup(&(centre - half)).inf(&(centre + half)) - *c).norm() >= CLUTTER_CLEARANCE);
+        if clear {
+            let (a, b) = (centre - half, centre + half);
+            let cell = 0.15 + 0.2 * rng.uniform();
+            surfaces.push(json!({"box": {"min": [a.x, a.y, a.z], "max": [b.x, b.y, b.z]},
+                                 "texture": {"seed": seed.wrapping_add(surfaces.len() as u64), "cell": cell}}));
+        }
+    }
+    json!({"surfaces": surfaces, "supersampling": 2})
 }
 
 /// `n` points: on the six faces of the box `[lo, hi]` in proportion to their areas, and a share

@@ -280,8 +280,12 @@ fn build_points(spec: &SceneSpec) -> Result<Vec<Vector3<f64>>, SpecError> {
         }
         points.extend(noise::uniform_points(r.seed, r.count as usize, &min, &max));
     }
-    if points.is_empty() {
-        return Err(SpecError::new("points", "the scene has no points: give `points` or `random_points`"));
+    // A scene to render needs no points: its surfaces are what the camera sees.
+    if points.is_empty() && spec.render.is_none() {
+        return Err(SpecError::new(
+            "points",
+            "the scene has no points: give `points` or `random_points` (or a `render` section)",
+        ));
     }
     Ok(points)
 }

@@ -14,6 +14,7 @@
 pub mod camera;
 pub mod filter;
 pub mod param;
+pub mod render;
 pub mod scene;
 pub mod scene_fields;
 pub mod tracker;

@@ -36,6 +36,9 @@ pub struct SceneSpec {
     /// The filter's parameters, so that a scene file serves as a config (ignored by the simulator).
     #[serde(default)]
     pub filter: Option<super::filter::FilterSpec>,
+    /// What `monoslam render` draws (ignored by the simulator): see [`crate::render`].
+    #[serde(default)]
+    pub render: Option<super::render::RenderSpec>,
 }
 
 /// `count` points uniform in the box `[min, max]` (a box may be flat: a wall), from `seed`.

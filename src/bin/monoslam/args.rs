@@ -110,6 +110,19 @@ pub enum Command {
         #[arg(long, value_name = "MAP.txt", requires = "run")]
         map_all: Option<PathBuf>,
     },
+    /// Render a scene's camera path as grey images of its "render" section's textured surfaces,
+    /// written as a dataset folder with its truth (TUM RGB-D or EuRoC ASL) and camera.json, for
+    /// `monoslam track DIR --config DIR/camera.json`.
+    Render {
+        /// The scene file (JSON) with a "render" section.
+        scene: PathBuf,
+        /// Output: the folder (must not exist, or be empty).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// The folder's layout.
+        #[arg(long, value_enum, default_value = "tum")]
+        layout: crate::render_cmd::RenderLayout,
+    },
     /// Inspect track files.
     Tracks {
         #[command(subcommand)]

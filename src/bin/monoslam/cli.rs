@@ -73,6 +73,9 @@ pub fn main() -> ExitCode {
             init_from_truth,
             run_outputs: RunOutputs { report, trajectory, map, map_all },
         }),
+        Command::Render { scene, out, layout } => {
+            crate::render_cmd::cmd_render(&crate::render_cmd::RenderArgs { scene: &scene, out: &out, layout })
+        }
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
         Command::Run {
             tracks,

@@ -20,6 +20,8 @@ mod merge;
 #[cfg(not(target_arch = "wasm32"))]
 mod output;
 #[cfg(not(target_arch = "wasm32"))]
+mod render_cmd;
+#[cfg(not(target_arch = "wasm32"))]
 mod run_cmd;
 #[cfg(not(target_arch = "wasm32"))]
 mod scene_cmd;
