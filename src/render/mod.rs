@@ -452,3 +452,80 @@ impl<'a> Renderer<'a> {
         Some(pose.position + dir * distance)
     }
 }
+
+/// A tracker's pixels scored against the rendered truth ([`score_tracks`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrackScore {
+    /// Tracks (feature ids) scored: those whose first pixel sees a surface.
+    pub tracks: usize,
+    /// Observations after each track's first, scored.
+    pub observations: usize,
+    /// Median pixel error of those, px.
+    pub median_px: f64,
+    /// 95th percentile, px.
+    pub p95_px: f64,
+    /// RMS over the observations within [`MISMATCH_PX`], px.
+    pub rms_inliers_px: f64,
+    /// Observations more than [`MISMATCH_PX`] off their truth (drifted, jumped or occluded).
+    pub mismatches: usize,
+    /// Tracks with at least one such observation.
+    pub mismatched_tracks: usize,
+}
+
+/// An observation further than this (pixels) from its truth is a mismatch.
+pub const MISMATCH_PX: f64 = 3.0;
+
+/// Scores tracks of the rendered frames (frame ids the renderer's): each track's first pixel is
+/// taken as right and cast onto the surfaces ([`Renderer::surface_point`]); every later pixel of
+/// the track is compared with that point's projection in its frame. So the error is the tracker's
+/// drift and jumps from where it started (a corner detected half a pixel off counts once, in no
+/// frame); a point hidden later by a nearer surface counts against the track that followed it.
+pub fn score_tracks(renderer: &Renderer, tracks: &crate::tracks::Tracks) -> TrackScore {
+    use std::collections::HashMap;
+    let camera = &renderer.scene.camera;
+    // Each track's first frame and the surface point its pixel there sees.
+    let mut first: HashMap<u32, (u32, Option<Vector3<f64>>)> = HashMap::new();
+    let mut errors = Vec::new();
+    let mut bad_tracks = std::collections::HashSet::new();
+    let mut observations = tracks.observations().to_vec();
+    observations.sort_by_key(|o| (o.frame, o.feature));
+    for o in &observations {
+        let pixel = nalgebra::Vector2::new(o.u, o.v);
+        let (frame0, point) =
+            *first.entry(o.feature).or_insert_with(|| (o.frame, renderer.surface_point(o.frame as usize, &pixel)));
+        let (Some(point), Some(pose)) = (point, renderer.scene.poses.get(o.frame as usize)) else {
+            continue;
+        };
+        if o.frame == frame0 {
+            continue;
+        }
+        let error = match camera.project_world(pose, &point) {
+            Ok(truth) => (truth - pixel).norm(),
+            Err(_) => f64::INFINITY,
+        };
+        if error > MISMATCH_PX {
+            bad_tracks.insert(o.feature);
+        }
+        errors.push(error);
+    }
+    let tracks_scored = first.values().filter(|(_, p)| p.is_some()).count();
+    let mut sorted = errors.clone();
+    sorted.sort_by(f64::total_cmp);
+    let at =
+        |q: f64| if sorted.is_empty() { f64::NAN } else { sorted[((sorted.len() - 1) as f64 * q).round() as usize] };
+    let inliers: Vec<f64> = errors.iter().copied().filter(|e| *e <= MISMATCH_PX).collect();
+    let rms = if inliers.is_empty() {
+        f64::NAN
+    } else {
+        (inliers.iter().map(|e| e * e).sum::<f64>() / inliers.len() as f64).sqrt()
+    };
+    TrackScore {
+        tracks: tracks_scored,
+        observations: errors.len(),
+        median_px: at(0.5),
+        p95_px: at(0.95),
+        rms_inliers_px: rms,
+        mismatches: errors.iter().filter(|e| **e > MISMATCH_PX).count(),
+        mismatched_tracks: bad_tracks.len(),
+    }
+}

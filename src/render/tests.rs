@@ -153,3 +153,29 @@ fn bad_render_sections_name_their_key() {
         assert_eq!(e.key, key, "{json}: {e}");
     }
 }
+
+#[test]
+fn tracks_are_scored_against_the_rendered_truth() {
+    use crate::tracks::{Observation, Tracks};
+    let (scene, render) = room(&format!("{ROOM}}}"));
+    let r = Renderer::new(&scene, &render);
+    // Feature 0 follows a surface point exactly; feature 1 drifts 0.45 px a frame; feature 2
+    // jumps 10 px at frame 5.
+    let start = Vector2::new(30.0, 25.0);
+    let point = r.surface_point(0, &start).unwrap();
+    let mut obs = Vec::new();
+    for k in 0..10u32 {
+        let truth = scene.camera.project_world(&scene.poses[k as usize], &point).unwrap();
+        obs.push(Observation { frame: k, feature: 0, u: truth.x, v: truth.y });
+        obs.push(Observation { frame: k, feature: 1, u: truth.x + 0.45 * f64::from(k), v: truth.y });
+        let jump = if k >= 5 { 10.0 } else { 0.0 };
+        obs.push(Observation { frame: k, feature: 2, u: truth.x, v: truth.y + jump });
+    }
+    let score = score_tracks(&r, &Tracks::new(obs).unwrap());
+    assert_eq!((score.tracks, score.observations), (3, 27));
+    // Errors: 9 zeros (feature 0), 0.45…4.05 (feature 1), 4 zeros then 5 × 10 (feature 2).
+    assert_eq!(score.mismatches, 3 + 5, "{score:?}");
+    assert_eq!(score.mismatched_tracks, 2);
+    assert!((score.median_px - 0.45).abs() < 1e-6, "{score:?}");
+    assert!((score.p95_px - 10.0).abs() < 1e-6, "{score:?}");
+}

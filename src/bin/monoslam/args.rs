@@ -240,4 +240,14 @@ pub enum TracksCommand {
         /// The track file.
         tracks: PathBuf,
     },
+    /// Score tracks of rendered frames (`monoslam render`, then `monoslam track`) against the
+    /// scene's surfaces: each track's first pixel cast onto them, its later pixels against that
+    /// point's projections (pixel error, mismatches over 3 px).
+    Score {
+        /// The track file.
+        tracks: PathBuf,
+        /// The scene file the frames were rendered from.
+        #[arg(long, value_name = "SCENE.json")]
+        scene: PathBuf,
+    },
 }

@@ -77,6 +77,9 @@ pub fn main() -> ExitCode {
             crate::render_cmd::cmd_render(&crate::render_cmd::RenderArgs { scene: &scene, out: &out, layout })
         }
         Command::Tracks { command: TracksCommand::Info { tracks } } => cmd_tracks_info(&tracks),
+        Command::Tracks { command: TracksCommand::Score { tracks, scene } } => {
+            crate::render_cmd::cmd_tracks_score(&tracks, &scene)
+        }
         Command::Run {
             tracks,
             config,

@@ -57,15 +57,62 @@ pub struct RenderArgs<'a> {
     pub layout: RenderLayout,
 }
 
-pub fn cmd_render(a: &RenderArgs) -> Result<(), Failure> {
-    let name = a.scene.display().to_string();
-    let text = read_text(a.scene)?;
+/// A scene file with a render section: its text, the scene and the render.
+fn read_render_scene(path: &Path) -> Result<(String, Scene, Render), Failure> {
+    let name = path.display().to_string();
+    let text = read_text(path)?;
     let spec: SceneSpec = parse_json(&text).map_err(|e| bad_input(format!("{name}: {e}")))?;
     let scene = Scene::from_spec(&spec).map_err(|e| bad_input(format!("{name}: {e}")))?;
     let Some(render_spec) = &spec.render else {
         return Err(bad_input(format!("{name}: no \"render\" section: nothing to draw (see docs/formats.md)")));
     };
     let render = Render::from_spec(render_spec).map_err(|e| bad_input(format!("{name}: {e}")))?;
+    Ok((text, scene, render))
+}
+
+/// `monoslam tracks score T.txt --scene SCENE.json`.
+pub fn cmd_tracks_score(tracks: &Path, scene: &Path) -> Result<(), Failure> {
+    let (_, scene_data, render) = read_render_scene(scene)?;
+    let t = crate::io::read_tracks(tracks)?;
+    if let Some((_, last)) = t.frame_range()
+        && last as usize >= scene_data.poses.len()
+    {
+        return Err(bad_input(format!(
+            "{}: frame {last} is past the {} frames of {}",
+            tracks.display(),
+            scene_data.poses.len(),
+            scene.display()
+        )));
+    }
+    let renderer = Renderer::new(&scene_data, &render);
+    let s = monoslam::render::score_tracks(&renderer, &t);
+    outln!("{} against {}", tracks.display(), scene.display());
+    outln!(
+        "  tracks              {} whose first pixel sees a surface; {} observations after their first",
+        s.tracks,
+        s.observations
+    );
+    outln!(
+        "  pixel error         median {:.3} px, 95 % {:.3} px, RMS {:.3} px within {} px",
+        s.median_px,
+        s.p95_px,
+        s.rms_inliers_px,
+        monoslam::render::MISMATCH_PX
+    );
+    outln!(
+        "  mismatches          {} observations ({:.2} %) more than {} px off, in {} tracks ({:.1} %)",
+        s.mismatches,
+        100.0 * s.mismatches as f64 / s.observations.max(1) as f64,
+        monoslam::render::MISMATCH_PX,
+        s.mismatched_tracks,
+        100.0 * s.mismatched_tracks as f64 / s.tracks.max(1) as f64
+    );
+    Ok(())
+}
+
+pub fn cmd_render(a: &RenderArgs) -> Result<(), Failure> {
+    let name = a.scene.display().to_string();
+    let (text, scene, render) = read_render_scene(a.scene)?;
     let raw: Value = serde_json::from_str(crate_json_text(&text)).map_err(|e| bad_input(format!("{name}: {e}")))?;
     if a.layout == RenderLayout::Euroc && matches!(scene.camera.distortion, Distortion::Civera { .. }) {
         return Err(bad_input(format!(
