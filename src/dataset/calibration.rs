@@ -75,6 +75,25 @@ pub struct Calibration {
     pub rate_hz: Option<f64>,
 }
 
+impl Calibration {
+    /// The calibration as a camera file's `"camera"` object (JSON text): the intrinsics and the
+    /// distortion in the camera file's terms (`"none"`, or `"radtan"` with `k3` when it is not 0).
+    /// `monoslam track` and the page's dataset folders make their config of it.
+    pub fn camera_json(&self) -> String {
+        let distortion = match self.distortion {
+            LensDistortion::None => r#"{"model": "none"}"#.to_string(),
+            LensDistortion::RadialTangential { k1, k2, p1, p2, k3 } => {
+                let k3 = if k3 == 0.0 { String::new() } else { format!(r#", "k3": {k3:?}"#) };
+                format!(r#"{{"model": "radtan", "k1": {k1:?}, "k2": {k2:?}, "p1": {p1:?}, "p2": {p2:?}{k3}}}"#)
+            }
+        };
+        format!(
+            r#"{{"width": {}, "height": {}, "fx": {:?}, "fy": {:?}, "cx": {:?}, "cy": {:?}, "distortion": {distortion}}}"#,
+            self.width, self.height, self.fx, self.fy, self.cx, self.cy
+        )
+    }
+}
+
 /// Why a text is not a calibration this reads.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{}{message}", line.map_or(String::new(), |l| format!("line {l}: ")))]

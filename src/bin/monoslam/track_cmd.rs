@@ -6,7 +6,7 @@ use crate::dataset_dir::{Dataset, read_calibration, read_dataset};
 use crate::io::{Failure, bad_input, read_config};
 use crate::output::Outputs;
 use crate::run_cmd::RunOutputs;
-use monoslam::dataset::calibration::{Calibration, LensDistortion};
+use monoslam::dataset::calibration::Calibration;
 use monoslam::ekf::Config;
 use monoslam::formats::tum::write_tum;
 use monoslam::run::RunOptions;
@@ -81,25 +81,10 @@ fn decode(path: &Path) -> Result<image::GrayImage, Failure> {
     Ok(image.into_luma8())
 }
 
-/// The camera JSON of a calibration (its distortion in the camera file's terms).
-fn camera_json(c: &Calibration) -> String {
-    let distortion = match c.distortion {
-        LensDistortion::None => r#"{"model": "none"}"#.to_string(),
-        LensDistortion::RadialTangential { k1, k2, p1, p2, k3 } => {
-            let k3 = if k3 == 0.0 { String::new() } else { format!(r#", "k3": {k3:?}"#) };
-            format!(r#"{{"model": "radtan", "k1": {k1:?}, "k2": {k2:?}, "p1": {p1:?}, "p2": {p2:?}{k3}}}"#)
-        }
-    };
-    format!(
-        r#"{{"width": {}, "height": {}, "fx": {:?}, "fy": {:?}, "cx": {:?}, "cy": {:?}, "distortion": {distortion}}}"#,
-        c.width, c.height, c.fx, c.fy, c.cx, c.cy
-    )
-}
-
 /// A config from a YAML calibration: its camera, the default filter and tracker (with `--filter`'s
 /// fields over them).
 fn config_from_calibration(path: &Path, c: &Calibration, filter: Option<&Path>) -> Result<Config, Failure> {
-    let json = format!(r#"{{"camera": {}}}"#, camera_json(c));
+    let json = format!(r#"{{"camera": {}}}"#, c.camera_json());
     crate::io::config_from_text(&path.display().to_string(), &json, filter)
 }
 
