@@ -201,6 +201,14 @@ impl RunnerJs {
         crate::formats::tum::write_tum(&self.inner.trajectory())
     }
 
+    /// The estimated trajectory so far at a dataset's own image times (`clock.timestampOf` of each
+    /// frame): the TUM file `monoslam track DIR --run --trajectory` writes for a dataset folder.
+    #[wasm_bindgen(js_name = trajectoryTumAt)]
+    pub fn trajectory_tum_at(&self, clock: &super::dataset::FrameClockJs) -> String {
+        let poses = run::trajectory_at(self.inner.per_frame(), |f| clock.inner.timestamp_of(f));
+        crate::formats::tum::write_tum(&poses)
+    }
+
     /// Every feature estimated so far as an `id x y z` file (`monoslam run --map-all`).
     #[wasm_bindgen(js_name = mapText)]
     pub fn map_text(&self) -> String {

@@ -8,12 +8,16 @@
 //!
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
-//! [`experiment`] (sweeps), [`tracker`] (the feature tracker), [`bench`] (the step benchmark), and `core` (the logic in plain Rust, tested on the host).
+//! [`experiment`] (sweeps), [`tracker`] (the feature tracker), [`dataset`] (TUM RGB-D and EuRoC
+//! folders, the frame clock), [`render`] (the renderer), [`bench`] (the step benchmark), and
+//! `core` (the logic in plain Rust, tested on the host).
 
 pub mod bench;
 mod core;
+pub mod dataset;
 pub mod experiment;
 pub mod filter;
+pub mod render;
 pub mod tracker;
 pub mod tracks;
 
@@ -25,10 +29,12 @@ use crate::formats::tum::write_tum;
 use crate::run::{self, RunOptions};
 use crate::scene::{Scene, simulate as simulate_scene};
 use crate::tracks::{parse_tracks, write_tracks};
+pub use dataset::{FrameClockJs, dataset_from_texts, dataset_plan};
 pub use experiment::{
     ExperimentJs, ate_percent, csv_fields, experiment_anees_in_band, experiment_band, experiment_files, spread,
 };
 pub use filter::{RunnerJs, Slam};
+pub use render::SceneRendererJs;
 use serde::{Deserialize, Serialize};
 pub use tracker::{TrackerJs, check_frame_size, tracker_schema};
 pub use tracks::{TrackParser, TrackSet};

@@ -1,6 +1,7 @@
 //! `Tracker`: the feature tracker for JS (the page's camera, from a Worker): grey or RGBA frames
 //! in, this frame's tracks out, and the track file of everything so far.
 
+use super::dataset::FrameClockJs;
 use super::to_js;
 use crate::ekf::Config;
 use crate::spec::{TrackerConfig, parse_tracker_spec};
@@ -89,6 +90,14 @@ impl TrackerJs {
     #[wasm_bindgen(js_name = tracksText)]
     pub fn tracks_text(&self) -> String {
         write_tracks(&self.inner.tracks())
+    }
+
+    /// As `tracksText`, image `k` numbered as a dataset's `FrameClock` numbers it (a dropped image
+    /// is a gap): what `monoslam track DIR` writes for a dataset folder.
+    #[wasm_bindgen(js_name = tracksTextAt)]
+    pub fn tracks_text_at(&self, clock: &FrameClockJs) -> Result<String, JsError> {
+        let tracks = clock.inner.renumber(&self.inner.tracks()).map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(write_tracks(&tracks))
     }
 
     /// Frames tracked so far.
