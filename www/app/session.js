@@ -159,7 +159,7 @@ export class Session {
       if (live !== this.live) return;
       // The Camera source's frames come from the page (app/camera.js), tracked in the Worker.
       const started = this.source.kind === 'camera'
-        ? await client.request('cameraStart', { runId: live.id, input, ...this.source.size })
+        ? await client.request('cameraStart', { runId: live.id, input, ...this.source.size, feed: this.source.feed })
         : await client.request('start', { runId: live.id, input, compareInput });
       if (live !== this.live) return;
       live.begin(started);

@@ -54,7 +54,7 @@ export class LiveRun {
   /** The Worker's `start` reply. */
   begin(started) {
     this.total = started.total ?? Infinity; // Infinity: frames still to come (the Camera source)
-    this.pushed = started.total === null; // frames pushed by the page (the Camera source), not stepped on request
+    this.pushed = started.pushed ?? started.total === null; // frames pushed by the page (the Camera source), not stepped on request
     this.firstFrame = started.firstFrame;
     this.lastFrame = started.lastFrame;
     this.series = new Series();

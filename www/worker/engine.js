@@ -100,29 +100,41 @@ export class Run extends RunnerRun {
 }
 
 /**
- * A run on camera frames (the page's Camera source: image files, a video, the webcam): each
- * frame is tracked by the wasm `Tracker` (the library's, `monoslam track`'s) and its tracks
- * filtered at once by a wasm `Runner`, as they come. `input`: as for Run (no truth);
- * `size`: {width, height} of the frames, in pixels. The tracks so far are a track file
- * (`tracksText`), so that they download and upload again.
+ * A run on camera frames (the page's Camera source: image files, a dataset folder, a video, the
+ * webcam, the rendered camera): each frame is tracked by the wasm `Tracker` (the library's,
+ * `monoslam track`'s) and its tracks filtered at once by a wasm `Runner`, as they come. `input`:
+ * as for Run (with the truth of a dataset folder or of a rendered scene, at its frame ids);
+ * `size`: {width, height} of the frames, in pixels; `feed`: {count (frames to come, when known),
+ * timestamps (a dataset's images' times: a wasm `FrameClock` numbers its frames by them, a
+ * dropped image a gap, and the trajectory and tracks files are at the images' own times, as
+ * `monoslam track DIR` writes them)}. The tracks so far are a track file (`tracksText`), so that
+ * they download and upload again.
  */
 export class CameraRun extends RunnerRun {
-  constructor(wasm, input, { width, height }) {
+  constructor(wasm, input, { width, height }, { count = null, timestamps = null } = {}) {
     super();
     this.wasm = wasm;
     this.input = input;
     this.width = width;
     this.height = height;
-    this.total = Infinity; // frames to come: unknown until the source ends (`end`)
+    this.total = count ?? Infinity; // frames to come: unknown (a video, the webcam) until the source ends (`end`)
     this.firstFrame = 0;
     this.lastFrame = 0;
-    this.truthPoses = null;
+    this.truthPoses = input.truthTum ? wasm.parseTruth(input.truthTum, input.fps, input.truthName ?? 'truth') : null;
     this.truthPoints = null;
-    this.tracker = new wasm.Tracker(input.configJson, width, height);
+    this.clock = timestamps ? new wasm.FrameClock(timestamps) : null;
+    this.frameIds = this.clock ? this.clock.frames() : null; // image k is frame frameIds[k]
     try {
-      this.runner = new wasm.Runner(input.configJson, { filter: input.filterJson, initFromTruth: false, firstFrame: 0 });
+      this.tracker = new wasm.Tracker(input.configJson, width, height);
+      this.runner = new wasm.Runner(input.configJson, {
+        filter: input.filterJson,
+        truthTum: input.truthTum ?? undefined,
+        initFromTruth: Boolean(input.truthTum) && input.initFromTruth,
+        firstFrame: this.frameOf(0),
+      });
     } catch (e) {
-      this.tracker.free();
+      this.tracker?.free();
+      this.clock?.free();
       throw e;
     }
     this.index = 0; // frames tracked and filtered
@@ -133,10 +145,15 @@ export class CameraRun extends RunnerRun {
     return this.index >= this.total || this.error !== null;
   }
 
+  /** The frame id of the `k`-th frame fed: its dataset clock's, else `k`. */
+  frameOf(k) {
+    return this.frameIds ? this.frameIds[k] : k;
+  }
+
   /** No more frames will come: the run is done after those fed. */
   end() {
     this.total = this.index;
-    this.lastFrame = Math.max(0, this.index - 1);
+    this.lastFrame = this.frameOf(Math.max(0, this.index - 1));
   }
 
   /**
@@ -145,9 +162,22 @@ export class CameraRun extends RunnerRun {
    * many), trackerMs, filterMs}.
    */
   feed(rgba) {
-    const frame = this.index;
+    return this.feedWith(() => this.tracker.trackRgba(rgba));
+  }
+
+  /** As `feed`, from grey bytes (width × height: a rendered frame). */
+  feedGrey(grey) {
+    return this.feedWith(() => this.tracker.track(grey));
+  }
+
+  feedWith(track) {
+    const frame = this.frameOf(this.index);
     const t0 = performance.now();
-    const { ids, u, v } = this.tracker.trackRgba(rgba);
+    if (frame === undefined) {
+      this.error = `frame ${this.index + 1} is past the dataset's ${this.frameIds.length} images`;
+      return { step: null, tracks: 0, trackerMs: 0, filterMs: 0 };
+    }
+    const { ids, u, v } = track();
     const observations = ids.map((feature, i) => ({ feature, u: u[i], v: v[i] }));
     const t1 = performance.now();
     let step = null;
@@ -161,16 +191,23 @@ export class CameraRun extends RunnerRun {
     return { step, tracks: observations.length, trackerMs: t1 - t0, filterMs: performance.now() - t1 };
   }
 
-  /** The tracks so far as a track file (`frame feature dim value`), as `monoslam track` writes. */
+  /** The tracks so far as a track file (`frame feature dim value`), as `monoslam track` writes
+   * (a dataset's: numbered by its clock). */
   tracksText() {
-    return this.tracker.tracksText();
+    return this.clock ? this.tracker.tracksTextAt(this.clock) : this.tracker.tracksText();
+  }
+
+  /** The estimated trajectory so far (a dataset's: at its images' own timestamps). */
+  trajectoryTum() {
+    return this.clock ? this.runner.trajectoryTumAt(this.clock) : this.runner.trajectoryTum();
   }
 
   /** The CLI's report (`monoslam run --report`) over the tracks so far. */
   report(onProgress) {
-    const set = this.wasm.TrackSet.fromText(this.tracksText(), this.input.tracksName);
+    const i = this.input;
+    const set = this.wasm.TrackSet.fromText(this.tracksText(), i.tracksName);
     try {
-      return this.wasm.runSlamTracks(set, this.input.configJson, undefined, { initFromTruth: false, filter: this.input.filterJson }, onProgress);
+      return this.wasm.runSlamTracks(set, i.configJson, i.truthTum ?? undefined, { initFromTruth: Boolean(i.truthTum) && i.initFromTruth, filter: i.filterJson }, onProgress);
     } finally {
       set.free();
     }
@@ -179,5 +216,6 @@ export class CameraRun extends RunnerRun {
   free() {
     this.runner.free();
     this.tracker.free();
+    this.clock?.free();
   }
 }

@@ -10,8 +10,9 @@
 // | `start {runId, input, compareInput?}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints, compare?}`; `compareInput`: a second run over the same tracks (the page's "compare with", app/session.js), stepped with the first, frame for frame; `compare` its own `start` reply |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
 // | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs}` (`filterMs`: the time per frame stepped): the Runner's rows (with `scale`, `scaleStd` and the 2σ band `scaleLow`, `scaleHigh`) and summary; with a second run, `compare`: its own reply for the same frames (it is stepped to the first one's frame); `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
-// | `cameraStart {runId, input, width, height}` | `{total: null, firstFrame, …}`: a run on camera frames of that size (the Camera source), which come one at a time |
+// | `cameraStart {runId, input, width, height, feed}` | `{pushed: true, total, firstFrame, …, truthPoses}`: a run on camera frames of that size (the Camera source), which come one at a time; `feed` (engine.js CameraRun): `{count?, timestamps?, truthTum?, render?}` — the frames to come when known (else `total` is null until the source ends), a dataset's image times (its frame ids), the truth to download (a dataset's, at its images' times), a scene to render here (`{sceneJson, name}`: the rendered camera, wasm `SceneRenderer`) |
 // | `cameraFrame {runId, rgba, last?}` | a `step` reply for that one frame (tracked by the wasm Tracker, then filtered), with `tracks`, `trackerMs`, `filterMs`; `total` null until the source ends (`last`, or `cameraEnd {runId}`) |
+// | `renderFrame {runId}` | the rendered camera's next frame, rendered here, tracked and filtered: a `cameraFrame` reply with `grey` (its bytes, transferred), `width`, `height`, `renderMs`; the last frame of the scene ends the run |
 // | `frameAt {runId, frame}` | `{frame, estimate, row, summary, compare?}` (`compare`: the second run's at the same frame): the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
@@ -135,8 +136,9 @@ async function handle(request) {
   const { id } = request;
   try {
     await ready;
-    const reply = await HANDLERS[request.type](request, (progress) => self.postMessage({ id, progress: { ...progress, memory: memory() } }));
-    self.postMessage({ id, ok: true, memory: memory(), ...reply });
+    const transfer = []; // buffers a handler gives back without copying them
+    const reply = await HANDLERS[request.type](request, (progress) => self.postMessage({ id, progress: { ...progress, memory: memory() } }), transfer);
+    self.postMessage({ id, ok: true, memory: memory(), ...reply }, transfer);
   } catch (e) {
     // A trap (a Rust panic, memory exhausted) leaves the instance unusable: say so, plainly.
     const fatal = e instanceof WebAssembly.RuntimeError;
@@ -261,13 +263,27 @@ const HANDLERS = {
   },
 
   /** The Camera source: a new run on frames of `width` × `height` pixels that will come one at
-   * a time (`cameraFrame`), tracked here and filtered as they come (engine.js CameraRun). */
-  async cameraStart({ runId, input, width, height }) {
+   * a time (`cameraFrame`, or rendered here: `renderFrame`), tracked here and filtered as they
+   * come (engine.js CameraRun). */
+  async cameraStart({ runId, input, width, height, feed = {} }) {
     clear();
-    const r = new CameraRun(wasm, input, { width, height });
+    let renderer = null;
+    if (feed.render) renderer = new wasm.SceneRenderer(feed.render.sceneJson, feed.render.name);
+    let r;
+    try {
+      if (renderer && (renderer.width !== width || renderer.height !== height)) {
+        throw new Error(`${feed.render.name}: its camera renders ${renderer.width}×${renderer.height} images, but the run's camera is ${width}×${height}`);
+      }
+      r = new CameraRun(wasm, input, { width, height }, { count: renderer ? renderer.frames : feed.count, timestamps: feed.timestamps });
+    } catch (e) {
+      renderer?.free();
+      throw e;
+    }
+    r.renderer = renderer;
+    r.truthDownload = feed.truthTum ?? null;
     data = { camera: true, name: input.tracksName };
     run = { id: runId, run: r, healthAt: -Infinity, kept: new Kept() };
-    return { total: null, firstFrame: 0, lastFrame: 0, truthPoses: null, truthPoints: null };
+    return { pushed: true, total: Number.isFinite(r.total) ? r.total : null, firstFrame: 0, lastFrame: 0, truthPoses: r.truthPoses, truthPoints: null };
   },
 
   /** One camera frame (`rgba`: its RGBA bytes): tracked, filtered; the reply of a `step` of one
@@ -285,6 +301,26 @@ const HANDLERS = {
     }
     if (last) r.end();
     return { ...steps.reply(r, false), ...timing };
+  },
+
+  /** The rendered camera's next frame: rendered (wasm SceneRenderer), tracked, filtered; the
+   * frame's grey bytes go back with the reply, for the robot's-eye view. */
+  async renderFrame({ runId }, progress, transfer) {
+    if (!run || run.id !== runId || !(run.run instanceof CameraRun) || !run.run.renderer) return { stale: true };
+    const r = run.run;
+    const steps = new Steps();
+    let timing = { tracks: 0, trackerMs: 0, filterMs: 0, renderMs: 0 };
+    let grey = null;
+    if (!r.done) {
+      const t0 = performance.now();
+      grey = r.renderer.frame(r.index);
+      const renderMs = performance.now() - t0;
+      const { step, ...t } = r.feedGrey(grey);
+      timing = { ...t, renderMs };
+      if (step) steps.add(step, r);
+    }
+    if (grey) transfer.push(grey.buffer);
+    return { ...steps.reply(r, false), ...timing, grey: grey?.buffer ?? null, width: r.width, height: r.height };
   },
 
   /** The Camera source ended (the video's end, the webcam stopped): the run is done. */
@@ -327,7 +363,7 @@ const HANDLERS = {
         if (data.camera) return { blob: text([run.run.tracksText()]) };
         return { blob: data.file ?? text([data.tracksText]) };
       case 'truth': {
-        const tum = run?.run.input.truthTum ?? data.truthTum;
+        const tum = run?.run.truthDownload ?? run?.run.input.truthTum ?? data.truthTum;
         if (!tum) throw new Error('this run has no truth');
         return { blob: text([tum]) };
       }
@@ -415,6 +451,7 @@ function firstPoses(tum, n) {
 
 /** Drops the run (and the second one). */
 function dropRun() {
+  run?.run.renderer?.free();
   run?.run.free();
   run?.compare?.run.free();
   run = null;
