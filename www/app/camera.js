@@ -1,13 +1,20 @@
-// The Camera source: the user's own frames — image files, a video file, or the webcam — decoded
-// in the page, tracked in a Worker by the wasm Tracker and filtered there as they come
-// (worker.js `cameraStart`, `cameraFrame`; engine.js CameraRun). The robot's-eye view shows each
-// frame under its tracks and the filter's predictions. Intrinsics come from an uploaded
-// camera.json or, for an uncalibrated camera, from a field-of-view guess, said on screen. Frames
-// the Worker could not take in time (a video, the webcam) are skipped and counted; the tracker's
-// and the filter's times are shown.
+// The Camera source: the user's own frames — image files, a dataset folder (TUM RGB-D, EuRoC ASL,
+// or a folder of images: app/dataset-folder.js), a video file, the webcam — decoded in the page,
+// or the rendered camera (a scene's frames rendered in the Worker by the wasm `SceneRenderer`);
+// each frame tracked in a Worker by the wasm Tracker and filtered there as it comes (worker.js
+// `cameraStart`, `cameraFrame`, `renderFrame`; engine.js CameraRun). The robot's-eye view shows
+// each frame under its tracks and the filter's predictions. Intrinsics come from a dataset's own
+// camera (its camera.json, else EuRoC's sensor.yaml), an uploaded camera.json or, for an
+// uncalibrated camera, from a field-of-view guess, said on screen. A dataset's truth (and a
+// rendered scene's path) is the run's truth: drawn, and the ATE against it. A video file is taken
+// frame by frame (app/video-file.js), none skipped; only the webcam drops the frames that come
+// while the Worker is busy, and they are counted. The tracker's and the filter's times are shown.
 
-import { $, setText, showRunError, enableSource } from '../views/dom.js';
+import { $, setText, enableSource } from '../views/dom.js';
 import { wasm } from '../worker/wasm-loader.js';
+import { RENDERED, fetchText, baseName } from '../model/bundles.js';
+import { folderFromInput, dropped, readFolder } from './dataset-folder.js';
+import { VideoFrames, frameByFrame } from './video-file.js';
 
 /** The horizontal field of view assumed for an uncalibrated camera (degrees). */
 export const DEFAULT_FOV_DEG = 60;
@@ -40,13 +47,18 @@ export function frameSize(width, height, camera) {
   return { width: Math.round(width * scale), height: Math.round(height * scale) };
 }
 
+const plural = (n, what) => `${n} ${what}${n === 1 ? '' : 's'}`;
+
 export class CameraInput {
   /** `session`: the Session; `playback`: the Playback; `view`: the LiveView (for the frame under
    * the tracks); `onError(message)`. */
   constructor({ session, playback, view, onError }) {
     Object.assign(this, { session, playback, view, onError });
     this.cameraFile = null; // {name, file: the parsed camera.json}
-    this.input = null; // {kind: 'images', files} | {kind: 'video', file} | {kind: 'webcam', stream}
+    // {kind: 'images', files} | {kind: 'dataset', dataset, folder} | {kind: 'video', file} |
+    // {kind: 'webcam', stream} | {kind: 'rendered', key, sceneJson, name, truthTum, frames, size}
+    this.input = null;
+    this.userInput = null; // the last input but the rendered camera (the source menu's "camera")
     this.video = null; // the <video> that plays a video file or the webcam
     this.gen = 0; // the current feeding loop (a restart begins a new one)
     this.canvas = null;
@@ -55,12 +67,57 @@ export class CameraInput {
 
   wire() {
     $('camera-images').addEventListener('change', (ev) => this.useImages([...ev.target.files]));
+    $('camera-folder').addEventListener('change', (ev) => ev.target.files.length && this.useFolderList(ev.target.files));
     $('camera-video').addEventListener('change', (ev) => ev.target.files[0] && this.useVideo(ev.target.files[0]));
     $('camera-webcam').addEventListener('click', () => this.useWebcam());
     $('camera-stop').addEventListener('click', () => this.stop('stopped'));
     $('camera-config').addEventListener('change', (ev) => ev.target.files[0] && this.useCameraFile(ev.target.files[0]));
-    $('camera-fov').addEventListener('change', () => this.input && this.setSource());
+    $('camera-fov').addEventListener('change', () => this.input && this.input.kind !== 'rendered' && this.setSource());
     $('camera-sample').addEventListener('click', () => this.useSample());
+    this.wireDrop($('camera-panel'));
+  }
+
+  /** A folder (or files) dropped on the panel: a dataset or image folder, image files, a video
+   * or a camera.json, each as if chosen with its input. */
+  wireDrop(panel) {
+    const withFiles = (ev) => [...(ev.dataTransfer?.types ?? [])].includes('Files');
+    let depth = 0; // dragenter/dragleave pairs over the panel's children
+    panel.addEventListener('dragenter', (ev) => {
+      if (!withFiles(ev)) return;
+      depth += 1;
+      panel.classList.add('dropping');
+    });
+    panel.addEventListener('dragleave', () => {
+      depth = Math.max(0, depth - 1);
+      if (!depth) panel.classList.remove('dropping');
+    });
+    panel.addEventListener('dragover', (ev) => {
+      if (!withFiles(ev)) return;
+      ev.preventDefault();
+      ev.dataTransfer.dropEffect = 'copy';
+    });
+    panel.addEventListener('drop', async (ev) => {
+      ev.preventDefault();
+      depth = 0;
+      panel.classList.remove('dropping');
+      panel.open = true;
+      let what;
+      try {
+        what = await dropped(ev.dataTransfer);
+      } catch (e) {
+        this.fail(e.message);
+        return;
+      }
+      if (what.folder) return this.useFolder(what.folder);
+      const files = what.files;
+      const video = files.find((f) => f.type.startsWith('video/'));
+      const config = files.find((f) => /\.json$/i.test(f.name));
+      const images = files.filter((f) => f.type.startsWith('image/'));
+      if (config) await this.useCameraFile(config, { apply: !images.length && !video });
+      if (video) return this.useVideo(video);
+      if (images.length) return this.useImages(images);
+      if (!config) this.fail(`${files.map((f) => f.name).join(', ') || 'nothing'}: drop a dataset folder, a folder of images, image files, a video or a camera.json`);
+    });
   }
 
   /** The bundled frames (data/s3/frames: the first S3_FRAMES of the s3 drive) and their
@@ -92,7 +149,7 @@ export class CameraInput {
       this.cameraFile = { name: file.name, file: parsed };
       setText(msg, `${file.name}: ${c.width}×${c.height}, fx ${c.fx.toFixed(1)} px${c.distortion ? `, ${c.distortion.model} distortion` : ''}`);
       msg.dataset.state = 'ok';
-      if (apply && this.input) this.setSource();
+      if (apply && this.input && this.input.kind !== 'rendered') this.setSource();
     } catch (e) {
       this.cameraFile = null;
       setText(msg, `${file.name}: ${e.message}`);
@@ -103,14 +160,53 @@ export class CameraInput {
   /** Image files: the frames, in the order of their names (as `monoslam track` takes a folder). */
   async useImages(files) {
     if (!files.length) return;
-    this.stopStream();
     // By code unit, as `monoslam track` sorts a folder's names (frame10 before frame2: pad them).
     files.sort((a, b) => (a.name < b.name ? -1 : a.name > b.name ? 1 : 0));
     try {
       const first = await decode(files[0]);
+      this.stopStream();
       this.natural = { width: first.width, height: first.height };
       first.close();
-      this.input = { kind: 'images', files, label: `${files.length} image${files.length === 1 ? '' : 's'} (${files[0].name} …)` };
+      this.input = { kind: 'images', files, label: `${plural(files.length, 'image')} (${files[0].name} …)` };
+      this.setSource();
+    } catch (e) {
+      this.fail(e.message);
+    }
+  }
+
+  /** The folder picker's files. */
+  useFolderList(list) {
+    let folder;
+    try {
+      folder = folderFromInput(list);
+    } catch (e) {
+      this.fail(e.message);
+      return;
+    }
+    return this.useFolder(folder);
+  }
+
+  /**
+   * A folder (app/dataset-folder.js): a TUM RGB-D or EuRoC ASL dataset, run with its images in
+   * time order, its camera and its truth; or a folder of images. A folder that is neither, or
+   * whose files are wrong, leaves the run as it was and says which file (and line).
+   */
+  async useFolder(folder) {
+    const msg = $('camera-msg');
+    setText(msg, `reading ${folder.name} (${plural(folder.files.size, 'file')})…`);
+    msg.dataset.state = 'busy';
+    try {
+      const read = await readFolder(wasm, folder);
+      if (read.kind === 'images') {
+        await this.useImages(read.files);
+        return;
+      }
+      const { dataset } = read;
+      const first = await decode(await folder.files.get(dataset.images[0])(), dataset.images[0]);
+      this.natural = { width: first.width, height: first.height };
+      first.close();
+      this.stopStream();
+      this.input = { kind: 'dataset', dataset, folder, label: `${dataset.layoutName} folder ${folder.name}` };
       this.setSource();
     } catch (e) {
       this.fail(e.message);
@@ -118,8 +214,8 @@ export class CameraInput {
   }
 
   async useVideo(file) {
-    this.stopStream();
     const video = this.videoElement();
+    this.stopStream();
     video.srcObject = null;
     video.src = URL.createObjectURL(file);
     video.loop = false;
@@ -155,44 +251,138 @@ export class CameraInput {
     }
   }
 
-  /** The run's source, from the input and the intrinsics (camera.json, else the FOV guess). */
-  setSource() {
-    const camera = this.cameraFile?.file.camera ?? null;
+  /**
+   * The rendered camera of the bundled scene `key` (model/bundles.js RENDERED): its frames are
+   * rendered in the Worker as the run goes, its path is the truth. `options`: Session.setSource's
+   * (a link's parameters); `stillWanted()`: false when another source was chosen while it was
+   * fetched.
+   */
+  async useRendered(key, options = {}, stillWanted = () => true) {
+    const { path } = RENDERED[key];
+    const sceneJson = await fetchText(path);
+    if (!stillWanted()) return; // another source was chosen meanwhile
+    const name = baseName(path);
+    // This thread's wasm reads the scene (its camera, its path: the truth); the Worker renders.
+    const renderer = new wasm.SceneRenderer(sceneJson, name);
+    let rendered;
+    try {
+      rendered = { kind: 'rendered', key, sceneJson, name, truthTum: renderer.truthTum(), frames: renderer.frames, size: { width: renderer.width, height: renderer.height }, label: `${name} rendered` };
+    } finally {
+      renderer.free();
+    }
+    this.leave();
+    this.input = rendered;
+    this.setSource(options);
+  }
+
+  /** The source menu's "camera": the last of the user's own inputs again. */
+  resume() {
+    if (!this.userInput) return;
+    this.input = this.userInput;
+    this.setSource();
+  }
+
+  /** The run's source, from the input and the intrinsics (a dataset's own camera, an uploaded
+   * camera.json, else the FOV guess). `options`: Session.setSource's. */
+  setSource(options = {}) {
+    const input = this.input;
+    if (input.kind === 'rendered') {
+      this.setRenderedSource(input, options);
+      return;
+    }
+    this.userInput = input;
+    const ds = input.kind === 'dataset' ? input.dataset : null;
+    const own = ds?.config ? { name: ds.configFrom, file: JSON.parse(ds.config) } : null; // the folder's camera
+    const given = own ?? this.cameraFile;
+    const camera = given?.file.camera ?? null;
     let size;
     try {
-      size = frameSize(this.natural.width, this.natural.height, camera);
+      if (own) {
+        // A dataset's images are its camera's (as `monoslam track DIR` takes them).
+        if (this.natural.width !== camera.width || this.natural.height !== camera.height) {
+          throw new Error(`${ds.images[0]}: a ${this.natural.width}×${this.natural.height} image, but the camera of ${own.name} takes ${camera.width}×${camera.height}`);
+        }
+        wasm.checkFrameSize(camera.width, camera.height);
+        size = { width: camera.width, height: camera.height };
+      } else {
+        size = frameSize(this.natural.width, this.natural.height, camera);
+      }
     } catch (e) {
       this.fail(e.message);
       return;
     }
     const fov = Number($('camera-fov').value) || DEFAULT_FOV_DEG;
     const intrinsics = camera ?? intrinsicsFromFov(size.width, size.height, fov);
-    const file = { ...(this.cameraFile?.file ?? {}), camera: intrinsics };
-    file.filter ??= { fps: 30 };
+    const file = { ...(given?.file ?? {}), camera: intrinsics };
+    // A dataset sets the filter's frame rate (its clock's) and its start (the truth's first pose).
+    file.filter = ds ? { ...(file.filter ?? {}), ...ds.filter } : (file.filter ?? { fps: 30 });
     const note = camera
-      ? `intrinsics from ${this.cameraFile.name} (fx ${camera.fx.toFixed(1)} px)`
-      : `intrinsics guessed from a ${fov}° horizontal field of view: f = ${intrinsics.fx.toFixed(1)} px, centre (${intrinsics.cx}, ${intrinsics.cy}), no distortion — upload the camera's camera.json for a calibrated run`;
+      ? `intrinsics from ${given.name} (fx ${camera.fx.toFixed(1)} px${camera.distortion && camera.distortion.model !== 'none' ? `, ${camera.distortion.model} distortion` : ''})`
+      : `intrinsics guessed from a ${fov}° horizontal field of view: f = ${intrinsics.fx.toFixed(1)} px, centre (${intrinsics.cx}, ${intrinsics.cy}), no distortion — ${ds ? 'the folder has no camera.json or sensor.yaml: ' : ''}upload the camera's camera.json for a calibrated run`;
     const msg = $('camera-msg');
-    setText(msg, `${this.input.label}: ${this.natural.width}×${this.natural.height}${size.width !== this.natural.width ? ` scaled to ${size.width}×${size.height}` : ''}; ${note}`);
+    const scaled = size.width !== this.natural.width ? ` scaled to ${size.width}×${size.height}` : '';
+    setText(msg, `${input.label}: ${ds ? `${datasetNote(ds)}; ` : ''}${this.natural.width}×${this.natural.height}${scaled}; ${note}`);
     msg.dataset.state = 'ok';
     msg.dataset.fx = String(intrinsics.fx);
     msg.dataset.guessed = String(!camera);
     this.size = size;
-    enableSource('camera', `camera: ${this.input.label}`);
+    enableSource('camera', `camera: ${input.label}`);
+    const source = {
+      kind: 'camera', key: 'camera', name: input.label, file, size,
+      tracks: { name: ds ? `${input.folder.name}.txt` : 'camera-tracks.txt' },
+      feed: { count: ds ? ds.images.length : input.kind === 'images' ? input.files.length : null },
+    };
+    if (ds?.truth) {
+      source.truth = { name: ds.truth.file, text: ds.truth.frameTum };
+      // The filter starts at the truth's first pose: its world is the truth's, gravity-aligned
+      // with z up in EuRoC's and TUM RGB-D's (and the rendered folders').
+      Object.assign(source, { startsAtTruth: 'initial_rotation' in ds.filter, up: [0, 0, 1] });
+      Object.assign(source.feed, { timestamps: ds.timestamps, truthTum: ds.truth.tum });
+    } else if (ds) {
+      source.feed.timestamps = ds.timestamps;
+    }
+    this.session.setSource(source, options);
+    this.playback.play();
+  }
+
+  /** The rendered camera's source: the scene's own camera and filter, its path the truth, its
+   * frames rendered in the Worker. Its key names it in the source menu and the URL. */
+  setRenderedSource(input, options) {
+    this.size = input.size;
+    const file = JSON.parse(input.sceneJson);
+    const msg = $('camera-msg');
+    const { width, height } = input.size;
+    setText(msg, `${input.label}: ${plural(input.frames, 'frame')} of ${width}×${height} rendered in the worker (the library's renderer, as monoslam render), tracked and filtered; its path is the truth; intrinsics from ${input.name} (fx ${file.camera.fx.toFixed(1)} px)`);
+    msg.dataset.state = 'ok';
+    msg.dataset.fx = String(file.camera.fx);
+    msg.dataset.guessed = 'false';
     this.session.setSource({
-      kind: 'camera', key: 'camera', name: this.input.label, file, size,
-      tracks: { name: 'camera-tracks.txt' },
-    });
+      kind: 'camera', key: input.key, bundled: true, name: input.label, file, size: input.size, initFromTruth: true,
+      tracks: { name: input.name.replace(/\.json$/, '.txt') },
+      truth: { name: `${input.name} (its path)`, text: input.truthTum },
+      feed: { render: { sceneJson: input.sceneJson, name: input.name } },
+    }, options);
     this.playback.play();
   }
 
   /** The Session started `live` (a camera run): feed it its frames from the first. */
   begin(live) {
     const gen = ++this.gen;
-    this.stats = { skipped: 0, fed: 0, trackerMs: 0, filterMs: 0, tracks: 0 };
+    this.stats = { kind: this.input.kind, skipped: 0, fed: 0, trackerMs: 0, filterMs: 0, renderMs: 0, tracks: 0, replayed: 0 };
     this.showStats();
-    if (this.input.kind === 'images') this.feedImages(live, gen);
-    else this.feedVideo(live, gen);
+    const input = this.input;
+    if (input.kind === 'images') {
+      this.feedFiles(live, gen, input.files.length, async (i) => ({ file: input.files[i], name: input.files[i].name }));
+    } else if (input.kind === 'dataset') {
+      const { dataset, folder } = input;
+      this.feedFiles(live, gen, dataset.images.length, async (i) => ({ file: await folder.files.get(dataset.images[i])(), name: dataset.images[i] }));
+    } else if (input.kind === 'rendered') {
+      this.feedRendered(live, gen);
+    } else if (input.kind === 'video' && frameByFrame(this.video)) {
+      this.feedVideoFile(live, gen);
+    } else {
+      this.feedLive(live, gen);
+    }
   }
 
   /** Whether the loop `gen` for `live` is still the current one. */
@@ -200,33 +390,97 @@ export class CameraInput {
     return gen === this.gen && live === this.session.live;
   }
 
-  async feedImages(live, gen) {
-    const { files } = this.input;
-    for (let i = 0; i < files.length; i++) {
-      while (!this.playback.playing && !this.stepWanted) {
-        await nextFrame();
-        if (!this.current(live, gen)) return;
+  /** Waits until the run wants a frame (playing, or Step); false if the loop is no longer current. */
+  async wanted(live, gen) {
+    while (!this.playback.playing && !this.stepWanted) {
+      await nextFrame();
+      if (!this.current(live, gen)) return false;
+    }
+    this.stepWanted = false;
+    return this.current(live, gen);
+  }
+
+  /** `count` image files, `fileAt(i)` → {file, name}: decoded one ahead of the one tracked. */
+  async feedFiles(live, gen, count, fileAt) {
+    const decodeAt = async (i) => {
+      const { file, name } = await fileAt(i);
+      const bitmap = await decode(file, name);
+      if (bitmap.width !== this.natural.width || bitmap.height !== this.natural.height) {
+        bitmap.close();
+        throw new Error(`${name} is ${bitmap.width}×${bitmap.height} px, the first frame ${this.natural.width}×${this.natural.height}: every frame must have the same size`);
       }
-      this.stepWanted = false;
-      if (!this.current(live, gen)) return;
+      return bitmap;
+    };
+    let next = decodeAt(0);
+    for (let i = 0; i < count; i++) {
+      if (!(await this.wanted(live, gen))) {
+        next.then((b) => b.close(), () => {});
+        return;
+      }
       let bitmap;
       try {
-        bitmap = await decode(files[i]);
-        if (bitmap.width !== this.natural.width || bitmap.height !== this.natural.height) {
-          bitmap.close();
-          throw new Error(`${files[i].name} is ${bitmap.width}×${bitmap.height} px, the first frame ${this.natural.width}×${this.natural.height}: every frame must have the same size`);
-        }
+        bitmap = await next;
       } catch (e) {
         this.fail(e.message);
         if (this.current(live, gen)) await this.end(live);
         return;
       }
-      if (!this.current(live, gen)) return;
-      await this.send(live, bitmap, i === files.length - 1);
+      if (!this.current(live, gen)) {
+        bitmap.close();
+        return;
+      }
+      next = i + 1 < count ? decodeAt(i + 1) : null;
+      next?.catch(() => {}); // its failure is reported when its turn comes
+      await this.send(live, bitmap, i === count - 1);
     }
   }
 
-  feedVideo(live, gen) {
+  /** The rendered camera: each frame asked of the Worker, which renders, tracks and filters it
+   * and sends its grey image back for the view. */
+  async feedRendered(live, gen) {
+    for (;;) {
+      if (!(await this.wanted(live, gen))) return;
+      let reply;
+      try {
+        reply = await live.client.request('renderFrame', { runId: live.id });
+      } catch (e) {
+        if (live === this.session.live) this.fail(e.message);
+        return;
+      }
+      if (reply.stale || live !== this.session.live) return;
+      const bitmap = reply.grey && reply.latest ? await greyBitmap(reply.grey, reply.width, reply.height) : null;
+      this.count(reply);
+      this.playback.pushedReply(live, reply, bitmap ? () => this.view.setBackground(reply.latest.frame, bitmap) : undefined);
+      if (reply.done) return;
+    }
+  }
+
+  /** A video file, frame by frame (app/video-file.js): every frame of the file is tracked. */
+  feedVideoFile(live, gen) {
+    const frames = new VideoFrames(this.video, {
+      take: (bitmap) => (this.current(live, gen) ? this.send(live, bitmap, false) : Promise.resolve(bitmap.close())),
+      wanted: () => this.playback.playing || this.stepWanted,
+      stepped: () => {
+        this.stepWanted = false;
+      },
+      current: () => this.current(live, gen),
+      onEnd: () => this.end(live),
+      onFail: (message) => {
+        if (!this.current(live, gen)) return;
+        this.fail(message);
+        this.end(live);
+      },
+      onStats: () => {
+        Object.assign(this.stats, { replayed: frames.replayed, skipped: frames.skipped });
+        this.showStats();
+      },
+    });
+    frames.start();
+  }
+
+  /** The webcam (or a video where the browser cannot take it frame by frame): the frames it
+   * shows, those that come while the Worker is busy skipped and counted. */
+  feedLive(live, gen) {
     const video = this.video;
     const isFile = this.input.kind === 'video';
     let busy = false;
@@ -300,15 +554,21 @@ export class CameraInput {
       return;
     }
     if (!reply.latest) bitmap.close(); // the filter stopped: no frame to draw it with
+    this.count(reply);
+    // The picture goes under its tracks when the reply is drawn (the view closes the one before);
+    // a reply not drawn (the run replaced meanwhile) leaves its bitmap to the garbage collector.
+    this.playback.pushedReply(live, reply, reply.latest ? () => this.view.setBackground(reply.latest.frame, bitmap) : undefined);
+  }
+
+  /** A frame's reply in the numbers under the panel. */
+  count(reply) {
     const s = this.stats;
     s.fed += 1;
     s.trackerMs = reply.trackerMs;
     s.filterMs = reply.filterMs;
+    s.renderMs = reply.renderMs ?? 0;
     s.tracks = reply.tracks;
     this.showStats();
-    // The picture goes under its tracks when the reply is drawn (the view closes the one before);
-    // a reply not drawn (the run replaced meanwhile) leaves its bitmap to the garbage collector.
-    this.playback.pushedReply(live, reply, reply.latest ? () => this.view.setBackground(reply.latest.frame, bitmap) : undefined);
   }
 
   /** The source ended (the last image, the video's end, Stop): the run is done. */
@@ -352,19 +612,32 @@ export class CameraInput {
   leave() {
     this.gen += 1;
     this.stopStream();
-    if (this.input?.kind === 'webcam') this.input = null;
+    if (this.input?.kind === 'webcam') {
+      if (this.userInput === this.input) this.userInput = null;
+      this.input = null;
+    }
   }
 
   showStats() {
     const s = this.stats;
     const el = $('camera-budget');
-    const text = `${s.fed} frames tracked and filtered · ${s.tracks} tracks · tracker ${s.trackerMs.toFixed(1)} ms · filter ${s.filterMs.toFixed(1)} ms a frame · ${s.skipped} frames skipped (the worker was busy)`;
-    setText(el, text);
+    const parts = [`${s.fed} frames tracked and filtered`, `${s.tracks} tracks`];
+    if (s.kind === 'rendered') parts.push(`renderer ${s.renderMs.toFixed(1)} ms`);
+    parts.push(`tracker ${s.trackerMs.toFixed(1)} ms`, `filter ${s.filterMs.toFixed(1)} ms a frame`);
+    if (s.kind === 'webcam' || (s.kind === 'video' && !frameByFrame(this.video))) {
+      parts.push(`${s.skipped} frames skipped (they came while the worker was busy)`);
+    } else if (s.kind === 'video') {
+      const again = s.replayed ? `; ${s.replayed} time${s.replayed === 1 ? '' : 's'} back to the last frame taken, after the page fell behind` : '';
+      parts.push(s.skipped ? `${s.skipped} frames skipped (missed at the slowest rate)${again}` : `every frame of the file, none skipped${again}`);
+    }
+    setText(el, parts.join(' · '));
     el.dataset.fed = String(s.fed);
     el.dataset.skipped = String(s.skipped);
+    el.dataset.replayed = String(s.replayed);
     el.dataset.tracks = String(s.tracks);
     el.dataset.trackerMs = s.trackerMs.toFixed(2);
     el.dataset.filterMs = s.filterMs.toFixed(2);
+    el.dataset.renderMs = s.renderMs.toFixed(2);
   }
 
   fail(message) {
@@ -385,13 +658,31 @@ export class CameraInput {
   }
 }
 
-/** An image file decoded (an ImageBitmap), or a message naming it. */
-async function decode(file) {
+/** What a dataset is, in a few words: its images, rate, dropped frames and truth. */
+function datasetNote(ds) {
+  const last = ds.frames[ds.frames.length - 1];
+  const truth = ds.truth ? `${ds.truth.withPose} of ${ds.images.length} with a pose from ${ds.truth.file} (within 20 ms)` : 'no truth';
+  return `${plural(ds.images.length, 'image')} listed in ${ds.list}, ${ds.fps.toFixed(3)} frames/s from their timestamps, frames 0–${last} (${ds.skipped} skipped); ${truth}`;
+}
+
+/** An image file decoded (an ImageBitmap), or a message naming it (`name`: its path). */
+async function decode(file, name = file.name) {
   try {
     return await createImageBitmap(file);
   } catch {
-    throw new Error(`${file.name}: not an image this browser can decode (PNG, JPEG, WebP, …)`);
+    throw new Error(`${name}: not an image this browser can decode (PNG, JPEG, WebP, …)`);
   }
+}
+
+/** Grey bytes (an ArrayBuffer, `width` × `height`) as an ImageBitmap. */
+function greyBitmap(buffer, width, height) {
+  const grey = new Uint8Array(buffer);
+  const rgba = new Uint8ClampedArray(width * height * 4);
+  for (let i = 0, j = 0; i < grey.length; i++, j += 4) {
+    rgba[j] = rgba[j + 1] = rgba[j + 2] = grey[i];
+    rgba[j + 3] = 255;
+  }
+  return createImageBitmap(new ImageData(rgba, width, height));
 }
 
 /** Resolves once `video` knows its size, or rejects naming `what`. */

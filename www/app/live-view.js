@@ -65,13 +65,14 @@ export class LiveView {
     this.elements.viewSummary.textContent = `showing ${preset.label}`;
   }
 
-  /** "auto": when the filter starts from the truth its world is the truth's, and the file's
-   * `trajectory.up` (a scene's, or a bundled track set's `up`) says which way is up; otherwise the filter's world is its first
-   * camera's frame (x right, y down, z forward), where −y is up. */
+  /** "auto": when the filter starts from the truth (or at its first pose: a dataset folder) its
+   * world is the truth's, and the file's `trajectory.up` (a scene's, or a bundled track set's or
+   * a dataset's `up`) says which way is up; otherwise the filter's world is its first camera's
+   * frame (x right, y down, z forward), where −y is up. */
   resolvedViewUp(source, params) {
     if (this.viewUp !== 'auto') return this.viewUp;
     const up = source.file.trajectory?.up ?? source.up ?? (isScene(source) ? [0, 0, 1] : null);
-    if (params.initFromTruth && up) {
+    if ((params.initFromTruth || source.startsAtTruth) && up) {
       const axis = up.map(Math.abs).indexOf(Math.max(...up.map(Math.abs)));
       if (axis === 2 && up[2] > 0) return 'z';
     }

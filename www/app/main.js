@@ -7,9 +7,11 @@
 // - app/timeline.js: the slider back to any frame of the run;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
-// - app/camera.js: the Camera source (image files, a video, the webcam), tracked in a Worker;
+// - app/camera.js: the Camera source (image files, a dataset folder, a video, the webcam, the
+//   rendered camera), tracked in a Worker;
 // - app/tabs.js and app/experiment-panel.js: the Experiments tab (its own Workers, one per core);
-// - model/bundles.js: the files that come with the page (EuRoC motions, the s3 tracks, the sample);
+// - model/bundles.js: the files that come with the page (EuRoC motions, the rendered room, the s3
+//   tracks, the sample);
 // - app/guide.js and model/presets.js: the first visit's overlay, the help, the presets.
 // The state of the live run is set from a query string in one place, `applyQuery` (the URL at
 // the start, a preset's link); every change writes it back into the URL (`updateUrl`). Its
@@ -36,7 +38,7 @@ import { StatusLine } from './status.js';
 import { Uploads, linkFiles, describeLinkFiles } from './uploads.js';
 import { Downloads } from './downloads.js';
 import { Tabs } from './tabs.js';
-import { SCENES, TRACK_SETS, sceneSource } from '../model/bundles.js';
+import { SCENES, TRACK_SETS, RENDERED, sceneSource } from '../model/bundles.js';
 import { Guide, loadHelp } from './guide.js';
 import { Timeline } from './timeline.js';
 import { CameraInput } from './camera.js';
@@ -134,7 +136,7 @@ function startPage(search, cores) {
 
   /** Whether `key` names a source the page has without an upload (the source menu's). */
   function knownSource(key) {
-    return builtin.includes(key) || Boolean(SCENES[key] || TRACK_SETS[key]);
+    return builtin.includes(key) || Boolean(SCENES[key] || TRACK_SETS[key] || RENDERED[key]);
   }
 
   /**
@@ -152,6 +154,11 @@ function startPage(search, cores) {
     const changes = session.sourceChanges;
     $('source').value = key;
     try {
+      if (RENDERED[key]) {
+        // The rendered camera: its source is the Camera source's (app/camera.js).
+        await camera.useRendered(key, options, () => seq === sourceSeq && session.sourceChanges === changes);
+        return;
+      }
       const source = SCENES[key] ? await sceneSource(key) : await uploads.loadTrackSet(key);
       if (seq !== sourceSeq || session.sourceChanges !== changes) return;
       session.setSource(source, options);
@@ -321,7 +328,7 @@ function startPage(search, cores) {
     $('source').addEventListener('change', () => {
       const v = $('source').value;
       if (knownSource(v)) chooseSource(v);
-      else if (v === 'camera' && camera.input) camera.setSource();
+      else if (v === 'camera') camera.resume();
       else if (v === 'scene-file' && uploads.scene) session.setSource(uploads.scene);
       else if (v === 'upload' && uploads.ready) session.setSource(uploads.source());
       playback.play();

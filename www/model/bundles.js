@@ -1,13 +1,19 @@
 // The files that come with the page, fetched from its own server (the repository root) when
 // chosen, so that nothing needs uploading: the recorded EuRoC motions as scenes to simulate, the
-// real s3 tracks, the sample tracks (with their config and truth), and two cameras to offer after
-// a track file. Each is named in the source menu and the URL by its key (`?source=s3`).
+// room to render (the rendered camera), the real s3 tracks, the sample tracks (with their config
+// and truth), and two cameras to offer after a track file. Each is named in the source menu and the URL by its key (`?source=s3`).
 
 /** The scenes: a source of kind "example" (simulated like the room) with the fetched text. */
 export const SCENES = {
   MH01: { path: 'examples/scenes/motions/MH01.json', label: 'EuRoC MH_01 (a recorded flight in a machine hall)' },
   V101: { path: 'examples/scenes/motions/V101.json', label: 'EuRoC V1_01 (a recorded slow flight in a room)' },
   V102: { path: 'examples/scenes/motions/V102.json', label: 'EuRoC V1_02 (a recorded fast flight in a room)' },
+};
+
+/** The rendered cameras: a scene with a "render" section, its frames rendered in the Camera
+ * source's Worker (wasm SceneRenderer), tracked and filtered, its path the truth. */
+export const RENDERED = {
+  'room-rendered': { path: 'www/samples/room-rendered.json', label: 'room, rendered camera: images → tracker → filter' },
 };
 
 /** The track sets: loaded into the upload panel's slots as if uploaded (tracks, config, truth).

@@ -7,29 +7,31 @@ const MB = 1 << 20;
 /** The largest uploads, by kind (bytes). All but the tracks are read whole into the page. Track
  * files are read in pieces by the Worker, whose wasm memory (at most 4 GB, and one allocation
  * at most 2 GB) holds about 2.2 times the file. */
-export const SIZE_LIMITS = { tracks: 1024 * MB, scene: 16 * MB, config: 1 * MB, filter: 1 * MB, truth: 16 * MB, 'camera path': 16 * MB, experiment: 16 * MB };
+export const SIZE_LIMITS = { tracks: 1024 * MB, scene: 16 * MB, config: 1 * MB, filter: 1 * MB, truth: 16 * MB, 'camera path': 16 * MB, experiment: 16 * MB, 'image list': 64 * MB };
 
 const WHY = { tracks: ' (the filter holds about 2.2 times the file in memory; for bigger files use the command line)' };
 
-/** Throws an Error naming the file when it is bigger than its kind allows (SIZE_LIMITS). */
-export function checkSize(file, kind) {
+/** Throws an Error naming the file (`name`, its own by default) when it is bigger than its kind
+ * allows (SIZE_LIMITS). */
+export function checkSize(file, kind, name = file.name) {
   const limit = SIZE_LIMITS[kind];
   if (file.size > limit) {
-    throw new Error(`${file.name}: ${(file.size / MB).toFixed(1)} MB is too big for a ${kind === 'tracks' ? 'track' : kind} file here: at most ${limit / MB} MB${WHY[kind] ?? ''}`);
+    throw new Error(`${name}: ${(file.size / MB).toFixed(1)} MB is too big for a ${kind === 'tracks' ? 'track' : kind} file here: at most ${limit / MB} MB${WHY[kind] ?? ''}`);
   }
 }
 
 /**
- * The text of a small upload of `kind` (see SIZE_LIMITS). Throws an Error naming the file when it
- * is too big or not text (a NUL byte).
+ * The text of a small upload of `kind` (see SIZE_LIMITS). Throws an Error naming the file (`name`,
+ * its own by default: a dataset folder's files are named by their path) when it is too big or not
+ * text (a NUL byte).
  */
-export async function readText(file, kind) {
-  checkSize(file, kind);
+export async function readText(file, kind, name = file.name) {
+  checkSize(file, kind, name);
   const text = await file.text();
   const nul = text.indexOf('\0');
   if (nul >= 0) {
     const line = text.slice(0, nul).split('\n').length;
-    throw new Error(`${file.name}:${line}: contains a NUL byte (is this a binary file?)`);
+    throw new Error(`${name}:${line}: contains a NUL byte (is this a binary file?)`);
   }
   return text;
 }
