@@ -468,3 +468,175 @@ fn the_simd128_kernels_give_the_scalar_bits() {
         }
     }
 }
+
+// ---- dataset folders, the frame clock and the renderer (the page's Camera source) ---------------
+
+/// `tests/data/rendered/…` files, as the page reads them from a folder.
+macro_rules! rendered {
+    ($path:literal) => {
+        include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/rendered/", $path))
+    };
+}
+
+/// A JS object of string fields.
+fn object(fields: &[(&str, &str)]) -> JsValue {
+    let o = js_sys::Object::new();
+    for (k, v) in fields {
+        Reflect::set(&o, &(*k).into(), &(*v).into()).unwrap();
+    }
+    o.into()
+}
+
+/// The room-tum folder's paths, as a browser's folder picker gives them.
+fn room_tum_paths() -> Vec<String> {
+    let mut paths: Vec<String> =
+        ["rgb.txt", "groundtruth.txt", "camera.json"].iter().map(|f| format!("room-tum/{f}")).collect();
+    for line in rendered!("room-tum/rgb.txt").lines().filter(|l| !l.starts_with('#')) {
+        paths.push(format!("room-tum/{}", line.split_whitespace().nth(1).unwrap()));
+    }
+    paths
+}
+
+#[wasm_bindgen_test]
+fn a_tum_folder_gives_the_cli_s_clock_config_and_truth() {
+    use monoslam::wasm::{dataset_from_texts, dataset_plan};
+    let paths = room_tum_paths();
+    let plan = dataset_plan(paths.clone()).unwrap();
+    assert_eq!(
+        to_json(&plan),
+        serde_json::json!({"layout": "tum", "layoutName": "TUM RGB-D", "folder": "room-tum/", "list": "room-tum/rgb.txt",
+            "imageDir": "room-tum/", "calibration": null, "truth": "room-tum/groundtruth.txt", "truthSensor": null,
+            "camera": "room-tum/camera.json"})
+    );
+    let texts = object(&[
+        ("list", rendered!("room-tum/rgb.txt")),
+        ("truth", rendered!("room-tum/groundtruth.txt")),
+        ("camera", rendered!("room-tum/camera.json")),
+    ]);
+    let d = to_json(&dataset_from_texts(plan.clone(), texts, paths.clone()).unwrap());
+    assert_eq!(d["images"].as_array().unwrap().len(), 45);
+    // 30 Hz from timestamps written to the µs (the median interval 0.033333 s), as the CLI's.
+    let fps = d["fps"].as_f64().unwrap();
+    assert!((fps - 30.0).abs() < 1e-3 && d["skipped"] == 0, "{fps} frames/s, {} skipped", d["skipped"]);
+    assert_eq!(d["frames"][44], 44);
+    // The truth at the images' times is the folder's own truth (the renderer's, at its frames).
+    let truth = &d["truth"];
+    assert_eq!((truth["file"].as_str(), truth["withPose"].as_u64()), (Some("room-tum/groundtruth.txt"), Some(45)));
+    // (To 1e-12: the poses are read, their quaternions normalised, and written again.)
+    let rows = |t: &str| monoslam::formats::tum::parse_tum(t).unwrap();
+    let (got, want) = (rows(truth["tum"].as_str().unwrap()), rows(rendered!("room-tum/groundtruth.txt")));
+    assert_eq!(got.len(), want.len());
+    for (a, b) in got.iter().zip(&want) {
+        assert_eq!(a.timestamp, b.timestamp);
+        assert!(
+            (a.pose.position - b.pose.position).norm() < 1e-12
+                && a.pose.world_from_camera.angle_to(b.pose.world_from_camera) < 1e-7
+        );
+    }
+    // The config: camera.json with the clock's rate and the truth's first pose.
+    let config: serde_json::Value = serde_json::from_str(d["config"].as_str().unwrap()).unwrap();
+    assert_eq!(config["filter"]["fps"].as_f64(), Some(fps));
+    assert_eq!(config["filter"]["initial_position"], serde_json::json!([-2.0, -1.0, 1.2]));
+    assert_eq!(config["filter"]["velocity_std"], 0.01, "the folder's own filter section is kept");
+    // An unordered list: the file and the line.
+    let bad =
+        rendered!("room-tum/rgb.txt").replacen("0.033333 rgb/0.033333.png\n", "", 1) + "0.033333 rgb/0.033333.png\n";
+    let texts = object(&[("list", &bad), ("truth", rendered!("room-tum/groundtruth.txt"))]);
+    let plan_without_camera = plan.clone();
+    Reflect::set(&plan_without_camera, &"camera".into(), &JsValue::NULL).unwrap();
+    let e = message(dataset_from_texts(plan_without_camera, texts, paths.clone()).unwrap_err());
+    assert!(
+        e.starts_with("room-tum/rgb.txt:47: timestamp 0.033333 does not come after the previous line's 1.466667"),
+        "{e}"
+    );
+}
+
+#[wasm_bindgen_test]
+fn an_euroc_folder_takes_its_camera_from_sensor_yaml_and_its_truth_through_t_bs() {
+    use monoslam::wasm::{dataset_from_texts, dataset_plan};
+    let mut paths: Vec<String> =
+        ["mav0/cam0/data.csv", "mav0/cam0/sensor.yaml", "mav0/state_groundtruth_estimate0/data.csv"]
+            .iter()
+            .map(|f| format!("room-euroc/{f}"))
+            .collect();
+    for line in rendered!("room-euroc/mav0/cam0/data.csv").lines().filter(|l| !l.starts_with('#')) {
+        paths.push(format!("room-euroc/mav0/cam0/data/{}", line.split(',').nth(1).unwrap()));
+    }
+    let plan = dataset_plan(paths.clone()).unwrap();
+    assert_eq!(text(&plan, "layout"), "euroc");
+    assert!(field(&plan, "camera").is_null());
+    let texts = object(&[
+        ("list", rendered!("room-euroc/mav0/cam0/data.csv")),
+        ("calibration", rendered!("room-euroc/mav0/cam0/sensor.yaml")),
+        ("truth", rendered!("room-euroc/mav0/state_groundtruth_estimate0/data.csv")),
+    ]);
+    let d = to_json(&dataset_from_texts(plan, texts, paths).unwrap());
+    assert_eq!(d["configFrom"].as_str(), Some("room-euroc/mav0/cam0/sensor.yaml"));
+    assert!((d["fps"].as_f64().unwrap() - 20.0).abs() < 1e-9, "{}", d["fps"]);
+    let config: serde_json::Value = serde_json::from_str(d["config"].as_str().unwrap()).unwrap();
+    assert_eq!(config["camera"]["distortion"]["model"], "radtan");
+    // The body's truth through cam0's T_BS is the camera's path the folder was rendered along.
+    let scene = monoslam::scene::Scene::from_json(rendered!("room-euroc.json")).unwrap();
+    let truth = monoslam::formats::tum::parse_tum(d["truth"]["tum"].as_str().unwrap()).unwrap();
+    assert_eq!(truth.len(), scene.poses.len());
+    for (t, p) in truth.iter().zip(&scene.poses) {
+        assert!((t.pose.position - p.position).norm() < 1e-9, "{} against {}", t.pose.position, p.position);
+    }
+}
+
+#[wasm_bindgen_test]
+fn the_frame_clock_numbers_a_dropped_image_as_a_gap_in_the_files() {
+    use monoslam::wasm::FrameClockJs;
+    let clock = FrameClockJs::new(vec![100.0, 100.05, 100.1, 100.2]).unwrap();
+    assert_eq!((clock.fps().round(), clock.frames()), (20.0, vec![0, 1, 2, 4]));
+    assert_eq!(clock.timestamp_of(4), 100.2);
+    assert!(message(FrameClockJs::new(vec![1.0]).err().unwrap()).contains("a frame rate needs at least two"));
+    // The tracker's frames 0–3 become the clock's ids; the runner's trajectory is at the images' times.
+    let mut tracker = TrackerJs::new(None, 64, 48).unwrap();
+    let image: Vec<u8> = (0..64 * 48).map(|i| (((i % 64) * 4) ^ ((i / 64) * 5)) as u8).collect();
+    for _ in 0..4 {
+        tracker.track(&image).unwrap();
+    }
+    let frames: std::collections::BTreeSet<u32> = tracker
+        .tracks_text_at(&clock)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(' ').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(frames.into_iter().collect::<Vec<_>>(), vec![0, 1, 2, 4]);
+    let config =
+        r#"{"camera": {"width": 64, "height": 48, "fx": 50, "fy": 50, "cx": 32, "cy": 24}, "filter": {"fps": 20}}"#;
+    let mut runner = RunnerJs::new(config, JsValue::UNDEFINED).unwrap();
+    for f in [0, 1, 2, 4] {
+        runner.step(f, js_sys::Array::new().into()).unwrap();
+    }
+    let times: Vec<String> = runner
+        .trajectory_tum_at(&clock)
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(' ').next().unwrap().to_string())
+        .collect();
+    assert_eq!(times, ["100", "100.05", "100.1", "100.2"]);
+}
+
+#[wasm_bindgen_test]
+fn the_scene_renderer_gives_the_scene_s_frames_and_path() {
+    use monoslam::wasm::SceneRendererJs;
+    let scene_text = rendered!("room-tum.json");
+    let r = SceneRendererJs::new(scene_text, "room-tum.json").unwrap();
+    assert_eq!((r.width(), r.height(), r.frames(), r.fps()), (256, 192, 45, 30.0));
+    let frame = r.frame(3).unwrap();
+    assert_eq!(frame.len(), 256 * 192);
+    // The library's renderer, as monoslam render draws it (tests/rendered.rs: its PNGs, byte for byte).
+    let scene = monoslam::scene::Scene::from_json(scene_text).unwrap();
+    let spec: monoslam::scene::SceneSpec = monoslam::json::parse_json(scene_text).unwrap();
+    let render = monoslam::render::Render::from_spec(spec.render.as_ref().unwrap()).unwrap();
+    assert!(frame == monoslam::render::Renderer::new(&scene, &render).frame(3));
+    // Its path: the simulator's truth file of the same scene.
+    let rows = |t: &str| t.lines().filter(|l| !l.starts_with('#')).count();
+    assert_eq!(rows(&r.truth_tum()), 45);
+    assert!(message(r.frame(45).err().unwrap()).contains("the scene has 45 frames"));
+    let e = message(SceneRendererJs::new(common::SMALL_SCENE, "small.json").err().unwrap());
+    assert_eq!(e, "small.json: no \"render\" section: nothing to draw (see docs/formats.md)");
+}
