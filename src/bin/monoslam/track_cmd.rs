@@ -134,56 +134,24 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
     }
     let tracker_config = config.as_ref().map_or_else(TrackerConfig::default, |c| c.tracker.clone());
     let start = Instant::now();
-    let tty = std::io::stderr().is_terminal();
-    let mut last_shown = 0.0f64;
-    let mut tracker: Option<(Tracker, &Path)> = None;
-    let (mut decode_s, mut track_s) = (0.0, 0.0);
-    for (k, path) in frames.iter().enumerate() {
-        let t0 = Instant::now();
-        let image = decode(path)?;
-        let t1 = Instant::now();
-        decode_s += (t1 - t0).as_secs_f64();
-        let (w, h) = image.dimensions();
-        let (t, first) = match &mut tracker {
-            Some(t) => t,
-            None => {
-                let camera = config.as_ref().map(|c| c.camera);
-                if let Some(c) = &camera
-                    && (c.width, c.height) != (w, h)
-                {
-                    return Err(bad_input(format!(
-                        "{}: a {w}×{h} image, but the camera of {} takes {}×{}",
-                        path.display(),
-                        args.config.map_or(String::new(), |p| p.display().to_string()),
-                        c.width,
-                        c.height
-                    )));
+    let (tracker, decode_s, track_s) = std::thread::scope(|scope| {
+        // Frame k + 1 is decoded on a thread of its own while frame k is tracked; at most two
+        // decoded frames wait. When tracking stops (an error), the receiver goes and so does the
+        // decoder, at its next frame.
+        let (tx, rx) = std::sync::mpsc::sync_channel::<(Result<image::GrayImage, Failure>, f64)>(2);
+        let frames_ref = &frames;
+        scope.spawn(move || {
+            for path in frames_ref {
+                let t0 = Instant::now();
+                let image = decode(path);
+                if tx.send((image, t0.elapsed().as_secs_f64())).is_err() {
+                    break;
                 }
-                let t = Tracker::new(tracker_config.clone(), w, h, camera)
-                    .map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-                tracker.insert((t, path.as_path()))
             }
-        };
-        if t.size() != (w, h) {
-            let (fw, fh) = t.size();
-            return Err(bad_input(format!(
-                "{}: a {w}×{h} image, but the first frame ({}) is {fw}×{fh}: every frame has one size",
-                path.display(),
-                first.display()
-            )));
-        }
-        t.track(image.as_raw()).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
-        track_s += t1.elapsed().as_secs_f64();
-        let elapsed = start.elapsed().as_secs_f64();
-        if tty && elapsed > 0.5 && (elapsed - last_shown > 0.1 || k + 1 == frames.len()) {
-            last_shown = elapsed;
-            err!("\rtracking frame {}/{} ({:.0}%)", k + 1, frames.len(), 100.0 * (k + 1) as f64 / frames.len() as f64);
-        }
-    }
-    if tty && last_shown > 0.0 {
-        err!("\r\x1b[K");
-    }
-    let (tracker, _) = tracker.expect("at least one frame");
+        });
+        track_frames(&frames, rx, config.as_ref(), args.config, &tracker_config, start)
+    })?;
+    let total_s = start.elapsed().as_secs_f64();
     let tracks = match &dataset {
         Some(d) => d.clock.renumber(&tracker.tracks()).map_err(|e| bad_input(e.to_string()))?,
         None => tracker.tracks(),
@@ -193,7 +161,7 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
     if let Some(d) = &dataset {
         outputs.add(args.truth_out, write_tum(&d.truth_trajectory()));
     }
-    print_summary(&frames, &tracker, &tracks, decode_s, track_s);
+    print_summary(&frames, &tracker, &tracks, decode_s, track_s, total_s);
     if let Some(d) = &dataset {
         print_dataset(d);
     }
@@ -251,7 +219,70 @@ fn print_dataset(d: &Dataset) {
     }
 }
 
-fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_s: f64, track_s: f64) {
+/// Tracks the decoded frames as they arrive, in order; returns the tracker and the seconds spent
+/// decoding (on the decoder's thread) and tracking.
+fn track_frames(
+    frames: &[PathBuf],
+    decoded: std::sync::mpsc::Receiver<(Result<image::GrayImage, Failure>, f64)>,
+    config: Option<&Config>,
+    config_path: Option<&Path>,
+    tracker_config: &TrackerConfig,
+    start: Instant,
+) -> Result<(Tracker, f64, f64), Failure> {
+    let tty = std::io::stderr().is_terminal();
+    let mut last_shown = 0.0f64;
+    let mut tracker: Option<(Tracker, &Path)> = None;
+    let (mut decode_s, mut track_s) = (0.0, 0.0);
+    for (k, path) in frames.iter().enumerate() {
+        let (image, seconds) = decoded.recv().expect("the decoder sends every frame until it is dropped");
+        let image = image?;
+        decode_s += seconds;
+        let t1 = Instant::now();
+        let (w, h) = image.dimensions();
+        let (t, first) = match &mut tracker {
+            Some(t) => t,
+            None => {
+                let camera = config.map(|c| c.camera);
+                if let Some(c) = &camera
+                    && (c.width, c.height) != (w, h)
+                {
+                    return Err(bad_input(format!(
+                        "{}: a {w}×{h} image, but the camera of {} takes {}×{}",
+                        path.display(),
+                        config_path.map_or(String::new(), |p| p.display().to_string()),
+                        c.width,
+                        c.height
+                    )));
+                }
+                let t = Tracker::new(tracker_config.clone(), w, h, camera)
+                    .map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+                tracker.insert((t, path.as_path()))
+            }
+        };
+        if t.size() != (w, h) {
+            let (fw, fh) = t.size();
+            return Err(bad_input(format!(
+                "{}: a {w}×{h} image, but the first frame ({}) is {fw}×{fh}: every frame has one size",
+                path.display(),
+                first.display()
+            )));
+        }
+        t.track(image.as_raw()).map_err(|e| bad_input(format!("{}: {e}", path.display())))?;
+        track_s += t1.elapsed().as_secs_f64();
+        let elapsed = start.elapsed().as_secs_f64();
+        if tty && elapsed > 0.5 && (elapsed - last_shown > 0.1 || k + 1 == frames.len()) {
+            last_shown = elapsed;
+            err!("\rtracking frame {}/{} ({:.0}%)", k + 1, frames.len(), 100.0 * (k + 1) as f64 / frames.len() as f64);
+        }
+    }
+    if tty && last_shown > 0.0 {
+        err!("\r\x1b[K");
+    }
+    let (tracker, _) = tracker.expect("at least one frame");
+    Ok((tracker, decode_s, track_s))
+}
+
+fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_s: f64, track_s: f64, total_s: f64) {
     let s = tracks.stats();
     let st = tracker.stats();
     let (w, h) = tracker.size();
@@ -275,9 +306,11 @@ fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_
         st.lost_gate
     );
     outln!(
-        "  time                tracking {:.1} ms per frame ({:.0} frames/s), decoding {:.1} ms per frame",
+        "  time                tracking {:.1} ms per frame ({:.0} frames/s), decoding {:.1} ms per frame alongside; {:.1} ms per frame in all ({:.0} frames/s)",
         1e3 * track_s / n as f64,
         n as f64 / track_s.max(1e-9),
-        1e3 * decode_s / n as f64
+        1e3 * decode_s / n as f64,
+        1e3 * total_s / n as f64,
+        n as f64 / total_s.max(1e-9)
     );
 }
