@@ -1,6 +1,26 @@
 //! Test helpers: central finite differences and a relative comparison of Jacobians.
 
+use crate::geometry::{Camera, Distortion};
 use nalgebra::{DMatrix, DVector, Dim, Matrix, RawStorage};
+
+/// EuRoC MAV's cam0 with its radial-tangential lens (its `sensor.yaml`).
+pub fn euroc_cam0() -> Camera {
+    Camera {
+        width: 752,
+        height: 480,
+        fx: 458.654,
+        fy: 457.296,
+        cx: 367.215,
+        cy: 248.375,
+        distortion: Distortion::RadialTangential {
+            k1: -0.28340811,
+            k2: 0.07395907,
+            p1: 0.00019359,
+            p2: 1.76187114e-05,
+            k3: 0.0,
+        },
+    }
+}
 
 /// The Jacobian of `f` at `x` by central differences, step `1e-6 · max(1, |x_i|)`.
 pub fn numeric_jacobian(x: &DVector<f64>, f: impl Fn(&DVector<f64>) -> DVector<f64>) -> DMatrix<f64> {

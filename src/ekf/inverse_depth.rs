@@ -164,25 +164,6 @@ mod tests {
         }
     }
 
-    /// EuRoC MAV's cam0, radial-tangential.
-    fn euroc_camera() -> Camera {
-        Camera {
-            width: 752,
-            height: 480,
-            fx: 458.654,
-            fy: 457.296,
-            cx: 367.215,
-            cy: 248.375,
-            distortion: Distortion::RadialTangential {
-                k1: -0.28340811,
-                k2: 0.07395907,
-                p1: 0.00019359,
-                p2: 1.76187114e-05,
-                k3: 0.0,
-            },
-        }
-    }
-
     #[test]
     fn direction_is_unit_and_its_derivatives_match() {
         let (t, p) = (0.7, -0.3);
@@ -218,7 +199,7 @@ mod tests {
 
     #[test]
     fn initialisation_points_the_ray_through_the_pixel() {
-        for cam in [s3_camera(), euroc_camera()] {
+        for cam in [s3_camera(), crate::testing::euroc_cam0()] {
             let position = Vector3::new(0.2, 0.1, -0.3);
             let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
             let pixel = Vector2::new(100.0, 350.0);
@@ -235,7 +216,7 @@ mod tests {
     #[test]
     fn initialisation_refuses_a_pixel_the_lens_cannot_undistort() {
         // Beyond the peak of r (1 − r²) (normalised radius 0.385) no ray distorts to the pixel.
-        let mut cam = euroc_camera();
+        let mut cam = crate::testing::euroc_cam0();
         cam.distortion = Distortion::RadialTangential { k1: -1.0, k2: 0.0, p1: 0.0, p2: 0.0, k3: 0.0 };
         let pixel = Vector2::new(cam.cx + 0.5 * cam.fx, cam.cy);
         assert_eq!(initialise(&cam, &Vector3::zeros(), Quat::IDENTITY, &pixel, 0.25), None);
@@ -243,7 +224,7 @@ mod tests {
 
     #[test]
     fn initialisation_jacobians_match_finite_differences() {
-        for cam in [s3_camera(), euroc_camera()] {
+        for cam in [s3_camera(), crate::testing::euroc_cam0()] {
             let position = Vector3::new(0.2, 0.1, -0.3);
             let rotation = Quat::new(0.9, 0.1, -0.3, 0.2).normalized().unwrap();
             let pixel = Vector2::new(100.0, 350.0);

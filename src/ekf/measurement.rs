@@ -172,25 +172,6 @@ mod tests {
         }
     }
 
-    /// EuRoC MAV's cam0, radial-tangential.
-    fn euroc_camera() -> Camera {
-        Camera {
-            width: 752,
-            height: 480,
-            fx: 458.654,
-            fy: 457.296,
-            cx: 367.215,
-            cy: 248.375,
-            distortion: Distortion::RadialTangential {
-                k1: -0.28340811,
-                k2: 0.07395907,
-                p1: 0.00019359,
-                p2: 1.76187114e-05,
-                k3: 0.0,
-            },
-        }
-    }
-
     fn pose() -> (Vector3<f64>, Quat) {
         // Looking roughly along world +x from near the origin.
         let r = crate::geometry::look_at(&Vector3::new(0.1, -0.2, 1.0), &Vector3::new(5.0, 0.5, 1.3), &Vector3::z())
@@ -219,7 +200,7 @@ mod tests {
     #[test]
     fn inverse_depth_measurement_jacobians_match_finite_differences() {
         let y = from_xyz(&Vector3::new(-0.3, 0.2, 1.1), &Vector3::new(4.0, 1.0, 0.6));
-        for cam in [camera(), euroc_camera()] {
+        for cam in [camera(), crate::testing::euroc_cam0()] {
             check(&cam, Parametrization::InverseDepth, y.as_slice());
             // Nearly at infinity.
             let mut far = y;
@@ -302,14 +283,14 @@ mod tests {
 
     #[test]
     fn xyz_measurement_jacobians_match_finite_differences() {
-        for cam in [camera(), euroc_camera()] {
+        for cam in [camera(), crate::testing::euroc_cam0()] {
             check(&cam, Parametrization::Xyz, &[4.0, 1.0, 0.6]);
         }
     }
 
     #[test]
     fn both_parametrisations_predict_the_true_pixel() {
-        for cam in [camera(), euroc_camera()] {
+        for cam in [camera(), crate::testing::euroc_cam0()] {
             let (r, q) = pose();
             let p = Vector3::new(4.0, 1.0, 0.6);
             let truth = cam.project(&Pose::new(r, q).camera_from_world(&p)).unwrap();

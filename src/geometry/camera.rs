@@ -178,25 +178,6 @@ mod tests {
         }
     }
 
-    /// EuRoC MAV's cam0, radial-tangential.
-    fn euroc_camera() -> Camera {
-        Camera {
-            width: 752,
-            height: 480,
-            fx: 458.654,
-            fy: 457.296,
-            cx: 367.215,
-            cy: 248.375,
-            distortion: Distortion::RadialTangential {
-                k1: -0.28340811,
-                k2: 0.07395907,
-                p1: 0.00019359,
-                p2: 1.76187114e-05,
-                k3: 0.0,
-            },
-        }
-    }
-
     #[test]
     fn hand_computed_projections() {
         let cam = Camera::pinhole(640, 480, 500.0, 400.0, 320.0, 240.0);
@@ -235,7 +216,7 @@ mod tests {
 
     #[test]
     fn projection_jacobian_matches_finite_differences() {
-        for cam in [Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0), s3_camera(), euroc_camera()] {
+        for cam in [Camera::pinhole(640, 480, 500.0, 450.0, 320.0, 240.0), s3_camera(), crate::testing::euroc_cam0()] {
             for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-1.0, 0.7, 1.5), Vector3::new(0.0, 0.0, 3.0)] {
                 let (_, j) = cam.project_with_jacobian(&p).unwrap();
                 let num = numeric_jacobian(&DVector::from_column_slice(p.as_slice()), |v| {
@@ -250,7 +231,7 @@ mod tests {
 
     #[test]
     fn unproject_inverts_project() {
-        for cam in [s3_camera(), euroc_camera()] {
+        for cam in [s3_camera(), crate::testing::euroc_cam0()] {
             for p in [Vector3::new(0.3, -0.2, 2.0), Vector3::new(-0.8, 0.6, 1.5)] {
                 let px = cam.project(&p).unwrap();
                 let ray = cam.unproject(&px).unwrap();
@@ -261,7 +242,7 @@ mod tests {
 
     #[test]
     fn unproject_jacobian_matches_finite_differences() {
-        for cam in [s3_camera(), euroc_camera()] {
+        for cam in [s3_camera(), crate::testing::euroc_cam0()] {
             let px = Vector2::new(100.0, 400.0);
             let (ray, j) = cam.unproject_with_jacobian(&px).unwrap();
             assert_eq!(Some(ray), cam.unproject(&px));
