@@ -13,6 +13,7 @@
 //! [`MAX_TRUTH_OFFSET_S`]); [`calibration`] reads EuRoC, Kalibr and OpenCV/ROS YAML calibrations.
 
 pub mod calibration;
+pub mod folder;
 #[cfg(test)]
 mod tests;
 

@@ -2,11 +2,11 @@
 //! goes on to the filter, as `monoslam run` does. A TUM RGB-D or EuRoC ASL folder
 //! (`crate::dataset_dir`) gives the frames' times, its calibration and its truth.
 
-use crate::dataset_dir::{Dataset, read_calibration, read_dataset};
-use crate::io::{Failure, bad_input, read_config};
+use crate::dataset_dir::{Dataset, read_dataset};
+use crate::io::{Failure, bad_input, read_config, read_text};
 use crate::output::Outputs;
 use crate::run_cmd::RunOutputs;
-use monoslam::dataset::calibration::Calibration;
+use monoslam::dataset::calibration::{Calibration, parse_calibration};
 use monoslam::ekf::Config;
 use monoslam::formats::tum::write_tum;
 use monoslam::run::RunOptions;
@@ -92,7 +92,8 @@ fn config_from_calibration(path: &Path, c: &Calibration, filter: Option<&Path>) 
 fn read_any_config(path: &Path, filter: Option<&Path>) -> Result<Config, Failure> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
     if matches!(ext.as_deref(), Some("yaml" | "yml")) {
-        config_from_calibration(path, &read_calibration(path)?, filter)
+        let c = parse_calibration(&read_text(path)?).map_err(|e| bad_input(e.located(&path.display().to_string())))?;
+        config_from_calibration(path, &c, filter)
     } else {
         read_config(path, filter)
     }
@@ -103,30 +104,32 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
         [dir] if dir.is_dir() => read_dataset(dir)?,
         _ => None,
     };
-    if args.truth_out.is_some() && dataset.as_ref().is_none_or(|d| d.truth.is_none()) {
+    if args.truth_out.is_some() && dataset.as_ref().is_none_or(|d| d.folder.truth.is_none()) {
         return Err(bad_input(match &dataset {
             None => "--truth-out needs a dataset folder with a truth (TUM RGB-D: groundtruth.txt; EuRoC: mav0/state_groundtruth_estimate0/data.csv)".to_string(),
-            Some(d) => format!("--truth-out: the {} folder of {} has no truth", d.layout.name(), d.list.display()),
+            Some(d) => format!("--truth-out: the {} folder {} has no truth", d.folder.plan.layout.name(), d.root.display()),
         }));
     }
-    let mut config: Option<Config> = match (args.config, &dataset) {
+    // The camera: --config, else the folder's own (its camera.json, else its calibration).
+    let own = dataset.as_ref().and_then(|d| d.folder.config(&d.texts).map(|(file, text)| (d.path(&file), text)));
+    let mut config: Option<Config> = match (args.config, &own) {
         (Some(c), _) => Some(read_any_config(c, args.filter)?),
-        (None, Some(Dataset { calibration: Some((file, c)), .. })) => {
-            Some(config_from_calibration(file, c, args.filter)?)
+        (None, Some((file, text))) => {
+            Some(crate::io::config_from_text(&file.display().to_string(), text, args.filter)?)
         }
         _ => None,
     };
     if args.run && config.is_none() {
         return Err(bad_input(
-            "--run needs the camera: --config CONFIG.json (or a YAML calibration), or a dataset folder with its own (EuRoC's cam0/sensor.yaml)",
+            "--run needs the camera: --config CONFIG.json (or a YAML calibration), or a dataset folder with its own (camera.json, or EuRoC's cam0/sensor.yaml)",
         ));
     }
     if let (Some(d), Some(c)) = (&dataset, &mut config) {
         // The images' own times set the filter's Δt.
-        c.filter.fps = d.clock.fps;
+        c.filter.fps = d.folder.clock.fps;
     }
     let frames = match &dataset {
-        Some(d) => d.images.clone(),
+        Some(d) => d.images(),
         None => list_frames(args.images)?,
     };
     if frames.len() > u32::MAX as usize {
@@ -153,13 +156,13 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
     })?;
     let total_s = start.elapsed().as_secs_f64();
     let tracks = match &dataset {
-        Some(d) => d.clock.renumber(&tracker.tracks()).map_err(|e| bad_input(e.to_string()))?,
+        Some(d) => d.folder.clock.renumber(&tracker.tracks()).map_err(|e| bad_input(e.to_string()))?,
         None => tracker.tracks(),
     };
     let mut outputs = Outputs::default();
     outputs.add(Some(args.out), write_tracks(&tracks));
     if let Some(d) = &dataset {
-        outputs.add(args.truth_out, write_tum(&d.truth_trajectory()));
+        outputs.add(args.truth_out, write_tum(&d.folder.truth_at_images()));
     }
     print_summary(&frames, &tracker, &tracks, decode_s, track_s, total_s);
     if let Some(d) = &dataset {
@@ -172,7 +175,7 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
     }
     let mut config = config.expect("checked above");
     let source = args.out.display().to_string();
-    let truth = dataset.as_ref().and_then(Dataset::run_truth);
+    let truth = dataset.as_ref().and_then(|d| d.folder.run_truth());
     if let Some(t) = &truth {
         // The truth's world is the filter's: its first pose fixes the world frame (the gauge,
         // known exactly in the filter), so that the raw error and the NEES compare like with
@@ -194,28 +197,34 @@ pub fn cmd_track(args: &TrackArgs) -> Result<(), Failure> {
         return Err(bad_input("--init-from-truth needs a dataset folder with a truth"));
     }
     let options = RunOptions { truth: truth.as_ref(), init_from_truth: args.init_from_truth, ..RunOptions::default() };
-    let clock = dataset.as_ref().map(|d| &d.clock);
+    let clock = dataset.as_ref().map(|d| &d.folder.clock);
     crate::run_cmd::run_and_write_with(&source, &tracks, &config, options, clock, outputs, &args.run_outputs)
 }
 
 /// What a dataset folder gave: its layout, frame rate, dropped frames and truth.
 fn print_dataset(d: &Dataset) {
-    let c = &d.clock;
-    let last = c.frames[c.frames.len() - 1];
-    let dropped = last as usize + 1 - c.frames.len();
+    let f = &d.folder;
+    let c = &f.clock;
     outln!(
-        "  {:<19} {} images listed in {}; {:.3} frames/s from their timestamps (the median interval), frames 0–{last} ({dropped} skipped)",
-        d.layout.name(),
+        "  {:<19} {} images listed in {}; {:.3} frames/s from their timestamps (the median interval), frames 0–{} ({} skipped)",
+        f.plan.layout.name(),
         c.frames.len(),
-        d.list.display(),
-        c.fps
+        d.path(&f.plan.list).display(),
+        c.fps,
+        c.frames[c.frames.len() - 1],
+        f.skipped()
     );
-    if let Some((file, _)) = &d.calibration {
-        outln!("  {:<19} {}", "calibration", file.display());
+    if let Some((file, _)) = &f.calibration {
+        outln!("  {:<19} {}", "calibration", d.path(file).display());
     }
-    if let Some((file, poses)) = &d.truth {
+    if let Some((file, poses)) = &f.truth {
         let with = poses.iter().filter(|p| p.is_some()).count();
-        outln!("  {:<19} {with} of {} images have a pose from {} (within 20 ms)", "truth", poses.len(), file.display());
+        outln!(
+            "  {:<19} {with} of {} images have a pose from {} (within 20 ms)",
+            "truth",
+            poses.len(),
+            d.path(file).display()
+        );
     }
 }
 
