@@ -5,83 +5,20 @@
 //! with the CLI's messages (each naming the file and the line). `FrameClock` puts a run's
 //! trajectory and tracks at the images' own times and frame ids, as the CLI writes them.
 //!
-//! The logic is plain Rust ([`plan`], [`from_texts`]), unit-tested on the host; the bindings only
-//! convert.
+//! Which files a folder has and what they give is [`crate::dataset::folder`]'s (the CLI's too);
+//! here, in plain Rust unit-tested on the host ([`plan`], [`from_texts`]), only the folder the paths
+//! share, the run's config and the truth's two TUM texts are made; the bindings convert.
 
 use super::to_js;
-use crate::dataset::calibration::{Calibration, parse_calibration, parse_sensor_extrinsics};
-use crate::dataset::{
-    FrameClock, MAX_TRUTH_OFFSET_S, TimedImage, associate, camera_pose, check_time_order, parse_euroc_groundtruth,
-    parse_euroc_image_list, parse_tum_image_list,
-};
+use crate::dataset::FrameClock;
+use crate::dataset::folder::{Folder, read};
+pub use crate::dataset::folder::{Layout, Plan, Texts};
 use crate::ekf::Config;
-use crate::formats::tum::{StampedPose, parse_tum, write_tum};
-use crate::geometry::{Pose, Quat};
-use serde::{Deserialize, Serialize};
+use crate::formats::tum::write_tum;
+use serde::Serialize;
 use serde_json::{Value, json};
 use std::collections::HashSet;
 use wasm_bindgen::prelude::*;
-
-/// A dataset folder's layout.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Layout {
-    /// TUM RGB-D: `rgb.txt`, `groundtruth.txt`.
-    Tum,
-    /// EuRoC ASL: `mav0/cam0/data.csv`, `mav0/cam0/sensor.yaml`, `mav0/state_groundtruth_estimate0/data.csv`.
-    Euroc,
-}
-
-impl Layout {
-    /// Its name as the CLI prints it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Layout::Tum => "TUM RGB-D",
-            Layout::Euroc => "EuRoC ASL",
-        }
-    }
-}
-
-/// The files of a dataset folder to read, each a path of the folder's list (`None`: not there).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "camelCase")]
-pub struct Plan {
-    /// The layout.
-    pub layout: Layout,
-    /// Its name (`TUM RGB-D`, `EuRoC ASL`).
-    pub layout_name: String,
-    /// The folder the paths start with (`room-tum/`), or `""`.
-    pub folder: String,
-    /// The image list: `rgb.txt` or `cam0/data.csv`.
-    pub list: String,
-    /// What the list's file names are relative to (`room-tum/`, `…/mav0/cam0/data/`).
-    pub image_dir: String,
-    /// EuRoC's `cam0/sensor.yaml`: intrinsics, distortion, `T_BS`.
-    pub calibration: Option<String>,
-    /// The truth: `groundtruth.txt` or `state_groundtruth_estimate0/data.csv`.
-    pub truth: Option<String>,
-    /// EuRoC's `state_groundtruth_estimate0/sensor.yaml` (its `T_BS`), when there is one.
-    pub truth_sensor: Option<String>,
-    /// A `camera.json` at the folder's root (what `monoslam render` writes): the run's config,
-    /// as `--config DIR/camera.json`.
-    pub camera: Option<String>,
-}
-
-/// The texts of a plan's files (each one the plan names; the rest absent).
-#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
-#[serde(rename_all = "camelCase", deny_unknown_fields)]
-pub struct Texts {
-    /// The image list's.
-    pub list: String,
-    /// The calibration's.
-    pub calibration: Option<String>,
-    /// The truth's.
-    pub truth: Option<String>,
-    /// The truth sensor's `sensor.yaml`.
-    pub truth_sensor: Option<String>,
-    /// The `camera.json`'s.
-    pub camera: Option<String>,
-}
 
 /// The truth of a dataset, associated to its images by time.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -147,185 +84,55 @@ fn common_folder(paths: &[String]) -> String {
 
 /// The dataset files among `paths` (a folder's files, `/`-separated, as a browser's
 /// `webkitRelativePath` gives them: `room-tum/rgb.txt`), found as `monoslam track DIR` finds
-/// them in the folder `DIR` the paths share: `rgb.txt` (TUM RGB-D), else `mav0/cam0/data.csv`
-/// or `cam0/data.csv` (EuRoC ASL). `None` when it is neither.
+/// them in the folder `DIR` the paths share ([`crate::dataset::folder::plan`]). `None` when it is
+/// neither a TUM RGB-D nor an EuRoC ASL folder.
 pub fn plan(paths: &[String]) -> Option<Plan> {
     let set: HashSet<&str> = paths.iter().map(String::as_str).collect();
-    let folder = common_folder(paths);
-    let has = |p: &str| set.contains(p);
-    let at = |base: &str, rel: &str| Some(format!("{base}{rel}")).filter(|p| has(p));
-    let camera = at(&folder, "camera.json");
-    if has(&format!("{folder}rgb.txt")) {
-        return Some(Plan {
-            layout: Layout::Tum,
-            layout_name: Layout::Tum.name().to_string(),
-            list: format!("{folder}rgb.txt"),
-            image_dir: folder.clone(),
-            calibration: None,
-            truth: at(&folder, "groundtruth.txt"),
-            truth_sensor: None,
-            camera,
-            folder,
-        });
-    }
-    let mav0 = [format!("{folder}mav0/"), folder.clone()].into_iter().find(|m| has(&format!("{m}cam0/data.csv")))?;
-    Some(Plan {
-        layout: Layout::Euroc,
-        layout_name: Layout::Euroc.name().to_string(),
-        list: format!("{mav0}cam0/data.csv"),
-        image_dir: format!("{mav0}cam0/data/"),
-        calibration: at(&mav0, "cam0/sensor.yaml"),
-        truth: at(&mav0, "state_groundtruth_estimate0/data.csv"),
-        truth_sensor: at(&mav0, "state_groundtruth_estimate0/sensor.yaml"),
-        camera,
-        folder,
-    })
-}
-
-/// The file a plan names and its text: `None` when the plan names none, an error when its text
-/// was not given.
-fn text_of<'a>(name: &'a Option<String>, text: &'a Option<String>) -> Result<Option<(&'a str, &'a str)>, String> {
-    match (name, text) {
-        (None, _) => Ok(None),
-        (Some(n), Some(t)) => Ok(Some((n, t))),
-        (Some(n), None) => Err(format!("{n}: the plan names it, but its text was not given")),
-    }
+    crate::dataset::folder::plan(&common_folder(paths), &|p| set.contains(p))
 }
 
 /// The dataset of a [`plan`]'s files: their `texts`, and `paths` (the folder's files, to check
 /// that each listed image is there). Errors name the file and the line, as the CLI's.
 pub fn from_texts(plan: &Plan, texts: &Texts, paths: &[String]) -> Result<Dataset, String> {
-    let list = &plan.list;
-    let parsed = match plan.layout {
-        Layout::Tum => parse_tum_image_list(&texts.list),
-        Layout::Euroc => parse_euroc_image_list(&texts.list),
-    };
-    let timed: Vec<TimedImage> = parsed.map_err(|e| e.located(list))?;
-    let timestamps: Vec<f64> = timed.iter().map(|t| t.timestamp).collect();
-    let clock = FrameClock::new(&timestamps).map_err(|e| format!("{list}: {e}"))?;
     let set: HashSet<&str> = paths.iter().map(String::as_str).collect();
-    let mut images = Vec::with_capacity(timed.len());
-    for (k, t) in timed.iter().enumerate() {
-        let path = format!("{}{}", plan.image_dir, t.file);
-        if !set.contains(path.as_str()) {
-            return Err(format!("{list}: image {} ({}) is not a file: {path} does not exist", k + 1, t.file));
-        }
-        images.push(path);
-    }
-    let calibration = match text_of(&plan.calibration, &texts.calibration)? {
-        Some((name, text)) => Some((name.to_string(), parse_calibration(text).map_err(|e| e.located(name))?)),
-        None => None,
-    };
-    let truth = match text_of(&plan.truth, &texts.truth)? {
-        None => None,
-        Some((name, text)) => {
-            let poses = match plan.layout {
-                Layout::Tum => tum_truth(name, text)?,
-                Layout::Euroc => euroc_truth(plan, name, text, texts, calibration.as_ref())?,
-            };
-            Some((name.to_string(), associated(name, &poses, &clock)?))
-        }
-    };
-    let mut filter = json!({"fps": clock.fps});
-    if let Some((_, poses)) = &truth
+    let folder = read(plan, texts, &|p| set.contains(p))?;
+    let mut filter = json!({"fps": folder.clock.fps});
+    if let Some((_, poses)) = &folder.truth
         && let Some(Some(p)) = poses.first()
     {
         let q = p.world_from_camera;
         filter["initial_position"] = json!([p.position.x, p.position.y, p.position.z]);
         filter["initial_rotation"] = json!([q.w, q.x, q.y, q.z]);
     }
-    let camera = match text_of(&plan.camera, &texts.camera)? {
-        Some((name, text)) => Some((name.to_string(), text.to_string())),
-        None => calibration.as_ref().map(|(name, c)| (name.clone(), format!(r#"{{"camera": {}}}"#, c.camera_json()))),
-    };
+    let camera = folder.config(texts);
     let config = camera.as_ref().map(|(name, text)| config_with(name, text, &filter)).transpose()?;
-    let last = clock.frames[clock.frames.len() - 1];
     Ok(Dataset {
         layout: plan.layout,
         layout_name: plan.layout.name().to_string(),
-        list: list.clone(),
-        images,
-        skipped: last + 1 - clock.frames.len() as u32,
-        fps: clock.fps,
-        calibration: calibration.map(|(name, _)| name),
+        list: plan.list.clone(),
+        skipped: folder.skipped(),
+        fps: folder.clock.fps,
+        calibration: folder.calibration.as_ref().map(|(name, _)| name.clone()),
         config,
         config_from: camera.map(|(name, _)| name),
         filter,
-        truth: truth.map(|(file, poses)| dataset_truth(file, &poses, &clock)),
-        frames: clock.frames,
-        timestamps: clock.timestamps,
+        truth: dataset_truth(&folder),
+        images: folder.images,
+        frames: folder.clock.frames,
+        timestamps: folder.clock.timestamps,
     })
 }
 
-/// TUM's `groundtruth.txt`: the camera's poses, in time order.
-fn tum_truth(name: &str, text: &str) -> Result<Vec<StampedPose>, String> {
-    let poses = parse_tum(text).map_err(|e| e.located(name))?;
-    check_time_order(&poses).map_err(|e| format!("{name}: {e}"))?;
-    Ok(poses)
-}
-
-/// EuRoC's body poses (or its sensor's, with the `T_BS` of its `sensor.yaml`) taken into the
-/// camera by cam0's `T_BS`.
-fn euroc_truth(
-    plan: &Plan,
-    name: &str,
-    text: &str,
-    texts: &Texts,
-    calibration: Option<&(String, Calibration)>,
-) -> Result<Vec<StampedPose>, String> {
-    let Some((_, Calibration { body_from_camera: Some(body_from_camera), .. })) = calibration else {
-        let yaml = plan.calibration.clone().unwrap_or_else(|| plan.list.replace("data.csv", "sensor.yaml"));
-        return Err(format!(
-            "{name}: the truth is the body's, but {yaml} gives no T_BS (body_from_camera) to take it into the camera"
-        ));
-    };
-    let identity = Pose::new(nalgebra::Vector3::zeros(), Quat::IDENTITY);
-    let body_from_sensor = match text_of(&plan.truth_sensor, &texts.truth_sensor)? {
-        Some((yaml, t)) => parse_sensor_extrinsics(t).map_err(|e| e.located(yaml))?.unwrap_or(identity),
-        None => identity,
-    };
-    let poses = parse_euroc_groundtruth(text).map_err(|e| e.located(name))?;
-    Ok(poses
-        .iter()
-        .map(|p| StampedPose {
-            timestamp: p.timestamp,
-            pose: camera_pose(&p.pose, &body_from_sensor, body_from_camera),
-        })
-        .collect())
-}
-
-/// The truth's poses associated to the clock's images; an error when they cover none of them
-/// (the CLI's message).
-fn associated(name: &str, poses: &[StampedPose], clock: &FrameClock) -> Result<Vec<Option<Pose>>, String> {
-    let got = associate(&clock.timestamps, poses, MAX_TRUTH_OFFSET_S);
-    if got.iter().all(Option::is_none) {
-        let span = |a: f64, b: f64| format!("{a} … {b} s");
-        let (t0, t1) = (clock.timestamps[0], clock.timestamps[clock.timestamps.len() - 1]);
-        let truth_span = match (poses.first(), poses.last()) {
-            (Some(a), Some(b)) => span(a.timestamp, b.timestamp),
-            _ => "none".to_string(),
-        };
-        return Err(format!(
-            "{name}: its poses ({truth_span}) cover none of the {} images ({}) within {} ms",
-            clock.timestamps.len(),
-            span(t0, t1),
-            MAX_TRUTH_OFFSET_S * 1e3
-        ));
-    }
-    Ok(got)
-}
-
 /// The truth's two TUM texts: at the images' timestamps and at their frame ids' times.
-fn dataset_truth(file: String, poses: &[Option<Pose>], clock: &FrameClock) -> DatasetTruth {
-    let stamped = |time: &dyn Fn(usize) -> f64| -> Vec<StampedPose> {
-        poses.iter().enumerate().filter_map(|(k, p)| Some(StampedPose { timestamp: time(k), pose: (*p)? })).collect()
-    };
-    DatasetTruth {
-        file,
+fn dataset_truth(folder: &Folder) -> Option<DatasetTruth> {
+    let (file, poses) = folder.truth.as_ref()?;
+    let clock = &folder.clock;
+    Some(DatasetTruth {
+        file: file.clone(),
         with_pose: poses.iter().filter(|p| p.is_some()).count(),
-        tum: write_tum(&stamped(&|k| clock.timestamps[k])),
-        frame_tum: write_tum(&stamped(&|k| f64::from(clock.frames[k]) / clock.fps)),
-    }
+        tum: write_tum(&folder.truth_at_images()),
+        frame_tum: write_tum(&folder.truth_stamped(|k| f64::from(clock.frames[k]) / clock.fps)),
+    })
 }
 
 /// The config of `name` (a config or scene file, JSON) with `filter`'s fields in its `"filter"`
