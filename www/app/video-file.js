@@ -1,10 +1,14 @@
 // A video file taken frame by frame, none skipped: the <video> plays and each frame the browser
-// presents is taken at its requestVideoFrameCallback; while the Worker has AHEAD frames in hand
-// (or the run is paused) the video waits, paused, so that it goes at the rate the Worker keeps up
-// with. A frame the page was too late for — presented with no callback of its own (the callback's
-// `presentedFrames` jumps by more than one) or dropped by the browser (its `droppedVideoFrames`
-// grows) — is not lost: the video goes back to the last frame taken and plays on at half the
-// rate, and the frames after it come again. The first frame is the one shown after seeking to 0.
+// presents is taken at its requestVideoFrameCallback (the video paused first, so that the frame
+// copied is that one); while the Worker has AHEAD frames in hand (or the run is paused) the video
+// waits, paused, so that it goes at the rate the Worker keeps up with. A frame the page was too
+// late for — presented with no callback of its own (the callback's `presentedFrames` jumps by
+// more than one) or dropped by the browser (its `droppedVideoFrames` grows) — is not lost: the
+// video goes back to the last frame taken and plays on at half the rate, and the frames after it
+// come again (a frame is taken only when its media time is past the last one taken: each once).
+// A rate lowered after a miss doubles again after SPEED_UP_AFTER frames taken in a row, but never
+// back to a rate that missed one. The first frame is the one the browser presents when the file
+// is loaded again from its start; the last, the one presented before `ended` (waited for).
 
 /** Frames taken and not tracked yet before the video waits. */
 export const AHEAD = 2;
@@ -12,12 +16,13 @@ export const AHEAD = 2;
 export const MIN_RATE = 1 / 16;
 /** Going back this many times in a row for one frame gives that frame up (counted as skipped). */
 const MAX_RETRIES = 8;
+/** After this many frames taken in a row, the rate doubles again (up to the fastest that missed none). */
+const SPEED_UP_AFTER = 30;
 
 /** Resolves once `video` has sought to `time` (s). */
 function seek(video, time) {
   return new Promise((resolve, reject) => {
     const done = () => {
-      video.removeEventListener('seeked', done);
       video.removeEventListener('error', fail);
       resolve();
     };
@@ -25,13 +30,26 @@ function seek(video, time) {
       video.removeEventListener('seeked', done);
       reject(new Error(`the video could not be sought to ${time.toFixed(3)} s (${video.error?.message || 'a decoding error'})`));
     };
-    video.addEventListener('seeked', done);
+    video.addEventListener('seeked', done, { once: true });
     video.addEventListener('error', fail, { once: true });
     video.currentTime = time;
   });
 }
 
+/** Resolves once `video`, loaded again, has its first frame, or rejects. */
+function reloaded(video) {
+  return new Promise((resolve, reject) => {
+    video.addEventListener('loadeddata', () => resolve(), { once: true });
+    video.addEventListener('error', () => reject(new Error(`the video could not be read again (${video.error?.message || 'a decoding error'})`)), { once: true });
+    video.load(); // the file again, from its start
+  });
+}
+
 const dropped = (video) => video.getVideoPlaybackQuality?.().droppedVideoFrames ?? 0;
+const frames = (n) => new Promise((resolve) => {
+  const next = (k) => (k === 0 ? resolve() : requestAnimationFrame(() => next(k - 1)));
+  next(n);
+});
 
 /** Whether this browser can take a video file frame by frame (requestVideoFrameCallback). */
 export const frameByFrame = (video) => 'requestVideoFrameCallback' in video;
@@ -57,28 +75,29 @@ export class VideoFrames {
     this.ended = false;
     this.finished = false;
     this.retries = 0;
+    this.inRow = 0; // frames taken since the last one missed
     this.rate = 1;
+    this.ceiling = 1; // the fastest rate no frame was missed at
   }
 
   async start() {
     const v = this.video;
     v.pause();
     v.loop = false;
-    v.playbackRate = this.rate;
     v.onended = () => this.onEnded();
+    // Loaded again from its start, the file's first frame is presented, with its callback.
     this.seeking = true;
+    v.requestVideoFrameCallback((now, meta) => this.onFrame(meta));
     try {
-      await seek(v, 0);
+      await reloaded(v);
     } catch (e) {
       this.onFail(e.message);
       return;
     } finally {
       this.seeking = false;
     }
-    if (!this.current()) return;
+    v.playbackRate = this.rate;
     this.droppedAt = dropped(v);
-    v.requestVideoFrameCallback((now, meta) => this.onFrame(meta));
-    this.grab(null); // the first frame, shown after the seek
     // Play goes on when the run is played again (or stepped).
     const tick = () => {
       if (!this.current() || this.finished) return;
@@ -88,17 +107,38 @@ export class VideoFrames {
     requestAnimationFrame(tick);
   }
 
-  /** Takes the frame shown (`meta`: its callback's, or null for the one shown after a seek): its
-   * picture is copied at once, then handed to `take`. */
-  grab(meta) {
+  onFrame(meta) {
+    if (!this.current() || this.finished) return;
     const v = this.video;
-    let source = v;
-    let time = meta ? meta.mediaTime : v.currentTime;
+    v.requestVideoFrameCallback((now, m) => this.onFrame(m));
+    // The first frame comes while the file loads again; a frame shown by going back is one taken.
+    const first = this.last === -Infinity;
+    if (this.seeking && !first) return;
+    v.pause(); // the frame shown stays this one until it is copied
+    const jumped = this.lastPresented !== null && meta.presentedFrames > this.lastPresented + 1;
+    const lost = dropped(v) > this.droppedAt;
+    this.lastPresented = meta.presentedFrames;
+    if (meta.mediaTime <= this.last) {
+      this.poll();
+      return;
+    }
+    if (!first && (jumped || lost)) {
+      this.goBack();
+      return;
+    }
+    this.grab(meta.mediaTime);
+    this.stepped?.();
+    this.poll();
+  }
+
+  /** Takes the frame shown, at media time `time` (s): its picture is copied at once (the video
+   * is paused), then handed to `take`. */
+  grab(time) {
+    const v = this.video;
+    let copy;
     try {
-      if (typeof VideoFrame === 'function') {
-        source = new VideoFrame(v);
-        if (!meta) time = source.timestamp / 1e6;
-      }
+      // A VideoFrame copies the frame shown now; createImageBitmap(video) where there is none.
+      copy = typeof VideoFrame === 'function' ? new VideoFrame(v) : null;
     } catch (e) {
       this.onFail(`the video's frame at ${time.toFixed(3)} s could not be read (${e.message})`);
       return;
@@ -106,10 +146,16 @@ export class VideoFrames {
     this.last = time;
     this.retries = 0;
     this.taken += 1;
+    this.inRow += 1;
+    if (this.inRow >= SPEED_UP_AFTER && this.rate < this.ceiling) {
+      this.inRow = 0;
+      this.rate = Math.min(this.ceiling, this.rate * 2);
+      v.playbackRate = this.rate;
+    }
     this.inFlight += 1;
     this.onStats();
-    createImageBitmap(source)
-      .finally(() => source !== v && source.close())
+    createImageBitmap(copy ?? v)
+      .finally(() => copy?.close())
       .then((bitmap) => this.take(bitmap), (e) => this.onFail(`the video's frame at ${time.toFixed(3)} s could not be read (${e.message})`))
       .finally(() => {
         this.inFlight -= 1;
@@ -118,30 +164,15 @@ export class VideoFrames {
       });
   }
 
-  onFrame(meta) {
-    if (!this.current() || this.finished) return;
-    const v = this.video;
-    v.requestVideoFrameCallback((now, m) => this.onFrame(m));
-    if (this.seeking) return;
-    const jumped = this.lastPresented !== null && meta.presentedFrames > this.lastPresented + 1;
-    const lost = dropped(v) > this.droppedAt;
-    this.lastPresented = meta.presentedFrames;
-    if (meta.mediaTime <= this.last) return; // taken already (shown again after going back)
-    if (jumped || lost) {
-      this.goBack();
-      return;
-    }
-    this.grab(meta);
-    this.stepped?.();
-    if (this.inFlight >= AHEAD || !this.wanted()) v.pause();
-  }
-
   /** A frame was missed: back to the last one taken, and on at half the rate. */
   async goBack() {
     const v = this.video;
     v.pause();
     this.retries += 1;
-    this.rate = Math.max(MIN_RATE, this.rate / 2);
+    this.inRow = 0;
+    // A rate that missed a frame is not gone back to: the next speed-ups stop below it.
+    this.ceiling = Math.max(MIN_RATE, this.rate / 2);
+    this.rate = this.ceiling;
     if (this.retries > MAX_RETRIES) {
       // Missed again and again at the slowest rate: that frame is given up, and said so.
       this.skipped += 1;
@@ -170,9 +201,12 @@ export class VideoFrames {
     this.poll();
   }
 
-  /** The video's end: done once the last frame is tracked — unless it was dropped on the way. */
-  onEnded() {
+  /** The video's end: done once the last frame's callback has come (two animation frames) and it
+   * is tracked — unless it was dropped on the way. */
+  async onEnded() {
     if (!this.current() || this.seeking) return;
+    await frames(2);
+    if (!this.current() || this.seeking || !this.video.ended) return;
     if (dropped(this.video) > this.droppedAt) {
       this.goBack();
       return;
@@ -192,6 +226,6 @@ export class VideoFrames {
   poll() {
     const v = this.video;
     if (!this.current() || this.finished || this.ended || this.seeking) return;
-    if (v.paused && this.inFlight < AHEAD && this.wanted()) v.play().catch(() => {});
+    if (v.paused && !v.ended && this.inFlight < AHEAD && this.wanted()) v.play().catch(() => {});
   }
 }
