@@ -82,3 +82,147 @@ export function bigTrackFile() {
   renameSync(tmp, BIG_TRACKS);
   return { bytes: statSync(BIG_TRACKS).size, seconds: (Date.now() - t0) / 1000, cached: false };
 }
+
+/** The video frames of a WebM file (its SimpleBlocks and Blocks, counted by walking its EBML:
+ * Segment, Cluster and BlockGroup are entered, every other element skipped; MediaRecorder's
+ * live WebM gives its Segment and Clusters an unknown size). */
+export function webmFrames(bytes) {
+  const MASTERS = new Set([0x18538067, 0x1f43b675, 0xa0]);
+  const vint = (at, marker) => {
+    const first = bytes[at];
+    let len = 1;
+    while (len <= 8 && !(first & (0x80 >> (len - 1)))) len++;
+    let value = marker ? first : first & (0xff >> len);
+    for (let i = 1; i < len; i++) value = value * 256 + bytes[at + i];
+    return { value, len, unknown: !marker && value === 2 ** (7 * len) - 1 };
+  };
+  let frames = 0;
+  for (let at = 0; at < bytes.length;) {
+    const id = vint(at, true);
+    const size = vint(at + id.len, false);
+    const body = at + id.len + size.len;
+    if (id.value === 0xa3 || id.value === 0xa1) frames += 1;
+    if (MASTERS.has(id.value)) at = body;
+    else if (size.unknown) break;
+    else at = body + size.value;
+  }
+  return frames;
+}
+
+/** A WebM recorded in `page` (MediaRecorder over a 640 × 480 canvas's captureStream at `fps`):
+ * the s3 frames (fetched from the page's server) drawn one after the other `draws` times, each
+ * with a white square moving along its top edge; resolves to its bytes (a Buffer). */
+export async function recordWebm(page, { fps, draws }) {
+  const b64 = await page.evaluate(async ([fps, draws]) => {
+    const frames = [];
+    for (let i = 0; i < 12; i++) frames.push(await createImageBitmap(await (await fetch(`data/s3/frames/${String(i).padStart(5, '0')}.jpg`)).blob()));
+    const c = document.createElement('canvas');
+    c.width = 640;
+    c.height = 480;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(frames[0], 0, 0);
+    const rec = new MediaRecorder(c.captureStream(fps), { mimeType: 'video/webm' });
+    const chunks = [];
+    rec.ondataavailable = (e) => chunks.push(e.data);
+    const stopped = new Promise((r) => (rec.onstop = r));
+    rec.start();
+    for (let k = 0; k < draws; k++) {
+      ctx.drawImage(frames[k % frames.length], 0, 0);
+      ctx.fillStyle = '#fff';
+      ctx.fillRect(16 * (k % 40), 0, 16, 16);
+      await new Promise((r) => setTimeout(r, 1000 / fps));
+    }
+    rec.stop();
+    await stopped;
+    const bytes = new Uint8Array(await new Blob(chunks).arrayBuffer());
+    let bin = '';
+    for (let i = 0; i < bytes.length; i += 0x8000) bin += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+    return btoa(bin);
+  }, [fps, draws]);
+  return Buffer.from(b64, 'base64');
+}
+
+/** EBML: an element of `id` (its bytes, marker included) holding `body` (bytes). */
+function ebml(id, body) {
+  const size = body.length;
+  let len = 1;
+  while (size >= 2 ** (7 * len) - 1) len++;
+  const head = [];
+  for (let i = len - 1; i >= 0; i--) head.push(Math.floor(size / 256 ** i) % 256);
+  head[0] |= 0x80 >> (len - 1);
+  return Buffer.concat([Buffer.from(id), Buffer.from(head), body]);
+}
+const uint = (v, bytes = 4) => { const b = Buffer.alloc(bytes); b.writeUIntBE(v, 0, bytes); return b; };
+
+/** A WebM of VP8 frames: `chunks` [{key, timestampUs, data (Buffer)}] in order, `width` × `height`;
+ * a cluster at each key frame, times in milliseconds. */
+export function muxWebm(chunks, width, height, fps) {
+  const header = ebml([0x1a, 0x45, 0xdf, 0xa3], Buffer.concat([
+    ebml([0x42, 0x86], uint(1, 1)), ebml([0x42, 0xf7], uint(1, 1)), ebml([0x42, 0xf2], uint(4, 1)), ebml([0x42, 0xf3], uint(8, 1)),
+    ebml([0x42, 0x82], Buffer.from('webm')), ebml([0x42, 0x87], uint(2, 1)), ebml([0x42, 0x85], uint(2, 1)),
+  ]));
+  const duration = Buffer.alloc(8);
+  duration.writeDoubleBE((chunks.length * 1000) / fps);
+  const info = ebml([0x15, 0x49, 0xa9, 0x66], Buffer.concat([
+    ebml([0x2a, 0xd7, 0xb1], uint(1_000_000)), ebml([0x44, 0x89], duration),
+    ebml([0x4d, 0x80], Buffer.from('monoslam tests')), ebml([0x57, 0x41], Buffer.from('monoslam tests')),
+  ]));
+  const tracks = ebml([0x16, 0x54, 0xae, 0x6b], ebml([0xae], Buffer.concat([
+    ebml([0xd7], uint(1, 1)), ebml([0x73, 0xc5], uint(1, 1)), ebml([0x83], uint(1, 1)), ebml([0x86], Buffer.from('V_VP8')),
+    ebml([0x23, 0xe3, 0x83], uint(Math.round(1e9 / fps))),
+    ebml([0xe0], Buffer.concat([ebml([0xb0], uint(width, 2)), ebml([0xba], uint(height, 2))])),
+  ])));
+  const clusters = [];
+  let cluster = null;
+  const close = () => cluster && clusters.push(ebml([0x1f, 0x43, 0xb6, 0x75], Buffer.concat([ebml([0xe7], uint(cluster.time)), ...cluster.blocks])));
+  for (const c of chunks) {
+    const ms = Math.round(c.timestampUs / 1000);
+    if (c.key || !cluster) {
+      close();
+      cluster = { time: ms, blocks: [] };
+    }
+    const rel = Buffer.alloc(2);
+    rel.writeInt16BE(ms - cluster.time);
+    cluster.blocks.push(ebml([0xa3], Buffer.concat([Buffer.from([0x81]), rel, Buffer.from([c.key ? 0x80 : 0]), c.data])));
+  }
+  close();
+  return Buffer.concat([header, ebml([0x18, 0x53, 0x80, 0x67], Buffer.concat([info, tracks, ...clusters]))]);
+}
+
+/** A WebM of exactly `frames` frames at `fps` (WebCodecs' VP8 VideoEncoder in `page`, muxed
+ * here): the s3 frames in turn, each with a white square stepping along its top edge, a key frame
+ * every 30. Resolves to its bytes. */
+export async function encodeWebm(page, { fps, frames }) {
+  const chunks = await page.evaluate(async ([fps, n]) => {
+    const images = [];
+    for (let i = 0; i < 12; i++) images.push(await createImageBitmap(await (await fetch(`data/s3/frames/${String(i).padStart(5, '0')}.jpg`)).blob()));
+    const canvas = new OffscreenCanvas(640, 480);
+    const ctx = canvas.getContext('2d');
+    const out = [];
+    let failed = null;
+    const encoder = new VideoEncoder({
+      output: (chunk) => {
+        const data = new Uint8Array(chunk.byteLength);
+        chunk.copyTo(data);
+        let bin = '';
+        for (let i = 0; i < data.length; i += 0x8000) bin += String.fromCharCode(...data.subarray(i, i + 0x8000));
+        out.push({ key: chunk.type === 'key', timestampUs: chunk.timestamp, data: btoa(bin) });
+      },
+      error: (e) => (failed = e.message),
+    });
+    encoder.configure({ codec: 'vp8', width: 640, height: 480, bitrate: 4_000_000, framerate: fps });
+    for (let k = 0; k < n; k++) {
+      ctx.drawImage(images[k % images.length], 0, 0);
+      ctx.fillStyle = '#fff';
+      ctx.fillRect(16 * (k % 40), 0, 16, 16);
+      const frame = new VideoFrame(canvas, { timestamp: Math.round((k * 1e6) / fps), duration: Math.round(1e6 / fps) });
+      encoder.encode(frame, { keyFrame: k % 30 === 0 });
+      frame.close();
+    }
+    await encoder.flush();
+    encoder.close();
+    if (failed) throw new Error(failed);
+    return out;
+  }, [fps, frames]);
+  return muxWebm(chunks.map((c) => ({ ...c, data: Buffer.from(c.data, 'base64') })), 640, 480, fps);
+}

@@ -133,6 +133,9 @@ export class MapView {
     ctx.clip();
     drawDots(view, (data.retired ?? []).map((p) => p.position).filter(Boolean), 1.6, COLORS.retired);
     if (data.truthPath) drawPath(view, data.truthPath.slice(0, data.truthIndex + 1), COLORS.truthPath, 1.6);
+    // How much of the true path is drawn (its poses so far), for the tests.
+    const truthShown = String(data.truthPath ? data.truthIndex + 1 : 0);
+    if (this.canvas.dataset.truthPath !== truthShown) this.canvas.dataset.truthPath = truthShown;
     if (data.compare) drawPath(view, data.compare.path, COLORS.comparePath, 1.6);
     drawPath(view, data.estimatePath, COLORS.estimatePath, 1.6);
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
