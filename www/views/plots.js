@@ -127,6 +127,7 @@ export class Plots {
     for (const p of this.plots) p.uplot?.destroy();
     this.container.replaceChildren();
     this.labels = labels;
+    this.xRange = [first, Math.max(last, first + 1)];
     this.plots = PLOTS.map((def) => this.makePlot(def, first, last, hasTruth, labels));
     this.compareBox = null;
     if (labels) this.container.append(this.makeCompareBox(labels));
@@ -283,7 +284,8 @@ export class Plots {
       width: plotWidth(box),
       height: HEIGHT,
       scales: {
-        x: { time: false, auto: false, range: [first, Math.max(last, first + 1)] },
+        // [first, last], or up to the last frame so far when that is later (see update).
+        x: { time: false, auto: false, range: () => [this.xRange[0], this.xRange[1]] },
         y: def.log ? { distr: 3, log: 10 } : def.yRange ? { range: (u, min, max) => def.yRange(min, max) } : { auto: true },
       },
       axes: [
@@ -332,6 +334,10 @@ export class Plots {
       const c = runs[run][key];
       return c.length === frames.length ? c : frames.map((_, i) => c[i] ?? null);
     };
+    // A run whose last frame was not known at its start (a video, the webcam): the frame axis
+    // follows its frames.
+    const lastFrame = frames.length ? frames[frames.length - 1] : null;
+    if (lastFrame !== null && lastFrame > this.xRange[1]) this.xRange[1] = lastFrame;
     for (const p of this.plots) {
       if (!p.uplot) continue;
       const ys = p.entries.map((e) => (e.constant !== undefined ? frames.map(() => e.constant) : column(e.run, e.key)));

@@ -283,7 +283,10 @@ const HANDLERS = {
     r.truthDownload = feed.truthTum ?? null;
     data = { camera: true, name: input.tracksName };
     run = { id: runId, run: r, healthAt: -Infinity, kept: new Kept() };
-    return { pushed: true, total: Number.isFinite(r.total) ? r.total : null, firstFrame: 0, lastFrame: 0, truthPoses: r.truthPoses, truthPoints: null };
+    // The plots' frames: all of them when their count is known (a dataset's last id), else
+    // growing with the frames.
+    const known = Number.isFinite(r.total);
+    return { pushed: true, total: known ? r.total : null, firstFrame: 0, lastFrame: known ? r.frameOf(r.total - 1) : 0, truthPoses: r.truthPoses, truthPoints: null };
   },
 
   /** One camera frame (`rgba`: its RGBA bytes): tracked, filtered; the reply of a `step` of one
