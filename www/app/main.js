@@ -184,7 +184,7 @@ function startPage(search, cores) {
     const compare = parseCompare(q.extra.compare);
     notes.push(...compare.errors);
     if (q.source === 'camera') {
-      notes.unshift(`This link was made from the Camera source (${q.extra.files ?? 'frames'}); choose the images, the video or the webcam again (Camera, in the side panel). Meanwhile: the room.`);
+      notes.unshift(`This link was made from the Camera source (${q.extra.files ?? 'frames'}); choose the images, the folder, the video or the webcam again (Your camera, in the side panel). Meanwhile: the room.`);
       chooseSource('room', { compare: null });
     } else if (q.source === 'scene-file' || q.source === 'upload') {
       uploads.expect(q);
