@@ -354,10 +354,11 @@ impl Render {
     }
 }
 
-/// Renders a scene's frames: the rays of every sample of every pixel are computed once.
-pub struct Renderer<'a> {
-    scene: &'a Scene,
-    render: &'a Render,
+/// Renders a scene's frames: the rays of every sample of every pixel are computed once (keep it
+/// for every frame: they cost about a fifth of a frame).
+pub struct Renderer {
+    scene: Scene,
+    render: Render,
     /// Each sample's unit ray in the camera frame (`None` where the lens model has no ray),
     /// pixel by pixel, `supersampling²` samples each.
     rays: Vec<Option<Vector3<f32>>>,
@@ -365,9 +366,9 @@ pub struct Renderer<'a> {
     angle: f64,
 }
 
-impl<'a> Renderer<'a> {
-    /// The renderer of `scene`'s camera and path.
-    pub fn new(scene: &'a Scene, render: &'a Render) -> Renderer<'a> {
+impl Renderer {
+    /// The renderer of `scene`'s camera and path (both copied).
+    pub fn new(scene: &Scene, render: &Render) -> Renderer {
         let c = &scene.camera;
         let n = render.supersampling;
         let mut rays = Vec::with_capacity((c.width * c.height * n * n) as usize);
@@ -384,7 +385,12 @@ impl<'a> Renderer<'a> {
             }
         }
         let angle = 1.0 / (c.fx.min(c.fy) * f64::from(n));
-        Renderer { scene, render, rays, angle }
+        Renderer { scene: scene.clone(), render: render.clone(), rays, angle }
+    }
+
+    /// The scene rendered.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
     }
 
     /// Number of frames.
@@ -407,7 +413,7 @@ impl<'a> Renderer<'a> {
     /// Frame `k`'s image, grey bytes row by row (`width × height`).
     pub fn frame(&self, k: usize) -> Vec<u8> {
         let c = &self.scene.camera;
-        let r = self.render;
+        let r = &self.render;
         let n = (r.supersampling * r.supersampling) as usize;
         // The samples' times: stratified over the exposure; one pose each.
         let offsets: Vec<f64> = (0..n).map(|s| r.exposure_time * ((s as f64 + 0.5) / n as f64 - 0.5)).collect();

@@ -33,8 +33,8 @@ pub fn truth_tum(scene: &Scene) -> String {
 /// A scene's renderer for JS.
 #[wasm_bindgen(js_name = SceneRenderer)]
 pub struct SceneRendererJs {
-    scene: Scene,
-    render: Render,
+    /// Its rays computed once, for every frame.
+    renderer: Renderer,
 }
 
 #[wasm_bindgen(js_class = SceneRenderer)]
@@ -44,45 +44,45 @@ impl SceneRendererJs {
     #[wasm_bindgen(constructor)]
     pub fn new(scene_json: &str, name: &str) -> Result<SceneRendererJs, JsError> {
         let (scene, render) = scene_and_render(scene_json, name).map_err(|e| JsError::new(&e))?;
-        Ok(SceneRendererJs { scene, render })
+        Ok(SceneRendererJs { renderer: Renderer::new(&scene, &render) })
     }
 
     /// Image width, pixels.
     #[wasm_bindgen(getter)]
     pub fn width(&self) -> u32 {
-        self.scene.camera.width
+        self.renderer.scene().camera.width
     }
 
     /// Image height, pixels.
     #[wasm_bindgen(getter)]
     pub fn height(&self) -> u32 {
-        self.scene.camera.height
+        self.renderer.scene().camera.height
     }
 
     /// Number of frames (the scene's path).
     #[wasm_bindgen(getter)]
     pub fn frames(&self) -> usize {
-        self.scene.poses.len()
+        self.renderer.frames()
     }
 
     /// Frames per second.
     #[wasm_bindgen(getter)]
     pub fn fps(&self) -> f64 {
-        self.scene.fps
+        self.renderer.scene().fps
     }
 
     /// Frame `k`'s image: `width × height` grey bytes, row by row (a `Uint8Array`).
     pub fn frame(&self, k: usize) -> Result<Vec<u8>, JsError> {
-        if k >= self.scene.poses.len() {
-            return Err(JsError::new(&format!("frame {k}: the scene has {} frames", self.scene.poses.len())));
+        if k >= self.renderer.frames() {
+            return Err(JsError::new(&format!("frame {k}: the scene has {} frames", self.renderer.frames())));
         }
-        Ok(Renderer::new(&self.scene, &self.render).frame(k))
+        Ok(self.renderer.frame(k))
     }
 
     /// The scene's path, frame `k` at `k / fps`: the TUM text `simulate` gives as `truthTum`.
     #[wasm_bindgen(js_name = truthTum)]
     pub fn truth_tum(&self) -> String {
-        truth_tum(&self.scene)
+        truth_tum(self.renderer.scene())
     }
 }
 
