@@ -34,7 +34,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (k, path) in frames.iter().enumerate() {
         let image = image::open(path)?.into_luma8();
         let t = tracker.get_or_insert_with(|| {
-            Tracker::new(TrackerConfig::default(), image.width(), image.height(), None).expect("a frame size")
+            // Frame-to-frame Lucas-Kanade only, as the OpenCV tracks it is compared with.
+            let config = TrackerConfig { affine_dissimilarity: None, ..TrackerConfig::default() };
+            Tracker::new(config, image.width(), image.height(), None).expect("a frame size")
         });
         t.track(image.as_raw())?;
         let new = starts.get(&(k as u32)).cloned().unwrap_or_default();

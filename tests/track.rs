@@ -25,7 +25,10 @@ fn the_s3_frames_give_the_golden_tracks() {
     assert!(s.observations_per_frame.min >= 120 && s.observations_per_frame.max <= 150, "{s:?}");
     assert!(s.track_length.median >= 11.0, "{s:?}");
     let st = t.stats();
-    assert!(st.lost_forward_backward + st.lost_out_or_diverged + st.lost_low_texture < 20, "{st:?}");
+    assert!(
+        st.lost_forward_backward + st.lost_out_or_diverged + st.lost_low_texture + st.lost_dissimilar < 20,
+        "{st:?}"
+    );
 }
 
 #[test]

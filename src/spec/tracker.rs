@@ -72,6 +72,19 @@ crate::params! {
         gate_undistorted: Option<f64> = None;
             range Range::POSITIVE, label "undistorted flow gate", unit "px", basic false, null "no gate", suggest 20.0,
             hint "drop a track whose undistorted motion differs from the frame's median motion by more than this";
+        /// The affine check against each track's first appearance ([`crate::tracker`]): every
+        /// frame the patch as first seen is aligned into the new frame under an affine warp, from
+        /// Lucas-Kanade's position, and the track moves to where it lands (Lucas-Kanade's
+        /// translations drift where the patch's image scales or turns); a track whose aligned
+        /// patch differs from its template by more than this is dropped. The difference is Shi and
+        /// Tomasi's dissimilarity: the RMS of the residual, brightness and contrast matched,
+        /// divided by the template's contrast (0 identical, about 1.4 for unrelated patches).
+        /// Default 0.5, a normalised cross-correlation of 0.875 with the template (the
+        /// dissimilarity is √(2 (1 − NCC))). `None`: frame-to-frame Lucas-Kanade only, as OpenCV's.
+        affine_dissimilarity: Option<f64> = Some(0.5);
+            range Range::POSITIVE, label "affine dissimilarity", unit "of the template's contrast", basic false,
+            null "frame to frame only (as OpenCV)", suggest 0.5,
+            hint "align each track's first appearance into every frame (affine) and drop it when the residual exceeds this";
     }
 }
 

@@ -5,8 +5,12 @@
 //! (`tracker.window`, `tracker.levels`), and each is kept only if its window passes the
 //! minimum-eigenvalue test (`tracker.min_eigen`), the iteration converged inside the image, and
 //! tracking its new position back to the previous frame lands within `tracker.fb_threshold`
-//! pixels of where it started (the forward-backward check). With a camera and
-//! `tracker.gate_undistorted`, a track whose motion in undistorted pixels is farther than that from
+//! pixels of where it started (the forward-backward check). With `tracker.affine_dissimilarity`
+//! (the default), each track's patch as first seen is then aligned into the frame under an affine
+//! warp from that position (`affine.rs`): the track moves to where its first appearance lands, so
+//! that Lucas-Kanade's frame-to-frame translations do not drift where the patch's image scales
+//! and turns, and it is dropped when the aligned patch no longer looks like its template. With a
+//! camera and `tracker.gate_undistorted`, a track whose motion in undistorted pixels is farther than that from
 //! the frame's median motion is dropped as well. Then, while fewer than `tracker.max_features`
 //! tracks live, Shi-Tomasi corners (`tracker.quality` of the frame's best, `tracker.min_distance`
 //! apart and from every live track, half a window from the edges) fill the cells of a
@@ -17,9 +21,12 @@
 //! kernels (integer window sums, as OpenCV's): the same frames give the same tracks, bit for bit,
 //! natively and in WebAssembly. Pure: frames in, tracks out; nothing here decodes a file.
 
+mod affine;
+
 use crate::geometry::Camera;
 use crate::spec::TrackerConfig;
 use crate::tracks::{Observation, Tracks};
+use affine::{Alignment, Template};
 use image::GrayImage;
 use nalgebra::Vector2;
 use optical_flow_lk::{DetectorContext, Grid, TrackKernel, TrackOptions, TrackParams, TrackStatus, TrackerContext};
@@ -98,12 +105,23 @@ pub struct TrackerStats {
     pub lost_out_or_diverged: u64,
     /// Dropped by the undistorted-space gate.
     pub lost_gate: u64,
+    /// Dropped by the affine check against the track's first appearance (`tracker.affine_dissimilarity`):
+    /// a patch no longer like its template, a warp that degenerated, or an alignment that moved the
+    /// track farther than [`MAX_AFFINE_CORRECTION_PX`] from Lucas-Kanade's position.
+    pub lost_dissimilar: u64,
 }
 
-#[derive(Clone, Copy, Debug)]
+/// The farthest the affine alignment may move a track from where Lucas-Kanade put it in one
+/// frame, pixels: the two disagree by more only where one of them slid onto another corner.
+pub const MAX_AFFINE_CORRECTION_PX: f32 = 5.0;
+
+#[derive(Clone, Debug)]
 struct Live {
     id: u32,
     pos: (f32, f32),
+    /// The first appearance, with `tracker.affine_dissimilarity` (none for a patch without the
+    /// texture to align).
+    template: Option<Box<Template>>,
 }
 
 /// The tracker's state: the last frame's pyramid, the live tracks, every observation so far.
@@ -121,6 +139,8 @@ pub struct Tracker {
     // Scratch, reused every frame.
     points: Vec<(f32, f32)>,
     frame_gray: Vec<u8>,
+    /// The frame tracked last (for the templates of points added to it).
+    last_frame: Option<GrayImage>,
 }
 
 impl std::fmt::Debug for Tracker {
@@ -161,6 +181,7 @@ impl Tracker {
             stats: TrackerStats::default(),
             points: Vec::new(),
             frame_gray: Vec::new(),
+            last_frame: None,
         })
     }
 
@@ -234,7 +255,8 @@ impl Tracker {
             let id = self.next_id;
             self.next_id += 1;
             self.stats.started += 1;
-            self.live.push(Live { id, pos: (u, v) });
+            let template = self.template_at(self.last_frame.as_ref(), (u, v));
+            self.live.push(Live { id, pos: (u, v), template });
             self.observations.push(Observation { frame, feature: id, u: f64::from(u), v: f64::from(v) });
             ids.push(Some(id));
         }
@@ -266,7 +288,7 @@ impl Tracker {
         let c = self.config.clone();
         self.lk.advance(image, c.levels + 1);
         if !self.live.is_empty() {
-            self.follow(&c);
+            self.follow(image, &c);
         }
         if self.live.len() < c.max_features {
             self.replenish(image, &c);
@@ -279,11 +301,21 @@ impl Tracker {
             v: f64::from(l.pos.1),
         }));
         self.stats.frames += 1;
+        if c.affine_dissimilarity.is_some() {
+            // Kept only where templates are made: add_points makes them from the last frame.
+            self.last_frame = Some(image.clone());
+        }
         &self.observations[start..]
     }
 
+    /// The template of a new track at `pos` of `image`, when the affine check is on.
+    fn template_at(&self, image: Option<&GrayImage>, pos: (f32, f32)) -> Option<Box<Template>> {
+        self.config.affine_dissimilarity?;
+        Template::new(image?, pos, (self.config.window / 2) as i32).map(Box::new)
+    }
+
     /// Follows the live tracks into the frame just advanced to, dropping those that fail a test.
-    fn follow(&mut self, c: &TrackerConfig) {
+    fn follow(&mut self, image: &GrayImage, c: &TrackerConfig) {
         self.points.clear();
         self.points.extend(self.live.iter().map(|l| l.pos));
         let params = TrackParams {
@@ -297,15 +329,37 @@ impl Tracker {
         let results = self.lk.track_fb_with(&self.points, None, params, c.fb_threshold as f32, options);
         let (w, h) = (self.width as f32, self.height as f32);
         let mut kept = Vec::with_capacity(self.live.len());
-        for (live, r) in self.live.iter().zip(results) {
+        let live = std::mem::take(&mut self.live);
+        for (mut live, r) in live.into_iter().zip(results) {
             match r.status {
                 TrackStatus::Tracked => {
                     let (u, v) = r.pos;
-                    if u.is_finite() && v.is_finite() && u >= 0.0 && v >= 0.0 && u <= w - 1.0 && v <= h - 1.0 {
-                        kept.push((Live { id: live.id, pos: r.pos }, live.pos));
-                    } else {
+                    if !(u.is_finite() && v.is_finite() && u >= 0.0 && v >= 0.0 && u <= w - 1.0 && v <= h - 1.0) {
                         self.stats.lost_out_or_diverged += 1;
+                        continue;
                     }
+                    let previous = live.pos;
+                    live.pos = r.pos;
+                    if let (Some(limit), Some(template)) = (c.affine_dissimilarity, live.template.as_mut()) {
+                        match template.align(image, r.pos) {
+                            Alignment::Aligned { pos, dissimilarity } => {
+                                let (du, dv) = (pos.0 - u, pos.1 - v);
+                                let moved = (du * du + dv * dv).sqrt();
+                                if dissimilarity > limit || moved > MAX_AFFINE_CORRECTION_PX {
+                                    self.stats.lost_dissimilar += 1;
+                                    continue;
+                                }
+                                live.pos = pos;
+                            }
+                            // Near the edge: Lucas-Kanade's position, checked again next frame.
+                            Alignment::Outside => {}
+                            Alignment::Degenerate => {
+                                self.stats.lost_dissimilar += 1;
+                                continue;
+                            }
+                        }
+                    }
+                    kept.push((live, previous));
                 }
                 TrackStatus::FbInconsistent => self.stats.lost_forward_backward += 1,
                 TrackStatus::LowTexture => self.stats.lost_low_texture += 1,
@@ -318,7 +372,6 @@ impl Tracker {
             self.stats.lost_gate += (before - kept.len()) as u64;
         }
         self.stats.followed += kept.len() as u64;
-        self.live.clear();
         self.live.extend(kept.into_iter().map(|(l, _)| l));
     }
 
@@ -336,8 +389,12 @@ impl Tracker {
         let inside = corners
             .iter()
             .filter(|k| k.x >= margin && k.y >= margin && k.x + margin < w && k.y + margin < h && k.score.is_finite());
-        for k in inside.take(room) {
-            self.live.push(Live { id: self.next_id, pos: (k.x as f32, k.y as f32) });
+        self.points.clear();
+        self.points.extend(inside.take(room).map(|k| (k.x as f32, k.y as f32)));
+        for i in 0..self.points.len() {
+            let pos = self.points[i];
+            let template = self.template_at(Some(image), pos);
+            self.live.push(Live { id: self.next_id, pos, template });
             self.next_id += 1;
             self.stats.started += 1;
         }

@@ -94,6 +94,150 @@ fn a_rotation_is_recovered_within_five_hundredths_of_a_pixel() {
     assert!(worst < 0.05, "worst error {worst} px over {} tracks; median {}", errors.len(), errors[errors.len() / 2]);
 }
 
+/// Tracks `frames` frames in which the texture zooms in by `zoom` and turns by `turn_deg` a frame
+/// about the image's centre, and returns each track's errors against where its corner truly went,
+/// at the last frame, for tracks that lived at least `min_age` frames.
+fn zoom_errors(config: TrackerConfig, frames: u32, zoom: f64, turn_deg: f64, min_age: u32) -> (Vec<f64>, TrackerStats) {
+    let b = blobs(7);
+    let (cx, cy) = (f64::from(W) / 2.0, f64::from(H) / 2.0);
+    // Frame k: the texture scaled by s_k and turned by θ_k about the centre; pixel p shows the
+    // texture at c + R(−θ_k) (p − c) / s_k.
+    let pose = |k: u32| (zoom.powi(k as i32), (turn_deg * f64::from(k)).to_radians());
+    let mut t = Tracker::new(config, W, H, None).unwrap();
+    let mut first: std::collections::BTreeMap<u32, (u32, f64, f64)> = Default::default();
+    let mut last = Vec::new();
+    for k in 0..frames {
+        let (s, th) = pose(k);
+        let (c, sn) = (libm::cos(th), libm::sin(th));
+        let frame = render(&b, |x, y| {
+            let (x, y) = (x - cx, y - cy);
+            (cx + (c * x + sn * y) / s, cy + (-sn * x + c * y) / s)
+        });
+        last = t.track(&frame).unwrap().to_vec();
+        for o in &last {
+            first.entry(o.feature).or_insert((k, o.u, o.v));
+        }
+    }
+    let (s1, th1) = pose(frames - 1);
+    let errors = last
+        .iter()
+        .filter_map(|o| {
+            let &(k0, u0, v0) = &first[&o.feature];
+            (frames - 1 - k0 >= min_age).then(|| {
+                // The texture point seen at (u0, v0) in frame k0, and where frame k1 shows it.
+                let (s0, th0) = pose(k0);
+                let (x, y) = (u0 - cx, v0 - cy);
+                let (qx, qy) =
+                    ((libm::cos(th0) * x + libm::sin(th0) * y) / s0, (-libm::sin(th0) * x + libm::cos(th0) * y) / s0);
+                let (eu, ev) = (
+                    cx + s1 * (libm::cos(th1) * qx - libm::sin(th1) * qy),
+                    cy + s1 * (libm::sin(th1) * qx + libm::cos(th1) * qy),
+                );
+                ((o.u - eu).powi(2) + (o.v - ev).powi(2)).sqrt()
+            })
+        })
+        .collect::<Vec<f64>>();
+    (errors, t.stats())
+}
+
+fn median(mut xs: Vec<f64>) -> f64 {
+    xs.sort_by(f64::total_cmp);
+    xs[xs.len() / 2]
+}
+
+#[test]
+fn the_affine_check_keeps_tracks_on_their_corners_while_the_image_zooms_and_turns() {
+    // 2 % closer and 0.5° of roll a frame, 24 frames: the patches grow by 1.6 and turn by 11.5°.
+    // Measured: frame to frame the tracks of 20 frames and more are 1.69 px off their corners
+    // (median), aligned 0.014 px.
+    let frame_to_frame = TrackerConfig { affine_dissimilarity: None, ..TrackerConfig::default() };
+    let affine = TrackerConfig { affine_dissimilarity: Some(0.5), ..TrackerConfig::default() };
+    let (drifting, _) = zoom_errors(frame_to_frame, 24, 1.02, 0.5, 20);
+    let (aligned, stats) = zoom_errors(affine, 24, 1.02, 0.5, 20);
+    assert!(drifting.len() >= 20 && aligned.len() >= 20, "{} and {} old tracks", drifting.len(), aligned.len());
+    let (d, a) = (median(drifting), median(aligned.clone()));
+    assert!(a < 0.05, "aligned: median error {a} px after 20 frames ({stats:?})");
+    assert!(d > 4.0 * a, "frame to frame {d} px, aligned {a} px");
+}
+
+#[test]
+fn a_template_aligns_to_a_scaled_turned_and_brightened_patch() {
+    // The patch about (150, 110), seen again 10 % larger, turned by 3°, centred at (153.4, 108.7),
+    // at 80 % of the contrast and 30 grey levels brighter; the search starts 0.7 px off.
+    let b = blobs(10);
+    let first = render(&b, |x, y| (x, y));
+    let (s, th) = (1.1, 3f64.to_radians());
+    let (c0, c1) = ((150.0, 110.0), (153.4, 108.7));
+    let second: Vec<u8> = render(&b, |x, y| {
+        let (x, y) = (x - c1.0, y - c1.1);
+        (c0.0 + (th.cos() * x + th.sin() * y) / s, c0.1 + (-th.sin() * x + th.cos() * y) / s)
+    })
+    .iter()
+    .map(|&v| (0.8 * f64::from(v) + 30.0).round() as u8)
+    .collect();
+    let image = |v: Vec<u8>| GrayImage::from_raw(W, H, v).unwrap();
+    let mut template = affine::Template::new(&image(first), (150.0, 110.0), 10).unwrap();
+    let guess = ((c1.0 + 0.7) as f32, (c1.1 - 0.4) as f32);
+    let affine::Alignment::Aligned { pos, dissimilarity } = template.align(&image(second), guess) else {
+        panic!("not aligned");
+    };
+    let error = (f64::from(pos.0) - c1.0).hypot(f64::from(pos.1) - c1.1);
+    // Measured 0.023 px: the patch re-quantised at 80 % of its contrast (under 0.02 px without it).
+    assert!(error < 0.03, "centre {pos:?}, {error} px off");
+    assert!(dissimilarity < 0.05, "dissimilarity {dissimilarity}");
+    let a = template.linear();
+    let expected = [s * th.cos(), -s * th.sin(), s * th.sin(), s * th.cos()];
+    assert!(a.iter().zip(expected).all(|(a, e)| (a - e).abs() < 0.01), "linear part {a:?}, expected {expected:?}");
+}
+
+/// A frame of value noise: seeded grey levels on a lattice `cell` pixels apart, bilinear between.
+fn noise_frame(seed: u64, cell: f64) -> Vec<u8> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (cols, rows) = ((f64::from(W) / cell) as usize + 2, (f64::from(H) / cell) as usize + 2);
+    let lattice: Vec<f64> = (0..cols * rows).map(|_| f64::from(rng.next_u32() % 256)).collect();
+    let mut out = Vec::with_capacity((W * H) as usize);
+    for y in 0..H {
+        for x in 0..W {
+            let (fx, fy) = (f64::from(x) / cell, f64::from(y) / cell);
+            let (i, j) = (fx as usize, fy as usize);
+            let (ax, ay) = (fx - i as f64, fy - j as f64);
+            let at = |i: usize, j: usize| lattice[j * cols + i];
+            let top = at(i, j) + ax * (at(i + 1, j) - at(i, j));
+            let bottom = at(i, j + 1) + ax * (at(i + 1, j + 1) - at(i, j + 1));
+            out.push(libm::round(top + ay * (bottom - top)) as u8);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_affine_check_drops_a_track_whose_patch_changed() {
+    // The right half of the frame replaced by other texture: the forward-backward check (here
+    // disabled) is all that stops Lucas-Kanade from following some of those tracks onto whatever
+    // corner is near, but none of them looks like its first appearance.
+    let config = TrackerConfig { affine_dissimilarity: Some(0.5), fb_threshold: 1000.0, ..TrackerConfig::default() };
+    let mut t = Tracker::new(config, W, H, None).unwrap();
+    let first = noise_frame(8, 3.0);
+    let before: Vec<Observation> = t.track(&first).unwrap().to_vec();
+    let other = noise_frame(9, 3.0);
+    let mut frame = first.clone();
+    for y in 0..H as usize {
+        for x in (W as usize / 2)..W as usize {
+            frame[y * W as usize + x] = other[y * W as usize + x];
+        }
+    }
+    let after: Vec<Observation> = t.track(&frame).unwrap().to_vec();
+    let old = |o: &&Observation| before.iter().any(|b| b.feature == o.feature);
+    let half = f64::from(W) / 2.0;
+    let right = after.iter().filter(old).filter(|o| o.u > half + 15.0).count();
+    // Far enough from the edit that the pyramid's coarsest level (8 px a pixel) does not see it.
+    let left = after.iter().filter(old).filter(|o| o.u < half - 40.0).count();
+    let left_before = before.iter().filter(|o| o.u < half - 40.0).count();
+    assert_eq!(right, 0, "{:?}", t.stats());
+    assert!(left_before > 20 && left == left_before, "{left} of {left_before} kept on the left: {:?}", t.stats());
+    assert!(t.stats().lost_dissimilar > 10, "{:?}", t.stats());
+}
+
 #[test]
 fn ids_never_repeat_and_the_count_stays_within_max_features() {
     let b = blobs(3);
@@ -135,7 +279,7 @@ fn a_new_frame_of_other_content_loses_the_tracks_and_starts_new_ones() {
 #[test]
 fn the_undistorted_gate_drops_a_track_that_moves_against_the_rest() {
     let camera = Camera::pinhole(W, H, 300.0, 300.0, 160.0, 120.0);
-    let live = |id, pos| Live { id, pos };
+    let live = |id, pos| Live { id, pos, template: None };
     let mut kept: Vec<(Live, (f32, f32))> =
         (0..8).map(|i| (live(i, (50.0 + 20.0 * i as f32 + 2.0, 60.0)), (50.0 + 20.0 * i as f32, 60.0))).collect();
     kept.push((live(8, (100.0, 130.0)), (100.0, 100.0)));
@@ -173,11 +317,11 @@ fn the_undistorted_gate_sees_through_a_radial_tangential_lens() {
         .enumerate()
         .map(|(i, &(u, v))| {
             let p = Vector2::new(u, v);
-            (Live { id: i as u32, pos: image(p + Vector2::new(6.0, 0.0)) }, image(p))
+            (Live { id: i as u32, pos: image(p + Vector2::new(6.0, 0.0)), template: None }, image(p))
         })
         .collect();
     let p = Vector2::new(500.0, 300.0);
-    kept.push((Live { id: 7, pos: image(p + Vector2::new(6.0, 3.0)) }, image(p)));
+    kept.push((Live { id: 7, pos: image(p + Vector2::new(6.0, 3.0)), template: None }, image(p)));
     let mut without_lens = kept.clone();
     gate_undistorted(&mut kept, &camera, 1.0);
     assert_eq!(kept.iter().map(|(l, _)| l.id).collect::<Vec<_>>(), (0..7).collect::<Vec<_>>());

@@ -118,6 +118,7 @@ impl TrackerJs {
             lost_low_texture: u64,
             lost_out_or_diverged: u64,
             lost_gate: u64,
+            lost_dissimilar: u64,
         }
         let s = self.inner.stats();
         to_js(&StatsJs {
@@ -128,6 +129,7 @@ impl TrackerJs {
             lost_low_texture: s.lost_low_texture,
             lost_out_or_diverged: s.lost_out_or_diverged,
             lost_gate: s.lost_gate,
+            lost_dissimilar: s.lost_dissimilar,
         })
     }
 }

@@ -308,11 +308,12 @@ fn print_summary(frames: &[PathBuf], tracker: &Tracker, tracks: &Tracks, decode_
     let t = s.track_length;
     outln!("  track length        min {}, median {}, mean {:.1}, max {} frames", t.min, t.median, t.mean, t.max);
     outln!(
-        "  lost                {} by the forward-backward check, {} flat (min eigenvalue), {} out of the image or not converged, {} by the undistorted gate",
+        "  lost                {} by the forward-backward check, {} flat (min eigenvalue), {} out of the image or not converged, {} by the undistorted gate, {} by the affine check",
         st.lost_forward_backward,
         st.lost_low_texture,
         st.lost_out_or_diverged,
-        st.lost_gate
+        st.lost_gate,
+        st.lost_dissimilar
     );
     outln!(
         "  time                tracking {:.1} ms per frame ({:.0} frames/s), decoding {:.1} ms per frame alongside; {:.1} ms per frame in all ({:.0} frames/s)",
