@@ -46,10 +46,11 @@ pub(crate) enum Alignment {
 #[derive(Clone, Debug)]
 pub(crate) struct Template {
     half: i32,
-    /// The patch's values minus their mean, row by row, `(2 half + 1)²`.
-    values: Vec<f64>,
-    /// Per pixel, ∇T · ∂W/∂p at the identity: (Tx x, Ty x, Tx y, Ty y, Tx, Ty).
-    steepest: Vec<[f64; 6]>,
+    /// Per pixel, row by row (`(2 half + 1)²`): the patch's value minus their mean and its
+    /// gradient (Tx, Ty), from which the steepest-descent images ∇T · ∂W/∂p at the identity,
+    /// (Tx x, Ty x, Tx y, Ty y, Tx, Ty), are made as they are summed. f32: a pass reads 12 bytes a
+    /// pixel.
+    pixels: Vec<[f32; 3]>,
     hessian_inverse: Matrix6<f64>,
     /// Σ SD(x) and Σ SD(x) T(x) over the patch.
     steepest_sum: Vector6<f64>,
@@ -87,34 +88,32 @@ impl Template {
             }
         }
         mean /= n;
-        let mut values = Vec::with_capacity(side * side);
-        let mut steepest = Vec::with_capacity(side * side);
+        let mut pixels = Vec::with_capacity(side * side);
         let mut hessian = Matrix6::<f64>::zeros();
         let (mut steepest_sum, mut steepest_template) = (Vector6::<f64>::zeros(), Vector6::<f64>::zeros());
         for j in 0..side {
             for i in 0..side {
-                let v = at(i, j) - mean;
-                values.push(v);
                 // Central differences on the patch with its one-pixel border.
                 let tx = 0.5 * (patch[(j + 1) * outer + i + 2] - patch[(j + 1) * outer + i]);
                 let ty = 0.5 * (patch[(j + 2) * outer + i + 1] - patch[j * outer + i + 1]);
+                let stored = [(at(i, j) - mean) as f32, tx as f32, ty as f32];
+                pixels.push(stored);
+                // The sums of the stored values.
+                let [v, tx, ty] = stored.map(f64::from);
                 let (x, y) = (i as f64 - f64::from(half), j as f64 - f64::from(half));
-                let sd = [tx * x, ty * x, tx * y, ty * y, tx, ty];
-                let s = Vector6::from_column_slice(&sd);
+                let s = Vector6::new(tx * x, ty * x, tx * y, ty * y, tx, ty);
                 hessian += s * s.transpose();
                 steepest_sum += s;
                 steepest_template += s * v;
-                steepest.push(sd);
             }
         }
-        let values_sum = values.iter().sum::<f64>();
-        let values_sq = values.iter().map(|v| v * v).sum::<f64>();
+        let values_sum = pixels.iter().map(|p| f64::from(p[0])).sum::<f64>();
+        let values_sq = pixels.iter().map(|p| f64::from(p[0]) * f64::from(p[0])).sum::<f64>();
         let contrast = (values_sq / n).sqrt();
         let hessian_inverse = hessian.try_inverse()?;
         (contrast > 0.0 && hessian_inverse.iter().all(|v| v.is_finite())).then_some(Template {
             half,
-            values,
-            steepest,
+            pixels,
             hessian_inverse,
             steepest_sum,
             steepest_template,
@@ -206,11 +205,13 @@ impl Template {
         let side = (2 * self.half + 1) as usize;
         let (mut sum, mut sum_sq, mut template) = (0.0, 0.0, 0.0);
         let (mut s0, mut s1, mut s2, mut s3, mut s4, mut s5) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        for j in 0..side {
+        for (j, row) in self.pixels.chunks_exact(side).enumerate() {
             // The row's first pixel; each next one is (a0, a2) farther.
             let y = j as f64 - half;
             let (mut px, mut py) = (-a[0] * half + a[1] * y + t[0], -a[2] * half + a[3] * y + t[1]);
-            for i in 0..side {
+            // Σ Tx v x, Σ Ty v x, Σ Tx v, Σ Ty v along the row; y is the row's.
+            let (mut gxx, mut gyx, mut gx, mut gy) = (0.0, 0.0, 0.0, 0.0);
+            for (i, p) in row.iter().enumerate() {
                 // Non-negative: truncation is the floor (and no call to one).
                 let (ix, iy) = (px as usize, py as usize);
                 let k = iy * width + ix;
@@ -219,20 +220,24 @@ impl Template {
                 let (p01, p11) = (f64::from(raw[k + width]), f64::from(raw[k + width + 1]));
                 let top = p00 + ax * (p10 - p00);
                 let v = top + ay * (p01 + ax * (p11 - p01) - top);
-                let at = j * side + i;
+                let x = i as f64 - half;
                 sum += v;
                 sum_sq += v * v;
-                template += v * self.values[at];
-                let sd = &self.steepest[at];
-                s0 += sd[0] * v;
-                s1 += sd[1] * v;
-                s2 += sd[2] * v;
-                s3 += sd[3] * v;
-                s4 += sd[4] * v;
-                s5 += sd[5] * v;
+                template += v * f64::from(p[0]);
+                let (tv, uv) = (f64::from(p[1]) * v, f64::from(p[2]) * v);
+                gxx += tv * x;
+                gyx += uv * x;
+                gx += tv;
+                gy += uv;
                 px += a[0];
                 py += a[2];
             }
+            s0 += gxx;
+            s1 += gyx;
+            s2 += gx * y;
+            s3 += gy * y;
+            s4 += gx;
+            s5 += gy;
         }
         Sums { sum, sum_sq, steepest: Vector6::new(s0, s1, s2, s3, s4, s5), template }
     }

@@ -149,7 +149,7 @@ fn median(mut xs: Vec<f64>) -> f64 {
 fn the_affine_check_keeps_tracks_on_their_corners_while_the_image_zooms_and_turns() {
     // 2 % closer and 0.5° of roll a frame, 24 frames: the patches grow by 1.6 and turn by 11.5°.
     // Measured: frame to frame the tracks of 20 frames and more are 1.69 px off their corners
-    // (median), aligned 0.014 px.
+    // (median), aligned 0.017 px.
     let frame_to_frame = TrackerConfig { affine_dissimilarity: None, ..TrackerConfig::default() };
     let affine = TrackerConfig { affine_dissimilarity: Some(0.5), ..TrackerConfig::default() };
     let (drifting, _) = zoom_errors(frame_to_frame, 24, 1.02, 0.5, 20);
@@ -182,7 +182,8 @@ fn a_template_aligns_to_a_scaled_turned_and_brightened_patch() {
         panic!("not aligned");
     };
     let error = (f64::from(pos.0) - c1.0).hypot(f64::from(pos.1) - c1.1);
-    // Measured 0.023 px: the patch re-quantised at 80 % of its contrast (under 0.02 px without it).
+    // Measured 0.027 px: the patch re-quantised at 80 % of its contrast, and the alignment stopping
+    // once a step is under 0.02 px.
     assert!(error < 0.03, "centre {pos:?}, {error} px off");
     assert!(dissimilarity < 0.05, "dissimilarity {dissimilarity}");
     let a = template.linear();
