@@ -6,6 +6,10 @@
 // more than one) or dropped by the browser (its `droppedVideoFrames` grows) — is not lost: the
 // video goes back to the last frame taken and plays on at half the rate, and the frames after it
 // come again (a frame is taken only when its media time is past the last one taken: each once).
+// Right after going back, and at the end, `presentedFrames` says nothing of the frames between:
+// there a frame further from the last one taken than 1.5 times the interval between the last two
+// taken is a miss as well, and an end further than that from the last frame taken sends the video
+// back once.
 // A rate lowered after a miss doubles again after SPEED_UP_AFTER frames taken in a row, but never
 // back to a rate that missed one. The first frame is the one the browser presents when the file
 // is loaded again from its start; the last, the one presented before `ended` (waited for).
@@ -78,6 +82,15 @@ export class VideoFrames {
     this.inRow = 0; // frames taken since the last one missed
     this.rate = 1;
     this.ceiling = 1; // the fastest rate no frame was missed at
+    this.interval = 0; // media time between the last two frames taken (s)
+    this.afterSeek = false; // no frame taken since going back
+    this.endChecked = false; // gone back once from an end far from the last frame taken
+  }
+
+  /** Whether a frame at media time `time` (s), or the end of the file there, is further from the
+   * last frame taken than the frames' interval allows. */
+  beyondNext(time) {
+    return this.interval > 0 && time - this.last > 1.5 * this.interval;
   }
 
   async start() {
@@ -122,7 +135,7 @@ export class VideoFrames {
       this.poll();
       return;
     }
-    if (!first && (jumped || lost)) {
+    if (!first && (jumped || lost || (this.afterSeek && this.beyondNext(meta.mediaTime)))) {
       this.goBack();
       return;
     }
@@ -143,7 +156,10 @@ export class VideoFrames {
       this.onFail(`the video's frame at ${time.toFixed(3)} s could not be read (${e.message})`);
       return;
     }
+    if (this.last > -Infinity) this.interval = time - this.last;
     this.last = time;
+    this.afterSeek = false;
+    this.endChecked = false;
     this.retries = 0;
     this.taken += 1;
     this.inRow += 1;
@@ -197,6 +213,7 @@ export class VideoFrames {
     }
     this.ended = false;
     this.lastPresented = null;
+    this.afterSeek = true;
     this.droppedAt = dropped(v);
     this.poll();
   }
@@ -207,7 +224,12 @@ export class VideoFrames {
     if (!this.current() || this.seeking) return;
     await frames(2);
     if (!this.current() || this.seeking || !this.video.ended) return;
-    if (dropped(this.video) > this.droppedAt) {
+    // The last frame's start is an interval before the end: further than that, frames may have
+    // been missed — gone back for once (a file whose last frame lasts longer ends there then).
+    const end = this.video.duration - this.interval;
+    const short = Number.isFinite(end) && this.beyondNext(end) && !this.endChecked;
+    if (dropped(this.video) > this.droppedAt || short) {
+      this.endChecked = short || this.endChecked;
       this.goBack();
       return;
     }
