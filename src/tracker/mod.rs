@@ -303,7 +303,11 @@ impl Tracker {
         self.stats.frames += 1;
         if c.affine_dissimilarity.is_some() {
             // Kept only where templates are made: add_points makes them from the last frame.
-            self.last_frame = Some(image.clone());
+            // Copied into the frame kept before (every frame is the tracker's size): no allocation.
+            match &mut self.last_frame {
+                Some(kept) => kept.copy_from_slice(image.as_raw()),
+                None => self.last_frame = Some(image.clone()),
+            }
         }
         &self.observations[start..]
     }

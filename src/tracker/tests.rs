@@ -363,3 +363,30 @@ fn rgba_frames_give_the_tracks_of_their_grey() {
     assert_eq!(gray_from_rgb(255, 255, 255), 255);
     assert_eq!(gray_from_rgb(255, 0, 0), 77);
 }
+
+#[test]
+fn points_added_to_the_last_frame_are_followed_with_their_templates() {
+    // Nothing before the first frame; then points of frame 0 (one outside it) followed into a
+    // shifted frame 1 and a frame 2 shifted again, their templates made from frame 0.
+    let b = blobs(11);
+    let (dx, dy) = (1.37, -0.62);
+    let mut t = Tracker::new(TrackerConfig::default(), W, H, None).unwrap();
+    assert_eq!(t.add_points(&[(10.0, 10.0)]), vec![None]);
+    t.track(&render(&b, |x, y| (x, y))).unwrap();
+    let starts: Vec<(f32, f32)> =
+        t.observations().iter().take(5).map(|o| (o.u as f32 + 0.3, o.v as f32 - 0.2)).collect();
+    let mut points = starts.clone();
+    points.push((-1.0, 5.0));
+    let ids = t.add_points(&points);
+    assert!(ids[..5].iter().all(Option::is_some) && ids[5].is_none(), "{ids:?}");
+    assert!(t.live.iter().filter(|l| ids.contains(&Some(l.id))).all(|l| l.template.is_some()));
+    for k in 1..=2 {
+        let k = f64::from(k);
+        let obs = t.track(&render(&b, |x, y| (x - k * dx, y - k * dy))).unwrap().to_vec();
+        for (id, start) in ids[..5].iter().zip(&starts) {
+            let o = obs.iter().find(|o| Some(o.feature) == *id).expect("followed");
+            let e = (o.u - f64::from(start.0) - k * dx).hypot(o.v - f64::from(start.1) - k * dy);
+            assert!(e < 0.05, "frame {k}: track {id:?} {e} px off");
+        }
+    }
+}
