@@ -231,7 +231,7 @@ suite(async ({ check, browser, base }) => {
     return `"${after.text.slice(0, 70)}…", offered: ${after.cameras.join(' / ')}; the s3 camera applied and ran (${q.get('files')}); the EuRoC camera wrapped; the link says "${said.notice.slice(0, 110)}…"`;
   });
 
-  await check('the sample files download, are valid (the tracks are the sample scene\'s simulation to 0.001 px, the truth exactly) and run from one click with their truth', async () => {
+  await check('the sample files download, are valid (the tracks are the sample scene\'s simulation to 0.001 px, the truth exactly) and run from one click with their truth, as the same files uploaded by hand do', async () => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/`);
     const files = {};
@@ -269,8 +269,27 @@ suite(async ({ check, browser, base }) => {
     await page.close();
     assert(new URLSearchParams(got.url).get('source') === 'sample' && got.truth && got.view.includes('z up'), `the samples' run: ${JSON.stringify(got)}`);
     assert(parseFloat(rows['position error RMS (raw)']) < 0.2 && rows.health === 'trusted', `summary ${JSON.stringify(rows)}`);
+    // The same three files uploaded by hand, the truth last (it arrives after the run started
+    // without one): the same run as the button's, started from the truth.
+    const hand = await openPage(browser, `${base}/`);
+    await hand.selectOption('#speed', 'max');
+    const asFile = (name, mimeType) => ({ name, mimeType, buffer: Buffer.from(files[name]) });
+    await hand.setInputFiles('#upload-tracks', asFile('room-150-tracks.txt', 'text/plain'));
+    await hand.setInputFiles('#upload-config', asFile('room-150-camera.json', 'application/json'));
+    await hand.waitForFunction(() => new URLSearchParams(location.search).get('source') === 'upload' && document.getElementById('status').dataset.state === 'done', null, { timeout: 30000 });
+    const withoutTruth = await hand.evaluate(() => document.getElementById('p-initFromTruth').disabled);
+    const handRun = (await status(hand)).run;
+    await hand.setInputFiles('#upload-truth', asFile('room-150-truth.tum', 'text/plain'));
+    await hand.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done'; }, handRun, { timeout: 30000 });
+    await hand.waitForTimeout(200);
+    const handRows = await summaryOf(hand);
+    const handTruth = await hand.evaluate(() => document.getElementById('p-initFromTruth').checked);
+    await hand.close();
+    const same = ['position error RMS (raw)', 'reprojection RMS', 'mean NEES (3 if consistent)', 'health'];
+    const differ = same.filter((k) => handRows[k] !== rows[k]);
+    assert(withoutTruth && handTruth && differ.length === 0, `uploaded by hand: the box disabled without a truth ${withoutTruth}, ticked with it ${handTruth}; differs from the button's run in ${differ.map((k) => `${k} ${handRows[k]} against ${rows[k]}`).join(', ')}`);
     assert(problems.length === before, problems.slice(before).join('; '));
-    return `${names}: ${stats.observations} observations in ${stats.frames} frames, within ${worst.toFixed(4)} px of the scene's simulation; ${poses.length} truth poses equal to it; run from "Run the samples": ${rows.health}, reprojection RMS ${rows['reprojection RMS']}, position error RMS ${rows['position error RMS (raw)']}, mean NEES ${rows['mean NEES (3 if consistent)']}`;
+    return `${names}: ${stats.observations} observations in ${stats.frames} frames, within ${worst.toFixed(4)} px of the scene's simulation; ${poses.length} truth poses equal to it; run from "Run the samples": ${rows.health}, reprojection RMS ${rows['reprojection RMS']}, position error RMS ${rows['position error RMS (raw)']}, mean NEES ${rows['mean NEES (3 if consistent)']}; uploaded by hand (the truth last): started from the truth, the same numbers`;
   });
 
   await check('a camera path (TUM) upload becomes a scene that plays with its truth, with a note of its frames, fps, points and irregular steps; a bad line is named', async () => {

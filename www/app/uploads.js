@@ -43,7 +43,9 @@ export class Uploads {
       return tracks.bundled === set.tracks && config.bundled === set.config && (truth?.bundled ?? null) === set.truth;
     });
     const set = TRACK_SETS[key];
-    return { kind: 'upload', key: key ?? 'upload', bundled: Boolean(key), initFromTruth: set?.initFromTruth, up: set?.up, name: tracks.name, tracks, config, truth, file: config.file };
+    // With a truth the run starts from it, as the bundled sample does: the same files give the
+    // same run whether uploaded by hand or by "Run the samples" (the box unticks to start from rest).
+    return { kind: 'upload', key: key ?? 'upload', bundled: Boolean(key), initFromTruth: set?.initFromTruth ?? Boolean(truth), up: set?.up, name: tracks.name, tracks, config, truth, file: config.file };
   }
 
   /** The uploaded scene's source, or null. */
@@ -203,7 +205,10 @@ export class Uploads {
     });
     onFile($('upload-truth'), async (file) => {
       const text = await this.loadTruth(file.name, await readText(file, 'truth'));
-      if (session.source.kind === 'upload') session.setSource(this.source(), { keepParams: true });
+      // A truth just arrived: start from it (the box was off and disabled without one), unless
+      // a link made from uploads says otherwise.
+      const pending = this.takePending('upload', false);
+      if (session.source.kind === 'upload') session.setSource(this.source(), { keepParams: true, initFromTruth: pending.initFromTruth ?? true });
       else this.startIfReady();
       return text;
     });

@@ -17,7 +17,7 @@ export const RENDERED = {
 };
 
 /** The track sets: loaded into the upload panel's slots as if uploaded (tracks, config, truth).
- * `initFromTruth`: the source's default for "start from the truth" (uploads' is off); `up`: which
+ * `initFromTruth`: the source's default for "start from the truth" (uploads start from their truth when they have one); `up`: which
  * way is up in the truth's world, for the views' "auto" planes. */
 export const TRACK_SETS = {
   s3: {
