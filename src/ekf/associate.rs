@@ -13,6 +13,7 @@ use super::frame::{MeasurementInfo, MeasurementStatus};
 use super::measurement;
 use super::motion::{CAMERA_DIM, CameraState};
 use super::slam::{Slam, SlamError};
+use super::trace::{Hypothesis, StageDetail};
 use super::update::{self, Measurement};
 use crate::metrics::chi2::CHI2_95_2DOF;
 use crate::rng::Rng;
@@ -111,6 +112,7 @@ impl Slam {
                 let accepted: Vec<Measurement> = gated.iter().map(|&i| candidates[i]).collect();
                 update::retain_pht(&mut self.workspace, self.state.dim(), gated);
                 let nis = self.apply_update(frame, &accepted, true)?;
+                self.trace_update(&accepted, nis, false);
                 (accepted, nis)
             }
         })
@@ -148,6 +150,8 @@ impl Slam {
         let mut rng = Rng::new(ransac.seed ^ u64::from(frame).wrapping_mul(0x9E37_79B9_7F4A_7C15));
         let x = self.state.x.clone();
         let mut best: Vec<usize> = Vec::new();
+        let mut tried: Vec<Hypothesis> = Vec::new();
+        let mut best_tried = None;
         let mut hypotheses = ransac.max_hypotheses;
         let mut drawn = 0;
         while drawn < hypotheses {
@@ -175,7 +179,11 @@ impl Slam {
                         .is_ok_and(|px| (m.z - px).norm() < ransac.threshold_px(self.config.pixel_std))
                 })
                 .collect();
+            if self.tracing() {
+                tried.push(Hypothesis { feature: m.feature_id, support: support.len() });
+            }
             if support.len() > best.len() {
+                best_tried = tried.len().checked_sub(1);
                 best = support;
                 let outlier_ratio = 1.0 - best.len() as f64 / gated.len() as f64;
                 if outlier_ratio <= 0.0 {
@@ -187,8 +195,15 @@ impl Slam {
         }
         // Low-innovation inliers (`best` ascends, as `gated` does), with their P Hᵀ from the gate.
         let low: Vec<Measurement> = best.iter().map(|&i| candidates[i]).collect();
+        self.trace_stage(|s| StageDetail::Ransac {
+            hypotheses: tried,
+            best: best_tried,
+            support: low.iter().map(|m| m.feature_id).collect(),
+            threshold_px: ransac.threshold_px(s.config.pixel_std),
+        });
         update::retain_pht(&mut self.workspace, self.state.dim(), &best);
         let mut nis = self.apply_update(frame, &low, true)?;
+        self.trace_update(&low, nis, true);
         // Rescue the others against the updated state.
         let c = self.state.camera();
         let mut rescued_from: Vec<usize> = Vec::new();
@@ -219,7 +234,13 @@ impl Slam {
             }
         }
         let reuse = high.len() == again.len();
-        nis += self.apply_update(frame, &high, reuse)?;
+        let high_nis = self.apply_update(frame, &high, reuse)?;
+        nis += high_nis;
+        self.trace_stage(|_| StageDetail::Rescue {
+            rescued: high.iter().map(|m| m.feature_id).collect(),
+            rejected: rejected.iter().map(|&i| candidates[i].feature_id).collect(),
+            nis: high_nis,
+        });
         let mut accepted = low;
         accepted.extend(high);
         Ok((accepted, nis, rejected))

@@ -17,6 +17,7 @@ use super::measurement::Parametrization;
 use super::motion::R;
 use super::slam::Slam;
 use super::state::{DepthPrior, Fate};
+use super::trace::Linearity;
 use super::update::Measurement;
 use crate::spec::filter::MAX_STATE_FEATURES;
 use crate::tracks::Observation;
@@ -56,6 +57,8 @@ impl Slam {
         let scale_free = self.config.linearization == Linearization::ObservabilityConstrained;
         let travelled = self.travelled_direction();
         let mut fates = Vec::with_capacity(self.state.features().len());
+        let tracing = self.tracing();
+        let mut linearity = Vec::new();
         for (i, f) in self.state.features().iter().enumerate() {
             let unreliable = f.times_predicted > self.config.delete_after
                 && f64::from(f.times_measured) < self.config.delete_below_ratio * f64::from(f.times_predicted);
@@ -74,11 +77,12 @@ impl Slam {
                     rho_var -= cov * cov / d_var;
                 }
                 let rho_std = rho_var.max(0.0).sqrt();
-                if linearity_index(&y, rho_std, &r) < self.config.linearity_threshold {
-                    Fate::Convert
-                } else {
-                    Fate::Keep
+                let index = linearity_index(&y, rho_std, &r);
+                let converted = index < self.config.linearity_threshold;
+                if tracing {
+                    linearity.push(Linearity { feature: f.id, index, converted });
                 }
+                if converted { Fate::Convert } else { Fate::Keep }
             } else {
                 Fate::Keep
             };
@@ -86,11 +90,16 @@ impl Slam {
         }
         let deleted = fates.iter().filter(|f| **f == Fate::Delete).count();
         let converted = fates.iter().filter(|f| **f == Fate::Convert).count();
+        let mut deleted_ids = Vec::new();
         for (i, fate) in fates.iter().enumerate() {
             if *fate == Fate::Delete {
                 let point = self.map_point(i);
+                deleted_ids.push(point.id);
                 self.retired.push(point);
             }
+        }
+        if let Some(trace) = self.trace.as_mut() {
+            trace.pending_map = (deleted_ids, linearity);
         }
         self.state.restructure(&fates);
         (deleted, converted)

@@ -21,6 +21,7 @@
 //! | `map.rs` | step 3: the features' tallies, deletion, conversion to XYZ, new features spread over the image |
 //! | `report.rs` | step 4: the estimate and the map in XYZ, built from the state |
 //! | [`frame`] | what a step gives, as data: [`FrameEstimate`], [`MeasurementInfo`], [`MeasurementStatus`], [`MapPoint`] |
+//! | [`trace`] | a step in stages, for teaching: [`Slam::step_traced`]'s camera, map and decisions after each stage |
 
 mod apply;
 mod associate;
@@ -35,6 +36,7 @@ mod predict;
 mod report;
 pub mod slam;
 pub mod state;
+pub mod trace;
 pub mod update;
 
 pub use config::{Config, FilterConfig};

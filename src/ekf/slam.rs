@@ -25,6 +25,7 @@ use super::frame::Predictions;
 pub use super::frame::{FrameEstimate, MapPoint, MeasurementInfo, MeasurementStatus};
 use super::motion::{CameraState, MotionJacobian, V, W};
 use super::state::State;
+use super::trace::StepTrace;
 use super::update::Workspace;
 use crate::geometry::Camera;
 use crate::tracks::Observation;
@@ -100,6 +101,8 @@ pub struct Slam {
     pub(super) previous: std::collections::HashMap<u32, (f64, f64)>,
     /// The batches of features initialised with one shared depth, whose spreads follow it.
     pub(super) shared_batches: Vec<super::map::SharedBatch>,
+    /// The stages of the step under way, during [`Slam::step_traced`] only.
+    pub(super) trace: Option<Box<StepTrace>>,
 }
 
 impl Slam {
@@ -133,6 +136,7 @@ impl Slam {
             shared_batches: Vec::new(),
             retired: Vec::new(),
             previous: std::collections::HashMap::new(),
+            trace: None,
         }
     }
 
@@ -180,6 +184,19 @@ impl Slam {
         result
     }
 
+    /// [`Slam::step`], recording its stages ([`StepTrace`]): the same estimate, bit for bit, and
+    /// the camera and the map after each stage with what it decided (see [`super::trace`]).
+    pub fn step_traced(
+        &mut self,
+        frame: u32,
+        observations: &[Observation],
+    ) -> Result<(FrameEstimate, StepTrace), SlamError> {
+        self.trace = Some(Box::new(StepTrace { frame, stages: Vec::new(), pending_map: Default::default() }));
+        let result = self.step(frame, observations);
+        let trace = self.trace.take().map(|t| *t).expect("the trace was set");
+        result.map(|estimate| (estimate, trace))
+    }
+
     fn check_input(&self, frame: u32, observations: &[Observation]) -> Result<(), SlamError> {
         if let Some(previous) = self.last_frame
             && frame <= previous
@@ -206,12 +223,16 @@ impl Slam {
     /// The step on valid input, stage by stage.
     fn step_inner(&mut self, frame: u32, observations: &[Observation]) -> Result<FrameEstimate, SlamError> {
         let first_frame = self.last_frame.is_none();
+        let before = self.tracing().then(|| (self.camera_snapshot(), self.last_frame));
         // 1. Prediction: the camera, then every observed feature of the state.
         self.predict_camera(frame);
         let Predictions { mut infos, candidates, candidate_info, new_ids } = self.predict_observations(observations);
 
         // 2. Data association and update: the χ² gate, then all that pass or RANSAC's choice.
         let ((gated, blocks), recoveries) = self.gate_with_recovery(frame, &candidates, &candidate_info, &mut infos)?;
+        if let Some((before, last)) = before {
+            self.trace_gate(frame, before, last, recoveries, &infos);
+        }
         let (accepted, nis) =
             self.select_and_update(frame, &candidates, &candidate_info, (&gated, &blocks), &mut infos)?;
         self.count_measurements(frame, &candidates, &accepted);
@@ -222,6 +243,7 @@ impl Slam {
         let new_ids = self.initialisable(observations, new_ids, first_frame);
         let initialised = self.initialise_features(frame, observations, &new_ids, &accepted, &mut infos);
         self.remember_observations(observations);
+        self.trace_map(&infos);
 
         // 4. The report.
         let changes = MapChanges { initialised, converted, deleted, recoveries };

@@ -4,6 +4,7 @@ use super::frame::{FrameReport, Start, frame_report};
 use super::report::{MapPoint, RunOutput, Timing, Totals, evaluate};
 use super::stats::{Chi2Bands, chi2_band};
 use super::{RunError, RunOptions, Truth, init_from_truth, trajectory_of};
+use crate::ekf::trace::StepTrace;
 use crate::ekf::{Config, FrameEstimate, Slam, SlamError};
 use crate::formats::points::IdPoint;
 use crate::metrics::Moments;
@@ -209,8 +210,28 @@ impl<'a> Runner<'a> {
 
     /// Steps one frame (frames must increase). After a failure every step fails.
     pub fn step(&mut self, frame: u32, observations: &[Observation]) -> Result<Step, SlamError> {
+        self.advance(frame, observations, false).map(|(step, _)| step)
+    }
+
+    /// [`Runner::step`], with the step's stages ([`Slam::step_traced`]): the same step, bit for
+    /// bit, and the camera, the map and the decisions after each stage.
+    pub fn step_traced(&mut self, frame: u32, observations: &[Observation]) -> Result<(Step, StepTrace), SlamError> {
+        self.advance(frame, observations, true).map(|(step, trace)| (step, trace.expect("a traced step has a trace")))
+    }
+
+    fn advance(
+        &mut self,
+        frame: u32,
+        observations: &[Observation],
+        traced: bool,
+    ) -> Result<(Step, Option<StepTrace>), SlamError> {
         let retired_before = self.slam.retired().len();
-        let estimate = match self.slam.step(frame, observations) {
+        let stepped = if traced {
+            self.slam.step_traced(frame, observations).map(|(e, t)| (e, Some(t)))
+        } else {
+            self.slam.step(frame, observations).map(|e| (e, None))
+        };
+        let (estimate, trace) = match stepped {
             Ok(e) => e,
             Err(e) => {
                 if self.failure.is_none() {
@@ -272,7 +293,7 @@ impl<'a> Runner<'a> {
         }
         self.per_frame.push(report);
         let retired = self.slam.retired()[retired_before..].to_vec();
-        Ok(Step { estimate, row, retired })
+        Ok((Step { estimate, row, retired }, trace))
     }
 
     /// The run so far in numbers.
