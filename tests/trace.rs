@@ -97,14 +97,35 @@ fn check_step(config: &Config, estimate: &FrameEstimate, trace: &StepTrace) {
     let mut nis = 0.0;
     let mut features = Vec::new();
     for (k, s) in trace.stages.iter().enumerate() {
-        let (used, n) = match &s.detail {
-            StageDetail::Update { features, nis, dof, .. } => {
+        let (used, n, reprojected) = match &s.detail {
+            StageDetail::Update { features, nis, dof, reprojected, .. } => {
                 assert_eq!(*dof, 2 * features.len());
-                (features, *nis)
+                (features, *nis, reprojected)
             }
-            StageDetail::Rescue { rescued, nis, .. } => (rescued, *nis),
+            StageDetail::Rescue { rescued, nis, reprojected, .. } => (rescued, *nis, reprojected),
             _ => continue,
         };
+        // Reprojected from the state after the update: nearer their observations than predicted.
+        let ids: Vec<u32> = reprojected.iter().map(|r| r.feature).collect();
+        assert_eq!(&ids, used);
+        let residual =
+            |px: [f64; 2], m: &monoslam::ekf::MeasurementInfo| (px[0] - m.observed[0]).hypot(px[1] - m.observed[1]);
+        let (mut before_sq, mut after_sq) = (0.0, 0.0);
+        for r in reprojected {
+            let m = estimate.measurements.iter().find(|m| m.feature == r.feature).unwrap();
+            before_sq += residual(m.predicted.unwrap(), m).powi(2);
+            after_sq += residual(r.pixel.unwrap(), m).powi(2);
+        }
+        assert!(
+            after_sq <= before_sq,
+            "frame {frame}: an update moved its features' pixels away ({before_sq} → {after_sq} px²)"
+        );
+        // With one update in the frame, those are the pixels of the report's reprojection RMS.
+        if matches!(s.detail, StageDetail::Update { low_innovation: false, .. }) && !reprojected.is_empty() {
+            let rms = (after_sq / (2 * reprojected.len()) as f64).sqrt();
+            let report = estimate.reprojection_rms.unwrap();
+            assert!((rms - report).abs() < 1e-9, "frame {frame}: reprojection RMS {rms}, the report's {report}");
+        }
         nis += n;
         features.extend(used.iter().copied());
         // The first update of the frame shrinks P_rr (P − W Wᵀ). RANSAC's rescue may not: with
@@ -150,6 +171,9 @@ fn check_step(config: &Config, estimate: &FrameEstimate, trace: &StepTrace) {
             f.feature
         );
         assert!(f.inverse_depth_std > 0.0);
+        let (near, far) = f.depth_interval;
+        assert!((near - 1.0 / (f.inverse_depth + 2.0 * f.inverse_depth_std)).abs() < 1e-12);
+        assert!(far.is_none_or(|far| far > 1.0 / f.inverse_depth && far > near));
     }
 }
 

@@ -236,10 +236,11 @@ impl Slam {
         let reuse = high.len() == again.len();
         let high_nis = self.apply_update(frame, &high, reuse)?;
         nis += high_nis;
-        self.trace_stage(|_| StageDetail::Rescue {
+        self.trace_stage(|s| StageDetail::Rescue {
             rescued: high.iter().map(|m| m.feature_id).collect(),
             rejected: rejected.iter().map(|&i| candidates[i].feature_id).collect(),
             nis: high_nis,
+            reprojected: s.reprojected(&high),
         });
         let mut accepted = low;
         accepted.extend(high);

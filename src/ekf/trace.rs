@@ -103,6 +103,19 @@ pub struct NewFeature {
     pub inverse_depth: f64,
     /// σ of ρ (1/m).
     pub inverse_depth_std: f64,
+    /// The depths along the ray at ρ + 2σ and ρ − 2σ (m): the nearest and the farthest its 95 %
+    /// interval allows; the second `None` when ρ − 2σ ≤ 0 (the interval reaches infinity).
+    pub depth_interval: (f64, Option<f64>),
+}
+
+/// A measured feature's pixel predicted from the state after an update, `h(x⁺)`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct Reprojection {
+    /// The feature.
+    pub feature: u32,
+    /// Its pixel, `None` where it no longer projects (pushed behind the camera).
+    pub pixel: Option<[f64; 2]>,
 }
 
 /// What a stage did.
@@ -154,6 +167,8 @@ pub enum StageDetail {
         features: Vec<u32>,
         /// Their NIS, `νᵀ S⁻¹ ν` over all of them.
         nis: f64,
+        /// Their pixels predicted again from the updated state.
+        reprojected: Vec<Reprojection>,
         /// Its degrees of freedom, 2 per measurement.
         dof: usize,
         /// RANSAC's low-innovation update (else the update with all that passed the gate).
@@ -168,6 +183,8 @@ pub enum StageDetail {
         rejected: Vec<u32>,
         /// The NIS of the rescued.
         nis: f64,
+        /// Their pixels predicted again from the state after this update.
+        reprojected: Vec<Reprojection>,
     },
     /// Map management.
     #[serde(rename_all = "camelCase")]
@@ -245,12 +262,17 @@ impl Slam {
             .map(|k| {
                 let (y, f) = (self.state.feature_mean(k), self.state.features()[k]);
                 let rho = f.offset + 5;
+                let std = self.state.p[(rho, rho)].max(0.0).sqrt();
                 NewFeature {
                     feature: f.id,
                     anchor: [y[0], y[1], y[2]],
                     direction: direction(y[3], y[4]).into(),
                     inverse_depth: y[5],
-                    inverse_depth_std: self.state.p[(rho, rho)].max(0.0).sqrt(),
+                    inverse_depth_std: std,
+                    depth_interval: (
+                        1.0 / (y[5] + 2.0 * std),
+                        (y[5] - 2.0 * std > 0.0).then(|| 1.0 / (y[5] - 2.0 * std)),
+                    ),
                 }
             })
             .collect();
@@ -264,11 +286,29 @@ impl Slam {
 
     /// An update's stage: `accepted` its measurements, `nis` their NIS.
     pub(super) fn trace_update(&mut self, accepted: &[super::update::Measurement], nis: f64, low_innovation: bool) {
-        self.trace_stage(|_| StageDetail::Update {
+        self.trace_stage(|s| StageDetail::Update {
             features: accepted.iter().map(|m| m.feature_id).collect(),
             nis,
+            reprojected: s.reprojected(accepted),
             dof: 2 * accepted.len(),
             low_innovation,
         });
+    }
+
+    /// The pixels of `measured`'s features predicted from the state now.
+    pub(super) fn reprojected(&self, measured: &[super::update::Measurement]) -> Vec<Reprojection> {
+        let c = self.state.camera();
+        measured
+            .iter()
+            .map(|m| {
+                let i = self.state.index_of(m.feature_id).expect("measured features are in the state");
+                let kind = self.state.features()[i].kind;
+                let h = super::measurement::camera_direction(kind, self.state.feature_mean(i), &c.position, c.rotation);
+                Reprojection {
+                    feature: m.feature_id,
+                    pixel: self.camera.project_unbounded(&h).ok().map(|p| [p.x, p.y]),
+                }
+            })
+            .collect()
     }
 }
