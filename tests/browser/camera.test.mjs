@@ -161,6 +161,52 @@ suite(async ({ check, browser, base, chromium }) => {
     return `${names.length} s3 images: ${got.fed} tracked and filtered, ${got.tracks} tracks in the last (tracker ${got.trackerMs} ms, filter ${got.filterMs} ms a frame), the image under them (${got.levels} grey levels); ${tracks.name}: ${stats.features} features, equal to the wasm Tracker in Node; trajectory ${poses.length} poses; "${got.msg.slice(0, 80)}…"`;
   });
 
+  await check('Camera: "Try the s3 frames" — after its 12 frames every plot\'s frame axis spans them (not the 0–1 it was made with, before the run knew its last frame), and moved back, the timeline\'s line is drawn on every plot', async () => {
+    const page = await openPage(browser, `${base}/`, { viewport: { width: 1366, height: 768 } });
+    const names = await s3FrameNames();
+    const run = (await status(page)).run;
+    await page.click('#camera-sample');
+    await doneAfter(page, run, 60000);
+    await page.waitForTimeout(200); // the last redraw
+    // Each drawn plot: the frame axis's [min, max] (uPlot's scales.x) and the canvas column of
+    // the timeline's line, with the pixels of that column (within the plot's height) of the
+    // line's grey over white.
+    const plots = (cursor) => page.evaluate((cursor) => [...document.querySelectorAll('#plots > .plot')].filter((b) => b.querySelector('canvas')).map((b) => {
+      const canvas = b.querySelector('canvas');
+      const [min, max] = (b.dataset.xRange ?? '').split(',').map(Number);
+      const x = b.dataset.cursorPx === undefined || b.dataset.cursorPx === '' ? null : Number(b.dataset.cursorPx);
+      let grey = 0;
+      if (x !== null) {
+        const d = canvas.getContext('2d').getImageData(x, 0, 1, canvas.height).data;
+        // The canvas over the page's white: the line, rgba(29, 35, 41, 0.55), is (131, 134, 136);
+        // darker where it crosses a grid line.
+        const over = (i) => [0, 1, 2].map((k) => d[i + k] * (d[i + 3] / 255) + 255 * (1 - d[i + 3] / 255));
+        for (let i = 0; i < d.length; i += 4) {
+          const [r, g, bl] = over(i);
+          if (Math.abs(r - 131) < 40 && Math.abs(g - 134) < 40 && Math.abs(bl - 136) < 40) grey += 1;
+        }
+      }
+      return { id: b.id, min, max, cursor: b.dataset.cursor ?? '', x, grey, height: canvas.height, frames: cursor };
+    }), cursor);
+    const last = names.length - 1;
+    const atEnd = await plots(null);
+    await page.evaluate(() => {
+      const s = document.getElementById('timeline');
+      s.value = '5';
+      s.dispatchEvent(new Event('input'));
+    });
+    await page.waitForFunction(() => [...document.querySelectorAll('#plots > .plot')].filter((b) => b.querySelector('canvas')).every((b) => b.dataset.cursor === '5'), null, { timeout: 5000 });
+    await page.waitForTimeout(100);
+    const atFive = await plots(5);
+    await page.locator('#plots').screenshot({ path: path.join(SHOTS, 'camera-s3-plots-timeline.png') });
+    await page.close();
+    assert(atEnd.length >= 3, `only ${atEnd.length} plots drawn: ${atEnd.map((p) => p.id).join(', ')}`);
+    for (const p of atEnd) assert(p.min <= 0 && p.max >= last && p.max <= last + 1 && p.x === null, `${p.id} at the end: frame axis ${p.min}–${p.max} for frames 0–${last}, the timeline's line at ${p.x}`);
+    // The line: in the plot area (a column of it), and drawn down most of the canvas's height.
+    for (const p of atFive) assert(p.x !== null && p.grey >= 0.5 * p.height, `${p.id} at frame 5: the timeline's line at column ${p.x}, ${p.grey} of ${p.height} pixels of its grey (axis ${p.min}–${p.max})`);
+    return `${atEnd.length} plots: frame axis ${atEnd.map((p) => `${p.min}–${p.max}`).join(', ')} for frames 0–${last}; at frame 5 the line at columns ${atFive.map((p) => p.x).join(', ')}, ${atFive.map((p) => `${p.grey}/${p.height}`).join(', ')} pixels of its grey`;
+  });
+
   await check('Camera: a video file (a WebM this browser recorded of the s3 frames) is taken frame by frame: every frame of the file is tracked and filtered, none skipped, and the run ends with the video; Reset plays it again from frame 0', async () => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/`);

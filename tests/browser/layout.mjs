@@ -9,21 +9,31 @@ export const SCREENS = [{ width: 390, height: 844 }, { width: 768, height: 1024 
 export const TOUCH_PX = 44;
 /** What a number box needs beside its text: Chromium's spin buttons (CSS px). */
 export const SPIN_PX = 15;
+/** Two series of a plot are told apart when their colours are at least this far apart (CIE76
+ * ΔE: about 2 is just noticeable side by side; two oranges of 12 were taken for one). */
+export const DISTINCT_DE = 20;
+/** A plot's canvas has no ink in its first and last columns of this width (CSS px): a label
+ * drawn there is cut. */
+export const EDGE_PX = 1;
+/** A card (a plot's box) has at most this much room under its contents (CSS px). */
+export const CARD_SLACK_PX = 4;
 
 /**
  * The page's layout as laid out now: the boxes of the views, the plots and the panel's sections
  * (and which of them overlap), whether each view and plot is drawn (its canvas's inked pixels;
  * for a plot, the pixels of its series' colours), the status line and the fps, the number
- * boxes whose value does not fit, and the touch targets smaller than TOUCH_PX.
+ * boxes whose value does not fit, the touch targets smaller than TOUCH_PX, the series of a plot
+ * whose colours are not told apart (clashes), the plots with ink at a canvas's side (a label cut:
+ * clipped), and the cards taller than their contents (tall).
  */
-export const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
+export const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX, DISTINCT_DE, EDGE_PX, CARD_SLACK_PX }) => {
   const shown = (el) => el.getClientRects().length > 0 && getComputedStyle(el).visibility !== 'hidden';
   const rect = (el) => {
     const r = el.getBoundingClientRect();
     return { left: r.left, top: r.top + scrollY, right: r.right, bottom: r.bottom + scrollY, width: r.width, height: r.height };
   };
   const name = (el) => el.id || [...el.classList].join('.') + (el.querySelector('h2') ? `:${el.querySelector('h2').textContent}` : '');
-  const parts = [...document.querySelectorAll('header, .tabs, .controls, #camera-view, #top-view, #side-view, .view-options, #health, #plots > .plot, .sidebar > section')].filter(shown);
+  const parts = [...document.querySelectorAll('header, .tabs, .controls, #jumps, #camera-view, #top-view, #side-view, .view-options, #health, #plots > .plot, .sidebar > section')].filter(shown);
   const boxes = parts.map((el) => ({ name: name(el), ...rect(el) }));
   const overlaps = [];
   for (let i = 0; i < boxes.length; i++) {
@@ -60,6 +70,56 @@ export const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
     const n = inked(canvas, (r, g, b) => colors.some(([r0, g0, b0]) => Math.abs(r - r0) + Math.abs(g - g0) + Math.abs(b - b0) < 60));
     return { id: box.id, drawn: true, ink: n };
   });
+  // Within a plot, the series of its legend in colours told apart (CIE76 ΔE ≥ DISTINCT_DE; the
+  // two edges of one band, marked band-edge, are one thing and may share one).
+  const lab = ([r, g, b]) => {
+    const [R, G, B] = [r, g, b].map((v) => { const c = v / 255; return c <= 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4; });
+    const f = (t) => (t > 216 / 24389 ? Math.cbrt(t) : (24389 / 27 * t + 16) / 116);
+    const [x, y, z] = [(0.4124 * R + 0.3576 * G + 0.1805 * B) / 0.95047, 0.2126 * R + 0.7152 * G + 0.0722 * B, (0.0193 * R + 0.1192 * G + 0.9505 * B) / 1.08883].map(f);
+    return [116 * y - 16, 500 * (x - y), 200 * (y - z)];
+  };
+  const clashes = [];
+  let leastDe = Infinity;
+  for (const box of document.querySelectorAll('#plots > .plot')) {
+    const items = [...box.querySelectorAll('.u-legend .u-series')].filter((e) => getComputedStyle(e).display !== 'none' && e.querySelector('.u-marker'));
+    const series = items.map((e) => ({ label: e.textContent.trim(), edge: e.classList.contains('band-edge'), lab: lab(getComputedStyle(e.querySelector('.u-marker')).borderColor.match(/[\d.]+/g).slice(0, 3).map(Number)) }));
+    for (let i = 0; i < series.length; i++) {
+      for (let j = i + 1; j < series.length; j++) {
+        const [a, b] = [series[i], series[j]];
+        if (a.edge && b.edge) continue;
+        const de = Math.hypot(...a.lab.map((v, k) => v - b.lab[k]));
+        leastDe = Math.min(leastDe, de);
+        if (de < DISTINCT_DE) clashes.push(`${box.id}: "${a.label}" and "${b.label}" (ΔE ${de.toFixed(1)})`);
+      }
+    }
+  }
+  // No axis label cut at a plot canvas's side: nothing drawn in its first or last EDGE_PX
+  // columns (the axes' labels are the only ink there).
+  const clipped = [];
+  for (const canvas of document.querySelectorAll('#plots > .plot canvas')) {
+    if (canvas.width === 0) continue;
+    const ctx = canvas.getContext('2d');
+    const w = Math.max(1, Math.round(EDGE_PX * dpr));
+    for (const [side, x] of [['left', 0], ['right', canvas.width - w]]) {
+      const d = ctx.getImageData(x, 0, w, canvas.height).data;
+      let n = 0;
+      for (let i = 3; i < d.length; i += 4) if (d[i] > 40) n += 1;
+      if (n > 0) clipped.push(`${canvas.closest('.plot').id}: ${n} pixels inked at its ${side} edge`);
+    }
+  }
+  // No card taller than what it holds (stretched to its row's tallest): the room under its last
+  // child, above its padding, at most CARD_SLACK_PX.
+  const tall = [];
+  let slackMost = 0;
+  for (const box of document.querySelectorAll('#plots > .plot')) {
+    if (!shown(box)) continue;
+    const cs = getComputedStyle(box);
+    const inner = box.getBoundingClientRect().bottom - parseFloat(cs.paddingBottom) - parseFloat(cs.borderBottomWidth);
+    const last = Math.max(...[...box.children].filter(shown).map((c) => c.getBoundingClientRect().bottom + parseFloat(getComputedStyle(c).marginBottom)));
+    const room = inner - last;
+    slackMost = Math.max(slackMost, room);
+    if (room > CARD_SLACK_PX) tall.push(`${box.id}: ${room.toFixed(0)} px empty under its contents`);
+  }
   const lineCount = (el) => {
     const range = document.createRange();
     range.selectNodeContents(el);
@@ -82,7 +142,7 @@ export const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
   const gate = document.getElementById('p-filter-gate_chi2');
   const small = [];
   let smallest = Infinity;
-  for (const el of document.querySelectorAll('button, select, input, [role=tab], a.preset, summary')) {
+  for (const el of document.querySelectorAll('button, select, input, [role=tab], a.preset, .jumps a, a.jump-back, summary')) {
     if (!shown(el) || el.closest('.u-legend')) continue;
     const target = ['checkbox', 'radio'].includes(el.type) ? el.closest('.field, label') ?? el : el;
     const r = target.getBoundingClientRect();
@@ -98,8 +158,28 @@ export const layoutOf = (page) => page.evaluate(({ TOUCH_PX, SPIN_PX }) => {
     status: { text: status.textContent, title: status.title, cut: status.scrollWidth > status.clientWidth + 0.5 || status.scrollHeight > status.clientHeight + 0.5, lines: lineCount(status) },
     fps: { text: fps.textContent, value: Number(fps.dataset.fps), inside: f.width > 0 && f.left >= 0 && f.right <= innerWidth },
     narrow, slack, gate: gate ? { value: gate.value, width: gate.clientWidth } : null, small, smallest,
+    clashes, leastDe, clipped, tall, slackMost,
   };
-}, { TOUCH_PX, SPIN_PX });
+}, { TOUCH_PX, SPIN_PX, DISTINCT_DE, EDGE_PX, CARD_SLACK_PX });
+
+/** The Experiments tab's results as laid out now: the cells of its tables whose text is cut
+ * (wider than the cell), the points table's box (its scroll and client widths), the last head
+ * of the table, the lines its heads take, its rows, and the page's scroll width. */
+export const experimentsLayoutOf = (page) => page.evaluate(() => {
+  const cut = [];
+  for (const c of document.querySelectorAll('.exp-results th, .exp-results td, .exp-results caption')) {
+    if (c.getClientRects().length === 0) continue;
+    if (c.scrollWidth > c.clientWidth + 0.5) cut.push(`${c.tagName.toLowerCase()} "${c.textContent.trim()}" (${c.scrollWidth} > ${c.clientWidth} px)`);
+  }
+  const box = document.getElementById('exp-table');
+  const heads = [...box.querySelectorAll('tr:first-of-type th')];
+  const tall = Math.max(0, ...heads.map((h) => h.getBoundingClientRect().height));
+  const line = parseFloat(getComputedStyle(heads[0] ?? box).lineHeight) || 15;
+  return {
+    cut, table: { scroll: box.scrollWidth, client: box.clientWidth }, lastHead: heads.at(-1)?.textContent ?? '',
+    headLines: Math.round((tall - 6) / line), rows: box.querySelectorAll('tr').length, page: document.documentElement.scrollWidth,
+  };
+});
 
 /** Whether the page answers within `ms` (a script looping on a canvas would never). */
 export const answers = (page, ms = 3000) => Promise.race([

@@ -231,6 +231,9 @@ suite(async ({ check, browser, base }) => {
       assert(!got.status.cut && got.status.title === got.status.text, `${at}: the status line "${got.status.text}" is cut (title "${got.status.title}")`);
       assert(got.narrow.length === 0, `${at}: number boxes too narrow: ${got.narrow.join(', ')}`);
       assert(got.gate && got.gate.value === '13.8155', `${at}: the gate box shows ${JSON.stringify(got.gate)}`);
+      assert(got.clashes.length === 0, `${at}: series of one plot in colours not told apart: ${got.clashes.join(', ')}`);
+      assert(got.clipped.length === 0, `${at}: axis labels cut at a plot's side: ${got.clipped.join(', ')}`);
+      assert(got.tall.length === 0, `${at}: cards taller than their contents: ${got.tall.join(', ')}`);
       const b = got.boxes;
       const column = ['camera-view', 'top-view', 'side-view', 'plot-error', 'plot-features', 'summary'].map((id) => b[id]);
       const sideBySide = (x, y) => Math.abs(x.top - y.top) < 1 && x.right <= y.left;
@@ -263,8 +266,72 @@ suite(async ({ check, browser, base }) => {
       }
       await page.close();
       details.push(`${screen.width} px: ${got.plots.length} plots in ${columns} column(s), sidebar ${screen.width < 900 ? 'under' : 'beside'}, views ${got.views.map((v) => `${v.css} ${(100 * v.ink).toFixed(0)} %`).join(' / ')}, plot series ${got.plots.map((p) => p.ink).join('/')} px, `
-        + `fps "${got.fps.text}", status on ${got.status.lines} line(s), box slack ≥ ${got.slack.toFixed(0)} px (gate ${got.gate.value} in ${got.gate.width} px), smallest target ${got.smallest.toFixed(0)} px${tiny}`);
+        + `fps "${got.fps.text}", status on ${got.status.lines} line(s), box slack ≥ ${got.slack.toFixed(0)} px (gate ${got.gate.value} in ${got.gate.width} px), smallest target ${got.smallest.toFixed(0)} px, `
+        + `series colours ≥ ΔE ${got.leastDe.toFixed(0)} apart, cards ≤ ${got.slackMost.toFixed(0)} px taller than their contents${tiny}`);
     }
     return details.join(' | ');
+  });
+  await check('the plots with NIS in the thousands (10 % outliers, no gate) at 390×844, 768×1024 and 1366×768: each y axis as wide as its labels (none cut at its canvas\'s side), the series of each plot in colours told apart, no card taller than its contents', async () => {
+    const details = [];
+    for (const screen of SCREENS) {
+      const page = await openPage(browser, `${base}/?source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null`, { viewport: screen });
+      await page.selectOption('#speed', 'max');
+      await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 30000 });
+      await page.waitForTimeout(200); // the last redraw
+      const got = await layoutOf(page);
+      const nis = await page.evaluate(() => Number([...document.querySelectorAll('#summary dt')].find((dt) => dt.textContent.startsWith('mean NIS'))?.nextElementSibling.textContent));
+      await page.locator('#plots').screenshot({ path: path.join(SHOTS, `plots-no-gate-${screen.width}.png`) });
+      await page.close();
+      const at = `at ${screen.width} px`;
+      assert(nis > 1000, `${at}: the mean NIS/dof is ${nis}, not in the thousands: the case does not test long labels`);
+      assert(got.clipped.length === 0, `${at}: axis labels cut at a plot's side: ${got.clipped.join(', ')}`);
+      assert(got.clashes.length === 0, `${at}: series of one plot in colours not told apart: ${got.clashes.join(', ')}`);
+      assert(got.tall.length === 0, `${at}: cards taller than their contents: ${got.tall.join(', ')}`);
+      assert(got.overlaps.length === 0 && got.scroll <= screen.width, `${at}: overlapping: ${got.overlaps.join(', ')}; ${got.scroll} px wide`);
+      details.push(`${screen.width} px: mean NIS/dof ${nis}, colours ≥ ΔE ${got.leastDe.toFixed(0)} apart, cards ≤ ${got.slackMost.toFixed(0)} px over their contents`);
+    }
+    return details.join(' | ');
+  });
+
+  await check('without hover (a phone, 390×844): each plot\'s definition opens under it ("what is this?"), "Parameters ↓" goes to the parameters and "back to the run" to the controls; at 1366×768, with the panel beside the run, no jump is shown', async () => {
+    const page = await openPage(browser, `${base}/`, { viewport: { width: 390, height: 844 } });
+    await page.click('#play'); // paused: nothing moves while the page is scrolled
+    await page.waitForFunction(() => document.getElementById('status').dataset.state === 'paused');
+    const defs = await page.evaluate(() => [...document.querySelectorAll('#plots > .plot[title]')].map((b) => ({ id: b.id, hint: b.title, what: b.querySelector('.plot-what p')?.textContent ?? null })));
+    assert(defs.length >= 6 && defs.every((d) => d.what === d.hint), `plots without their definition under them: ${defs.filter((d) => d.what !== d.hint).map((d) => d.id).join(', ')} (of ${defs.length})`);
+    await page.locator('#plot-nis .plot-what summary').click();
+    const opened = await page.evaluate(() => {
+      const p = document.querySelector('#plot-nis .plot-what p');
+      const r = p.getBoundingClientRect();
+      const box = document.getElementById('plot-nis').getBoundingClientRect();
+      return { height: r.height, inside: r.left >= box.left && r.right <= box.right + 0.5 && r.bottom <= box.bottom + 0.5, inView: r.top >= 0 && r.bottom <= innerHeight };
+    });
+    await page.locator('#plot-nis').screenshot({ path: path.join(SHOTS, 'plot-what-390.png') });
+    assert(opened.height > 20 && opened.inside && opened.inView, `the NIS plot's definition, opened: ${JSON.stringify(opened)}`);
+    const inView = (selector) => page.evaluate((sel) => { const r = document.querySelector(sel).getBoundingClientRect(); return { top: Math.round(r.top), shown: r.top >= 0 && r.top < innerHeight - 40 }; }, selector);
+    await page.evaluate(() => scrollTo(0, 0));
+    const far = await page.evaluate(() => Math.round(document.getElementById('parameters').getBoundingClientRect().top));
+    await page.click('#jumps a[href="#parameters"]');
+    await page.waitForTimeout(200);
+    const atParams = await inView('#params');
+    const back = await inView('#parameters .jump-back');
+    await page.screenshot({ path: path.join(SHOTS, 'jump-parameters-390.png') });
+    await page.click('#parameters .jump-back');
+    await page.waitForTimeout(200);
+    const atRun = await inView('.controls');
+    await page.evaluate(() => scrollTo(0, 0));
+    await page.click('#jumps a[href="#data-panel"]');
+    await page.waitForTimeout(200);
+    const atData = await inView('#source');
+    await page.close();
+    assert(far > 2 * 844, `the parameters are only ${far} px down: the jump is not tested`);
+    assert(atParams.shown && back.shown, `after "Parameters ↓": the parameters at ${atParams.top} px, "back to the run" at ${back.top} px`);
+    assert(atRun.shown, `after "back to the run": the controls at ${atRun.top} px`);
+    assert(atData.shown, `after "Data ↓": the scene menu at ${atData.top} px`);
+    const wide = await openPage(browser, `${base}/`, { viewport: { width: 1366, height: 768 } });
+    const shownWide = await wide.evaluate(() => [...document.querySelectorAll('#jumps, #jumps a, .jump-back')].filter((e) => e.getClientRects().length > 0).map((e) => e.textContent.trim()));
+    await wide.close();
+    assert(shownWide.length === 0, `at 1366 px, beside the run: ${shownWide.join(', ')} shown`);
+    return `${defs.length} plots with their definition under them (the NIS one opened: ${opened.height.toFixed(0)} px tall); the parameters ${far} px down, in view after the jump (at ${atParams.top} px), the controls after "back to the run" (at ${atRun.top} px), the scene menu after "Data ↓" (at ${atData.top} px); none at 1366 px`;
   });
 });

@@ -8,6 +8,9 @@
 import uPlot from '../vendor/uplot/uPlot.esm.js';
 import { RUN_COLOURS } from '../model/compare.js';
 
+/** The series' colours: Okabe & Ito's palette (told apart with any of the common colour vision
+ * deficiencies); within a plot no two series share one. */
+const OKABE_ITO = { orange: '#e69f00', sky: '#56b4e9', green: '#009e73', yellow: '#f0e442', blue: '#0072b2', vermillion: '#d55e00', purple: '#cc79a7', black: '#000000' };
 const BAND_FILL = 'rgba(46, 160, 67, 0.13)';
 const BAND_STROKE = 'rgba(46, 160, 67, 0.8)';
 /** The shading of the frames a warning names, by its kind (the page's legend uses the same). */
@@ -20,8 +23,8 @@ export const RECOVERY_FILL = 'rgba(224, 123, 0, 0.95)';
 const MIN_MARK_PX = 3;
 const TICK_PX = [1.5, 6];
 
-/** The truth's scale, 1, on the scale plot. */
-const TRUTH_STROKE = '#d62728';
+/** The truth's scale, 1, on the scale plot (black: apart from both runs' colours). */
+const TRUTH_STROKE = OKABE_ITO.black;
 
 /** The plots: `series` name columns of series.js's `Series` (`constant`: a horizontal line at
  * that value instead); `band` names the [high, low] series keys between which the 95 % band is
@@ -34,18 +37,18 @@ const PLOTS = [
   {
     id: 'plot-error', title: 'Position error (m)', truthOnly: true,
     hint: '|r̂ − r|: the estimated camera position minus the true one, in the world frame, unaligned (as the CLI\'s position_error)',
-    series: [{ key: 'positionError', label: 'error', stroke: '#d62728', perRun: true }],
+    series: [{ key: 'positionError', label: 'error', stroke: OKABE_ITO.vermillion, perRun: true }],
   },
   {
     id: 'plot-reprojection', title: 'Reprojection RMS (px)',
     hint: 'RMS over the u and v coordinates of the measured features of z − h(x) after the update',
-    series: [{ key: 'reprojectionRms', label: 'RMS', stroke: '#1f5fd6', perRun: true }],
+    series: [{ key: 'reprojectionRms', label: 'RMS', stroke: OKABE_ITO.blue, perRun: true }],
   },
   {
     id: 'plot-nis', title: 'NIS / dof, with its 95 % band',
     hint: 'νᵀS⁻¹ν of the update divided by its n = 2 × measured degrees of freedom; the band is [χ²₀.₀₂₅(n)/n, χ²₀.₉₇₅(n)/n], frame by frame',
     series: [
-      { key: 'nisPerDof', label: 'NIS/dof', stroke: '#6a3dc2', perRun: true },
+      { key: 'nisPerDof', label: 'NIS/dof', stroke: OKABE_ITO.blue, perRun: true },
       { key: 'nisLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1, firstRun: true },
       { key: 'nisHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1, firstRun: true },
     ],
@@ -55,7 +58,7 @@ const PLOTS = [
     id: 'plot-nees', title: 'Position NEES (log), with its 95 % band', truthOnly: true, log: true,
     hint: 'eᵀ P_rr⁻¹ e with e = estimated − true position and P_rr the position block of the covariance; band [χ²₀.₀₂₅(3), χ²₀.₉₇₅(3)] = [0.22, 9.35]',
     series: [
-      { key: 'nees', label: 'NEES', stroke: '#d62728', perRun: true },
+      { key: 'nees', label: 'NEES', stroke: OKABE_ITO.vermillion, perRun: true },
       { key: 'neesLow', label: '2.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
       { key: 'neesHigh', label: '97.5 %', stroke: BAND_STROKE, dash: [4, 3], width: 1 },
     ],
@@ -65,9 +68,9 @@ const PLOTS = [
     id: 'plot-scale', title: 'Metric scale (estimate ÷ truth), with the filter\'s 2σ', truthOnly: true,
     hint: 'the distance from the start, estimated over true (the report\'s scale; 1: the true scale), and the band the filter claims for it, ±2σ with σ its own scale_std (the σ of that distance over the distance, from P); the truth lies inside the 2σ when the band covers the line at 1',
     series: [
-      { key: 'scale', label: 'scale', stroke: '#1f5fd6', perRun: true, runLabel: (run) => `${run} ± 2σ`, bandFill: 'rgba(31, 95, 214, 0.14)' },
-      { key: 'scaleLow', label: '−2σ', stroke: 'rgba(31, 95, 214, 0.5)', width: 1, perRun: true, legend: false },
-      { key: 'scaleHigh', label: '+2σ', stroke: 'rgba(31, 95, 214, 0.5)', width: 1, perRun: true, legend: false },
+      { key: 'scale', label: 'scale', stroke: OKABE_ITO.blue, perRun: true, runLabel: (run) => `${run} ± 2σ`, bandFill: 'rgba(0, 114, 178, 0.14)' },
+      { key: 'scaleLow', label: '−2σ', stroke: 'rgba(0, 114, 178, 0.5)', width: 1, perRun: true, legend: false },
+      { key: 'scaleHigh', label: '+2σ', stroke: 'rgba(0, 114, 178, 0.5)', width: 1, perRun: true, legend: false },
       { key: 'one', label: 'truth (1)', stroke: TRUTH_STROKE, dash: [5, 3], width: 1, constant: 1 },
     ],
     band: ['scaleHigh', 'scaleLow'],
@@ -77,17 +80,27 @@ const PLOTS = [
   {
     id: 'plot-features', title: 'Features', compare: 'first',
     hint: 'in the state (of which in inverse depth), measured in the update, rejected (by the gate, RANSAC or unpredictable), of which by RANSAC',
+    // The counts often coincide (every feature in inverse depth, every one measured; none
+    // rejected): the lines are drawn widest first, each on the one under it, so that a line on
+    // another shows as a stripe inside it.
     series: [
-      { key: 'featuresInState', label: 'in state', stroke: '#1f5fd6' },
-      { key: 'inverseDepth', label: 'inv. depth', stroke: '#e07b00' },
-      { key: 'measured', label: 'measured', stroke: '#2ca02c' },
-      { key: 'rejected', label: 'rejected', stroke: '#d62728' },
-      { key: 'rejectedByRansac', label: 'by RANSAC', stroke: '#ff9a1f', dash: [3, 2] },
+      { key: 'featuresInState', label: 'in state', stroke: OKABE_ITO.sky, width: 5 },
+      { key: 'inverseDepth', label: 'inv. depth', stroke: OKABE_ITO.orange, width: 2.5 },
+      { key: 'measured', label: 'measured', stroke: OKABE_ITO.green, width: 1.5 },
+      { key: 'rejected', label: 'rejected', stroke: OKABE_ITO.vermillion, width: 4 },
+      { key: 'rejectedByRansac', label: 'by RANSAC', stroke: OKABE_ITO.purple, width: 1.5, dash: [4, 3] },
     ],
   },
 ];
 
 const HEIGHT = 150;
+/** The axes' font, and what a y axis holds beside its longest label: uPlot's ticks (10 px) and
+ * gap (5 px), and a margin to the box's edge (CSS px). */
+const AXIS_FONT = '11px system-ui, sans-serif';
+const Y_AXIS_BESIDE = 10 + 5 + 4;
+/** A y axis is at least this wide, so that plots side by side keep their areas in line while
+ * their labels are short (CSS px). */
+const Y_AXIS_MIN = 40;
 /** A plot is never made narrower than this (CSS px); its box clips it (overflow: hidden), so
  * that a plot wider than its box never covers its neighbour. */
 const MIN_WIDTH = 120;
@@ -266,6 +279,7 @@ export class Plots {
       note.className = 'no-truth';
       note.textContent = 'no truth for these data';
       box.append(note);
+      if (def.hint) box.append(whatIsThis(def.hint));
       return { def, box, uplot: null, entries: [] };
     }
     const entries = this.entries(def, labels);
@@ -289,8 +303,8 @@ export class Plots {
         y: def.log ? { distr: 3, log: 10 } : def.yRange ? { range: (u, min, max) => def.yRange(min, max) } : { auto: true },
       },
       axes: [
-        { size: 28, font: '11px system-ui, sans-serif', label: undefined, values: frameLabels },
-        { size: 48, font: '11px system-ui, sans-serif', ...(def.log ? { splits: decades, values: decadeLabels } : {}) },
+        { size: 28, font: AXIS_FONT, label: undefined, values: frameLabels },
+        { size: yAxisSize, font: AXIS_FONT, ...(def.log ? { splits: decades, values: decadeLabels } : {}) },
       ],
       legend: { show: true, live: false },
       cursor: { drag: { x: false, y: false } },
@@ -306,11 +320,17 @@ export class Plots {
     // The legend without the series it leaves out (a band's edges).
     const items = uplot.root.querySelectorAll('.u-legend .u-series');
     const skip = items.length - entries.length; // the x series' item, when uPlot shows one
+    const edges = new Set(def.band ?? []);
     entries.forEach((e, i) => {
-      if (e.legend === false && items[skip + i]) items[skip + i].style.display = 'none';
+      const item = items[skip + i];
+      if (!item) return;
+      if (e.legend === false) item.style.display = 'none';
+      // The two edges of a band are one thing, drawn alike (the other series each in its own colour).
+      if (edges.has(e.key)) item.classList.add('band-edge');
     });
     box.dataset.series = entries.filter((e) => e.legend !== false).map((e) => e.label).join('|');
     nameCanvas(uplot, `plot: ${def.title}, over frames`, def.hint);
+    if (def.hint) box.append(whatIsThis(def.hint));
     return { def, box, uplot, entries };
   }
 
@@ -383,6 +403,13 @@ export class Plots {
     ctx.restore();
     const shownCursor = cursor === null ? '' : String(cursor);
     if (box.dataset.cursor !== shownCursor) box.dataset.cursor = shownCursor;
+    // What the frame axis spans, and the canvas column of the cursor's line (empty when there is
+    // none, or when it is outside the plot area and so not drawn).
+    const xRange = `${u.scales.x.min},${u.scales.x.max}`;
+    if (box.dataset.xRange !== xRange) box.dataset.xRange = xRange;
+    const cx = cursor === null ? null : Math.round(u.valToPos(cursor, 'x', true));
+    const cursorPx = cx !== null && cx >= bbox.left && cx <= bbox.left + bbox.width ? String(cx) : '';
+    if (box.dataset.cursorPx !== cursorPx) box.dataset.cursorPx = cursorPx;
     const marks = bands.map((b) => `${b.first}-${b.last}`).join(' ');
     if (box.dataset.marks !== marks) box.dataset.marks = marks;
     if (box.dataset.markPx !== firstPx) box.dataset.markPx = firstPx;
@@ -402,6 +429,34 @@ export class Plots {
       legend: p.entries.filter((s) => s.legend !== false).map((s) => [s.label, s.stroke]),
     }));
   }
+}
+
+/** A plot's definition, readable without hovering (a touch screen has none): "what is this?",
+ * opened to the hint. */
+function whatIsThis(hint) {
+  const details = document.createElement('details');
+  details.className = 'plot-what';
+  const summary = document.createElement('summary');
+  summary.textContent = 'what is this?';
+  const p = document.createElement('p');
+  p.textContent = hint;
+  details.append(summary, p);
+  return details;
+}
+
+/** A y axis as wide as its longest tick label (NIS in the thousands, say) and what it holds
+ * beside it (uPlot's axis `size`: called again with the labels once they are known). */
+function yAxisSize(u, values, axisIdx, cycleNum) {
+  const axis = u.axes[axisIdx];
+  if (cycleNum > 1) return axis._size; // settled: no more rounds of resizing
+  const labels = (values ?? []).filter((v) => v !== null && v !== '');
+  if (!labels.length) return Y_AXIS_MIN;
+  const ctx = u.ctx;
+  ctx.save();
+  ctx.font = AXIS_FONT;
+  const width = Math.max(...labels.map((v) => ctx.measureText(String(v)).width)); // CSS px
+  ctx.restore();
+  return Math.max(Y_AXIS_MIN, Math.ceil(width + Y_AXIS_BESIDE));
 }
 
 /** `#rrggbb` as rgba() with opacity `alpha`. */
