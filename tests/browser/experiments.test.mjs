@@ -20,6 +20,7 @@ import {
   csvDifference, nativeSweep, experimentState, experimentReady, setNumber, sampleExperiment, jsonBoxLatencies, openLab, uploadGolden, buildSweep,
   runExperiment,
 } from './sweeps.mjs';
+import { SCREENS, experimentsLayoutOf } from './layout.mjs';
 import { suite } from './suite.mjs';
 
 /** The fields of a tidy CSV line: the wasm's csvFields, which the page reads them with. */
@@ -103,7 +104,8 @@ suite(async ({ check, browser, base }) => {
     const other = await lab.evaluate(() => ({ runs: document.getElementById('exp-frames').dataset.aneesRuns, caption: document.getElementById('exp-frames-anees').textContent, legend: document.querySelector('#exp-frames-area .u-legend')?.textContent ?? '' }));
     assert(other.runs === undefined && other.caption === '' && !other.legend.includes('95 % band'), `the position error: ${JSON.stringify(other)}`);
     // The table: an untrusted column with the CSV's count of trusted = false.
-    const table = await lab.evaluate(() => [...document.querySelectorAll('#exp-table table.exp-points tr')].map((tr) => [...tr.children].map((c) => c.textContent)));
+    // (Its heads as read: without the soft hyphens they may wrap at on a phone.)
+    const table = await lab.evaluate(() => [...document.querySelectorAll('#exp-table table.exp-points tr')].map((tr) => [...tr.children].map((c) => c.textContent.replaceAll('\u00ad', ''))));
     await lab.close();
     const col = table[0].indexOf('untrusted');
     assert(col === table[0].length - 1 && table[0][col - 1] === 'diverged', `the table's header: ${table[0].join(' | ')}`);
@@ -207,6 +209,28 @@ suite(async ({ check, browser, base }) => {
     assert(got.tab === 'experiments' && got.param === 'noise.pixel_std' && got.from === '0.5' && got.to === '2' && got.values === '4' && got.seeds === '3', `the link opens ${JSON.stringify(got)}`);
     assert(got.json === want && got.runs === '12', 'the link shows another experiment');
     return new URL(builtUrl).search;
+  });
+
+  await check('Experiments: the results of a built sweep fit at 390×844, 768×1024 and 1366×768: the table of the points inside its box (no cell cut, no sideways scroll in it or the page), its heads wrapping on a phone', async () => {
+    const lab = await openLab(browser, `${base}/`);
+    await buildSweep(lab);
+    const ran = await runExperiment(lab);
+    assert(ran.state === 'done' && ran.done === 12, `the sweep: ${JSON.stringify(ran)}`);
+    const details = [];
+    for (const screen of SCREENS) {
+      await lab.setViewportSize(screen);
+      await lab.waitForTimeout(400); // the figures rebuilt at the new width
+      const got = await experimentsLayoutOf(lab);
+      await lab.locator('#exp-table').screenshot({ path: path.join(SHOTS, `exp-table-${screen.width}.png`) });
+      const at = `at ${screen.width} px`;
+      assert(got.rows >= 5, `${at}: the table has ${got.rows} rows`);
+      assert(got.cut.length === 0, `${at}: cells cut: ${got.cut.join(', ')}`);
+      assert(got.table.scroll <= got.table.client + 0.5, `${at}: the table (${got.table.scroll} px) is wider than its box (${got.table.client} px): "${got.lastHead}" out of sight`);
+      assert(got.page <= screen.width, `${at}: the page scrolls sideways (${got.page} px)`);
+      details.push(`${screen.width} px: the table ${got.table.scroll} px in its ${got.table.client} px box, heads on ${got.headLines} line(s)`);
+    }
+    await lab.close();
+    return details.join('; ');
   });
 
   await check('Experiments: "saved as …" only after Save JSON, and not once the experiment changed; a file that is not an experiment is told so in JSON\'s words', async () => {

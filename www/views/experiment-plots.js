@@ -36,6 +36,16 @@ function el(tag, className, text) {
   return e;
 }
 
+/** `e` holding `name` (a parameter's, `group.key`) that may wrap after its dots, not inside its
+ * words (the table's heads on a phone); its text stays the name. */
+function breakable(e, name) {
+  name.split(/(?<=\.)/).forEach((part, i) => {
+    if (i > 0) e.append(document.createElement('wbr'));
+    e.append(part);
+  });
+  return e;
+}
+
 /** The x positions of the points of a one-parameter experiment: numeric when every value is a
  * distinct finite number (on a log axis when all are positive and span a factor of 20 or more,
  * or the values are in equal ratios), else categorical (0, 1, … labelled with the values). */
@@ -263,7 +273,7 @@ export class SweepFigure {
     table.append(el('caption', '', `${this.metric.label} at each point: the mean and the 5–95 % range over the seeds finished`));
     const head = el('tr');
     const params = meta.points ? meta.parameters : ['point'];
-    head.append(...params.map((p) => el('th', 'param', p)), el('th', '', 'runs'), el('th', '', 'mean'), el('th', '', '5 %'), el('th', '', '95 %'), el('th', '', 'diverged'), el('th', '', 'untrusted'));
+    head.append(...params.map((p) => breakable(el('th', 'param'), p)), el('th', '', 'runs'), el('th', '', 'mean'), el('th', '', '5 %'), el('th', '', '95 %'), el('th', '', 'di\u00adverged'), el('th', '', 'un\u00adtrusted')); // soft hyphens: they wrap on a phone
     table.append(head);
     stats.forEach((s, p) => {
       const tr = el('tr');
