@@ -115,24 +115,32 @@ suite(async ({ check, browser, base }) => {
     await page.close();
     const num = (r, key) => parseFloat(r[key]);
     const rms2 = (r) => num(r, 'reprojection RMS').toFixed(2);
-    const nis2 = (r) => num(r, 'mean NIS / dof (1 if consistent)').toFixed(2);
+    const nis2 = (r) => num(r, 'mean NIS / dof over all frames (1 if consistent)').toFixed(2);
     const nees = (r) => r['mean NEES (3 if consistent)'];
     const sim3 = (r) => r['… after the best Sim(3) alignment (the shape)'].match(/· ([\d.]+ %) of/)[1];
     const scale = (r) => r['… the alignment\'s scale (truth m per estimate unit)'];
     const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
     const r = rows;
+    const raw2 = (r) => parseFloat(r['position error RMS (raw)']).toFixed(2);
+    const byKind = (r) => r['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number);
     const quotes = {
       'noise-free': [`Sim(3) ATE ${sim3(r['noise-free'])}`, `scale drifts by ${(100 * Math.abs(1 - Number(scale(r['noise-free'])))).toFixed(1)} %`, `mean NEES of ${nees(r['noise-free'])},`,
-        `inside its band on ${r['noise-free']['NEES inside its 95 % band']} of frames`],
+        `inside its band on ${r['noise-free']['NEES inside its 95 % band']} of frames`,
+        `Its NIS/dof is ${r['noise-free']['mean NIS / dof over all frames (1 if consistent)']}, not 1 (inside its band on ${r['noise-free']['NIS / dof inside its 95 % band']} of frames)`,
+        `about a ${Math.sqrt(num(r['noise-free'], 'mean NIS / dof over all frames (1 if consistent)')) < 0.15 ? 'tenth' : '(not a tenth)'} of the σ`],
       'sigma-1': [`reprojection RMS ${rms2(r['sigma-1'])} px`, `NIS/dof ${nis2(r['sigma-1'])}`, `mean NEES ${nees(r['sigma-1'])}, inside the band on ${r['sigma-1']['NEES inside its 95 % band']} of frames`,
         `Sim(3) ATE ${sim3(r['sigma-1'])} of its length against ${sim3(r['noise-free'])} noise-free`, `Sim(3) scale ${scale(r['sigma-1'])}`],
-      fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`],
+      fig6: [`(${rms2(r.fig6)} px, ${Math.round(50 * num(r.fig6, 'reprojection RMS'))} %)`, `position error of ${raw2(r.fig6)} m RMS against ${raw2(r['sigma-1'])} m`,
+        `Sim(3) scale is ${scale(r.fig6)} against ${scale(r['sigma-1'])}`, `error is ${sim3(r.fig6)} of the path against ${sim3(r['sigma-1'])}`,
+        `mean NEES ${nees(r.fig6)}, inside the band on ${r.fig6['NEES inside its 95 % band']} of frames`],
       'wrong-focal': [`reprojection RMS ${rms2(r['wrong-focal'])} px against ${rms2(other.sample)}`, `NEES in the thousands (${thousands(nees(r['wrong-focal']))})`,
         ...(r['wrong-focal'].warnings.join(' ').match(/NIS\/dof [\d.]+|\d+ standard deviations/g) ?? ['(no overconfidence warning)'])],
       'outliers-gate': [`${thousands(r['outliers-gate']['rejected observations'])} in all`],
       'outliers-ransac': [],
       'no-gate': [`reprojection RMS ${Math.round(num(r['no-gate'], 'reprojection RMS'))} px`],
-      'fast-motion': [`Sim(3) ATE ${sim3(r['fast-motion'])}`, `recoveries in ${other.slow['frames with recoveries (ticks at the foot)']} frames`],
+      'fast-motion': [`Sim(3) ATE ${sim3(r['fast-motion'])}`, `${thousands(r['fast-motion']['rejected observations'])} observations rejected, all by 1-point RANSAC`,
+        `${thousands(other.slow['rejected observations'])} observations rejected (${thousands(byKind(other.slow)[0])} by the gate)`, `${other.slow['frames with no measurement (shaded)']} blind frames`,
+        `recoveries in ${other.slow['frames with recoveries (ticks at the foot)']} frames`, `Sim(3) ATE ${sim3(other.slow)}, NOT TRUSTED`],
     };
     const missing = [];
     for (const [id, qs] of Object.entries(quotes)) {
@@ -147,6 +155,13 @@ suite(async ({ check, browser, base }) => {
     // path, without either the run is lost; the fast flight holds and, with σ = 0.5, is not trusted.
     const health = (row) => row.health;
     assert(Number(nees(r['noise-free'])) < 3 / 3 && Number(nees(r['sigma-1'])) > Number(nees(r['noise-free'])) && Number(nees(r['sigma-1'])) > 0.22 && Number(nees(r['sigma-1'])) < 9.35, `NEES noise-free ${nees(r['noise-free'])}, σ = 1 ${nees(r['sigma-1'])}`);
+    // Noise-free: R = 1 px against perfect pixels, so the NIS/dof far under 1 and never in its band.
+    assert(num(r['noise-free'], 'mean NIS / dof over all frames (1 if consistent)') < 0.05 && r['noise-free']['NIS / dof inside its 95 % band'] === '0 %', `noise-free NIS/dof ${r['noise-free']['mean NIS / dof over all frames (1 if consistent)']}, in band ${r['noise-free']['NIS / dof inside its 95 % band']}`);
+    // Fig. 6: a larger raw error than σ = 1's, most of it scale (the aligned error far smaller), and P covering it.
+    assert(parseFloat(r.fig6['position error RMS (raw)']) > 2 * parseFloat(r['sigma-1']['position error RMS (raw)']) && Math.abs(Number(scale(r.fig6)) - 1) > Math.abs(Number(scale(r['sigma-1'])) - 1)
+      && parseFloat(r.fig6['… after the best Sim(3) alignment (the shape)']) < 0.5 * parseFloat(r.fig6['position error RMS (raw)']) && Number(nees(r.fig6)) < 9.35, `fig6 ${JSON.stringify(r.fig6)}; σ = 1 ${JSON.stringify(r['sigma-1'])}`);
+    const fast = byKind(r['fast-motion']);
+    assert(fast[0] === 0 && fast[1] === Number(r['fast-motion']['rejected observations']) && byKind(other.slow)[0] > byKind(other.slow)[1], `fast motion's rejections ${fast}; with σ = 0.5 ${byKind(other.slow)}`);
     assert(health(r['wrong-focal']) === 'NOT TRUSTED' && Number(nees(r['wrong-focal'])) >= 1000, `wrong focal: ${health(r['wrong-focal'])}, NEES ${nees(r['wrong-focal'])}`);
     const [gate, ransac] = [r['outliers-gate'], r['outliers-ransac']].map((row) => row['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number));
     assert(health(r['outliers-gate']) === 'trusted' && gate[0] === Number(r['outliers-gate']['rejected observations']) && gate[1] === 0 && parseFloat(sim3(r['outliers-gate'])) < 0.5, `the gate alone: ${health(r['outliers-gate'])}, ${gate}, Sim(3) ${sim3(r['outliers-gate'])}`);
@@ -155,6 +170,50 @@ suite(async ({ check, browser, base }) => {
     assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 0.5 ${JSON.stringify(other.slow)}`);
     assert(problems.length === before, problems.slice(before).join('; '));
     return Object.entries(quotes).map(([id, qs]) => `${id}: ${qs.length ? qs.join(', ') : health(r[id])}`).join('; ');
+  });
+
+  await check('a preset changed keeps its note, names what differs and links back (fast motion with σ_a = σ_α = 0.5, as its note advises); far from every preset: "Your own settings"', async () => {
+    const before = problems.length;
+    const preset = PRESETS.find((p) => p.id === 'fast-motion');
+    const page = await openPage(browser, `${base}/`);
+    const note = () => page.evaluate(() => { const n = document.getElementById('preset-note'); return { preset: n.dataset.preset, changes: n.dataset.changes, text: n.textContent, back: n.querySelector('a[data-preset]')?.getAttribute('href') ?? null, current: document.querySelector('#preset-list a[aria-current=true]')?.dataset.preset ?? null, url: location.search }; });
+    let run = (await status(page)).run;
+    await page.click(`#preset-list a[data-preset="${preset.id}"]`);
+    await page.waitForFunction((r) => document.getElementById('status').dataset.run !== r, run);
+    const exact = await note();
+    // Its advice: both process noises to 0.5, typed in the panel (the last box's change comes
+    // again on its blur, when the link back is pressed: the note must not be made again under it).
+    for (const id of ['p-filter-linear_accel_std', 'p-filter-angular_accel_std']) {
+      run = (await status(page)).run;
+      await page.fill(`#${id}`, '0.5');
+      await page.dispatchEvent(`#${id}`, 'change');
+      await page.waitForFunction((r) => document.getElementById('status').dataset.run !== r, run);
+    }
+    const changed = await note();
+    assert(exact.preset === preset.id && exact.changes === '0' && exact.text === `${preset.title}: ${preset.teaches}` && exact.current === preset.id && exact.back === null, `the preset itself: ${JSON.stringify(exact)}`);
+    assert(new URLSearchParams(changed.url).get('filter.linear_accel_std') === '0.5' && new URLSearchParams(changed.url).get('filter.angular_accel_std') === '0.5', `the URL after the change: ${changed.url}`);
+    assert(changed.preset === preset.id && changed.changes === '2' && changed.text.startsWith(`${preset.title}, changed: σ_a = 0.5, σ_α = 0.5.`) && changed.text.includes(preset.teaches) && changed.back === `?${preset.query}` && changed.current === null,
+      `the note with σ_a = σ_α = 0.5: ${JSON.stringify(changed)}`);
+    // The link back: the preset again, its note alone.
+    run = (await status(page)).run;
+    await page.click('#preset-note a[data-preset]');
+    await page.waitForFunction((r) => document.getElementById('status').dataset.run !== r, run);
+    const back = await note();
+    const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
+    assert(pairs(back.url) === pairs(preset.query) && back.preset === preset.id && back.changes === '0' && back.current === preset.id, `after the link back: ${JSON.stringify(back)}`);
+    // Far from every preset (five changes on the room): the learner's own settings.
+    await page.goto(`${base}/?source=room&filter.pixel_std=2&filter.linear_accel_std=3&filter.angular_accel_std=3&filter.max_features=50&noise.seed=7`);
+    await page.waitForFunction(() => ['playing', 'paused', 'done'].includes(document.getElementById('status').dataset.state));
+    const own = await note();
+    assert(own.preset === '' && own.text.startsWith('Your own settings') && own.back === null, `five changes on the room: ${JSON.stringify(own)}`);
+    // One change on the room: the σ = 1 preset (the room's defaults) with it.
+    await page.goto(`${base}/?source=room&filter.pixel_std=2`);
+    await page.waitForFunction(() => ['playing', 'paused', 'done'].includes(document.getElementById('status').dataset.state));
+    const one = await note();
+    await page.close();
+    assert(one.preset === 'sigma-1' && one.text.startsWith('σ = 1 px (Fig. 3), changed: measurement σ = 2.'), `one change on the room: ${JSON.stringify(one)}`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return `"${changed.text.slice(0, 80)}…" with a link back to ${changed.back}; back: the preset's own note; five changes: "${own.text.slice(0, 18)}…"; one change on the room: "${one.text.slice(0, 48)}…"`;
   });
 
   await check('the s3 preset: the real tracks fetched from the page\'s server (no upload) run to the end in one click — a straight path, reprojection RMS about a pixel', async () => {
@@ -188,7 +247,7 @@ suite(async ({ check, browser, base }) => {
     assert(teaches.includes(`reprojection RMS about ${rms.toFixed(1)} px`), `the sentence does not say "about ${rms.toFixed(1)} px": ${teaches}`);
     assert(points.length === 720 && line.rms < 0.03 * line.extent && line.max < 0.06 * line.extent, `the path: ${points.length} poses, ${JSON.stringify(line)}`);
     assert(problems.length === before, problems.slice(before).join('; '));
-    return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
+    return `720 frames in ${seconds.toFixed(1)} s at max speed, fetched into the upload slots; reprojection RMS ${rms} px (${rows['mean NIS / dof over all frames (1 if consistent)']} NIS/dof); path ${line.extent.toFixed(2)} long along its axis, ${line.rms.toFixed(3)} RMS (${(100 * line.rms / line.extent).toFixed(1)} %), ${line.max.toFixed(3)} max off its straight line`;
   });
 
   await check('the compare preset (standard EKF vs OC-EKF): both runs on the same tracks play to the end together; the NEES and scale plots overlay both, labelled, with their bands; the 3-D view draws both paths with a legend; the numbers its sentence quotes are the page\'s; the second run is the OC-EKF\'s own run; Stop comparing goes back to one, the standard EKF the preset pins', async () => {
@@ -262,15 +321,16 @@ suite(async ({ check, browser, base }) => {
     // Stop comparing: one run again, the URL without compare.
     await page.click('#compare-stop');
     await page.waitForFunction(() => document.getElementById('compare-bar').hidden && !document.getElementById('compare-summary') && document.getElementById('plot-nees').dataset.series === 'NEES|2.5 %|97.5 %');
-    const after = await page.evaluate(() => ({ url: location.search, note: document.getElementById('preset-note').dataset.preset, legend3d: document.getElementById('view-3d-legend').dataset.labels }));
-    // The first run alone: the standard EKF the preset pins (no preset is that run alone, so no
-    // preset is named), its NEES the first column's.
+    const after = await page.evaluate(() => { const n = document.getElementById('preset-note'); return { url: location.search, note: n.dataset.preset, changes: n.dataset.changes, text: n.textContent, legend3d: document.getElementById('view-3d-legend').dataset.labels }; });
+    // The first run alone: the standard EKF the preset pins (no preset is that run alone, so the
+    // note is the preset's, "without the comparison"), its NEES the first column's.
     await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 90000 });
     await page.waitForTimeout(300);
     const first = await summaryOf(page);
     await page.close();
     const q = new URLSearchParams(after.url);
-    assert(!q.has('compare') && q.get('source') === 'V102' && q.get('filter.linearization') === 'standard' && after.note === '' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+    assert(!q.has('compare') && q.get('source') === 'V102' && q.get('filter.linearization') === 'standard' && after.legend3d === 'true path|estimate', `after Stop comparing: ${JSON.stringify(after)}`);
+    assert(after.note === preset.id && after.changes === '1' && after.text.startsWith(`${preset.title}, changed: without the comparison.`) && after.text.includes(preset.teaches), `the note after Stop comparing: ${JSON.stringify(after)}`);
     assert(Number(first['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees0).toPrecision(3), `after Stop comparing the run's NEES is ${first['mean NEES (3 if consistent)']}, the standard EKF's in the comparison ${nees0}`);
     assert(problems.length === before, problems.slice(before).join('; '));
     return `600 + 600 frames in ${seconds.toFixed(1)} s at max speed; mean NEES ${nees0} vs ${nees1} (inside the band ${band0} vs ${band1}), scale ${t.scale.join(' vs ')}, truth in its 2σ ${in0} vs ${in1}, Sim(3) ${ate0} % vs ${ate1} %; the OC-EKF alone gives ${one['mean NEES (3 if consistent)']}; 3-D paths ${got.paths}`;

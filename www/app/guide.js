@@ -1,11 +1,13 @@
 // The page's guidance: the "what you are seeing" overlay of a first visit (once dismissed it stays
 // so, remembered in localStorage; the Help button is always there), the help panel (the <dialog>
-// in index.html, its text in www/help.html: a paragraph per view and plot, and the glossary; its
-// list of presets is made here), and the presets above the controls, each a link (its query
-// string) that a click applies in place. Text is only ever set as text (the help's markup is the
-// page's own file, never a user's).
+// in index.html, its text in www/help.html: a paragraph per view and plot, one step of the filter
+// and the glossary; its list of presets is made here; any link of the page with `data-help`
+// opens it at that section), and the presets above the controls, each a link (its query string)
+// that a click applies in place, with the note of the preset the page's state is — or is near,
+// named with what differs and a link back. Text is only ever set as text (the help's markup is
+// the page's own file, never a user's).
 
-import { PRESETS } from '../model/presets.js';
+import { PRESETS, describeChange } from '../model/presets.js';
 import { fetchText } from '../model/bundles.js';
 import { $ } from '../views/dom.js';
 
@@ -45,15 +47,31 @@ export class Guide {
     this.onPreset = onPreset;
   }
 
-  /** The overlay, on a first visit only. */
-  firstVisit() {
+  /**
+   * The overlay, on a first visit to the page's own address only: a link with a query (a preset's,
+   * a shared run's) plays its run at once, and the overlay waits for a visit without one.
+   * `onDone()` is called once when the overlay is closed (Got it, Escape, the backdrop) or, closed
+   * by "Open the help", when the help is closed: the run waits behind both (the page pauses it) so
+   * that the learner sees it from its first frame. Returns whether the overlay is shown.
+   */
+  firstVisit(search, onDone) {
     let seen = false;
     try {
       seen = storage()?.getItem(SEEN_KEY) === '1';
     } catch {
       seen = false;
     }
-    if (!seen) $('guide').showModal();
+    if (seen || [...new URLSearchParams(search)].length > 0) return false;
+    this.afterGuide = onDone;
+    $('guide').showModal();
+    return true;
+  }
+
+  /** The first visit's overlay and the help it opened (if it did) are closed: onDone, once. */
+  guideDone() {
+    const done = this.afterGuide;
+    this.afterGuide = null;
+    done?.();
   }
 
   /** Closes the overlay and remembers it (also when closed with Escape). */
@@ -111,7 +129,19 @@ export class Guide {
       $('guide').close();
       this.openHelp();
     });
-    $('guide').addEventListener('close', () => this.remember());
+    $('guide').addEventListener('close', () => {
+      this.remember();
+      // Closed by "Open the help": the help is open by now (a dialog's close event comes after).
+      if (!$('help').open) this.guideDone();
+    });
+    $('help').addEventListener('close', () => this.guideDone());
+    // A link to a section of the help (the health box's, the note's): opens it there.
+    document.addEventListener('click', (ev) => {
+      const a = ev.target.closest?.('a[data-help]');
+      if (!a || ev.button !== 0 || ev.ctrlKey || ev.metaKey || ev.shiftKey || ev.altKey) return;
+      ev.preventDefault();
+      this.openHelp(a.dataset.help);
+    });
     // A click on the backdrop (outside the dialog's box) closes it.
     for (const id of ['guide', 'help']) {
       $(id).addEventListener('click', (ev) => {
@@ -120,16 +150,36 @@ export class Guide {
     }
   }
 
-  /** Marks the preset the page's state is (or none), and says what it teaches. */
-  showPreset(preset) {
+  /**
+   * Marks the preset the page's state is and says what it teaches; `match` is presets.js
+   * `presetMatch`'s: {preset, changes} or null. A state near a preset (the preset with changes:
+   * the learner followed its advice) keeps its note, says what differs, and links back to it;
+   * none near: the learner's own settings.
+   */
+  showPreset(match) {
+    const exact = match && match.changes.length === 0 ? match.preset : null;
     for (const a of $('preset-list').querySelectorAll('a')) {
-      if (a.dataset.preset === preset?.id) a.setAttribute('aria-current', 'true');
+      if (a.dataset.preset === exact?.id) a.setAttribute('aria-current', 'true');
       else a.removeAttribute('aria-current');
     }
     const note = $('preset-note');
-    note.dataset.preset = preset?.id ?? '';
-    note.textContent = preset
-      ? `${preset.title}: ${preset.teaches}`
-      : 'Your own settings. Each preset above is one click (and a link) and teaches one thing; Help explains the views, the plots and the terms.';
+    // The same note is not made again (its link back stays the element under the pointer: a
+    // number box's change on blur re-runs and comes here between the press and the click).
+    const key = match ? `${match.preset.id}?${match.changes.map((c) => `${c.key}=${c.value}`).join('&')}` : '';
+    if (note.dataset.key === key && note.textContent) return;
+    note.dataset.key = key;
+    note.dataset.preset = match?.preset.id ?? '';
+    note.dataset.changes = match ? String(match.changes.length) : '';
+    if (!match) {
+      note.textContent = 'Your own settings. Each preset above is one click (and a link) and teaches one thing; Help explains the views, the plots and the terms.';
+    } else if (exact) {
+      note.textContent = `${exact.title}: ${exact.teaches}`;
+    } else {
+      const { preset, changes } = match;
+      note.replaceChildren(
+        `${preset.title}, changed: ${changes.map(describeChange).join(', ')}. The preset's note (of its own run): ${preset.teaches} `,
+        this.presetLink(preset, `Back to "${preset.title}"`),
+      );
+    }
   }
 }

@@ -5,6 +5,7 @@
 // - app/playback.js: the animation loop, play/pause/step/speed, the fps display;
 // - app/live-view.js: the camera, top, side and 3-D views, the plots and the summary;
 // - app/timeline.js: the slider back to any frame of the run;
+// - app/stages.js: "Inside a step", the next frame's step played stage by stage;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
 // - app/camera.js: the Camera source (image files, a dataset folder, a video, the webcam, the
@@ -23,7 +24,7 @@
 
 import { init, wasm } from '../worker/wasm-loader.js';
 import { fromQuery, initParams } from '../model/params.js';
-import { presetOf } from '../model/presets.js';
+import { presetMatch } from '../model/presets.js';
 import { parseCompare, RUN_COLOURS } from '../model/compare.js';
 import { ParamPanel } from '../views/panel.js';
 import { ProgressBox, memoryText } from '../views/progress.js';
@@ -41,6 +42,7 @@ import { Tabs } from './tabs.js';
 import { SCENES, TRACK_SETS, RENDERED, sceneSource } from '../model/bundles.js';
 import { Guide, loadHelp } from './guide.js';
 import { Timeline } from './timeline.js';
+import { Stages } from './stages.js';
 import { CameraInput } from './camera.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
@@ -121,6 +123,7 @@ function startPage(search, cores) {
     },
     render: () => render(),
   });
+  const stages = new Stages({ view, run: () => session.live, playback, render: () => render(), onStatus: () => updateStatus() });
   const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
   const camera = new CameraInput({ session, playback, view, onError: showRunError });
   const tabs = new Tabs(onTab);
@@ -240,6 +243,7 @@ function startPage(search, cores) {
     status.update(session.live, session.runId, playback.playing);
     downloads.update(session.live);
     timeline.update(session.live, playback.playing);
+    stages.update();
     tasks.refresh();
   }
 
@@ -265,7 +269,7 @@ function startPage(search, cores) {
     if (source.kind === 'scene-file') extra.files = source.upload ?? source.name; // a camera path: its TUM file
     if (source.kind === 'camera') extra.files = source.name;
     history.replaceState(null, '', `${location.pathname}?${session.query(extra)}`);
-    guide.showPreset(presetOf(location.search));
+    guide.showPreset(presetMatch(location.search));
   }
 
   /**
@@ -371,9 +375,14 @@ function startPage(search, cores) {
   camera.wire();
   downloads.wire();
   timeline.wire();
+  stages.wire();
   guide.wire();
   uploads.guide();
   applyQuery(search, { initial: true });
-  guide.firstVisit();
+  // A first visit's overlay: the run waits at frame 0 behind it, and plays once it is closed.
+  if (guide.firstVisit(search, () => {
+    playback.play();
+    updateStatus();
+  })) playback.pause();
   playback.start();
 }

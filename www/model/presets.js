@@ -3,11 +3,13 @@
 // The numbers in the sentences are what these runs give (the room's noise seed 42 and so on:
 // the runs are deterministic); the browser test runs each one. No DOM.
 
+import { GROUPS } from './params.js';
+
 export const PRESETS = [
   {
     id: 'noise-free', title: 'Noise-free (Fig. 3)',
     query: 'source=room&noise.pixel_std=0',
-    teaches: 'Thesis Fig. 3 with perfect pixels: what is left is the filter\'s own error (5 cm at the end of the 4.8 m path, Sim(3) ATE 0.03 %; the unobservable scale drifts by 1.3 %, and that is nearly all of the 5 cm), and a mean NEES of 0.83, under a third of the 3 of a consistent filter (inside its band on 99 % of frames, at its low side) — P is more cautious than the error needs.',
+    teaches: 'Fig. 3 of the thesis the project grew from ("A library of geometric reconstruction based on recursive filtering for monocular video") with perfect pixels: what is left is the filter\'s own error (5 cm at the end of the 4.8 m path, Sim(3) ATE 0.03 %; the unobservable scale drifts by 1.3 %, and that is nearly all of the 5 cm). Its NIS/dof is 0.008, not 1 (inside its band on 0 % of frames): the filter\'s R is still 1 px, against pixels with no noise at all, so it expects far more noise than there is: its innovations are about a tenth of the σ that S allows them. Its error too is smaller than P says: a mean NEES of 0.83, under a third of the 3 of a consistent filter (inside its band on 99 % of frames, at its low side) — P is more cautious than the error needs.',
   },
   {
     id: 'sigma-1', title: 'σ = 1 px (Fig. 3)',
@@ -17,7 +19,7 @@ export const PRESETS = [
   {
     id: 'fig6', title: 'Q and P at 0.007 (Fig. 6)',
     query: 'source=room&noise.pixel_std=2&filter.pixel_std=2&filter.linear_accel_std=6.3&filter.angular_accel_std=6.3&filter.velocity_std=0.21&filter.angular_velocity_std=0.21',
-    teaches: 'Thesis Fig. 6: Civera\'s 0.007 per frame (σ_a = σ_α = 6.3, σ_v = σ_ω = 0.21 at 30 fps) with σ = R = 2 px — the reprojection RMS settles just under the noise (1.86 px, 93 %) within a few frames and stays there.',
+    teaches: 'Fig. 6 of the same thesis: Civera\'s 0.007 per frame (σ_a = σ_α = 6.3, σ_v = σ_ω = 0.21 at 30 fps) with σ = R = 2 px — the reprojection RMS settles just under the noise (1.86 px, 93 %) within a few frames and stays there. The path is worse than at σ = 1: a position error of 0.21 m RMS against 0.08 m, most of it scale — the Sim(3) scale is 1.070 against 1.034, and after that alignment the error is 0.96 % of the path against 0.12 %. Twice the pixel noise tells the filter less of the motion, and the large process noise lets the scale, which one camera cannot observe, wander further; P knows it (mean NEES 2.15, inside the band on 92 % of frames).',
   },
   {
     id: 'wrong-focal', title: 'Wrong focal length',
@@ -42,7 +44,7 @@ export const PRESETS = [
   {
     id: 'fast-motion', title: 'Fast motion (EuRoC)',
     query: 'source=V102',
-    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.05 %); set both to 0.5 and the predictions miss — blind frames, recoveries in 316 frames, NOT TRUSTED.',
+    teaches: 'A recorded fast flight (EuRoC V1_02, points put around its path): the default process noise σ_a = σ_α = 8 allows its jerks (Sim(3) ATE 0.05 %, 39 observations rejected, all by 1-point RANSAC: the orange rings). Set both to 0.5 and the predictions miss — 14,184 observations rejected (13,061 by the gate), 26 blind frames, recoveries in 316 frames, Sim(3) ATE 4.37 %, NOT TRUSTED.',
   },
   {
     id: 'ekf-vs-oc', title: 'Why is EKF SLAM overconfident? (EKF vs OC-EKF)',
@@ -56,9 +58,58 @@ export const PRESETS = [
   },
 ];
 
+/** A query's pairs that make the run's state, by name: all but the page's view, its tab and the
+ * Experiments panel's settings. */
+function statePairs(search) {
+  return new Map([...new URLSearchParams(search)].filter(([k]) => k !== 'tab' && k !== 'view' && !k.startsWith('exp.')));
+}
+
+/** A state this many pairs away from a preset is still that preset changed; further, it is the
+ * learner's own. */
+export const MAX_CHANGES = 4;
+
+/**
+ * The preset the query `search` is, or is nearest to: {preset, changes}, `changes` the pairs in
+ * which the state differs from the preset's ([{key, value}] in the query's order, then the
+ * preset's pairs it lacks with `value` null: back to the source's default); none for the preset
+ * itself. Only a preset of the same source, at most MAX_CHANGES away, the fewest changes first,
+ * then the most pairs in common (so that the compare preset without its `compare` is it, not the
+ * plain source's preset). Null when none is near.
+ */
+export function presetMatch(search) {
+  const want = statePairs(search);
+  let best = null;
+  for (const preset of PRESETS) {
+    const has = statePairs(preset.query);
+    if (has.get('source') !== want.get('source')) continue;
+    const changes = [];
+    let shared = 0;
+    for (const [key, value] of want) {
+      if (has.get(key) === value) shared += 1;
+      else changes.push({ key, value });
+    }
+    for (const key of has.keys()) if (!want.has(key)) changes.push({ key, value: null });
+    if (!best || changes.length < best.changes.length || (changes.length === best.changes.length && shared > best.shared)) best = { preset, changes, shared };
+  }
+  return best && best.changes.length <= MAX_CHANGES ? { preset: best.preset, changes: best.changes } : null;
+}
+
 /** The preset whose state is the query `search` (the same pairs, in any order), or null. */
 export function presetOf(search) {
-  const pairs = (q) => [...new URLSearchParams(q)].filter(([k]) => k !== 'tab').map(([k, v]) => `${k}=${v}`).sort().join('&');
-  const want = pairs(search);
-  return PRESETS.find((p) => pairs(p.query) === want) ?? null;
+  const m = presetMatch(search);
+  return m && m.changes.length === 0 ? m.preset : null;
+}
+
+/** A change of presetMatch's in words, with the parameter's label (the library's, without its
+ * parenthesis): "σ_a = 0.5", "χ² gate: no gate", "σ_a back to its default", "compared with
+ * linearization = observability_constrained", "without the comparison". */
+export function describeChange({ key, value }) {
+  if (key === 'compare') return value === null ? 'without the comparison' : `compared with ${value.split(';').map((pair) => pair.replace(/^[^.]*\.([^:]*):(.*)$/, '$1 = $2')).join(', ')}`;
+  if (key === 'truth') return value === null ? '"start from the truth" back to its default' : `${value === '1' ? 'started' : 'not started'} from the truth`;
+  const dot = key.indexOf('.');
+  const field = GROUPS.find((g) => g.group === key.slice(0, dot))?.fields.find((f) => f.key === key.slice(dot + 1));
+  const label = field ? field.label.replace(/ \(.*\)$/, '') : key;
+  if (value === null) return `${label} back to its default`;
+  if (value === 'null' && field?.nullable) return `${label}: ${field.nullable}`;
+  return `${label} = ${value}`;
 }
