@@ -161,6 +161,17 @@ impl RunnerJs {
         to_js(&step)
     }
 
+    /// [`RunnerJs::step_tracks`] with the step's stages (`Runner::step_traced`): `{estimate, row,
+    /// retired, trace}`, `trace` = `{frame, stages: [{camera, map, detail: {stage, …}}]}` (see
+    /// `monoslam::ekf::trace`); the same step, bit for bit, as an untraced one.
+    #[wasm_bindgen(js_name = stepTracksTraced)]
+    pub fn step_tracks_traced(&mut self, set: &TrackSet, index: usize) -> Result<JsValue, JsError> {
+        let frame = set.frame_number(index)?;
+        let (step, trace) =
+            self.inner.step_traced(frame, set.slice(index)?).map_err(|e| JsError::new(&e.to_string()))?;
+        to_js(&Traced { step, trace })
+    }
+
     /// The run so far in numbers (`LiveSummary`, camelCase).
     pub fn summary(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.summary())
@@ -222,4 +233,12 @@ impl RunnerJs {
     pub fn frames_csv(&self) -> String {
         run::frames_csv::frames_csv(self.inner.per_frame())
     }
+}
+
+/// A traced step as it crosses to JS: the step's fields and its trace beside them.
+#[derive(Serialize)]
+struct Traced {
+    #[serde(flatten)]
+    step: run::runner::Step,
+    trace: crate::ekf::trace::StepTrace,
 }

@@ -70,8 +70,18 @@ export class Playback {
   }
 
   play() {
+    this.release(this.run());
     this.playing = true;
     this.endedPlaying = false;
+  }
+
+  /** A traced step held for its stages (app/stages.js) goes into the run's replies to draw, so
+   * that what comes next is the frame after it. */
+  release(live) {
+    if (!live?.held) return;
+    live.waiting.push({ reply: live.held });
+    live.held = null;
+    this.onRelease?.();
   }
 
   pause() {
@@ -129,7 +139,7 @@ export class Playback {
    * fewer than AHEAD replies not drawn (at "max": as soon as the last one is in), and the Worker
    * not at the run's end. The Camera source's frames are pushed by the page, not asked for. */
   askAhead(live) {
-    if (!this.playing || !this.shown() || live.pushed || live.inFlight || live.steppedAll) return;
+    if (!this.playing || !this.shown() || live.pushed || live.inFlight || live.held || live.steppedAll) return;
     if (this.speed !== Infinity && live.waiting.length + 1 > AHEAD) return;
     this.requestSteps(live, this.speed === Infinity ? Number.MAX_SAFE_INTEGER : Math.max(1, Math.floor(this.speed)));
   }
@@ -137,19 +147,28 @@ export class Playback {
   /** Asks the Worker for `count` steps of `live`; the reply waits in the run for the animation
    * frame that draws it, and the next steps are asked for at once (askAhead). */
   requestSteps(live, count) {
-    live.inFlight = true;
-    const budgetMs = this.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
-    // Paused (the Step button): the health of every frame stepped, not only now and then.
-    live.client.request('step', { runId: live.id, count, budgetMs, health: !this.playing }).then((reply) => {
-      live.inFlight = false;
-      if (live !== this.run() || reply.stale) return;
+    this.request(live, { count }).then((reply) => {
+      if (!reply) return;
       live.waiting.push({ reply });
       if (live.ready) this.askAhead(live);
-    }, (e) => {
-      live.inFlight = false;
-      if (live !== this.run() || e instanceof Cancelled) return;
-      this.onFailure(live, e.message);
     });
+  }
+
+  /** Asks the Worker for steps of `live` (`count`; `trace`: one frame with its stages); resolves
+   * to the reply, or null (a run no longer current, a failure, which onFailure has said). */
+  async request(live, { count, trace = false }) {
+    live.inFlight = true;
+    const budgetMs = this.speed === Infinity ? MAX_SPEED_BUDGET_MS : STEP_BUDGET_MS;
+    try {
+      // Paused (the Step button): the health of every frame stepped, not only now and then.
+      const reply = await live.client.request('step', { runId: live.id, count, budgetMs, health: !this.playing, trace });
+      live.inFlight = false;
+      return live !== this.run() || reply.stale ? null : reply;
+    } catch (e) {
+      live.inFlight = false;
+      if (live === this.run() && !(e instanceof Cancelled)) this.onFailure(live, e.message);
+      return null;
+    }
   }
 
   /** A reply to a frame the page pushed (the Camera source): it waits in the run for the next
@@ -166,6 +185,11 @@ export class Playback {
   stepOnce() {
     this.pause();
     const live = this.run();
+    if (live?.held) {
+      this.release(live); // the frame of the stages shown is the step
+      this.onStatus();
+      return;
+    }
     if (live?.ready && !live.done && !live.pending) this.requestSteps(live, 1);
     this.onStatus();
   }

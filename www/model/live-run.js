@@ -37,6 +37,9 @@ export class LiveRun {
     // Playback applies them at an animation frame, just before it draws them, so that every field
     // above (and the status line, the summary, the downloads' frame count) is of frames drawn.
     this.waiting = [];
+    // A traced step's reply (app/stages.js), shown stage by stage: applied (into `waiting`) when
+    // its last stage is passed or the run goes on (Play, Step), never stepped past.
+    this.held = null;
   }
 
   /** A step is asked for or stepped and not drawn yet (the status says "pausing" meanwhile). */
@@ -47,7 +50,7 @@ export class LiveRun {
   /** Whether the Worker has stepped to the end (or to an error), counting the replies waiting:
    * nothing more to ask for. */
   get steppedAll() {
-    const last = this.waiting[this.waiting.length - 1];
+    const last = this.held ?? this.waiting[this.waiting.length - 1];
     return last ? last.done : this.done;
   }
 

@@ -16,6 +16,7 @@ export const COLORS = {
   ransac: '#ff9a1f',
   initialised: '#5ee08a',
   unpredictable: '#d88cff',
+  highlight: '#ffffff',
 };
 
 const LEGEND = [
@@ -66,7 +67,9 @@ export function drawCameraView(canvas, camera, estimate, caption, frame = null) 
   ctx.beginPath();
   ctx.rect(image.x, image.y, image.w, image.h);
   ctx.clip();
-  if (estimate) drawMeasurements(ctx, estimate.measurements, ([u, v]) => [image.x + u * scale, image.y + v * scale], scale);
+  const toCanvas = ([u, v]) => [image.x + u * scale, image.y + v * scale];
+  if (estimate) drawMeasurements(ctx, estimate.measurements, toCanvas, scale);
+  if (estimate?.highlight != null) drawHighlight(ctx, estimate.measurements.find((m) => m.feature === estimate.highlight), toCanvas);
   ctx.restore();
   ctx.strokeStyle = COLORS.frame;
   ctx.lineWidth = 1;
@@ -135,16 +138,22 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   const ransacMarks = new Path2D();
   const unpredictable = new Path2D();
   const initialised = new Path2D();
+  const pending = new Path2D();
   for (const m of measurements) {
     const [x, y] = toCanvas(m.observed);
     switch (m.status) {
       case 'ignored':
         ignored.rect(x - 1.3, y - 1.3, 2.6, 2.6);
         break;
+      case 'observed': // a step's first stage: the observation, nothing predicted yet
+        measured.moveTo(x + 2, y);
+        measured.arc(x, y, 2, 0, 2 * Math.PI);
+        break;
+      case 'predicted': // a step's stage: predicted, not yet accepted nor rejected
       case 'accepted':
       case 'rejected_by_gate':
       case 'rejected_by_ransac': {
-        const kind = { accepted: 'accepted', rejected_by_gate: 'rejected', rejected_by_ransac: 'ransac' }[m.status];
+        const kind = { predicted: 'accepted', accepted: 'accepted', rejected_by_gate: 'rejected', rejected_by_ransac: 'ransac' }[m.status];
         const [px, py] = toCanvas(m.predicted);
         // S is in pixels², in canvas units it scales by scale²; the ellipse at k = 2 (2-σ).
         const [[a, b], [, d]] = m.innovationCovariance;
@@ -153,7 +162,10 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
         links[kind].moveTo(px, py);
         links[kind].lineTo(x, y);
         addCross(crosses[kind], px, py, 5);
-        if (kind === 'accepted') {
+        if (m.status === 'predicted') {
+          pending.moveTo(x + 2, y);
+          pending.arc(x, y, 2, 0, 2 * Math.PI);
+        } else if (kind === 'accepted') {
           measured.moveTo(x + 2, y);
           measured.arc(x, y, 2, 0, 2 * Math.PI);
         } else if (kind === 'ransac') {
@@ -186,6 +198,8 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   // The measurement on top of its prediction: the cross's arms reach past it.
   ctx.fillStyle = COLORS.measured;
   ctx.fill(measured);
+  ctx.fillStyle = COLORS.predicted;
+  ctx.fill(pending);
   ctx.lineWidth = 1.4;
   ctx.strokeStyle = COLORS.rejected;
   ctx.stroke(rejectedMarks);
@@ -195,6 +209,17 @@ function drawMeasurements(ctx, measurements, toCanvas, scale) {
   ctx.stroke(unpredictable);
   ctx.strokeStyle = COLORS.initialised;
   ctx.stroke(initialised);
+}
+
+/** A ring around the selected feature's observation (a step's stages). */
+function drawHighlight(ctx, m, toCanvas) {
+  if (!m) return;
+  const [x, y] = toCanvas(m.observed);
+  ctx.lineWidth = 2;
+  ctx.strokeStyle = COLORS.highlight;
+  ctx.beginPath();
+  ctx.arc(x, y, 9, 0, 2 * Math.PI);
+  ctx.stroke();
 }
 
 function addEllipse(path, x, y, e) {

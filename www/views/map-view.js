@@ -19,6 +19,7 @@ export const COLORS = {
   inverseDepthEllipse: 'rgba(224, 123, 0, 0.45)',
   retired: 'rgba(31, 95, 214, 0.28)',
   comparePath: RUN_COLOURS[1],
+  ray: '#1a9850',
 };
 
 /** View planes by the world's up axis: `right` and `up` are the screen axes in world coordinates
@@ -139,6 +140,7 @@ export class MapView {
     if (data.compare) drawPath(view, data.compare.path, COLORS.comparePath, 1.6);
     drawPath(view, data.estimatePath, COLORS.estimatePath, 1.6);
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
+    for (const r of data.rays ?? []) drawRay(view, r);
     if (data.compare?.pose) drawCamera(view, data.compare.pose, data.camera, COLORS.comparePath, this.cameraSize());
     if (data.truthPose) drawCamera(view, data.truthPose, data.camera, COLORS.truthPath, this.cameraSize());
     if (data.estimatePose) drawCamera(view, data.estimatePose, data.camera, COLORS.estimatePath, this.cameraSize());
@@ -368,3 +370,19 @@ function median(values) {
   return v[Math.floor(v.length / 2)];
 }
 
+/** A new feature's ray over its 95 % depth interval (a step's map stage), dashed where it is open
+ * beyond. */
+function drawRay(view, { from, to, open }) {
+  const { ctx } = view;
+  const [x0, y0] = view.toCanvas(from);
+  const [x1, y1] = view.toCanvas(to);
+  ctx.save();
+  ctx.strokeStyle = COLORS.ray;
+  ctx.lineWidth = 1.2;
+  if (open) ctx.setLineDash([4, 3]);
+  ctx.beginPath();
+  ctx.moveTo(x0, y0);
+  ctx.lineTo(x1, y1);
+  ctx.stroke();
+  ctx.restore();
+}

@@ -69,12 +69,13 @@ export class Run extends RunnerRun {
 
   /**
    * Steps the next frame: the Runner's {estimate, row, retired} (retired: the map points the
-   * step deleted, at their estimate before it), or null at the end or after an error.
+   * step deleted, at their estimate before it), with `traced` also `trace` (the step's stages,
+   * the wasm `stepTracksTraced`: the same step), or null at the end or after an error.
    */
-  step() {
+  step(traced = false) {
     if (this.done) return null;
     try {
-      const s = this.runner.stepTracks(this.set, this.index);
+      const s = traced ? this.runner.stepTracksTraced(this.set, this.index) : this.runner.stepTracks(this.set, this.index);
       this.index += 1;
       return s;
     } catch (err) {

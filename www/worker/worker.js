@@ -9,7 +9,7 @@
 // | `simulate {sceneJson, name}` | `{stats}` (the same text as the last one is not simulated again) |
 // | `start {runId, input, compareInput?}` (inputs.js `runInput`) | `{total, firstFrame, lastFrame, truthPoses, truthPoints, compare?}`; `compareInput`: a second run over the same tracks (the page's "compare with", app/session.js), stepped with the first, frame for frame; `compare` its own `start` reply |
 // | `trajectoryScene {tum, name, cameraJson, options}` | wasm `sceneFromTrajectory`: `{scene (JSON text), frames, fps, points, medianVisible, irregularSteps}` |
-// | `step {runId, count, budgetMs, health?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs}` (`filterMs`: the time per frame stepped): the Runner's rows (with `scale`, `scaleStd` and the 2σ band `scaleLow`, `scaleHigh`) and summary; with a second run, `compare`: its own reply for the same frames (it is stepped to the first one's frame); `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent |
+// | `step {runId, count, budgetMs, health?, trace?}` | `{rows, latest, deleted, recoveries, summary, health, index, total, done, error, filterMs, trace?}` (`filterMs`: the time per frame stepped): the Runner's rows (with `scale`, `scaleStd` and the 2σ band `scaleLow`, `scaleHigh`) and summary; with a second run, `compare`: its own reply for the same frames (it is stepped to the first one's frame); `recoveries` the frames among them where the gate's recovery inflated the process noise; `health` the Runner's (the report's `health` section) when due — at most every HEALTH_MS, at the end, or when asked (`health: true`) — else absent; `trace: true` steps one frame with its stages (`trace`, the wasm `stepTracksTraced`'s: src/ekf/trace.rs), for the page's "Next stage" |
 // | `cameraStart {runId, input, width, height, feed}` | `{pushed: true, total, firstFrame, …, truthPoses}`: a run on camera frames of that size (the Camera source), which come one at a time; `feed` (engine.js CameraRun): `{count?, timestamps?, truthTum?, render?}` — the frames to come when known (else `total` is null until the source ends), a dataset's image times (its frame ids), the truth to download (a dataset's, at its images' times), a scene to render here (`{sceneJson, name}`: the rendered camera, wasm `SceneRenderer`) |
 // | `cameraFrame {runId, rgba, last?}` | a `step` reply for that one frame (tracked by the wasm Tracker, then filtered), with `tracks`, `trackerMs`, `filterMs`; `total` null until the source ends (`last`, or `cameraEnd {runId}`) |
 // | `renderFrame {runId}` | the rendered camera's next frame, rendered here, tracked and filtered: a `cameraFrame` reply with `grey` (its bytes, transferred), `width`, `height`, `renderMs`; the last frame of the scene ends the run |
@@ -227,19 +227,22 @@ const HANDLERS = {
    * the last one (the one the page draws), the features they deleted (id, kind, position and
    * the frame that deleted them: what the views draw), the frames with recoveries, and the run's summary after them
    * (and its health when due). */
-  async step({ runId, count, budgetMs, health }) {
+  async step({ runId, count, budgetMs, health, trace = false }) {
     if (!run || run.id !== runId) return { stale: true };
     const r = run.run;
     if (r instanceof CameraRun) return new Steps().reply(r, health); // its frames come from the page
     const t0 = performance.now();
     const steps = new Steps();
-    while (steps.rows.length < count && !r.done) {
-      const s = r.step();
+    let stages = null;
+    while (steps.rows.length < (trace ? 1 : count) && !r.done) {
+      const s = r.step(trace);
       if (!s) break;
+      if (trace) stages = s.trace;
       steps.add(s, r);
       if (performance.now() - t0 > budgetMs) break;
     }
     const reply = steps.reply(r, health);
+    if (stages) reply.trace = stages;
     // The second run: stepped to the same frame as the first, so that the page draws both at the
     // same frames; after the first one failed, on alone (as many frames as asked for, or for the
     // time budget).
