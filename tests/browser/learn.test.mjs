@@ -14,7 +14,7 @@
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import { wasm } from '../../www/worker/wasm-loader.js';
-import { FILTER_DEFAULTS, GROUPS } from '../../www/model/params.js';
+import { FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/model/params.js';
 import { PRESETS } from '../../www/model/presets.js';
 import { ROOT, SHOTS, assert, problems, openPage, status, summaryOf, download } from './lib.mjs';
 import { SCREENS, TOUCH_PX, layoutOf, canvasPixels, unnamedInAxTree } from './layout.mjs';
@@ -22,6 +22,56 @@ import { openLab, buildSweep, runExperiment } from './sweeps.mjs';
 import { suite } from './suite.mjs';
 
 suite(async ({ check, browser, base }) => {
+  await check('the first visit\'s run waits at frame 0 behind the overlay and plays once it is closed (Got it, Escape, the backdrop; "Open the help": once the help is closed); a link with a query and a later visit play at once, with no overlay', async () => {
+    const before = problems.length;
+    const state = (page) => page.evaluate(() => ({ ...document.getElementById('status').dataset, guide: document.getElementById('guide').open, help: document.getElementById('help').open }));
+    const plays = (page) => page.waitForFunction(() => Number(document.getElementById('status').dataset.frames) >= 10, null, { timeout: 20000 }).then(() => true, () => false);
+    const lines = [];
+    for (const [how, close] of [
+      ['Got it', (page) => page.click('#guide-close')],
+      ['Escape', (page) => page.keyboard.press('Escape')],
+      ['the backdrop', (page) => page.mouse.click(5, 5)],
+    ]) {
+      const page = await openPage(browser, `${base}/`, { firstVisit: true });
+      await page.waitForTimeout(1500); // the room's 300 frames take about 6 s at 1×
+      const behind = await state(page);
+      assert(behind.guide && behind.frames === '0' && behind.state === 'paused', `${how}: behind the overlay ${JSON.stringify(behind)}`);
+      await close(page);
+      const played = await plays(page);
+      const after = await state(page);
+      await page.close();
+      assert(!after.guide && played && after.state === 'playing', `${how}: after closing the overlay ${JSON.stringify(after)}`);
+      lines.push(`${how}: frame 0 for 1.5 s, then playing (${after.frames} frames)`);
+    }
+    // "Open the help": the help covers the page too, so the run waits until it is closed.
+    const help = await openPage(browser, `${base}/`, { firstVisit: true });
+    await help.click('#guide-help');
+    await help.waitForTimeout(1500);
+    const reading = await state(help);
+    assert(!reading.guide && reading.help && reading.frames === '0' && reading.state === 'paused', `reading the help from the overlay: ${JSON.stringify(reading)}`);
+    await help.click('#help-close');
+    const helpPlayed = await plays(help);
+    await help.close();
+    assert(helpPlayed, 'the run did not play after the help opened from the overlay was closed');
+    lines.push('"Open the help": frame 0 while the help is open, playing once it is closed');
+    // A preset's link on a first visit: its run at once, no overlay (and the overlay kept for a
+    // plain visit: nothing remembered).
+    const link = await openPage(browser, `${base}/?${PRESETS.find((p) => p.id === 'outliers-ransac').query}`, { firstVisit: true });
+    const linkPlayed = await plays(link);
+    const l = await link.evaluate(() => ({ guide: document.getElementById('guide').open, stored: localStorage.getItem('monoslam.guide-seen') }));
+    await link.close();
+    assert(linkPlayed && !l.guide && l.stored === null, `a preset's link on a first visit: played ${linkPlayed}, ${JSON.stringify(l)}`);
+    // A later visit: no overlay, it plays at once.
+    const later = await openPage(browser, `${base}/`);
+    const laterPlayed = await plays(later);
+    const g = await later.evaluate(() => document.getElementById('guide').open);
+    await later.close();
+    assert(laterPlayed && !g, `a later visit: played ${laterPlayed}, overlay ${g}`);
+    lines.push('a preset\'s link on a first visit and a later visit: playing at once, no overlay');
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return lines.join('; ');
+  });
+
   await check('the first visit shows the "what you are seeing" overlay once: dismissed, it stays so after a reload; Help opens the help', async () => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/`, { firstVisit: true });
@@ -94,6 +144,85 @@ suite(async ({ check, browser, base }) => {
     assert(low3.toFixed(2) === '0.22' && high3.toFixed(2) === '9.35' && FILTER_DEFAULTS.gate_chi2.toFixed(4) === '5.9915' && FILTER_DEFAULTS.initial_inverse_depth === 0.1 && FILTER_DEFAULTS.inverse_depth_std === 0.5 && FILTER_DEFAULTS.linearity_threshold === 0.1,
       `band ${low3}–${high3}, gate ${FILTER_DEFAULTS.gate_chi2}, ρ₀ ${FILTER_DEFAULTS.initial_inverse_depth}, σ_ρ ${FILTER_DEFAULTS.inverse_depth_std}, threshold ${FILTER_DEFAULTS.linearity_threshold}`);
     assert(got.presets === PRESETS.length, `the help lists ${got.presets} presets of ${PRESETS.length}`);
+    // One step of the filter: the state's layout and each formula as the code writes it.
+    const step = await page.evaluate(() => {
+      const h = document.getElementById('help-step');
+      let text = '';
+      for (let e = h?.nextElementSibling; e && e.tagName !== 'H3'; e = e.nextElementSibling) text += ` ${e.textContent}`;
+      return h ? text.replace(/\s+/g, ' ') : null;
+    });
+    assert(step, 'the help has no section "One step of the filter" (#help-step)');
+    const src = async (file) => readFile(path.join(ROOT, 'src', 'ekf', file), 'utf8');
+    const code = {
+      'motion.rs': await src('motion.rs'), 'measurement.rs': await src('measurement.rs'), 'update/mod.rs': await src('update/mod.rs'),
+      'associate.rs': await src('associate.rs'), 'inverse_depth.rs': source, 'state/mod.rs': await src('state/mod.rs'), 'docs/filter.md': filterSection,
+    };
+    // [what the help says, where the code says it, what the code says]
+    const formulas = [
+      ['x = (r, q, v, ω, y₁, …, y_N)', 'motion.rs', 'CAMERA_DIM: usize = 13'],
+      ['the camera\'s 13 entries, position r (3), orientation quaternion q (4), velocity v (3) and angular velocity ω (3', 'motion.rs', '`x_c = (r^W, q^WC, v^W, ω^C)`, 13 values'],
+      ['6 entries per feature in inverse depth, (x, y, z, θ, φ, ρ), and 3 per feature converted to XYZ', 'docs/filter.md', 'features in inverse depth `(x, y, z, θ, φ, ρ)`'],
+      ['r⁻ = r + (v + V) Δt, q⁻ = q ⊗ q((ω + Ω) Δt), v⁻ = v + V, ω⁻ = ω + Ω', 'motion.rs', "r' = r + (v + V) Δt        q' = q ⊗ q((ω + Ω) Δt)"],
+      ['Q = diag((σ_a Δt)² I₃, (σ_α Δt)² I₃)', 'motion.rs', 'Q = diag((σ_a Δt)² I₃, (σ_α Δt)² I₃)'],
+      ['P⁻ = F P Fᵀ + G Q Gᵀ', 'state/mod.rs', "P' = F P Fᵀ + G Q Gᵀ"],
+      ['P_cc⁻ = F P_cc Fᵀ + G Q Gᵀ, P_cy⁻ = F P_cy', 'motion.rs', "`P_cc' = F P_cc Fᵀ + G Q Gᵀ` with `F = ∂f/∂x_c`, `G = ∂f/∂(V, Ω)`"],
+      ['h^C = R^CW (ρ (x_i − r^W) + m(θ, φ))', 'measurement.rs', 'h^C = R^CW (ρ (x_i − r^W) + m(θ, φ))'],
+      ['h^C = R^CW (p − r^W)', 'measurement.rs', 'h^C = R^CW (p − r^W)'],
+      ['ν = z − h(x⁻)', 'update/mod.rs', 'The innovation `z − h`'],
+      ['S = H P⁻ Hᵀ + R', 'update/mod.rs', 'K_i = P H_iᵀ (H_i P H_iᵀ + R)⁻¹'],
+      ['K = P⁻ Hᵀ S⁻¹', 'update/mod.rs', 'K_i = P H_iᵀ (H_i P H_iᵀ + R)⁻¹'],
+      ['x⁺ = x⁻ + K ν', 'update/mod.rs', 'x ← x + W (L⁻¹ ν)'],
+      ['P⁺ = (I − K H) P⁻ = P⁻ − K S Kᵀ — the plain form, not Joseph\'s', 'update/mod.rs', 'then `P ← P − K_i S_i K_iᵀ` with the last linearisation'],
+      ['B = P⁻ Hᵀ, S = H B + R = L Lᵀ (Cholesky), W = B L⁻ᵀ', 'update/mod.rs', 'S = H B + σ² I = L Lᵀ'],
+      ['x⁺ = x⁻ + W (L⁻¹ ν) and P⁺ = P⁻ − W Wᵀ', 'docs/filter.md', '`P ← P − W Wᵀ`'],
+      ['NIS is |L⁻¹ ν|² = νᵀ S⁻¹ ν', 'update/mod.rs', 'NIS = |L⁻¹ ν|²'],
+      ['When fewer than half of 6 or more pass, the step\'s process noise is taken 3 × larger in σ and the gate tried again, at most twice', 'associate.rs', 'RECOVERY_MIN_CANDIDATES: usize = 6'],
+      ['3 × larger in σ', 'associate.rs', 'RECOVERY_SIGMA_FACTOR: f64 = 3.0'],
+      ['at most twice', 'associate.rs', 'RECOVERY_ROUNDS: u32 = 2'],
+      ['xᵢ = x⁻ + Kᵢ νᵢ', 'associate.rs', 'the mean after an EKF update with one random measurement'],
+      ['⌈log(1 − p) / log ε⌉', 'associate.rs', '⌈log(1 − p) / log(ε)⌉'],
+      ['low-innovation update', 'associate.rs', 'an EKF update with the best support (the low-innovation inliers)'],
+      ['high-innovation inliers of a second update', 'associate.rs', 'are rescued (high-innovation inliers) for a second update'],
+      ['θ = atan2(h_x, h_z), φ = atan2(−h_y, √(h_x² + h_z²))', 'inverse_depth.rs', '`θ = atan2(h_x, h_z)`, `φ = atan2(−h_y, √(h_x² + h_z²))`'],
+      ['P_yy = J_c P_cc J_cᵀ + J_z diag(σ², σ², σ_ρ²) J_zᵀ, P_y· = J_c P_c·', 'state/mod.rs', '`P_yy = J_c P_cc J_cᵀ + J_z diag(σ_px², σ_px², σ_ρ²) J_zᵀ` and `P_y· = J_c P_c·`'],
+    ];
+    for (const [says, file, written] of formulas) {
+      assert(step.includes(says), `the help's step does not say "${says}": ${step.slice(0, 200)}…`);
+      assert(code[file].includes(written), `${file} no longer writes "${written}" (the help's "${says}")`);
+    }
+    const update = await src('update/mod.rs') + await src('update/gain.rs') + await src('apply.rs');
+    assert(!/joseph/i.test(update), 'the update now mentions the Joseph form: the help says it is not used');
+    // The defaults it quotes are the library's.
+    assert(step.includes(`g (${FILTER_DEFAULTS.gate_chi2.toFixed(4)} by default`) && step.includes(`p = ${RANSAC_DEFAULTS.probability}`) && RANSAC_DEFAULTS.joint_test === 0.99 && step.includes('at 99 %')
+      && step.includes(`(relative ρ₀ = ${FILTER_DEFAULTS.relative_inverse_depth})`) && step.includes(`ρ₀ ± σ_ρ (${FILTER_DEFAULTS.initial_inverse_depth} ± ${FILTER_DEFAULTS.inverse_depth_std} /m)`) && RANSAC_DEFAULTS.threshold === null && step.includes('< 2σ by default'),
+      `the step's defaults: gate ${FILTER_DEFAULTS.gate_chi2}, p ${RANSAC_DEFAULTS.probability}, joint ${RANSAC_DEFAULTS.joint_test}, relative ${FILTER_DEFAULTS.relative_inverse_depth}, ρ₀ ${FILTER_DEFAULTS.initial_inverse_depth} ± ${FILTER_DEFAULTS.inverse_depth_std}, threshold ${RANSAC_DEFAULTS.threshold}`);
+    // Every link of the help goes somewhere: a section of the page, a preset, or a file the
+    // page's server has.
+    const links = await page.evaluate(() => [...document.querySelectorAll('#help a[href]')].map((a) => ({ href: a.getAttribute('href'), help: a.dataset.help ?? null, text: a.textContent.trim() })));
+    const nowhere = [];
+    for (const l of links) {
+      if (l.help || l.href.startsWith('#')) {
+        const id = l.help ?? l.href.slice(1);
+        if (!(await page.evaluate((id) => Boolean(document.getElementById(id)), id))) nowhere.push(`${l.text} → #${id}`);
+      } else if (l.href.startsWith('?')) {
+        if (!PRESETS.some((p) => `?${p.query}` === l.href)) nowhere.push(`${l.text} → ${l.href}`);
+      } else {
+        const r = await page.request.get(new URL(l.href, `${base}/`).href);
+        if (!r.ok()) nowhere.push(`${l.text} → ${l.href} (HTTP ${r.status()})`);
+      }
+    }
+    const docs = links.filter((l) => !l.help && !l.href.startsWith('#') && !l.href.startsWith('?'));
+    assert(nowhere.length === 0 && docs.length >= 4 && links.some((l) => l.help === 'help-nees'), `links that go nowhere: ${nowhere.join('; ')} (of ${links.length}; ${docs.length} to files)`);
+    // A link to a section scrolls the help to it.
+    await page.click('#help a[data-help="help-nees"]');
+    await page.waitForTimeout(300);
+    const shown = await page.evaluate(() => {
+      const body = document.querySelector('#help .help-body').getBoundingClientRect();
+      const h = document.getElementById('help-nees').getBoundingClientRect();
+      return { top: h.top - body.top, height: body.height };
+    });
+    assert(shown.top >= -2 && shown.top < 0.5 * shown.height, `the help's link to #help-nees: the section at ${JSON.stringify(shown)}`);
+    await page.evaluate(() => { document.querySelector('#help .help-body').scrollTop = 0; });
     await page.screenshot({ path: path.join(SHOTS, 'help.png') });
     const fits = [];
     for (const width of [1366, 390]) {
@@ -108,7 +237,7 @@ suite(async ({ check, browser, base }) => {
       fits.push(`${width} px: ${Math.round(box.left)}–${Math.round(box.right)} × ${Math.round(box.top)}–${Math.round(box.bottom)}`);
     }
     await page.close();
-    return `${Object.keys(got.paragraphs).length} paragraphs (${Object.keys(got.paragraphs).join(', ')}); ${Object.keys(want).length} glossary terms with their formulas; ${got.presets} presets; ${fits.join(', ')}`;
+    return `${Object.keys(got.paragraphs).length} paragraphs (${Object.keys(got.paragraphs).join(', ')}); ${Object.keys(want).length} glossary terms with their formulas; one step of the filter with ${formulas.length} formulas as the code writes them; ${links.length} links, all somewhere (${docs.length} to docs/); ${got.presets} presets; ${fits.join(', ')}`;
   });
 
   await check('the parameter panel shows the basic parameters first (the schema\'s basic flags), the rest under a closed "Advanced" that a link changing one of them opens', async () => {

@@ -22,6 +22,7 @@ import { Series } from '../../www/model/series.js';
 import { runInput } from '../../www/model/inputs.js';
 import { defaultsFor, applyOverrides, initParams, toQuery, fromQuery, FILTER_DEFAULTS, RANSAC_DEFAULTS, GROUPS } from '../../www/model/params.js';
 import { parseCompare, formatCompare, runLabels } from '../../www/model/compare.js';
+import { PRESETS, MAX_CHANGES, presetMatch, presetOf, describeChange } from '../../www/model/presets.js';
 import { ellipseFromCovariance, projectCovariance } from '../../www/model/geometry.js';
 import {
   SHIPPED, buildExperiment, rangeValues, ExperimentResults, METRICS,
@@ -404,6 +405,32 @@ suite(async ({ check }) => {
     }
     assert(defaults.corruption.swap_max_distance === schema.corruption.find((f) => f.key === 'swap_max_distance').default, 'the swap distance\'s default');
     return details.join(', ');
+  });
+
+  await check('presets.js: a query is its preset (any order, the view and the tab aside), or a preset with changes named by the library\'s labels, or none (another source, more than MAX_CHANGES away)', () => {
+    const fast = PRESETS.find((p) => p.id === 'fast-motion');
+    const compare = PRESETS.find((p) => p.id === 'ekf-vs-oc');
+    const fig6 = PRESETS.find((p) => p.id === 'fig6');
+    const reversed = [...new URLSearchParams(fig6.query)].reverse().map(([k, v]) => `${k}=${v}`).join('&');
+    assert(presetOf(`?${reversed}&view=z&tab=live`) === fig6 && presetMatch(fig6.query).changes.length === 0, `fig6 in another order, with view and tab: ${presetOf(reversed)?.id}`);
+    for (const p of PRESETS) assert(presetOf(p.query) === p, `${p.id}'s own query is ${presetOf(p.query)?.id}`);
+    // Its advice followed: both process noises to 0.5.
+    const slow = presetMatch('source=V102&filter.linear_accel_std=0.5&filter.angular_accel_std=0.5');
+    assert(slow?.preset === fast && slow.changes.map(describeChange).join(', ') === 'σ_a = 0.5, σ_α = 0.5' && presetOf('source=V102&filter.linear_accel_std=0.5') === null, `fast motion with σ = 0.5: ${JSON.stringify(slow)}`);
+    // The compare preset without its comparison is it (two pairs shared), not fast motion (one).
+    const stopped = presetMatch('source=V102&filter.linearization=standard');
+    assert(stopped?.preset === compare && stopped.changes.length === 1 && describeChange(stopped.changes[0]) === 'without the comparison', `the compare preset stopped: ${JSON.stringify(stopped)}`);
+    // A pair of the preset's gone (back to its default), a null value, the truth switch.
+    const back = presetMatch(fig6.query.replace('&filter.linear_accel_std=6.3', ''));
+    assert(back?.preset === fig6 && describeChange(back.changes[0]) === 'σ_a back to its default', `fig6 without σ_a: ${JSON.stringify(back)}`);
+    assert(describeChange({ key: 'filter.gate_chi2', value: 'null' }) === 'χ² gate: no gate' && describeChange({ key: 'truth', value: '0' }) === 'not started from the truth'
+      && describeChange({ key: 'compare', value: 'filter.linearization:standard' }) === 'compared with linearization = standard', 'describeChange of a null, the truth, a comparison');
+    // Far: another source, or more than MAX_CHANGES pairs away.
+    const many = ['filter.pixel_std=2', 'filter.linear_accel_std=3', 'filter.angular_accel_std=3', 'filter.max_features=50', 'noise.seed=7'].slice(0, MAX_CHANGES + 1).join('&');
+    assert(presetMatch('source=corridor') === null && presetMatch(`source=room&${many}`) === null && presetMatch('source=upload&files=a.txt') === null, 'a far state matched a preset');
+    const near = presetMatch(`source=room&${many.split('&').slice(0, MAX_CHANGES).join('&')}`);
+    assert(near?.preset.id === 'sigma-1' && near.changes.length === MAX_CHANGES, `${MAX_CHANGES} changes on the room: ${JSON.stringify(near)}`);
+    return `${PRESETS.length} presets are their own queries; fast motion + σ_a = σ_α = 0.5 → "${slow.changes.map(describeChange).join(', ')}"; the compare preset stopped → "${describeChange(stopped.changes[0])}"; ${MAX_CHANGES + 1} changes on the room → none`;
   });
 
   await check('the Experiments panel\'s address (experiment-query.js): a built sweep and a shipped file round-trip; unknown values are named', () => {

@@ -12,6 +12,7 @@
 import { readFile } from 'node:fs/promises';
 import path from 'node:path';
 import { PRESETS } from '../../www/model/presets.js';
+import { wasm } from '../../www/worker/wasm-loader.js';
 import { ROOT, SHOTS, assert, problems, openPage, status, summaryOf, download, dataLines } from './lib.mjs';
 import { canvasPixels } from './layout.mjs';
 import { suite } from './suite.mjs';
@@ -95,7 +96,12 @@ suite(async ({ check, browser, base }) => {
       await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done' && d.frames === d.total; }, run, { timeout: 120000 });
       await page.waitForTimeout(300); // the last summary
       const warnings = await page.evaluate(() => [...document.querySelectorAll('#health li')].map((li) => li.textContent));
-      return { ...(await summaryOf(page)), warnings };
+      const box = await page.evaluate(() => ({
+        hidden: document.getElementById('health').hidden,
+        truth: [...document.querySelectorAll('#health .health-truth')].map((p) => ({ nees: p.dataset.nees, text: p.textContent, help: p.querySelector('a[data-help]')?.dataset.help ?? null })),
+        which: document.querySelector('#health li[data-kind=inconsistent] .health-which')?.textContent ?? null,
+      }));
+      return { ...(await summaryOf(page)), warnings, box };
     };
     const rows = {};
     for (const preset of PRESETS) {
@@ -120,6 +126,7 @@ suite(async ({ check, browser, base }) => {
     const sim3 = (r) => r['… after the best Sim(3) alignment (the shape)'].match(/· ([\d.]+ %) of/)[1];
     const scale = (r) => r['… the alignment\'s scale (truth m per estimate unit)'];
     const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
+    const row0 = (v) => v ?? '';
     const r = rows;
     const raw2 = (r) => parseFloat(r['position error RMS (raw)']).toFixed(2);
     const byKind = (r) => r['… by the gate / RANSAC / unpredictable'].split(' / ').map(Number);
@@ -168,6 +175,28 @@ suite(async ({ check, browser, base }) => {
     assert(health(r['outliers-ransac']) === 'trusted' && ransac[0] === 0 && ransac[1] > 0 && parseFloat(sim3(r['outliers-ransac'])) < 0.5, `RANSAC alone: ${health(r['outliers-ransac'])}, ${ransac}, Sim(3) ${sim3(r['outliers-ransac'])}`);
     assert(health(r['no-gate']) === 'NOT TRUSTED' && num(r['no-gate'], 'reprojection RMS') > 100, `no gate: ${health(r['no-gate'])}, RMS ${r['no-gate']['reprojection RMS']}`);
     assert(health(r['fast-motion']) === 'trusted' && health(other.slow) === 'NOT TRUSTED' && Number(other.slow['frames with no measurement (shaded)']) > 0 && Number(other.slow['frames with recoveries (ticks at the foot)']) > 0, `fast motion: ${health(r['fast-motion'])}; with σ = 0.5 ${JSON.stringify(other.slow)}`);
+    // The health box says what the truth says when the NEES is out of its band (its mean outside
+    // the library's χ²₃ band, or inside it on under half the frames), with the table's numbers,
+    // that the health is judged from the innovations alone, and a link to the help's why; not
+    // when it is inside. A run-wide NIS warning says which frames its mean is over, beside the
+    // summary's mean over all frames.
+    const [low3, high3] = wasm.chi2Band(3).map((v) => v.toFixed(2));
+    for (const [id, row] of Object.entries(r)) {
+      const mean = Number(nees(row));
+      const out = mean > Number(high3) || mean < Number(low3) || parseFloat(row['NEES inside its 95 % band']) < 50;
+      const t = row.box.truth;
+      if (!out) {
+        assert(t.length === 0 && !row['… against the truth (NEES)'], `${id}: NEES ${mean} in its band, yet the box says ${JSON.stringify(t)}`);
+        continue;
+      }
+      const says = `mean NEES ${nees(row)}, ${mean > Number(high3) ? 'above' : 'inside'} its 95 % band [${low3}, ${high3}], inside it on ${row['NEES inside its 95 % band']} of frames`;
+      assert(t.length === 1 && t[0].nees === 'over' && t[0].text.includes(says) && t[0].text.includes('judged from the innovations alone') && t[0].help === 'help-nees' && !row.box.hidden
+        && row['… against the truth (NEES)'] === `over-confident — mean NEES ${nees(row)} ${mean > Number(high3) ? `above [${low3}, ${high3}]` : `inside [${low3}, ${high3}] on only ${row['NEES inside its 95 % band']} of frames`} (above the plots)`, `${id}: NEES ${mean} out of its band: the box ${JSON.stringify(row.box)}, the row ${row['… against the truth (NEES)']}`);
+    }
+    assert(r['sigma-1'].box.hidden && r['wrong-focal'].box.truth.length === 1 && r['no-gate'].box.truth.length === 1, `the boxes: σ = 1 ${JSON.stringify(r['sigma-1'].box)}, wrong focal ${JSON.stringify(r['wrong-focal'].box)}`);
+    const nisAll = r['no-gate']['mean NIS / dof over all frames (1 if consistent)'];
+    assert(r['no-gate'].warnings.some((w) => /^the mean NIS\/dof is [\d.]+ /.test(w)) && row0(r['no-gate'].box.which).includes(`summary's mean NIS/dof, ${nisAll}, is over all frames`) && row0(r['no-gate'].box.which).includes('leaves out the start'),
+      `no gate: the NIS warning's note ${r['no-gate'].box.which} (the summary's ${nisAll})`);
     assert(problems.length === before, problems.slice(before).join('; '));
     return Object.entries(quotes).map(([id, qs]) => `${id}: ${qs.length ? qs.join(', ') : health(r[id])}`).join('; ');
   });
@@ -273,6 +302,7 @@ suite(async ({ check, browser, base }) => {
       };
     });
     const view3d = await canvasPixels(page, 'view-3d');
+    const truthNotes = await page.evaluate(() => [...document.querySelectorAll('#health .health-truth')].map((p) => ({ run: p.dataset.run, nees: p.dataset.nees, text: p.textContent })));
     await page.screenshot({ path: path.join(SHOTS, 'preset-compare.png'), fullPage: true });
     const pairs = (q) => [...new URLSearchParams(q)].map(([k, v]) => `${k}=${v}`).sort().join('&');
     assert(pairs(got.url) === pairs(preset.query), `URL ${got.url}`);
@@ -304,6 +334,9 @@ suite(async ({ check, browser, base }) => {
       `Sim(3) ATE ${ate0} % and ${ate1} %`, `mean NEES is ${nees0} (${band0} of frames inside the χ² band)`, `scale ${sc0} to ±${sd0} %`, `2σ on ${in0} of frames`,
       `mean NEES ${nees1} (${band1} inside)`, `scale ${sc1} ± ${sd1} %`, `2σ on ${in1} of frames.`,
     ];
+    // The health box: the standard EKF over-confident against the truth (its NEES the table's), the OC-EKF not named.
+    assert(truthNotes.length === 1 && truthNotes[0].run === 'standard EKF' && truthNotes[0].nees === 'over' && truthNotes[0].text.startsWith('standard EKF: against the truth, the filter is over-confident')
+      && Number(Number(truthNotes[0].text.match(/mean NEES ([\d.]+),/)?.[1]).toPrecision(3)) === Number(t.nees[0]), `the health box's truth notes ${JSON.stringify(truthNotes)} (the table's NEES ${t.nees})`);
     const missing = quoted.filter((q) => !preset.teaches.includes(q));
     assert(missing.length === 0, `the sentence does not say ${missing.join(' | ')} (the page shows ${JSON.stringify(t)})`);
     // What the sentence teaches holds: the standard EKF far above the band and its scale's 2σ

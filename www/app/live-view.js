@@ -23,6 +23,14 @@ const PLOT_INTERVAL_MS = 100;
  * where the filter lost itself or was far overconfident (the windowed innovation tests), a failure. */
 const SHADED_KINDS = new Set(['blind', 'lost', 'overconfident', 'failed']);
 
+/** A run whose NEES is inside its 95 % band on fewer than this share of frames is called out of
+ * it (a consistent filter's is inside on about 95 %), as is one whose mean NEES is outside the
+ * band itself. */
+const NEES_IN_BAND_LOW = 0.5;
+/** …and only once the run has this many frames: a mean over the first few says little (the
+ * room's mean NEES leaves its band in frames 1–11, on its way to 1.87). */
+const NEES_MIN_FRAMES = 30;
+
 /** The summary before the first frame. */
 const NO_FRAMES = {
   frames: 0, reprojectionRms: null, meanNisPerDof: null, nisInBand: null, meanNees: null, neesInBand: null, ateRaw: null,
@@ -140,7 +148,7 @@ export class LiveView {
     const at = this.at?.live === live ? this.at : null; // the timeline's frame, or the latest
     const e = at ? at.estimate : live.latest;
     const row = at ? at.row : live.lastRow;
-    const caption = cameraCaption(live, e, row, Boolean(at));
+    const caption = at?.caption ?? cameraCaption(live, e, row, Boolean(at)); // a step's stage says its own
     const image = e && this.background?.frame === e.frame ? this.background.bitmap : null;
     drawCameraView(this.elements.camera, live.input.camera, e, caption, image);
     this.elements.camera.dataset.image = image ? String(e.frame) : '';
@@ -161,6 +169,7 @@ export class LiveView {
       retired: at ? live.deleted.filter((d) => d.frame <= at.frame) : live.deleted,
       camera: live.input.camera,
       estimatePose: e ? { position: e.position, rotation: e.rotation } : null,
+      rays: e?.rays ?? [], // a step's map stage: the new features' rays
       truthPose: truthPose ? { position: truthPose.position, rotation: truthPose.rotation } : null,
       compare: c ? { path: upTo(c), pose: ce ? { position: ce.position, rotation: ce.rotation } : null, labels: live.labels } : null,
     };
@@ -179,7 +188,8 @@ export class LiveView {
       // At a timeline's frame: the summary after it; the health (computed over the whole run so
       // far) is the latest one's, and said so.
       const summary = at ? at.summary : live.summary;
-      this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null), live.health?.trusted === false);
+      const verdict = live.hasTruth ? truthVerdict(summary, neesBand(live)) : null;
+      this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null, verdict), live.health?.trusted === false);
       if (c) {
         const both = [
           { summary: at ? at.summary : live.summary, health: live.health, scale: live.scale },
@@ -187,28 +197,48 @@ export class LiveView {
         ];
         this.plots.setCompare(compareRows(both, live.hasTruth));
       }
-      this.showHealth(live.health);
+      const runs = [{ live, label: c ? live.labels[0] : null }];
+      if (c) runs.push({ live: c, label: live.labels[1] });
+      this.showHealth(live.health, live.summary, live.hasTruth ? runs.map(({ live: run, label }) => truthVerdict(run.summary, neesBand(run), label, run.health?.trusted !== false)).filter(Boolean) : []);
       this.plottedAt = performance.now();
     }
   }
 
-  /** The health's warnings above the plots (hidden when there is none): each message, its kind
-   * and frames in data attributes, a swatch of its shading for the shaded kinds. The box's
-   * data-trusted and data-warnings say what it shows. */
-  showHealth(health) {
+  /** The health's warnings above the plots (hidden when there is none and the truth has nothing
+   * to add): each message, its kind and frames in data attributes, a swatch of its shading for
+   * the shaded kinds; the run-wide mean NIS/dof's warning says which frames it is over, beside the
+   * summary's (`summary`: the latest, as the health). Then, for each run whose NEES is out of its
+   * band (`verdicts`, truthVerdict's), what the truth says that the health cannot, with a link to
+   * the help's section on why. The box's data-trusted, data-warnings and data-truth say what it
+   * shows. */
+  showHealth(health, summary = null, verdicts = []) {
     const box = this.elements.health;
     const warnings = health?.warnings ?? [];
-    const key = health ? JSON.stringify([health.trusted, warnings]) : '';
-    if (key === this.healthShown) return;
+    // The numbers that change as a run plays are set in place (a link is not replaced under the
+    // pointer); the box is made again only when what it says changes.
+    const which = warnings.some((w) => w.kind === 'inconsistent') ? inconsistentText(summary) : null;
+    const texts = verdicts.map(verdictText);
+    const key = health || verdicts.length ? JSON.stringify([health?.trusted, warnings, verdicts.map((v) => [v.kind, v.label, v.trusted])]) : '';
+    if (key === this.healthShown) {
+      const spans = box.querySelectorAll('.health-which, .health-truth-text');
+      [...(which === null ? [] : [which]), ...texts].forEach((text, i) => {
+        if (spans[i] && spans[i].textContent !== text) spans[i].textContent = text;
+      });
+      return;
+    }
     this.healthShown = key;
     box.dataset.trusted = health ? String(health.trusted) : '';
     box.dataset.warnings = String(warnings.length);
-    box.hidden = warnings.length === 0;
+    box.dataset.truth = verdicts.map((v) => v.kind).join(' ');
+    box.hidden = warnings.length === 0 && verdicts.length === 0;
     const title = document.createElement('p');
     title.className = 'health-title';
-    title.textContent = health?.trusted
-      ? 'Notes on this run (it is still trusted):'
-      : `This run is NOT TRUSTED${warnings.some((w) => SHADED_KINDS.has(w.kind)) ? ' — the frames named are shaded on the plots' : ''}:`;
+    if (!warnings.length && health?.trusted !== false) title.textContent = 'The health says "trusted": its tests need no truth. The truth says more:';
+    else {
+      title.textContent = health?.trusted
+        ? 'Notes on this run (it is still trusted):'
+        : `This run is NOT TRUSTED${warnings.some((w) => SHADED_KINDS.has(w.kind)) ? ' — the frames named are shaded on the plots' : ''}:`;
+    }
     const list = document.createElement('ul');
     for (const w of warnings) {
       const li = document.createElement('li');
@@ -221,9 +251,33 @@ export class LiveView {
         li.append(swatch);
       }
       li.append(document.createTextNode(w.message));
+      if (w.kind === 'inconsistent') {
+        const span = document.createElement('span');
+        span.className = 'health-which';
+        span.textContent = which;
+        li.append(span);
+      }
       list.append(li);
     }
-    box.replaceChildren(title, list);
+    const parts = [title, list];
+    verdicts.forEach((v, i) => {
+      const p = document.createElement('p');
+      p.className = 'health-truth';
+      p.dataset.nees = v.kind;
+      if (v.label) p.dataset.run = v.label;
+      const strong = document.createElement('strong');
+      strong.textContent = `${v.label ? `${v.label}: a` : 'A'}gainst the truth, the filter is ${v.kind === 'over' ? 'over-confident' : 'more cautious than it needs to be'}`;
+      const text = document.createElement('span');
+      text.className = 'health-truth-text';
+      text.textContent = texts[i];
+      const why = document.createElement('a');
+      why.href = '#help-nees';
+      why.dataset.help = 'help-nees';
+      why.textContent = 'Why the NEES can leave its band';
+      p.append(strong, text, why);
+      parts.push(p);
+    });
+    box.replaceChildren(...parts);
   }
 
   /** The canvases of the views, for the PNG: the camera view, then the top and side views, the
@@ -235,17 +289,21 @@ export class LiveView {
 }
 
 /** The summary box's rows: the Runner's summary `m` and `health` (or null: not sent yet) as
- * text; `atFrame`: the timeline's frame the summary is of (null: the latest). */
-function summaryRows(m, total, withTruth, health, atFrame = null) {
+ * text; `atFrame`: the timeline's frame the summary is of (null: the latest); `verdict`:
+ * truthVerdict's for `m`, said under the health when the NEES is out of its band. */
+function summaryRows(m, total, withTruth, health, atFrame = null, verdict = null) {
   const f = (v, digits) => (v === null ? '—' : v.toFixed(digits));
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
     ['health', health ? (health.trusted ? 'trusted' : 'NOT TRUSTED') : '—', health ? (health.trusted ? 'health-line trusted' : 'health-line untrusted') : 'health-line'],
+  ];
+  if (verdict) rows.push(['… against the truth (NEES)', `${verdict.kind === 'over' ? 'over-confident' : 'too cautious'} — ${verdict.short} (above the plots)`, 'nees-verdict']);
+  rows.push(
     ['frames', `${m.frames}${Number.isFinite(total) ? ` of ${total}` : ''}${atFrame === null ? '' : `, up to frame ${atFrame} (timeline; health: the latest frame's)`}`, 'summary-frames'],
     ['reprojection RMS', `${f(m.reprojectionRms, 3)} px`],
-    ['mean NIS / dof (1 if consistent)', f(m.meanNisPerDof, 3)],
+    ['mean NIS / dof over all frames (1 if consistent)', f(m.meanNisPerDof, 3)],
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],
-  ];
+  );
   if (withTruth) {
     rows.push(['position error RMS (raw)', `${f(m.ateRaw, 4)} m`, 'ate-raw']);
     const share = m.ateSim3OfPath === null ? '—' : `${(100 * m.ateSim3OfPath).toFixed(2)} %`;
@@ -265,6 +323,53 @@ function summaryRows(m, total, withTruth, health, atFrame = null) {
   return rows;
 }
 
+/**
+ * What the truth says of a run that its health cannot: with a summary `m` (the Runner's) whose
+ * mean NEES is outside the 95 % band `band` (neesBand's), or inside it on fewer than
+ * NEES_IN_BAND_LOW of the frames, after NEES_MIN_FRAMES frames:
+ * {kind: 'over' (the mean above 3) or 'under', text, short (for the summary), label, trusted (the
+ * run's health)}; else
+ * null. The numbers are the
+ * library's; the page only compares them.
+ */
+function truthVerdict(m, band, label = null, trusted = true) {
+  const mean = m?.meanNees;
+  const [low, high] = band ?? [null, null];
+  if (mean == null || low == null || high == null || m.frames < NEES_MIN_FRAMES) return null;
+  const share = m.neesInBand;
+  if (mean >= low && mean <= high && (share == null || share >= NEES_IN_BAND_LOW)) return null;
+  const kind = mean > 3 ? 'over' : 'under';
+  const where = mean > high ? 'above' : mean < low ? 'below' : 'inside';
+  const text = `mean NEES ${mean.toFixed(2)}, ${where} its 95 % band [${low.toFixed(2)}, ${high.toFixed(2)}]${share == null ? '' : `, inside it on ${Math.round(100 * share)} % of frames`}`;
+  const short = `mean NEES ${mean.toFixed(2)} ${where === 'inside' ? `inside [${low.toFixed(2)}, ${high.toFixed(2)}] on only ${Math.round(100 * share)} % of frames` : `${where} [${low.toFixed(2)}, ${high.toFixed(2)}]`}`;
+  return { kind, text, short, label, trusted };
+}
+
+/** What the health box adds to the warning of the run's mean NIS/dof: which frames it is over,
+ * and the summary's mean (`summary`, the Runner's: over all frames). */
+function inconsistentText(summary) {
+  const all = summary?.meanNisPerDof;
+  return ` (This mean leaves out the start, the frames while the filter settles: it is the report's mean_nis_settled. The summary's mean NIS/dof${all == null ? '' : `, ${all.toFixed(3)},`} is over all frames.)`;
+}
+
+/** A truthVerdict's sentence in the health box, after its bold start. */
+function verdictText(v) {
+  const health = !v.trusted
+    ? 'The health, judged from the innovations alone (it needs no truth), does not trust it either.'
+    : v.kind === 'over'
+      ? 'The health is judged from the innovations alone (it needs no truth), and they look right: they can, while the estimate drifts along what one camera cannot observe — its scale, above all — where P says it cannot.'
+      : 'The health is judged from the innovations alone (it needs no truth); against the truth, the error is smaller than P says.';
+  return ` — ${v.text}. ${health} `;
+}
+
+/** The position NEES's 95 % band of a run, [low, high]: its latest report line's with one (the
+ * Runner's neesLow and neesHigh, the χ²₃ points), or null. */
+function neesBand(run) {
+  const { neesLow, neesHigh } = run.series;
+  for (let i = neesLow.length - 1; i >= 0; i--) if (neesLow[i] != null && neesHigh[i] != null) return [neesLow[i], neesHigh[i]];
+  return null;
+}
+
 /** The side-by-side table's rows for the two runs' {summary, health, scale} (the Runner's
  * summary, health and scaleSoFar; each null until sent): [{key, label, values}]. */
 function compareRows(runs, withTruth) {
@@ -276,7 +381,7 @@ function compareRows(runs, withTruth) {
     row('health', 'health', (m, r) => (r.health ? (r.health.trusted ? 'trusted' : 'NOT TRUSTED') : '—')),
     row('frames', 'frames', (m) => String(m.frames)),
     row('reprojection', 'reprojection RMS', (m) => `${f(m.reprojectionRms, 3)} px`),
-    row('nis', 'mean NIS / dof (1 if consistent)', (m) => f(m.meanNisPerDof, 3)),
+    row('nis', 'mean NIS / dof over all frames (1 if consistent)', (m) => f(m.meanNisPerDof, 3)),
   ];
   if (withTruth) {
     rows.push(
