@@ -431,3 +431,21 @@ fn the_map_converts_features_and_keeps_every_map_point_finite() {
         }
     }
 }
+
+/// The inverse-depth paper's point (Civera, Davison & Montiel 2008): the same prior taken straight
+/// into XYZ (`initialization: xyz`) is a Gaussian the projection is far from linear over; on the
+/// corridor, whose points reach far down it, the map and the path go wrong and the filter does
+/// not know it (measured: map RMSE 13.9 m against 0.04 m, position NEES 453 against 2.5).
+#[test]
+fn xyz_initialisation_fails_where_inverse_depth_does_not() {
+    let text = example("corridor");
+    let (_, inverse) = run_scene(&text);
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    json["filter"]["initialization"] = "xyz".into();
+    let (_, xyz) = run_scene(&json.to_string());
+    let (a, b) = (&inverse.report.metrics, &xyz.report.metrics);
+    let (map_a, map_b) = (a.map_rmse_sim3.unwrap(), b.map_rmse_sim3.unwrap());
+    let (nees_a, nees_b) = (a.mean_nees.unwrap(), b.mean_nees.unwrap());
+    assert!(map_a < 0.1 && map_b > 100.0 * map_a, "map RMSE: inverse depth {map_a} m, XYZ {map_b} m");
+    assert!(nees_a < 5.0 && nees_b > 50.0 * nees_a, "mean NEES: inverse depth {nees_a}, XYZ {nees_b}");
+}

@@ -6,7 +6,9 @@
 
 use crate::geometry::Camera;
 use crate::json::{SpecError, parse_json, positive};
-pub use crate::spec::filter::{FilterConfig, FilterSpec, Linearization, RansacConfig, RansacSpec, parse_filter_spec};
+pub use crate::spec::filter::{
+    FilterConfig, FilterSpec, Initialization, Linearization, RansacConfig, RansacSpec, parse_filter_spec,
+};
 use crate::spec::{CameraSpec, DEFAULT_FPS, SceneSpec, TrackerConfig, TrackerSpec};
 use serde::Deserialize;
 

@@ -10,7 +10,7 @@
 //!   spread over a [`GRID`]×[`GRID`] division of the image first, until `target_measured` are
 //!   measured, within `max_features`.
 
-use super::config::Linearization;
+use super::config::{Initialization, Linearization};
 use super::frame::{MeasurementInfo, MeasurementStatus};
 use super::inverse_depth::{InverseDepth, initialise, linearity_index};
 use super::measurement::Parametrization;
@@ -193,6 +193,13 @@ impl Slam {
         }
         chosen.sort_by_key(|(id, _)| *id);
         self.state.add_features(&chosen, self.config.pixel_std.powi(2), &prior, frame);
+        if self.config.initialization == Initialization::Xyz {
+            // Straight into XYZ: the features just added are the last ones.
+            let n = self.state.features().len();
+            let fates: Vec<Fate> =
+                (0..n).map(|i| if i + chosen.len() >= n { Fate::Convert } else { Fate::Keep }).collect();
+            self.state.restructure(&fates);
+        }
         if let DepthPrior::Shared { variance, .. } = prior {
             self.shared_batches.push(SharedBatch { frame, spread_variance: variance });
         }

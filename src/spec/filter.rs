@@ -189,6 +189,44 @@ crate::params! {
         linearization: Linearization = Linearization::ObservabilityConstrained;
             range Range::ANY, label "linearization", unit "", basic false,
             hint "standard: the EKF, whose covariance gains false information on the scale and heading at every update; observability_constrained: the covariance is carried onto the unobservable directions at each new estimate, so no update claims to see them; first_estimates: the Jacobians at each feature's first estimate (FEJ)";
+        /// How a new feature enters the state: see [`Initialization`]. Default `inverse_depth`
+        /// (Civera, Davison & Montiel 2008); `xyz` is there to show why.
+        initialization: Initialization = Initialization::InverseDepth;
+            range Range::ANY, label "initialization", unit "", basic false,
+            hint "inverse_depth: a new feature is its ray and ρ ± σ_ρ, whose depth interval may reach infinity (Civera et al. 2008); xyz: the same prior taken straight into a Gaussian in XYZ, which cannot hold a depth that may be infinite — the paper's point";
+    }
+}
+
+/// How a new feature enters the state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Initialization {
+    /// As `(x, y, z, θ, φ, ρ)`: its anchor, its ray and the prior `ρ₀ ± σ_ρ`, converted to XYZ
+    /// once its linearity index says the depth is known well enough.
+    InverseDepth,
+    /// As `(X, Y, Z)` at once: the inverse-depth prior converted to XYZ through the conversion's
+    /// Jacobian in the frame it is made. A depth of `1/ρ₀` with σ `σ_ρ/ρ₀²` along the ray is a
+    /// Gaussian the projection is far from linear over, so far points' depths are wrong and
+    /// overconfident (the undelayed XYZ initialisation the inverse-depth paper replaced).
+    Xyz,
+}
+
+impl Initialization {
+    /// Every value, as written.
+    pub const NAMES: &'static [&'static str] = &["inverse_depth", "xyz"];
+}
+
+impl super::param::Param for Initialization {
+    type Raw = Initialization;
+    const KIND: &'static str = "choice";
+    fn build(_: &str, raw: Initialization, _: &Range) -> Result<Self, SpecError> {
+        Ok(raw)
+    }
+    fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self).expect("a unit variant serialises")
+    }
+    fn choices() -> Option<&'static [&'static str]> {
+        Some(Initialization::NAMES)
     }
 }
 
@@ -363,7 +401,7 @@ mod tests {
         let spec: FilterSpec = serde_json::from_value(spec_of_defaults(&schema)).unwrap();
         assert_eq!(spec.build(30.0).unwrap(), FilterConfig::default());
         let keys: Vec<&str> = schema.iter().map(|f| f.key).collect();
-        assert_eq!(keys.len(), 28);
+        assert_eq!(keys.len(), 29);
         assert!(keys.contains(&"gate_chi2") && keys.contains(&"ransac"));
         let basic = schema.iter().filter(|f| f.basic).count();
         assert!((8..=12).contains(&basic), "{basic} basic fields");
