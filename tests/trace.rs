@@ -154,6 +154,21 @@ fn check_step(config: &Config, estimate: &FrameEstimate, trace: &StepTrace) {
     assert_eq!((deleted.len(), initialised.len()), (estimate.deleted, estimate.initialised), "frame {frame}");
     assert_eq!(linearity.iter().filter(|l| l.converted).count(), estimate.converted);
     assert!(linearity.iter().all(|l| l.converted == (l.index < *linearity_threshold)));
+    // The estimate's inverse-depth features carry the linearity index the conversion tested.
+    for l in linearity.iter().filter(|l| !l.converted) {
+        let Some(state) = estimate.inverse_depth_states.iter().find(|d| d.id == l.feature) else {
+            assert!(deleted.contains(&l.feature), "frame {frame}: feature {} neither kept nor deleted", l.feature);
+            continue;
+        };
+        assert!(
+            state.linearity_index == l.index || (state.linearity_index - l.index).abs() <= 1e-12 * l.index,
+            "frame {frame}: feature {}: L {} in the estimate, {} tested",
+            l.feature,
+            state.linearity_index,
+            l.index
+        );
+    }
+    assert_eq!(estimate.inverse_depth_states.len(), estimate.inverse_depth_features);
     // After the last stage the filter is the report's.
     assert_eq!(last.camera.position, estimate.position);
     assert_eq!(last.map, estimate.map);
@@ -215,4 +230,35 @@ fn with_ransac_and_outliers_the_stages_show_the_hypotheses_the_low_innovation_up
         rejected += r.len();
     }
     assert!(rejected > 50, "RANSAC rejected {rejected} of the outliers in 60 frames");
+}
+
+/// The rows' position σ and scale error, against the truth computed here: `√(tr P_rr)` of the
+/// estimate and `|d̂ − d|`, the estimated and the true distance from the start.
+#[test]
+fn the_rows_position_sigma_and_scale_error_are_what_they_say() {
+    use monoslam::run::{RunOptions, Runner, Truth};
+    let (scene, config) = room(serde_json::json!({}), serde_json::json!({}));
+    let sim = simulate(&scene);
+    let truth = Truth::from_frames(&sim.truth);
+    let options = RunOptions { truth: Some(&truth), truth_points: None, init_from_truth: true };
+    let first = sim.tracks.frame_range().unwrap().0;
+    let mut runner = Runner::new(&config, options, first).unwrap();
+    let (mut start, mut checked) = (None, 0);
+    for f in sim.tracks.frames().take(120) {
+        let step = runner.step(f.frame, f.observations).unwrap();
+        let p = step.estimate.pose_covariance;
+        assert!((step.row.position_std - (p[0][0] + p[1][1] + p[2][2]).sqrt()).abs() < 1e-15);
+        let r = Vector3::from(step.estimate.position);
+        let t = truth.poses.get(&f.frame).unwrap().position;
+        let (r0, t0) = *start.get_or_insert((r, t));
+        let expected = ((r - r0).norm() - (t - t0).norm()).abs();
+        match step.row.scale_error {
+            Some(e) => {
+                assert!((e - expected).abs() < 1e-9, "frame {}: scale error {e}, expected {expected}", f.frame);
+                checked += 1;
+            }
+            None => assert_eq!(f.frame, first, "no scale error at frame {}", f.frame),
+        }
+    }
+    assert!(checked > 100);
 }

@@ -67,6 +67,22 @@ pub struct MapPoint {
     pub last_measured: u32,
 }
 
+/// An inverse-depth feature of the state after the step: its parameters, the σ of its ρ and
+/// its linearity index, as map management tests them for the conversion to XYZ.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "camelCase")]
+pub struct InverseDepthState {
+    /// Track id.
+    pub id: u32,
+    /// `(x, y, z, θ, φ, ρ)`: the anchor (m), azimuth and elevation of the ray (rad), ρ (1/m).
+    pub y: [f64; 6],
+    /// σ of ρ (1/m); with the observability-constrained filter, given the distance travelled
+    /// (the scale's share of its variance removed), as the conversion tests it.
+    pub inverse_depth_std: f64,
+    /// `L = 4 σ_d |cos α| / d` against the camera now; converted to XYZ when under the threshold.
+    pub linearity_index: f64,
+}
+
 /// The estimate after one frame.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(rename_all = "camelCase")]
@@ -123,6 +139,8 @@ pub struct FrameEstimate {
     pub measurements: Vec<MeasurementInfo>,
     /// The map after the step.
     pub map: Vec<MapPoint>,
+    /// The inverse-depth features of the map, with their linearity.
+    pub inverse_depth_states: Vec<InverseDepthState>,
 }
 
 impl FrameEstimate {
@@ -249,6 +267,7 @@ mod tests {
             reprojection_rms: None,
             measurements: Vec::new(),
             map: Vec::new(),
+            inverse_depth_states: Vec::new(),
         }
     }
 }

@@ -53,8 +53,6 @@ impl Slam {
 
     /// Deletes and converts features; returns how many of each.
     pub(super) fn delete_and_convert(&mut self, frame: u32) -> (usize, usize) {
-        let r = self.state.camera().position;
-        let scale_free = self.config.linearization == Linearization::ObservabilityConstrained;
         let travelled = self.travelled_direction();
         let mut fates = Vec::with_capacity(self.state.features().len());
         let tracing = self.tracing();
@@ -65,19 +63,7 @@ impl Slam {
             let fate = if frame - f.last_measured > self.config.max_missed || unreliable {
                 Fate::Delete
             } else if f.kind == Parametrization::InverseDepth {
-                let y = InverseDepth::from_column_slice(self.state.feature_mean(i));
-                let rho = f.offset + 5;
-                let mut rho_var = self.state.p[(rho, rho)];
-                if let (true, Some((u, d_var))) = (scale_free, travelled) {
-                    // An honest covariance holds the scale's uncertainty in every depth; along the
-                    // scale the measurements are exactly invariant, in XYZ as in inverse depth, so
-                    // the linearity that matters is the depth's given the scale: given the
-                    // distance travelled from the start, d = uᵀ(r − r⁰).
-                    let cov: f64 = (0..3).map(|j| u[j] * self.state.p[(R + j, rho)]).sum();
-                    rho_var -= cov * cov / d_var;
-                }
-                let rho_std = rho_var.max(0.0).sqrt();
-                let index = linearity_index(&y, rho_std, &r);
+                let (_, index) = self.linearity(i, travelled);
                 let converted = index < self.config.linearity_threshold;
                 if tracing {
                     linearity.push(Linearity { feature: f.id, index, converted });
@@ -105,9 +91,28 @@ impl Slam {
         (deleted, converted)
     }
 
+    /// Inverse-depth feature `i`'s σ of ρ as the conversion tests it and its linearity index
+    /// `L` against the camera now; `travelled` is [`Slam::travelled_direction`].
+    pub(super) fn linearity(&self, i: usize, travelled: Option<(nalgebra::Vector3<f64>, f64)>) -> (f64, f64) {
+        let f = self.state.features()[i];
+        let y = InverseDepth::from_column_slice(self.state.feature_mean(i));
+        let rho = f.offset + 5;
+        let mut rho_var = self.state.p[(rho, rho)];
+        if let (Linearization::ObservabilityConstrained, Some((u, d_var))) = (self.config.linearization, travelled) {
+            // An honest covariance holds the scale's uncertainty in every depth; along the
+            // scale the measurements are exactly invariant, in XYZ as in inverse depth, so
+            // the linearity that matters is the depth's given the scale: given the
+            // distance travelled from the start, d = uᵀ(r − r⁰).
+            let cov: f64 = (0..3).map(|j| u[j] * self.state.p[(R + j, rho)]).sum();
+            rho_var -= cov * cov / d_var;
+        }
+        let rho_std = rho_var.max(0.0).sqrt();
+        (rho_std, linearity_index(&y, rho_std, &self.state.camera().position))
+    }
+
     /// The direction `u` of the camera from its start and the variance of the distance along it,
     /// `uᵀ P_rr u` (`None` at the start or with no variance).
-    fn travelled_direction(&self) -> Option<(nalgebra::Vector3<f64>, f64)> {
+    pub(super) fn travelled_direction(&self) -> Option<(nalgebra::Vector3<f64>, f64)> {
         let d = self.state.camera().position - self.config.initial_position;
         let n = d.norm();
         if !(n > 0.0) {

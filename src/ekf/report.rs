@@ -1,7 +1,9 @@
 //! Step 4: the estimate after the frame ([`FrameEstimate`]) and the map in XYZ ([`MapPoint`]),
 //! built from the state by [`Slam::step`] (the types are in `frame.rs`).
 
-use super::frame::{FrameEstimate, MapChanges, MapPoint, MeasurementInfo, MeasurementStatus, scale_std};
+use super::frame::{
+    FrameEstimate, InverseDepthState, MapChanges, MapPoint, MeasurementInfo, MeasurementStatus, scale_std,
+};
 use super::measurement::{self, Parametrization};
 use super::motion::R;
 use super::slam::Slam;
@@ -99,7 +101,27 @@ impl Slam {
             reprojection_rms,
             measurements: infos,
             map: self.map(),
+            inverse_depth_states: self.inverse_depth_states(),
         }
+    }
+
+    /// Every inverse-depth feature's parameters and linearity index now.
+    pub(super) fn inverse_depth_states(&self) -> Vec<InverseDepthState> {
+        let travelled = self.travelled_direction();
+        let features = self.state.features();
+        (0..features.len())
+            .filter(|&i| features[i].kind == Parametrization::InverseDepth)
+            .map(|i| {
+                let (inverse_depth_std, linearity_index) = self.linearity(i, travelled);
+                let y = self.state.feature_mean(i);
+                InverseDepthState {
+                    id: features[i].id,
+                    y: [y[0], y[1], y[2], y[3], y[4], y[5]],
+                    inverse_depth_std,
+                    linearity_index,
+                }
+            })
+            .collect()
     }
 }
 

@@ -103,6 +103,11 @@ pub struct LiveRow {
     pub scale_low: Option<f64>,
     /// See `scale_low`.
     pub scale_high: Option<f64>,
+    /// The filter's σ of its position, `√(tr P_rr)` (m): what the NEES weighs the error by.
+    pub position_std: f64,
+    /// The error of the estimated distance from the start against the true one, `|d̂ − d|` (m):
+    /// the part of the position error a wrong scale accounts for (`None` without truth).
+    pub scale_error: Option<f64>,
 }
 
 /// The run so far in numbers (camelCase for JS), as the report defines them.
@@ -283,6 +288,11 @@ impl<'a> Runner<'a> {
             scale_std: report.scale_std,
             scale_low: band.map(|b| b.0),
             scale_high: band.map(|b| b.1),
+            position_std: (0..3).map(|i| estimate.pose_covariance[i][i]).sum::<f64>().max(0.0).sqrt(),
+            scale_error: self.start.as_ref().zip(report.scale).and_then(|(s, scale)| {
+                let travelled = (Vector3::from(report.position) - s.estimate).norm();
+                (scale > 0.0).then(|| (travelled - travelled / scale).abs())
+            }),
         };
         if let Some(t) = self.truth.as_deref().and_then(|t| t.poses.get(&frame)) {
             self.aligned.push(&Vector3::from(report.position), &t.position);

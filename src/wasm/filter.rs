@@ -102,30 +102,33 @@ impl Slam {
 
     /// The features of the state: `{id, kind, offset, firstFrame, lastMeasured}`.
     pub fn features(&self) -> Result<JsValue, JsError> {
-        #[derive(Serialize)]
-        #[serde(rename_all = "camelCase")]
-        struct F {
-            id: u32,
-            kind: ekf::Parametrization,
-            offset: usize,
-            first_frame: u32,
-            last_measured: u32,
-        }
-        let list: Vec<F> = self
-            .inner
-            .state()
-            .features()
-            .iter()
-            .map(|f| F {
-                id: f.id,
-                kind: f.kind,
-                offset: f.offset,
-                first_frame: f.first_frame,
-                last_measured: f.last_measured,
-            })
-            .collect();
-        to_js(&list)
+        to_js(&feature_list(self.inner.state()))
     }
+}
+
+/// A feature of the state as it crosses to JS.
+#[derive(Serialize)]
+#[serde(rename_all = "camelCase")]
+struct FeatureEntry {
+    id: u32,
+    kind: ekf::Parametrization,
+    offset: usize,
+    first_frame: u32,
+    last_measured: u32,
+}
+
+fn feature_list(state: &ekf::state::State) -> Vec<FeatureEntry> {
+    state
+        .features()
+        .iter()
+        .map(|f| FeatureEntry {
+            id: f.id,
+            kind: f.kind,
+            offset: f.offset,
+            first_frame: f.first_frame,
+            last_measured: f.last_measured,
+        })
+        .collect()
 }
 
 /// The engine behind the page: the filter stepped frame by frame with the truth beside it
@@ -170,6 +173,27 @@ impl RunnerJs {
         let (step, trace) =
             self.inner.step_traced(frame, set.slice(index)?).map_err(|e| JsError::new(&e.to_string()))?;
         to_js(&Traced { step, trace })
+    }
+
+    /// The state's layout after the last step: `{dim, features: [{id, kind, offset, firstFrame,
+    /// lastMeasured}]}` (the camera's 13 entries first: r, q, v, ω; then 6 per inverse-depth
+    /// feature, 3 per XYZ one, at their offsets).
+    #[wasm_bindgen(js_name = stateLayout)]
+    pub fn state_layout(&self) -> Result<JsValue, JsError> {
+        #[derive(Serialize)]
+        struct Layout {
+            dim: usize,
+            features: Vec<FeatureEntry>,
+        }
+        let state = self.inner.slam().state();
+        to_js(&Layout { dim: state.dim(), features: feature_list(state) })
+    }
+
+    /// The covariance's correlations after the last step, `|Pᵢⱼ| / √(Pᵢᵢ Pⱼⱼ)`, row-major n×n
+    /// (`State::correlations`).
+    #[wasm_bindgen(js_name = correlations)]
+    pub fn correlations(&self) -> Vec<f32> {
+        self.inner.slam().state().correlations()
     }
 
     /// The run so far in numbers (`LiveSummary`, camelCase).

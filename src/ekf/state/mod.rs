@@ -132,6 +132,21 @@ impl State {
         CameraState::from_slice(&self.x.as_slice()[..CAMERA_DIM])
     }
 
+    /// The magnitudes of the covariance's correlations, `|Pᵢⱼ| / √(Pᵢᵢ Pⱼⱼ)` (0 where a variance
+    /// is 0), row-major n×n as f32: the picture of what the filter believes goes with what.
+    pub fn correlations(&self) -> Vec<f32> {
+        let n = self.dim();
+        let std: Vec<f64> = (0..n).map(|i| self.p[(i, i)].max(0.0).sqrt()).collect();
+        let mut out = Vec::with_capacity(n * n);
+        for i in 0..n {
+            for j in 0..n {
+                let d = std[i] * std[j];
+                out.push(if d > 0.0 { (self.p[(i, j)].abs() / d).min(1.0) as f32 } else { 0.0 });
+            }
+        }
+        out
+    }
+
     /// The features, in state order.
     pub fn features(&self) -> &[Feature] {
         &self.features

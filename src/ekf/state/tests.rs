@@ -255,3 +255,21 @@ fn mirror_copies_the_upper_triangle() {
     assert_symmetric(&p);
     assert_eq!(p[(5, 3)], 305.0);
 }
+
+#[test]
+fn the_correlations_are_the_covariance_scaled_by_its_standard_deviations() {
+    let c = camera_state();
+    let mut p = MotionJacobian::zeros();
+    p[(0, 0)] = 4.0;
+    p[(1, 1)] = 9.0;
+    (p[(0, 1)], p[(1, 0)]) = (-3.0, -3.0);
+    p[(7, 7)] = 1e-6;
+    let state = State::new(&c, &p);
+    let r = state.correlations();
+    let n = state.dim();
+    assert_eq!(r.len(), n * n);
+    assert_eq!((r[0], r[n + 1], r[1], r[n]), (1.0, 1.0, 0.5, 0.5));
+    assert_eq!(r[7 * n + 7], 1.0);
+    // A variance of zero (r_z, known exactly) gives a row and a column of zeros.
+    assert!((0..n).all(|j| r[2 * n + j] == 0.0 && r[j * n + 2] == 0.0));
+}
