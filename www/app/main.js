@@ -13,7 +13,8 @@
 // - app/tabs.js and app/experiment-panel.js: the Experiments tab (its own Workers, one per core);
 // - model/bundles.js: the files that come with the page (EuRoC motions, the rendered room, the s3
 //   tracks, the sample);
-// - app/guide.js and model/presets.js: the first visit's overlay, the help, the presets.
+// - app/guide.js and model/presets.js: the first visit's overlay, the help, the presets;
+// - app/exercises.js and model/exercises.js: the exercises, goals checked from the run's numbers.
 // The state of the live run is set from a query string in one place, `applyQuery` (the URL at
 // the start, a preset's link); every change writes it back into the URL (`updateUrl`). Its
 // `compare` pair (compare.js) adds a second run over the same tracks with other filter
@@ -44,6 +45,7 @@ import { Guide, loadHelp } from './guide.js';
 import { Timeline } from './timeline.js';
 import { Stages } from './stages.js';
 import { CameraInput } from './camera.js';
+import { Exercises } from './exercises.js';
 
 main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
@@ -132,6 +134,13 @@ function startPage(search, cores) {
     onPreset: (preset) => {
       if (tabs.current !== 'live') tabs.set('live');
       applyQuery(preset.query);
+      playback.play();
+    },
+  });
+  const exercises = new Exercises({
+    onApply: (query) => {
+      if (tabs.current !== 'live') tabs.set('live');
+      applyQuery(query);
       playback.play();
     },
   });
@@ -245,6 +254,16 @@ function startPage(search, cores) {
     timeline.update(session.live, playback.playing);
     stages.update();
     tasks.refresh();
+    exercises.update(exerciseState());
+  }
+
+  /** What the exercises judge: the live run's numbers as the Runner gave them (and the second
+   * run's, when compared), its parameters and whether it has played to its end; null: no run. */
+  function exerciseState() {
+    const live = session.live;
+    if (!live?.ready) return null;
+    const compare = live.compare && session.compare ? { summary: live.compare.summary, health: live.compare.health, overrides: session.compare } : null;
+    return { runId: live.id, source: session.sourceKey, params: session.params, summary: live.summary, health: live.health, done: live.done, frames: live.index, total: live.total, compare };
   }
 
   /** Draws the live run (when it is shown), then the status. */
@@ -377,6 +396,7 @@ function startPage(search, cores) {
   timeline.wire();
   stages.wire();
   guide.wire();
+  exercises.wire();
   uploads.guide();
   applyQuery(search, { initial: true });
   // A first visit's overlay: the run waits at frame 0 behind it, and plays once it is closed.
