@@ -371,26 +371,50 @@ function neesBand(run) {
 }
 
 /** The side-by-side table's rows for the two runs' {summary, health, scale} (the Runner's
- * summary, health and scaleSoFar; each null until sent): [{key, label, values}]. */
+ * summary, health and scaleSoFar; each null until sent): [{key, label, values, difference}].
+ * `difference` is the second run's number against the first's, from the same numbers (the page
+ * computes no metric): `+0.012 px`, `−3` (second − first of the numbers as shown; of the shown
+ * percentages, in points: `+94 pp`), or `×185` (second ÷ first, for the NIS, the NEES and the
+ * errors, which span orders of magnitude); '—' when either is missing. */
 function compareRows(runs, withTruth) {
   const f = (v, digits) => (v === null || v === undefined ? '—' : v.toFixed(digits));
   const sig = (v) => (v === null || v === undefined ? '—' : String(Number(v.toPrecision(3))));
   const pct = (v) => (v === null || v === undefined ? '—' : `${Math.round(100 * v)} %`);
-  const row = (key, label, value) => ({ key, label, values: runs.map((r) => value(r.summary ?? NO_FRAMES, r)) });
+  const missing = (a, b) => a === null || a === undefined || b === null || b === undefined;
+  // second − first of the numbers as shown (rounded to `digits`), signed: "+0.012 px", "−3", "0".
+  const delta = (digits, unit = '') => (a, b) => {
+    if (missing(a, b)) return '—';
+    const d = Number((Number(b.toFixed(digits)) - Number(a.toFixed(digits))).toFixed(digits));
+    return `${d > 0 ? '+' : d < 0 ? '−' : ''}${Math.abs(d).toLocaleString('en-US', { minimumFractionDigits: digits, maximumFractionDigits: digits })}${unit}`;
+  };
+  // second ÷ first, to 3 significant digits: "×185".
+  const ratio = (a, b) => (missing(a, b) || a === 0 ? '—' : `×${sig(b / a)}`);
+  // Of shares shown as whole percentages: the shown numbers' difference, in points.
+  const points = (a, b) => (missing(a, b) ? '—' : delta(0, ' pp')(Math.round(100 * a), Math.round(100 * b)));
+  const row = (key, label, value, number = null, diff = null) => {
+    const m = runs.map((r) => r.summary ?? NO_FRAMES);
+    const values = runs.map((r, i) => value(m[i], r));
+    const difference = number ? diff(number(m[0], runs[0]), number(m[1], runs[1])) : values[0] === values[1] ? 'same' : 'differs';
+    return { key, label, values, difference };
+  };
+  const count = (v) => v.toLocaleString('en-US');
   const rows = [
     row('health', 'health', (m, r) => (r.health ? (r.health.trusted ? 'trusted' : 'NOT TRUSTED') : '—')),
-    row('frames', 'frames', (m) => String(m.frames)),
-    row('reprojection', 'reprojection RMS', (m) => `${f(m.reprojectionRms, 3)} px`),
-    row('nis', 'mean NIS / dof over all frames (1 if consistent)', (m) => f(m.meanNisPerDof, 3)),
+    row('frames', 'frames', (m) => String(m.frames), (m) => m.frames, delta(0)),
+    row('reprojection', 'reprojection RMS', (m) => `${f(m.reprojectionRms, 3)} px`, (m) => m.reprojectionRms, delta(3, ' px')),
+    row('nis', 'mean NIS / dof over all frames (1 if consistent)', (m) => f(m.meanNisPerDof, 3), (m) => m.meanNisPerDof, ratio),
+    row('rejected', 'rejected observations', (m) => count(m.rejected), (m) => m.rejected, delta(0)),
+    row('rejected-by', '… by the gate / RANSAC / unpredictable', (m) => `${count(m.rejectedByGate)} / ${count(m.rejectedByRansac)} / ${count(m.unpredictable)}`,
+      (m) => [m.rejectedByGate, m.rejectedByRansac, m.unpredictable], (a, b) => a.map((v, i) => delta(0)(v, b[i])).join(' / ')),
   ];
   if (withTruth) {
     rows.push(
-      row('nees', 'mean NEES (3 if consistent)', (m) => sig(m.meanNees)),
-      row('nees-band', 'NEES inside its 95 % band', (m) => pct(m.neesInBand)),
-      row('scale', 'scale at the latest frame ± the filter\'s σ', (m, r) => (r.scale?.scale == null ? '—' : `${r.scale.scale.toFixed(3)} ± ${(100 * r.scale.scaleStd).toPrecision(2)} %`)),
-      row('scale-2sigma', 'frames with the truth inside its scale 2σ', (m, r) => pct(r.scale?.in2sigma)),
-      row('ate-sim3', 'Sim(3) ATE (the shape), of the path', (m) => (m.ateSim3OfPath === null ? '—' : `${(100 * m.ateSim3OfPath).toFixed(2)} %`)),
-      row('ate-raw', 'position error RMS (raw)', (m) => `${f(m.ateRaw, 3)} m`),
+      row('nees', 'mean NEES (3 if consistent)', (m) => sig(m.meanNees), (m) => m.meanNees, ratio),
+      row('nees-band', 'NEES inside its 95 % band', (m) => pct(m.neesInBand), (m) => m.neesInBand, points),
+      row('scale', 'scale at the latest frame ± the filter\'s σ', (m, r) => (r.scale?.scale == null ? '—' : `${r.scale.scale.toFixed(3)} ± ${(100 * r.scale.scaleStd).toPrecision(2)} %`), (m, r) => r.scale?.scale, delta(3)),
+      row('scale-2sigma', 'frames with the truth inside its scale 2σ', (m, r) => pct(r.scale?.in2sigma), (m, r) => r.scale?.in2sigma, points),
+      row('ate-sim3', 'Sim(3) ATE (the shape), of the path', (m) => (m.ateSim3OfPath === null ? '—' : `${(100 * m.ateSim3OfPath).toFixed(2)} %`), (m) => m.ateSim3OfPath, ratio),
+      row('ate-raw', 'position error RMS (raw)', (m) => `${f(m.ateRaw, 3)} m`, (m) => m.ateRaw, ratio),
     );
   }
   return rows;

@@ -18,7 +18,8 @@
 // The state of the live run is set from a query string in one place, `applyQuery` (the URL at
 // the start, a preset's link); every change writes it back into the URL (`updateUrl`). Its
 // `compare` pair (compare.js) adds a second run over the same tracks with other filter
-// parameters, played with the first; the bar above the views names both and stops it.
+// parameters, played with the first; the bar above the views names both and stops it, and
+// "Compare with…" in the panel (app/compare-control.js) starts one.
 // Tracks, simulation and filter live in Workers, never on this thread; the numbers the page
 // shows (rows, summary, files) are the wasm Runner's. While the Experiments tab is shown the live
 // run is neither stepped nor drawn; it goes on where it was when its tab comes back.
@@ -34,6 +35,7 @@ import { $, hide, hideErrors, showRunError, showParamError, showNotice } from '.
 import { Tasks } from './tasks.js';
 import { Workers } from './workers.js';
 import { Session, exampleSource } from './session.js';
+import { CompareControl } from './compare-control.js';
 import { Playback } from './playback.js';
 import { LiveView } from './live-view.js';
 import { StatusLine } from './status.js';
@@ -81,6 +83,7 @@ function startPage(search, cores) {
       updateStatus();
       uploads.updateSuggest();
       showCompare();
+      compareControl.update(session.params, session.compare, session.comparable);
     },
     onStarted: (live) => {
       view.resetRun();
@@ -116,6 +119,7 @@ function startPage(search, cores) {
     budget: $('budget'),
   });
   const downloads = new Downloads({ session, tasks, view, onCancel: resetWorker });
+  const compareControl = new CompareControl({ onCompare: (overrides) => session.setCompare(overrides) });
   const timeline = new Timeline({
     view,
     run: () => session.live,
@@ -395,6 +399,7 @@ function startPage(search, cores) {
   downloads.wire();
   timeline.wire();
   stages.wire();
+  compareControl.wire();
   guide.wire();
   exercises.wire();
   uploads.guide();

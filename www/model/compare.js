@@ -13,7 +13,10 @@ const COMPARABLE = new Set(['filter', 'ransac']);
 export const RUN_COLOURS = ['#1f5fd6', '#e07b00'];
 
 /** The names of a choice's values, for the panel's selects and the runs' labels. */
-export const CHOICE_LABELS = { observability_constrained: 'OC-EKF', standard: 'standard EKF' };
+export const CHOICE_LABELS = { observability_constrained: 'OC-EKF', standard: 'standard EKF', inverse_depth: 'inverse depth', xyz: 'XYZ' };
+
+/** The names of a switch's two values, for the runs' labels: RANSAC's on/off. */
+const SWITCH_LABELS = { 'ransac.enabled': ['no RANSAC', '1-point RANSAC'] };
 
 /** Reads a `compare` value: {overrides: [{group, key, value}], errors}. Empty or absent: none. */
 export function parseCompare(text) {
@@ -46,15 +49,21 @@ export function formatCompare(overrides) {
   return overrides.map(({ group, key, value }) => `${group}.${key}:${formatValue(value)}`).join(';');
 }
 
-/** A parameter's value as a run's label: a choice's name (CHOICE_LABELS), else `key value`. */
-function valueLabel(key, value) {
-  return CHOICE_LABELS[value] ?? `${key} ${formatValue(value)}`;
+/** A parameter's value as a run's label: a choice's name (CHOICE_LABELS), a switch's
+ * (SWITCH_LABELS), else `name value`, the name the library's label when it is a symbol (one
+ * word, its parenthesis left out: `σ_a 0.3`), else the key (`pixel_std 2`). */
+function valueLabel(group, key, value) {
+  const onOff = SWITCH_LABELS[`${group}.${key}`];
+  if (onOff && typeof value === 'boolean') return onOff[Number(value)];
+  if (CHOICE_LABELS[value]) return CHOICE_LABELS[value];
+  const label = GROUPS.find((g) => g.group === group)?.fields.find((f) => f.key === key)?.label.replace(/ \(.*\)$/, '');
+  return `${label && !label.includes(' ') ? label : key} ${formatValue(value)}`;
 }
 
 /** The labels of the two runs: the first by its values of the compared parameters (`params`),
  * the second by `overrides`' (["standard EKF", "OC-EKF"]). */
 export function runLabels(params, overrides) {
-  const first = overrides.map(({ group, key }) => valueLabel(key, params[group]?.[key])).join(', ');
-  const second = overrides.map(({ key, value }) => valueLabel(key, value)).join(', ');
+  const first = overrides.map(({ group, key }) => valueLabel(group, key, params[group]?.[key])).join(', ');
+  const second = overrides.map(({ group, key, value }) => valueLabel(group, key, value)).join(', ');
   return [first, first === second ? `${second} (again)` : second];
 }

@@ -139,6 +139,9 @@ export class MapView {
     if (this.canvas.dataset.truthPath !== truthShown) this.canvas.dataset.truthPath = truthShown;
     if (data.compare) drawPath(view, data.compare.path, COLORS.comparePath, 1.6);
     drawPath(view, data.estimatePath, COLORS.estimatePath, 1.6);
+    // The poses of the paths drawn, the estimate's and the second run's when comparing ("300,300"), as the 3-D view says them.
+    const paths = [data.estimatePath?.length ?? 0, ...(data.compare ? [data.compare.path?.length ?? 0] : [])].join(',');
+    if (this.canvas.dataset.paths !== paths) this.canvas.dataset.paths = paths;
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
     for (const r of data.rays ?? []) drawRay(view, r);
     if (data.compare?.pose) drawCamera(view, data.compare.pose, data.camera, COLORS.comparePath, this.cameraSize());

@@ -31,8 +31,9 @@ const TRUTH_STROKE = OKABE_ITO.black;
  * filled. Comparing two runs, a series marked `perRun` is drawn once per run in the run's colour
  * (labelled by the run, or `runLabel(run)`), its bands (`bandFill`) per run too; the others once,
  * from the first run (`firstRun`: named so in the legend, as the NIS band, whose dof is the first
- * run's); `compare: 'first'` plots only the first run (the caption says so). `legend: false`: not
- * in the legend (a band's edges). */
+ * run's); `compare: 'first'` plots only the first run (the caption says so); `compareSeries`,
+ * when comparing, replaces `series` (fewer lines, per run). `legend: false`: not in the legend
+ * (a band's edges). */
 const PLOTS = [
   {
     id: 'plot-error', title: 'Position error (m)', truthOnly: true,
@@ -78,7 +79,7 @@ const PLOTS = [
     yRange: (min, max) => [Math.max(0, Math.min(min ?? 1, 0.8)), Math.min(Math.max(max ?? 1, 1.2), 2)],
   },
   {
-    id: 'plot-features', title: 'Features', compare: 'first',
+    id: 'plot-features', title: 'Features',
     hint: 'in the state (of which in inverse depth), measured in the update, rejected (by the gate, RANSAC or unpredictable), of which by RANSAC',
     // The counts often coincide (every feature in inverse depth, every one measured; none
     // rejected): the lines are drawn widest first, each on the one under it, so that a line on
@@ -89,6 +90,11 @@ const PLOTS = [
       { key: 'measured', label: 'measured', stroke: OKABE_ITO.green, width: 1.5 },
       { key: 'rejected', label: 'rejected', stroke: OKABE_ITO.vermillion, width: 4 },
       { key: 'rejectedByRansac', label: 'by RANSAC', stroke: OKABE_ITO.purple, width: 1.5, dash: [4, 3] },
+    ],
+    // Comparing: the features in the state (solid) and the rejected ones (dashed), per run in its colour.
+    compareSeries: [
+      { key: 'featuresInState', label: 'in state', width: 2, perRun: true },
+      { key: 'rejected', label: 'rejected', width: 1.5, dash: [4, 3], perRun: true },
     ],
   },
 ];
@@ -211,13 +217,20 @@ export class Plots {
       th.append(swatch, document.createTextNode(label));
       head.append(th);
     });
+    const diff = document.createElement('th');
+    diff.scope = 'col';
+    diff.className = 'difference';
+    diff.textContent = 'difference';
+    diff.title = `${labels[1]} against ${labels[0]}: + or − the second's number minus the first's (pp: percentage points), × the second's over the first's`;
+    head.append(diff);
     this.compareBody = table.createTBody();
     box.append(caption, table);
     this.compareBox = box;
     return box;
   }
 
-  /** The side-by-side table's rows: [{key, label, values: [text, text]}]. */
+  /** The side-by-side table's rows: [{key, label, values: [text, text], difference: text}] (the
+   * last column, td.difference). */
   setCompare(rows) {
     if (!this.compareBody) return;
     const body = this.compareBody;
@@ -228,7 +241,9 @@ export class Plots {
         tr.dataset.key = r.key;
         const th = document.createElement('th');
         th.scope = 'row';
-        tr.append(th, document.createElement('td'), document.createElement('td'));
+        const diff = document.createElement('td');
+        diff.className = 'difference';
+        tr.append(th, document.createElement('td'), document.createElement('td'), diff);
       }
     }
     rows.forEach((r, i) => {
@@ -236,7 +251,7 @@ export class Plots {
       if (tr.dataset.key !== r.key) tr.dataset.key = r.key;
       const cells = tr.children;
       if (cells[0].textContent !== r.label) cells[0].textContent = r.label;
-      r.values.forEach((v, k) => {
+      [...r.values, r.difference ?? ''].forEach((v, k) => {
         if (cells[k + 1].textContent !== v) cells[k + 1].textContent = v;
       });
     });
@@ -282,7 +297,7 @@ export class Plots {
       if (def.hint) box.append(whatIsThis(def.hint));
       return { def, box, uplot: null, entries: [] };
     }
-    const entries = this.entries(def, labels);
+    const entries = this.entries(labels && def.compareSeries ? { ...def, series: def.compareSeries } : def, labels);
     // The bands: [high, low] by key, per run (index in uPlot's series, x being 0).
     const bands = [];
     if (def.band) {
