@@ -427,7 +427,7 @@ suite(async ({ check }) => {
       && describeChange({ key: 'compare', value: 'filter.linearization:standard' }) === 'compared with linearization = standard', 'describeChange of a null, the truth, a comparison');
     // Far: another source, or more than MAX_CHANGES pairs away.
     const many = ['filter.pixel_std=2', 'filter.linear_accel_std=3', 'filter.angular_accel_std=3', 'filter.max_features=50', 'noise.seed=7'].slice(0, MAX_CHANGES + 1).join('&');
-    assert(presetMatch('source=corridor') === null && presetMatch(`source=room&${many}`) === null && presetMatch('source=upload&files=a.txt') === null, 'a far state matched a preset');
+    assert(presetMatch('source=MH01') === null && presetMatch(`source=room&${many}`) === null && presetMatch('source=upload&files=a.txt') === null, 'a far state matched a preset');
     const near = presetMatch(`source=room&${many.split('&').slice(0, MAX_CHANGES).join('&')}`);
     assert(near?.preset.id === 'sigma-1' && near.changes.length === MAX_CHANGES, `${MAX_CHANGES} changes on the room: ${JSON.stringify(near)}`);
     return `${PRESETS.length} presets are their own queries; fast motion + σ_a = σ_α = 0.5 → "${slow.changes.map(describeChange).join(', ')}"; the compare preset stopped → "${describeChange(stopped.changes[0])}"; ${MAX_CHANGES + 1} changes on the room → none`;

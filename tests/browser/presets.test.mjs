@@ -47,6 +47,9 @@ function straightness(points) {
   return { rms: Math.sqrt(sum / n), max, extent: hi - lo };
 }
 
+/** The presets that compare two runs (a `compare` pair). */
+const COMPARED = PRESETS.filter((p) => new URLSearchParams(p.query).has('compare'));
+
 suite(async ({ check, browser, base }) => {
   await check('each preset runs from one click (a link: the page\'s URL becomes its query), plays frames, with no console error', async () => {
     const before = problems.length;
@@ -105,7 +108,7 @@ suite(async ({ check, browser, base }) => {
     };
     const rows = {};
     for (const preset of PRESETS) {
-      if (['s3', 'ekf-vs-oc'].includes(preset.id)) continue; // their own checks, below
+      if (preset.id === 's3' || COMPARED.includes(preset)) continue; // their own checks, below
       rows[preset.id] = await toEnd(() => page.click(`#preset-list a[data-preset="${preset.id}"]`));
     }
     // The runs the sentences compare with: the sample tracks with their own focal length, and
@@ -154,7 +157,7 @@ suite(async ({ check, browser, base }) => {
       const teaches = PRESETS.find((p) => p.id === id).teaches;
       for (const q of qs) if (!teaches.includes(q)) missing.push(`${id}: "${q}"`);
     }
-    assert(Object.keys(quotes).length === PRESETS.length - 2, `quotes for ${Object.keys(quotes)}`);
+    assert(Object.keys(quotes).length === PRESETS.length - 1 - COMPARED.length, `quotes for ${Object.keys(quotes)}`);
     assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(rows)}; ${JSON.stringify(other)})`);
     // The lessons: noise-free under a third of the 3 of a consistent filter (P too cautious),
     // σ = 1 inside the band and above the noise-free run's; the wrong focal length in the
@@ -296,7 +299,7 @@ suite(async ({ check, browser, base }) => {
         url: location.search, bar: document.getElementById('compare-bar').hidden ? null : document.getElementById('compare-bar').dataset.labels,
         nees: plot('plot-nees'), scale: plot('plot-scale'), error: plot('plot-error'),
         paths: document.getElementById('view-3d').dataset.paths, legend3d: document.getElementById('view-3d-legend').dataset.labels,
-        table: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, [...tr.querySelectorAll('td')].map((td) => td.textContent)])),
+        table: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, [...tr.querySelectorAll('td:not(.difference)')].map((td) => td.textContent)])),
         heads: [...document.querySelectorAll('#compare-summary thead th[data-run]')].map((th) => th.textContent),
         frames: document.getElementById('status').dataset.frames,
       };
@@ -367,5 +370,102 @@ suite(async ({ check, browser, base }) => {
     assert(Number(first['mean NEES (3 if consistent)']).toPrecision(3) === Number(nees0).toPrecision(3), `after Stop comparing the run's NEES is ${first['mean NEES (3 if consistent)']}, the standard EKF's in the comparison ${nees0}`);
     assert(problems.length === before, problems.slice(before).join('; '));
     return `600 + 600 frames in ${seconds.toFixed(1)} s at max speed; mean NEES ${nees0} vs ${nees1} (inside the band ${band0} vs ${band1}), scale ${t.scale.join(' vs ')}, truth in its 2σ ${in0} vs ${in1}, Sim(3) ${ate0} % vs ${ate1} %; the OC-EKF alone gives ${one['mean NEES (3 if consistent)']}; 3-D paths ${got.paths}`;
+  });
+  await check('the compare presets (inverse depth vs XYZ, RANSAC on/off with outliers, Q too small, Q too large): each plays both runs to the end, names them, its sentence quotes the side-by-side table, what it teaches holds, and the difference column is the second run\'s number against the first\'s', async () => {
+    const before = problems.length;
+    const ids = ['inverse-depth-vs-xyz', 'ransac-vs-none', 'q-small', 'q-large'];
+    assert(ids.every((id) => COMPARED.some((p) => p.id === id)), `the compare presets: ${COMPARED.map((p) => p.id)}`);
+    const page = await openPage(browser, `${base}/`);
+    await page.selectOption('#speed', 'max');
+    const got = {};
+    for (const id of ids) {
+      const run = (await status(page)).run;
+      await page.click(`#preset-list a[data-preset="${id}"]`);
+      await page.waitForFunction((r) => { const d = document.getElementById('status').dataset; return d.run !== r && d.state === 'done' && d.frames === d.total && document.querySelector('#compare-summary tr[data-key=frames]'); }, run, { timeout: 120000 });
+      await page.waitForTimeout(300); // the last summary
+      got[id] = await page.evaluate(() => ({
+        heads: [...document.querySelectorAll('#compare-summary thead th')].map((th) => th.textContent),
+        bar: document.getElementById('compare-bar').dataset.labels,
+        table: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, [...tr.querySelectorAll('td:not(.difference)')].map((td) => td.textContent)])),
+        diff: Object.fromEntries([...document.querySelectorAll('#compare-summary tbody tr')].map((tr) => [tr.dataset.key, tr.querySelector('td.difference')?.textContent ?? null])),
+        total: document.getElementById('status').dataset.total,
+      }));
+    }
+    await page.close();
+    const labels = {
+      'inverse-depth-vs-xyz': 'inverse depth|XYZ', 'ransac-vs-none': 'no RANSAC|1-point RANSAC',
+      'q-small': 'σ_a 0.3, σ_α 0.1|σ_a 0.01, σ_α 0.01', 'q-large': 'σ_a 0.3, σ_α 0.1|σ_a 8, σ_α 8',
+    };
+    for (const id of ids) {
+      const g = got[id];
+      assert(g.bar === labels[id] && g.heads.join('|') === `|${labels[id]}|difference`, `${id}: the bar ${g.bar}, the table's heads ${g.heads}`);
+      assert(g.table.frames.join() === `${g.total},${g.total}`, `${id}: frames ${g.table.frames} of ${g.total}`);
+    }
+    // The difference column, from the two columns' numbers: second − first of the shown numbers,
+    // exactly (signed, U+2212 for minus; percentages in points), or second ÷ first (×) within
+    // the rounding of the shown numbers (the column divides the Runner's unrounded ones).
+    const signed = (t) => Number(t.replace('−', '-').replace(/^\+/, '').replace(/,/g, '').replace(/ (px|pp)$/, ''));
+    const lead = (t) => Number(t.replace(/,/g, '').match(/^-?[\d.]+(e[-+]?\d+)?/)[0]);
+    const diffErrors = [];
+    for (const id of ids) {
+      const { table: t, diff: d } = got[id];
+      const expectDelta = (key, a, b, digits) => { if (Math.abs(signed(d[key]) - (b - a)) > 1e-9 * Math.max(1, Math.abs(b - a))) diffErrors.push(`${id} ${key}: ${d[key]} for ${t[key]}`); };
+      const expectRatio = (key) => {
+        const [a, b] = t[key].map(lead);
+        const r = Number(d[key].replace('×', ''));
+        // Each shown number rounded to its last digit: the ratio of the shown ones within that.
+        const digits = (v) => (v.split(/[^\d.]/)[0].split('.')[1] ?? '').length;
+        const [ea, eb] = t[key].map((v) => 0.5 * 10 ** -digits(v.replace(/,/g, '')));
+        const lo = (b - eb) / (a + ea);
+        const hi = (b + eb) / (a - ea);
+        if (!(d[key].startsWith('×') && r >= lo * 0.995 && r <= hi * 1.005)) diffErrors.push(`${id} ${key}: ${d[key]} for ${t[key]} (${lo}–${hi})`);
+      };
+      if (d.health !== (t.health[0] === t.health[1] ? 'same' : 'differs')) diffErrors.push(`${id} health: ${d.health} for ${t.health}`);
+      expectDelta('frames', ...t.frames.map(Number), 0);
+      expectDelta('reprojection', ...t.reprojection.map(lead), 3);
+      expectDelta('rejected', ...t.rejected.map(lead), 0);
+      const [gate, ransac] = t['rejected-by'].map((v) => v.split(' / ').map((x) => Number(x.replace(/,/g, ''))));
+      if (d['rejected-by'] !== gate.map((v, i) => { const x = ransac[i] - v; return `${x > 0 ? '+' : x < 0 ? '−' : ''}${Math.abs(x).toLocaleString('en-US')}`; }).join(' / ')) diffErrors.push(`${id} rejected-by: ${d['rejected-by']} for ${t['rejected-by']}`);
+      for (const key of ['nees-band', 'scale-2sigma']) expectDelta(key, ...t[key].map(lead), 0);
+      expectDelta('scale', ...t.scale.map(lead), 3);
+      for (const key of ['nis', 'nees', 'ate-sim3', 'ate-raw']) expectRatio(key);
+    }
+    assert(diffErrors.length === 0, `the difference column: ${diffErrors.join(' | ')}`);
+    // The sentences quote the table.
+    const T = (id) => got[id].table;
+    const D = (id) => got[id].diff;
+    const [x0, x1] = ['inverse-depth-vs-xyz'].map(T)[0].nees;
+    const thousands = (v) => Math.round(Number(v)).toLocaleString('en-US');
+    const ate = (id, i) => T(id)['ate-sim3'][i];
+    const byKind = (id, i) => T(id)['rejected-by'][i].split(' / ');
+    const quotes = {
+      'inverse-depth-vs-xyz': [`(${byKind('inverse-depth-vs-xyz', 1)[2]} observations unpredictable)`, `Sim(3) ATE ${ate('inverse-depth-vs-xyz', 1)} against ${ate('inverse-depth-vs-xyz', 0)}, ${D('inverse-depth-vs-xyz')['ate-sim3']};`,
+        `scale ${T('inverse-depth-vs-xyz').scale[1].split(' ±')[0]} against ${T('inverse-depth-vs-xyz').scale[0].split(' ±')[0]})`, `mean NEES ${x1} against ${x0} (${T('inverse-depth-vs-xyz')['nees-band'][1]} of frames inside the band against ${T('inverse-depth-vs-xyz')['nees-band'][0]})`,
+        `reprojection RMS ${T('inverse-depth-vs-xyz').reprojection[1]} against ${T('inverse-depth-vs-xyz').reprojection[0]}, ${T('inverse-depth-vs-xyz').health[1]})`],
+      'ransac-vs-none': [`reprojection RMS ${T('ransac-vs-none').reprojection[0]}, mean NEES ${T('ransac-vs-none').nees[0]}, ${T('ransac-vs-none').health[0]})`, `RANSAC rejects ${byKind('ransac-vs-none', 1)[1]} observations`,
+        `reprojection RMS ${T('ransac-vs-none').reprojection[1]}, mean NEES ${T('ransac-vs-none').nees[1]}, Sim(3) ATE ${ate('ransac-vs-none', 1)})`],
+      'q-small': [`rejects ${byKind('q-small', 1)[0]} observations at the gate`, `${Number(D('q-small')['ate-sim3'].replace('×', ''))} times worse (Sim(3) ATE ${ate('q-small', 1)} against ${ate('q-small', 0)})`,
+        `mean NEES ${thousands(T('q-small').nees[1])} against ${T('q-small').nees[0]}`, `2σ on ${T('q-small')['scale-2sigma'][1]} of frames`,
+        `NIS/dof ${T('q-small').nis[1]} against ${T('q-small').nis[0]}, reprojection RMS ${T('q-small').reprojection[1]} against ${T('q-small').reprojection[0]}, ${T('q-small').health[1]})`],
+      'q-large': [`reprojection RMS ${T('q-large').reprojection[1]} against ${T('q-large').reprojection[0]}`, `mean NEES ${T('q-large').nees[1]}, the truth inside its scale's 2σ on ${T('q-large')['scale-2sigma'][1]} of frames`,
+        `the scale ${T('q-large').scale[1]} against ${T('q-large').scale[0]}`, `the raw position error ${T('q-large')['ate-raw'][1]} against ${T('q-large')['ate-raw'][0]}`, `Sim(3) ATE ${ate('q-large', 1)} against ${ate('q-large', 0)}.`],
+    };
+    const missing = [];
+    for (const [id, qs] of Object.entries(quotes)) for (const q of qs) if (!PRESETS.find((p) => p.id === id).teaches.includes(q)) missing.push(`${id}: "${q}"`);
+    assert(missing.length === 0, `the sentences do not say ${missing.join(' | ')} (the page shows ${JSON.stringify(got)})`);
+    // What they teach holds. XYZ: far worse and over-confident, inverse depth consistent.
+    const n = (id, key, i) => lead(T(id)[key][i]);
+    assert(n('inverse-depth-vs-xyz', 'nees', 0) < 9.35 && n('inverse-depth-vs-xyz', 'nees', 1) > 100 && n('inverse-depth-vs-xyz', 'ate-sim3', 1) > 10 * n('inverse-depth-vs-xyz', 'ate-sim3', 0)
+      && T('inverse-depth-vs-xyz').health.join() === 'trusted,NOT TRUSTED' && Number(byKind('inverse-depth-vs-xyz', 1)[2]) > 0, `inverse depth vs XYZ: ${JSON.stringify(T('inverse-depth-vs-xyz'))}`);
+    // RANSAC: without it (and no gate) lost; with it every rejection its own and the run consistent.
+    assert(T('ransac-vs-none').health.join() === 'NOT TRUSTED,trusted' && n('ransac-vs-none', 'reprojection', 0) > 100 && n('ransac-vs-none', 'reprojection', 1) < 1.5
+      && Number(byKind('ransac-vs-none', 1)[1].replace(/,/g, '')) === n('ransac-vs-none', 'rejected', 1) && n('ransac-vs-none', 'nees', 1) < 9.35, `RANSAC on/off: ${JSON.stringify(T('ransac-vs-none'))}`);
+    // Q too small: over-confident and not trusted; too large: honest but the scale's σ and the raw error far larger.
+    assert(T('q-small').health.join() === 'trusted,NOT TRUSTED' && n('q-small', 'nees', 1) > 1000 && n('q-small', 'nees', 0) < 9.35, `Q too small: ${JSON.stringify(T('q-small'))}`);
+    const sigma = (i) => Number(T('q-large').scale[i].match(/± ([\d.e+]+) %/)[1]);
+    assert(T('q-large').health.join() === 'trusted,trusted' && n('q-large', 'nees', 1) < 9.35 && sigma(1) > 5 * sigma(0) && n('q-large', 'ate-raw', 1) > 3 * n('q-large', 'ate-raw', 0)
+      && T('q-large')['scale-2sigma'][1] === '100 %', `Q too large: ${JSON.stringify(T('q-large'))}`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return ids.map((id) => `${id}: NEES ${T(id).nees.join(' vs ')} (${D(id).nees}), Sim(3) ${T(id)['ate-sim3'].join(' vs ')} (${D(id)['ate-sim3']}), ${T(id).health.join(' / ')}`).join('; ');
   });
 });

@@ -52,6 +52,26 @@ export const PRESETS = [
     teaches: 'The fast flight filtered twice on the same tracks, the standard EKF (blue) beside the observability-constrained EKF (orange): both paths have the same good shape (Sim(3) ATE 0.09 % and 0.05 %), but the standard EKF, linearised at its latest estimate, gains information along the scale and rotation one camera cannot observe — its mean NEES is 662 (0 % of frames inside the χ² band) and it states its scale 0.769 to ±1.2 %, the truth inside its 2σ on 0 % of frames. The OC-EKF keeps those directions unobservable: mean NEES 1.99 (94 % inside), scale 0.930 ± 36 %, the truth inside its 2σ on 100 % of frames.',
   },
   {
+    id: 'inverse-depth-vs-xyz', title: 'Inverse depth vs XYZ (the paper\'s point)',
+    query: 'source=corridor&compare=filter.initialization:xyz',
+    teaches: 'The corridor, its points far down it, filtered twice on the same tracks: each new feature started as an inverse depth (blue), Civera, Davison & Montiel\'s point, or with the same prior taken straight into a Gaussian in XYZ (orange). Far away a depth is nothing like a Gaussian, its inverse nearly one: the XYZ run\'s points land in the wrong places, some behind the camera (188 observations unpredictable), its path drifts (Sim(3) ATE 1.06 % against 0.05 %, ×21.4; scale 0.610 against 0.991) while it claims to know better — mean NEES 453 against 2.46 (1 % of frames inside the band against 89 %) — and its images complain (reprojection RMS 36.068 px against 0.915 px, NOT TRUSTED).',
+  },
+  {
+    id: 'ransac-vs-none', title: 'RANSAC on/off with outliers',
+    query: 'source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null&compare=ransac.enabled:true',
+    teaches: 'One observation in ten a random pixel and no χ² gate, filtered without RANSAC (blue) and with 1-point RANSAC (orange) on the same tracks: without, every mismatch goes into the update and the filter loses the room (reprojection RMS 134.890 px, mean NEES 3650, NOT TRUSTED); with it, RANSAC rejects 1,786 observations and the run is as good as a clean one (reprojection RMS 0.871 px, mean NEES 2.15, Sim(3) ATE 0.15 %).',
+  },
+  {
+    id: 'q-small', title: 'Q too small',
+    query: 'source=room&compare=filter.linear_accel_std:0.01;filter.angular_accel_std:0.01',
+    teaches: 'The room with its own process noise (σ_a = 0.3, σ_α = 0.1; blue) and with σ_a = σ_α = 0.01 (orange): so small a Q says the camera hardly changes its speed, and the filter believes its motion model over the pixels — it rejects 3,870 observations at the gate, its path\'s shape is 56 times worse (Sim(3) ATE 6.95 % against 0.12 %), and it is sure of it: mean NEES 77,200 against 1.87, the truth inside its scale\'s 2σ on 23 % of frames; the innovations show it too (NIS/dof 1.861 against 0.979, reprojection RMS 1.293 px against 0.940 px, NOT TRUSTED).',
+  },
+  {
+    id: 'q-large', title: 'Q too large',
+    query: 'source=room&compare=filter.linear_accel_std:8;filter.angular_accel_std:8',
+    teaches: 'The room with its own process noise (σ_a = 0.3, σ_α = 0.1; blue) and with the fast flight\'s σ_a = σ_α = 8 (orange): so large a Q lets each prediction go almost anywhere and the pixels alone hold the path. The images fit as well (reprojection RMS 0.924 px against 0.940 px) and the filter stays honest (mean NEES 5.3, the truth inside its scale\'s 2σ on 100 % of frames), but what one camera cannot observe wanders: the scale 0.819 ± 55 % against 0.967 ± 4.2 %, the raw position error 0.459 m against 0.077 m, the shape\'s Sim(3) ATE 0.28 % against 0.12 %.',
+  },
+  {
     id: 's3', title: 'Real tracks (s3 robot)',
     query: 'source=s3',
     teaches: 'Real KLT tracks of a robot driving straight along shelves (no truth; the defaults, as in examples/filters/s3.json: R = 1 px and the 95 % gate): the estimated path is a straight line and the reprojection RMS about 0.6 px.',
