@@ -122,6 +122,55 @@ suite(async ({ check, browser, base }) => {
     return `frame ${frame}: ${stages.map((s) => s.stage).join(' → ')}, each drawn anew; numbers as the wasm trace's (update NIS ${update.nis.toFixed(2)} of ${update.features.length} = the estimate's, NIS/dof ${nisPerDof}); back, keys; past the last stage frame ${next.frame}'s prediction with ${next.frames} frames drawn; Step applied it`;
   });
 
+  await check('a feature\'s life: picked by a click on its observation, its conversion frame and rejections the estimates\'; the state\'s layout and heat map; the σ plot beside the error', async () => {
+    const before = problems.length;
+    const page = await openPage(browser, `${base}/?source=room`);
+    await page.selectOption('#speed', 'max');
+    await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done', null, { timeout: 60000 });
+    // The page's run in Node: every frame's estimate.
+    const { roomSet, roomRunInput } = room();
+    const run = new Run(wasm, roomSet, roomRunInput);
+    const estimates = [];
+    try {
+      for (let s = run.step(); s; s = run.step()) estimates.push(s.estimate);
+    } finally {
+      run.free();
+    }
+    const last = estimates.at(-1);
+    // A feature converted to XYZ during the run and still in the map: click its observation.
+    const converted = last.map.find((p) => p.kind === 'xyz' && p.firstFrame > 0 && last.measurements.some((m) => m.feature === p.id && m.status === 'accepted'));
+    const seen = last.measurements.find((m) => m.feature === converted.id);
+    const at = await page.evaluate(([u, v]) => {
+      const c = document.getElementById('camera-view');
+      const r = c.getBoundingClientRect();
+      return [r.left + c.imageRect.x + u * c.imageRect.scale, r.top + c.imageRect.y + v * c.imageRect.scale];
+    }, seen.observed);
+    await page.mouse.click(at[0], at[1]);
+    await page.waitForFunction((id) => document.getElementById('feature-plots').dataset.feature === String(id), converted.id, { timeout: 10000 });
+    const got = await page.evaluate(() => ({
+      picked: Number(document.getElementById('feature-pick').value), conversion: document.getElementById('feature-plots').dataset.conversion,
+      rejected: Number(document.getElementById('feature-plots').dataset.rejected), summary: document.getElementById('feature-summary').textContent,
+      plots: [...document.querySelectorAll('#feature-plots .feature-plot')].map((p) => p.dataset.series),
+    }));
+    const conversionFrame = estimates.find((e, i) => i > 0 && e.map.find((p) => p.id === converted.id)?.kind === 'xyz' && estimates[i - 1].map.find((p) => p.id === converted.id)?.kind === 'inverse_depth')?.frame;
+    const rejected = estimates.filter((e) => ['rejected_by_gate', 'rejected_by_ransac'].includes(e.measurements.find((m) => m.feature === converted.id)?.status)).length;
+    assert(got.picked === converted.id && Number(got.conversion) === conversionFrame && got.rejected === rejected, `picked ${got.picked} (clicked ${converted.id}); conversion at ${got.conversion}, the estimates' ${conversionFrame}; rejected ${got.rejected}, the estimates' ${rejected}`);
+    assert(got.plots.length === 3 && got.summary.includes(`converted to XYZ at frame ${conversionFrame}`), `plots ${JSON.stringify(got.plots)}; "${got.summary}"`);
+    // The state: its layout and a heat map of its size.
+    await page.click('#state-show');
+    await page.waitForFunction(() => !document.getElementById('state-heatmap').hidden, null, { timeout: 10000 });
+    const state = await page.evaluate(() => ({ text: document.getElementById('state-layout').textContent, dim: Number(document.getElementById('state-heatmap').dataset.dim) }));
+    const inverse = last.map.filter((p) => p.kind === 'inverse_depth').length;
+    const dim = 13 + 6 * inverse + 3 * (last.map.length - inverse);
+    assert(state.dim === dim && state.text.includes(`${dim} entries`) && state.text.includes(`6 × ${inverse} inverse-depth`), `the state: ${state.dim} (${state.text.slice(0, 90)}…), the estimate's map gives ${dim}`);
+    const sigma = await page.evaluate(() => document.getElementById('plot-sigma')?.dataset.series);
+    assert(sigma === 'error|σ from P|scale error |d̂ − d|', `the σ plot's series: ${sigma}`);
+    await page.locator('#inspect').screenshot({ path: path.join(SHOTS, 'inspect-1366.png') });
+    await page.close();
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return `feature ${converted.id} picked by a click: converted at frame ${conversionFrame}, ${rejected} rejected (the estimates'); the state ${dim} entries (${inverse} inverse depth); the σ plot's three lines`;
+  });
+
   await check('10 % outliers with RANSAC: the stages show the hypotheses, the low-innovation update and the rescue', async () => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/?source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null&ransac.enabled=true&ransac.joint_test=null`);

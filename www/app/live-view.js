@@ -54,6 +54,7 @@ export class LiveView {
     this.viewUp = 'auto'; // 'auto' or a key of VIEW_PRESETS
     this.plottedAt = 0; // when the plots were last redrawn
     this.healthShown = null; // the key of the warnings shown
+    this.highlight = null; // the id of the feature followed (app/inspect.js), ringed in the views
   }
 
   /** Sets which way is up ('auto' or a key of VIEW_PRESETS); false if there is no such preset. */
@@ -150,7 +151,7 @@ export class LiveView {
     const row = at ? at.row : live.lastRow;
     const caption = at?.caption ?? cameraCaption(live, e, row, Boolean(at)); // a step's stage says its own
     const image = e && this.background?.frame === e.frame ? this.background.bitmap : null;
-    drawCameraView(this.elements.camera, live.input.camera, e, caption, image);
+    drawCameraView(this.elements.camera, live.input.camera, e, caption, image, this.highlight);
     this.elements.camera.dataset.image = image ? String(e.frame) : '';
     // What the caption says, for the tests and for assistive technology.
     if (this.elements.camera.dataset.caption !== caption[1]) this.elements.camera.dataset.caption = caption[1];
@@ -170,6 +171,7 @@ export class LiveView {
       camera: live.input.camera,
       estimatePose: e ? { position: e.position, rotation: e.rotation } : null,
       rays: e?.rays ?? [], // a step's map stage: the new features' rays
+      highlight: this.highlight, // the feature followed (app/inspect.js), ringed
       truthPose: truthPose ? { position: truthPose.position, rotation: truthPose.rotation } : null,
       compare: c ? { path: upTo(c), pose: ce ? { position: ce.position, rotation: ce.rotation } : null, labels: live.labels } : null,
     };

@@ -6,6 +6,7 @@
 // - app/live-view.js: the camera, top, side and 3-D views, the plots and the summary;
 // - app/timeline.js: the slider back to any frame of the run;
 // - app/stages.js: "Inside a step", the next frame's step played stage by stage;
+// - app/inspect.js: a feature's life (chosen by a click) and the state with its covariance;
 // - app/status.js, app/tasks.js: the status line and the progress box;
 // - app/uploads.js, app/downloads.js: the upload panel and the download buttons;
 // - app/camera.js: the Camera source (image files, a dataset folder, a video, the webcam, the
@@ -46,6 +47,7 @@ import { SCENES, TRACK_SETS, RENDERED, sceneSource } from '../model/bundles.js';
 import { Guide, loadHelp } from './guide.js';
 import { Timeline } from './timeline.js';
 import { Stages } from './stages.js';
+import { Inspect } from './inspect.js';
 import { CameraInput } from './camera.js';
 import { Exercises } from './exercises.js';
 
@@ -74,6 +76,7 @@ function startPage(search, cores) {
     workers, tasks, panel, sourceMenu: $('source'),
     onRestart: () => {
       playback.resetClock();
+      inspect.reset();
       if (session.source.kind !== 'camera') camera.leave();
       // A run that played to its end stopped there; a change or Reset plays the new one (paused
       // by the user, it stays paused, and the status says "press Play").
@@ -130,6 +133,7 @@ function startPage(search, cores) {
     render: () => render(),
   });
   const stages = new Stages({ view, run: () => session.live, playback, render: () => render(), onStatus: () => updateStatus() });
+  const inspect = new Inspect({ view, run: () => session.live, params: () => session.params, render: () => render(), playing: () => playback.playing });
   const uploads = new Uploads({ wasm, session, workers, playback, tasks, onCancel: resetWorker });
   const camera = new CameraInput({ session, playback, view, onError: showRunError });
   const tabs = new Tabs(onTab);
@@ -257,6 +261,7 @@ function startPage(search, cores) {
     downloads.update(session.live);
     timeline.update(session.live, playback.playing);
     stages.update();
+    inspect.refresh();
     tasks.refresh();
     exercises.update(exerciseState());
   }
@@ -399,6 +404,7 @@ function startPage(search, cores) {
   downloads.wire();
   timeline.wire();
   stages.wire();
+  inspect.wire();
   compareControl.wire();
   guide.wire();
   exercises.wire();

@@ -10,7 +10,7 @@ export const MAX_POINTS = 8192;
 const COLUMNS = [
   'frame', 'positionError', 'reprojectionRms', 'nisPerDof', 'nisLow', 'nisHigh', 'nees', 'neesLow', 'neesHigh',
   'featuresInState', 'inverseDepth', 'measured', 'rejected', 'rejectedByRansac', 'path',
-  'scale', 'scaleStd', 'scaleLow', 'scaleHigh',
+  'scale', 'scaleStd', 'scaleLow', 'scaleHigh', 'positionStd', 'scaleError',
 ];
 
 export class Series {
@@ -53,6 +53,10 @@ export class Series {
     this.scaleStd.push(r.scaleStd ?? null);
     this.scaleLow.push(r.scaleLow ?? null);
     this.scaleHigh.push(r.scaleHigh ?? null);
+    // The filter's σ of its position, √(tr P_rr), and the error of its distance from the start
+    // (the Runner's): beside the position error, why the NEES leaves its band.
+    this.positionStd.push(r.positionStd ?? null);
+    this.scaleError.push(r.scaleError ?? null);
   }
 
   /** Keeps every other point of every column and doubles the stride. */

@@ -36,8 +36,9 @@ const CAPTION_LINE = 18;
 const MIN_SIZE = 40;
 
 /** Draws the camera view of `estimate` (or an empty image before the first frame);
- * `frame` (an ImageBitmap or canvas, or null): the camera's image, drawn dimmed under the tracks. */
-export function drawCameraView(canvas, camera, estimate, caption, frame = null) {
+ * `frame` (an ImageBitmap or canvas, or null): the camera's image, drawn dimmed under the tracks;
+ * `highlight`: the id of a feature to ring (the one followed). */
+export function drawCameraView(canvas, camera, estimate, caption, frame = null, highlight = null) {
   const { ctx, width, height, drawable } = prepare(canvas);
   if (!drawable || width < MIN_SIZE || height < MIN_SIZE) return; // no room (a hidden or squeezed canvas)
   const legendHeight = legendLineCount(ctx, LEGEND, width - 20) * LEGEND_LINE + 10;
@@ -68,8 +69,10 @@ export function drawCameraView(canvas, camera, estimate, caption, frame = null) 
   ctx.rect(image.x, image.y, image.w, image.h);
   ctx.clip();
   const toCanvas = ([u, v]) => [image.x + u * scale, image.y + v * scale];
+  canvas.imageRect = { x: image.x, y: image.y, scale }; // for a click to find its pixel (app/inspect.js)
   if (estimate) drawMeasurements(ctx, estimate.measurements, toCanvas, scale);
-  if (estimate?.highlight != null) drawHighlight(ctx, estimate.measurements.find((m) => m.feature === estimate.highlight), toCanvas);
+  const ringed = estimate?.highlight ?? highlight;
+  if (estimate && ringed != null) drawHighlight(ctx, estimate.measurements.find((m) => m.feature === ringed), toCanvas);
   ctx.restore();
   ctx.strokeStyle = COLORS.frame;
   ctx.lineWidth = 1;

@@ -144,6 +144,15 @@ export class MapView {
     if (this.canvas.dataset.paths !== paths) this.canvas.dataset.paths = paths;
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
     for (const r of data.rays ?? []) drawRay(view, r);
+    const ringed = data.highlight == null ? null : (data.map ?? []).find((p) => p.id === data.highlight);
+    if (ringed?.position) {
+      const [x, y] = view.toCanvas(ringed.position);
+      ctx.strokeStyle = COLORS.text;
+      ctx.lineWidth = 1.5;
+      ctx.beginPath();
+      ctx.arc(x, y, 7, 0, 2 * Math.PI);
+      ctx.stroke();
+    }
     if (data.compare?.pose) drawCamera(view, data.compare.pose, data.camera, COLORS.comparePath, this.cameraSize());
     if (data.truthPose) drawCamera(view, data.truthPose, data.camera, COLORS.truthPath, this.cameraSize());
     if (data.estimatePose) drawCamera(view, data.estimatePose, data.camera, COLORS.estimatePath, this.cameraSize());

@@ -79,6 +79,15 @@ const PLOTS = [
     yRange: (min, max) => [Math.max(0, Math.min(min ?? 1, 0.8)), Math.min(Math.max(max ?? 1, 1.2), 2)],
   },
   {
+    id: 'plot-sigma', title: 'Position error against its σ (m, log)', truthOnly: true, log: true,
+    hint: 'the position error |r̂ − r| (as above), the σ the filter claims for its position, √(tr P_rr) from its covariance, and the error of its distance from the start, |d̂ − d|: the part of the error a wrong scale makes. Where the error runs above σ the NEES (about error² / σ²) leaves its band; where the scale\'s error is most of it, the filter is wrong about the one thing a single camera cannot see',
+    series: [
+      { key: 'positionError', label: 'error', stroke: OKABE_ITO.vermillion, perRun: true },
+      { key: 'positionStd', label: 'σ from P', stroke: OKABE_ITO.blue, perRun: true, dash: [5, 3] },
+      { key: 'scaleError', label: 'scale error |d̂ − d|', stroke: OKABE_ITO.green, width: 1 },
+    ],
+  },
+  {
     id: 'plot-features', title: 'Features',
     hint: 'in the state (of which in inverse depth), measured in the update, rejected (by the gate, RANSAC or unpredictable), of which by RANSAC',
     // The counts often coincide (every feature in inverse depth, every one measured; none

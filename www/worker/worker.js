@@ -14,6 +14,8 @@
 // | `cameraFrame {runId, rgba, last?}` | a `step` reply for that one frame (tracked by the wasm Tracker, then filtered), with `tracks`, `trackerMs`, `filterMs`; `total` null until the source ends (`last`, or `cameraEnd {runId}`) |
 // | `renderFrame {runId}` | the rendered camera's next frame, rendered here, tracked and filtered: a `cameraFrame` reply with `grey` (its bytes, transferred), `width`, `height`, `renderMs`; the last frame of the scene ends the run |
 // | `frameAt {runId, frame}` | `{frame, estimate, row, summary, compare?}` (`compare`: the second run's at the same frame): the estimate, row and the run's summary after the last frame at or before `frame` among those kept (every frame of a run up to KEPT_FRAMES, then thinned as the series are: every 2nd, 4th, … frame), for the page's timeline; `{stale: true}` for a run that is no longer current |
+// | `featureLife {runId, feature}` | `{life: {feature, frame, kind, y, inverseDepthStd, linearity, position, status, chi2}}`: one feature's columns over the kept frames (its estimates' values; null where it was not in the state or not observed) |
+// | `stateNow {runId}` | `{layout, correlations, frame}`: the state's layout (wasm `stateLayout`) and its correlations' magnitudes (wasm `correlations`, a Float32Array n×n, transferred) after the last frame stepped |
 // | `tune {configJson, filterJson, maxFrames?}` | wasm `tuneTracks` over the tracks (`monoslam tune`): `progress {phase: 'tuning', done, total}` after each candidate run, then `{tuning}` (`{candidates, chosen, expectedNis, admissible, filter}`) |
 // | `export {what, upTo?}`: `tracks`, `truth`, `trajectory`, `map`, `report` | `{blob}`; `report` sends `progress {phase: 'report', done, total}` |
 // | `experiment {json, files}` | `{name, description, runCount, pointCount, seeds, parameters, points, pointTexts, seedList, header}` (`pointTexts`: each point's values as the run labels write them): the experiment parsed and every run checked (the wasm `Experiment`); it replaces the previous one |
@@ -342,6 +344,46 @@ const HANDLERS = {
     const item = run.kept.at(frame);
     if (!item) throw new Error('no frame has been stepped yet');
     return run.compare ? { ...item, compare: run.compare.kept.at(frame) } : item;
+  },
+
+  /** Feature `feature`'s life over the frames kept for the timeline (every frame up to
+   * KEPT_FRAMES, then thinned): per frame its kind in the state (null: not in it), its
+   * inverse-depth parameters (x, y, z, θ, φ, ρ), σ_ρ and linearity index while in inverse depth,
+   * its XYZ position, and its observation's fate and χ² (null: not observed); all of them the
+   * estimates' (the wasm Runner's). */
+  async featureLife({ runId, feature }) {
+    if (!run || run.id !== runId) return { stale: true };
+    const life = { feature, frame: [], kind: [], y: [], inverseDepthStd: [], linearity: [], position: [], status: [], chi2: [] };
+    for (const { frame, estimate } of run.kept.items) {
+      const point = estimate.map.find((p) => p.id === feature);
+      const depth = estimate.inverseDepthStates.find((d) => d.id === feature);
+      const seen = estimate.measurements.find((m) => m.feature === feature);
+      if (!point && !seen && !life.frame.length) continue; // before it is first seen
+      life.frame.push(frame);
+      life.kind.push(point?.kind ?? null);
+      life.y.push(depth?.y ?? null);
+      life.inverseDepthStd.push(depth?.inverseDepthStd ?? null);
+      life.linearity.push(depth?.linearityIndex ?? null);
+      life.position.push(point?.position ?? null);
+      life.status.push(seen?.status ?? null);
+      life.chi2.push(seen?.chi2 ?? null);
+    }
+    // Cut after its last frame in the state or observed.
+    let last = life.frame.length - 1;
+    while (last >= 0 && life.kind[last] === null && life.status[last] === null) last -= 1;
+    for (const k of Object.keys(life)) if (Array.isArray(life[k])) life[k].length = last + 1;
+    return { life };
+  },
+
+  /** The state after the last frame stepped: its layout (the wasm Runner's stateLayout: the
+   * camera's 13 entries, then each feature's at its offset) and the magnitudes of its
+   * covariance's correlations (n×n, row-major, transferred). */
+  async stateNow(request, progress, transfer) {
+    if (!run || run.id !== request.runId) return { stale: true };
+    const runner = run.run.runner;
+    const correlations = runner.correlations();
+    transfer.push(correlations.buffer);
+    return { layout: runner.stateLayout(), correlations, frame: run.kept.items.at(-1)?.frame ?? null };
   },
 
   /** A scene around an uploaded camera path (TUM), as `monoslam scene --trajectory` makes it:
