@@ -57,6 +57,15 @@ async function walkFrame(page) {
     assert(b.frame === first.frame && b.index === k, `stage ${k}: frame ${b.frame}, index ${b.index}`);
     assert(b.views.some((v, i) => v !== a.views[i]), `stage ${k} (${b.stage}) is drawn as stage ${k - 1} (${a.stage}) was`);
   }
+  // At the map stage (the last), the new features' rays in the 3-D view, one each (it is drawn
+  // once in sight).
+  const map = stages.at(-1);
+  await page.locator('#view-3d').scrollIntoViewIfNeeded();
+  await page.evaluate(() => window.dispatchEvent(new Event('resize')));
+  const fresh = Number(Object.fromEntries(map.numbers)['new features']);
+  await page.waitForFunction((n) => Number(document.getElementById('view-3d').dataset.rays) === n, fresh, { timeout: 5000 }).catch(() => {});
+  const rays = await page.evaluate(() => Number(document.getElementById('view-3d').dataset.rays ?? -1));
+  assert(map.stage === 'map' && rays === fresh, `stage ${map.stage}: ${rays} rays in the 3-D view, ${fresh} new features`);
   return stages;
 }
 
@@ -169,6 +178,24 @@ suite(async ({ check, browser, base }) => {
     await page.close();
     assert(problems.length === before, problems.slice(before).join('; '));
     return `feature ${converted.id} picked by a click: converted at frame ${conversionFrame}, ${rejected} rejected (the estimates'); the state ${dim} entries (${inverse} inverse depth); the σ plot's three lines`;
+  });
+
+  await check('the health box\'s frame numbers are links: the timeline goes to the frame', async () => {
+    const before = problems.length;
+    const page = await openPage(browser, `${base}/?source=room&corruption.outlier_fraction=0.1&filter.gate_chi2=null`);
+    await page.selectOption('#speed', 'max');
+    await page.waitForFunction(() => document.getElementById('status').dataset.state === 'done' && document.querySelector('#health .frame-link'), null, { timeout: 60000 });
+    const link = await page.evaluate(() => {
+      const a = document.querySelector('#health .frame-link');
+      return { frame: Number(a.dataset.frame), text: a.textContent, name: a.closest('li').dataset.frames };
+    });
+    await page.click('#health .frame-link');
+    await page.waitForFunction((f) => document.getElementById('timeline').dataset.frame === String(f), link.frame, { timeout: 10000 });
+    const caption = await page.evaluate(() => document.getElementById('camera-view').dataset.caption);
+    await page.close();
+    assert(link.name.startsWith(`${link.frame}-`) && caption.startsWith(`frame ${link.frame} `), `the link "${link.text}" (warning of frames ${link.name}); the robot's-eye view: "${caption}"`);
+    assert(problems.length === before, problems.slice(before).join('; '));
+    return `"${link.text}" (frames ${link.name}): the timeline and the robot's-eye view at frame ${link.frame}`;
   });
 
   await check('10 % outliers with RANSAC: the stages show the hypotheses, the low-innovation update and the rescue', async () => {

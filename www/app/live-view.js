@@ -191,7 +191,7 @@ export class LiveView {
       // far) is the latest one's, and said so.
       const summary = at ? at.summary : live.summary;
       const verdict = live.hasTruth ? truthVerdict(summary, neesBand(live)) : null;
-      this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null, verdict), live.health?.trusted === false);
+      this.plots.setSummary(summaryRows(summary ?? NO_FRAMES, live.total, live.hasTruth, live.health, at?.frame ?? null, verdict, Boolean(at?.stage)), live.health?.trusted === false);
       if (c) {
         const both = [
           { summary: at ? at.summary : live.summary, health: live.health, scale: live.scale },
@@ -253,6 +253,19 @@ export class LiveView {
         li.append(swatch);
       }
       li.append(document.createTextNode(w.message));
+      // The frames it names, as links: the timeline goes there (main.js listens for goto-frame).
+      if (Number.isInteger(w.frames?.[0])) {
+        li.append(' ');
+        for (const [i, frame] of [...new Set(w.frames)].entries()) {
+          const a = document.createElement('button');
+          a.type = 'button';
+          a.className = 'frame-link';
+          a.dataset.frame = String(frame);
+          a.textContent = `${i === 0 ? 'go to frame' : 'or'} ${frame}`;
+          a.addEventListener('click', () => box.dispatchEvent(new CustomEvent('goto-frame', { detail: frame, bubbles: true })));
+          li.append(a, ' ');
+        }
+      }
       if (w.kind === 'inconsistent') {
         const span = document.createElement('span');
         span.className = 'health-which';
@@ -293,7 +306,7 @@ export class LiveView {
 /** The summary box's rows: the Runner's summary `m` and `health` (or null: not sent yet) as
  * text; `atFrame`: the timeline's frame the summary is of (null: the latest); `verdict`:
  * truthVerdict's for `m`, said under the health when the NEES is out of its band. */
-function summaryRows(m, total, withTruth, health, atFrame = null, verdict = null) {
+function summaryRows(m, total, withTruth, health, atFrame = null, verdict = null, stage = false) {
   const f = (v, digits) => (v === null ? '—' : v.toFixed(digits));
   const pct = (v) => (v === null ? '—' : `${Math.round(100 * v)} %`);
   const rows = [
@@ -301,7 +314,7 @@ function summaryRows(m, total, withTruth, health, atFrame = null, verdict = null
   ];
   if (verdict) rows.push(['… against the truth (NEES)', `${verdict.kind === 'over' ? 'over-confident' : 'too cautious'} — ${verdict.short} (above the plots)`, 'nees-verdict']);
   rows.push(
-    ['frames', `${m.frames}${Number.isFinite(total) ? ` of ${total}` : ''}${atFrame === null ? '' : `, up to frame ${atFrame} (timeline; health: the latest frame's)`}`, 'summary-frames'],
+    ['frames', `${m.frames}${Number.isFinite(total) ? ` of ${total}` : ''}${atFrame === null ? '' : stage ? `, before frame ${atFrame} (inside its step)` : `, up to frame ${atFrame} (timeline; health: the latest frame's)`}`, 'summary-frames'],
     ['reprojection RMS', `${f(m.reprojectionRms, 3)} px`],
     ['mean NIS / dof over all frames (1 if consistent)', f(m.meanNisPerDof, 3)],
     ['NIS / dof inside its 95 % band', pct(m.nisInBand)],

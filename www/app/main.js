@@ -403,6 +403,8 @@ function startPage(search, cores) {
   camera.wire();
   downloads.wire();
   timeline.wire();
+  // The health box's frame links: the timeline goes to the frame.
+  $('health').addEventListener('goto-frame', (ev) => timeline.go(ev.detail));
   stages.wire();
   inspect.wire();
   compareControl.wire();

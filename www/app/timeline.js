@@ -88,7 +88,9 @@ export class Timeline {
       if (s.value !== value) s.value = value;
       this.movedAt = now;
     }
-    const text = at ? `frame ${shown} of ${last} (timeline: "latest" or Play goes back)` : `frame ${shown} (latest)`;
+    const text = at?.stage
+      ? `frame ${shown}, inside its step (Next stage, Step or Play goes on)`
+      : at ? `frame ${shown} of ${last} (timeline: "latest" or Play goes back)` : `frame ${shown} (latest)`;
     setLiveText(this.label, text, following); // the frame the timeline was moved to at once
     s.dataset.frame = String(shown);
   }

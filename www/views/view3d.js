@@ -16,6 +16,8 @@ const COLOURS = {
   comparePath: [...RUN_COLOURS[1].match(/[0-9a-f]{2}/gi).map((h) => parseInt(h, 16) / 255), 1],
   truthPoint: [0.72, 0.75, 0.78, 1],
   retired: [0.12, 0.37, 0.84, 0.3],
+  ray: [0.1, 0.6, 0.31, 1],
+  followed: [0.11, 0.14, 0.16, 0.8],
 };
 /** σ (m, the RMS of the position's standard deviations) at which a map point's colour is fully
  * "uncertain" (orange); below it, blue to orange linearly in log σ from SIGMA_LOW. */
@@ -225,6 +227,12 @@ export class View3D {
     if (data.compare?.pose) frustum(data.compare.pose, data.camera, depth, COLOURS.comparePath, seg);
     if (data.truthPose) frustum(data.truthPose, data.camera, depth, COLOURS.truthPath, seg);
     if (data.estimatePose) frustum(data.estimatePose, data.camera, depth, COLOURS.estimatePath, seg);
+    // A step's new features: their rays over their 95 % depth interval.
+    for (const r of data.rays ?? []) seg(r.from, r.to, COLOURS.ray);
+    // The feature followed: a line from the camera to it.
+    const followed = data.highlight == null ? null : (data.map ?? []).find((p) => p.id === data.highlight);
+    if (followed?.position && data.estimatePose) seg(data.estimatePose.position, followed.position, COLOURS.followed);
+    this.canvas.dataset.rays = String(data.rays?.length ?? 0);
     this.drawArrays(this.lines, gl.LINES, lp, lc, null, mvp, dpr);
 
     // Points: the true points, the deleted features, the map by σ.
