@@ -59,7 +59,7 @@ fn traced(scene: &Scene, config: &Config, frames: usize) -> Vec<(FrameEstimate, 
     out
 }
 
-fn stage<'a>(trace: &'a StepTrace, pick: impl Fn(&StageDetail) -> bool) -> Option<&'a Stage> {
+fn stage(trace: &StepTrace, pick: impl Fn(&StageDetail) -> bool) -> Option<&Stage> {
     trace.stages.iter().find(|s| pick(&s.detail))
 }
 
