@@ -197,6 +197,31 @@ crate::params! {
     }
 }
 
+/// A parameter that is one of a few names (a unit enum, snake_case in JSON): its `NAMES` and
+/// its `Param` impl.
+macro_rules! choice_param {
+    ($name:ident, $names:expr) => {
+        impl $name {
+            /// Every value, as written.
+            pub const NAMES: &'static [&'static str] = $names;
+        }
+
+        impl super::param::Param for $name {
+            type Raw = $name;
+            const KIND: &'static str = "choice";
+            fn build(_: &str, raw: $name, _: &Range) -> Result<Self, SpecError> {
+                Ok(raw)
+            }
+            fn to_json(&self) -> serde_json::Value {
+                serde_json::to_value(self).expect("a unit variant serialises")
+            }
+            fn choices() -> Option<&'static [&'static str]> {
+                Some($name::NAMES)
+            }
+        }
+    };
+}
+
 /// How a new feature enters the state.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -211,24 +236,7 @@ pub enum Initialization {
     Xyz,
 }
 
-impl Initialization {
-    /// Every value, as written.
-    pub const NAMES: &'static [&'static str] = &["inverse_depth", "xyz"];
-}
-
-impl super::param::Param for Initialization {
-    type Raw = Initialization;
-    const KIND: &'static str = "choice";
-    fn build(_: &str, raw: Initialization, _: &Range) -> Result<Self, SpecError> {
-        Ok(raw)
-    }
-    fn to_json(&self) -> serde_json::Value {
-        serde_json::to_value(self).expect("a unit variant serialises")
-    }
-    fn choices() -> Option<&'static [&'static str]> {
-        Some(Initialization::NAMES)
-    }
-}
+choice_param!(Initialization, &["inverse_depth", "xyz"]);
 
 /// How the filter linearises, and so what its covariance claims to know.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
@@ -252,24 +260,7 @@ pub enum Linearization {
     FirstEstimates,
 }
 
-impl Linearization {
-    /// Every value, as written.
-    pub const NAMES: &'static [&'static str] = &["standard", "observability_constrained", "first_estimates"];
-}
-
-impl super::param::Param for Linearization {
-    type Raw = Linearization;
-    const KIND: &'static str = "choice";
-    fn build(_: &str, raw: Linearization, _: &Range) -> Result<Self, SpecError> {
-        Ok(raw)
-    }
-    fn to_json(&self) -> serde_json::Value {
-        serde_json::to_value(self).expect("a unit variant serialises")
-    }
-    fn choices() -> Option<&'static [&'static str]> {
-        Some(Linearization::NAMES)
-    }
-}
+choice_param!(Linearization, &["standard", "observability_constrained", "first_estimates"]);
 
 crate::params! {
     /// Parameters of 1-point RANSAC.
