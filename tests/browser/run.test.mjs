@@ -339,7 +339,7 @@ suite(async ({ check, browser, base }) => {
       box: { ...document.getElementById('health').dataset, hidden: document.getElementById('health').hidden },
       title: document.querySelector('#health .health-title')?.textContent,
       badge: !document.getElementById('suspect-badge').hidden && document.getElementById('suspect-badge').getBoundingClientRect().width > 0,
-      items: [...document.querySelectorAll('#health li')].map((li) => ({ kind: li.dataset.kind, frames: li.dataset.frames, text: li.textContent })),
+      items: [...document.querySelectorAll('#health li')].map((li) => ({ kind: li.dataset.kind, frames: li.dataset.frames, text: li.querySelector('.health-message').textContent, links: [...li.querySelectorAll('.frame-link')].map((a) => Number(a.dataset.frame)) })),
       plots: Object.fromEntries([...document.querySelectorAll('.plot[data-points]')].map((p) => [p.id, { marks: p.dataset.marks ?? '', px: p.dataset.markPx ?? '', ticks: Number(p.dataset.ticks ?? 0), drawn: Boolean(p.querySelector('canvas')) }])),
     }));
     assert(got.state === 'done', `state ${got.state}`);
@@ -347,6 +347,8 @@ suite(async ({ check, browser, base }) => {
     assert(got.title.includes('NOT TRUSTED'), `title ${got.title}`);
     assert(got.badge, 'no "suspect" badge by the summary of a run that is not trusted');
     assert(JSON.stringify(got.items.map((i) => i.text)) === JSON.stringify(want.warnings.map((w) => w.message)), `the list ${JSON.stringify(got.items)} ≠ the engine's warnings ${JSON.stringify(want.warnings)}`);
+    // Each warning's frames as links to them.
+    assert(JSON.stringify(got.items.map((i) => i.links)) === JSON.stringify(want.warnings.map((w) => [...new Set(w.frames)])), `the frame links ${JSON.stringify(got.items.map((i) => i.links))}, the warnings' frames ${JSON.stringify(want.warnings.map((w) => w.frames))}`);
     // The frames shaded: those of every warning of a shaded kind the engine's health lists, in
     // its order: the blind stretch of the jumps and, when the windowed innovation tests raise
     // them, the stretch where the filter lost track (a window around the jumps) or was far

@@ -252,7 +252,10 @@ export class LiveView {
         swatch.style.background = MARK_FILL[w.kind];
         li.append(swatch);
       }
-      li.append(document.createTextNode(w.message));
+      const message = document.createElement('span');
+      message.className = 'health-message';
+      message.textContent = w.message;
+      li.append(message);
       // The frames it names, as links: the timeline goes there (main.js listens for goto-frame).
       if (Number.isInteger(w.frames?.[0])) {
         li.append(' ');
