@@ -131,7 +131,7 @@ suite(async ({ check, browser, base }) => {
     return `frame ${frame}: ${stages.map((s) => s.stage).join(' → ')}, each drawn anew; numbers as the wasm trace's (update NIS ${update.nis.toFixed(2)} of ${update.features.length} = the estimate's, NIS/dof ${nisPerDof}); back, keys; past the last stage frame ${next.frame}'s prediction with ${next.frames} frames drawn; Step applied it`;
   });
 
-  await check('a feature\'s life: picked by a click on its observation, its conversion frame and rejections the estimates\'; the state\'s layout and heat map; the σ plot beside the error', async () => {
+  await check('a feature\'s life: picked by a click on its observation (or its map point in the top view), its conversion frame and rejections the estimates\'; the state\'s layout and heat map; the σ plot beside the error', async () => {
     const before = problems.length;
     const page = await openPage(browser, `${base}/?source=room`);
     await page.selectOption('#speed', 'max');
@@ -165,6 +165,19 @@ suite(async ({ check, browser, base }) => {
     const rejected = estimates.filter((e) => ['rejected_by_gate', 'rejected_by_ransac'].includes(e.measurements.find((m) => m.feature === converted.id)?.status)).length;
     assert(got.picked === converted.id && Number(got.conversion) === conversionFrame && got.rejected === rejected, `picked ${got.picked} (clicked ${converted.id}); conversion at ${got.conversion}, the estimates' ${conversionFrame}; rejected ${got.rejected}, the estimates' ${rejected}`);
     assert(got.plots.length === 3 && got.summary.includes(`converted to XYZ at frame ${conversionFrame}`), `plots ${JSON.stringify(got.plots)}; "${got.summary}"`);
+    // Another feature, by a click on its map point in the top view (where the view draws it: its
+    // own projection, the `data-pick` the view records for the tests).
+    // A map point apart from the others (none drawn within 20 px), so that the click is its.
+    const other = await page.evaluate((ids) => {
+      const v = document.getElementById('top-view');
+      const at = ids.map((id) => [id, v.pointAt(id)]).filter(([, p]) => p);
+      const alone = at.find(([, p]) => at.every(([, q]) => q === p || Math.hypot(p[0] - q[0], p[1] - q[1]) > 20));
+      return alone ? { id: alone[0], x: alone[1][0], y: alone[1][1] } : null;
+    }, last.map.filter((p) => p.id !== converted.id).map((p) => p.id));
+    assert(other, 'no map point in the top view apart from the others');
+    const box = await page.locator('#top-view').boundingBox();
+    await page.mouse.click(box.x + other.x, box.y + other.y);
+    await page.waitForFunction((id) => document.getElementById('feature-plots').dataset.feature === String(id), other.id, { timeout: 10000 });
     // The state: its layout and a heat map of its size.
     await page.click('#state-show');
     await page.waitForFunction(() => !document.getElementById('state-heatmap').hidden, null, { timeout: 10000 });
@@ -177,7 +190,7 @@ suite(async ({ check, browser, base }) => {
     await page.locator('#inspect').screenshot({ path: path.join(SHOTS, 'inspect-1366.png') });
     await page.close();
     assert(problems.length === before, problems.slice(before).join('; '));
-    return `feature ${converted.id} picked by a click: converted at frame ${conversionFrame}, ${rejected} rejected (the estimates'); the state ${dim} entries (${inverse} inverse depth); the σ plot's three lines`;
+    return `feature ${converted.id} picked by a click in the robot's-eye view, ${other.id} in the top view: ${converted.id} converted at frame ${conversionFrame}, ${rejected} rejected (the estimates'); the state ${dim} entries (${inverse} inverse depth); the σ plot's three lines`;
   });
 
   await check('the health box\'s frame numbers are links: the timeline goes to the frame', async () => {

@@ -1,5 +1,5 @@
 // A feature's life and the state now. A feature is chosen by a click (or tap) on its observation
-// in the robot's-eye view, by its number, or as the one "Inside a step" follows; it is ringed in
+// in the robot's-eye view or on its map point in the top or side view, by its number, or as the one "Inside a step" follows; it is ringed in
 // the robot's-eye view and the top and side views, and its life (the Worker's `featureLife`)
 // drawn under the plots, again when the run has moved on and is paused or done. "Show the state"
 // asks the Worker for the state after the last frame (`stateNow`): its layout and the heat map of
@@ -24,6 +24,13 @@ export class Inspect {
 
   wire() {
     $('camera-view').addEventListener('click', (ev) => this.pick(ev));
+    for (const [id, map] of [['top-view', this.view.topView], ['side-view', this.view.sideView]]) {
+      $(id).addEventListener('click', (ev) => {
+        const r = $(id).getBoundingClientRect();
+        const feature = map.pick(ev.clientX - r.left, ev.clientY - r.top, PICK_PX);
+        if (feature !== null) this.select(feature);
+      });
+    }
     $('feature-pick').addEventListener('change', () => {
       const v = Number($('feature-pick').value);
       if (Number.isInteger(v) && v >= 0) this.select(v);

@@ -73,6 +73,7 @@ export class MapView {
     this.withLegend = withLegend;
     this.plane = null;
     this.reset();
+    canvas.pointAt = (id) => this.pointAt(id); // for the tests: where a map point is drawn
   }
 
   setPlane(plane) {
@@ -143,6 +144,7 @@ export class MapView {
     const paths = [data.estimatePath?.length ?? 0, ...(data.compare ? [data.compare.path?.length ?? 0] : [])].join(',');
     if (this.canvas.dataset.paths !== paths) this.canvas.dataset.paths = paths;
     for (const p of data.map ?? []) this.drawMapPoint(view, p);
+    this.drawn = { toCanvas, map: data.map ?? [] }; // for a click to find its map point (pick)
     for (const r of data.rays ?? []) drawRay(view, r);
     const ringed = data.highlight == null ? null : (data.map ?? []).find((p) => p.id === data.highlight);
     if (ringed?.position) {
@@ -157,6 +159,25 @@ export class MapView {
     if (data.truthPose) drawCamera(view, data.truthPose, data.camera, COLORS.truthPath, this.cameraSize());
     if (data.estimatePose) drawCamera(view, data.estimatePose, data.camera, COLORS.estimatePath, this.cameraSize());
     ctx.restore();
+  }
+
+  /** Where map point `id` was last drawn, [x, y] in CSS px of the canvas (null if it was not). */
+  pointAt(id) {
+    const p = this.drawn?.map.find((q) => q.id === id && q.position);
+    return p ? this.drawn.toCanvas(p.position) : null;
+  }
+
+  /** The id of the map point drawn nearest (`x`, `y`) (CSS px in the canvas), within `radius`;
+   * null if none is. */
+  pick(x, y, radius) {
+    let best = null;
+    for (const p of this.drawn?.map ?? []) {
+      if (!p.position) continue;
+      const [px, py] = this.drawn.toCanvas(p.position);
+      const d = Math.hypot(px - x, py - y);
+      if (d < radius && (!best || d < best.d)) best = { d, id: p.id };
+    }
+    return best?.id ?? null;
   }
 
   /** What does not change from frame to frame, drawn once per fit into an offscreen canvas. */
