@@ -201,7 +201,7 @@ export class LiveView {
       }
       const runs = [{ live, label: c ? live.labels[0] : null }];
       if (c) runs.push({ live: c, label: live.labels[1] });
-      this.showHealth(live.health, live.summary, live.hasTruth ? runs.map(({ live: run, label }) => truthVerdict(run.summary, neesBand(run), label, run.health?.trusted !== false)).filter(Boolean) : []);
+      this.showHealth(live.health, live.summary, live.hasTruth ? runs.map(({ live: run, label }) => truthVerdict(run.summary, neesBand(run), label, run.health?.trusted !== false)).filter(Boolean) : [], c ? live.labels[0] : null);
       this.plottedAt = performance.now();
     }
   }
@@ -213,14 +213,14 @@ export class LiveView {
    * band (`verdicts`, truthVerdict's), what the truth says that the health cannot, with a link to
    * the help's section on why. The box's data-trusted, data-warnings and data-truth say what it
    * shows. */
-  showHealth(health, summary = null, verdicts = []) {
+  showHealth(health, summary = null, verdicts = [], firstLabel = null) {
     const box = this.elements.health;
     const warnings = health?.warnings ?? [];
     // The numbers that change as a run plays are set in place (a link is not replaced under the
     // pointer); the box is made again only when what it says changes.
     const which = warnings.some((w) => w.kind === 'inconsistent') ? inconsistentText(summary) : null;
     const texts = verdicts.map(verdictText);
-    const key = health || verdicts.length ? JSON.stringify([health?.trusted, warnings, verdicts.map((v) => [v.kind, v.label, v.trusted])]) : '';
+    const key = health || verdicts.length ? JSON.stringify([health?.trusted, warnings, verdicts.map((v) => [v.kind, v.label, v.trusted]), firstLabel]) : '';
     if (key === this.healthShown) {
       const spans = box.querySelectorAll('.health-which, .health-truth-text');
       [...(which === null ? [] : [which]), ...texts].forEach((text, i) => {
@@ -235,7 +235,9 @@ export class LiveView {
     box.hidden = warnings.length === 0 && verdicts.length === 0;
     const title = document.createElement('p');
     title.className = 'health-title';
-    if (!warnings.length && health?.trusted !== false) title.textContent = 'The health says "trusted": its tests need no truth. The truth says more:';
+    // Comparing, the warnings are the first run's: the title says whose.
+    const of = firstLabel ? ` of the first run (${firstLabel})` : '';
+    if (!warnings.length && health?.trusted !== false) title.textContent = `The health${of} says "trusted": its tests need no truth. The truth says more:`;
     else {
       title.textContent = health?.trusted
         ? 'Notes on this run (it is still trusted):'
