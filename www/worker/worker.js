@@ -34,6 +34,7 @@
 
 import { init, wasm } from './wasm-loader.js';
 import { Run, CameraRun } from './engine.js';
+import { Kept } from './kept.js';
 
 /** Bytes read from an uploaded file at a time. */
 const CHUNK_BYTES = 4 << 20;
@@ -44,48 +45,6 @@ const HEALTH_MS = 100;
 let exports = null; // the wasm instance's exports (for its memory)
 let data = null; // {set: TrackSet, name, file?, sceneJson?, tracksText?, truthTum?, truthPoints?}
 let run = null; // {id, run: Run, healthAt: when its health was last sent, kept: Kept, compare: the same for the second run, or null}
-
-/** At most this many frames' estimates are kept for the timeline (beyond it every other one is
- * dropped and only every stride-th frame kept from then on, as series.js thins its columns). */
-const KEPT_FRAMES = 600;
-
-/** The estimates and rows of the frames kept for the timeline, in frame order. */
-class Kept {
-  constructor() {
-    this.frames = [];
-    this.items = [];
-    this.stride = 1;
-    this.seen = 0;
-  }
-
-  /** `summary()`: the run's summary after this frame (asked for only when the frame is kept). */
-  push(estimate, row, summary) {
-    if (this.seen % this.stride === 0) {
-      if (this.frames.length >= KEPT_FRAMES) {
-        this.frames = this.frames.filter((_, i) => i % 2 === 0);
-        this.items = this.items.filter((_, i) => i % 2 === 0);
-        this.stride *= 2;
-      }
-      if (this.seen % this.stride === 0) {
-        this.frames.push(estimate.frame);
-        this.items.push({ frame: estimate.frame, estimate, row, summary: summary() });
-      }
-    }
-    this.seen += 1;
-  }
-
-  /** The item of the last kept frame at or before `frame` (the first one if none is). */
-  at(frame) {
-    let lo = 0;
-    let hi = this.frames.length;
-    while (lo < hi) {
-      const mid = (lo + hi) >> 1;
-      if (this.frames[mid] <= frame) lo = mid + 1;
-      else hi = mid;
-    }
-    return this.items[Math.max(lo - 1, 0)] ?? null;
-  }
-}
 
 /** What steps of a run bring back to the page: their rows, the full estimate of the last one,
  * the features they deleted (id, kind, position and the frame that deleted them: what the views
