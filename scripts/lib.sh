@@ -107,10 +107,27 @@ ensure_shellcheck() {
 # two flag sets do not rebuild each other's crates.
 build_pkg() {
     step "building pkg/ (SIMD128) with wasm-pack"
-    local build=(wasm-pack build --release --target web --out-dir pkg --no-pack)
+    # The bindings alone (feature `wasm`), without the command line's codecs.
+    local features=(-- --no-default-features --features wasm)
+    local build=(wasm-pack build --release --target web --out-dir pkg --no-pack . "${features[@]}")
     local scalar=(env RUSTFLAGS="-C target-feature=-simd128" CARGO_TARGET_DIR=target/wasm-scalar
-        wasm-pack build --release --target web --out-dir pkg-scalar --no-pack)
+        wasm-pack build --release --target web --out-dir pkg-scalar --no-pack . "${features[@]}")
     if dry_run; then echo "would run: ${build[*]}"; else "${build[@]}" || return 1; fi
     step "building pkg-scalar/ (no SIMD) with wasm-pack"
     if dry_run; then echo "would run: ${scalar[*]}"; else "${scalar[@]}"; fi
 }
+
+# The pure core, as `cargo add monoslam --no-default-features` gives it: it builds, and its
+# dependency tree has no JS binding, command line or image codec crate.
+lean_core() {
+    cargo build --locked --lib --no-default-features || return 1
+    local tree bad
+    tree=$(cargo tree --locked --no-default-features -e normal --prefix none) || return 1
+    bad=$(grep -E '^(wasm-bindgen|js-sys|web-sys|serde-wasm-bindgen|console_error_panic_hook|clap|anyhow|rayon|plotters|png|jpeg-decoder|zune-jpeg) ' <<<"$tree" | sort -u)
+    if [ -n "$bad" ]; then
+        echo "!! the core without default features depends on: $bad"
+        return 1
+    fi
+    echo "the core without default features: $(awk '{print $1}' <<<"$tree" | sort -u | wc -l) crates, none of them bindings, CLI or codecs"
+}
+

@@ -18,7 +18,7 @@
 //! | [`linalg`] | the SIMD products of the EKF update (AVX2 / AVX-512 detected at run time, wasm simd128) |
 //! | [`rng`] | the seeded generator, bit-identical natively and in wasm |
 //! | [`formats`] | other text formats: TUM trajectories, `id x y z` point lists |
-//! | [`wasm`] | the JS bindings (compiled and unit-tested on the host too): `simulate`, `runSlam`, the `Slam` class, parsers |
+//! | `wasm` | the JS bindings (feature `wasm`, on by default; compiled and unit-tested on the host too): `simulate`, `runSlam`, the `Slam` class, parsers |
 //!
 //! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
 //! in WebAssembly. The `monoslam` binary and the wasm bindings are thin layers over it.
@@ -43,6 +43,7 @@ pub mod scene;
 pub mod spec;
 pub mod tracker;
 pub mod tracks;
+#[cfg(feature = "wasm")]
 pub mod wasm;
 
 #[cfg(test)]

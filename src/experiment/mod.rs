@@ -40,7 +40,7 @@
 //! the shards and the fixed hashes, `csv.rs` the tidy CSV's columns, `plot.rs` the SVG figures.
 
 mod csv;
-#[cfg(not(target_arch = "wasm32"))]
+#[cfg(all(feature = "cli", not(target_arch = "wasm32")))]
 pub mod plot;
 mod shard;
 mod source;
