@@ -240,6 +240,33 @@ suite(async ({ check, browser, base }) => {
     return `${Object.keys(got.paragraphs).length} paragraphs (${Object.keys(got.paragraphs).join(', ')}); ${Object.keys(want).length} glossary terms with their formulas; one step of the filter with ${formulas.length} formulas as the code writes them; ${links.length} links, all somewhere (${docs.length} to docs/); ${got.presets} presets; ${fits.join(', ')}`;
   });
 
+  await check('the Help\'s head shows "monoslam <version>", Cargo.toml\'s version, on one line between the title and Close at 390 and 1366 px', async () => {
+    const cargo = await readFile(path.join(ROOT, 'Cargo.toml'), 'utf8');
+    const version = cargo.slice(cargo.indexOf('[package]')).match(/^version = "([^"]+)"/m)?.[1];
+    assert(version, 'Cargo.toml has no [package] version');
+    const lines = [];
+    for (const viewport of [{ width: 390, height: 844 }, { width: 1366, height: 768 }]) {
+      const page = await openPage(browser, `${base}/`, { viewport });
+      await page.click('#help-button');
+      await page.waitForFunction(() => document.getElementById('version').dataset.version);
+      const got = await page.evaluate(() => {
+        const box = (id) => {
+          const r = document.getElementById(id).getBoundingClientRect();
+          return { left: r.left, right: r.right, top: r.top, bottom: r.bottom, height: r.height };
+        };
+        const el = document.getElementById('version');
+        return { text: el.textContent, data: el.dataset.version, lineHeight: parseFloat(getComputedStyle(el).lineHeight) || 16, v: box('version'), title: box('help-title'), close: box('help-close'), dialog: box('help') };
+      });
+      await page.screenshot({ path: path.join(SHOTS, `help-version-${viewport.width}.png`) });
+      await page.close();
+      const { v, title, close, dialog } = got;
+      assert(got.text === `monoslam ${version}` && got.data === version, `at ${viewport.width} px the page says "${got.text}" (data-version ${got.data}), Cargo.toml ${version}`);
+      assert(v.left >= title.right && v.right <= close.left && v.left >= dialog.left && v.right <= dialog.right && v.height < 1.5 * got.lineHeight, `at ${viewport.width} px the version's box ${JSON.stringify(v)} is not on one line between the title ${JSON.stringify(title)} and Close ${JSON.stringify(close)}`);
+      lines.push(`${viewport.width} px: "${got.text}" at ${Math.round(v.left)}–${Math.round(v.right)} px, between the title (to ${Math.round(title.right)}) and Close (from ${Math.round(close.left)})`);
+    }
+    return lines.join('; ');
+  });
+
   await check('the parameter panel shows the basic parameters first (the schema\'s basic flags), the rest under a closed "Advanced" that a link changing one of them opens', async () => {
     const page = await openPage(browser, `${base}/`);
     const panel = () => page.evaluate(() => {

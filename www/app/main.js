@@ -45,6 +45,7 @@ import { Downloads } from './downloads.js';
 import { Tabs } from './tabs.js';
 import { SCENES, TRACK_SETS, RENDERED, sceneSource } from '../model/bundles.js';
 import { Guide, loadHelp } from './guide.js';
+import { loadVersion } from './version.js';
 import { Timeline } from './timeline.js';
 import { Stages } from './stages.js';
 import { Inspect } from './inspect.js';
@@ -55,6 +56,7 @@ main().catch((e) => showRunError(`the page failed to start: ${e.message}`));
 
 async function main() {
   const helpLoaded = loadHelp(); // www/help.html into the Help dialog, while the wasm loads
+  loadVersion(); // the Help's "monoslam <version>" line, from Cargo.toml
   await init(); // this thread's own wasm: the schema, the example scenes, checking small uploads
   initParams(wasm);
   await helpLoaded; // before the page is wired: guide.wire() lists the presets in the help
