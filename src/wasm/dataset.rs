@@ -158,7 +158,7 @@ fn config_with(name: &str, text: &str, filter: &Value) -> Result<String, String>
 /// `webkitRelativePath`: `room-tum/rgb.txt`): `{layout: "tum" | "euroc", layoutName, folder,
 /// list, imageDir, calibration, truth, truthSensor, camera}` (each file a path of `paths`, or
 /// `null`), or `null` when it is not a TUM RGB-D or EuRoC ASL folder.
-#[wasm_bindgen(js_name = datasetPlan)]
+#[wasm_bindgen(js_name = datasetPlan, unchecked_return_type = "DatasetPlan | null")]
 pub fn dataset_plan(paths: Vec<String>) -> Result<JsValue, JsError> {
     match plan(&paths) {
         Some(p) => to_js(&p),
@@ -171,8 +171,12 @@ pub fn dataset_plan(paths: Vec<String>) -> Result<JsValue, JsError> {
 /// folder's `paths`: `{layout, layoutName, list, images, frames, timestamps, fps, skipped,
 /// calibration, config, configFrom, filter, truth: {file, withPose, tum, frameTum} | null}`.
 /// Throws the CLI's message, naming the file and the line.
-#[wasm_bindgen(js_name = datasetFromTexts)]
-pub fn dataset_from_texts(plan: JsValue, texts: JsValue, paths: Vec<String>) -> Result<JsValue, JsError> {
+#[wasm_bindgen(js_name = datasetFromTexts, unchecked_return_type = "Dataset")]
+pub fn dataset_from_texts(
+    #[wasm_bindgen(unchecked_param_type = "DatasetPlan")] plan: JsValue,
+    #[wasm_bindgen(unchecked_param_type = "DatasetTexts")] texts: JsValue,
+    paths: Vec<String>,
+) -> Result<JsValue, JsError> {
     let plan: Plan = serde_wasm_bindgen::from_value(plan).map_err(|e| JsError::new(&format!("plan: {e}")))?;
     let texts: Texts = serde_wasm_bindgen::from_value(texts).map_err(|e| JsError::new(&format!("texts: {e}")))?;
     to_js(&from_texts(&plan, &texts, &paths).map_err(|e| JsError::new(&e))?)

@@ -19,7 +19,10 @@ impl ExperimentJs {
     /// Parses an experiment file; `files` (optional) is `{path: text}` for its `{"file": path}`
     /// references. Errors name the key (and the run), and a file that was not given.
     #[wasm_bindgen(constructor)]
-    pub fn new(json: &str, files: JsValue) -> Result<ExperimentJs, JsError> {
+    pub fn new(
+        json: &str,
+        #[wasm_bindgen(unchecked_optional_param_type = "Record<string, string> | null")] files: JsValue,
+    ) -> Result<ExperimentJs, JsError> {
         let files: BTreeMap<String, String> = if files.is_undefined() || files.is_null() {
             BTreeMap::new()
         } else {
@@ -64,6 +67,7 @@ impl ExperimentJs {
     }
 
     /// The sweep's points, in run order: for each, its values of [`Self::parameters`] (JSON).
+    #[wasm_bindgen(unchecked_return_type = "JsonValue[][]")]
     pub fn points(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.points)
     }
@@ -71,7 +75,7 @@ impl ExperimentJs {
     /// The sweep's points as text, in run order: for each, its values of [`Self::parameters`]
     /// as the run labels and the CLI's tables write them (a number as written, a `{"file": path}`
     /// as its path, else the JSON), for the page's labels.
-    #[wasm_bindgen(js_name = pointTexts)]
+    #[wasm_bindgen(js_name = pointTexts, unchecked_return_type = "string[][]")]
     pub fn point_texts(&self) -> Vec<js_sys::Array> {
         self.inner
             .points
@@ -81,6 +85,7 @@ impl ExperimentJs {
     }
 
     /// The seeds every point is run with, in run order (`null` for real tracks: no seed).
+    #[wasm_bindgen(unchecked_return_type = "(number | null)[]")]
     pub fn seeds(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.seeds)
     }
@@ -104,6 +109,7 @@ impl ExperimentJs {
 
     /// Runs run `index`: `{row, framesCsv, id, point, seed, diverged}`; `row` is its line of the
     /// tidy CSV (with this run's `time_ms`).
+    #[wasm_bindgen(unchecked_return_type = "ExperimentRun")]
     pub fn run(&self, index: usize) -> Result<JsValue, JsError> {
         let spec = self.plan.get(index).ok_or_else(|| JsError::new(&format!("no run {index}")))?;
         let r = self.inner.run(spec, &mut performance_now).map_err(|e| JsError::new(&e.to_string()))?;
@@ -149,7 +155,7 @@ pub fn csv_fields(line: &str) -> Result<Vec<String>, JsError> {
 /// Mean and 5–95 % band over runs of a per-frame column (any of the per-frame CSV's, e.g.
 /// `position_error`, `reprojection_rms`, `nees`, `scale_std`, or `nis_per_dof`) from their
 /// per-frame CSVs: `{frames, mean, low, high}`.
-#[wasm_bindgen(js_name = experimentBand)]
+#[wasm_bindgen(js_name = experimentBand, unchecked_return_type = "Band")]
 pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue, JsError> {
     use crate::experiment::{band, frame_value, parse_frames_csv};
     use crate::run::FrameReport;
@@ -179,7 +185,7 @@ pub fn experiment_band(frames_csvs: Vec<String>, column: &str) -> Result<JsValue
 /// "ANEES in band"): `{runs, dof, low, high, frames, inside, share}`, `null` when no frame has a
 /// NEES of every run (no truth) or there are no runs. `column`: `nees` (the position's, when
 /// left out), `nees_orientation` or `nees_pose`.
-#[wasm_bindgen(js_name = experimentAneesInBand)]
+#[wasm_bindgen(js_name = experimentAneesInBand, unchecked_return_type = "AneesInBand | null")]
 pub fn experiment_anees_in_band(frames_csvs: Vec<String>, column: Option<String>) -> Result<JsValue, JsError> {
     use crate::experiment::{anees_in_band_of, frame_value, parse_frames_csv};
     use crate::run::frames_csv::nees_dof;
@@ -197,7 +203,7 @@ pub fn experiment_anees_in_band(frames_csvs: Vec<String>, column: Option<String>
 
 /// The mean and the 5 % and 95 % quantiles of some values (`{mean, low, high, n}`), as the
 /// sweep's summary computes them; `null` for none. Non-finite values are left out.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "Spread | null")]
 pub fn spread(values: Vec<f64>) -> Result<JsValue, JsError> {
     let finite: Vec<f64> = values.into_iter().filter(|v| v.is_finite()).collect();
     to_js(&crate::run::stats::spread(&finite))

@@ -36,7 +36,10 @@ impl Slam {
     /// A filter from a config (or scene) file. `options`: `{filter?, truthTum?, initFromTruth?,
     /// firstFrame?}`.
     #[wasm_bindgen(constructor)]
-    pub fn new(config_json: &str, options: JsValue) -> Result<Slam, JsError> {
+    pub fn new(
+        config_json: &str,
+        #[wasm_bindgen(unchecked_optional_param_type = "RunOptions | null")] options: JsValue,
+    ) -> Result<Slam, JsError> {
         let options = options_from(options)?;
         let mut config = js(config_from(config_json, options.filter.as_deref()))?;
         if options.init_from_truth {
@@ -51,14 +54,19 @@ impl Slam {
     /// Processes one frame; `observations` is an array of `{feature, u, v}` (pixels). Returns the
     /// frame's estimate: pose, pose covariance, counts, NIS, reprojection RMS, every observation's
     /// prediction and innovation covariance, and the map.
-    pub fn step(&mut self, frame: u32, observations: JsValue) -> Result<JsValue, JsError> {
+    #[wasm_bindgen(unchecked_return_type = "FrameEstimate")]
+    pub fn step(
+        &mut self,
+        frame: u32,
+        #[wasm_bindgen(unchecked_param_type = "Observation[]")] observations: JsValue,
+    ) -> Result<JsValue, JsError> {
         let obs = observations_from(frame, observations)?;
         let estimate = self.inner.step(frame, &obs).map_err(|e| JsError::new(&e.to_string()))?;
         to_js(&estimate)
     }
 
     /// Processes the `index`-th frame of a `TrackSet` (no copy of its observations through JS).
-    #[wasm_bindgen(js_name = stepTracks)]
+    #[wasm_bindgen(js_name = stepTracks, unchecked_return_type = "FrameEstimate")]
     pub fn step_tracks(&mut self, set: &TrackSet, index: usize) -> Result<JsValue, JsError> {
         let frame = set.frame_number(index)?;
         let obs = set.slice(index)?;
@@ -67,11 +75,13 @@ impl Slam {
     }
 
     /// The map: every feature of the state in XYZ with its covariance.
+    #[wasm_bindgen(unchecked_return_type = "MapPoint[]")]
     pub fn map(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.map())
     }
 
     /// Features deleted so far, at their last estimate.
+    #[wasm_bindgen(unchecked_return_type = "MapPoint[]")]
     pub fn retired(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.retired())
     }
@@ -101,6 +111,7 @@ impl Slam {
     }
 
     /// The features of the state: `{id, kind, offset, firstFrame, lastMeasured}`.
+    #[wasm_bindgen(unchecked_return_type = "StateFeature[]")]
     pub fn features(&self) -> Result<JsValue, JsError> {
         to_js(&feature_list(self.inner.state()))
     }
@@ -144,20 +155,28 @@ impl RunnerJs {
     /// A run of a config (or scene) file. `options`: `{filter?, truthTum?, truthPoints?,
     /// initFromTruth?, firstFrame?}`.
     #[wasm_bindgen(constructor)]
-    pub fn new(config_json: &str, options: JsValue) -> Result<RunnerJs, JsError> {
+    pub fn new(
+        config_json: &str,
+        #[wasm_bindgen(unchecked_optional_param_type = "RunOptions | null")] options: JsValue,
+    ) -> Result<RunnerJs, JsError> {
         let options = options_from(options)?;
         Ok(RunnerJs { inner: js(runner_from(config_json, &options))? })
     }
 
     /// Steps one frame of `{feature, u, v}` observations: `{estimate, row, retired}`.
-    pub fn step(&mut self, frame: u32, observations: JsValue) -> Result<JsValue, JsError> {
+    #[wasm_bindgen(unchecked_return_type = "Step")]
+    pub fn step(
+        &mut self,
+        frame: u32,
+        #[wasm_bindgen(unchecked_param_type = "Observation[]")] observations: JsValue,
+    ) -> Result<JsValue, JsError> {
         let obs = observations_from(frame, observations)?;
         let step = self.inner.step(frame, &obs).map_err(|e| JsError::new(&e.to_string()))?;
         to_js(&step)
     }
 
     /// Steps the `index`-th frame of a `TrackSet`: `{estimate, row, retired}`.
-    #[wasm_bindgen(js_name = stepTracks)]
+    #[wasm_bindgen(js_name = stepTracks, unchecked_return_type = "Step")]
     pub fn step_tracks(&mut self, set: &TrackSet, index: usize) -> Result<JsValue, JsError> {
         let frame = set.frame_number(index)?;
         let step = self.inner.step(frame, set.slice(index)?).map_err(|e| JsError::new(&e.to_string()))?;
@@ -167,7 +186,7 @@ impl RunnerJs {
     /// [`RunnerJs::step_tracks`] with the step's stages (`Runner::step_traced`): `{estimate, row,
     /// retired, trace}`, `trace` = `{frame, stages: [{camera, map, detail: {stage, …}}]}` (see
     /// `monoslam::ekf::trace`); the same step, bit for bit, as an untraced one.
-    #[wasm_bindgen(js_name = stepTracksTraced)]
+    #[wasm_bindgen(js_name = stepTracksTraced, unchecked_return_type = "TracedStep")]
     pub fn step_tracks_traced(&mut self, set: &TrackSet, index: usize) -> Result<JsValue, JsError> {
         let frame = set.frame_number(index)?;
         let (step, trace) =
@@ -178,7 +197,7 @@ impl RunnerJs {
     /// The state's layout after the last step: `{dim, features: [{id, kind, offset, firstFrame,
     /// lastMeasured}]}` (the camera's 13 entries first: r, q, v, ω; then 6 per inverse-depth
     /// feature, 3 per XYZ one, at their offsets).
-    #[wasm_bindgen(js_name = stateLayout)]
+    #[wasm_bindgen(js_name = stateLayout, unchecked_return_type = "StateLayout")]
     pub fn state_layout(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         struct Layout {
@@ -197,6 +216,7 @@ impl RunnerJs {
     }
 
     /// The run so far in numbers (`LiveSummary`, camelCase).
+    #[wasm_bindgen(unchecked_return_type = "LiveSummary")]
     pub fn summary(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.summary())
     }
@@ -204,6 +224,7 @@ impl RunnerJs {
     /// The health of the run so far: the report's `health` section (its file's snake_case keys:
     /// `blind_frames`, `rejected_share`, `recovery_frames`, `trusted`, `warnings: [{kind, frames,
     /// message}]`). O(frames): call it now and then.
+    #[wasm_bindgen(unchecked_return_type = "Health")]
     pub fn health(&self) -> Result<JsValue, JsError> {
         to_js(&self.inner.health())
     }
@@ -219,7 +240,7 @@ impl RunnerJs {
     /// The scale so far, as the report's metrics give it: `{scale, scaleStd, in2sigma}` (the
     /// last frame's scale and the filter's σ of it, the share of frames with the truth within
     /// 2σ; null without truth). O(frames): call it now and then.
-    #[wasm_bindgen(js_name = scaleSoFar)]
+    #[wasm_bindgen(js_name = scaleSoFar, unchecked_return_type = "ScaleSoFar")]
     pub fn scale_so_far(&self) -> Result<JsValue, JsError> {
         to_js(&super::core::scale_so_far(self.inner.per_frame()))
     }

@@ -20,6 +20,7 @@ pub mod filter;
 pub mod render;
 pub mod tracker;
 pub mod tracks;
+mod types;
 
 pub use self::core::RunJsOptions;
 use self::core::{config_from, points_from, truth_from};
@@ -72,7 +73,7 @@ pub fn example_scene(name: &str) -> Result<String, JsError> {
 
 /// The built-in scenes, in the order the page offers them: `[{name, description}]`
 /// (`exampleScene(name)` gives each text).
-#[wasm_bindgen(js_name = builtinScenes)]
+#[wasm_bindgen(js_name = builtinScenes, unchecked_return_type = "BuiltinScene[]")]
 pub fn builtin_scenes() -> Result<JsValue, JsError> {
     #[derive(Serialize)]
     struct Entry {
@@ -102,7 +103,7 @@ struct SimulateOutput {
 }
 
 /// Simulates a scene file: the same texts as `monoslam simulate` writes for it.
-#[wasm_bindgen]
+#[wasm_bindgen(unchecked_return_type = "Simulation")]
 pub fn simulate(scene_json: &str) -> Result<JsValue, JsError> {
     let scene = Scene::from_json(scene_json).map_err(|e| JsError::new(&format!("scene: {e}")))?;
     let sim = simulate_scene(&scene);
@@ -126,12 +127,12 @@ fn options_from(js: JsValue) -> Result<RunJsOptions, JsError> {
 
 /// Runs the filter over a track file: the report object of `monoslam run --report` (same keys,
 /// same values). `options`: `{truthPoints?, initFromTruth?, filter?}`.
-#[wasm_bindgen(js_name = runSlam)]
+#[wasm_bindgen(js_name = runSlam, unchecked_return_type = "Report")]
 pub fn run_slam(
     tracks_text: &str,
     config_json: &str,
-    truth_tum: Option<String>,
-    options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "string | null")] truth_tum: Option<String>,
+    #[wasm_bindgen(unchecked_optional_param_type = "RunOptions | null")] options: JsValue,
 ) -> Result<JsValue, JsError> {
     let options = options_from(options)?;
     let config = js(config_from(config_json, options.filter.as_deref()))?;
@@ -142,13 +143,13 @@ pub fn run_slam(
 /// As [`run_slam`], over a `TrackSet` already in wasm memory (a big upload parsed in a Worker is
 /// not copied back into a string). `onProgress(done, total)`, if given, is called after every
 /// 1 % of the frames.
-#[wasm_bindgen(js_name = runSlamTracks)]
+#[wasm_bindgen(js_name = runSlamTracks, unchecked_return_type = "Report")]
 pub fn run_slam_tracks(
     set: &TrackSet,
     config_json: &str,
     truth_tum: Option<String>,
-    options: JsValue,
-    on_progress: Option<js_sys::Function>,
+    #[wasm_bindgen(unchecked_param_type = "RunOptions | null | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback | null")] on_progress: Option<js_sys::Function>,
 ) -> Result<JsValue, JsError> {
     let options = options_from(options)?;
     let config = js(config_from(config_json, options.filter.as_deref()))?;
@@ -204,7 +205,7 @@ struct ParsedTracks {
 }
 
 /// Parses a track file; the error message names `name` and the line.
-#[wasm_bindgen(js_name = parseTracks)]
+#[wasm_bindgen(js_name = parseTracks, unchecked_return_type = "ParsedTracks")]
 pub fn parse_tracks_js(text: &str, name: &str) -> Result<JsValue, JsError> {
     let tracks = parse_tracks(text).map_err(|e| JsError::new(&e.located(name)))?;
     let stats = tracks.stats();
@@ -232,7 +233,7 @@ struct ParsedPose {
 }
 
 /// Parses a TUM trajectory into `{frame, position, rotation [w,x,y,z]}` by `round(t · fps)`.
-#[wasm_bindgen(js_name = parseTruth)]
+#[wasm_bindgen(js_name = parseTruth, unchecked_return_type = "TruthPose[]")]
 pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsError> {
     let truth = js(truth_from(text, fps, name))?;
     let list: Vec<ParsedPose> = truth
@@ -244,7 +245,7 @@ pub fn parse_truth_js(text: &str, fps: f64, name: &str) -> Result<JsValue, JsErr
 }
 
 /// Parses `id x y z` lines into `[id, x, y, z]` rows.
-#[wasm_bindgen(js_name = parsePoints)]
+#[wasm_bindgen(js_name = parsePoints, unchecked_return_type = "PointRow[]")]
 pub fn parse_points_js(text: &str, name: &str) -> Result<JsValue, JsError> {
     let points = js(points_from(text, name))?;
     let rows: Vec<(u32, f64, f64, f64)> =
@@ -273,7 +274,7 @@ struct ConfigJs {
 
 /// Validates a config (or scene) file: the camera and the parameters the page shows; errors name
 /// `name` and the key.
-#[wasm_bindgen(js_name = parseConfig)]
+#[wasm_bindgen(js_name = parseConfig, unchecked_return_type = "ParsedConfig")]
 pub fn parse_config_js(json: &str, name: &str) -> Result<JsValue, JsError> {
     let c = Config::from_json(json).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
     let cam = c.camera;
@@ -298,7 +299,7 @@ pub fn chi2_band(dof: usize) -> Result<Vec<f64>, JsError> {
 /// The `"filter"` section's fields, in order: `{key, label, unit, hint, kind, nullable, default,
 /// suggest, min, max, minExclusive, maxExclusive, basic, fields}` (one definition in
 /// [`crate::spec::filter`]; the page's parameter panel is built from it).
-#[wasm_bindgen(js_name = filterSchema)]
+#[wasm_bindgen(js_name = filterSchema, unchecked_return_type = "FieldSchema[]")]
 pub fn filter_schema() -> Result<JsValue, JsError> {
     to_js(&crate::spec::FilterSpec::schema())
 }
@@ -306,7 +307,7 @@ pub fn filter_schema() -> Result<JsValue, JsError> {
 /// The `"filter"` section a config (or scene) file amounts to, every field given: its own
 /// fields over the defaults, the frame rate from its trajectory unless it sets one (snake_case
 /// keys: it is the file format). Errors name `name` and the key.
-#[wasm_bindgen(js_name = effectiveFilter)]
+#[wasm_bindgen(js_name = effectiveFilter, unchecked_return_type = "FilterSection")]
 pub fn effective_filter(json: &str, name: &str) -> Result<JsValue, JsError> {
     let c = Config::from_json(json).map_err(|e| JsError::new(&format!("{name}: {e}")))?;
     to_js(&c.filter.to_section())
@@ -317,7 +318,7 @@ pub fn effective_filter(json: &str, name: &str) -> Result<JsValue, JsError> {
 /// silent): `{noise: {pixel_std, seed}, corruption: {outlier_fraction, outlier_seed,
 /// dropout_fraction, dropout_seed, swap_count, swap_max_distance, swap_seed}}`, the keys of
 /// [`scene_schema`]'s groups. Errors name `name` and the key.
-#[wasm_bindgen(js_name = sceneNoise)]
+#[wasm_bindgen(js_name = sceneNoise, unchecked_return_type = "SceneNoise")]
 pub fn scene_noise(json: &str, name: &str) -> Result<JsValue, JsError> {
     let located = |e: crate::json::SpecError| JsError::new(&format!("{name}: {e}"));
     let spec: crate::spec::SceneSpec = crate::json::parse_json(json).map_err(located)?;
@@ -328,7 +329,7 @@ pub fn scene_noise(json: &str, name: &str) -> Result<JsValue, JsError> {
 /// noise, corruption}`, each a list of `{key, label, unit, hint, kind, default, min, max,
 /// minExclusive, maxExclusive, basic}` as [`filter_schema`]'s (one definition in
 /// [`crate::spec::scene_fields`]; the page's Camera and Simulated panels are built from it).
-#[wasm_bindgen(js_name = sceneSchema)]
+#[wasm_bindgen(js_name = sceneSchema, unchecked_return_type = "SceneSchema")]
 pub fn scene_schema() -> Result<JsValue, JsError> {
     to_js(&crate::spec::scene_fields::scene_schema())
 }
@@ -337,12 +338,12 @@ pub fn scene_schema() -> Result<JsValue, JsError> {
 /// text, `cameraJson` the camera object (or a config or scene with one; the CLI's default camera
 /// when `null`), `options` `{start?, frames?, points?, seed?, pixelStd?}`. Returns `{scene (the
 /// JSON text), frames, fps, points, medianVisible, irregularSteps}`. Errors name `name`.
-#[wasm_bindgen(js_name = sceneFromTrajectory)]
+#[wasm_bindgen(js_name = sceneFromTrajectory, unchecked_return_type = "TrajectoryScene")]
 pub fn scene_from_trajectory_js(
     tum: &str,
     name: &str,
-    camera_json: Option<String>,
-    options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "string | null")] camera_json: Option<String>,
+    #[wasm_bindgen(unchecked_optional_param_type = "TrajectorySceneOptions | null")] options: JsValue,
 ) -> Result<JsValue, JsError> {
     #[derive(Default, Deserialize)]
     #[serde(rename_all = "camelCase", deny_unknown_fields)]

@@ -72,6 +72,7 @@ impl TrackerJs {
 
     /// Tracks the next frame, `width × height` grey bytes (a `Uint8Array`): `{frame, ids, u, v}`,
     /// this frame's tracks by id (distorted pixels, as the track file).
+    #[wasm_bindgen(unchecked_return_type = "TrackedFrame")]
     pub fn track(&mut self, gray: &[u8]) -> Result<JsValue, JsError> {
         let frame = self.inner.frames();
         let obs = self.inner.track(gray).map_err(js_err)?;
@@ -79,7 +80,7 @@ impl TrackerJs {
     }
 
     /// As `track`, from RGBA bytes (a canvas's `ImageData.data`), grey = (77 R + 150 G + 29 B + 128) / 256.
-    #[wasm_bindgen(js_name = trackRgba)]
+    #[wasm_bindgen(js_name = trackRgba, unchecked_return_type = "TrackedFrame")]
     pub fn track_rgba(&mut self, rgba: &[u8]) -> Result<JsValue, JsError> {
         let frame = self.inner.frames();
         let obs = self.inner.track_rgba(rgba).map_err(js_err)?;
@@ -107,6 +108,7 @@ impl TrackerJs {
     }
 
     /// `{frames, started, followed, lostForwardBackward, lostLowTexture, lostOutOrDiverged, lostGate}`.
+    #[wasm_bindgen(unchecked_return_type = "TrackerStats")]
     pub fn stats(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         #[serde(rename_all = "camelCase")]
@@ -135,7 +137,7 @@ impl TrackerJs {
 }
 
 /// The `"tracker"` section's fields, as [`super::filter_schema`] gives the filter's.
-#[wasm_bindgen(js_name = trackerSchema)]
+#[wasm_bindgen(js_name = trackerSchema, unchecked_return_type = "FieldSchema[]")]
 pub fn tracker_schema() -> Result<JsValue, JsError> {
     to_js(&crate::spec::TrackerSpec::schema())
 }

@@ -92,6 +92,7 @@ impl TrackSet {
     }
 
     /// Counts: `{observations, features, frames, firstFrame, lastFrame}`.
+    #[wasm_bindgen(unchecked_return_type = "TrackSetStats")]
     pub fn stats(&self) -> Result<JsValue, JsError> {
         #[derive(Serialize)]
         #[serde(rename_all = "camelCase")]
@@ -134,12 +135,12 @@ impl TrackSet {
 /// as `monoslam tune --out` writes it), `admissible` whether the chosen candidate is. `options`:
 /// `{filter?: JSON of overrides, maxFrames?: frames per run (default 600, 0 for all)}`;
 /// `onProgress(done, total)` after each candidate run.
-#[wasm_bindgen(js_name = tuneTracks)]
+#[wasm_bindgen(js_name = tuneTracks, unchecked_return_type = "Tuning")]
 pub fn tune_tracks(
     set: &TrackSet,
     config_json: &str,
-    options: JsValue,
-    on_progress: Option<js_sys::Function>,
+    #[wasm_bindgen(unchecked_param_type = "TuneOptions | null | undefined")] options: JsValue,
+    #[wasm_bindgen(unchecked_optional_param_type = "ProgressCallback | null")] on_progress: Option<js_sys::Function>,
 ) -> Result<JsValue, JsError> {
     #[derive(Default, serde::Deserialize)]
     #[serde(rename_all = "camelCase", deny_unknown_fields)]
