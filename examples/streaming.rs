@@ -10,10 +10,8 @@
 //! the bit (tests/streaming.rs checks it).
 
 use monoslam::ekf::{Config, Slam};
-use monoslam::tracks::read_tracks;
+use monoslam::tracks::parse_tracks;
 use std::error::Error;
-use std::fs::File;
-use std::io::BufReader;
 
 fn main() -> Result<(), Box<dyn Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -30,7 +28,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     // A robot's tracker hands over each frame's observations as it makes them: the frame number
     // and, for each feature seen, its id and pixel (u, v), distorted, as the camera gives them.
     // Here they come from a track file read up front, one frame at a time.
-    let tracks = read_tracks(BufReader::new(File::open(&tracks_path)?))?;
+    let tracks = parse_tracks(&std::fs::read_to_string(&tracks_path)?)?;
     let frames = tracks.frames().map(|f| (f.frame, f.observations.to_vec()));
 
     let mut slam = Slam::new(config.camera, config.filter);

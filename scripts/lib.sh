@@ -93,6 +93,22 @@ ensure_chromium() {
     fi
 }
 
+# The embedded core's build (thumbv7em-none-eabihf: Cortex-M4F/M7F) and its run under QEMU
+# (tests/firmware.rs, docs/embedded.md).
+ensure_embedded_target() {
+    if ! rustup target list --installed | grep -qx thumbv7em-none-eabihf; then
+        step "installing the thumbv7em-none-eabihf target (the embedded core)"
+        install_cmd rustup target add thumbv7em-none-eabihf
+    fi
+}
+
+ensure_qemu() {
+    if ! command -v qemu-system-arm >/dev/null; then
+        step "installing Debian's qemu-system-arm (the firmware's test board)"
+        apt_install qemu-system-arm
+    fi
+}
+
 # The style check of scripts/ needs Debian's shellcheck.
 ensure_shellcheck() {
     if ! command -v shellcheck >/dev/null; then
@@ -117,17 +133,26 @@ build_pkg() {
     if dry_run; then echo "would run: ${scalar[*]}"; else "${scalar[@]}"; fi
 }
 
-# The pure core, as `cargo add monoslam --no-default-features` gives it: it builds, and its
-# dependency tree has no JS binding, command line or image codec crate.
+# examples/firmware is its own package (tests/firmware.rs builds and runs it): rustfmt and clippy
+# from its directory, where its .cargo/config.toml sets the target.
+firmware_style() {
+    (cd examples/firmware && cargo fmt --check && CARGO_TARGET_DIR=../../target/firmware \
+        cargo clippy --locked --release -- -D warnings)
+}
+
+# The pure core, as `cargo add monoslam --no-default-features` gives it: it builds, on the host and
+# `no_std` for a Cortex-M, and its dependency tree has no JS binding, command line or image codec
+# crate, and none that needs std.
 lean_core() {
     cargo build --locked --lib --no-default-features || return 1
+    cargo build --locked --lib --no-default-features --target thumbv7em-none-eabihf || return 1
     local tree bad
     tree=$(cargo tree --locked --no-default-features -e normal --prefix none) || return 1
-    bad=$(grep -E '^(wasm-bindgen|js-sys|web-sys|serde-wasm-bindgen|console_error_panic_hook|clap|anyhow|rayon|plotters|png|jpeg-decoder|zune-jpeg) ' <<<"$tree" | sort -u)
+    bad=$(grep -E '^(wasm-bindgen|js-sys|web-sys|serde-wasm-bindgen|console_error_panic_hook|clap|anyhow|rayon|plotters|png|jpeg-decoder|zune-jpeg|image|optical-flow-lk|yaml-rust2) ' <<<"$tree" | sort -u)
     if [ -n "$bad" ]; then
         echo "!! the core without default features depends on: $bad"
         return 1
     fi
-    echo "the core without default features: $(awk '{print $1}' <<<"$tree" | sort -u | wc -l) crates, none of them bindings, CLI or codecs"
+    echo "the core without default features: $(awk '{print $1}' <<<"$tree" | sort -u | wc -l) crates, none of them bindings, CLI, codecs or std-only; it builds for thumbv7em-none-eabihf"
 }
 

@@ -1,5 +1,7 @@
 //! JSON input files (scenes, configs) with errors that name the offending key.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::de::DeserializeOwned;
 
 /// What is wrong with a JSON input, and where: `key` is a path such as `camera.fx` or

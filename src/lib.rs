@@ -22,25 +22,36 @@
 //!
 //! The core is pure and deterministic: no I/O, seeded random numbers, the same numbers natively and
 //! in WebAssembly. The `monoslam` binary and the wasm bindings are thin layers over it.
+// Without `std` the crate uses only `core` and `alloc`, and on a bare-metal target it is `no_std`
+// (docs/embedded.md). A host build still links std: the `cdylib` crate type (wasm-pack's) must link.
+#![cfg_attr(all(not(feature = "std"), target_os = "none"), no_std)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is how this crate rejects NaN together with non-positive values.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+extern crate alloc;
+
+#[cfg(feature = "std")]
 pub mod dataset;
 pub mod ekf;
+#[cfg(feature = "std")]
 pub mod experiment;
 pub mod formats;
+#[cfg(feature = "std")]
 #[doc(hidden)]
 pub mod fuzzing;
 pub mod geometry;
 pub mod json;
 pub mod linalg;
 pub mod metrics;
+mod prelude;
+#[cfg(feature = "std")]
 pub mod render;
 pub mod rng;
 pub mod run;
 pub mod scene;
 pub mod spec;
+#[cfg(feature = "std")]
 pub mod tracker;
 pub mod tracks;
 #[cfg(feature = "wasm")]

@@ -4,6 +4,8 @@
 //! `u64`; normal deviates use Marsaglia's polar method with [`libm::log`], one implementation of
 //! the logarithm everywhere, so that no platform's libm can change a digit of the output.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 

@@ -10,12 +10,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const STEPS: &str = "ensure_wasm_target && ensure_wasm_pack && ensure_wasm_bindgen_cli && ensure_node_modules \
-                     && ensure_chromium && ensure_shellcheck";
+                     && ensure_chromium && ensure_shellcheck && ensure_embedded_target && ensure_qemu";
 /// The same without Chromium, whose real location (/usr/bin) is what a run that is not dry checks.
-const STEPS_BUT_CHROMIUM: &str =
-    "ensure_wasm_target && ensure_wasm_pack && ensure_wasm_bindgen_cli && ensure_node_modules && ensure_shellcheck";
+const STEPS_BUT_CHROMIUM: &str = "ensure_wasm_target && ensure_wasm_pack && ensure_wasm_bindgen_cli && ensure_node_modules && ensure_shellcheck \
+     && ensure_embedded_target && ensure_qemu";
 const APT_CHROMIUM: &str = "env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver";
 const APT_SHELLCHECK: &str = "env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq shellcheck";
+const APT_QEMU: &str = "env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq qemu-system-arm";
 
 fn repo() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -114,10 +115,11 @@ impl Machine {
 
     /// Everything the set-up installs, at the versions it wants.
     fn install_everything(&self) {
-        self.stub("rustup", "x86_64-unknown-linux-gnu\nwasm32-unknown-unknown")
+        self.stub("rustup", "x86_64-unknown-linux-gnu\nwasm32-unknown-unknown\nthumbv7em-none-eabihf")
             .stub("wasm-pack", "wasm-pack 0.15.1")
             .stub("wasm-bindgen", &format!("wasm-bindgen {}", wasm_bindgen_version()))
-            .stub("shellcheck", "");
+            .stub("shellcheck", "")
+            .stub("qemu-system-arm", "");
         fs::create_dir_all(self.work.join("node_modules/.bin")).unwrap();
         fs::create_dir_all(self.work.join("node_modules/playwright-core")).unwrap();
         self.script(&self.work.join("node_modules/.bin/wasm-opt"), "");
@@ -164,6 +166,9 @@ fn fresh_installs(sudo: &str) -> Vec<String> {
         format!("{sudo}{APT_CHROMIUM}"),
         format!("{sudo}apt-get update -qq"),
         format!("{sudo}{APT_SHELLCHECK}"),
+        "rustup target add thumbv7em-none-eabihf".to_string(),
+        format!("{sudo}apt-get update -qq"),
+        format!("{sudo}{APT_QEMU}"),
     ]
 }
 
@@ -174,7 +179,7 @@ fn nothing_installed_as_root_prints_every_install_and_no_sudo() {
     let o = m.run(true, STEPS);
     assert!(o.ok, "{}{}", o.stdout, o.stderr);
     assert_eq!(o.would_run(), fresh_installs(""), "{}", o.stdout);
-    assert_eq!(o.stdout.lines().filter(|l| l.starts_with("== ")).count(), 6, "one step line per step: {}", o.stdout);
+    assert_eq!(o.stdout.lines().filter(|l| l.starts_with("== ")).count(), 8, "one step line per step: {}", o.stdout);
     assert!(o.installs().is_empty(), "a dry run ran {:?}", o.installs());
     assert!(o.calls.iter().any(|c| c == "id -u"), "root is detected with id -u: {:?}", o.calls);
 }
@@ -195,7 +200,11 @@ fn a_user_without_sudo_is_told_what_to_install() {
     let o = m.run(true, "ensure_wasm_target && ensure_wasm_pack && ensure_wasm_bindgen_cli && ensure_node_modules");
     assert!(o.ok, "{}{}", o.stdout, o.stderr);
     assert_eq!(o.would_run(), fresh_installs("")[..4]);
-    for (step, packages) in [("ensure_chromium", "chromium chromium-driver"), ("ensure_shellcheck", "shellcheck")] {
+    for (step, packages) in [
+        ("ensure_chromium", "chromium chromium-driver"),
+        ("ensure_shellcheck", "shellcheck"),
+        ("ensure_qemu", "qemu-system-arm"),
+    ] {
         let o = m.run(true, step);
         assert!(!o.ok, "{step} succeeded without root or sudo: {}", o.stdout);
         assert!(o.would_run().is_empty(), "{step} printed {:?}", o.would_run());
@@ -265,9 +274,9 @@ fn without_a_dry_run_the_printed_commands_are_the_ones_run() {
         let real = m.run(false, STEPS_BUT_CHROMIUM);
         assert!(dry.ok && real.ok, "{}{}", real.stdout, real.stderr);
         assert!(real.would_run().is_empty());
-        assert_eq!(dry.would_run().len(), 6);
+        assert_eq!(dry.would_run().len(), 9);
         assert_eq!(dry.would_run(), real.installs(), "uid {uid}");
-        assert_eq!(real.installs().last().unwrap(), &format!("{sudo}{APT_SHELLCHECK}"));
+        assert_eq!(real.installs().last().unwrap(), &format!("{sudo}{APT_QEMU}"));
     }
 }
 

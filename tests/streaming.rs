@@ -7,7 +7,7 @@
 use monoslam::ekf::{Config, FrameEstimate, Slam};
 use monoslam::run::{self, RunOptions, RunOutput, Truth};
 use monoslam::scene::{Scene, simulate};
-use monoslam::tracks::{Tracks, read_tracks};
+use monoslam::tracks::{Tracks, parse_tracks};
 use nalgebra::{DMatrix, SMatrix, Vector3};
 
 /// The example's loop: each frame's observations into the filter, the estimate read after it.
@@ -117,7 +117,7 @@ fn the_room_streamed_gives_the_batch_runs_poses_and_sigmas() {
 #[test]
 fn the_s3_robots_tracks_streamed_give_the_batch_runs_poses() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/s3");
-    let tracks = read_tracks(std::io::BufReader::new(std::fs::File::open(dir.join("tracks.txt")).unwrap())).unwrap();
+    let tracks = parse_tracks(&std::fs::read_to_string(dir.join("tracks.txt")).unwrap()).unwrap();
     let config = Config::from_json(&std::fs::read_to_string(dir.join("camera.json")).unwrap()).unwrap();
     let out = batch(&tracks, &config, None, false);
     let streamed = stream(&tracks, &config);

@@ -11,6 +11,8 @@ use super::measurement;
 use super::motion::{CAMERA_DIM, CameraState};
 use super::slam::{Slam, SlamError};
 use super::update::{self, Measurement, UpdateError};
+#[allow(unused_imports)]
+use crate::prelude::*;
 
 impl Slam {
     /// One EKF (or iterated EKF) update with `ms`, the normalisation of `q`, and the finiteness

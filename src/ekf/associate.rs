@@ -16,6 +16,8 @@ use super::slam::{Slam, SlamError};
 use super::trace::{Hypothesis, StageDetail};
 use super::update::{self, Measurement};
 use crate::metrics::chi2::CHI2_95_2DOF;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::rng::Rng;
 use nalgebra::Matrix2;
 

@@ -6,6 +6,8 @@
 
 use crate::geometry::Camera;
 use crate::json::{SpecError, parse_json, positive};
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub use crate::spec::filter::{
     FilterConfig, FilterSpec, Initialization, Linearization, RansacConfig, RansacSpec, parse_filter_spec,
 };

@@ -7,6 +7,8 @@
 use super::measurement::Parametrization;
 use super::update::Measurement;
 use crate::geometry::{Pose, Quat};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{SMatrix, Vector3};
 use serde::Serialize;
 

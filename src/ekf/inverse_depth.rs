@@ -15,6 +15,8 @@
 //! index `L = 4 σ_d |cos α| / ‖p − r^W‖`, `σ_d = σ_ρ / ρ²`, falls below a threshold (§VI).
 
 use crate::geometry::{Camera, Quat, quaternion::d_rotate_d_q};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix3, SMatrix, Vector2, Vector3};
 
 /// An inverse-depth feature `(x, y, z, θ, φ, ρ)`.

@@ -19,6 +19,8 @@ use super::slam::Slam;
 use super::state::{DepthPrior, Fate};
 use super::trace::Linearity;
 use super::update::Measurement;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::spec::filter::MAX_STATE_FEATURES;
 use crate::tracks::Observation;
 use nalgebra::Vector2;
@@ -177,7 +179,7 @@ impl Slam {
         }
         for list in &mut per_cell {
             // Lowest id first within a cell; popped from the end.
-            list.sort_by_key(|&k| std::cmp::Reverse(observations[k].feature));
+            list.sort_by_key(|&k| core::cmp::Reverse(observations[k].feature));
         }
         let c = self.state.camera();
         let (rho0, prior) = self.depth_prior(accepted);

@@ -12,6 +12,8 @@
 use super::inverse_depth::{InverseDepth, direction, direction_derivatives};
 use crate::geometry::quaternion::d_rotate_inverse_d_q;
 use crate::geometry::{Camera, ProjectionReject, Quat};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix2, Matrix3, Matrix4, SMatrix, Vector2, Vector3, Vector4};
 
 /// A feature's parametrisation in the state.

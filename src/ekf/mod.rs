@@ -23,6 +23,8 @@
 //! | [`frame`] | what a step gives, as data: [`FrameEstimate`], [`MeasurementInfo`], [`MeasurementStatus`], [`MapPoint`] |
 //! | [`trace`] | a step in stages, for teaching: [`Slam::step_traced`]'s camera, map and decisions after each stage |
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 mod apply;
 mod associate;
 pub mod config;

@@ -15,6 +15,8 @@
 
 use crate::geometry::Quat;
 use crate::geometry::quaternion::{d_product_d_left, d_product_d_right, d_rotation_vector};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix4x3, SMatrix, SVector, Vector3};
 
 /// Size of the camera state.
@@ -156,7 +158,7 @@ mod tests {
             position: Vector3::zeros(),
             rotation: Quat::IDENTITY,
             velocity: Vector3::new(3.0, 0.0, 0.0),
-            angular_velocity: Vector3::new(0.0, 0.0, std::f64::consts::PI),
+            angular_velocity: Vector3::new(0.0, 0.0, core::f64::consts::PI),
         };
         let (next, _, _) = predict(&c, 0.5);
         assert!((next.position - Vector3::new(1.5, 0.0, 0.0)).norm() < 1e-15);

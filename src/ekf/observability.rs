@@ -42,6 +42,8 @@ use super::measurement::Parametrization;
 use super::motion::{CAMERA_DIM, Q, R, V};
 use super::state::State;
 use crate::linalg::{Operand, Scratch, Shape, sub_abt};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{DMatrix, Matrix3, Vector3};
 
 /// Columns of the basis: the scale, then the rotations about x, y and z.

@@ -11,6 +11,8 @@ use super::motion::CameraState;
 use super::motion::R;
 use super::slam::Slam;
 use super::update::Measurement;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::spec::filter::Linearization;
 use crate::tracks::Observation;
 use nalgebra::{Matrix2, Matrix4, Vector2};

@@ -8,6 +8,8 @@ use super::measurement::{self, Parametrization};
 use super::motion::R;
 use super::slam::Slam;
 use super::update::Measurement;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::SMatrix;
 
 impl Slam {

@@ -28,6 +28,8 @@ use super::state::State;
 use super::trace::StepTrace;
 use super::update::Workspace;
 use crate::geometry::Camera;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::tracks::Observation;
 
 /// Why a step failed. After a numerical failure the filter refuses further steps.
@@ -98,7 +100,7 @@ pub struct Slam {
     failed_at: Option<u32>,
     pub(super) retired: Vec<MapPoint>,
     /// The observations of the last frame stepped, by feature id (for `init_max_displacement`).
-    pub(super) previous: std::collections::HashMap<u32, (f64, f64)>,
+    pub(super) previous: alloc::collections::BTreeMap<u32, (f64, f64)>,
     /// The batches of features initialised with one shared depth, whose spreads follow it.
     pub(super) shared_batches: Vec<super::map::SharedBatch>,
     /// The stages of the step under way, during [`Slam::step_traced`] only.
@@ -135,7 +137,7 @@ impl Slam {
             failed_at: None,
             shared_batches: Vec::new(),
             retired: Vec::new(),
-            previous: std::collections::HashMap::new(),
+            previous: alloc::collections::BTreeMap::new(),
             trace: None,
         }
     }

@@ -22,6 +22,8 @@ use super::frame::{MapPoint, MeasurementInfo, MeasurementStatus};
 use super::inverse_depth::direction;
 use super::motion::R;
 use super::slam::Slam;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::Serialize;
 
 /// One frame's step, stage by stage.
@@ -254,7 +256,7 @@ impl Slam {
     /// The map stage, after the new features are in: `infos` says which they are.
     pub(super) fn trace_map(&mut self, infos: &[MeasurementInfo]) {
         let Some(trace) = self.trace.as_mut() else { return };
-        let (deleted, linearity) = std::mem::take(&mut trace.pending_map);
+        let (deleted, linearity) = core::mem::take(&mut trace.pending_map);
         let initialised = infos
             .iter()
             .filter(|i| i.status == MeasurementStatus::Initialised)

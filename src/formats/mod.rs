@@ -1,5 +1,7 @@
 //! Text formats besides tracks: TUM trajectories and `id x y z` point lists.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod points;
 pub mod tum;
 

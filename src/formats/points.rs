@@ -2,8 +2,10 @@
 
 use super::{FormatError, data_fields, parse_finite};
 use crate::geometry::MAX_COORDINATE;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt::Write;
 use nalgebra::Vector3;
-use std::fmt::Write;
 
 /// A point with its feature id.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,7 +28,7 @@ pub fn write_points(points: &[IdPoint]) -> String {
 /// Parses `id x y z` lines; `#` comments and blank lines are skipped; ids must be unique.
 pub fn parse_points(text: &str) -> Result<Vec<IdPoint>, FormatError> {
     let mut points = Vec::new();
-    let mut seen = std::collections::HashMap::new();
+    let mut seen = alloc::collections::BTreeMap::new();
     for (i, line) in crate::json::without_bom(text).lines().enumerate() {
         let line_no = i as u64 + 1;
         let err = |message: String| FormatError { line: line_no, message };

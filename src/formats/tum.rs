@@ -5,8 +5,10 @@
 
 use super::{FormatError, data_fields, parse_finite};
 use crate::geometry::{Pose, Quat};
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt::Write;
 use nalgebra::Vector3;
-use std::fmt::Write;
 
 /// One timestamped pose of a trajectory.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,6 +8,8 @@
 
 use super::distortion::{Distortion, Intrinsics};
 use super::pose::Pose;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix2, Matrix2x3, Matrix3, Matrix3x2, Vector2, Vector3};
 
 /// Points closer than this to the camera plane (`z_c`, in scene units) are not projected.

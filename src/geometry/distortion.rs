@@ -42,6 +42,8 @@
 //! back into the image, neither direction gives a pixel (`None`), as when Newton does not
 //! converge.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix2, Vector2};
 
 /// The pinhole part of a camera that the distortion models work with, pixels

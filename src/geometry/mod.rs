@@ -1,5 +1,7 @@
 //! Geometry: quaternions, poses and the look-at construction, the pinhole camera with distortion.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod camera;
 pub mod distortion;
 pub mod pose;

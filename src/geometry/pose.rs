@@ -5,6 +5,8 @@
 //! of the unit quaternion `world_from_camera` and `position` is the optical centre in the world.
 
 use super::quaternion::Quat;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix3, Vector3};
 
 /// A camera pose: where the optical centre is and how the camera is turned, `world_from_camera`.

@@ -11,8 +11,10 @@
 //!        | 2(xz−wy)      2(yz+wx)      w²−x²−y²+z² |
 //! ```
 
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::ops::Mul;
 use nalgebra::{Matrix3, Matrix3x4, Matrix4, Matrix4x3, Vector3, Vector4};
-use std::ops::Mul;
 
 /// A quaternion `w + x i + y j + z k`, stored and serialised as `[w, x, y, z]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -296,7 +298,7 @@ mod tests {
     fn rotation_matrix_round_trip_covers_every_branch() {
         // Angles near 0, π/2 and π about each axis reach every branch of Shepperd's method.
         for axis in [Vector3::x(), Vector3::y(), Vector3::z(), Vector3::new(1.0, -2.0, 0.5)] {
-            for angle in [0.0, 0.3, 1.6, 3.0, std::f64::consts::PI] {
+            for angle in [0.0, 0.3, 1.6, 3.0, core::f64::consts::PI] {
                 let q = Quat::from_rotation_vector(&(axis.normalize() * angle));
                 let back = Quat::from_rotation_matrix(&q.to_rotation_matrix());
                 assert!(q.angle_to(back) < 1e-7, "axis {axis:?} angle {angle}: {q:?} vs {back:?}");
@@ -317,7 +319,7 @@ mod tests {
 
     #[test]
     fn rotation_vector_is_a_rotation_about_its_axis() {
-        let q = Quat::from_rotation_vector(&Vector3::new(0.0, 0.0, std::f64::consts::FRAC_PI_2));
+        let q = Quat::from_rotation_vector(&Vector3::new(0.0, 0.0, core::f64::consts::FRAC_PI_2));
         let v = q.rotate(&Vector3::x());
         assert!((v - Vector3::y()).norm() < 1e-15);
     }

@@ -26,7 +26,9 @@
 //! of the triangular solve) compiled for AVX2 where the CPU has it: elementwise loops vectorise
 //! without reordering any sum, so their results are the same bits as the scalar loops.
 
-use std::sync::OnceLock;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::sync::atomic::{AtomicU8, Ordering};
 
 /// A family of micro-kernels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,14 +43,30 @@ pub enum Isa {
     Simd128,
 }
 
-/// The family in use, chosen once: [`Isa::choose`]'s, or else the fastest this machine runs.
-static IN_USE: OnceLock<Isa> = OnceLock::new();
+/// The family in use, chosen once: [`Isa::choose`]'s, or else the fastest this machine runs
+/// (0 until then, else [`Isa::code`]; an atomic rather than a `OnceLock`, which `core` lacks).
+static IN_USE: AtomicU8 = AtomicU8::new(0);
+
+/// The family in use, set to `init()` if none is yet (the first setter wins, as `OnceLock`'s).
+fn in_use_or(init: impl FnOnce() -> Isa) -> Isa {
+    let now = IN_USE.load(Ordering::Acquire);
+    let code = if now != 0 {
+        now
+    } else {
+        let want = init().code();
+        match IN_USE.compare_exchange(0, want, Ordering::AcqRel, Ordering::Acquire) {
+            Ok(_) => want,
+            Err(set) => set,
+        }
+    };
+    Isa::from_code(code)
+}
 
 impl Isa {
     /// The family the products use: the one [`Isa::choose`] set, or else the fastest this machine
     /// (or this wasm build) runs, detected once.
     pub fn detected() -> Isa {
-        *IN_USE.get_or_init(|| *Isa::available().last().expect("the scalar kernel is always there"))
+        in_use_or(|| *Isa::available().last().expect("the scalar kernel is always there"))
     }
 
     /// Makes `isa` the family of every product from now on, for the whole process: the scalar
@@ -60,7 +78,7 @@ impl Isa {
         if !Isa::available().contains(&isa) {
             return Err(format!("the {} kernels do not run on this machine", isa.name()));
         }
-        let in_use = *IN_USE.get_or_init(|| isa);
+        let in_use = in_use_or(|| isa);
         if in_use == isa { Ok(()) } else { Err(format!("the {} kernels are already in use", in_use.name())) }
     }
 
@@ -69,11 +87,20 @@ impl Isa {
         [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Simd128].into_iter().find(|i| i.name() == name)
     }
 
+    fn code(self) -> u8 {
+        self as u8 + 1
+    }
+
+    fn from_code(code: u8) -> Isa {
+        [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Simd128][usize::from(code - 1)]
+    }
+
     /// Every family this machine runs, slowest first (the scalar one first).
     pub fn available() -> Vec<Isa> {
         #[allow(unused_mut)]
         let mut v = vec![Isa::Scalar];
-        #[cfg(target_arch = "x86_64")]
+        // Run-time detection needs std; without it only the scalar kernels run on x86-64.
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
         {
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 v.push(Isa::Avx2);
@@ -358,7 +385,7 @@ fn drive<const MR: usize, const NR: usize>(
     let shared = upper
         && !growing
         && MR.is_multiple_of(NR)
-        && std::ptr::eq(a.data.as_ptr(), b.data.as_ptr())
+        && core::ptr::eq(a.data.as_ptr(), b.data.as_ptr())
         && a.ld == b.ld
         && a.rows == b.rows;
     if !shared {
@@ -402,7 +429,7 @@ fn drive<const MR: usize, const NR: usize>(
                     assert!(tile_at + (NR - 1) * ldc + MR <= c.len());
                     assert!(!upper || mirror_at + (MR - 1) * ldc + NR <= c.len());
                     let base = c.as_mut_ptr();
-                    let mirror_ptr = if upper { base.wrapping_add(mirror_at) } else { std::ptr::null_mut() };
+                    let mirror_ptr = if upper { base.wrapping_add(mirror_at) } else { core::ptr::null_mut() };
                     // SAFETY: the panels as below; both tiles lie inside `c` (checked above) and do
                     // not overlap when mirrored (one is above the diagonal, the other below).
                     unsafe {

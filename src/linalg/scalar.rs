@@ -2,6 +2,8 @@
 //! SIMD one applies (see the module above for the tile and the order of the sums), with the
 //! write of its tile into `C`.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 /// The write of a whole tile from the kernel's `out`: `C −= out` column by column (fixed trip
 /// counts, so that it vectorises), `out` becoming the new values, then with `mirror` the
 /// transposed tile.
@@ -74,7 +76,7 @@ pub(super) unsafe fn kernel_scalar<const MR: usize, const NR: usize>(
 ) {
     let mut acc = [[0.0f64; MR]; NR];
     // SAFETY: the caller's sizes.
-    let (a, b) = unsafe { (std::slice::from_raw_parts(a, k * MR), std::slice::from_raw_parts(b, (k - 1) * bs + NR)) };
+    let (a, b) = unsafe { (core::slice::from_raw_parts(a, k * MR), core::slice::from_raw_parts(b, (k - 1) * bs + NR)) };
     for l in 0..k {
         let av = &a[l * MR..(l + 1) * MR];
         for (c, acc_c) in acc.iter_mut().enumerate() {

@@ -1,3 +1,6 @@
+#[allow(unused_imports)]
+use crate::prelude::*;
+
 use core::arch::wasm32::*;
 
 /// 4 × 4 tile: two f64x2 of `a` by four splats of `b` per `l`, 8 accumulators; a multiply then

@@ -1,4 +1,7 @@
-use std::arch::x86_64::*;
+#[allow(unused_imports)]
+use crate::prelude::*;
+
+use core::arch::x86_64::*;
 
 /// `f` compiled with AVX2 (inlined into this function).
 ///
@@ -141,7 +144,7 @@ unsafe fn sums_avx512<const H: usize>(
     unsafe {
         let mut acc = [[_mm512_setzero_pd(); H]; 8];
         for l in 0..k {
-            let av: [__m512d; H] = std::array::from_fn(|h| _mm512_loadu_pd(a.add(a_stride * l + 8 * h)));
+            let av: [__m512d; H] = core::array::from_fn(|h| _mm512_loadu_pd(a.add(a_stride * l + 8 * h)));
             for (c, acc_c) in acc.iter_mut().enumerate() {
                 let bc = _mm512_set1_pd(*b.add(bs * l + c));
                 for (s, a) in acc_c.iter_mut().zip(&av) {
@@ -254,7 +257,7 @@ pub(super) unsafe fn tile_avx512<const H: usize>(
             // `h` picks the block of rows in every column (the inner index of `acc`).
             #[allow(clippy::needless_range_loop)]
             for h in 0..H {
-                let rows = transpose8(std::array::from_fn(|col| acc[col][h]));
+                let rows = transpose8(core::array::from_fn(|col| acc[col][h]));
                 for (r, v) in rows.iter().enumerate() {
                     _mm512_storeu_pd(c_mirror.add((8 * h + r) * ldc), *v);
                 }

@@ -1,6 +1,8 @@
 //! Umeyama's least-squares similarity alignment (IEEE PAMI 13(4), 1991), as evo's `--align
 //! --correct_scale` (`-as`): the `s, R, t` minimising `Σ ‖yᵢ − (s R xᵢ + t)‖²`.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::{Matrix3, Vector3};
 
 /// A similarity transform `p ↦ s R p + t`.

@@ -1,6 +1,8 @@
 //! χ² distribution: CDF through the regularised lower incomplete gamma function, and quantiles
 //! by bisection (for consistency bands of NIS and NEES).
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 /// `P(a, x)`, the regularised lower incomplete gamma function (series for `x < a + 1`, continued
 /// fraction otherwise; Numerical Recipes §6.2).
 fn gamma_p(a: f64, x: f64) -> f64 {

@@ -1,6 +1,8 @@
 //! Accuracy and consistency against ground truth: position error, ATE (raw and after a Sim(3)
 //! alignment), map error, NEES; and χ² bands to judge NIS and NEES by.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod align;
 pub mod chi2;
 

@@ -5,6 +5,8 @@
 //! stretch of [`STRETCH`] frames from there. Timing is the caller's (the core has no clock).
 
 use crate::ekf::{Config, Slam};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::run::{Truth, init_from_truth};
 use crate::scene::{Scene, simulate};
 use crate::tracks::Tracks;

@@ -5,6 +5,8 @@
 use super::Truth;
 use crate::ekf::FrameEstimate;
 use crate::metrics;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::Vector3;
 use serde::Serialize;
 

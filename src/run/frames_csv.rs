@@ -5,7 +5,9 @@
 
 use super::frame::FrameReport;
 use super::writers::num;
-use std::fmt::Write;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt::Write;
 
 /// How a column's value is kept in a [`FrameReport`].
 #[derive(Clone, Copy)]
@@ -192,7 +194,7 @@ mod tests {
             scale_std: Some(0.0625),
             ..FrameReport::blank(7)
         };
-        let text = frames_csv(std::slice::from_ref(&f));
+        let text = frames_csv(core::slice::from_ref(&f));
         assert_eq!(text.lines().next().unwrap().split(',').count(), FRAME_COLUMNS.len());
         let rows = parse_frames_csv(&text).unwrap();
         // Every column comes back; what the file does not hold (the pose, the rejections' kinds)
@@ -201,7 +203,7 @@ mod tests {
         for c in &FRAME_COLUMNS {
             assert_eq!(c.value(&rows[0]), c.value(&f), "{}", c.name);
         }
-        let e = parse_frames_csv(&(frames_csv(std::slice::from_ref(&f)) + "8,1,2\n")).unwrap_err();
+        let e = parse_frames_csv(&(frames_csv(core::slice::from_ref(&f)) + "8,1,2\n")).unwrap_err();
         assert_eq!(e.line, 3, "{e}");
         assert_eq!(parse_frames_csv("").unwrap_err().line, 1);
     }

@@ -7,6 +7,8 @@
 //!
 //! Pure: the caller passes a clock (milliseconds) for the timing section and receives progress.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod bench;
 pub mod frame;
 pub mod frames_csv;
@@ -27,7 +29,7 @@ use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::geometry::Pose;
 use crate::tracks::Tracks;
-use std::collections::BTreeMap;
+use alloc::collections::BTreeMap;
 
 /// Frames at the start of a run that the "settled" metrics leave out (the filter's transient).
 pub const SETTLE_FRAMES: u32 = 30;

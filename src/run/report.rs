@@ -8,9 +8,11 @@ use crate::ekf::{Parametrization, SlamError};
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::metrics::{self, Sim3};
+#[allow(unused_imports)]
+use crate::prelude::*;
+use alloc::collections::BTreeMap;
 use nalgebra::Vector3;
 use serde::Serialize;
-use std::collections::BTreeMap;
 
 /// Summary numbers of a run; those that need the truth are `null` without it.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -156,7 +158,7 @@ pub struct RunOutput {
 /// along the way that are not in it (a track's feature may be deleted and initialised again; its
 /// latest estimate is kept).
 pub fn every_feature<'a>(map: &'a [MapPoint], retired: &'a [MapPoint]) -> Vec<&'a MapPoint> {
-    let mut seen: std::collections::HashSet<u32> = map.iter().map(|p| p.id).collect();
+    let mut seen: alloc::collections::BTreeSet<u32> = map.iter().map(|p| p.id).collect();
     let mut all: Vec<&MapPoint> = map.iter().collect();
     for p in retired.iter().rev() {
         if seen.insert(p.id) {

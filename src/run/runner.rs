@@ -8,10 +8,12 @@ use crate::ekf::trace::StepTrace;
 use crate::ekf::{Config, FrameEstimate, Slam, SlamError};
 use crate::formats::points::IdPoint;
 use crate::metrics::Moments;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::tracks::Observation;
+use alloc::borrow::Cow;
 use nalgebra::Vector3;
 use serde::Serialize;
-use std::borrow::Cow;
 
 /// The filter over a run, frame by frame: each [`Runner::step`] gives the frame's estimate, its
 /// report line and its live row, and keeps the running totals; [`Runner::finish`] gives the

@@ -2,7 +2,9 @@
 //! and the χ² bands that NIS and NEES are judged by.
 
 use crate::metrics::chi2::chi2_quantile;
-use std::collections::BTreeMap;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use alloc::collections::BTreeMap;
 
 /// The mean of some values; `None` for none.
 pub fn mean(values: impl IntoIterator<Item = f64>) -> Option<f64> {

@@ -4,7 +4,9 @@
 
 use super::report::{MapPoint, Report};
 use crate::formats::points::{IdPoint, write_points};
-use std::fmt::Write;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt::Write;
 
 /// The `id x y z` file of map points; points at infinity (inverse depth ≤ 0, no position) are
 /// left out and counted in a closing comment.

@@ -3,6 +3,8 @@
 //! read this list. Their files are `data/builtin/*.json` (the library's data; `examples/` holds
 //! examples, which the library does not read).
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 /// A built-in scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuiltinScene {

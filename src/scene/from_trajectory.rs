@@ -12,6 +12,8 @@
 
 use crate::formats::tum::StampedPose;
 use crate::geometry::{Camera, Pose};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::rng::Rng;
 use nalgebra::Vector3;
 use serde_json::{Value, json};

@@ -32,6 +32,8 @@
 //!   features observed there less than `max_distance` pixels apart (default 20), and exchanges
 //!   their ids from that frame on (a tracker jumping from one track to its neighbour).
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod builtin;
 pub mod from_trajectory;
 pub mod noise;

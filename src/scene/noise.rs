@@ -1,5 +1,7 @@
 //! Random points for scenes, from the seeded generator [`crate::rng::Rng`].
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::rng::Rng;
 use nalgebra::Vector3;
 

@@ -4,6 +4,8 @@ use super::Scene;
 use crate::formats::points::IdPoint;
 use crate::formats::tum::StampedPose;
 use crate::geometry::Pose;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::rng::Rng;
 use crate::tracks::{Observation, Tracks};
 
@@ -218,7 +220,7 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
     let frames = scene.poses.len() as u64;
     // The observations are in frame order (simulate makes them so, and corrupt keeps it).
     debug_assert!(observations.windows(2).all(|w| w[0].frame <= w[1].frame));
-    let mut counted: std::collections::HashMap<u32, ClosePairs> = std::collections::HashMap::new();
+    let mut counted: alloc::collections::BTreeMap<u32, ClosePairs> = alloc::collections::BTreeMap::new();
     let mut budget = MAX_SWAP_SEARCH;
     // A few draws per swap: a frame may have no pair close enough.
     for _ in 0..c.swaps.saturating_mul(20) {
@@ -230,8 +232,8 @@ fn swap_tracks(scene: &Scene, mut observations: Vec<Observation>) -> (Vec<Observ
         let end = start + observations[start..].partition_point(|o| o.frame == frame);
         let seen = &observations[start..end];
         let pairs = match counted.entry(frame) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(e) => {
+            alloc::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+            alloc::collections::btree_map::Entry::Vacant(e) => {
                 match ClosePairs::count(seen, c.swap_max_distance, &mut budget) {
                     Some(p) => e.insert(p),
                     None => return (observations, swaps, true),

@@ -2,6 +2,8 @@
 
 use crate::geometry::{Camera, Distortion};
 use crate::json::{SpecError, finite, positive};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::Vector2;
 use serde::Deserialize;
 

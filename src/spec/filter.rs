@@ -8,6 +8,8 @@ use super::param::Range;
 use crate::geometry::Quat;
 use crate::json::{SpecError, parse_json};
 use crate::metrics::chi2::CHI2_95_2DOF;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::Vector3;
 use serde::Deserialize;
 

@@ -11,6 +11,8 @@
 //! | [`tracker`] | `"tracker"`: the feature tracker's parameters |
 //! | [`param`] | the `params!` declaration behind it: one definition per parameter, and the schema |
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod camera;
 pub mod filter;
 pub mod param;

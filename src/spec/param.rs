@@ -5,6 +5,8 @@
 
 use crate::geometry::Quat;
 use crate::json::SpecError;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::Vector3;
 use serde::Serialize;
 use serde::de::{Deserialize, DeserializeOwned, Deserializer};
@@ -74,7 +76,7 @@ impl Range {
 /// is shown in the schema.
 pub trait Param: Clone {
     /// Its JSON form.
-    type Raw: DeserializeOwned + Clone + PartialEq + std::fmt::Debug;
+    type Raw: DeserializeOwned + Clone + PartialEq + core::fmt::Debug;
     /// The schema's kind: `number`, `int`, `bool`, `vec3`, `quat`, `choice` or `section`.
     const KIND: &'static str;
     /// Whether `null` is a value of it.

@@ -2,6 +2,8 @@
 //! surfaces with textures, and the sensor's noise, motion blur and exposure. Unknown keys are
 //! errors.
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::Deserialize;
 
 /// What `monoslam render` draws, and how the sensor takes it.

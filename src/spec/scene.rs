@@ -2,10 +2,12 @@
 //! meaning of each key; unknown keys are errors.
 
 pub use super::camera::{CameraSpec, DistortionSpec};
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt;
+use core::marker::PhantomData;
 use serde::Deserialize;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
-use std::fmt;
-use std::marker::PhantomData;
 
 /// A whole scene file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]

@@ -9,6 +9,8 @@
 //! file's.
 
 use super::param::{FieldSchema, Range};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::Serialize;
 use serde_json::Value;
 

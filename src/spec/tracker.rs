@@ -5,6 +5,8 @@
 
 use super::param::Range;
 use crate::json::{SpecError, parse_json};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::Deserialize;
 
 /// The largest search window, pixels (the tracker's fixed-point kernels hold up to 127 px).

@@ -5,10 +5,14 @@
 //! (distorted). Fields are separated by spaces, tabs or a comma; `#` starts a comment; blank lines
 //! are ignored; lines may come in any order. See [`parse`] and [`write`].
 
+#[allow(unused_imports)]
+use crate::prelude::*;
 pub mod parse;
 pub mod write;
 
-pub use parse::{TrackError, TrackErrorKind, TrackReader, parse_tracks, read_tracks, read_tracks_sized};
+pub use parse::{TrackError, TrackErrorKind, TrackReader, parse_tracks};
+#[cfg(feature = "std")]
+pub use parse::{read_tracks, read_tracks_sized};
 pub use write::write_tracks;
 
 /// One feature seen in one frame, at a (distorted) pixel.

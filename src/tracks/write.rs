@@ -1,7 +1,9 @@
 //! The track file writer.
 
 use super::Tracks;
-use std::fmt::Write;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use core::fmt::Write;
 
 /// The first line of every track file this crate writes.
 pub const HEADER: &str = "# frame feature dim value (dim 0 = u, 1 = v; distorted pixels)";

@@ -5,6 +5,8 @@
 use super::State;
 use crate::ekf::measurement::Parametrization;
 use crate::ekf::motion::R;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::Vector3;
 
 /// The prior of the inverse depth `ρ` of new features (`filter.relative_inverse_depth`): its

@@ -8,8 +8,10 @@ use super::measurement::Parametrization;
 use super::motion::{self, CAMERA_DIM, CameraState, MotionJacobian, Q, R};
 use super::observability;
 use crate::geometry::quaternion::d_normalized;
+#[allow(unused_imports)]
+use crate::prelude::*;
+use alloc::collections::BTreeMap;
 use nalgebra::{DMatrix, DVector, Matrix4, SMatrix, Vector3};
-use std::collections::HashMap;
 
 /// A feature in the state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,7 +44,7 @@ pub struct State {
     /// The covariance, symmetric.
     pub p: DMatrix<f64>,
     features: Vec<Feature>,
-    by_id: HashMap<u32, usize>,
+    by_id: BTreeMap<u32, usize>,
     /// `G Q Gᵀ` of the last prediction (zero before the first), for [`State::inflate_process_noise`].
     last_process_noise: MotionJacobian,
     /// For the observability-constrained filter: the gauge origin and the basis of the
@@ -77,7 +79,7 @@ impl State {
             x,
             p,
             features: Vec::new(),
-            by_id: HashMap::new(),
+            by_id: BTreeMap::new(),
             last_process_noise: MotionJacobian::zeros(),
             unobservable: None,
             first_camera: None,
@@ -269,7 +271,7 @@ impl State {
         }
         let n = self.dim();
         let n_new = n + 6 * new.len();
-        self.x = std::mem::replace(&mut self.x, DVector::zeros(0)).resize_vertically(n_new, 0.0);
+        self.x = core::mem::replace(&mut self.x, DVector::zeros(0)).resize_vertically(n_new, 0.0);
         self.p.resize_mut(n_new, n_new, 0.0);
         let noise = SMatrix::<f64, 3, 3>::from_diagonal(&Vector3::new(pixel_var, pixel_var, prior.variance()));
         let gradient = prior.gradient();

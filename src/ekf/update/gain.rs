@@ -3,6 +3,8 @@
 //! and the `P Hᵀ` columns themselves from the 13-column slices of `P` that `H` reads.
 
 use super::*;
+#[allow(unused_imports)]
+use crate::prelude::*;
 
 /// The lower triangle of `S = H P Hᵀ + σ² I + extra noise` (column-major k × k, k = 2m, into
 /// `ws.s`) of the `m` measurements `ms[which(0)], …, ms[which(m − 1)]`, from their `P Hᵀ` columns
@@ -51,7 +53,7 @@ pub(super) fn factorise_gain(
     // and out, no allocation); it rejects a zero, negative or NaN pivot, and an infinite one is
     // rejected here. Its right-looking column AXPYs subtract the same products in the same order
     // as a left-looking loop would, so L is the same to the bit.
-    let s = DMatrix::from_vec(k, k, std::mem::take(&mut ws.s));
+    let s = DMatrix::from_vec(k, k, core::mem::take(&mut ws.s));
     let l = Cholesky::new(s).ok_or(UpdateError::InnovationNotPositiveDefinite)?.unpack_dirty();
     if !l.diagonal().iter().all(|d| d.is_finite()) {
         return Err(UpdateError::InnovationNotPositiveDefinite);
@@ -175,8 +177,8 @@ pub(super) fn pht_pair<const D: usize>(c0: &mut [f64], c1: &mut [f64], p: &[f64]
     let n = c0.len();
     let col = |k: usize| if k < 7 { k } else { m.offset + k - 7 };
     let h = |a: usize, k: usize| if k < 7 { m.d_camera[(a, k)] } else { m.d_feature[(a, k - 7)] };
-    let src: [&[f64]; D] = std::array::from_fn(|k| &p[col(k) * n..(col(k) + 1) * n]);
-    let (h0, h1): ([f64; D], [f64; D]) = (std::array::from_fn(|k| h(0, k)), std::array::from_fn(|k| h(1, k)));
+    let src: [&[f64]; D] = core::array::from_fn(|k| &p[col(k) * n..(col(k) + 1) * n]);
+    let (h0, h1): ([f64; D], [f64; D]) = (core::array::from_fn(|k| h(0, k)), core::array::from_fn(|k| h(1, k)));
     let c1 = &mut c1[..n];
     for r in 0..n {
         let (mut s0, mut s1) = (0.0, 0.0);

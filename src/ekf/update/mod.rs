@@ -18,6 +18,8 @@
 use super::measurement::Parametrization;
 use super::state::State;
 use crate::linalg::{self, Operand, Scratch};
+#[allow(unused_imports)]
+use crate::prelude::*;
 use nalgebra::linalg::Cholesky;
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorViewMut, Matrix2, SMatrix, Vector2};
 
@@ -93,8 +95,8 @@ struct HRow {
 impl HRow {
     fn of(m: &Measurement, a: usize) -> HRow {
         HRow {
-            camera: std::array::from_fn(|k| m.d_camera[(a, k)]),
-            feature: std::array::from_fn(|k| m.d_feature[(a, k)]),
+            camera: core::array::from_fn(|k| m.d_camera[(a, k)]),
+            feature: core::array::from_fn(|k| m.d_feature[(a, k)]),
             offset: m.offset,
             dim: m.dim(),
         }
@@ -177,7 +179,7 @@ pub fn joint_test(
     innovation_lower(ws, n, ms, m, |i| subset[i], pixel_var);
     let nu = DVector::from_iterator(2 * m, subset.iter().flat_map(|&j| <[f64; 2]>::from(ms[j].innovation())));
     // Cholesky reads the lower triangle only; the buffer goes back to the workspace.
-    let l = Cholesky::new(DMatrix::from_vec(2 * m, 2 * m, std::mem::take(&mut ws.s)));
+    let l = Cholesky::new(DMatrix::from_vec(2 * m, 2 * m, core::mem::take(&mut ws.s)));
     let test = l.as_ref().and_then(|l| {
         let g = l.solve(&nu);
         let s_inv = l.inverse();

@@ -3,6 +3,8 @@
 //! numerical failure — each a [`Warning`] that names its frames and says what to do.
 
 use super::frame::FrameReport;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use serde::Serialize;
 
 /// A settled mean NIS/dof above this says the filter is over-confident (1 if consistent; the

@@ -29,6 +29,8 @@
 
 use super::{RunError, RunOptions, Runner, SETTLE_FRAMES, Timing};
 use crate::ekf::Config;
+#[allow(unused_imports)]
+use crate::prelude::*;
 use crate::spec::filter::FilterConfig;
 use crate::tracks::Tracks;
 use serde::Serialize;

@@ -6,6 +6,8 @@
 //! every (frame, feature) needs both dims, each once. Errors carry the 1-based line number.
 
 use super::{Observation, Tracks};
+#[allow(unused_imports)]
+use crate::prelude::*;
 
 /// Lines longer than this (bytes) are refused rather than buffered.
 pub const MAX_LINE_BYTES: usize = 1 << 20;
@@ -186,7 +188,7 @@ impl TrackReader {
                 self.read_line(line)?;
             } else {
                 self.pending.push_str(line);
-                let whole = std::mem::take(&mut self.pending);
+                let whole = core::mem::take(&mut self.pending);
                 self.read_line(&whole)?;
             }
             rest = &tail[1..];
@@ -256,7 +258,7 @@ impl TrackReader {
     /// earliest line.
     pub fn finish(mut self) -> Result<Tracks, TrackError> {
         if !self.pending.is_empty() {
-            let last = std::mem::take(&mut self.pending);
+            let last = core::mem::take(&mut self.pending);
             self.read_line(&last)?;
         }
         if !self.sorted {
@@ -326,12 +328,14 @@ pub fn parse_tracks(text: &str) -> Result<Tracks, TrackError> {
     reader.finish()
 }
 
+#[cfg(feature = "std")]
 /// Reads a whole track file from a stream, line by line: memory holds the parsed observations,
 /// never the text; a line longer than [`MAX_LINE_BYTES`] is refused before it is buffered.
 pub fn read_tracks<R: std::io::BufRead>(input: R) -> Result<Tracks, TrackError> {
     read_tracks_sized(input, 0)
 }
 
+#[cfg(feature = "std")]
 /// [`read_tracks`] for a stream of about `size_hint` bytes (see [`TrackReader::with_size_hint`]).
 pub fn read_tracks_sized<R: std::io::BufRead>(mut input: R, size_hint: usize) -> Result<Tracks, TrackError> {
     let mut reader = TrackReader::with_size_hint(size_hint);
@@ -368,7 +372,7 @@ pub fn read_tracks_sized<R: std::io::BufRead>(mut input: R, size_hint: usize) ->
             }
         }
         if !(done && line.is_empty()) {
-            let text = std::str::from_utf8(&line).map_err(|_| err(TrackErrorKind::NotText))?;
+            let text = core::str::from_utf8(&line).map_err(|_| err(TrackErrorKind::NotText))?;
             reader.read_line(if at == 1 { crate::json::without_bom(text) } else { text })?;
         }
         if done {
