@@ -45,8 +45,12 @@ for (const f of ['index.js', 'node.js', 'index.d.ts']) {
   const text = fs.readFileSync(path.join(here, f), 'utf8');
   fs.writeFileSync(path.join(out, f), text.replace('@@VALUES@@', values.join(sep)).replace('@@TYPES@@', types.join(sep)));
 }
-for (const f of ['simd-probe.js', 'README.md', 'LICENSE-MIT', 'LICENSE-APACHE']) {
+for (const f of ['simd-probe.js', 'README.md']) {
   fs.copyFileSync(path.join(here, f), path.join(out, f));
+}
+// The licences are the crate's, at the repository's root: one copy for crates.io and npm.
+for (const f of ['LICENSE-MIT', 'LICENSE-APACHE']) {
+  fs.copyFileSync(path.join(here, '..', f), path.join(out, f));
 }
 const pkg = JSON.parse(fs.readFileSync(path.join(here, 'package.json'), 'utf8'));
 pkg.version = version;

@@ -77,8 +77,8 @@ ensure_wasm_bindgen_cli() {
 
 # playwright-core (browser tests) and binaryen (npm's wasm-opt; Debian's breaks the module).
 ensure_node_modules() {
-    if [ ! -x node_modules/.bin/wasm-opt ] || [ ! -d node_modules/playwright-core ]; then
-        step "npm ci (playwright-core, binaryen)"
+    if [ ! -x node_modules/.bin/wasm-opt ] || [ ! -d node_modules/playwright-core ] || [ ! -x node_modules/.bin/tsc ]; then
+        step "npm ci (playwright-core, binaryen, typescript)"
         install_cmd npm ci --no-audit --no-fund
     fi
 }

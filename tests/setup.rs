@@ -123,6 +123,7 @@ impl Machine {
         fs::create_dir_all(self.work.join("node_modules/.bin")).unwrap();
         fs::create_dir_all(self.work.join("node_modules/playwright-core")).unwrap();
         self.script(&self.work.join("node_modules/.bin/wasm-opt"), "");
+        self.script(&self.work.join("node_modules/.bin/tsc"), "");
         self.script(&self.dir.join("chromium/chromium"), "");
         self.script(&self.dir.join("chromium/chromedriver"), "");
     }

@@ -45,7 +45,7 @@ pub(super) fn csv_field(s: &str) -> String {
 }
 
 /// The fields of one line of the tidy CSV (`"…"` quotes a field, `""` a quote inside it, as
-/// [`csv_field`] writes them); an error says what is malformed. The CLI reads its runs' rows
+/// `csv_field` writes them); an error says what is malformed. The CLI reads its runs' rows
 /// back with it, and the page its Workers' rows (wasm `csvFields`).
 pub fn split_csv_line(line: &str) -> Result<Vec<String>, String> {
     let mut fields = Vec::new();

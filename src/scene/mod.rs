@@ -1,5 +1,5 @@
 //! The scene: a camera, 3-D feature points and a trajectory, read from a JSON scene file,
-//! validated, and turned into what the robot's camera sees ([`simulate`]).
+//! validated, and turned into what the robot's camera sees ([`simulate()`]).
 //!
 //! ```json
 //! {

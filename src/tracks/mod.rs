@@ -3,7 +3,7 @@
 //! A track file has one observation coordinate per line, `frame feature dim value`, where `dim` 0
 //! is `u` (pixels, rightwards) and 1 is `v` (pixels, downwards), as the camera delivers them
 //! (distorted). Fields are separated by spaces, tabs or a comma; `#` starts a comment; blank lines
-//! are ignored; lines may come in any order. See [`parse`] and [`write`].
+//! are ignored; lines may come in any order. See [`parse`] and [`write`](mod@write).
 
 #[allow(unused_imports)]
 use crate::prelude::*;

@@ -26,7 +26,7 @@ use wasm_bindgen::prelude::*;
 pub struct DatasetTruth {
     /// The truth file read.
     pub file: String,
-    /// How many images have a pose (within [`MAX_TRUTH_OFFSET_S`]).
+    /// How many images have a pose (within [`MAX_TRUTH_OFFSET_S`](crate::dataset::MAX_TRUTH_OFFSET_S)).
     pub with_pose: usize,
     /// The camera's true poses at the images' timestamps: the TUM file `--truth-out` writes.
     pub tum: String,

@@ -9,7 +9,7 @@
 //! Objects made for JS have camelCase keys; the report is the CLI's file and keeps its own.
 //! Submodules: [`tracks`] (track files in wasm memory), [`filter`] (`Slam`, `Runner`),
 //! [`experiment`] (sweeps), [`tracker`] (the feature tracker), [`dataset`] (TUM RGB-D and EuRoC
-//! folders, the frame clock), [`render`] (the renderer), [`bench`] (the step benchmark), and
+//! folders, the frame clock), [`render`] (the renderer), [`bench`](mod@bench) (the step benchmark), and
 //! `core` (the logic in plain Rust, tested on the host).
 
 pub mod bench;
