@@ -140,12 +140,11 @@ firmware_style() {
         cargo clippy --locked --release -- -D warnings)
 }
 
-# The pure core, as `cargo add monoslam --no-default-features` gives it: it builds, on the host and
-# `no_std` for a Cortex-M, and its dependency tree has no JS binding, command line or image codec
-# crate, and none that needs std.
+# The pure core, as `cargo add monoslam --no-default-features` gives it: its dependency tree has no
+# JS binding, command line or image codec crate, and none that needs std. (That it compiles, on the
+# host and `no_std` for a Cortex-M, the two clippy checks of scripts/test say; tests/firmware.rs
+# links and runs it.)
 lean_core() {
-    cargo build --locked --lib --no-default-features || return 1
-    cargo build --locked --lib --no-default-features --target thumbv7em-none-eabihf || return 1
     local tree bad
     tree=$(cargo tree --locked --no-default-features -e normal --prefix none) || return 1
     bad=$(grep -E '^(wasm-bindgen|js-sys|web-sys|serde-wasm-bindgen|console_error_panic_hook|clap|anyhow|rayon|plotters|png|jpeg-decoder|zune-jpeg|image|optical-flow-lk|yaml-rust2) ' <<<"$tree" | sort -u)
@@ -153,6 +152,6 @@ lean_core() {
         echo "!! the core without default features depends on: $bad"
         return 1
     fi
-    echo "the core without default features: $(awk '{print $1}' <<<"$tree" | sort -u | wc -l) crates, none of them bindings, CLI, codecs or std-only; it builds for thumbv7em-none-eabihf"
+    echo "the core without default features: $(awk '{print $1}' <<<"$tree" | sort -u | wc -l) crates, none of them bindings, CLI, codecs or std-only"
 }
 

@@ -19,7 +19,7 @@ import os from 'node:os';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 import { chromium } from 'playwright-core';
-import { CHROMIUM, CHROMIUM_ARGS } from './browser/harness.mjs';
+import { CHROMIUM, CHROMIUM_ARGS, startServer } from './browser/harness.mjs';
 import { checker, assert } from './checks.mjs';
 
 const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '..');
@@ -227,28 +227,11 @@ await check("no declaration the package exports says `any` (wasm-bindgen's InitO
   return `${declarations} top-level declarations, ${exported.length} exported values`;
 });
 
-/** python3's http.server over `dir` on a free port: {child, base}. */
-async function serve(dir) {
-  const port = 20000 + Math.floor(Math.random() * 20000);
-  const child = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: dir, stdio: 'ignore' });
-  const base = `http://127.0.0.1:${port}`;
-  for (let i = 0; i < 100; i++) {
-    try {
-      if ((await fetch(`${base}/index.html`)).ok) return { child, base };
-    } catch {
-      // not listening yet
-    }
-    await new Promise((r) => setTimeout(r, 100));
-  }
-  child.kill();
-  throw new Error('the static server did not start');
-}
-
 await check('examples/web in Chromium with the installed package: data/s3 uploaded, its path drawn, the Node run\'s final pose (SIMD, and scalar where the probe fails)', async () => {
   fs.copyFileSync(path.join(ROOT, 'examples/web/index.html'), path.join(tmp, 'index.html'));
   const lines = fs.readFileSync(path.join(ROOT, 'examples/web/index.html'), 'utf8').trimEnd().split('\n').length;
   assert(lines <= 60, `examples/web/index.html has ${lines} lines`);
-  const { child, base } = await serve(tmp);
+  const { child, base } = await startServer(tmp);
   const browser = await chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS });
   try {
     const errors = [];

@@ -21,6 +21,8 @@ pub mod render;
 pub mod tracker;
 pub mod tracks;
 mod types;
+mod types_run;
+mod types_tools;
 
 pub use self::core::RunJsOptions;
 use self::core::{config_from, points_from, truth_from};

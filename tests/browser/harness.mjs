@@ -25,11 +25,11 @@ function freePort() {
   });
 }
 
-/** Serves the repository root (python3's http.server on a free port): {child, base}. The caller
- * kills `child`. */
-export async function startServer() {
+/** Serves `dir` (the repository root by default; python3's http.server on a free port): {child,
+ * base}. The caller kills `child`. */
+export async function startServer(dir = ROOT) {
   const port = await freePort();
-  const child = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: ROOT, stdio: 'ignore' });
+  const child = spawn('python3', ['-m', 'http.server', String(port), '--bind', '127.0.0.1'], { cwd: dir, stdio: 'ignore' });
   const base = `http://127.0.0.1:${port}`;
   for (let i = 0; i < 100; i++) {
     try {
