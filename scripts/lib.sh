@@ -141,9 +141,9 @@ firmware_style() {
 }
 
 # The pure core, as `cargo add monoslam --no-default-features` gives it: its dependency tree has no
-# JS binding, command line or image codec crate, and none that needs std. (That it compiles, on the
-# host and `no_std` for a Cortex-M, the two clippy checks of scripts/test say; tests/firmware.rs
-# links and runs it.)
+# JS binding, command line or image codec crate, and none that needs std. (That it compiles, the
+# clippy check without default features says on the host; tests/firmware.rs builds it `no_std` for
+# a Cortex-M, links and runs it.)
 lean_core() {
     local tree bad
     tree=$(cargo tree --locked --no-default-features -e normal --prefix none) || return 1
