@@ -45,8 +45,10 @@ apt_install() {
         && install_cmd "${sudo[@]}" env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "$@"
 }
 
+# `grep -x … >/dev/null`, not `grep -q`: -q exits at the first match, and a target listed after it
+# then makes rustup (or the test's stub) die of SIGPIPE, which pipefail takes for "not installed".
 ensure_wasm_target() {
-    if ! rustup target list --installed | grep -qx wasm32-unknown-unknown; then
+    if ! rustup target list --installed | grep -x wasm32-unknown-unknown >/dev/null; then
         step "installing the wasm32-unknown-unknown target"
         install_cmd rustup target add wasm32-unknown-unknown
     fi
@@ -96,7 +98,7 @@ ensure_chromium() {
 # The embedded core's build (thumbv7em-none-eabihf: Cortex-M4F/M7F) and its run under QEMU
 # (tests/firmware.rs, docs/embedded.md).
 ensure_embedded_target() {
-    if ! rustup target list --installed | grep -qx thumbv7em-none-eabihf; then
+    if ! rustup target list --installed | grep -x thumbv7em-none-eabihf >/dev/null; then
         step "installing the thumbv7em-none-eabihf target (the embedded core)"
         install_cmd rustup target add thumbv7em-none-eabihf
     fi
